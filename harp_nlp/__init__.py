@@ -1,0 +1,27 @@
+"""harp_nlp: payload capacity of a tendon-stiffened HARP snake, one CasADi/IPOPT NLP per joint.
+
+    >>> import harp_nlp
+    >>> result = harp_nlp.solve(harp_nlp.load_problem("problems/straight.yaml"))
+    >>> result.payload, result.weakest_link, result.binding
+
+The model is MODEL.md (Cai, Orekhov, Choset, statics of HARP with link-to-link friction).
+"""
+from . import shapes
+from .contact import BINDINGS, FORCE_SLIP, LIFT_OFF, TORSION_SLIP, ContactState, contact_state
+from .errors import HarpError, ProblemError, SolverError
+from .options import Options
+from .problem import Problem, load_problem
+from .result import FAILED, SLIPS_UNLOADED, SOLVED, STATUSES, UNBOUNDED, LinkResult, Result
+from .robot import Robot
+from .shapes import Shape
+from .solve import METHODS, solve, solver
+from .wrench import JointWrench, joint_wrenches
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
+    "STATUSES", "TORSION_SLIP", "UNBOUNDED", "ContactState", "HarpError", "JointWrench",
+    "LinkResult", "Options", "Problem", "ProblemError", "Result", "Robot", "Shape",
+    "SolverError", "contact_state", "joint_wrenches", "load_problem", "shapes", "solve", "solver",
+]

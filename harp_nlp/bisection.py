@@ -1,0 +1,76 @@
+"""Reference payload: bisection on the closed-form slip margins (MODEL.md §4-5).
+
+Independent of the NLP: it scans the load on a geometric grid from 0 to the load cap for the
+first load at which the closed-form contact state (:func:`contact_state`) slips, then bisects
+that bracket to ``Options.bisection_tol``. Vectorised over joints. Slow next to the NLP and
+the closed form, exact to the bracket width: the cross-check of both.
+
+The grid's ratio is 1 + 6.9e-3 (4000 points over twelve decades below the cap): an infeasible
+window narrower than 0.7 % of its load would be stepped over.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .contact import contact_state, slip_margins
+from .options import Options
+from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_result
+from .robot import Robot
+from .wrench import JointWrench
+
+GRID_POINTS = 4000
+GRID_DECADES = 12
+
+
+def holds(w: JointWrench, robot: Robot, load: np.ndarray) -> np.ndarray:
+    """True where the joints of ``w`` do not slip at ``load`` (broadcast over joints)."""
+    F, M = w.at(load)
+    state = contact_state(F, M, robot.contact_radius, w.axis)
+    return slip_margins(state, robot, w.axis).holds()
+
+
+class Bisection:
+    """The reference solver (``method="bisection"``)."""
+
+    method = "bisection"
+
+    def __init__(self, options: Options = Options()):
+        self.options = options
+
+    def solve(self, wrench: JointWrench, robot: Robot) -> list[LinkResult]:
+        """Every joint of one snake (wrench arrays (n, 3))."""
+        ro, n = robot.contact_radius, wrench.joints
+        scale = wrench.scale(ro)                                     # (n,)
+        top = self.options.load_cap * scale
+        ramp = np.r_[0.0, np.geomspace(10.0**-GRID_DECADES, 1.0, GRID_POINTS)]
+        grid = ramp[:, None] * top                                   # (G+1, n)
+        ok = holds(_expand(wrench), robot, grid)                     # (G+1, n)
+        first_bad = np.where(ok.all(axis=0), -1, np.argmin(ok, axis=0))
+
+        lo = np.where(first_bad > 0, grid[np.maximum(first_bad - 1, 0), np.arange(n)], 0.0)
+        hi = np.where(first_bad > 0, grid[np.maximum(first_bad, 0), np.arange(n)], 0.0)
+        steps = 0
+        while np.any(hi - lo > self.options.bisection_tol * np.maximum(hi, 1e-300)) and steps < 200:
+            mid = 0.5 * (lo + hi)
+            good = holds(wrench, robot, mid)
+            lo, hi = np.where(good, mid, lo), np.where(good, hi, mid)
+            steps += 1
+
+        out = []
+        for i in range(n):
+            w = wrench.joint(i)
+            if first_bad[i] < 0:
+                out.append(LinkResult(link=i + 1, status=UNBOUNDED, solver_status="bisection"))
+                continue
+            load = lo[i]
+            F, M = w.at(load)
+            state = contact_state(F, M, ro, w.axis)
+            status = SLIPS_UNLOADED if first_bad[i] == 0 else SOLVED
+            out.append(link_result(i + 1, load, state, robot, w, status=status,
+                                   solver_status="bisection", iterations=steps))
+        return out
+
+
+def _expand(w: JointWrench) -> JointWrench:
+    """Add a leading load axis so a (G, n) grid of loads broadcasts."""
+    return JointWrench(w.F0[None], w.F1[None], w.M0[None], w.M1[None], w.frame[None])

@@ -1,0 +1,32 @@
+"""Exception types of harp_nlp: bad input and solver failure are kept apart."""
+from __future__ import annotations
+
+
+class HarpError(Exception):
+    """Base class of every error harp_nlp raises on purpose."""
+
+
+class ProblemError(HarpError, ValueError):
+    """A problem (file or object) is malformed.
+
+    ``str(error)`` is one line: ``FILE: KEY: what is wrong``. ``key`` is the dotted path
+    of the offending entry (``robot.friction``, ``shape.joints_deg``); ``file`` is set when
+    the problem came from a file.
+    """
+
+    def __init__(self, message: str, *, key: str | None = None, file: str | None = None):
+        super().__init__(message)
+        self.message = message
+        self.key = key
+        self.file = file
+
+    def with_file(self, file: str) -> "ProblemError":
+        return ProblemError(self.message, key=self.key, file=file)
+
+    def __str__(self) -> str:
+        parts = [p for p in (self.file, self.key) if p]
+        return ": ".join(parts + [self.message])
+
+
+class SolverError(HarpError, RuntimeError):
+    """A solver could not produce a trustworthy answer."""

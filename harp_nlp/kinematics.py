@@ -1,0 +1,63 @@
+"""Forward kinematics, eqs. (1)-(5) (MODEL.md §2), vectorised over any leading batch axes.
+
+Link 0 is the base and its frame the world frame; joint i rotates link i about the origin
+O_{i-1} of link i-1.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .robot import Robot
+
+
+def rot_x(a: np.ndarray) -> np.ndarray:
+    """Rx(a), shape (..., 3, 3)."""
+    a = np.asarray(a, dtype=float)
+    c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
+    return np.stack([o, z, z, z, c, -s, z, s, c], axis=-1).reshape(a.shape + (3, 3))
+
+
+def rot_y(a: np.ndarray) -> np.ndarray:
+    """Ry(a), shape (..., 3, 3)."""
+    a = np.asarray(a, dtype=float)
+    c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
+    return np.stack([c, z, s, z, o, z, -s, z, c], axis=-1).reshape(a.shape + (3, 3))
+
+
+def joint_rotations(phi: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """R_i^{i-1} = Rx(theta_i) Ry(phi_i) Rx(-theta_i), eq. (4); shape (..., n, 3, 3)."""
+    return rot_x(theta) @ rot_y(phi) @ rot_x(-np.asarray(theta))
+
+
+def link_frames(phi: np.ndarray, theta: np.ndarray, link_length: float
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """World poses of links 0..n, eq. (5): rotations (..., n+1, 3, 3), origins (..., n+1, 3).
+
+    The chain product R_1^0 R_2^1 ... R_i^{i-1} is an inclusive prefix scan done by
+    doubling (log2 n batched matmuls), and O_i = O_{i-1} + R_i^w [L, 0, 0] (eq. 4) a cumsum.
+    """
+    rel = joint_rotations(phi, theta)
+    n = rel.shape[-3]
+    world = rel.copy()
+    step = 1
+    while step < n:
+        world[..., step:, :, :] = world[..., :-step, :, :] @ world[..., step:, :, :]
+        step *= 2
+    eye = np.broadcast_to(np.eye(3), rel.shape[:-3] + (1, 3, 3))
+    rotations = np.concatenate([eye, world], axis=-3)
+    steps = link_length * rotations[..., 1:, :, 0]
+    origins = np.concatenate([np.zeros(rel.shape[:-3] + (1, 3)), np.cumsum(steps, axis=-2)], axis=-2)
+    return rotations, origins
+
+
+def to_world(rotations: np.ndarray, origins: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Body-frame ``points`` (P, 3) of every frame in world coordinates: (..., m, P, 3)."""
+    return origins[..., :, None, :] + np.einsum("...mij,pj->...mpi", rotations, points)
+
+
+def tendon_points(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """Channel entry p_k and exit p'_k in a link's body frame, eqs. (1)-(2): (K, 3) each."""
+    a = robot.tendon_angles
+    entry = np.stack([np.zeros_like(a), robot.tendon_radius * np.cos(a),
+                      robot.tendon_radius * np.sin(a)], axis=-1)
+    return entry, entry + np.array([robot.channel_length, 0.0, 0.0])

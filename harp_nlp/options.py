@@ -1,0 +1,32 @@
+"""Solver options, one frozen (hashable) object shared by every solver."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Options:
+    """Options of the payload solvers.
+
+    ``load_cap``: loads above ``load_cap * scale`` (``scale`` = the joint's unloaded wrench as
+    a force, :attr:`JointWrench.scale`) are not explored; a joint that holds up to there is
+    reported *unbounded*. 1e3 means a thousand times the tendon force it carries.
+    """
+
+    tol: float = 1e-12               #: IPOPT ``tol`` on the scaled NLP
+    max_iter: int = 300              #: IPOPT ``max_iter``
+    load_cap: float = 1e3            #: see above
+    print_level: int = 0             #: IPOPT ``print_level`` (0 silent .. 12)
+    bisection_tol: float = 1e-12     #: relative width at which the bisection stops
+
+    def ipopt(self) -> dict[str, Any]:
+        """The ``nlpsol`` options for IPOPT."""
+        return {
+            "ipopt.tol": self.tol,
+            "ipopt.constr_viol_tol": self.tol,
+            "ipopt.max_iter": self.max_iter,
+            "ipopt.print_level": self.print_level,
+            "ipopt.sb": "yes",
+            "print_time": False,
+        }

@@ -1,0 +1,161 @@
+"""A payload problem: robot, shape, tensions, load and gravity; its YAML schema and checks.
+
+One scenario per file (README "Problem files"). Every ``robot`` key is optional and defaults
+to MODEL.md §7; ``shape`` and ``tensions`` are required; ``load`` defaults to a hanging load
+at the distal link's origin, ``gravity`` to [0, 0, -9.81]. SI units unless a key says
+``_deg``. A problem round-trips: ``load_problem(p.save(path))`` equals ``p``.
+"""
+from __future__ import annotations
+
+import os
+import re
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from . import _checks as check
+from . import shapes
+from .errors import ProblemError
+from .robot import Robot
+from .shapes import Shape
+from .wrench import JointWrench, joint_wrenches
+
+TOP_KEYS = ("name", "robot", "shape", "tensions", "load", "gravity")
+LOAD_KEYS = ("direction", "point")
+DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
+DEFAULT_DIRECTION = (0.0, 0.0, -1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """One scenario. ``shape`` defaults to straight; ``tensions`` (N) to 20 N per tendon.
+
+    ``load_direction`` (world frame) is normalised; ``load_point`` is in the distal link's
+    frame (m); ``gravity`` in m/s^2.
+    """
+
+    robot: Robot = field(default_factory=Robot)
+    shape: Shape | None = None
+    tensions: tuple[float, ...] | None = None
+    load_direction: tuple[float, float, float] = DEFAULT_DIRECTION
+    load_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gravity: tuple[float, float, float] = DEFAULT_GRAVITY
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
+        if not isinstance(self.robot, Robot):
+            raise ProblemError("expected a Robot", key="robot")
+        n, K = self.robot.links, self.robot.tendons
+        if self.shape is None:
+            set_("shape", shapes.straight(n))
+        elif not isinstance(self.shape, Shape):
+            raise ProblemError("expected a Shape", key="shape")
+        elif self.shape.joints != n:
+            raise ProblemError(f"has {self.shape.joints} joints, robot.links is {n}", key="shape")
+        tensions = (20.0,) * K if self.tensions is None else self.tensions
+        set_("tensions", check.numbers(tensions, "tensions", nonnegative=True))
+        if len(self.tensions) != K:
+            raise ProblemError(f"expected {K} tensions (one per tendon in "
+                               f"robot.tendon_angles_deg), got {len(self.tensions)}", key="tensions")
+        u = np.array(check.numbers(self.load_direction, "load.direction", length=3))
+        norm = float(np.linalg.norm(u))
+        if not norm > 1e-12:
+            raise ProblemError("must not be the zero vector", key="load.direction")
+        set_("load_direction", tuple(float(x) for x in u / norm))
+        set_("load_point", check.numbers(self.load_point, "load.point", length=3))
+        set_("gravity", check.numbers(self.gravity, "gravity", length=3))
+        set_("name", check.text(self.name, "name"))
+
+    def wrenches(self) -> JointWrench:
+        """F0, F1, M0, M1 of every joint (MODEL.md §3)."""
+        return joint_wrenches(self.robot, self.shape.phi, self.shape.theta, self.tensions,
+                              self.load_direction, self.gravity, self.load_point)
+
+    def with_tensions(self, tensions: Any) -> "Problem":
+        """The same problem with other tendon tensions (one number sets all of them)."""
+        if np.ndim(tensions) == 0:
+            tensions = (tensions,) * self.robot.tendons
+        return replace(self, tensions=tuple(tensions))
+
+    # -- files ----------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "robot": self.robot.to_dict(),
+            "shape": self.shape.to_dict(),
+            "tensions": list(self.tensions),
+            "load": {"direction": list(self.load_direction), "point": list(self.load_point)},
+            "gravity": list(self.gravity),
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any) -> "Problem":
+        data = check.mapping(data, "", TOP_KEYS)
+        for key in ("shape", "tensions"):
+            if key not in data:
+                raise ProblemError("missing (required)", key=key)
+        robot = Robot.from_dict(data.get("robot") or {})
+        load = check.mapping(data.get("load") or {}, "load", LOAD_KEYS)
+        return cls(robot=robot,
+                   shape=shapes.from_dict(data["shape"], robot.links),
+                   tensions=data["tensions"],
+                   load_direction=load.get("direction", DEFAULT_DIRECTION),
+                   load_point=load.get("point", (0.0, 0.0, 0.0)),
+                   gravity=data.get("gravity", DEFAULT_GRAVITY),
+                   name=data.get("name", ""))
+
+    def save(self, path: str | os.PathLike) -> Path:
+        path = Path(path)
+        path.write_text(yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None))
+        return path
+
+
+def load_problem(path: str | os.PathLike) -> Problem:
+    """Read one problem file; any defect raises :class:`ProblemError` naming file and key."""
+    file = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else type(e).__name__
+        raise ProblemError(f"cannot read the file ({reason})", file=file) from None
+    try:
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError as e:
+        raise ProblemError(f"not valid YAML: {_yaml_reason(e)}", file=file) from None
+    if data is None:
+        raise ProblemError("the file is empty", file=file)
+    try:
+        problem = Problem.from_dict(data)
+    except ProblemError as e:
+        raise e.with_file(file) from None
+    return problem if problem.name else replace(problem, name=Path(path).stem)
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that reads ``1e-3`` as a float (YAML 1.2) and refuses duplicate keys."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key '{key}'", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:\d[\d_]*)?(?:\.\d*)?[eE][-+]?\d+$|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$"),
+    list("-+0123456789."))
+
+
+def _yaml_reason(e: yaml.YAMLError) -> str:
+    mark = getattr(e, "problem_mark", None)
+    problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+    return f"line {mark.line + 1}, column {mark.column + 1}: {problem}" if mark else problem

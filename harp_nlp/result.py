@@ -1,0 +1,135 @@
+"""Results of a payload solve: per-link records and the snake's summary (MODEL.md §5)."""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+# Link statuses: a small set of named constants.
+SOLVED = "solved"                  #: payload found
+UNBOUNDED = "unbounded"            #: no slip up to the load cap: no payload limit from this joint
+SLIPS_UNLOADED = "slips unloaded"  #: slips at F = 0 (own weight, tendons): payload 0
+FAILED = "failed"                  #: the solver did not converge: no payload is reported
+STATUSES = (SOLVED, UNBOUNDED, SLIPS_UNLOADED, FAILED)
+
+
+@dataclass
+class LinkResult:
+    """One joint: payload of joint ``link`` (1-based; it joins links ``link-1`` and ``link``).
+
+    The contact fields are the state at the slip load (None where there is none): F_N, F_f
+    in N, M_t in N m, the paper's angles in degrees (None where its chart is undefined).
+    """
+
+    link: int
+    status: str
+    payload: float | None = None
+    binding: str | None = None
+    F_N: float | None = None
+    F_f: float | None = None
+    M_t: float | None = None
+    alpha_deg: float | None = None
+    beta_deg: float | None = None
+    gamma_deg: float | None = None
+    residual: float | None = None          #: max equilibrium residual at the solution, N / N m
+    solver_status: str | None = None       #: the solver's own word (IPOPT's return status)
+    iterations: int = 0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def limit(self) -> float:
+        """Payload as a number for comparisons: inf when unbounded, nan when failed."""
+        if self.status == UNBOUNDED:
+            return math.inf
+        return math.nan if self.payload is None else self.payload
+
+
+@dataclass
+class Result:
+    """The snake's payload: the minimum over joints; the argmin is the weakest link."""
+
+    links: list[LinkResult]
+    method: str
+    time_s: float
+    name: str = ""
+
+    @property
+    def status(self) -> str:
+        """FAILED if any joint failed (then there is no snake payload), else SOLVED."""
+        return FAILED if any(l.status == FAILED for l in self.links) else SOLVED
+
+    @property
+    def bounded(self) -> bool:
+        return self.status == SOLVED and any(l.status != UNBOUNDED for l in self.links)
+
+    @property
+    def weakest(self) -> LinkResult | None:
+        if not self.bounded:
+            return None
+        return min(self.links, key=lambda l: (l.limit, l.link))
+
+    @property
+    def payload(self) -> float | None:
+        """Snake payload in N; None when unbounded or when a joint failed."""
+        w = self.weakest
+        return None if w is None else w.payload
+
+    @property
+    def weakest_link(self) -> int | None:
+        w = self.weakest
+        return None if w is None else w.link
+
+    @property
+    def binding(self) -> str | None:
+        w = self.weakest
+        return None if w is None else w.binding
+
+    @property
+    def per_link(self) -> list[float]:
+        return [l.limit for l in self.links]
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready summary (no NaN or inf: absent numbers are None)."""
+        links = []
+        for l in self.links:
+            d = asdict(l)
+            d.pop("extra")
+            d.update(l.extra)
+            links.append(d)
+        return {
+            "name": self.name,
+            "method": self.method,
+            "status": self.status,
+            "bounded": self.bounded,
+            "payload": self.payload,
+            "weakest_link": self.weakest_link,
+            "binding": self.binding,
+            "time_s": self.time_s,
+            "links": links,
+        }
+
+
+def link_result(link: int, payload: float, state: Any, robot: Any, wrench: Any, *,
+                status: str = SOLVED, **fields: Any) -> LinkResult:
+    """A :class:`LinkResult` for one joint from its contact ``state`` at the slip load.
+
+    ``wrench`` is that joint's :class:`JointWrench` (arrays (3,)); the binding constraint and
+    the paper's angles are computed here, the same way for every solver.
+    """
+    from .contact import binding_constraint, contact_angles, equilibrium_residual
+
+    F, M = wrench.at(payload)
+    alpha, beta, gamma = (_deg(a) for a in contact_angles(state, wrench.frame))
+    scale = float(wrench.scale(robot.contact_radius))
+    return LinkResult(
+        link=link, status=status, payload=float(payload),
+        binding=binding_constraint(state, robot, wrench.axis, scale),
+        F_N=float(state.normal_force), F_f=float(state.friction_force), M_t=float(state.torsion),
+        alpha_deg=alpha, beta_deg=beta, gamma_deg=gamma,
+        residual=float(equilibrium_residual(F, M, state, robot.contact_radius)),
+        **fields)
+
+
+def _deg(a: Any) -> float | None:
+    a = float(a)
+    return None if math.isnan(a) else math.degrees(a)

@@ -1,0 +1,105 @@
+"""Robot geometry and its defaults: the paper's prototype (MODEL.md §7).
+
+Values the paper does not give are marked *assumed* (MODEL.md §7): ``channel_length``,
+``ring_radius``, ``link_mass`` and, by consequence, ``com``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from . import _checks as check
+from .errors import ProblemError
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A HARP outer snake: ``links`` equal links joined by spherical friction joints.
+
+    All lengths in m, masses in kg, angles of the tendon pattern in degrees (the only
+    degree-valued field, hence the ``_deg`` suffix). ``com`` is each link's centre of mass in
+    its own body frame; ``None`` means ``[-L/2, 0, 0]``, halfway between the link's two
+    rotation centres (MODEL.md §3).
+    """
+
+    links: int = 20                      #: n (paper)
+    link_length: float = 8.5e-3          #: L, pitch between rotation centres (paper: 170 mm / 20)
+    tendon_radius: float = 4.95e-3       #: r, eq. (1) (paper)
+    channel_length: float = 6.0e-3       #: d, eq. (2) (assumed)
+    contact_radius: float = 6.35e-3      #: r_o, contact sphere, eq. (15) (paper)
+    ring_radius: float = 5.0e-3          #: r_c, contact ring, eq. (16) (assumed)
+    friction: float = 0.58               #: mu_f, calibrated (paper)
+    link_mass: float = 1.0e-3            #: m per link (assumed)
+    com: tuple[float, float, float] | None = None
+    tendon_angles_deg: tuple[float, ...] = (-90.0, 30.0, 150.0)   #: a_k, eq. (1)
+    _com: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
+        set_("links", check.integer(self.links, "robot.links", minimum=1))
+        for name in ("link_length", "tendon_radius", "channel_length", "contact_radius",
+                     "ring_radius", "friction"):
+            set_(name, check.number(getattr(self, name), f"robot.{name}", positive=True))
+        set_("link_mass", check.number(self.link_mass, "robot.link_mass", nonnegative=True))
+        if self.channel_length >= self.link_length:
+            raise ProblemError(
+                f"must be < link_length ({self.link_length:g} m), got {self.channel_length:g} m:"
+                " the free tendon segment between links would have no length",
+                key="robot.channel_length")
+        angles = check.numbers(self.tendon_angles_deg, "robot.tendon_angles_deg", min_length=3)
+        set_("tendon_angles_deg", angles)
+        wrapped = np.sort(np.mod(np.asarray(angles), 360.0))
+        if np.any(np.diff(wrapped) < 1e-9):
+            raise ProblemError("two tendons at the same angle", key="robot.tendon_angles_deg")
+        if self.com is not None:
+            set_("com", check.numbers(self.com, "robot.com", length=3))
+            set_("_com", np.array(self.com))
+        else:
+            set_("_com", np.array([-self.link_length / 2, 0.0, 0.0]))
+        self._com.setflags(write=False)
+
+    # -- derived quantities ------------------------------------------------------------
+    @property
+    def tendons(self) -> int:
+        """K, the number of tendons."""
+        return len(self.tendon_angles_deg)
+
+    @property
+    def torsion_friction(self) -> float:
+        """mu_m = mu_f * r_c, eq. (16), in m."""
+        return self.friction * self.ring_radius
+
+    @property
+    def tendon_angles(self) -> np.ndarray:
+        """a_k in rad, eq. (1)."""
+        return np.deg2rad(np.asarray(self.tendon_angles_deg))
+
+    @property
+    def center_of_mass(self) -> np.ndarray:
+        """Each link's centre of mass in its body frame, m."""
+        return self._com
+
+    @property
+    def length(self) -> float:
+        """n * L, the snake's length when straight."""
+        return self.links * self.link_length
+
+    # -- round trip -----------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The problem-file form (``robot:`` section); ``com`` only when set explicitly."""
+        out: dict[str, Any] = {}
+        for f in fields(self):
+            if not f.init:
+                continue
+            value = getattr(self, f.name)
+            if f.name == "com" and value is None:
+                continue
+            out[f.name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Any, key: str = "robot") -> "Robot":
+        allowed = [f.name for f in fields(cls) if f.init]
+        return cls(**check.mapping(data, key, allowed))

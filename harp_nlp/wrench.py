@@ -1,0 +1,100 @@
+"""The wrench on the distal sub-chain at each joint, eqs. (6)-(11) corrected (MODEL.md §3).
+
+Cutting the snake at joint i and keeping links i..n as one free body, the wrench about the
+rotation centre c = O_{i-1} is affine in the load magnitude F:
+
+    F_i(F) = F0_i + F F1_i,     M_i(F) = M0_i + F M1_i.
+
+Errata applied: tendons pull, tau = T (b - a)/|b - a| from the entry point a = p_{i,k} toward
+the exit point b = p'_{i-1,k} (the paper's (6), (8) have the sign reversed); gravity is summed
+over links i..n only (the paper's (9)-(11) sum over 1..n).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kinematics import link_frames, tendon_points, to_world
+from .robot import Robot
+
+
+@dataclass(frozen=True, eq=False)
+class JointWrench:
+    """F0, F1, M0, M1 of every joint, world frame, shape (..., n, 3); N and N m.
+
+    ``frame`` is the world rotation of link i-1, (..., n, 3, 3): the frame the paper's
+    contact angles alpha, beta, gamma are read in (eq. 12), and whose x-axis is the axis of
+    joint i's socket (the lift-off test, MODEL.md §4).
+    """
+
+    F0: np.ndarray
+    F1: np.ndarray
+    M0: np.ndarray
+    M1: np.ndarray
+    frame: np.ndarray
+
+    @property
+    def axis(self) -> np.ndarray:
+        """x-axis of link i-1, world frame, (..., n, 3)."""
+        return self.frame[..., :, 0]
+
+    def at(self, load: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """(F_i, M_i) at load magnitude ``load`` (broadcast against the joint axis)."""
+        load = np.asarray(load, dtype=float)[..., None]
+        return self.F0 + load * self.F1, self.M0 + load * self.M1
+
+    @property
+    def joints(self) -> int:
+        return self.F0.shape[-2]
+
+    def scale(self, contact_radius: float) -> np.ndarray:
+        """A force that sizes each joint's unloaded wrench: max(|F0|, |M0|/r_o), floor 1 uN."""
+        return np.maximum(np.maximum(np.linalg.norm(self.F0, axis=-1),
+                                     np.linalg.norm(self.M0, axis=-1) / contact_radius), 1e-6)
+
+    def joint(self, i: int) -> "JointWrench":
+        """Joint ``i`` (0-based) alone, batch axes kept: arrays (..., 3)."""
+        return JointWrench(self.F0[..., i, :], self.F1[..., i, :], self.M0[..., i, :],
+                           self.M1[..., i, :], self.frame[..., i, :, :])
+
+
+def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
+                   direction: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
+                   load_point: np.ndarray = (0.0, 0.0, 0.0)) -> JointWrench:
+    """The affine joint wrenches of MODEL.md §3, vectorised over leading batch axes.
+
+    phi, theta: (..., n) rad; tensions: (..., K) N; direction: (..., 3) unit vector, world;
+    gravity: (..., 3) m/s^2; load_point: (..., 3) m in the distal link's frame.
+    """
+    phi = np.asarray(phi, dtype=float)
+    tensions = np.asarray(tensions, dtype=float)
+    u = np.asarray(direction, dtype=float)[..., None, :]          # (..., 1, 3)
+    g = np.asarray(gravity, dtype=float)[..., None, :]
+    rot, org = link_frames(phi, theta, robot.link_length)          # (..., n+1, 3, 3), (..., n+1, 3)
+    n = phi.shape[-1]
+    centre = org[..., :-1, :]                                      # c_i = O_{i-1}, (..., n, 3)
+
+    entry, exit_ = tendon_points(robot)
+    a = to_world(rot[..., 1:, :, :], org[..., 1:, :], entry)       # p_{i,k}, (..., n, K, 3)
+    b = to_world(rot[..., :-1, :, :], org[..., :-1, :], exit_)     # p'_{i-1,k}
+    seg = b - a
+    tau = tensions[..., None, :, None] * seg / np.linalg.norm(seg, axis=-1, keepdims=True)
+    tendon_moment = np.cross(a - centre[..., None, :], tau).sum(axis=-2)
+
+    # gravity on links j = i..n: reverse cumulative sums of count and of com position
+    com = org[..., 1:, :] + np.einsum("...nij,j->...ni", rot[..., 1:, :, :], robot.center_of_mass)
+    count = np.arange(n, 0, -1, dtype=float)[:, None]             # n - i + 1
+    com_sum = np.flip(np.cumsum(np.flip(com, axis=-2), axis=-2), axis=-2)
+    weight = robot.link_mass * g
+
+    point = org[..., -1:, :] + np.einsum("...ij,...j->...i", rot[..., -1, :, :],
+                                         np.asarray(load_point, dtype=float))[..., None, :]
+    F1 = np.broadcast_to(u, centre.shape)
+    return JointWrench(
+        F0=tau.sum(axis=-2) + count * weight,
+        F1=F1,
+        M0=tendon_moment + np.cross(com_sum - count * centre, weight),
+        M1=np.cross(point - centre, F1),
+        frame=rot[..., :-1, :, :],
+    )
