@@ -47,8 +47,10 @@ def contact_state(F: np.ndarray, M: np.ndarray, contact_radius: float,
                   axis: np.ndarray | None = None) -> ContactState:
     """The unique compressive contact state that balances the wrench (F, M) (MODEL.md §4).
 
-    v = F_N^2 is the non-negative root of r_o^2 v^2 + (|M|^2 - r_o^2 |F|^2) v - (F.M)^2 = 0,
-    F_f = sqrt(|F|^2 - v), M_t = (F.M)/F_N, and
+    v = F_N^2 is the non-negative root of r_o^2 v^2 + (|M|^2 - r_o^2 |F|^2) v - (F.M)^2 = 0.
+    F_f^2 = |F|^2 - v is computed as the small root of its own quadratic,
+    r_o^2 w^2 - (r_o^2 |F|^2 + |M|^2) w + |F x M|^2 = 0, so that neither F_N nor F_f loses
+    digits to cancellation. M_t = (F.M)/F_N, and
 
         n = (r_o s F - M x F + (c/r_o) M) / (r_o |F|^2 + c^2/r_o),  s = -F_N, c = -M_t.
 
@@ -57,13 +59,14 @@ def contact_state(F: np.ndarray, M: np.ndarray, contact_radius: float,
     F, M = np.asarray(F, dtype=float), np.asarray(M, dtype=float)
     ro = contact_radius
     FF, MM, FM = _dot(F, F), _dot(M, M), _dot(F, M)
-    b, c0 = MM - ro**2 * FF, FM**2
-    root = np.sqrt(b**2 + 4 * ro**2 * c0)
+    FxM = np.cross(F, M)
+    b = MM - ro**2 * FF
+    D = np.sqrt(b**2 + 4 * ro**2 * FM**2)           # discriminant of both quadratics
     with np.errstate(divide="ignore", invalid="ignore"):
-        v = np.where(b >= 0, np.where(root > 0, 2 * c0 / (b + root), 0.0), (root - b) / (2 * ro**2))
-        v = np.clip(v, 0.0, FF)
-        FN = np.sqrt(v)
-        Ff = np.sqrt(np.maximum(FF - v, 0.0))
+        v = np.where(b >= 0, np.where(D > 0, 2 * FM**2 / (b + D), 0.0), (D - b) / (2 * ro**2))
+        w = np.where(D + MM + ro**2 * FF > 0, 2 * _dot(FxM, FxM) / (MM + ro**2 * FF + D), 0.0)
+        FN = np.sqrt(np.clip(v, 0.0, FF))
+        Ff = np.sqrt(np.clip(w, 0.0, FF))
         # M_t^2 + r_o^2 F_f^2 = |M|^2; the sign is that of F.M (F_N M_t = F.M)
         Mt = np.where(FN > 0, FM / np.where(FN > 0, FN, 1.0),
                       np.sqrt(np.maximum(MM - ro**2 * Ff**2, 0.0)))
