@@ -13,10 +13,14 @@ For joint i, with the affine wrench F_i = F0 + F F1, M_i = M0 + F M1 (MODEL.md �
               F_N >= 0,  0 <= F <= load_cap * scale
 
 The variables are singularity free (no angle chart; MODEL.md §4) and scaled: forces by the
-joint's wrench scale, lengths by r_o. The program is built once, with the wrench, mu_f, mu_m
-and the socket axis as its parameter vector, and re-solved for every joint, shape and
-tension. The initial guess is the closed-form contact state at F = 0 (MODEL.md §4), fixed and
-deterministic; there are no restarts. A joint that slips already at F = 0 has payload 0 and
+joint's wrench scale f_s, lengths by r_o. The contact equations are positively homogeneous in
+(wrench, contact forces), so dividing everything by 1 + F/f_s turns the wrench into the convex
+combination (1 - s) W0 + s W1 of the unloaded and the unit-load wrench, s = F/(F + f_s) in
+[0, 1): every variable stays of order one however large the load, and "unbounded" is s
+reaching the cap. The program is built once, with the wrench, mu_f, mu_m and the socket axis
+as its parameter vector, and re-solved for every joint, shape and tension. The initial guess
+is the closed-form contact state at F = 0 (MODEL.md §4), fixed and deterministic; there are no
+restarts. A joint that slips already at F = 0 has payload 0 and
 is not handed to IPOPT.
 
 The program maximises F over the feasible loads; the payload is defined by the first slip
@@ -44,17 +48,18 @@ N_INEQUALITIES = 4
 def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """The scaled per-joint NLP: (x, p, objective, constraints g).
 
-    x = [n (3), f_t (3), F_N, M_t, F]; p = [F0, F1, M0, M1 (3 each), mu_f, mu_m / r_o, axis (3)];
-    g = [8 equalities (= 0), 4 inequalities (>= 0)].
+    x = [n (3), f_t (3), F_N, M_t, s], contact forces divided by f_s (1 + F/f_s) and moments
+    also by r_o, s = F/(F + f_s); p = [F0/f_s, F1, M0/(f_s r_o), M1/r_o, mu_f, mu_m/r_o, axis];
+    g = [8 equalities (= 0), 4 inequalities (>= 0)]; the objective is -s.
     """
     x = ca.SX.sym("x", 9)
-    n, ft, FN, Mt, F = x[0:3], x[3:6], x[6], x[7], x[8]
+    n, ft, FN, Mt, s = x[0:3], x[3:6], x[6], x[7], x[8]
     p = ca.SX.sym("p", 17)
     F0, F1, M0, M1 = p[0:3], p[3:6], p[6:9], p[9:12]
     mu_f, mu_m, axis = p[12], p[13], p[14:17]
     g = ca.vertcat(
-        F0 + F * F1 + FN * n + ft,
-        M0 + F * M1 + ca.cross(n, ft) + Mt * n,
+        (1 - s) * F0 + s * F1 + FN * n + ft,
+        (1 - s) * M0 + s * M1 + ca.cross(n, ft) + Mt * n,
         ca.dot(n, n) - 1,
         ca.dot(n, ft),
         mu_f**2 * FN**2 - ca.dot(ft, ft),
@@ -62,7 +67,7 @@ def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
         mu_m * FN + Mt,
         ca.dot(n, axis),
     )
-    return x, p, -F, g
+    return x, p, -s, g
 
 
 class PayloadNLP:
@@ -101,17 +106,21 @@ class PayloadNLP:
         x0 = np.r_[start.normal, start.friction / scale, start.normal_force / scale,
                    start.torsion / (scale * ro), 0.0]
         cap = self.options.load_cap
+        s_cap = cap / (1.0 + cap)
         lbx = np.r_[np.full(6, -np.inf), 0.0, -np.inf, 0.0]
-        ubx = np.r_[np.full(8, np.inf), cap]
+        ubx = np.r_[np.full(8, np.inf), s_cap]
         sol = self.solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=self._lbg, ubg=self._ubg)
         stats = self.solver.stats()
         info = {"solver_status": stats["return_status"], "iterations": int(stats["iter_count"])}
         if not stats["success"]:
             return LinkResult(link=link, status=FAILED, **info)
         xs = np.asarray(sol["x"]).ravel()
-        if xs[8] >= cap * (1 - 1e-6):
+        s = xs[8]
+        if s >= s_cap * (1 - 1e-9):
             return LinkResult(link=link, status=UNBOUNDED, **info)
-        state = ContactState(normal_force=np.float64(xs[6] * scale), friction_force=np.float64(
-            np.linalg.norm(xs[3:6]) * scale), torsion=np.float64(xs[7] * scale * ro),
-            normal=xs[0:3], friction=xs[3:6] * scale)
-        return link_result(link, xs[8] * scale, state, robot, w, status=SOLVED, **info)
+        unscale = scale / (1.0 - s)                       # f_s (1 + F/f_s)
+        state = ContactState(normal_force=np.float64(xs[6] * unscale),
+                             friction_force=np.float64(np.linalg.norm(xs[3:6]) * unscale),
+                             torsion=np.float64(xs[7] * unscale * ro),
+                             normal=xs[0:3], friction=xs[3:6] * unscale)
+        return link_result(link, scale * s / (1.0 - s), state, robot, w, status=SOLVED, **info)
