@@ -4,8 +4,9 @@
 
 Every joint must come back from IPOPT with Solve_Succeeded (no restarts exist to hide a
 failure) and agree with the independent bisection on the closed-form margins to
-max(1e-6 N, 1e-9 * payload): 1e-6 N absolute is beyond double precision for the rare joint
-that holds several kN.
+max(1e-6 N, 1e-8 * payload). The relative part matters only for the rare joint that holds
+tens of kN (a load nearly along the axis): there the slip margin crosses zero so flatly
+(2.5e-7 N of margin per N of load, seen) that rounding alone moves the root by ~1e-4 N.
 """
 import sys
 import time
@@ -27,7 +28,7 @@ for k in range(count):
     diff = np.abs(np.subtract(a.per_link, b.per_link, where=np.isfinite(a.per_link),
                               out=np.zeros(len(a.links))))
     same_status = [l.status for l in a.links] == [l.status for l in b.links]
-    tol = np.maximum(1e-6, 1e-9 * np.nan_to_num(np.abs(b.per_link), posinf=0.0))
+    tol = np.maximum(1e-6, 1e-8 * np.nan_to_num(np.abs(b.per_link), posinf=0.0))
     good = (a.status == harp_nlp.SOLVED and same_status and np.all(diff <= tol)
             and all(l.solver_status == "Solve_Succeeded" for l in a.links if l.status == "solved"))
     ok += good

@@ -47,7 +47,7 @@ def test_random_feasible_scenarios_solve_without_restarts():
         a, b = solve(p, "nlp"), solve(p, "bisection")
         assert a.status == SOLVED, [l.solver_status for l in a.links]
         assert all(l.solver_status == "Solve_Succeeded" for l in a.links if l.status == SOLVED)
-        np.testing.assert_allclose(payloads(a), payloads(b), rtol=1e-9, atol=1e-6)
+        np.testing.assert_allclose(payloads(a), payloads(b), rtol=1e-8, atol=1e-6)
         assert [l.binding for l in a.links] == [l.binding for l in b.links]
 
 
