@@ -14,7 +14,7 @@ import numpy as np
 
 from .contact import contact_state, slip_margins
 from .options import Options
-from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_result
+from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from .robot import Robot
 from .wrench import JointWrench
 
@@ -56,19 +56,19 @@ class Bisection:
             lo, hi = np.where(good, mid, lo), np.where(good, hi, mid)
             steps += 1
 
-        out = []
-        for i in range(n):
-            w = wrench.joint(i)
-            if first_bad[i] < 0:
-                out.append(LinkResult(link=i + 1, status=UNBOUNDED, solver_status="bisection"))
-                continue
-            load = lo[i]
-            F, M = w.at(load)
+        out = {i + 1: LinkResult(link=i + 1, status=UNBOUNDED, solver_status="bisection")
+               for i in np.flatnonzero(first_bad < 0)}
+        found = np.flatnonzero(first_bad >= 0)
+        if found.size:
+            w = wrench.take(found)
+            F, M = w.at(lo[found])
             state = contact_state(F, M, ro, w.axis)
-            status = SLIPS_UNLOADED if first_bad[i] == 0 else SOLVED
-            out.append(link_result(i + 1, load, state, robot, w, status=status,
-                                   solver_status="bisection", iterations=steps))
-        return out
+            statuses = np.where(first_bad[found] == 0, SLIPS_UNLOADED, SOLVED)
+            for r in link_results(found + 1, lo[found], state, robot, w, list(statuses),
+                                  solver_status=["bisection"] * found.size,
+                                  iterations=[steps] * found.size):
+                out[r.link] = r
+        return [out[i + 1] for i in range(n)]
 
 
 def _expand(w: JointWrench) -> JointWrench:

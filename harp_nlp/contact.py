@@ -120,17 +120,16 @@ def slip_margins(state: ContactState, robot: Robot, axis: np.ndarray) -> SlipMar
 
 
 def binding_constraint(state: ContactState, robot: Robot, axis: np.ndarray,
-                       scale: float, tol: float = 1e-6) -> str:
-    """Which condition is critical in a single joint's ``state`` at its slip load.
+                       scale: np.ndarray | float, tol: float = 1e-6) -> np.ndarray:
+    """Which condition is critical in ``state`` at the slip load (array of names).
 
-    Lift-off when the normal force has vanished (F_N <= tol * scale, ``scale`` a force of the
-    problem such as |F0|) or n has reached the socket's rim; otherwise the smaller of the
-    force and torsion margins.
+    Lift-off where the normal force has vanished (F_N <= tol * scale, ``scale`` a force of the
+    problem such as :meth:`JointWrench.scale`) or n has reached the socket's rim; elsewhere the
+    smaller of the force and torsion margins.
     """
     m = slip_margins(state, robot, axis)
-    if float(state.normal_force) <= tol * scale or float(m.lift_off) <= tol:
-        return LIFT_OFF
-    return FORCE_SLIP if float(m.force) <= float(m.torsion) else TORSION_SLIP
+    lifted = (state.normal_force <= tol * np.asarray(scale)) | (m.lift_off <= tol)
+    return np.where(lifted, LIFT_OFF, np.where(m.force <= m.torsion, FORCE_SLIP, TORSION_SLIP))
 
 
 def contact_angles(state: ContactState, frame: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

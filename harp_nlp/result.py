@@ -109,27 +109,34 @@ class Result:
         }
 
 
-def link_result(link: int, payload: float, state: Any, robot: Any, wrench: Any, *,
-                status: str = SOLVED, **fields: Any) -> LinkResult:
-    """A :class:`LinkResult` for one joint from its contact ``state`` at the slip load.
+def link_results(links: Any, payloads: Any, state: Any, robot: Any, wrench: Any,
+                 statuses: Any, **fields: Any) -> list[LinkResult]:
+    """:class:`LinkResult` records for several joints from their contact ``state`` at the slip
+    load, all arrays over those joints (``wrench`` their :class:`JointWrench`, arrays (m, 3)).
 
-    ``wrench`` is that joint's :class:`JointWrench` (arrays (3,)); the binding constraint and
-    the paper's angles are computed here, the same way for every solver.
+    The binding constraint, the paper's angles and the equilibrium residual are computed here,
+    vectorised and the same way for every solver. ``fields`` are per-joint sequences.
     """
+    import numpy as np
+
     from .contact import binding_constraint, contact_angles, equilibrium_residual
 
-    F, M = wrench.at(payload)
-    alpha, beta, gamma = (_deg(a) for a in contact_angles(state, wrench.frame))
-    scale = float(wrench.scale(robot.contact_radius))
-    return LinkResult(
-        link=link, status=status, payload=float(payload),
-        binding=binding_constraint(state, robot, wrench.axis, scale),
-        F_N=float(state.normal_force), F_f=float(state.friction_force), M_t=float(state.torsion),
-        alpha_deg=alpha, beta_deg=beta, gamma_deg=gamma,
-        residual=float(equilibrium_residual(F, M, state, robot.contact_radius)),
-        **fields)
+    payloads = np.asarray(payloads, dtype=float)
+    F, M = wrench.at(payloads)
+    angles = [np.degrees(a) for a in contact_angles(state, wrench.frame)]
+    binding = binding_constraint(state, robot, wrench.axis, wrench.scale(robot.contact_radius))
+    residual = equilibrium_residual(F, M, state, robot.contact_radius)
+    out = []
+    for j, link in enumerate(links):
+        a, b, g = (_opt(x[j]) for x in angles)
+        out.append(LinkResult(
+            link=int(link), status=str(statuses[j]), payload=float(payloads[j]), binding=str(binding[j]),
+            F_N=float(state.normal_force[j]), F_f=float(state.friction_force[j]),
+            M_t=float(state.torsion[j]), alpha_deg=a, beta_deg=b, gamma_deg=g,
+            residual=float(residual[j]), **{k: v[j] for k, v in fields.items()}))
+    return out
 
 
-def _deg(a: Any) -> float | None:
-    a = float(a)
-    return None if math.isnan(a) else math.degrees(a)
+def _opt(x: Any) -> float | None:
+    x = float(x)
+    return None if math.isnan(x) else x

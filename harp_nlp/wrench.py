@@ -53,6 +53,11 @@ class JointWrench:
         return np.maximum(np.maximum(np.linalg.norm(self.F0, axis=-1),
                                      np.linalg.norm(self.M0, axis=-1) / contact_radius), 1e-6)
 
+    def take(self, joints: np.ndarray) -> "JointWrench":
+        """The joints at 0-based indices ``joints`` along the joint axis."""
+        return JointWrench(*(np.take(a, joints, axis=a.ndim - (3 if a is self.frame else 2))
+                             for a in (self.F0, self.F1, self.M0, self.M1, self.frame)))
+
     def joint(self, i: int) -> "JointWrench":
         """Joint ``i`` (0-based) alone, batch axes kept: arrays (..., 3)."""
         return JointWrench(self.F0[..., i, :], self.F1[..., i, :], self.M0[..., i, :],
