@@ -7,6 +7,7 @@
 The model is MODEL.md (Cai, Orekhov, Choset, statics of HARP with link-to-link friction).
 """
 from . import shapes
+from .closed_form import payload_batch
 from .contact import BINDINGS, FORCE_SLIP, LIFT_OFF, TORSION_SLIP, ContactState, contact_state
 from .errors import HarpError, ProblemError, SolverError
 from .options import Options
@@ -23,5 +24,5 @@ __all__ = [
     "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
     "STATUSES", "TORSION_SLIP", "UNBOUNDED", "ContactState", "HarpError", "JointWrench",
     "LinkResult", "Options", "Problem", "ProblemError", "Result", "Robot", "Shape",
-    "SolverError", "contact_state", "joint_wrenches", "load_problem", "shapes", "solve", "solver",
+    "SolverError", "contact_state", "joint_wrenches", "payload_batch", "load_problem", "shapes", "solve", "solver",
 ]

@@ -159,4 +159,4 @@ def contact_angles(state: ContactState, frame: np.ndarray) -> tuple[np.ndarray, 
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.einsum("...i,...i->...", a, b)
+    return (a * b).sum(axis=-1)

@@ -52,7 +52,7 @@ def link_frames(phi: np.ndarray, theta: np.ndarray, link_length: float
 
 def to_world(rotations: np.ndarray, origins: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Body-frame ``points`` (P, 3) of every frame in world coordinates: (..., m, P, 3)."""
-    return origins[..., :, None, :] + np.einsum("...mij,pj->...mpi", rotations, points)
+    return origins[..., :, None, :] + np.swapaxes(rotations @ points.T, -1, -2)
 
 
 def tendon_points(robot: Robot) -> tuple[np.ndarray, np.ndarray]:

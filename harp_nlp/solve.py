@@ -8,6 +8,7 @@ import time
 from typing import Protocol
 
 from .bisection import Bisection
+from .closed_form import ClosedForm
 from .nlp import PayloadNLP
 from .options import Options
 from .problem import Problem
@@ -25,6 +26,7 @@ class Solver(Protocol):
 #: Method name -> solver factory (options -> solver). Built solvers are cached by the factory.
 METHODS = {
     "nlp": PayloadNLP.shared,
+    "closed-form": ClosedForm,
     "bisection": Bisection,
 }
 

@@ -88,13 +88,12 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     tendon_moment = np.cross(a - centre[..., None, :], tau).sum(axis=-2)
 
     # gravity on links j = i..n: reverse cumulative sums of count and of com position
-    com = org[..., 1:, :] + np.einsum("...nij,j->...ni", rot[..., 1:, :, :], robot.center_of_mass)
+    com = org[..., 1:, :] + rot[..., 1:, :, :] @ robot.center_of_mass
     count = np.arange(n, 0, -1, dtype=float)[:, None]             # n - i + 1
     com_sum = np.flip(np.cumsum(np.flip(com, axis=-2), axis=-2), axis=-2)
     weight = robot.link_mass * g
 
-    point = org[..., -1:, :] + np.einsum("...ij,...j->...i", rot[..., -1, :, :],
-                                         np.asarray(load_point, dtype=float))[..., None, :]
+    point = org[..., -1:, :] + (rot[..., -1:, :, :] @ np.asarray(load_point, dtype=float)[..., None, :, None])[..., 0]
     F1 = np.broadcast_to(u, centre.shape)
     return JointWrench(
         F0=tau.sum(axis=-2) + count * weight,

@@ -1,0 +1,350 @@
+"""Exact payload from the closed-form contact solution (MODEL.md §4 "Closed form", §5).
+
+With t = F / f_s (f_s the joint's wrench scale) and moments in units of f_s r_o, the squared
+norms and the dot product of the joint wrench are polynomials in t:
+FF = |F|^2, MM = |M|^2 (quadratic), FM = F.M (quadratic; linear for a point load). The
+no-slip conditions are exactly polynomial sign conditions:
+
+    force slip     F_f <= mu_f F_N   <=>  P_f = mu^2 FF^2 - (1 + mu^2) MM FF + (1 + mu^2)^2 FM^2 >= 0
+    torsion slip   |M_t| <= mu_m F_N <=>  P_t = FF - MM + (mu_m - 1/mu_m) |FM| >= 0
+                                            (a quadratic on each side of FM = 0)
+
+(from q(v) = v^2 + (MM - FF) v - FM^2, whose positive root is F_N^2, evaluated at the
+boundary values of v; r_o = 1 in these units). Between consecutive real roots of P_f, of P_t
+on both sides, of FM, and the point where the transmitted force is smallest (where a pulled
+joint opens), every sign is constant; so the payload is the first candidate after which the
+joint fails, found by testing one point inside each interval. The quartic's roots are the
+eigenvalues of its companion matrices, batched; every root is polished by Newton steps.
+
+Lift-off through the rim of the socket (n . x_{i-1} crossing 0 with F_N > 0, x_{i-1} = e):
+squaring n . e = 0 and reducing it modulo q(v) gives a polynomial of degree 8 in t,
+
+    R = FM^2 S^2 + (MM - FF) S B - B^2,   S = Fe^2 + Me^2,   B = X^2 + Fe^2 (MM - FF) - 2 Fe FM Me
+
+(Fe = F.e, Me = M.e, X = (M x F).e), whose real roots are more candidates (squaring adds
+spurious ones; the interval test makes them harmless). A rim crossing before force slip needs
+|F.e| <= F_f <= mu |F| / sqrt(1 + mu^2), i.e. mu^2 FF - (1 + mu^2) Fe^2 >= 0 somewhere before
+the first slip: only joints where that quadratic is non-negative pay for the octic.
+
+Everything is vectorised over any number of joints and problems.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .contact import contact_state, slip_margins
+from .options import Options
+from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
+from .robot import Robot
+from .wrench import JointWrench
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return (a * b).sum(axis=-1)
+
+
+def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Product of polynomials with ascending coefficients along the last axis."""
+    out = np.zeros(np.broadcast_shapes(a.shape[:-1], b.shape[:-1]) + (a.shape[-1] + b.shape[-1] - 1,))
+    for k in range(a.shape[-1]):
+        out[..., k:k + b.shape[-1]] += a[..., k:k + 1] * b
+    return out
+
+
+def _pval(c: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Horner evaluation; c (..., d+1) ascending, t broadcast against c[..., 0]."""
+    out = np.zeros(np.broadcast_shapes(c.shape[:-1], np.shape(t)))
+    for k in range(c.shape[-1] - 1, -1, -1):
+        out = out * t + c[..., k]
+    return out
+
+
+def _pder(c: np.ndarray) -> np.ndarray:
+    return c[..., 1:] * np.arange(1, c.shape[-1])
+
+
+def _quadratic_roots(c: np.ndarray) -> np.ndarray:
+    """Real roots of c0 + c1 t + c2 t^2 (NaN where none), stable; (..., 2)."""
+    c0, c1, c2 = c[..., 0], c[..., 1], c[..., 2]
+    disc = c1**2 - 4 * c0 * c2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = -0.5 * (c1 + np.copysign(np.sqrt(disc), c1))
+        r = np.stack([q / c2, c0 / q], axis=-1)
+        linear = np.abs(c2) <= 1e-14 * (np.abs(c0) + np.abs(c1))
+        r = np.where(linear[..., None], np.stack([-c0 / c1, np.full_like(c0, np.nan)], -1), r)
+    return np.where((disc >= 0)[..., None] | linear[..., None], r, np.nan)
+
+
+def _roots(c: np.ndarray) -> np.ndarray:
+    """Real roots of polynomials of degree d (ascending coefficients), NaN for complex; (..., d).
+
+    Eigenvalues of the batched companion matrices. A vanishing leading coefficient is replaced
+    by a tiny one: the root it adds lies beyond any load cap.
+    """
+    d = c.shape[-1] - 1
+    scale = np.abs(c).max(axis=-1, keepdims=True)
+    c = c / np.where(scale > 0, scale, 1.0)
+    lead = c[..., d]
+    lead = np.where(np.abs(lead) < 1e-13, np.copysign(1e-13, lead), lead)
+    comp = np.zeros(c.shape[:-1] + (d, d))
+    comp[..., 1:, :-1] = np.eye(d - 1)
+    comp[..., :, -1] = -c[..., :d] / lead[..., None]
+    z = np.linalg.eigvals(comp)
+    real = np.abs(z.imag) <= 1e-7 * (1.0 + np.abs(z.real))
+    return np.where(real, z.real, np.nan)
+
+
+def _quartic_roots(c: np.ndarray) -> np.ndarray:
+    """Roots of quartics (ascending coefficients) by Ferrari's method, vectorised; (..., 4).
+
+    Complex roots whose imaginary part is small (|Im| <= 1e-4 (1 + |Re|)) are returned as real:
+    a spurious candidate only adds an interval to test, a missed one could hide a slip window.
+    Quartics whose leading coefficient is small (< 1e-2 of the largest) go to the companion
+    solver: with widely spread roots Ferrari loses the small ones.
+    """
+    scale = np.abs(c).max(axis=-1, keepdims=True)
+    c = c / np.where(scale > 0, scale, 1.0)
+    degenerate = np.abs(c[..., 4]) < 1e-2          # widely spread roots: Ferrari loses digits
+    with np.errstate(all="ignore"):
+        c = c.astype(complex)
+        a, b, cc, d = (c[..., k] / c[..., 4] for k in (3, 2, 1, 0))
+        p = b - 3 * a**2 / 8
+        q = cc - a * b / 2 + a**3 / 8
+        r = d - a * cc / 4 + a**2 * b / 16 - 3 * a**4 / 256
+        # resolvent cubic m^3 + p m^2 + (p^2/4 - r) m - q^2/8 = 0: take its largest root
+        A, B, C = p, p**2 / 4 - r, -(q**2) / 8
+        P, Q = B - A**2 / 3, 2 * A**3 / 27 - A * B / 3 + C
+        root = np.sqrt(Q**2 / 4 + P**3 / 27)
+        u3 = np.where(np.abs(-Q / 2 + root) >= np.abs(-Q / 2 - root), -Q / 2 + root, -Q / 2 - root)
+        u = u3 ** (1 / 3)
+        omega = np.exp(2j * np.pi / 3 * np.arange(3))
+        uk = u[..., None] * omega
+        m = np.where(np.abs(uk) > 0, uk - P[..., None] / (3 * uk), 0) - A[..., None] / 3
+        m = np.take_along_axis(m, np.argmax(np.abs(m), axis=-1)[..., None], -1)[..., 0]
+        s = np.sqrt(2 * m)
+        t1 = np.sqrt(-2 * p - 2 * m - 2 * q / s)
+        t2 = np.sqrt(-2 * p - 2 * m + 2 * q / s)
+        y = np.stack([(s + t1) / 2, (s - t1) / 2, (-s + t2) / 2, (-s - t2) / 2], axis=-1)
+        # q = 0 and m = 0: a biquadratic, y^2 = (-p +- sqrt(p^2 - 4 r)) / 2
+        y2 = (-p[..., None] + np.array([1, -1]) * np.sqrt(p**2 - 4 * r)[..., None]) / 2
+        bi = np.concatenate([np.sqrt(y2), -np.sqrt(y2)], axis=-1)
+        y = np.where((np.abs(s) < 1e-12)[..., None], bi, y)
+        z = y - a[..., None] / 4
+    real = np.isfinite(z) & (np.abs(z.imag) <= 1e-4 * (1.0 + np.abs(z.real)))
+    out = np.where(real, z.real, np.nan)
+    if degenerate.any():
+        out[degenerate] = _roots(c[degenerate].real)
+    return out
+
+
+def _polish(c: np.ndarray, roots: np.ndarray, value=None, steps: int = 3) -> np.ndarray:
+    """Newton steps on the roots of c; ``value(t)`` evaluates the polynomial more accurately
+    than its expanded coefficients do (from the low-degree pieces it is built of)."""
+    d = _pder(c)
+    for _ in range(steps):
+        f = _pval(c[..., None, :], roots) if value is None else value(roots)
+        df = _pval(d[..., None, :], roots)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(df != 0, f / df, 0.0)
+        roots = np.where(np.abs(step) < 0.1 * (1 + np.abs(roots)), roots - step, roots)
+    return roots
+
+
+class Polynomials:
+    """The margin polynomials of many joints, in the scaled load t = F / f_s."""
+
+    def __init__(self, w: JointWrench, robot: Robot):
+        ro = robot.contact_radius
+        self.scale = w.scale(ro)
+        f = self.scale[..., None]
+        F0, F1, M0, M1 = w.F0 / f, w.F1, w.M0 / (f * ro), w.M1 / ro
+        quad = lambda a, b: np.stack([_dot(a[0], b[0]), _dot(a[0], b[1]) + _dot(a[1], b[0]),  # noqa: E731
+                                      _dot(a[1], b[1])], axis=-1)
+        self.FF = quad((F0, F1), (F0, F1))
+        self.MM = quad((M0, M1), (M0, M1))
+        self.FM = quad((F0, F1), (M0, M1))
+        mu, mum = robot.friction, robot.torsion_friction / ro
+        self.mu = mu
+        self.force = self._force(self.FF, self.MM, self.FM, _pmul)
+        self.kappa = kappa = mum - 1.0 / mum
+        self.torsion_pos = self.FF - self.MM + kappa * self.FM      # where FM >= 0
+        self.torsion_neg = self.FF - self.MM - kappa * self.FM      # where FM < 0
+        self.F0F1, self.F1F1 = _dot(F0, F1), _dot(F1, F1)
+        e = w.axis
+        self.Fe = np.stack([_dot(F0, e), _dot(F1, e)], axis=-1)
+        self.Me = np.stack([_dot(M0, e), _dot(M1, e)], axis=-1)
+        self.X = np.stack([_dot(np.cross(M0, F0), e),
+                           _dot(np.cross(M0, F1) + np.cross(M1, F0), e),
+                           _dot(np.cross(M1, F1), e)], axis=-1)
+        self.near_rim = mu**2 * self.FF - (1 + mu**2) * _pmul(self.Fe, self.Fe)
+
+    def _force(self, FF, MM, FM, mul):
+        mu = self.mu
+        return mu**2 * mul(FF, FF) - (1 + mu**2) * mul(MM, FF) + (1 + mu**2) ** 2 * mul(FM, FM)
+
+    def _rim(self, FF, MM, FM, Fe, Me, X, mul):
+        S = mul(Fe, Fe) + mul(Me, Me)
+        B = mul(X, X) + mul(mul(Fe, Fe), MM - FF) - 2 * mul(mul(Fe, FM), Me)
+        return mul(mul(FM, FM), mul(S, S)) + mul(mul(MM - FF, S), B) - mul(B, B)
+
+    def take(self, where: np.ndarray) -> "Polynomials":
+        """The joints selected by the boolean mask ``where`` (flattened)."""
+        out = object.__new__(Polynomials)
+        for k, v in vars(self).items():
+            out.__dict__[k] = v[where] if isinstance(v, np.ndarray) else v
+        return out
+
+    def rim(self, t: np.ndarray | None = None) -> np.ndarray:
+        """The degree-8 polynomial R whose real roots include every rim crossing: its
+        coefficients, or (``t`` given, (..., k)) its values computed from the pieces."""
+        pieces = [getattr(self, k) for k in ("FF", "MM", "FM", "Fe", "Me", "X")]
+        if t is None:
+            return self._rim(*pieces, _pmul)
+        return self._rim(*(_pval(c[..., None, :], t) for c in pieces), np.multiply)
+
+    def force_value(self, t: np.ndarray) -> np.ndarray:
+        """P_f at t (..., k), from the quadratics."""
+        FF, MM, FM = (_pval(a[..., None, :], t) for a in (self.FF, self.MM, self.FM))
+        return self._force(FF, MM, FM, np.multiply)
+
+    def holds(self, t: np.ndarray) -> np.ndarray:
+        """Whether each joint holds at scaled loads t (..., k): the polynomial form of
+        :meth:`SlipMargins.holds` (force, torsion, and n . e > 0 through the sign of
+        h = -v Fe - F_N X - FM Me = F_N (n . e) |den|)."""
+        FF, MM, FM, Fe, Me, X = (_pval(getattr(self, k)[..., None, :], t)
+                                 for k in ("FF", "MM", "FM", "Fe", "Me", "X"))
+        b = MM - FF
+        D = np.sqrt(b**2 + 4 * FM**2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            v = np.clip(np.where(b >= 0, np.where(D > 0, 2 * FM**2 / (b + D), 0.0), (D - b) / 2), 0, FF)
+        force = self._force(FF, MM, FM, np.multiply) >= 0
+        torsion = FF - MM + self.kappa * np.abs(FM) >= 0
+        lift = -v * Fe - np.sqrt(v) * X - FM * Me > 0
+        return force & torsion & lift & (v > 0)
+
+    def may_reach_rim(self, t: np.ndarray) -> np.ndarray:
+        """Whether mu^2 FF - (1 + mu^2) Fe^2 >= 0 somewhere on [0, t] (a quadratic's maximum)."""
+        c0, c1, c2 = (self.near_rim[..., k] for k in range(3))
+        t = np.where(np.isfinite(t), t, 0.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            vertex = np.where(c2 < 0, np.clip(-c1 / (2 * c2), 0.0, t), 0.0)
+        return np.maximum.reduce([_pval(self.near_rim, x) for x in (np.zeros_like(t), t, vertex)]) >= 0
+
+    def candidates(self, cap: float) -> np.ndarray:
+        """Sorted candidate loads t in (0, cap] (all but the rim's), padded with cap; (..., 12)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            smallest_force = -self.F0F1 / self.F1F1
+        parts = [_polish(self.force, _quartic_roots(self.force), self.force_value),
+                 _quadratic_roots(self.torsion_pos), _quadratic_roots(self.torsion_neg),
+                 _quadratic_roots(self.FM), smallest_force[..., None],
+                 np.full(self.scale.shape + (1,), cap)]
+        c = np.concatenate(parts, axis=-1)
+        c = np.where((c > 0) & (c <= cap), c, cap)
+        return np.sort(c, axis=-1)
+
+
+def _holds(w: JointWrench, robot: Robot, load: np.ndarray) -> np.ndarray:
+    """Whether the joints of ``w`` hold at ``load`` (broadcast against the joints)."""
+    F, M = w.at(load)
+    axis = np.broadcast_to(w.axis, F.shape)
+    return slip_margins(contact_state(F, M, robot.contact_radius, axis), robot, axis).holds()
+
+
+def _first_failure(poly: Polynomials, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The first failing interval [lo, hi] between sorted candidates (scaled loads).
+
+    The joint holds up to ``lo`` and fails inside (lo, hi); both are inf where it never fails.
+    """
+    lo = np.concatenate([np.zeros(cand.shape[:-1] + (1,)), cand[..., :-1]], axis=-1)
+    ok = poly.holds(0.5 * (lo + cand)) | (lo >= cand)                     # empty intervals hold
+    first = np.argmin(ok, axis=-1)[..., None]
+    never = ok.all(axis=-1)
+    return (np.where(never, np.inf, np.take_along_axis(lo, first, -1)[..., 0]),
+            np.where(never, np.inf, np.take_along_axis(cand, first, -1)[..., 0]))
+
+
+def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Payload (N) of every joint in ``w`` (arrays (..., 3)) and whether it holds unloaded.
+
+    Unbounded joints (no slip up to ``options.load_cap * f_s``) get inf.
+    """
+    poly = Polynomials(w, robot)
+    cap = options.load_cap
+    t, hi = _first_failure(poly, poly.candidates(cap))
+    near = poly.may_reach_rim(np.minimum(hi, cap))
+    if near.any():                                           # add the rim crossings there
+        sub = poly.take(near)
+        R = sub.rim()
+        roots = _polish(R, _roots(R), sub.rim)
+        cand = np.sort(np.concatenate([sub.candidates(cap),
+                                       np.where((roots > 0) & (roots <= cap), roots, cap)], -1), -1)
+        t[near] = _first_failure(sub, cand)[0]
+    ok0 = _holds(w, robot, np.zeros(poly.scale.shape))
+    return np.where(ok0, t * poly.scale, 0.0), ok0
+
+
+class ClosedForm:
+    """The closed-form solver (``method="closed-form"``)."""
+
+    method = "closed-form"
+
+    def __init__(self, options: Options = Options()):
+        self.options = options
+
+    def solve(self, wrench: JointWrench, robot: Robot) -> list[LinkResult]:
+        payload, ok0 = first_slip(wrench, robot, self.options)
+        out = {i + 1: LinkResult(link=i + 1, status=UNBOUNDED, solver_status="closed form")
+               for i in np.flatnonzero(np.isinf(payload))}
+        found = np.flatnonzero(np.isfinite(payload))
+        if found.size:
+            w = wrench.take(found)
+            F, M = w.at(payload[found])
+            state = contact_state(F, M, robot.contact_radius, w.axis)
+            statuses = [SOLVED if ok0[i] else SLIPS_UNLOADED for i in found]
+            for r in link_results(found + 1, payload[found], state, robot, w, statuses,
+                                  solver_status=["closed form"] * found.size):
+                out[r.link] = r
+        return [out[i + 1] for i in range(wrench.joints)]
+
+
+def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
+                  directions: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
+                  load_point: np.ndarray = (0.0, 0.0, 0.0), options: Options = Options(),
+                  chunk: int = 256) -> dict[str, np.ndarray]:
+    """Closed-form payloads of B problems that share ``robot``, with no loop over problems
+    or joints (only over chunks of ``chunk`` problems, which bound the memory).
+
+    phi, theta: (B, n) rad; tensions: (B, K) N; directions: (B, 3) (normalised here);
+    gravity, load_point: (3,) or (B, 3). Returns arrays ``payload`` (B,) N, ``weakest_link``
+    (B,) 1-based, ``per_link`` (B, n) N and ``binding`` (B,) names. Unbounded payloads are
+    ``inf`` (weakest_link 0, binding ""); a joint that slips unloaded has payload 0.
+    """
+    from .contact import binding_constraint
+    from .wrench import joint_wrenches
+
+    phi = np.atleast_2d(np.asarray(phi, dtype=float))
+    B, n = phi.shape
+    u = np.asarray(directions, dtype=float).reshape(-1, 3)
+    u = np.broadcast_to(u / np.linalg.norm(u, axis=-1, keepdims=True), (B, 3))
+    per = lambda a: np.broadcast_to(np.asarray(a, dtype=float), (B,) + np.shape(a)[-1:])  # noqa: E731
+    theta, tensions, gravity, load_point = (np.broadcast_to(np.asarray(theta, dtype=float), (B, n)),
+                                            per(tensions), per(gravity), per(load_point))
+    per_link = np.empty((B, n))
+    binding = np.full(B, "", dtype=object)
+    for s in range(0, B, chunk):
+        sl = slice(s, s + chunk)
+        w = joint_wrenches(robot, phi[sl], theta[sl], tensions[sl], u[sl], gravity[sl], load_point[sl])
+        per_link[sl], _ = first_slip(w, robot, options)
+        weakest = np.argmin(per_link[sl], axis=1)
+        bounded = np.isfinite(per_link[sl][np.arange(weakest.size), weakest])
+        if bounded.any():
+            rows = np.flatnonzero(bounded)
+            wj = JointWrench(*(a[rows, weakest[rows]] for a in (w.F0, w.F1, w.M0, w.M1, w.frame)))
+            load = per_link[sl][rows, weakest[rows]]
+            F, M = wj.at(load)
+            state = contact_state(F, M, robot.contact_radius, wj.axis)
+            binding[s + rows] = binding_constraint(state, robot, wj.axis, wj.scale(robot.contact_radius))
+    payload = per_link.min(axis=1)
+    weakest_link = np.where(np.isfinite(payload), np.argmin(per_link, axis=1) + 1, 0)
+    return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link,
+            "binding": binding.astype(str)}
