@@ -10,6 +10,7 @@ from typing import Protocol
 from .bisection import Bisection
 from .closed_form import ClosedForm
 from .nlp import PayloadNLP
+from .sweep import Sweep
 from .options import Options
 from .problem import Problem
 from .result import LinkResult, Result
@@ -28,6 +29,7 @@ METHODS = {
     "nlp": PayloadNLP.shared,
     "closed-form": ClosedForm,
     "bisection": Bisection,
+    "sweep": Sweep,
 }
 
 
