@@ -14,6 +14,7 @@ from .options import Options
 from .problem import Problem, load_problem
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, STATUSES, UNBOUNDED, LinkResult, Result
 from .robot import Robot
+from .sensitivity import Sensitivity, sensitivities
 from .shapes import Shape
 from .solve import METHODS, solve, solver
 from .wrench import JointWrench, joint_wrenches
@@ -23,6 +24,6 @@ __version__ = "0.1.0"
 __all__ = [
     "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
     "STATUSES", "TORSION_SLIP", "UNBOUNDED", "ContactState", "HarpError", "JointWrench",
-    "LinkResult", "Options", "Problem", "ProblemError", "Result", "Robot", "Shape",
-    "SolverError", "contact_state", "joint_wrenches", "payload_batch", "load_problem", "shapes", "solve", "solver",
+    "LinkResult", "Options", "Problem", "ProblemError", "Result", "Robot", "Sensitivity", "Shape",
+    "SolverError", "contact_state", "joint_wrenches", "payload_batch", "load_problem", "sensitivities", "shapes", "solve", "solver",
 ]

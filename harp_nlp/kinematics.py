@@ -1,5 +1,7 @@
 """Forward kinematics, eqs. (1)-(5) (MODEL.md §2), vectorised over any leading batch axes.
 
+Every operation is analytic, so complex angles give complex-step derivatives.
+
 Link 0 is the base and its frame the world frame; joint i rotates link i about the origin
 O_{i-1} of link i-1.
 """
@@ -10,16 +12,22 @@ import numpy as np
 from .robot import Robot
 
 
+def _real_or_complex(a: np.ndarray) -> np.ndarray:
+    """Float (or complex, for complex-step derivatives) array of ``a``."""
+    a = np.asarray(a)
+    return a.astype(np.result_type(a, float), copy=False)
+
+
 def rot_x(a: np.ndarray) -> np.ndarray:
     """Rx(a), shape (..., 3, 3)."""
-    a = np.asarray(a, dtype=float)
+    a = _real_or_complex(a)
     c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
     return np.stack([o, z, z, z, c, -s, z, s, c], axis=-1).reshape(a.shape + (3, 3))
 
 
 def rot_y(a: np.ndarray) -> np.ndarray:
     """Ry(a), shape (..., 3, 3)."""
-    a = np.asarray(a, dtype=float)
+    a = _real_or_complex(a)
     c, s, o, z = np.cos(a), np.sin(a), np.ones_like(a), np.zeros_like(a)
     return np.stack([c, z, s, z, o, z, -s, z, c], axis=-1).reshape(a.shape + (3, 3))
 

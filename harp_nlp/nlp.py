@@ -42,6 +42,7 @@ import casadi as ca
 import numpy as np
 
 from .contact import ContactState, contact_state, slip_margins
+from .errors import SolverError
 from .options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from .robot import Robot
@@ -160,6 +161,23 @@ class PayloadNLP:
         r = self.solve(one, robot)[0]
         r.link = link
         return r
+
+    def gradient(self, w: JointWrench, robot: Robot) -> tuple[float, np.ndarray, float]:
+        """Payload of one joint (wrench arrays (3,)) and its derivatives from the NLP's
+        parametric sensitivity ``lam_p`` (envelope theorem; CasADi's ``lam_p`` is minus the
+        gradient of the optimal objective, here -s*, so ds*/dp = lam_p):
+        (payload, dF*/d[F0, F1, M0, M1, x_{i-1}] (15,), dF*/dmu_f)."""
+        one = JointWrench(w.F0[None], w.F1[None], w.M0[None], w.M1[None], w.frame[None])
+        start = contact_state(one.F0, one.M0, robot.contact_radius, one.axis)
+        sc = _scale(one, start, robot, np.array([0]))
+        sol, stats = self._run(sc, False)
+        if not stats["success"]:
+            raise SolverError(f"IPOPT: {stats['return_status']}")
+        s, f, ro = sol["x"][8], sc.scale[0], robot.contact_radius
+        dF_dp = sol["lam_p"] * f / (1.0 - s) ** 2              # F* = f s/(1 - s)
+        dW = np.r_[dF_dp[0:3] / f, dF_dp[3:6], dF_dp[6:9] / (f * ro), dF_dp[9:12] / ro, dF_dp[14:17]]
+        dmu = dF_dp[12] + dF_dp[13] * robot.ring_radius / ro  # p13 = mu_f r_c / r_o
+        return float(f * s / (1.0 - s)), dW, float(dmu)
 
     def _run(self, sc: _Scaled, warm_start: bool) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         m = sc.joints.size

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinematics import link_frames, tendon_points, to_world
+from .kinematics import _real_or_complex, link_frames, tendon_points, to_world
 from .robot import Robot
 
 
@@ -69,13 +69,14 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
                    load_point: np.ndarray = (0.0, 0.0, 0.0)) -> JointWrench:
     """The affine joint wrenches of MODEL.md §3, vectorised over leading batch axes.
 
+    Analytic in every input: complex inputs give complex-step derivatives.
+
     phi, theta: (..., n) rad; tensions: (..., K) N; direction: (..., 3) unit vector, world;
     gravity: (..., 3) m/s^2; load_point: (..., 3) m in the distal link's frame.
     """
-    phi = np.asarray(phi, dtype=float)
-    tensions = np.asarray(tensions, dtype=float)
-    u = np.asarray(direction, dtype=float)[..., None, :]          # (..., 1, 3)
-    g = np.asarray(gravity, dtype=float)[..., None, :]
+    phi, tensions = _real_or_complex(phi), _real_or_complex(tensions)
+    u = _real_or_complex(direction)[..., None, :]                 # (..., 1, 3)
+    g = _real_or_complex(gravity)[..., None, :]
     rot, org = link_frames(phi, theta, robot.link_length)          # (..., n+1, 3, 3), (..., n+1, 3)
     n = phi.shape[-1]
     centre = org[..., :-1, :]                                      # c_i = O_{i-1}, (..., n, 3)
@@ -84,7 +85,7 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     a = to_world(rot[..., 1:, :, :], org[..., 1:, :], entry)       # p_{i,k}, (..., n, K, 3)
     b = to_world(rot[..., :-1, :, :], org[..., :-1, :], exit_)     # p'_{i-1,k}
     seg = b - a
-    tau = tensions[..., None, :, None] * seg / np.linalg.norm(seg, axis=-1, keepdims=True)
+    tau = tensions[..., None, :, None] * seg / np.sqrt((seg * seg).sum(axis=-1, keepdims=True))
     tendon_moment = np.cross(a - centre[..., None, :], tau).sum(axis=-2)
 
     # gravity on links j = i..n: reverse cumulative sums of count and of com position
@@ -93,7 +94,7 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     com_sum = np.flip(np.cumsum(np.flip(com, axis=-2), axis=-2), axis=-2)
     weight = robot.link_mass * g
 
-    point = org[..., -1:, :] + (rot[..., -1:, :, :] @ np.asarray(load_point, dtype=float)[..., None, :, None])[..., 0]
+    point = org[..., -1:, :] + (rot[..., -1:, :, :] @ _real_or_complex(load_point)[..., None, :, None])[..., 0]
     F1 = np.broadcast_to(u, centre.shape)
     return JointWrench(
         F0=tau.sum(axis=-2) + count * weight,

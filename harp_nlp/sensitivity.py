@@ -1,0 +1,137 @@
+"""Payload sensitivities for planners: d payload / d (T_k, mu_f, phi_i, theta_i) at the weakest link.
+
+The payload F* of a joint depends on the parameters only through that joint's wrench pieces
+W = (F0, F1, M0, M1, x_{i-1}) (MODEL.md §3) and on mu_f (and mu_m = mu_f r_c). So
+
+    dF*/d(theta) = dW/d(theta) . dF*/dW,
+
+with dW/d(theta) by complex-step differentiation of :func:`joint_wrenches` (exact to rounding)
+and dF*/dW from one of two independent routes:
+
+- ``method="nlp"``: the NLP's parametric sensitivity (CasADi's ``lam_p``, minus the derivative
+  of the optimal objective with respect to the parameter vector), by the envelope theorem;
+- ``method="closed-form"``: implicit differentiation of the binding margin g(F, W) = 0 of
+  MODEL.md §4 (the force quartic, the torsion quadratic, the rim condition, or the zero-force
+  point), dF* = -dg/dW / dg/dF, with complex-step partial derivatives.
+
+The derivative is that of the weakest link's payload, which is the snake's payload wherever
+the weakest link and its binding constraint do not change.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .contact import FORCE_SLIP, LIFT_OFF, TORSION_SLIP
+from .errors import SolverError
+from .options import Options
+from .problem import Problem
+from .result import SOLVED
+from .robot import Robot
+from .solve import solve
+from .wrench import JointWrench, joint_wrenches
+
+_H = 1e-30                      # complex step
+
+
+@dataclass
+class Sensitivity:
+    """Derivatives of the weakest link's payload (N per unit of each parameter)."""
+
+    method: str
+    link: int                    #: the weakest link (1-based)
+    payload: float               #: N
+    binding: str
+    tensions: np.ndarray         #: dP/dT_k, (K,), N/N
+    friction: float              #: dP/dmu_f, N
+    phi: np.ndarray              #: dP/dphi_i, (n,), N/rad
+    theta: np.ndarray            #: dP/dtheta_i, (n,), N/rad
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"method": self.method, "link": self.link, "payload": self.payload,
+                "binding": self.binding, "d_tensions": self.tensions.tolist(),
+                "d_friction": self.friction, "d_phi": self.phi.tolist(), "d_theta": self.theta.tolist()}
+
+
+def wrench_jacobian(problem: Problem, joint: int) -> np.ndarray:
+    """dW/d(T_1..T_K, phi_1..phi_n, theta_1..theta_n) of joint ``joint`` (0-based): (K+2n, 15)."""
+    K, n = problem.robot.tendons, problem.robot.links
+    P = K + 2 * n
+    eye = 1j * _H * np.eye(P)
+    T = np.asarray(problem.tensions) + eye[:, :K]
+    phi = problem.shape.phi + eye[:, K:K + n]
+    theta = problem.shape.theta + eye[:, K + n:]
+    w = joint_wrenches(problem.robot, phi, theta, T, problem.load_direction, problem.gravity,
+                       problem.load_point)
+    return _pieces(w, joint).imag / _H
+
+
+def sensitivities(problem: Problem, method: str = "nlp", options: Options = Options()) -> Sensitivity:
+    """d payload / d (tensions, friction, joint angles) at the weakest link."""
+    result = solve(problem, "closed-form" if method == "closed-form" else "nlp", options)
+    link = result.weakest
+    if link is None or link.status != SOLVED:
+        why = "unbounded" if link is None else link.status
+        raise SolverError(f"no payload sensitivity: the weakest joint's payload is {why}")
+    j = link.link - 1
+    w = problem.wrenches().joint(j)
+    if method == "nlp":
+        from .nlp import PayloadNLP
+        payload, dW, dmu = PayloadNLP.shared(options).gradient(w, problem.robot)
+    elif method == "closed-form":
+        payload, (dW, dmu) = link.payload, _implicit(w, problem.robot, link.payload, link.binding,
+                                                     link.F_N)
+    else:
+        raise ValueError(f"sensitivities come from 'nlp' or 'closed-form', not '{method}'")
+    d = wrench_jacobian(problem, j) @ dW
+    K, n = problem.robot.tendons, problem.robot.links
+    return Sensitivity(method, link.link, float(payload), link.binding, d[:K], float(dmu),
+                       d[K:K + n], d[K + n:])
+
+
+def _pieces(w: JointWrench, joint: int) -> np.ndarray:
+    return np.concatenate([w.F0[..., joint, :], w.F1[..., joint, :], w.M0[..., joint, :],
+                           w.M1[..., joint, :], w.axis[..., joint, :]], axis=-1)
+
+
+def margin(load: Any, W: np.ndarray, mu_f: Any, mu_m: Any, contact_radius: float,
+           binding: str, lifted: bool = False) -> np.ndarray:
+    """The binding margin g(F, W) of MODEL.md §4 in SI units, analytic (complex-safe).
+
+    FORCE_SLIP: mu^2 r_o^2 FF^2 - (1 + mu^2) MM FF + (1 + mu^2)^2 FM^2;
+    TORSION_SLIP: r_o^2 FF - MM + (mu_m - r_o^2 / mu_m) |FM|;
+    LIFT_OFF through the rim: -v (F.e) - F_N ((M x F).e) - FM (M.e) (its sign is that of n.e);
+    LIFT_OFF where the force vanishes (``lifted``): d|F|^2/dF / 2 = F.F1.
+    """
+    F0, F1, M0, M1, e = (W[..., 3 * k:3 * k + 3] for k in range(5))
+    F, M = F0 + load[..., None] * F1, M0 + load[..., None] * M1
+    dot = lambda a, b: (a * b).sum(axis=-1)  # noqa: E731
+    FF, MM, FM, ro = dot(F, F), dot(M, M), dot(F, M), contact_radius
+    if binding == FORCE_SLIP:
+        return mu_f**2 * ro**2 * FF**2 - (1 + mu_f**2) * MM * FF + (1 + mu_f**2) ** 2 * FM**2
+    if binding == TORSION_SLIP:
+        return ro**2 * FF - MM + (mu_m - ro**2 / mu_m) * FM * np.sign(FM.real)
+    if binding == LIFT_OFF and lifted:
+        return dot(F, F1)
+    b = MM - ro**2 * FF
+    D = np.sqrt(b**2 + 4 * ro**2 * FM**2)
+    v = np.where(b.real >= 0, 2 * FM**2 / (b + D), (D - b) / (2 * ro**2))
+    return -v * dot(F, e) - np.sqrt(v) * dot(np.cross(M, F), e) - FM * dot(M, e) / ro
+
+
+def _implicit(w: JointWrench, robot: Robot, payload: float, binding: str, FN: float
+              ) -> tuple[np.ndarray, float]:
+    """dF*/dW (15,) and dF*/dmu_f by implicit differentiation of the binding margin."""
+    W = np.concatenate([w.F0, w.F1, w.M0, w.M1, w.axis])
+    lifted = binding == LIFT_OFF and FN <= 1e-6 * float(w.scale(robot.contact_radius))
+    rc, mu = robot.ring_radius, robot.friction
+    g = lambda F, Wc, m: margin(F, Wc, m, m * rc, robot.contact_radius, binding, lifted)  # noqa: E731
+    step = 1j * _H
+    dg_dF = g(np.array(payload + step), W, mu).imag / _H
+    dg_dW = g(np.full(15, payload), W + step * np.eye(15), mu).imag / _H
+    dg_dmu = g(np.array(payload), W, mu + step).imag / _H
+    if lifted:
+        dg_dmu = 0.0
+    return -dg_dW / dg_dF, float(-dg_dmu / dg_dF)
