@@ -41,9 +41,17 @@ def solver(method: str = "nlp", options: Options = Options()) -> Solver:
         raise ValueError(f"unknown method '{method}' (choose from {', '.join(METHODS)})") from None
 
 
-def solve(problem: Problem, method: str = "nlp", options: Options = Options()) -> Result:
-    """Payload of every joint and of the snake; ``time_s`` covers wrenches and solves."""
+def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
+          warm_start: bool = False) -> Result:
+    """Payload of every joint and of the snake; ``time_s`` covers wrenches and solves.
+
+    ``warm_start`` (NLP only): start IPOPT from the previous solution of a snake with as many
+    joints, for a sequence of nearby problems (a planner's inner loop).
+    """
     s = solver(method, options)
     start = time.perf_counter()
-    links = s.solve(problem.wrenches(), problem.robot)
+    extra = {"warm_start": True} if warm_start else {}
+    if warm_start and method != "nlp":
+        raise ValueError("warm_start applies to method='nlp' only")
+    links = s.solve(problem.wrenches(), problem.robot, **extra)
     return Result(links=links, method=method, time_s=time.perf_counter() - start, name=problem.name)
