@@ -62,6 +62,18 @@ def test_tension_override_and_bisection_method_agree(capsys):
     assert b["method"] == "bisection"
 
 
+def test_every_method_and_sensitivities_through_the_cli(capsys):
+    _, out, _ = run(capsys, "solve", STRAIGHT, "--json", "--method", "closed-form", "--sensitivities")
+    d = json.loads(out)
+    nlp = harp_nlp.solve(harp_nlp.load_problem(STRAIGHT))
+    assert d["method"] == "closed-form" and d["payload"] == pytest.approx(nlp.payload, abs=1e-9)
+    s = d["sensitivities"]
+    assert s["link"] == 1 and len(s["d_tensions"]) == 3 and len(s["d_phi"]) == 20
+    assert s["d_tensions"][0] < 0 < s["d_tensions"][1]
+    code, out, _ = run(capsys, "solve", STRAIGHT, "--sensitivities")
+    assert code == 0 and "d/dmu_f" in out
+
+
 def test_unbounded_payload_is_null_not_a_big_number(capsys, tmp_path):
     f = tmp_path / "push.yaml"
     f.write_text(GOOD.replace("direction: [0, 0, -1]", "direction: [-1, 0, 0]")
