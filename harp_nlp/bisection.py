@@ -44,7 +44,7 @@ class Bisection:
         top = self.options.load_cap * scale
         ramp = np.r_[0.0, np.geomspace(10.0**-GRID_DECADES, 1.0, GRID_POINTS)]
         grid = ramp[:, None] * top                                   # (G+1, n)
-        ok = holds(_expand(wrench), robot, grid)                     # (G+1, n)
+        ok = holds(wrench.expand(0), robot, grid)                    # (G+1, n)
         first_bad = np.where(ok.all(axis=0), -1, np.argmin(ok, axis=0))
 
         lo = np.where(first_bad > 0, grid[np.maximum(first_bad - 1, 0), np.arange(n)], 0.0)
@@ -69,8 +69,3 @@ class Bisection:
                                   iterations=[steps] * found.size):
                 out[r.link] = r
         return [out[i + 1] for i in range(n)]
-
-
-def _expand(w: JointWrench) -> JointWrench:
-    """Add a leading load axis so a (G, n) grid of loads broadcasts."""
-    return JointWrench(w.F0[None], w.F1[None], w.M0[None], w.M1[None], w.frame[None])

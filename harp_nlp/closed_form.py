@@ -339,7 +339,7 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
         bounded = np.isfinite(per_link[sl][np.arange(weakest.size), weakest])
         if bounded.any():
             rows = np.flatnonzero(bounded)
-            wj = JointWrench(*(a[rows, weakest[rows]] for a in (w.F0, w.F1, w.M0, w.M1, w.frame)))
+            wj = w[rows, weakest[rows]]
             load = per_link[sl][rows, weakest[rows]]
             F, M = wj.at(load)
             state = contact_state(F, M, robot.contact_radius, wj.axis)

@@ -157,8 +157,7 @@ class PayloadNLP:
 
     def solve_joint(self, w: JointWrench, robot: Robot, link: int = 1) -> LinkResult:
         """The payload of one joint (wrench arrays (3,))."""
-        one = JointWrench(w.F0[None], w.F1[None], w.M0[None], w.M1[None], w.frame[None])
-        r = self.solve(one, robot)[0]
+        r = self.solve(w.expand(0), robot)[0]
         r.link = link
         return r
 
@@ -167,7 +166,7 @@ class PayloadNLP:
         parametric sensitivity ``lam_p`` (envelope theorem; CasADi's ``lam_p`` is minus the
         gradient of the optimal objective, here -s*, so ds*/dp = lam_p):
         (payload, dF*/d[F0, F1, M0, M1, x_{i-1}] (15,), dF*/dmu_f)."""
-        one = JointWrench(w.F0[None], w.F1[None], w.M0[None], w.M1[None], w.frame[None])
+        one = w.expand(0)
         start = contact_state(one.F0, one.M0, robot.contact_radius, one.axis)
         sc = _scale(one, start, robot, np.array([0]))
         sol, stats = self._run(sc, False)

@@ -105,10 +105,10 @@ class Sweep:
         if last_ok is None:                              # slips at F = 0
             F, M = w.at(0.0)
             state = contact_state(F[None], M[None], ro, w.axis[None])
-            return link_results([link], [0.0], state, robot, _one(w), [SLIPS_UNLOADED],
+            return link_results([link], [0.0], state, robot, w.expand(0), [SLIPS_UNLOADED],
                                 **{**info, "solver_status": ["sweep"]})[0]
         state = self._state(last_z, R, ro)
-        return link_results([link], [last_ok], state, robot, _one(w), [SOLVED],
+        return link_results([link], [last_ok], state, robot, w.expand(0), [SOLVED],
                             **{**info, "solver_status": ["sweep"]})[0]
 
     @staticmethod
@@ -124,7 +124,3 @@ class Sweep:
         n, nf = (np.array(v) for v in contact_vectors(a, b, g))
         return ContactState(np.array([FN]), np.array([abs(Ff)]), np.array([Mt]),
                             (R @ n)[None], (R @ (Ff * nf))[None])
-
-
-def _one(w: JointWrench) -> JointWrench:
-    return JointWrench(w.F0[None], w.F1[None], w.M0[None], w.M1[None], w.frame[None])

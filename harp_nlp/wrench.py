@@ -53,15 +53,27 @@ class JointWrench:
         return np.maximum(np.maximum(np.linalg.norm(self.F0, axis=-1),
                                      np.linalg.norm(self.M0, axis=-1) / contact_radius), 1e-6)
 
+    def _map(self, fn) -> "JointWrench":
+        """Apply ``fn(array, core)`` to every array; ``core`` is its per-joint rank (1 or 2)."""
+        return JointWrench(*(fn(a, 2 if a is self.frame else 1)
+                             for a in (self.F0, self.F1, self.M0, self.M1, self.frame)))
+
+    def __getitem__(self, index) -> "JointWrench":
+        """Index the leading (batch and joint) axes: ``w[rows, cols]``, ``w[mask]``."""
+        return self._map(lambda a, core: a[index])
+
     def take(self, joints: np.ndarray) -> "JointWrench":
         """The joints at 0-based indices ``joints`` along the joint axis."""
-        return JointWrench(*(np.take(a, joints, axis=a.ndim - (3 if a is self.frame else 2))
-                             for a in (self.F0, self.F1, self.M0, self.M1, self.frame)))
+        return self._map(lambda a, core: np.take(a, joints, axis=a.ndim - core - 1))
 
     def joint(self, i: int) -> "JointWrench":
         """Joint ``i`` (0-based) alone, batch axes kept: arrays (..., 3)."""
-        return JointWrench(self.F0[..., i, :], self.F1[..., i, :], self.M0[..., i, :],
-                           self.M1[..., i, :], self.frame[..., i, :, :])
+        return self._map(lambda a, core: np.take(a, i, axis=a.ndim - core - 1))
+
+    def expand(self, axis: int = 0) -> "JointWrench":
+        """A new length-1 axis at position ``axis`` of the leading axes (-1: just before the
+        per-joint data), so that loads of another shape broadcast against the joints."""
+        return self._map(lambda a, core: np.expand_dims(a, axis if axis >= 0 else a.ndim - core + axis + 1))
 
 
 def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,

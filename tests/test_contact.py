@@ -58,7 +58,7 @@ def _joint(F0, F1, M0, M1):
 
 def _solve_both(w, robot):
     return [s.solve_joint(w, robot) if hasattr(s, "solve_joint") else
-            s.solve(JointWrench(w.F0[None], w.F1[None], w.M0[None], w.M1[None], w.frame[None]), robot)[0]
+            s.solve(w.expand(0), robot)[0]
             for s in SOLVERS]
 
 
