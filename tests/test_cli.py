@@ -166,3 +166,12 @@ def test_console_script_never_prints_a_traceback(tmp_path):
     assert p.stderr.strip() == f"harp-nlp: error: {bad}: robot.friction: must be > 0, got -1"
     ok = subprocess.run(cmd + ["solve", STRAIGHT, "--json"], capture_output=True, text=True)
     assert ok.returncode == 0 and json.loads(ok.stdout)["weakest_link"] == 1
+
+
+def test_output_into_a_closed_pipe_is_not_an_error():
+    exe = shutil.which("harp-nlp")
+    cmd = ([exe] if exe else [sys.executable, "-m", "harp_nlp"]) + ["solve", STRAIGHT]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()                               # like `| head -0`, before anything is written
+    err = p.stderr.read().decode()
+    assert p.wait() == 0 and "Traceback" not in err and err == ""
