@@ -37,6 +37,6 @@ for k in range(count):
     if not good:
         print(f"scenario {k}: FAILED", [l.solver_status for l in a.links], diff.max())
 print(f"{ok} of {count} random feasible scenarios solved by the NLP without restarts "
-      f"({joints} IPOPT solves); max |NLP - bisection| = {worst:.2e} N; "
+      f"({joints} joint payloads, one IPOPT call per snake); max |NLP - bisection| = {worst:.2e} N; "
       f"mean NLP time {t_nlp / count * 1e3:.1f} ms per snake")
 sys.exit(0 if ok == count else 1)
