@@ -55,6 +55,23 @@ _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
          "ipopt.warm_start_mult_bound_push": 1e-9}
 
 
+def contact_constraints(c: ca.SX, F: ca.SX, M: ca.SX, mu_f: ca.SX, mu_m: ca.SX, axis: ca.SX) -> ca.SX:
+    """The contact of MODEL.md §4 as NLP constraints, for contact variables c = [n, f_t, F_N, M_t]
+    (8) balancing the wrench (F, M), all in units where r_o = 1: 8 equalities (= 0) then
+    4 inequalities (>= 0): Coulomb cone, torsion both ways, socket side."""
+    n, ft, FN, Mt = c[0:3], c[3:6], c[6], c[7]
+    return ca.vertcat(
+        F + FN * n + ft,                                  # force equilibrium, eqs. (10), (14)
+        M + ca.cross(n, ft) + Mt * n,                     # moment equilibrium, eqs. (11), (15)
+        ca.dot(n, n) - 1,
+        ca.dot(n, ft),
+        mu_f**2 * FN**2 - ca.dot(ft, ft),                 # F_f <= mu_f F_N
+        mu_m * FN - Mt,                                   # |M_t| <= mu_m F_N, eq. (16)
+        mu_m * FN + Mt,
+        ca.dot(n, axis),                                  # n . x_{i-1} >= 0 (lift-off)
+    )
+
+
 def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """The scaled per-joint NLP: (x, p, objective, constraints g).
 
@@ -63,21 +80,20 @@ def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     g = [8 equalities (= 0), 4 inequalities (>= 0)]; the objective is -s.
     """
     x = ca.SX.sym("x", NX)
-    n, ft, FN, Mt, s = x[0:3], x[3:6], x[6], x[7], x[8]
+    s = x[8]
     p = ca.SX.sym("p", NP)
     F0, F1, M0, M1 = p[0:3], p[3:6], p[6:9], p[9:12]
-    mu_f, mu_m, axis = p[12], p[13], p[14:17]
-    g = ca.vertcat(
-        (1 - s) * F0 + s * F1 + FN * n + ft,
-        (1 - s) * M0 + s * M1 + ca.cross(n, ft) + Mt * n,
-        ca.dot(n, n) - 1,
-        ca.dot(n, ft),
-        mu_f**2 * FN**2 - ca.dot(ft, ft),
-        mu_m * FN - Mt,
-        mu_m * FN + Mt,
-        ca.dot(n, axis),
-    )
+    g = contact_constraints(x[0:8], (1 - s) * F0 + s * F1, (1 - s) * M0 + s * M1,
+                            p[12], p[13], p[14:17])
     return x, p, -s, g
+
+
+#: Bounds of the variables of one contact: [n, f_t, F_N, M_t]
+CONTACT_LB = np.r_[np.full(6, -np.inf), 0.0, -np.inf]
+CONTACT_UB = np.full(8, np.inf)
+#: Bounds of the constraints of one contact
+CONTACT_LBG = np.zeros(N_EQUALITIES + N_INEQUALITIES)
+CONTACT_UBG = np.r_[np.zeros(N_EQUALITIES), np.full(N_INEQUALITIES, np.inf)]
 
 
 @dataclass
@@ -181,12 +197,9 @@ class PayloadNLP:
     def _run(self, sc: _Scaled, warm_start: bool) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         m = sc.joints.size
         cap = self.options.load_cap / (1.0 + self.options.load_cap)
-        args = dict(
-            p=sc.p.ravel(),
-            lbx=np.tile(np.r_[np.full(6, -np.inf), 0.0, -np.inf, 0.0], m),
-            ubx=np.tile(np.r_[np.full(8, np.inf), cap], m),
-            lbg=np.zeros(m * (N_EQUALITIES + N_INEQUALITIES)),
-            ubg=np.tile(np.r_[np.zeros(N_EQUALITIES), np.full(N_INEQUALITIES, np.inf)], m))
+        args = dict(p=sc.p.ravel(), lbx=np.tile(np.r_[CONTACT_LB, 0.0], m),
+                    ubx=np.tile(np.r_[CONTACT_UB, cap], m), lbg=np.tile(CONTACT_LBG, m),
+                    ubg=np.tile(CONTACT_UBG, m))
         last = self._last.get(m) if warm_start else None
         if last is not None:
             solver = self.program(m, warm=True)
