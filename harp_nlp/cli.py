@@ -3,6 +3,10 @@
     harp-nlp solve FILE [--method nlp|closed-form|bisection|sweep] [--tensions T ...]
                         [--sensitivities] [--json]
     harp-nlp bench [FILES ...] [--repeat N] [--sweep-repeat N] [--batch B] [--memory B] [--json]
+    harp-nlp optimize FILE (--tension-max T | --budget B | --require-payload P) [...] [--json]
+    harp-nlp tension-sweep FILE [--levels 5 10 ...] [--offsets 0 5 5] [--csv F] [--json] [--plot F]
+    harp-nlp envelope FILE [--plane x-z | --sphere N] [--compare-tensions T ...] [--json] [--plot F]
+    harp-nlp plot FILE --out FIG.png
 
 Exit status: 0 solved (bounded or not), 1 a solver failed at some joint, 2 bad input.
 """
@@ -74,7 +78,197 @@ def _parser() -> argparse.ArgumentParser:
                    help="peak memory of the closed form on B random snakes (0 skips)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(run=_bench)
+
+    o = sub.add_parser("optimize", help="optimal tendon tensions (one IPOPT program)", description=(
+        "Maximise the payload over tensions within bounds (and a budget), or find the least "
+        "total (or largest) tension that holds a required payload, in one or several directions."))
+    o.add_argument("file")
+    o.add_argument("--tension-min", type=float, default=0.0, help="N (default 0)")
+    o.add_argument("--tension-max", type=float, help="N")
+    o.add_argument("--budget", type=float, help="sum of tensions at most B (N)")
+    o.add_argument("--require-payload", type=float, metavar="P",
+                   help="find the least tension that holds P newtons instead")
+    o.add_argument("--minimize", choices=["total", "max"], default="total",
+                   help="with --require-payload: the total (default) or the largest tension")
+    o.add_argument("--direction", type=_vector, action="append", metavar="X,Y,Z",
+                   help="load direction (repeatable; default: the file's)")
+    o.add_argument("--json", action="store_true")
+    o.add_argument("--plot", metavar="PNG", help="the snake at the optimal tensions")
+    o.set_defaults(run=_optimize)
+
+    t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)")
+    t.add_argument("file")
+    t.add_argument("--levels", type=float, nargs="+", default=[5, 10, 15, 20, 25, 30, 35],
+                   help="T1 levels in N (default 5 10 ... 35)")
+    t.add_argument("--offsets", type=float, nargs="+", metavar="DT",
+                   help="T_k = level + DT_k, e.g. 0 5 5 for T2 = T3 = T1 + 5 N (default: equal)")
+    t.add_argument("--method", choices=list(METHODS), default="nlp")
+    t.add_argument("--csv", metavar="FILE", help="write the table as CSV")
+    t.add_argument("--json", action="store_true")
+    t.add_argument("--plot", metavar="PNG")
+    t.set_defaults(run=_tension_sweep)
+
+    e = sub.add_parser("envelope", help="payload against load direction")
+    e.add_argument("file")
+    g = e.add_mutually_exclusive_group()
+    g.add_argument("--plane", choices=["x-z", "y-z", "x-y"], help="directions in a world plane")
+    g.add_argument("--sphere", type=int, default=2000, metavar="N", help="N directions (2000)")
+    e.add_argument("--points", type=int, default=360, help="directions in the plane (360)")
+    e.add_argument("--compare-tensions", type=float, nargs="+", metavar="T",
+                   help="also with these tensions (N)")
+    e.add_argument("--json", action="store_true")
+    e.add_argument("--plot", metavar="PNG", help="polar plot (needs --plane)")
+    e.set_defaults(run=_envelope)
+
+    f = sub.add_parser("plot", help="the snake, its utilisation and per-link payloads")
+    f.add_argument("file")
+    f.add_argument("--out", required=True, metavar="PNG")
+    f.add_argument("--method", choices=list(METHODS), default="nlp")
+    f.set_defaults(run=_plot)
     return p
+
+
+def _vector(text: str) -> list[float]:
+    try:
+        v = [float(x) for x in text.split(",")]
+    except ValueError:
+        v = []
+    if len(v) != 3 or not any(v) or not all(np.isfinite(v)):
+        raise argparse.ArgumentTypeError(f"expected three numbers X,Y,Z, not all zero: {text!r}")
+    return v
+
+
+def _progress(enabled: bool, label: str):
+    """A one-line progress bar on stderr (only on a terminal)."""
+    if not enabled:
+        return lambda fraction: None
+
+    def show(fraction: float) -> None:
+        n = int(30 * fraction)
+        end = "\n" if fraction >= 1 else ""
+        print(f"\r{label} [{'#' * n}{'.' * (30 - n)}] {fraction:4.0%}", end=end, file=sys.stderr,
+              flush=True)
+    return show
+
+
+def _optimize(args: argparse.Namespace) -> int:
+    from .optimize import optimize_tensions
+
+    problem = load_problem(args.file)
+    if args.require_payload is None and args.tension_max is None and args.budget is None:
+        raise ProblemError("give --tension-max or --budget (or --require-payload)", key="optimize",
+                           file=args.file)
+    for name in ("tension_min", "tension_max", "budget", "require_payload"):
+        v = getattr(args, name)
+        if v is not None and not (np.isfinite(v) and v >= 0):
+            raise ProblemError(f"must be a finite number >= 0, got {v}", key="--" + name.replace("_", "-"),
+                               file=args.file)
+    if args.tension_max is not None and args.tension_max < args.tension_min:
+        raise ProblemError("must be >= --tension-min", key="--tension-max", file=args.file)
+    opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
+                            args.require_payload, args.direction, args.minimize)
+    if args.plot and opt.success:
+        from . import plots
+        best = problem.with_tensions(opt.tensions)
+        plots.snake(best, solve(best), args.plot, title=f"{problem.name}: optimal tensions "
+                    f"{_list([round(t, 2) for t in opt.tensions])} N")
+    if args.json:
+        print(json.dumps({"file": args.file, **opt.to_dict()}, allow_nan=False, default=float))
+    else:
+        if not opt.success:
+            print(f"{problem.name}: the tension program failed ({opt.solver_status})")
+        else:
+            print(f"{problem.name}  ({args.file})\n  objective     {opt.objective}\n"
+                  f"  tensions      {_list([round(t, 4) for t in opt.tensions])} N"
+                  f" (total {opt.total_tension:.4g} N)\n"
+                  f"  payload       {_fmt_payload(opt.payload)} (certified by the closed form)\n"
+                  f"  per direction " + "; ".join(
+                      f"[{', '.join(f'{x:.3g}' for x in u)}]: {_fmt_payload(q)}, weakest link {k}"
+                      for u, q, k in zip(opt.directions, opt.payloads, opt.weakest_links)) +
+                  f"\n  active bounds {', '.join(opt.active) or 'none'}\n"
+                  f"  solver        IPOPT {opt.solver_status}, {opt.iterations} iterations,"
+                  f" {opt.extra['rounds']} round(s)")
+    return EXIT_OK if opt.success else EXIT_FAILED
+
+
+def _fmt_payload(p: float | None) -> str:
+    return "unbounded" if p is None else f"{p:.4f} N"
+
+
+def _tension_sweep(args: argparse.Namespace) -> int:
+    from .studies import tension_sweep
+
+    problem = load_problem(args.file)
+    K = problem.robot.tendons
+    if args.offsets is not None and len(args.offsets) != K:
+        raise ProblemError(f"expected {K} offsets, got {len(args.offsets)}", key="--offsets", file=args.file)
+    rows = tension_sweep(problem, args.levels, args.offsets, args.method,
+                         _progress(sys.stderr.isatty() and not args.json, "tension sweep"))
+    if args.csv:
+        import csv
+        with open(args.csv, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["level"] + [f"T{k + 1}" for k in range(K)] + ["payload", "weakest_link", "binding"])
+            for r in rows:
+                w.writerow([r["level"], *r["tensions"], "" if r["payload"] is None else r["payload"],
+                            r["weakest_link"] or "", r["binding"] or ""])
+    if args.plot:
+        from . import plots
+        label = "equal" if args.offsets is None else "offsets " + _list(args.offsets) + " N"
+        plots.tension_curves([(label, rows)], args.plot, title=f"{problem.name}: payload against tension")
+    if args.json:
+        print(json.dumps({"file": args.file, "rows": rows}, allow_nan=False))
+    else:
+        print(f"{problem.name}  ({args.file})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
+        for r in rows:
+            print(f" {r['level']:9.2f}  {_list([round(t, 3) for t in r['tensions']]):<22} "
+                  f"{_fmt_payload(r['payload']).replace(' N', ''):>11}  {r['weakest_link'] or '-':>7}  {r['binding'] or '-'}")
+    return EXIT_OK if all(r["status"] != FAILED for r in rows) else EXIT_FAILED
+
+
+def _envelope(args: argparse.Namespace) -> int:
+    from .studies import envelope, plane_directions, sphere_directions
+
+    problem = load_problem(args.file)
+    if args.plot and not args.plane:
+        raise ProblemError("the polar plot needs --plane", key="--plot", file=args.file)
+    if args.plane:
+        angles, U = plane_directions(args.plane, args.points)
+    else:
+        angles, U = None, sphere_directions(args.sphere)
+    cases = [problem]
+    if args.compare_tensions:
+        cases.append(problem.with_tensions(args.compare_tensions[0] if len(args.compare_tensions) == 1
+                                           else args.compare_tensions))
+    bar = _progress(sys.stderr.isatty() and not args.json, "envelope")
+    envs = []
+    for i, p in enumerate(cases):
+        envs.append(envelope(p, U, angles))
+        bar((i + 1) / len(cases))
+    if args.plot:
+        from . import plots
+        plots.polar_envelope([(f"T = {_list(e.tensions)} N", e) for e in envs], args.plane, args.plot)
+    if args.json:
+        print(json.dumps({"file": args.file, "plane": args.plane, "envelopes": [e.to_dict() for e in envs]},
+                         allow_nan=False))
+    else:
+        where = f"the {args.plane} plane ({args.points} directions)" if args.plane else f"{len(U)} directions"
+        print(f"{problem.name}  ({args.file}): payload over {where}")
+        for e in envs:
+            fin = e.payload[np.isfinite(e.payload)]
+            print(f"  T = {_list(e.tensions)} N: weakest direction [{', '.join(f'{x:.4f}' for x in e.weakest_direction)}]"
+                  f" holds {e.weakest_payload:.4f} N; strongest sampled "
+                  f"{fin.max() if fin.size else float('nan'):.4f} N; unbounded in {int((~np.isfinite(e.payload)).sum())}")
+    return EXIT_OK
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from . import plots
+
+    problem = load_problem(args.file)
+    result = solve(problem, args.method)
+    print(plots.snake(problem, result, args.out))
+    return EXIT_FAILED if result.status == FAILED else EXIT_OK
 
 
 def _solve(args: argparse.Namespace) -> int:

@@ -1,0 +1,143 @@
+"""Figures (matplotlib, headless): the snake in 3D coloured by friction utilisation, per-link
+payload bars, payload against tension, and the polar force envelope. Each function writes one
+PNG and returns its path."""
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from .contact import contact_state
+from .kinematics import link_frames, tendon_points, to_world
+from .problem import Problem
+from .result import Result
+
+
+def _pyplot():
+    try:
+        import matplotlib
+    except ImportError:                                       # pragma: no cover - install hint
+        raise RuntimeError("plots need matplotlib: pip install 'harp-nlp[plot]'") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def utilisation(problem: Problem, load: float) -> np.ndarray:
+    """max(F_f / (mu_f F_N), |M_t| / (mu_m F_N)) of every joint at ``load`` (1 = slipping)."""
+    w, r = problem.wrenches(), problem.robot
+    F, M = w.at(load)
+    s = contact_state(F, M, r.contact_radius, w.axis)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.maximum(s.friction_force / (r.friction * s.normal_force),
+                       np.abs(s.torsion) / (r.torsion_friction * s.normal_force))
+    return np.where(s.normal_force > 0, u, np.inf)
+
+
+def snake(problem: Problem, result: Result, path: str | os.PathLike, title: str | None = None) -> str:
+    """3D snake with its tendons, links coloured by utilisation at the snake's payload, the
+    weakest link marked, and the per-link payloads as bars."""
+    plt = _pyplot()
+    from matplotlib import cm, colors
+
+    r = problem.robot
+    R, O = link_frames(problem.shape.phi, problem.shape.theta, r.link_length)
+    load = result.payload if result.bounded else 0.0
+    util = utilisation(problem, load)
+    norm = colors.Normalize(0, 1)
+    cmap = cm.viridis
+    fig = plt.figure(figsize=(12, 5.2))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    mm = 1e3
+    for i in range(r.links):                                  # link i spans O_{i-1} .. O_i
+        seg = O[i:i + 2] * mm
+        ax.plot(*seg.T, lw=7, color=cmap(norm(min(util[i], 1.0))), solid_capstyle="round")
+    ax.scatter(*(O * mm).T, s=8, color="k", depthshade=False)
+    entry, exit_ = tendon_points(r)
+    a, b = to_world(R, O, entry), to_world(R, O, exit_)       # (n+1, K, 3)
+    for k in range(r.tendons):
+        path_k = np.stack([b[:-1, k], a[1:, k]], axis=1).reshape(-1, 3) * mm
+        ax.plot(*path_k.T, lw=0.8, color="0.35", label="tendons" if k == 0 else None)
+    if result.bounded:
+        j = result.weakest_link
+        ax.scatter(*(O[j - 1] * mm), s=160, facecolors="none", edgecolors="red", linewidths=2,
+                   depthshade=False, label=f"weakest: joint {j} ({result.binding})")
+    tip = (O[-1] + R[-1] @ np.asarray(problem.load_point)) * mm
+    u = np.asarray(problem.load_direction) * 0.15 * r.length * mm
+    ax.quiver(*tip, *u, color="crimson", lw=2, label="load direction")
+    lo, hi = (O * mm).min(axis=0), (O * mm).max(axis=0)
+    mid, half = (lo + hi) / 2, max((hi - lo).max() / 2, 10.0)
+    ax.set(xlim=(mid[0] - half, mid[0] + half), ylim=(mid[1] - half, mid[1] + half),
+           zlim=(mid[2] - half, mid[2] + half), xlabel="x [mm]", ylabel="y [mm]", zlabel="z [mm]")
+    ax.set_box_aspect((1, 1, 1))
+    ax.legend(loc="upper left", fontsize=8)
+    sm = cm.ScalarMappable(norm=norm, cmap=cmap)
+    fig.colorbar(sm, ax=ax, shrink=0.6, pad=0.1,
+                 label="friction utilisation at the payload\nmax(F_f / μ_f F_N, |M_t| / μ_m F_N)")
+    ax.set_title("shape and utilisation" + (f" at {load:.3f} N" if result.bounded else " (unloaded)"))
+
+    bx = fig.add_subplot(1, 2, 2)
+    per = np.array(result.per_link, dtype=float)
+    links = np.arange(1, r.links + 1)
+    finite = np.isfinite(per)
+    bx.bar(links[finite], per[finite], color=["red" if l == result.weakest_link else "tab:blue"
+                                              for l in links[finite]])
+    if (~finite).any():
+        bx.bar(links[~finite], np.full((~finite).sum(), per[finite].max() if finite.any() else 1),
+               color="0.85", hatch="//", label="unbounded")
+        bx.legend()
+    bx.set(xlabel="joint (link i-1 to link i)", ylabel="joint payload [N]", xticks=links[::max(1, r.links // 10)])
+    bx.set_yscale("log" if finite.any() and per[finite].max() > 20 * max(per[finite].min(), 1e-9) else "linear")
+    bx.set_title("per-link payload (red: weakest)")
+    fig.suptitle(title or problem.name)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def tension_curves(curves: Sequence[tuple[str, Sequence[dict[str, Any]]]], path: str | os.PathLike,
+                   title: str = "payload against tendon tension",
+                   measured: dict[str, Sequence[tuple[float, float]]] | None = None) -> str:
+    """Payload against tension level, one curve per (label, tension_sweep rows)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for label, rows in curves:
+        x = [r["level"] for r in rows]
+        y = [np.nan if r["payload"] is None else r["payload"] for r in rows]
+        ax.plot(x, y, "o-", label=label)
+    for label, pts in (measured or {}).items():
+        ax.plot(*zip(*pts), "kx", ms=8, label=label)
+    ax.set(xlabel="tension T1 [N] (others as labelled)", ylabel="payload [N]", title=title)
+    ax.grid(alpha=0.3)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)
+
+
+def polar_envelope(envelopes: Sequence[tuple[str, Any]], plane: str, path: str | os.PathLike,
+                   title: str | None = None) -> str:
+    """Payload against load direction in a world plane, one curve per (label, Envelope)."""
+    plt = _pyplot()
+    fig = plt.figure(figsize=(5.6, 5.6))
+    ax = fig.add_subplot(projection="polar")
+    top = 0.0
+    for label, env in envelopes:
+        p = np.where(np.isfinite(env.payload), env.payload, np.nan)
+        ang = np.r_[env.angles, env.angles[:1]]
+        ax.plot(ang, np.r_[p, p[:1]], label=f"{label}: min {env.weakest_payload:.2f} N")
+        top = max(top, np.nanmax(p) if np.isfinite(p).any() else 0)
+    a, b = plane.split("-")
+    ax.set_title(title or f"payload [N] against load direction in the {plane} plane\n"
+                 f"(angle from +{a} toward +{b}; gaps: unbounded)", fontsize=10)
+    ax.set_rlim(0, top * 1.05 if top > 0 else 1)
+    ax.legend(loc="lower left", bbox_to_anchor=(0.0, -0.18), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)

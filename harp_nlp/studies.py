@@ -1,0 +1,116 @@
+"""Studies a HARP designer runs: payload against tension (the paper's Figs. 6-7) and the force
+envelope (payload against load direction). Both evaluate many problems; the envelope uses the
+vectorised closed form (:func:`payload_batch`)."""
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from .closed_form import payload_batch
+from .problem import Problem
+from .solve import solve
+
+
+def tension_sweep(problem: Problem, levels: Sequence[float], offsets: Sequence[float] | None = None,
+                  method: str = "nlp", progress: Callable[[float], None] = lambda f: None
+                  ) -> list[dict[str, Any]]:
+    """Payload at tensions T_k = level + offset_k for every level (equal tensions: offsets 0).
+
+    ``offsets`` = (0, 5, 5) is the paper's T2 = T3 = T1 + 5 N. One row per level: ``level``,
+    ``tensions``, ``payload`` (None if unbounded), ``weakest_link``, ``binding``.
+    """
+    K = problem.robot.tendons
+    offsets = np.zeros(K) if offsets is None else np.asarray(offsets, dtype=float)
+    rows = []
+    for i, level in enumerate(levels):
+        T = np.maximum(level + offsets, 0.0)
+        r = solve(problem.with_tensions(T.tolist()), method)
+        rows.append({"level": float(level), "tensions": T.tolist(), "payload": r.payload,
+                     "weakest_link": r.weakest_link, "binding": r.binding, "status": r.status})
+        progress((i + 1) / len(levels))
+    return rows
+
+
+def sphere_directions(count: int) -> np.ndarray:
+    """``count`` nearly uniform unit vectors (a Fibonacci lattice), (count, 3)."""
+    k = np.arange(count) + 0.5
+    z = 1 - 2 * k / count
+    phi = np.pi * (1 + 5**0.5) * k
+    r = np.sqrt(1 - z**2)
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
+
+
+def plane_directions(plane: str, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors in a world plane ("x-z", "y-z" or "x-y") at ``count`` equal angles:
+    (angles in rad from the first axis toward the second, directions (count, 3))."""
+    a, b = ("xyz".index(c) for c in plane.split("-"))
+    ang = np.linspace(0, 2 * np.pi, count, endpoint=False)
+    U = np.zeros((count, 3))
+    U[:, a], U[:, b] = np.cos(ang), np.sin(ang)
+    return ang, U
+
+
+@dataclass
+class Envelope:
+    """Payload against load direction (unbounded directions: inf)."""
+
+    directions: np.ndarray       #: (D, 3)
+    payload: np.ndarray          #: (D,) N
+    weakest_link: np.ndarray     #: (D,)
+    binding: np.ndarray          #: (D,)
+    weakest_direction: np.ndarray    #: refined minimiser over the sphere (or plane)
+    weakest_payload: float
+    tensions: list[float]
+    angles: np.ndarray | None = None  #: for a plane, rad
+
+    def to_dict(self) -> dict[str, Any]:
+        fin = lambda a: [None if not np.isfinite(x) else float(x) for x in a]  # noqa: E731
+        return {"tensions": self.tensions, "weakest_direction": self.weakest_direction.tolist(),
+                "weakest_payload": self.weakest_payload,
+                "directions": self.directions.tolist(), "payload": fin(self.payload),
+                "weakest_link": self.weakest_link.tolist(), "binding": self.binding.tolist(),
+                "angles_deg": None if self.angles is None else np.degrees(self.angles).tolist()}
+
+
+def envelope(problem: Problem, directions: np.ndarray, angles: np.ndarray | None = None,
+             refine: bool = True) -> Envelope:
+    """Closed-form payload for every direction and the weakest direction.
+
+    The weakest sampled direction is refined by a local search (Nelder-Mead on the sphere's
+    angles, or on the plane's angle when ``angles`` is given), so the reported weakest
+    payload is at most the sample's minimum.
+    """
+    out = _payloads(problem, directions)
+    i = int(np.argmin(out["payload"]))
+    best_u, best = directions[i], float(out["payload"][i])
+    if refine and np.isfinite(best):
+        from scipy.optimize import minimize
+
+        if angles is None:
+            to_u = lambda x: np.array([np.cos(x[1]) * np.cos(x[0]), np.cos(x[1]) * np.sin(x[0]), np.sin(x[1])])  # noqa: E731
+            x0 = [np.arctan2(best_u[1], best_u[0]), np.arcsin(np.clip(best_u[2], -1, 1))]
+        else:
+            plane = directions[1] - directions[0] * (directions[0] @ directions[1])
+            e1, e2 = directions[0], plane / np.linalg.norm(plane)
+            to_u = lambda x: np.cos(x[0]) * e1 + np.sin(x[0]) * e2  # noqa: E731
+            x0 = [angles[i]]
+        f = lambda x: float(_payloads(problem, to_u(x)[None])["payload"][0])  # noqa: E731
+        res = minimize(f, x0, method="Nelder-Mead", options={"xatol": 1e-7, "fatol": 1e-10})
+        if res.fun < best:
+            best_u, best = to_u(res.x), float(res.fun)
+    return Envelope(directions, out["payload"], out["weakest_link"], out["binding"],
+                    np.asarray(best_u), best, list(problem.tensions), angles)
+
+
+def _payloads(problem: Problem, U: np.ndarray) -> dict[str, np.ndarray]:
+    B = len(U)
+    return payload_batch(problem.robot, np.tile(problem.shape.phi, (B, 1)),
+                         np.tile(problem.shape.theta, (B, 1)), np.tile(problem.tensions, (B, 1)),
+                         U, gravity=problem.gravity, load_point=problem.load_point)
+
+
+def with_tensions(problem: Problem, tensions: Sequence[float]) -> Problem:
+    return replace(problem, tensions=tuple(tensions))
