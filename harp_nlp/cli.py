@@ -4,7 +4,7 @@
                         [--sensitivities] [--json]
     harp-nlp bench [FILES ...] [--repeat N] [--sweep-repeat N] [--batch B] [--memory B] [--json]
     harp-nlp optimize FILE (--tension-max T | --budget B | --require-payload P) [...] [--json]
-    harp-nlp tension-sweep FILE [--levels 5 10 ...] [--offsets 0 5 5] [--csv F] [--json] [--plot F]
+    harp-nlp tension-sweep FILE [FILE ...] [--levels 5 10 ...] [--offsets 0 5 5] [--csv F] [--json] [--plot F]
     harp-nlp envelope FILE [--plane x-z | --sphere N] [--compare-tensions T ...] [--json] [--plot F]
     harp-nlp plot FILE --out FIG.png
 
@@ -18,6 +18,7 @@ import json
 import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -96,8 +97,9 @@ def _parser() -> argparse.ArgumentParser:
     o.add_argument("--plot", metavar="PNG", help="the snake at the optimal tensions")
     o.set_defaults(run=_optimize)
 
-    t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)")
-    t.add_argument("file")
+    t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)",
+                       description="Payload against tension for each file; one curve per file.")
+    t.add_argument("files", nargs="+", metavar="FILE")
     t.add_argument("--levels", type=float, nargs="+", default=[5, 10, 15, 20, 25, 30, 35],
                    help="T1 levels in N (default 5 10 ... 35)")
     t.add_argument("--offsets", type=float, nargs="+", metavar="DT",
@@ -198,32 +200,46 @@ def _fmt_payload(p: float | None) -> str:
 def _tension_sweep(args: argparse.Namespace) -> int:
     from .studies import tension_sweep
 
-    problem = load_problem(args.file)
-    K = problem.robot.tendons
-    if args.offsets is not None and len(args.offsets) != K:
-        raise ProblemError(f"expected {K} offsets, got {len(args.offsets)}", key="--offsets", file=args.file)
-    rows = tension_sweep(problem, args.levels, args.offsets, args.method,
-                         _progress(sys.stderr.isatty() and not args.json, "tension sweep"))
+    problems = [load_problem(f) for f in args.files]
+    for f, p in zip(args.files, problems):
+        if args.offsets is not None and len(args.offsets) != p.robot.tendons:
+            raise ProblemError(f"expected {p.robot.tendons} offsets, got {len(args.offsets)}",
+                               key="--offsets", file=f)
+    bar = _progress(sys.stderr.isatty() and not args.json, "tension sweep")
+    sweeps = []
+    for i, p in enumerate(problems):
+        sweeps.append(tension_sweep(p, args.levels, args.offsets, args.method,
+                                    lambda x, i=i: bar((i + x) / len(problems))))
     if args.csv:
         import csv
+        K = max(p.robot.tendons for p in problems)
         with open(args.csv, "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["level"] + [f"T{k + 1}" for k in range(K)] + ["payload", "weakest_link", "binding"])
-            for r in rows:
-                w.writerow([r["level"], *r["tensions"], "" if r["payload"] is None else r["payload"],
-                            r["weakest_link"] or "", r["binding"] or ""])
+            w.writerow(["problem", "level"] + [f"T{k + 1}" for k in range(K)] +
+                       ["payload", "weakest_link", "binding"])
+            for name, rows in zip(args.files, sweeps):
+                for r in rows:
+                    w.writerow([name, r["level"], *r["tensions"], *[""] * (K - len(r["tensions"])),
+                                "" if r["payload"] is None else r["payload"], r["weakest_link"] or "",
+                                r["binding"] or ""])
     if args.plot:
         from . import plots
-        label = "equal" if args.offsets is None else "offsets " + _list(args.offsets) + " N"
-        plots.tension_curves([(label, rows)], args.plot, title=f"{problem.name}: payload against tension")
+        pattern = "equal tensions" if args.offsets is None else "T = T1 + " + _list(args.offsets) + " N"
+        # label by file (a problem's name may describe its own tensions, not the sweep's)
+        plots.tension_curves([(Path(f).stem, rows) for f, rows in zip(args.files, sweeps)], args.plot,
+                             title=f"payload against tension ({pattern})")
     if args.json:
-        print(json.dumps({"file": args.file, "rows": rows}, allow_nan=False))
+        print(json.dumps({"sweeps": [{"file": f, "name": p.name, "rows": rows}
+                                     for f, p, rows in zip(args.files, problems, sweeps)]}, allow_nan=False))
     else:
-        print(f"{problem.name}  ({args.file})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
-        for r in rows:
-            print(f" {r['level']:9.2f}  {_list([round(t, 3) for t in r['tensions']]):<22} "
-                  f"{_fmt_payload(r['payload']).replace(' N', ''):>11}  {r['weakest_link'] or '-':>7}  {r['binding'] or '-'}")
-    return EXIT_OK if all(r["status"] != FAILED for r in rows) else EXIT_FAILED
+        for f, p, rows in zip(args.files, problems, sweeps):
+            print(f"{p.name}  ({f})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
+            for r in rows:
+                print(f" {r['level']:9.2f}  {_list([round(t, 3) for t in r['tensions']]):<22} "
+                      f"{_fmt_payload(r['payload']).replace(' N', ''):>11}  {r['weakest_link'] or '-':>7}"
+                      f"  {r['binding'] or '-'}")
+    failed = any(r["status"] == FAILED for rows in sweeps for r in rows)
+    return EXIT_FAILED if failed else EXIT_OK
 
 
 def _envelope(args: argparse.Namespace) -> int:

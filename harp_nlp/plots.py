@@ -136,6 +136,9 @@ def polar_envelope(envelopes: Sequence[tuple[str, Any]], plane: str, path: str |
     ax.set_title(title or f"payload [N] against load direction in the {plane} plane\n"
                  f"(angle from +{a} toward +{b}; gaps: unbounded)", fontsize=10)
     ax.set_rlim(0, top * 1.05 if top > 0 else 1)
+    from matplotlib.ticker import MaxNLocator
+    ax.yaxis.set_major_locator(MaxNLocator(4))
+    ax.set_rlabel_position(202.5)                      # radial labels clear of the curves' labels
     ax.legend(loc="lower left", bbox_to_anchor=(0.0, -0.18), fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
