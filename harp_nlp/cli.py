@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .bench import METHODS as BENCH_METHODS
-from .errors import HarpError, ProblemError
+from .errors import HarpError, ProblemError, SolverError
 from .problem import Problem, load_problem
 from .result import FAILED, UNBOUNDED, Result
 from .sensitivity import sensitivities
@@ -43,8 +43,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ProblemError as e:
         print(f"harp-nlp: error: {e}", file=sys.stderr)
         return EXIT_INPUT
-    except HarpError as e:
+    except SolverError as e:
         print(f"harp-nlp: solver error: {e}", file=sys.stderr)
+        return EXIT_FAILED
+    except HarpError as e:                   # e.g. matplotlib missing for a plot
+        print(f"harp-nlp: error: {e}", file=sys.stderr)
         return EXIT_FAILED
 
 

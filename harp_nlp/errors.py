@@ -30,3 +30,7 @@ class ProblemError(HarpError, ValueError):
 
 class SolverError(HarpError, RuntimeError):
     """A solver could not produce a trustworthy answer."""
+
+
+class MissingDependencyError(HarpError, RuntimeError):
+    """An optional dependency (matplotlib for plots) is not installed."""

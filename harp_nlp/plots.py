@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from .contact import contact_state
+from .errors import MissingDependencyError
 from .kinematics import link_frames, tendon_points, to_world
 from .problem import Problem
 from .result import Result
@@ -18,8 +19,8 @@ from .result import Result
 def _pyplot():
     try:
         import matplotlib
-    except ImportError:                                       # pragma: no cover - install hint
-        raise RuntimeError("plots need matplotlib: pip install 'harp-nlp[plot]'") from None
+    except ImportError:
+        raise MissingDependencyError("plots need matplotlib: pip install 'harp-nlp[plot]'") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt

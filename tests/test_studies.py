@@ -95,3 +95,17 @@ def test_utilisation_is_one_at_the_weakest_joint():
     u = utilisation(p, r.payload)
     assert u[r.weakest_link - 1] == pytest.approx(1.0, abs=1e-7)
     assert np.all(u <= 1 + 1e-7)
+
+
+def test_missing_matplotlib_is_one_line_not_a_traceback(tmp_path, capsys, monkeypatch):
+    import builtins
+    real = builtins.__import__
+
+    def no_matplotlib(name, *a, **k):
+        if name == "matplotlib" or name.startswith("matplotlib."):
+            raise ImportError(name)
+        return real(name, *a, **k)
+    monkeypatch.setattr(builtins, "__import__", no_matplotlib)
+    assert main(["plot", STRAIGHT, "--out", str(tmp_path / "x.png")]) == 1
+    err = capsys.readouterr().err
+    assert err.strip() == "harp-nlp: error: plots need matplotlib: pip install 'harp-nlp[plot]'"
