@@ -7,6 +7,8 @@
     harp-nlp tension-sweep FILE [FILE ...] [--levels 5 10 ...] [--offsets 0 5 5] [--csv F] [--json] [--plot F]
     harp-nlp envelope FILE [--plane x-z | --sphere N] [--compare-tensions T ...] [--json] [--plot F]
     harp-nlp plot FILE --out FIG.png
+    harp-nlp validate DATA.csv [--method M] [--json] [--plot PNG]
+    harp-nlp calibrate DATA.csv [--ring-radius] [--json]
 
 Exit status: 0 solved (bounded or not), 1 a solver failed at some joint, 2 bad input.
 """
@@ -130,7 +132,59 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--out", required=True, metavar="PNG")
     f.add_argument("--method", choices=list(METHODS), default="nlp")
     f.set_defaults(run=_plot)
+
+    v = sub.add_parser("validate", help="model against measured payloads (the paper's Table I)")
+    v.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
+    v.add_argument("--method", choices=list(METHODS), default="nlp")
+    v.add_argument("--json", action="store_true")
+    v.add_argument("--plot", metavar="PNG", help="predicted against measured")
+    v.set_defaults(run=_validate)
+
+    c = sub.add_parser("calibrate", help="fit the friction coefficient to measured payloads")
+    c.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
+    c.add_argument("--ring-radius", action="store_true", help="fit r_c too")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(run=_calibrate)
     return p
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from . import validation
+
+    ms = validation.read_measurements(args.data)
+    tab = validation.table(ms, validation.predict(ms, args.method))
+    if args.plot:
+        from . import plots
+        plots.predicted_measured(tab, args.plot)
+    if args.json:
+        print(json.dumps({"file": args.data, "method": args.method, **tab}, allow_nan=False))
+        return EXIT_OK
+    print(f"{args.data}: {tab['overall']['experiments']} experiments, model: {args.method}\n")
+    print(f" {'configuration':<34} {'n':>3}  {'mean abs error':>20}  {'max error':>20}")
+    for name, s in [*tab["configurations"].items(), ("overall", tab["overall"])]:
+        pct = lambda x: "-" if x is None else f"{x:.2f}%"  # noqa: E731
+        print(f" {name:<34.34} {s['experiments']:>3}  {s['mean_abs_error']:>9.3f} N ({pct(s['mean_abs_error_pct']):>7})"
+              f"  {s['max_error']:>9.3f} N ({pct(s['max_error_pct']):>7})")
+    print("\n percentages: of the configuration's largest measured payload (as the paper's Table I)")
+    return EXIT_OK
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    from . import validation
+
+    ms = validation.read_measurements(args.data)
+    c = validation.calibrate(ms, ring_radius=args.ring_radius)
+    if args.json:
+        print(json.dumps({"file": args.data, **c.to_dict()}, allow_nan=False))
+        return EXIT_OK
+    print(f"{args.data}: {c.experiments} experiments, least squares of predicted - measured payload")
+    print(f"  friction     mu_f = {c.friction:.4f} ± {c.friction_std:.4f} (1 sigma)")
+    if c.ring_radius is not None:
+        print(f"  ring radius  r_c  = {c.ring_radius * 1e3:.3f} ± {c.ring_radius_std * 1e3:.3f} mm")
+    res = np.array(c.residuals)
+    print(f"  residuals    rms {c.rms:.4f} N, max |.| {np.abs(res).max():.4f} N, mean {res.mean():+.4f} N"
+          f" ({c.evaluations} model evaluations)")
+    return EXIT_OK
 
 
 def _vector(text: str) -> list[float]:

@@ -145,3 +145,27 @@ def polar_envelope(envelopes: Sequence[tuple[str, Any]], plane: str, path: str |
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return str(path)
+
+
+def predicted_measured(table: dict[str, Any], path: str | os.PathLike) -> str:
+    """Predicted against measured payload, one colour per configuration, with y = x."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(5.6, 5.2))
+    top = 0.0
+    for name in table["configurations"]:
+        rows = [r for r in table["rows"] if r["configuration"] == name]
+        m, p = [r["measured"] for r in rows], [r["predicted"] for r in rows]
+        ax.plot(m, p, "o", ms=4, label=os.path.splitext(os.path.basename(name))[0])
+        top = max(top, max(m), max(p))
+    ax.plot([0, top * 1.05], [0, top * 1.05], "k--", lw=1, label="predicted = measured")
+    o = table["overall"]
+    ax.set(xlabel="measured payload [N]", ylabel="predicted payload [N]", xlim=(0, top * 1.05),
+           ylim=(0, top * 1.05), title=f"model against measurement\nmean abs error {o['mean_abs_error']:.3f} N,"
+           f" max {o['max_error']:.3f} N")
+    ax.set_aspect("equal")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return str(path)

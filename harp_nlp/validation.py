@@ -1,0 +1,209 @@
+"""Model against measurement: the paper's Table I from a CSV of experiments, and friction
+calibration (the paper's Fig. 5b) by least squares.
+
+CSV format, one row per experiment (README "Measurements"):
+
+    problem,T1,T2,T3,measured_payload
+    ../problems/straight.yaml,5,5,5,0.21
+
+``problem`` is a problem file, relative to the CSV; ``T1..TK`` (optional columns, all or none
+per row) override its tensions, in N; ``measured_payload`` is the load at which it slipped, N.
+A configuration is one problem file.
+"""
+from __future__ import annotations
+
+import csv
+import math
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ProblemError, SolverError
+from .problem import Problem, load_problem
+from .solve import solve
+
+
+@dataclass(frozen=True, eq=False)
+class Measurement:
+    """One experiment: the problem as run (tensions applied) and the measured payload (N)."""
+
+    configuration: str        #: the problem file, as written in the CSV
+    problem: Problem
+    measured: float
+    line: int
+
+
+def read_measurements(path: str | os.PathLike) -> list[Measurement]:
+    """Read a measurement CSV; a defect raises :class:`ProblemError` naming file, line, column."""
+    file = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else type(e).__name__
+        raise ProblemError(f"cannot read the file ({reason})", file=file) from None
+    rows = list(csv.reader(text.splitlines()))
+    if not rows:
+        raise ProblemError("the file is empty", file=file)
+    header = [h.strip() for h in rows[0]]
+    for need in ("problem", "measured_payload"):
+        if need not in header:
+            raise ProblemError(f"missing column '{need}' (header: {', '.join(header)})", file=file,
+                               key="line 1")
+    tcols = [h for h in header if h.startswith("T") and h[1:].isdigit()]
+    if [int(h[1:]) for h in tcols] != list(range(1, len(tcols) + 1)):
+        raise ProblemError(f"tension columns must be T1..TK in order, got {', '.join(tcols)}",
+                           file=file, key="line 1")
+    unknown = [h for h in header if h not in ("problem", "measured_payload", *tcols)]
+    if unknown:
+        raise ProblemError(f"unknown column '{unknown[0]}'", file=file, key="line 1")
+    base = Path(path).parent
+    cache: dict[str, Problem] = {}
+    out = []
+    for lineno, row in enumerate(rows[1:], start=2):
+        if not any(c.strip() for c in row):
+            continue
+        key = f"line {lineno}"
+        if len(row) != len(header):
+            raise ProblemError(f"expected {len(header)} fields, got {len(row)}", file=file, key=key)
+        cell = dict(zip(header, (c.strip() for c in row)))
+        name = cell["problem"]
+        if name not in cache:
+            try:
+                cache[name] = load_problem(base / name)
+            except ProblemError as e:
+                raise ProblemError(f"problem {name}: {e}", file=file, key=key) from None
+        problem = cache[name]
+        measured = _number(cell["measured_payload"], file, f"{key}: measured_payload")
+        if measured < 0:
+            raise ProblemError(f"must be >= 0, got {measured}", file=file, key=f"{key}: measured_payload")
+        given = [cell[c] for c in tcols]
+        if any(given):
+            if not all(given):
+                raise ProblemError("give all tension columns or none", file=file, key=key)
+            if len(given) != problem.robot.tendons:
+                raise ProblemError(f"{name} has {problem.robot.tendons} tendons, the row gives "
+                                   f"{len(given)} tensions", file=file, key=key)
+            T = [_number(v, file, f"{key}: {c}") for v, c in zip(given, tcols)]
+            try:
+                problem = problem.with_tensions(T)
+            except ProblemError as e:
+                raise ProblemError(e.message, file=file, key=f"{key}: {e.key}") from None
+        out.append(Measurement(name, problem, measured, lineno))
+    if not out:
+        raise ProblemError("no experiments in the file", file=file)
+    return out
+
+
+def _number(text: str, file: str, key: str) -> float:
+    try:
+        x = float(text)
+    except ValueError:
+        raise ProblemError(f"expected a number, got {text!r}", file=file, key=key) from None
+    if not math.isfinite(x):
+        raise ProblemError(f"must be finite, got {text}", file=file, key=key)
+    return x
+
+
+def predict(measurements: list[Measurement], method: str = "nlp", **robot: Any) -> np.ndarray:
+    """The model's payload for every experiment, with robot fields overridden by ``robot``."""
+    out = []
+    for m in measurements:
+        p = m.problem if not robot else replace(m.problem, robot=replace(m.problem.robot, **robot))
+        r = solve(p, method)
+        if r.status != "solved" or not r.bounded:
+            raise SolverError(f"line {m.line} ({m.configuration}): the model gives no finite "
+                              f"payload ({'unbounded' if r.status == 'solved' else r.status})")
+        out.append(r.payload)
+    return np.array(out)
+
+
+def table(measurements: list[Measurement], predicted: np.ndarray) -> dict[str, Any]:
+    """Table I: per configuration and overall, the mean absolute and the max error, in N and
+    as a percent of that configuration's largest measured payload."""
+    measured = np.array([m.measured for m in measurements])
+    err = np.abs(predicted - measured)
+    groups: dict[str, list[int]] = {}
+    for i, m in enumerate(measurements):
+        groups.setdefault(m.configuration, []).append(i)
+
+    def stats(idx: list[int]) -> dict[str, Any]:
+        e, top = err[idx], measured[idx].max()
+        return {"experiments": len(idx), "mean_abs_error": float(e.mean()), "max_error": float(e.max()),
+                "mean_abs_error_pct": float(100 * e.mean() / top) if top > 0 else None,
+                "max_error_pct": float(100 * e.max() / top) if top > 0 else None,
+                "largest_measured": float(top)}
+    rows = [{"line": m.line, "configuration": m.configuration, "tensions": list(m.problem.tensions),
+             "measured": m.measured, "predicted": float(p), "error": float(p - m.measured)}
+            for m, p in zip(measurements, predicted)]
+    return {"configurations": {k: stats(v) for k, v in groups.items()},
+            "overall": stats(list(range(len(measurements)))), "rows": rows}
+
+
+@dataclass
+class Calibration:
+    """Least-squares estimate of friction (and ring radius) with 1-sigma uncertainties."""
+
+    friction: float
+    friction_std: float
+    ring_radius: float | None
+    ring_radius_std: float | None
+    residuals: list[float]            #: predicted - measured, N
+    rms: float
+    experiments: int
+    evaluations: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return dict(vars(self))
+
+
+def calibrate(measurements: list[Measurement], ring_radius: bool = False, method: str = "closed-form",
+              start: tuple[float, float] | None = None) -> Calibration:
+    """Fit mu_f (and r_c with ``ring_radius``) minimising sum (predicted - measured)^2.
+
+    Uncertainty from the fit's Jacobian: cov = s^2 (J^T J)^-1, s^2 = SSR / (m - p).
+    """
+    from scipy.optimize import least_squares
+
+    measured = np.array([m.measured for m in measurements])
+    r0 = measurements[0].problem.robot
+    x0 = np.array(start if start is not None else (r0.friction, r0.ring_radius))[: 2 if ring_radius else 1]
+    scale = np.array([1.0, 1e-3])[: x0.size]                         # mu_f, r_c in mm
+
+    def fields(x: np.ndarray) -> dict[str, float]:
+        d = {"friction": float(x[0])}
+        if ring_radius:
+            d["ring_radius"] = float(x[1]) * 1e-3
+        return d
+
+    count = [0]
+
+    def residual(x: np.ndarray) -> np.ndarray:
+        count[0] += 1
+        return predict(measurements, method, **fields(x)) - measured
+
+    lower = [1e-3, 1e-3][: x0.size]
+    sol = least_squares(residual, x0 / scale, bounds=(lower, np.inf), x_scale="jac", diff_step=1e-6)
+    m, p = len(measured), x0.size
+    if m <= p:
+        raise SolverError(f"{m} experiments cannot determine {p} parameter(s)")
+    s2 = float(sol.fun @ sol.fun) / (m - p)
+    J = sol.jac
+    names = ["friction", "ring_radius"]
+    for k in range(p):
+        if np.linalg.norm(J[:, k]) <= 1e-9 * max(np.abs(J).max(), 1e-300):
+            why = " (torsion never binds in these experiments)" if names[k] == "ring_radius" else ""
+            raise SolverError(f"the data do not determine {names[k]}: no predicted payload depends on it{why}")
+    try:
+        cov = s2 * np.linalg.inv(J.T @ J)
+    except np.linalg.LinAlgError:
+        raise SolverError("the fit's Jacobian is singular: the data do not determine the parameters") from None
+    std = np.sqrt(np.diag(cov)) * scale
+    est = sol.x * scale
+    return Calibration(friction=float(est[0]), friction_std=float(std[0]),
+                       ring_radius=float(est[1]) if ring_radius else None,
+                       ring_radius_std=float(std[1]) if ring_radius else None,
+                       residuals=sol.fun.tolist(), rms=float(np.sqrt(np.mean(sol.fun**2))),
+                       experiments=m, evaluations=count[0])
