@@ -28,7 +28,10 @@ deterministic; there are no restarts. ``warm_start=True`` starts instead from th
 solution (primal and dual) of the same size, for a sequence of nearby problems. If the stacked
 solve fails, each joint is solved alone so that the failure is reported where it is.
 
-A joint that slips already at F = 0 has payload 0 and is not handed to IPOPT. The program
+A joint that slips already at F = 0 has payload 0 and is not handed to IPOPT. Nor is a joint
+whose unloaded wrench vanishes (no tension, no weight): its contact problem is homogeneous in
+F, so it holds every load or none, as the closed-form contact state of the unit-load wrench
+says (payload 0, or unbounded). The program
 maximises F over the feasible loads; the payload is defined by the first slip (MODEL.md §5).
 The two agree when the feasible loads form one interval [0, F*], which the tests check
 against an independent bisection on every shipped and on random problems.
@@ -41,12 +44,12 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .contact import ContactState, contact_state, slip_margins
+from .contact import ContactState, binding_constraint, contact_state, slip_margins
 from .errors import SolverError
 from .options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from .robot import Robot
-from .wrench import JointWrench
+from .wrench import SCALE_FLOOR, JointWrench
 
 NX, NP = 9, 17                     # variables and parameters per joint
 N_EQUALITIES, N_INEQUALITIES = 8, 4
@@ -156,7 +159,10 @@ class PayloadNLP:
             for r in link_results(slipping + 1, np.zeros(slipping.size), _take(start, slipping),
                                   robot, wrench.take(slipping), [SLIPS_UNLOADED] * slipping.size):
                 results[r.link] = r
-        joints = np.flatnonzero(holds)
+        empty = holds & (wrench.scale(ro) <= SCALE_FLOOR)
+        for i in np.flatnonzero(empty):
+            results[i + 1] = _homogeneous(wrench.joint(i), robot, i + 1)
+        joints = np.flatnonzero(holds & ~empty)
         if joints.size:
             scaled = _scale(wrench.take(joints), _take(start, joints), robot, joints)
             sol, stats = self._run(scaled, warm_start)
@@ -226,7 +232,7 @@ class PayloadNLP:
             return [LinkResult(link=int(j) + 1, status=FAILED, solver_status=stats["return_status"],
                                iterations=int(stats["iter_count"])) for j in sc.joints]
         x = sol["x"].reshape(m, NX)
-        s = x[:, 8]
+        s = np.clip(x[:, 8], 0.0, None)                        # IPOPT relaxes bounds by ~1e-8
         cap = self.options.load_cap / (1.0 + self.options.load_cap)
         unbounded = s >= cap * (1 - 1e-9)
         out = [LinkResult(link=int(j) + 1, status=UNBOUNDED, solver_status=stats["return_status"],
@@ -244,6 +250,16 @@ class PayloadNLP:
                                 wrench.take(joints), [SOLVED] * joints.size,
                                 **{k: [v[0]] * joints.size for k, v in info.items()})
         return out
+
+
+def _homogeneous(w: JointWrench, robot: Robot, link: int) -> LinkResult:
+    """A joint with no unloaded wrench: it holds all loads or none (see the module docstring)."""
+    unit = contact_state(w.F1, w.M1, robot.contact_radius, w.axis)
+    if bool(slip_margins(unit, robot, w.axis).holds()):
+        return LinkResult(link=link, status=UNBOUNDED, solver_status="homogeneous: holds every load")
+    return LinkResult(link=link, status=SOLVED, payload=0.0, F_N=0.0, F_f=0.0, M_t=0.0, residual=0.0,
+                      binding=str(binding_constraint(unit, robot, w.axis, 1.0)),
+                      solver_status="homogeneous: slips at any load")
 
 
 def _scale(w: JointWrench, start: ContactState, robot: Robot, joints: np.ndarray) -> _Scaled:

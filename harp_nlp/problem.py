@@ -56,6 +56,13 @@ class Problem:
             raise ProblemError("expected a Shape", key="shape")
         elif self.shape.joints != n:
             raise ProblemError(f"has {self.shape.joints} joints, robot.links is {n}", key="shape")
+        limit = self.robot.max_bend_deg
+        if limit is not None:
+            bend = np.degrees(np.abs(self.shape.phi))
+            worst = int(np.argmax(bend))
+            if bend[worst] > limit * (1 + 1e-12):
+                raise ProblemError(f"joint {worst + 1} bends {bend[worst]:.6g} deg, beyond "
+                                   f"robot.max_bend_deg = {limit:g}", key="shape")
         tensions = (20.0,) * K if self.tensions is None else self.tensions
         set_("tensions", check.numbers(tensions, "tensions", nonnegative=True))
         if len(self.tensions) != K:

@@ -21,7 +21,9 @@ class Robot:
     All lengths in m, masses in kg, angles of the tendon pattern in degrees (the only
     degree-valued field, hence the ``_deg`` suffix). ``com`` is each link's centre of mass in
     its own body frame; ``None`` means ``[-L/2, 0, 0]``, halfway between the link's two
-    rotation centres (MODEL.md §3).
+    rotation centres (MODEL.md §3). ``max_bend_deg`` is the joint limit: a bend beyond it
+    would take the contact off the spherical cap of a real link, so problems whose shape
+    exceeds it are refused (default: no limit, the model's hemisphere).
     """
 
     links: int = 20                      #: n (paper)
@@ -34,6 +36,7 @@ class Robot:
     link_mass: float = 1.0e-3            #: m per link (assumed)
     com: tuple[float, float, float] | None = None
     tendon_angles_deg: tuple[float, ...] = (-90.0, 30.0, 150.0)   #: a_k, eq. (1)
+    max_bend_deg: float | None = None    #: joint limit |phi_i|, deg; None: no limit
     _com: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -53,6 +56,8 @@ class Robot:
         wrapped = np.sort(np.mod(np.asarray(angles), 360.0))
         if np.any(np.diff(wrapped) < 1e-9):
             raise ProblemError("two tendons at the same angle", key="robot.tendon_angles_deg")
+        if self.max_bend_deg is not None:
+            set_("max_bend_deg", check.number(self.max_bend_deg, "robot.max_bend_deg", positive=True))
         if self.com is not None:
             set_("com", check.numbers(self.com, "robot.com", length=3))
             set_("_com", np.array(self.com))
@@ -94,7 +99,7 @@ class Robot:
             if not f.init:
                 continue
             value = getattr(self, f.name)
-            if f.name == "com" and value is None:
+            if f.name in ("com", "max_bend_deg") and value is None:
                 continue
             out[f.name] = list(value) if isinstance(value, tuple) else value
         return out

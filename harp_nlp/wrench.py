@@ -19,6 +19,9 @@ from .kinematics import _real_or_complex, link_frames, tendon_points, to_world
 from .robot import Robot
 
 
+SCALE_FLOOR = 1e-6      #: N, the smallest wrench scale
+
+
 @dataclass(frozen=True, eq=False)
 class JointWrench:
     """F0, F1, M0, M1 of every joint, world frame, shape (..., n, 3); N and N m.
@@ -49,9 +52,10 @@ class JointWrench:
         return self.F0.shape[-2]
 
     def scale(self, contact_radius: float) -> np.ndarray:
-        """A force that sizes each joint's unloaded wrench: max(|F0|, |M0|/r_o), floor 1 uN."""
+        """A force that sizes each joint's unloaded wrench: max(|F0|, |M0|/r_o), at least
+        :data:`SCALE_FLOOR` (which therefore marks a vanishing unloaded wrench)."""
         return np.maximum(np.maximum(np.linalg.norm(self.F0, axis=-1),
-                                     np.linalg.norm(self.M0, axis=-1) / contact_radius), 1e-6)
+                                     np.linalg.norm(self.M0, axis=-1) / contact_radius), SCALE_FLOOR)
 
     def _map(self, fn) -> "JointWrench":
         """Apply ``fn(array, core)`` to every array; ``core`` is its per-joint rank (1 or 2)."""
