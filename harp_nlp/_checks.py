@@ -12,6 +12,10 @@ from typing import Any
 
 from .errors import ProblemError
 
+#: No input may exceed this magnitude (SI units): nothing a snake robot measures comes near it,
+#: and squared and fourth-power quantities of larger values overflow double precision.
+MAX_MAGNITUDE = 1e12
+
 
 def number(value: Any, key: str, *, positive: bool = False, nonnegative: bool = False) -> float:
     """A finite real number (bool and strings are refused)."""
@@ -20,6 +24,8 @@ def number(value: Any, key: str, *, positive: bool = False, nonnegative: bool = 
     x = float(value)
     if not math.isfinite(x):
         raise ProblemError(f"must be finite, got {value}", key=key)
+    if abs(x) > MAX_MAGNITUDE:
+        raise ProblemError(f"magnitude beyond {MAX_MAGNITUDE:g} (SI units), got {value}", key=key)
     if positive and x <= 0:
         raise ProblemError(f"must be > 0, got {value}", key=key)
     if nonnegative and x < 0:

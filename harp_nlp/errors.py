@@ -25,7 +25,9 @@ class ProblemError(HarpError, ValueError):
 
     def __str__(self) -> str:
         parts = [p for p in (self.file, self.key) if p]
-        return ": ".join(parts + [self.message])
+        text = ": ".join(parts + [self.message])
+        # one line whatever the input: control characters (a key holding "\r") are escaped
+        return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 class SolverError(HarpError, RuntimeError):

@@ -14,6 +14,9 @@ from . import _checks as check
 from .errors import ProblemError
 
 
+MIN_LENGTH = 1e-9        #: m: shorter lengths are not a robot (and underflow the moments)
+
+
 @dataclass(frozen=True)
 class Robot:
     """A HARP outer snake: ``links`` equal links joined by spherical friction joints.
@@ -45,6 +48,9 @@ class Robot:
         for name in ("link_length", "tendon_radius", "channel_length", "contact_radius",
                      "ring_radius", "friction"):
             set_(name, check.number(getattr(self, name), f"robot.{name}", positive=True))
+            if name != "friction" and getattr(self, name) < MIN_LENGTH:
+                raise ProblemError(f"must be at least {MIN_LENGTH:g} m, got {getattr(self, name):g}",
+                                   key=f"robot.{name}")
         set_("link_mass", check.number(self.link_mass, "robot.link_mass", nonnegative=True))
         if self.channel_length >= self.link_length:
             raise ProblemError(

@@ -7,8 +7,11 @@ from __future__ import annotations
 import time
 from typing import Protocol
 
+import numpy as np
+
 from .bisection import Bisection
 from .closed_form import ClosedForm
+from .errors import SolverError
 from .nlp import PayloadNLP
 from .sweep import Sweep
 from .options import Options
@@ -53,5 +56,8 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
     extra = {"warm_start": True} if warm_start else {}
     if warm_start and method != "nlp":
         raise ValueError("warm_start applies to method='nlp' only")
-    links = s.solve(problem.wrenches(), problem.robot, **extra)
+    wrench = problem.wrenches()
+    if not all(np.isfinite(a).all() for a in (wrench.F0, wrench.M0, wrench.M1)):
+        raise SolverError("the joint wrenches are not finite: the problem's magnitudes overflow")
+    links = s.solve(wrench, problem.robot, **extra)
     return Result(links=links, method=method, time_s=time.perf_counter() - start, name=problem.name)

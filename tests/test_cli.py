@@ -117,6 +117,10 @@ BAD = [
     ("gravity length", "gravity: [0, 0, -9.81]", "gravity: [0, -9.81]", "gravity", "expected 3 numbers"),
     ("duplicate key", "tensions: [20, 20, 20]", "tensions: [20, 20, 20]\ntensions: [1, 1, 1]", None, "duplicate key"),
     ("same tendon angle", "  friction: 0.58", "  friction: 0.58\n  tendon_angles_deg: [0, 120, 360]", "robot.tendon_angles_deg", "same angle"),
+    ("huge tension", "[20, 20, 20]", "[1e308, 20, 20]", "tensions[0]", "magnitude beyond 1e+12"),
+    ("huge gravity", "gravity: [0, 0, -9.81]", "gravity: [0, 0, -1e20]", "gravity[2]", "magnitude beyond"),
+    ("tiny length", "  link_length: 8.5e-3", "  link_length: 1e-300", "robot.link_length", "at least 1e-09 m"),
+    ("control character in a key", "  friction: 0.58", '  "fric\\rtion": 0.58', "robot.fric\\rtion", "unknown key"),
     ("too few tendons", "  friction: 0.58", "  friction: 0.58\n  tendon_angles_deg: [0, 180]", "robot.tendon_angles_deg", "at least 3"),
 ]
 
