@@ -69,6 +69,17 @@ def mapping(value: Any, key: str, allowed: Iterable[str]) -> dict[str, Any]:
     return dict(value)
 
 
+def read_text(path: Any) -> str:
+    """A file's UTF-8 text; an unreadable file raises :class:`ProblemError` naming it."""
+    from pathlib import Path
+
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else type(e).__name__
+        raise ProblemError(f"cannot read the file ({reason})", file=str(path)) from None
+
+
 def text(value: Any, key: str) -> str:
     if not isinstance(value, str):
         raise ProblemError(f"expected text, got {_show(value)}", key=key)

@@ -26,6 +26,18 @@ def _pyplot():
     return plt
 
 
+def _finish(fig, ax, path: str | os.PathLike, legend: bool = True) -> str:
+    """Grid, legend, layout; write the PNG and close the figure."""
+    if ax is not None:
+        ax.grid(alpha=0.3)
+        if legend:
+            ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _pyplot().close(fig)
+    return str(path)
+
+
 def utilisation(problem: Problem, load: float) -> np.ndarray:
     """max(F_f / (mu_f F_N), |M_t| / (mu_m F_N)) of every joint at ``load`` (1 = slipping)."""
     w, r = problem.wrenches(), problem.robot
@@ -93,10 +105,7 @@ def snake(problem: Problem, result: Result, path: str | os.PathLike, title: str 
     bx.set_yscale("log" if finite.any() and per[finite].max() > 20 * max(per[finite].min(), 1e-9) else "linear")
     bx.set_title("per-link payload (red: weakest)")
     fig.suptitle(title or problem.name)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
+    return _finish(fig, None, path)
 
 
 def tension_curves(curves: Sequence[tuple[str, Sequence[dict[str, Any]]]], path: str | os.PathLike,
@@ -112,13 +121,8 @@ def tension_curves(curves: Sequence[tuple[str, Sequence[dict[str, Any]]]], path:
     for label, pts in (measured or {}).items():
         ax.plot(*zip(*pts), "kx", ms=8, label=label)
     ax.set(xlabel="tension T1 [N] (others as labelled)", ylabel="payload [N]", title=title)
-    ax.grid(alpha=0.3)
     ax.set_ylim(bottom=0)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
+    return _finish(fig, ax, path)
 
 
 def polar_envelope(envelopes: Sequence[tuple[str, Any]], plane: str, path: str | os.PathLike,
@@ -141,10 +145,7 @@ def polar_envelope(envelopes: Sequence[tuple[str, Any]], plane: str, path: str |
     ax.yaxis.set_major_locator(MaxNLocator(4))
     ax.set_rlabel_position(202.5)                      # radial labels clear of the curves' labels
     ax.legend(loc="lower left", bbox_to_anchor=(0.0, -0.18), fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
+    return _finish(fig, None, path)
 
 
 def predicted_measured(table: dict[str, Any], path: str | os.PathLike) -> str:
@@ -163,9 +164,4 @@ def predicted_measured(table: dict[str, Any], path: str | os.PathLike) -> str:
            ylim=(0, top * 1.05), title=f"model against measurement\nmean abs error {o['mean_abs_error']:.3f} N,"
            f" max {o['max_error']:.3f} N")
     ax.set_aspect("equal")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
+    return _finish(fig, ax, path)

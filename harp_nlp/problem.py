@@ -124,11 +124,7 @@ class Problem:
 def load_problem(path: str | os.PathLike) -> Problem:
     """Read one problem file; any defect raises :class:`ProblemError` naming file and key."""
     file = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        reason = e.strerror if isinstance(e, OSError) and e.strerror else type(e).__name__
-        raise ProblemError(f"cannot read the file ({reason})", file=file) from None
+    text = check.read_text(path)
     try:
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as e:

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _checks as check
 from .errors import ProblemError, SolverError
 from .problem import Problem, load_problem
 from .solve import solve
@@ -39,11 +40,7 @@ class Measurement:
 def read_measurements(path: str | os.PathLike) -> list[Measurement]:
     """Read a measurement CSV; a defect raises :class:`ProblemError` naming file, line, column."""
     file = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        reason = e.strerror if isinstance(e, OSError) and e.strerror else type(e).__name__
-        raise ProblemError(f"cannot read the file ({reason})", file=file) from None
+    text = check.read_text(path)
     rows = list(csv.reader(text.splitlines()))
     if not rows:
         raise ProblemError("the file is empty", file=file)
