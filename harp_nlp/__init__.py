@@ -10,6 +10,7 @@ from . import shapes
 from .closed_form import payload_batch
 from .contact import BINDINGS, FORCE_SLIP, LIFT_OFF, TORSION_SLIP, ContactState, contact_state
 from .errors import HarpError, ProblemError, SolverError
+from .optimize import TensionOptimum, optimize_tensions
 from .options import Options
 from .problem import Problem, load_problem
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, STATUSES, UNBOUNDED, LinkResult, Result
@@ -17,13 +18,16 @@ from .robot import Robot
 from .sensitivity import Sensitivity, sensitivities
 from .shapes import Shape
 from .solve import METHODS, solve, solver
+from .studies import envelope, tension_sweep
 from .wrench import JointWrench, joint_wrenches
 
 __version__ = "0.1.0"
 
 __all__ = [
     "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
-    "STATUSES", "TORSION_SLIP", "UNBOUNDED", "ContactState", "HarpError", "JointWrench",
-    "LinkResult", "Options", "Problem", "ProblemError", "Result", "Robot", "Sensitivity", "Shape",
-    "SolverError", "contact_state", "joint_wrenches", "payload_batch", "load_problem", "sensitivities", "shapes", "solve", "solver",
+    "STATUSES", "TORSION_SLIP", "UNBOUNDED",
+    "ContactState", "HarpError", "JointWrench", "LinkResult", "Options", "Problem", "ProblemError",
+    "Result", "Robot", "Sensitivity", "Shape", "SolverError", "TensionOptimum",
+    "contact_state", "envelope", "joint_wrenches", "load_problem", "optimize_tensions",
+    "payload_batch", "sensitivities", "shapes", "solve", "solver", "tension_sweep",
 ]

@@ -4,7 +4,7 @@ vectorised closed form (:func:`payload_batch`)."""
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -110,7 +110,3 @@ def _payloads(problem: Problem, U: np.ndarray) -> dict[str, np.ndarray]:
     return payload_batch(problem.robot, np.tile(problem.shape.phi, (B, 1)),
                          np.tile(problem.shape.theta, (B, 1)), np.tile(problem.tensions, (B, 1)),
                          U, gravity=problem.gravity, load_point=problem.load_point)
-
-
-def with_tensions(problem: Problem, tensions: Sequence[float]) -> Problem:
-    return replace(problem, tensions=tuple(tensions))
