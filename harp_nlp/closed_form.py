@@ -279,8 +279,21 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
         cand = np.sort(np.concatenate([sub.candidates(cap),
                                        np.where((roots > 0) & (roots <= cap), roots, cap)], -1), -1)
         t[near] = _first_failure(sub, cand)[0]
+    # a narrow first failing interval means clustered candidates (a near-double root, whose
+    # eigenvalues or Ferrari roots are good to ~sqrt(eps) only): bisect it on the exact test
+    with np.errstate(invalid="ignore"):                      # inf - inf where never failing
+        narrow = np.isfinite(t) & (hi - t <= 1e-6 * np.maximum(t, 1e-3))
+    if narrow.any():
+        sub, a, b = w[narrow], t[narrow], 0.5 * (t[narrow] + hi[narrow])
+        f = poly.scale[narrow]
+        for _ in range(60):
+            c = 0.5 * (a + b)
+            good = _holds(sub, robot, c * f)
+            a, b = np.where(good, c, a), np.where(good, b, c)
+        t[narrow] = a
     ok0 = _holds(w, robot, np.zeros(poly.scale.shape))
-    return np.where(ok0, t * poly.scale, 0.0), ok0
+    with np.errstate(invalid="ignore"):
+        return np.where(ok0, t * poly.scale, 0.0), ok0
 
 
 class ClosedForm:

@@ -33,9 +33,10 @@ def test_zero_tension(method):
 def test_axial_loads_press_unbounded_and_pull_to_lift_off(method):
     press = solve(Problem(tensions=(20.0,) * 3, load_direction=(-1, 0, 0), gravity=NO_G), method)
     assert not press.bounded and press.payload is None and {l.status for l in press.links} == {UNBOUNDED}
-    pull = solve(Problem(tensions=(20.0,) * 3, load_direction=(1, 0, 0), gravity=NO_G), method)
-    assert pull.binding == LIFT_OFF and pull.payload == pytest.approx(60.0, rel=1e-7)
-    assert all(l.payload == pytest.approx(60.0, rel=1e-7) for l in pull.links)
+    for T in (20.0, 35.0):
+        pull = solve(Problem(tensions=(T,) * 3, load_direction=(1, 0, 0), gravity=NO_G), method)
+        assert pull.binding == LIFT_OFF
+        assert all(abs(l.payload - 3 * T) <= 1e-6 for l in pull.links)   # exactly sum T
 
 
 def test_joint_slipping_under_its_own_weight_names_the_links():
