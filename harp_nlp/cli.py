@@ -10,7 +10,8 @@
     harp-nlp validate DATA.csv [--method M] [--json] [--plot PNG]
     harp-nlp calibrate DATA.csv [--ring-radius] [--json]
 
-Exit status: 0 solved (bounded or not), 1 a solver failed at some joint, 2 bad input.
+Exit status: 0 done, 1 a solver failed (or could not answer: a fit the data do not determine,
+matplotlib missing for a plot), 2 bad input (files and options).
 """
 from __future__ import annotations
 
@@ -75,12 +76,12 @@ def _parser() -> argparse.ArgumentParser:
         "Cold and warm time per snake of each method, the ratio to the sweep measured in the "
         "same run, the agreement with the closed form, and the solvers' work counts."))
     b.add_argument("files", nargs="*", help="problem files (default: problems/*.yaml)")
-    b.add_argument("--repeat", type=int, default=20, help="warm calls per fast method (20)")
-    b.add_argument("--sweep-repeat", type=int, default=2, help="warm calls of the sweep (2)")
+    b.add_argument("--repeat", type=_count(1), default=20, help="warm calls per fast method (20)")
+    b.add_argument("--sweep-repeat", type=_count(1), default=2, help="warm calls of the sweep (2)")
     b.add_argument("--methods", nargs="+", choices=list(BENCH_METHODS), default=list(BENCH_METHODS))
-    b.add_argument("--batch", type=int, default=1000, metavar="B",
+    b.add_argument("--batch", type=_count(0), default=1000, metavar="B",
                    help="closed-form throughput on B random snakes (1000; 0 skips)")
-    b.add_argument("--memory", type=int, default=0, metavar="B",
+    b.add_argument("--memory", type=_count(0), default=0, metavar="B",
                    help="peak memory of the closed form on B random snakes (0 skips)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(run=_bench)
@@ -99,7 +100,7 @@ def _parser() -> argparse.ArgumentParser:
     o.add_argument("--direction", type=_vector, action="append", metavar="X,Y,Z",
                    help="load direction (repeatable; default: the file's)")
     o.add_argument("--json", action="store_true")
-    o.add_argument("--plot", metavar="PNG", help="the snake at the optimal tensions")
+    o.add_argument("--plot", type=_output, metavar="PNG", help="the snake at the optimal tensions")
     o.set_defaults(run=_optimize)
 
     t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)",
@@ -110,26 +111,26 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument("--offsets", type=float, nargs="+", metavar="DT",
                    help="T_k = level + DT_k, e.g. 0 5 5 for T2 = T3 = T1 + 5 N (default: equal)")
     t.add_argument("--method", choices=list(METHODS), default="nlp")
-    t.add_argument("--csv", metavar="FILE", help="write the table as CSV")
+    t.add_argument("--csv", type=_output, metavar="FILE", help="write the table as CSV")
     t.add_argument("--json", action="store_true")
-    t.add_argument("--plot", metavar="PNG")
+    t.add_argument("--plot", type=_output, metavar="PNG")
     t.set_defaults(run=_tension_sweep)
 
     e = sub.add_parser("envelope", help="payload against load direction")
     e.add_argument("file")
     g = e.add_mutually_exclusive_group()
     g.add_argument("--plane", choices=["x-z", "y-z", "x-y"], help="directions in a world plane")
-    g.add_argument("--sphere", type=int, default=2000, metavar="N", help="N directions (2000)")
-    e.add_argument("--points", type=int, default=360, help="directions in the plane (360)")
+    g.add_argument("--sphere", type=_count(2), default=2000, metavar="N", help="N directions (2000)")
+    e.add_argument("--points", type=_count(3), default=360, help="directions in the plane (360)")
     e.add_argument("--compare-tensions", type=float, nargs="+", metavar="T",
                    help="also with these tensions (N)")
     e.add_argument("--json", action="store_true")
-    e.add_argument("--plot", metavar="PNG", help="polar plot (needs --plane)")
+    e.add_argument("--plot", type=_output, metavar="PNG", help="polar plot (needs --plane)")
     e.set_defaults(run=_envelope)
 
     f = sub.add_parser("plot", help="the snake, its utilisation and per-link payloads")
     f.add_argument("file")
-    f.add_argument("--out", required=True, metavar="PNG")
+    f.add_argument("--out", type=_output, required=True, metavar="PNG")
     f.add_argument("--method", choices=list(METHODS), default="nlp")
     f.set_defaults(run=_plot)
 
@@ -137,7 +138,7 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
     v.add_argument("--method", choices=list(METHODS), default="nlp")
     v.add_argument("--json", action="store_true")
-    v.add_argument("--plot", metavar="PNG", help="predicted against measured")
+    v.add_argument("--plot", type=_output, metavar="PNG", help="predicted against measured")
     v.set_defaults(run=_validate)
 
     c = sub.add_parser("calibrate", help="fit the friction coefficient to measured payloads")
@@ -185,6 +186,35 @@ def _calibrate(args: argparse.Namespace) -> int:
     print(f"  residuals    rms {c.rms:.4f} N, max |.| {np.abs(res).max():.4f} N, mean {res.mean():+.4f} N"
           f" ({c.evaluations} model evaluations)")
     return EXIT_OK
+
+
+def _count(minimum: int):
+    """An argparse type: a whole number >= ``minimum``."""
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            n = None
+        if n is None or n < minimum:
+            raise argparse.ArgumentTypeError(f"expected a whole number >= {minimum}, got {text!r}")
+        return n
+    return parse
+
+
+def _output(text: str) -> str:
+    """An argparse type: a file to write, in a directory that exists."""
+    parent = Path(text).parent
+    if not parent.is_dir():
+        raise argparse.ArgumentTypeError(f"cannot write {text!r}: no directory {str(parent)!r}")
+    return text
+
+
+def _with_tensions(problem: Problem, values, file: str, option: str) -> Problem:
+    """``problem`` with tensions from a command-line option; bad values name file and option."""
+    try:
+        return problem.with_tensions(values[0] if len(values) == 1 else list(values))
+    except ProblemError as e:
+        raise ProblemError(f"{e.key}: {e.message}" if e.key else e.message, key=option, file=file) from None
 
 
 def _vector(text: str) -> list[float]:
@@ -262,6 +292,11 @@ def _tension_sweep(args: argparse.Namespace) -> int:
         if args.offsets is not None and len(args.offsets) != p.robot.tendons:
             raise ProblemError(f"expected {p.robot.tendons} offsets, got {len(args.offsets)}",
                                key="--offsets", file=f)
+    offsets = np.zeros(1) if args.offsets is None else np.asarray(args.offsets)
+    for f, p in zip(args.files, problems):
+        for level in args.levels:
+            _with_tensions(p, list(np.broadcast_to(level + offsets, (p.robot.tendons,))), f,
+                           "--levels/--offsets")
     bar = _progress(sys.stderr.isatty() and not args.json, "tension sweep")
     sweeps = []
     for i, p in enumerate(problems):
@@ -311,8 +346,7 @@ def _envelope(args: argparse.Namespace) -> int:
         angles, U = None, sphere_directions(args.sphere)
     cases = [problem]
     if args.compare_tensions:
-        cases.append(problem.with_tensions(args.compare_tensions[0] if len(args.compare_tensions) == 1
-                                           else args.compare_tensions))
+        cases.append(_with_tensions(problem, args.compare_tensions, args.file, "--compare-tensions"))
     bar = _progress(sys.stderr.isatty() and not args.json, "envelope")
     envs = []
     for i, p in enumerate(cases):
@@ -347,11 +381,7 @@ def _plot(args: argparse.Namespace) -> int:
 def _solve(args: argparse.Namespace) -> int:
     problem = load_problem(args.file)
     if args.tensions is not None:
-        t = args.tensions[0] if len(args.tensions) == 1 else args.tensions
-        try:
-            problem = problem.with_tensions(t)
-        except ProblemError as e:
-            raise ProblemError(e.message, key="--tensions", file=args.file) from None
+        problem = _with_tensions(problem, args.tensions, args.file, "--tensions")
     result = solve(problem, method=args.method)
     sens = None
     if args.sensitivities and result.bounded and result.weakest.status == "solved":

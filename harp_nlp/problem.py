@@ -135,7 +135,8 @@ def load_problem(path: str | os.PathLike) -> Problem:
         problem = Problem.from_dict(data)
     except ProblemError as e:
         raise e.with_file(file) from None
-    return problem if problem.name else replace(problem, name=Path(path).stem)
+    named = isinstance(data, dict) and "name" in data       # an explicit "" stays ""
+    return problem if named else replace(problem, name=Path(path).stem)
 
 
 class _Loader(yaml.SafeLoader):

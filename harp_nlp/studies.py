@@ -20,13 +20,14 @@ def tension_sweep(problem: Problem, levels: Sequence[float], offsets: Sequence[f
     """Payload at tensions T_k = level + offset_k for every level (equal tensions: offsets 0).
 
     ``offsets`` = (0, 5, 5) is the paper's T2 = T3 = T1 + 5 N. One row per level: ``level``,
-    ``tensions``, ``payload`` (None if unbounded), ``weakest_link``, ``binding``.
+    ``tensions``, ``payload`` (None if unbounded), ``weakest_link``, ``binding``. A negative
+    tension is refused (:class:`ProblemError`), not clipped.
     """
     K = problem.robot.tendons
     offsets = np.zeros(K) if offsets is None else np.asarray(offsets, dtype=float)
     rows = []
     for i, level in enumerate(levels):
-        T = np.maximum(level + offsets, 0.0)
+        T = level + offsets
         r = solve(problem.with_tensions(T.tolist()), method)
         rows.append({"level": float(level), "tensions": T.tolist(), "payload": r.payload,
                      "weakest_link": r.weakest_link, "binding": r.binding, "status": r.status})

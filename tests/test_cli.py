@@ -179,3 +179,25 @@ def test_output_into_a_closed_pipe_is_not_an_error():
     p.stdout.close()                               # like `| head -0`, before anything is written
     err = p.stderr.read().decode()
     assert p.wait() == 0 and "Traceback" not in err and err == ""
+
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["envelope", STRAIGHT, "--sphere", "0"], "--sphere: expected a whole number >= 2"),
+    (["envelope", STRAIGHT, "--plane", "x-z", "--points", "1"], "--points: expected a whole number >= 3"),
+    (["bench", STRAIGHT, "--repeat", "0"], "--repeat: expected a whole number >= 1"),
+    (["bench", STRAIGHT, "--batch", "-1"], "--batch: expected a whole number >= 0"),
+    (["plot", STRAIGHT, "--out", "/nonexistent/dir/x.png"], "no directory '/nonexistent/dir'"),
+    (["tension-sweep", STRAIGHT, "--csv", "/nonexistent/x.csv"], "no directory '/nonexistent'"),
+    (["tension-sweep", STRAIGHT, "--levels", "-5"], f"{STRAIGHT}: --levels/--offsets: tensions[0]: must be >= 0"),
+    (["tension-sweep", STRAIGHT, "--levels", "nan"], "--levels/--offsets: tensions[0]: must be finite"),
+    (["envelope", STRAIGHT, "--compare-tensions", "1", "2"], f"{STRAIGHT}: --compare-tensions: tensions: expected 3"),
+    (["solve", STRAIGHT, "--tensions", "1", "-2", "3"], f"{STRAIGHT}: --tensions: tensions[1]: must be >= 0"),
+])
+def test_bad_command_options_exit_2_without_traceback(capsys, argv, words):
+    try:
+        code = main(argv)
+    except SystemExit as e:                      # argparse's own errors
+        code = e.code
+    out, err = capsys.readouterr()
+    assert code == 2 and "Traceback" not in err and words in err

@@ -21,6 +21,8 @@ def test_ships_the_papers_validation_shapes_and_table2():
 def test_round_trip_through_yaml(shipped, tmp_path):
     again = load_problem(shipped.save(tmp_path / "p.yaml"))
     assert again.to_dict() == shipped.to_dict()
+    unnamed = Problem(tensions=(5, 6, 7))                    # built in code, name ""
+    assert load_problem(unnamed.save(tmp_path / "q.yaml")).to_dict() == unnamed.to_dict()
     np.testing.assert_array_equal(again.shape.phi, shipped.shape.phi)
     assert harp_nlp.solve(again).per_link == harp_nlp.solve(shipped).per_link
 

@@ -108,4 +108,4 @@ def test_missing_matplotlib_is_one_line_not_a_traceback(tmp_path, capsys, monkey
     monkeypatch.setattr(builtins, "__import__", no_matplotlib)
     assert main(["plot", STRAIGHT, "--out", str(tmp_path / "x.png")]) == 1
     err = capsys.readouterr().err
-    assert err.strip() == "harp-nlp: error: plots need matplotlib: pip install 'harp-nlp[plot]'"
+    assert err.strip() == "harp-nlp: error: plots need matplotlib: pip install matplotlib"
