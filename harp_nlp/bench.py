@@ -94,7 +94,7 @@ def bench_batch(snakes: int = 1000, seed: int = 0, robot: Robot = Robot()) -> di
     T = rng.uniform(5, 35, (snakes, 1)) + rng.uniform(-2, 2, (snakes, robot.tendons))
     u = rng.normal(size=(snakes, 3))
     payload_batch(robot, phi[:10], theta[:10], T[:10], u[:10])          # warm the code paths
-    times = [_timed(lambda: payload_batch(robot, phi, theta, T, u))[0] for _ in range(3)]
+    times = [_timed(lambda: payload_batch(robot, phi, theta, T, u))[0] for _ in range(5)]
     best = min(times)
     return {"snakes": snakes, "links": n, "best_s": best,
             "joint_payloads_per_s": snakes * n / best}
