@@ -385,7 +385,8 @@ def _solve(args: argparse.Namespace) -> int:
     result = solve(problem, method=args.method)
     sens = None
     if args.sensitivities and result.bounded and result.weakest.status == "solved":
-        sens = sensitivities(problem, "closed-form" if args.method == "closed-form" else "nlp")
+        sens = sensitivities(problem, "closed-form" if args.method == "closed-form" else "nlp",
+                             result=result)
     if args.json:
         out = {"file": args.file, **result.to_dict(), "problem": problem.to_dict()}
         if args.sensitivities:

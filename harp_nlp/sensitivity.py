@@ -68,9 +68,14 @@ def wrench_jacobian(problem: Problem, joint: int) -> np.ndarray:
     return _pieces(w, joint).imag / _H
 
 
-def sensitivities(problem: Problem, method: str = "nlp", options: Options = Options()) -> Sensitivity:
-    """d payload / d (tensions, friction, joint angles) at the weakest link."""
-    result = solve(problem, "closed-form" if method == "closed-form" else "nlp", options)
+def sensitivities(problem: Problem, method: str = "nlp", options: Options = Options(),
+                  result: Any = None) -> Sensitivity:
+    """d payload / d (tensions, friction, joint angles) at the weakest link.
+
+    ``result``: the problem's solve result, if at hand (it only names the weakest link).
+    """
+    if result is None:
+        result = solve(problem, "closed-form" if method == "closed-form" else "nlp", options)
     link = result.weakest
     if link is None or link.status != SOLVED:
         why = "unbounded" if link is None else link.status
