@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contact import contact_state, slip_margins
+from .contact import contact_state, holds
 from .options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from .robot import Robot
@@ -20,13 +20,6 @@ from .wrench import JointWrench
 
 GRID_POINTS = 4000
 GRID_DECADES = 12
-
-
-def holds(w: JointWrench, robot: Robot, load: np.ndarray) -> np.ndarray:
-    """True where the joints of ``w`` do not slip at ``load`` (broadcast over joints)."""
-    F, M = w.at(load)
-    state = contact_state(F, M, robot.contact_radius, w.axis)
-    return slip_margins(state, robot, w.axis).holds()
 
 
 class Bisection:

@@ -32,15 +32,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contact import contact_state, slip_margins
+from .contact import dot, contact_state, holds, normal_force_squared
 from .options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from .robot import Robot
 from .wrench import JointWrench
-
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return (a * b).sum(axis=-1)
-
 
 def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Product of polynomials with ascending coefficients along the last axis."""
@@ -157,8 +153,8 @@ class Polynomials:
         self.scale = w.scale(ro)
         f = self.scale[..., None]
         F0, F1, M0, M1 = w.F0 / f, w.F1, w.M0 / (f * ro), w.M1 / ro
-        quad = lambda a, b: np.stack([_dot(a[0], b[0]), _dot(a[0], b[1]) + _dot(a[1], b[0]),  # noqa: E731
-                                      _dot(a[1], b[1])], axis=-1)
+        quad = lambda a, b: np.stack([dot(a[0], b[0]), dot(a[0], b[1]) + dot(a[1], b[0]),  # noqa: E731
+                                      dot(a[1], b[1])], axis=-1)
         self.FF = quad((F0, F1), (F0, F1))
         self.MM = quad((M0, M1), (M0, M1))
         self.FM = quad((F0, F1), (M0, M1))
@@ -168,13 +164,13 @@ class Polynomials:
         self.kappa = kappa = mum - 1.0 / mum
         self.torsion_pos = self.FF - self.MM + kappa * self.FM      # where FM >= 0
         self.torsion_neg = self.FF - self.MM - kappa * self.FM      # where FM < 0
-        self.F0F1, self.F1F1 = _dot(F0, F1), _dot(F1, F1)
+        self.F0F1, self.F1F1 = dot(F0, F1), dot(F1, F1)
         e = w.axis
-        self.Fe = np.stack([_dot(F0, e), _dot(F1, e)], axis=-1)
-        self.Me = np.stack([_dot(M0, e), _dot(M1, e)], axis=-1)
-        self.X = np.stack([_dot(np.cross(M0, F0), e),
-                           _dot(np.cross(M0, F1) + np.cross(M1, F0), e),
-                           _dot(np.cross(M1, F1), e)], axis=-1)
+        self.Fe = np.stack([dot(F0, e), dot(F1, e)], axis=-1)
+        self.Me = np.stack([dot(M0, e), dot(M1, e)], axis=-1)
+        self.X = np.stack([dot(np.cross(M0, F0), e),
+                           dot(np.cross(M0, F1) + np.cross(M1, F0), e),
+                           dot(np.cross(M1, F1), e)], axis=-1)
         self.near_rim = mu**2 * self.FF - (1 + mu**2) * _pmul(self.Fe, self.Fe)
 
     def _force(self, FF, MM, FM, mul):
@@ -212,10 +208,7 @@ class Polynomials:
         h = -v Fe - F_N X - FM Me = F_N (n . e) |den|)."""
         FF, MM, FM, Fe, Me, X = (_pval(getattr(self, k)[..., None, :], t)
                                  for k in ("FF", "MM", "FM", "Fe", "Me", "X"))
-        b = MM - FF
-        D = np.sqrt(b**2 + 4 * FM**2)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            v = np.clip(np.where(b >= 0, np.where(D > 0, 2 * FM**2 / (b + D), 0.0), (D - b) / 2), 0, FF)
+        v = np.clip(normal_force_squared(FF, MM, FM, 1.0)[0], 0, FF)         # r_o = 1 here
         force = self._force(FF, MM, FM, np.multiply) >= 0
         torsion = FF - MM + self.kappa * np.abs(FM) >= 0
         lift = -v * Fe - np.sqrt(v) * X - FM * Me > 0
@@ -240,13 +233,6 @@ class Polynomials:
         c = np.concatenate(parts, axis=-1)
         c = np.where((c > 0) & (c <= cap), c, cap)
         return np.sort(c, axis=-1)
-
-
-def _holds(w: JointWrench, robot: Robot, load: np.ndarray) -> np.ndarray:
-    """Whether the joints of ``w`` hold at ``load`` (broadcast against the joints)."""
-    F, M = w.at(load)
-    axis = np.broadcast_to(w.axis, F.shape)
-    return slip_margins(contact_state(F, M, robot.contact_radius, axis), robot, axis).holds()
 
 
 def _first_failure(poly: Polynomials, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -288,10 +274,10 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
         f = poly.scale[narrow]
         for _ in range(60):
             c = 0.5 * (a + b)
-            good = _holds(sub, robot, c * f)
+            good = holds(sub, robot, c * f)
             a, b = np.where(good, c, a), np.where(good, b, c)
         t[narrow] = a
-    ok0 = _holds(w, robot, np.zeros(poly.scale.shape))
+    ok0 = holds(w, robot, np.zeros(poly.scale.shape))
     with np.errstate(invalid="ignore"):
         return np.where(ok0, t * poly.scale, 0.0), ok0
 

@@ -20,6 +20,7 @@ taken as the hemisphere facing link i.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -58,13 +59,11 @@ def contact_state(F: np.ndarray, M: np.ndarray, contact_radius: float,
     """
     F, M = np.asarray(F, dtype=float), np.asarray(M, dtype=float)
     ro = contact_radius
-    FF, MM, FM = _dot(F, F), _dot(M, M), _dot(F, M)
+    FF, MM, FM = dot(F, F), dot(M, M), dot(F, M)
     FxM = np.cross(F, M)
-    b = MM - ro**2 * FF
-    D = np.sqrt(b**2 + 4 * ro**2 * FM**2)           # discriminant of both quadratics
+    v, D = normal_force_squared(FF, MM, FM, ro)
     with np.errstate(divide="ignore", invalid="ignore"):
-        v = np.where(b >= 0, np.where(D > 0, 2 * FM**2 / (b + D), 0.0), (D - b) / (2 * ro**2))
-        w = np.where(D + MM + ro**2 * FF > 0, 2 * _dot(FxM, FxM) / (MM + ro**2 * FF + D), 0.0)
+        w = np.where(D + MM + ro**2 * FF > 0, 2 * dot(FxM, FxM) / (MM + ro**2 * FF + D), 0.0)
         FN = np.sqrt(np.clip(v, 0.0, FF))
         Ff = np.sqrt(np.clip(w, 0.0, FF))
         # M_t^2 + r_o^2 F_f^2 = |M|^2; the sign is that of F.M (F_N M_t = F.M)
@@ -78,6 +77,29 @@ def contact_state(F: np.ndarray, M: np.ndarray, contact_radius: float,
     n = np.where((den > 0)[..., None], n, fallback)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
     return ContactState(FN, Ff, Mt, n, -F - FN[..., None] * n)
+
+
+def normal_force_squared(FF: np.ndarray, MM: np.ndarray, FM: np.ndarray, contact_radius: float
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """v = F_N^2, the non-negative root of r_o^2 v^2 + (MM - r_o^2 FF) v - FM^2 = 0, without
+    cancellation, and the discriminant's root D (MODEL.md §4). FF = |F|^2, MM = |M|^2,
+    FM = F.M. Analytic (the branch is chosen on real parts), so complex steps differentiate it.
+    """
+    ro2 = contact_radius**2
+    b = MM - ro2 * FF
+    D = np.sqrt(b**2 + 4 * ro2 * FM**2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v = np.where(np.real(b) >= 0, np.where(np.real(D) > 0, 2 * FM**2 / (b + D), 0.0),
+                     (D - b) / (2 * ro2))
+    return v, D
+
+
+def holds(w: Any, robot: Robot, load: np.ndarray) -> np.ndarray:
+    """Whether the joints of the :class:`JointWrench` ``w`` hold at ``load`` (broadcast
+    against the joints): the closed-form state passes :meth:`SlipMargins.holds`."""
+    F, M = w.at(load)
+    axis = np.broadcast_to(w.axis, F.shape)
+    return slip_margins(contact_state(F, M, robot.contact_radius, axis), robot, axis).holds()
 
 
 def equilibrium_residual(F: np.ndarray, M: np.ndarray, state: ContactState,
@@ -115,7 +137,7 @@ def slip_margins(state: ContactState, robot: Robot, axis: np.ndarray) -> SlipMar
     return SlipMargins(
         force=mu_f * state.normal_force - state.friction_force,
         torsion=mu_f * state.normal_force - np.abs(state.torsion) / r_c,
-        lift_off=_dot(state.normal, axis),
+        lift_off=dot(state.normal, axis),
     )
 
 
@@ -158,5 +180,5 @@ def contact_angles(state: ContactState, frame: np.ndarray) -> tuple[np.ndarray, 
     return alpha, beta, gamma
 
 
-def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (a * b).sum(axis=-1)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .bisection import holds
+from .contact import holds
 from .problem import Problem
 from .robot import Robot
 from .shapes import Shape

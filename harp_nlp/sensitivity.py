@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .contact import FORCE_SLIP, LIFT_OFF, TORSION_SLIP
+from .contact import FORCE_SLIP, LIFT_OFF, TORSION_SLIP, dot, normal_force_squared
 from .errors import SolverError
 from .options import Options
 from .problem import Problem
@@ -112,7 +112,6 @@ def margin(load: Any, W: np.ndarray, mu_f: Any, mu_m: Any, contact_radius: float
     """
     F0, F1, M0, M1, e = (W[..., 3 * k:3 * k + 3] for k in range(5))
     F, M = F0 + load[..., None] * F1, M0 + load[..., None] * M1
-    dot = lambda a, b: (a * b).sum(axis=-1)  # noqa: E731
     FF, MM, FM, ro = dot(F, F), dot(M, M), dot(F, M), contact_radius
     if binding == FORCE_SLIP:
         return mu_f**2 * ro**2 * FF**2 - (1 + mu_f**2) * MM * FF + (1 + mu_f**2) ** 2 * FM**2
@@ -120,9 +119,7 @@ def margin(load: Any, W: np.ndarray, mu_f: Any, mu_m: Any, contact_radius: float
         return ro**2 * FF - MM + (mu_m - ro**2 / mu_m) * FM * np.sign(FM.real)
     if binding == LIFT_OFF and lifted:
         return dot(F, F1)
-    b = MM - ro**2 * FF
-    D = np.sqrt(b**2 + 4 * ro**2 * FM**2)
-    v = np.where(b.real >= 0, 2 * FM**2 / (b + D), (D - b) / (2 * ro**2))
+    v = normal_force_squared(FF, MM, FM, ro)[0]
     return -v * dot(F, e) - np.sqrt(v) * dot(np.cross(M, F), e) - FM * dot(M, e) / ro
 
 
