@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 import harp_nlp
-from harp_nlp.scenarios import random_feasible_problem
+from harp_nlp.model.scenarios import random_feasible_problem
 
 count = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
 rng = np.random.default_rng(int(sys.argv[2]) if len(sys.argv) > 2 else 0)

@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 import harp_nlp
-from harp_nlp.studies import tension_sweep
+from harp_nlp.studies.tension_sweep import tension_sweep
 
 ROOT = Path(__file__).resolve().parents[1] / "problems"
 SHAPES = [("straight", "straight.yaml", "≈ 1.9"), ("horizontal S", "horizontal_s.yaml", "≈ 2.0"),

@@ -6,20 +6,21 @@
 
 The model is MODEL.md (Cai, Orekhov, Choset, statics of HARP with link-to-link friction).
 """
-from . import shapes
-from .closed_form import payload_batch
-from .contact import BINDINGS, FORCE_SLIP, LIFT_OFF, TORSION_SLIP, ContactState, contact_state
+from .model import shapes
+from .solvers.closed_form import payload_batch
+from .model.contact import BINDINGS, FORCE_SLIP, LIFT_OFF, TORSION_SLIP, ContactState, contact_state
 from .errors import HarpError, ProblemError, SolverError
-from .optimize import TensionOptimum, optimize_tensions
+from .studies.optimize import TensionOptimum, optimize_tensions
 from .options import Options
-from .problem import Problem, load_problem
-from .result import FAILED, SLIPS_UNLOADED, SOLVED, STATUSES, UNBOUNDED, LinkResult, Result
-from .robot import Robot
-from .sensitivity import Sensitivity, sensitivities
-from .shapes import Shape
-from .solve import METHODS, solve, solver
-from .studies import envelope, tension_sweep
-from .wrench import JointWrench, joint_wrenches
+from .model.problem import Problem, load_problem
+from .solvers.result import FAILED, SLIPS_UNLOADED, SOLVED, STATUSES, UNBOUNDED, LinkResult, Result
+from .model.robot import Robot
+from .studies.sensitivity import Sensitivity, sensitivities
+from .model.shapes import Shape
+from .solvers.solve import METHODS, solve, solver
+from .studies.envelope import envelope
+from .studies.tension_sweep import tension_sweep
+from .model.wrench import JointWrench, joint_wrenches
 
 __version__ = "0.1.0"
 

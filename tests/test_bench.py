@@ -2,7 +2,7 @@ import json
 
 import pytest
 
-from harp_nlp.cli import main
+from harp_nlp.cli.main import main
 
 SMALL = """name: small
 robot: {links: 3}

@@ -6,7 +6,7 @@ import sys
 import pytest
 
 import harp_nlp
-from harp_nlp.cli import main
+from harp_nlp.cli.main import main
 from conftest import ROOT
 
 STRAIGHT = str(ROOT / "problems" / "straight.yaml")

@@ -4,8 +4,8 @@ import pytest
 
 import harp_nlp
 from harp_nlp import SOLVED, Problem, Robot, payload_batch, solve
-from harp_nlp.closed_form import _polish, _quartic_roots, _roots
-from harp_nlp.scenarios import random_feasible_problem, random_problem
+from harp_nlp.solvers.closed_form import _polish, _quartic_roots, _roots
+from harp_nlp.model.scenarios import random_feasible_problem, random_problem
 
 
 def _same(a, b, rtol=1e-8, atol=1e-6):

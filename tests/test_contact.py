@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from harp_nlp import FORCE_SLIP, LIFT_OFF, SOLVED, TORSION_SLIP, UNBOUNDED, Robot, contact_state
-from harp_nlp.bisection import Bisection
-from harp_nlp.contact import contact_angles, equilibrium_residual
-from harp_nlp.kinematics import rot_x, rot_y
-from harp_nlp.nlp import PayloadNLP
-from harp_nlp.wrench import JointWrench
+from harp_nlp.solvers.bisection import Bisection
+from harp_nlp.model.contact import contact_angles, equilibrium_residual
+from harp_nlp.model.kinematics import rot_x, rot_y
+from harp_nlp.solvers.nlp import PayloadNLP
+from harp_nlp.model.wrench import JointWrench
 
 RO = 6.35e-3
 SOLVERS = [PayloadNLP.shared(), Bisection()]

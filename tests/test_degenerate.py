@@ -8,7 +8,7 @@ import pytest
 import harp_nlp
 from harp_nlp import (FAILED, LIFT_OFF, SLIPS_UNLOADED, SOLVED, UNBOUNDED, Options, Problem,
                       ProblemError, Robot, shapes, solve)
-from harp_nlp.cli import main
+from harp_nlp.cli.main import main
 from conftest import ROOT
 
 NO_G = (0.0, 0.0, 0.0)

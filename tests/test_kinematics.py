@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from harp_nlp import Robot, shapes
-from harp_nlp.kinematics import joint_rotations, link_frames, rot_y, tendon_points
+from harp_nlp.model.kinematics import joint_rotations, link_frames, rot_y, tendon_points
 from reference import frames
 
 

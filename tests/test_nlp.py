@@ -6,7 +6,7 @@ import pytest
 
 import harp_nlp
 from harp_nlp import SOLVED, Problem, Robot, contact_state, shapes, solve
-from harp_nlp.scenarios import random_feasible_problem
+from harp_nlp.model.scenarios import random_feasible_problem
 from conftest import ROOT
 
 
@@ -59,7 +59,7 @@ def test_payload_proportional_to_tension_without_gravity(shipped):
 
 
 def test_rotating_tendons_and_load_by_120_deg_leaves_payload_unchanged():
-    rot = harp_nlp.kinematics.rot_x(np.deg2rad(120.0))
+    rot = harp_nlp.model.kinematics.rot_x(np.deg2rad(120.0))
     base = Problem(tensions=(25.0, 30.0, 35.0), load_direction=(0.3, 0.2, -0.9),
                    load_point=(0.0, 1e-3, 2e-3), gravity=(0.0, 0.0, 0.0))
     turned = dataclasses.replace(

@@ -6,7 +6,7 @@ import pytest
 
 import harp_nlp
 from harp_nlp import payload_batch
-from harp_nlp.optimize import optimize_tensions
+from harp_nlp.studies.optimize import optimize_tensions
 from conftest import ROOT
 
 

@@ -14,9 +14,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import harp_nlp
-from harp_nlp.cli import main
-from harp_nlp.contact import contact_state
-from harp_nlp.scenarios import random_feasible_problem
+from harp_nlp.cli.main import main
+from harp_nlp.model.contact import contact_state
+from harp_nlp.model.scenarios import random_feasible_problem
 from conftest import PROBLEM_FILES
 
 VALID = [yaml.safe_load(p.read_text()) for p in PROBLEM_FILES]

@@ -6,7 +6,7 @@ import pytest
 
 import harp_nlp
 from harp_nlp import Problem, Robot, Shape, sensitivities, solve
-from harp_nlp.scenarios import random_feasible_problem
+from harp_nlp.model.scenarios import random_feasible_problem
 
 EPS = 1e-6
 

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import harp_nlp
-from harp_nlp import studies
-from harp_nlp.cli import main
+from harp_nlp.studies import envelope as studies
+from harp_nlp.studies.tension_sweep import tension_sweep
+from harp_nlp.cli.main import main
 from conftest import ROOT
 
 STRAIGHT = str(ROOT / "problems" / "straight.yaml")
@@ -18,11 +19,11 @@ NONPLANAR = str(ROOT / "problems" / "nonplanar.yaml")
 def test_tension_sweep_is_linear_in_tension_without_gravity():
     p = dataclasses.replace(harp_nlp.load_problem(NONPLANAR), gravity=(0.0, 0.0, 0.0))
     levels = np.array([5, 10, 20, 35])
-    pay = np.array([r["payload"] for r in studies.tension_sweep(p, levels)])
+    pay = np.array([r["payload"] for r in tension_sweep(p, levels)])
     np.testing.assert_allclose(pay / levels, pay[0] / 5, rtol=1e-8)       # through the origin
     # a pattern T = (t, t + 5, t + 5) is not a ray, but the payload is homogeneous of degree
     # one in the whole tension vector: doubling (5, 10, 10) doubles it
-    a, b = (studies.tension_sweep(p, [t], o)[0]["payload"] for t, o in ((5, (0, 5, 5)), (10, (0, 10, 10))))
+    a, b = (tension_sweep(p, [t], o)[0]["payload"] for t, o in ((5, (0, 5, 5)), (10, (0, 10, 10))))
     assert b == pytest.approx(2 * a, rel=1e-8)
 
 
@@ -89,7 +90,7 @@ def test_plot_cli(tmp_path, capsys):
 
 
 def test_utilisation_is_one_at_the_weakest_joint():
-    from harp_nlp.plots import utilisation
+    from harp_nlp.studies.plots import utilisation
     p = harp_nlp.load_problem(NONPLANAR)
     r = harp_nlp.solve(p)
     u = utilisation(p, r.payload)

@@ -4,7 +4,7 @@ import pytest
 
 import harp_nlp
 from harp_nlp import Problem, Robot, solve
-from harp_nlp.sweep import Sweep, contact_wrench
+from harp_nlp.solvers.sweep import Sweep, contact_wrench
 
 
 def test_sweep_is_within_one_step_below_the_exact_payload(shipped):
@@ -33,7 +33,7 @@ def test_paper_contact_wrench_balances_the_closed_form_state():
     st = harp_nlp.contact_state(F, M, 6.35e-3)
     n = st.normal
     a, b = np.arcsin(n[0]), np.arctan2(n[1], n[2])
-    from harp_nlp.contact import contact_angles
+    from harp_nlp.model.contact import contact_angles
     _, _, g = contact_angles(st, np.eye(3))
     fc, mc = contact_wrench(np.array([st.normal_force, st.friction_force, a, b, g, st.torsion]), 6.35e-3)
     np.testing.assert_allclose(fc, -F, atol=1e-10)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import harp_nlp
-from harp_nlp import validation
-from harp_nlp.cli import main
+from harp_nlp.studies import validation
+from harp_nlp.cli.main import main
 from conftest import ROOT
 
 DATA = str(ROOT / "examples" / "measurements.csv")

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from harp_nlp import Robot, contact_state, joint_wrenches
-from harp_nlp.scenarios import random_problem
+from harp_nlp.model.scenarios import random_problem
 from reference import wrench_at
 
 

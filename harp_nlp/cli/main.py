@@ -25,12 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .bench import METHODS as BENCH_METHODS
-from .errors import HarpError, ProblemError, SolverError
-from .problem import Problem, load_problem
-from .result import FAILED, UNBOUNDED, Result
-from .sensitivity import sensitivities
-from .solve import METHODS, solve
+from ..studies.bench import METHODS as BENCH_METHODS
+from ..errors import HarpError, ProblemError, SolverError
+from ..model.problem import Problem, load_problem
+from ..solvers.result import FAILED, UNBOUNDED, Result
+from ..studies.sensitivity import sensitivities
+from ..solvers.solve import METHODS, solve
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
 
@@ -150,12 +150,12 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _validate(args: argparse.Namespace) -> int:
-    from . import validation
+    from ..studies import validation
 
     ms = validation.read_measurements(args.data)
     tab = validation.table(ms, validation.predict(ms, args.method))
     if args.plot:
-        from . import plots
+        from ..studies import plots
         plots.predicted_measured(tab, args.plot)
     if args.json:
         print(json.dumps({"file": args.data, "method": args.method, **tab}, allow_nan=False))
@@ -171,7 +171,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from . import validation
+    from ..studies import validation
 
     ms = validation.read_measurements(args.data)
     c = validation.calibrate(ms, ring_radius=args.ring_radius)
@@ -241,7 +241,7 @@ def _progress(enabled: bool, label: str):
 
 
 def _optimize(args: argparse.Namespace) -> int:
-    from .optimize import optimize_tensions
+    from ..studies.optimize import optimize_tensions
 
     problem = load_problem(args.file)
     if args.require_payload is None and args.tension_max is None and args.budget is None:
@@ -257,7 +257,7 @@ def _optimize(args: argparse.Namespace) -> int:
     opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
                             args.require_payload, args.direction, args.minimize)
     if args.plot and opt.success:
-        from . import plots
+        from ..studies import plots
         best = problem.with_tensions(opt.tensions)
         plots.snake(best, solve(best), args.plot, title=f"{problem.name}: optimal tensions "
                     f"{_list([round(t, 2) for t in opt.tensions])} N")
@@ -285,7 +285,7 @@ def _fmt_payload(p: float | None) -> str:
 
 
 def _tension_sweep(args: argparse.Namespace) -> int:
-    from .studies import tension_sweep
+    from ..studies.tension_sweep import tension_sweep
 
     problems = [load_problem(f) for f in args.files]
     for f, p in zip(args.files, problems):
@@ -315,7 +315,7 @@ def _tension_sweep(args: argparse.Namespace) -> int:
                                 "" if r["payload"] is None else r["payload"], r["weakest_link"] or "",
                                 r["binding"] or ""])
     if args.plot:
-        from . import plots
+        from ..studies import plots
         pattern = "equal tensions" if args.offsets is None else "T = T1 + " + _list(args.offsets) + " N"
         # label by file (a problem's name may describe its own tensions, not the sweep's)
         plots.tension_curves([(Path(f).stem, rows) for f, rows in zip(args.files, sweeps)], args.plot,
@@ -335,7 +335,7 @@ def _tension_sweep(args: argparse.Namespace) -> int:
 
 
 def _envelope(args: argparse.Namespace) -> int:
-    from .studies import envelope, plane_directions, sphere_directions
+    from ..studies.envelope import envelope, plane_directions, sphere_directions
 
     problem = load_problem(args.file)
     if args.plot and not args.plane:
@@ -353,7 +353,7 @@ def _envelope(args: argparse.Namespace) -> int:
         envs.append(envelope(p, U, angles))
         bar((i + 1) / len(cases))
     if args.plot:
-        from . import plots
+        from ..studies import plots
         plots.polar_envelope([(f"T = {_list(e.tensions)} N", e) for e in envs], args.plane, args.plot)
     if args.json:
         print(json.dumps({"file": args.file, "plane": args.plane, "envelopes": [e.to_dict() for e in envs]},
@@ -370,7 +370,7 @@ def _envelope(args: argparse.Namespace) -> int:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from . import plots
+    from ..studies import plots
 
     problem = load_problem(args.file)
     result = solve(problem, args.method)
@@ -413,7 +413,7 @@ def _sensitivity_report(s) -> str:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from . import bench
+    from ..studies import bench
 
     files = args.files or sorted(glob.glob("problems/*.yaml"))
     if not files:

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contact import contact_state, holds
-from .options import Options
+from ..model.contact import contact_state, holds
+from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
-from .robot import Robot
-from .wrench import JointWrench
+from ..model.robot import Robot
+from ..model.wrench import JointWrench
 
 GRID_POINTS = 4000
 GRID_DECADES = 12

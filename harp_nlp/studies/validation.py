@@ -21,10 +21,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks as check
-from .errors import ProblemError, SolverError
-from .problem import Problem, load_problem
-from .solve import solve
+from ..model import _checks as check
+from ..errors import ProblemError, SolverError
+from ..model.problem import Problem, load_problem
+from ..solvers.solve import solve
 
 
 @dataclass(frozen=True, eq=False)

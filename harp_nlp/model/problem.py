@@ -18,7 +18,7 @@ import yaml
 
 from . import _checks as check
 from . import shapes
-from .errors import ProblemError
+from ..errors import ProblemError
 from .robot import Robot
 from .shapes import Shape
 from .wrench import JointWrench, joint_wrenches

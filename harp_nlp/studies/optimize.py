@@ -27,13 +27,13 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .closed_form import ClosedForm
-from .contact import contact_state
-from .nlp import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
-from .options import Options
-from .problem import Problem
-from .result import Result
-from .wrench import joint_wrenches
+from ..solvers.closed_form import ClosedForm
+from ..model.contact import contact_state
+from ..solvers.nlp import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
+from ..options import Options
+from ..model.problem import Problem
+from ..solvers.result import Result
+from ..model.wrench import joint_wrenches
 
 MAXIMISE, TOTAL, LARGEST = "max payload", "min total tension", "min largest tension"
 MAX_ROUNDS = 8

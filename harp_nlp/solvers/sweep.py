@@ -17,11 +17,11 @@ import math
 
 import numpy as np
 
-from .contact import ContactState, contact_state, slip_margins
-from .options import Options
+from ..model.contact import ContactState, contact_state, slip_margins
+from ..options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
-from .robot import Robot
-from .wrench import JointWrench
+from ..model.robot import Robot
+from ..model.wrench import JointWrench
 
 
 def contact_vectors(a: float, b: float, g: float) -> tuple[tuple, tuple]:

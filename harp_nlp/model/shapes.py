@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from . import _checks as check
-from .errors import ProblemError
+from ..errors import ProblemError
 
 #: The shape forms a problem file may give, exactly one at a time.
 FORMS = ("straight", "arc", "s_curve", "helix", "joints_deg")

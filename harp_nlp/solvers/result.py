@@ -119,7 +119,7 @@ def link_results(links: Any, payloads: Any, state: Any, robot: Any, wrench: Any,
     """
     import numpy as np
 
-    from .contact import binding_constraint, contact_angles, equilibrium_residual
+    from ..model.contact import binding_constraint, contact_angles, equilibrium_residual
 
     payloads = np.asarray(payloads, dtype=float)
     F, M = wrench.at(payloads)

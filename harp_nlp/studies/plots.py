@@ -9,11 +9,11 @@ from typing import Any
 
 import numpy as np
 
-from .contact import contact_state
-from .errors import MissingDependencyError
-from .kinematics import link_frames, tendon_points, to_world
-from .problem import Problem
-from .result import Result
+from ..model.contact import contact_state
+from ..errors import MissingDependencyError
+from ..model.kinematics import link_frames, tendon_points, to_world
+from ..model.problem import Problem
+from ..solvers.result import Result
 
 
 def _pyplot():

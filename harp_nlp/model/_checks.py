@@ -10,7 +10,7 @@ import math
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from .errors import ProblemError
+from ..errors import ProblemError
 
 #: No input may exceed this magnitude (SI units): nothing a snake robot measures comes near it,
 #: and squared and fourth-power quantities of larger values overflow double precision.

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from . import _checks as check
-from .errors import ProblemError
+from ..errors import ProblemError
 
 
 MIN_LENGTH = 1e-9        #: m: shorter lengths are not a robot (and underflow the moments)

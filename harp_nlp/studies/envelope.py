@@ -1,38 +1,14 @@
-"""Studies a HARP designer runs: payload against tension (the paper's Figs. 6-7) and the force
-envelope (payload against load direction). Both evaluate many problems; the envelope uses the
-vectorised closed form (:func:`payload_batch`)."""
+"""The force envelope: payload against load direction, on the vectorised closed form
+(:func:`payload_batch`)."""
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from .closed_form import payload_batch
-from .problem import Problem
-from .solve import solve
-
-
-def tension_sweep(problem: Problem, levels: Sequence[float], offsets: Sequence[float] | None = None,
-                  method: str = "nlp", progress: Callable[[float], None] = lambda f: None
-                  ) -> list[dict[str, Any]]:
-    """Payload at tensions T_k = level + offset_k for every level (equal tensions: offsets 0).
-
-    ``offsets`` = (0, 5, 5) is the paper's T2 = T3 = T1 + 5 N. One row per level: ``level``,
-    ``tensions``, ``payload`` (None if unbounded), ``weakest_link``, ``binding``. A negative
-    tension is refused (:class:`ProblemError`), not clipped.
-    """
-    K = problem.robot.tendons
-    offsets = np.zeros(K) if offsets is None else np.asarray(offsets, dtype=float)
-    rows = []
-    for i, level in enumerate(levels):
-        T = level + offsets
-        r = solve(problem.with_tensions(T.tolist()), method)
-        rows.append({"level": float(level), "tensions": T.tolist(), "payload": r.payload,
-                     "weakest_link": r.weakest_link, "binding": r.binding, "status": r.status})
-        progress((i + 1) / len(levels))
-    return rows
+from ..solvers.closed_form import payload_batch
+from ..model.problem import Problem
 
 
 def sphere_directions(count: int) -> np.ndarray:

@@ -20,13 +20,13 @@ from typing import Any
 
 import numpy as np
 
-from .closed_form import ClosedForm, payload_batch
-from .nlp import PayloadNLP
-from .options import Options
-from .problem import Problem
-from .result import Result
-from .robot import Robot
-from .sweep import Sweep
+from ..solvers.closed_form import ClosedForm, payload_batch
+from ..solvers.nlp import PayloadNLP
+from ..options import Options
+from ..model.problem import Problem
+from ..solvers.result import Result
+from ..model.robot import Robot
+from ..solvers.sweep import Sweep
 
 METHODS = ("nlp", "nlp+warm", "closed-form", "sweep")
 

@@ -24,14 +24,14 @@ from typing import Any
 
 import numpy as np
 
-from .contact import FORCE_SLIP, LIFT_OFF, TORSION_SLIP, dot, normal_force_squared
-from .errors import SolverError
-from .options import Options
-from .problem import Problem
-from .result import SOLVED
-from .robot import Robot
-from .solve import solve
-from .wrench import JointWrench, joint_wrenches
+from ..model.contact import FORCE_SLIP, LIFT_OFF, TORSION_SLIP, dot, normal_force_squared
+from ..errors import SolverError
+from ..options import Options
+from ..model.problem import Problem
+from ..solvers.result import SOLVED
+from ..model.robot import Robot
+from ..solvers.solve import solve
+from ..model.wrench import JointWrench, joint_wrenches
 
 _H = 1e-30                      # complex step
 
@@ -83,7 +83,7 @@ def sensitivities(problem: Problem, method: str = "nlp", options: Options = Opti
     j = link.link - 1
     w = problem.wrenches().joint(j)
     if method == "nlp":
-        from .nlp import PayloadNLP
+        from ..solvers.nlp import PayloadNLP
         payload, dW, dmu = PayloadNLP.shared(options).gradient(w, problem.robot)
     elif method == "closed-form":
         payload, (dW, dmu) = link.payload, _implicit(w, problem.robot, link.payload, link.binding,

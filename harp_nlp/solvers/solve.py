@@ -11,14 +11,14 @@ import numpy as np
 
 from .bisection import Bisection
 from .closed_form import ClosedForm
-from .errors import SolverError
+from ..errors import SolverError
 from .nlp import PayloadNLP
 from .sweep import Sweep
-from .options import Options
-from .problem import Problem
+from ..options import Options
+from ..model.problem import Problem
 from .result import LinkResult, Result
-from .robot import Robot
-from .wrench import JointWrench
+from ..model.robot import Robot
+from ..model.wrench import JointWrench
 
 
 class Solver(Protocol):

@@ -44,12 +44,12 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from .contact import ContactState, binding_constraint, contact_state, slip_margins
-from .errors import SolverError
-from .options import Options
+from ..model.contact import ContactState, binding_constraint, contact_state, slip_margins
+from ..errors import SolverError
+from ..options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
-from .robot import Robot
-from .wrench import SCALE_FLOOR, JointWrench
+from ..model.robot import Robot
+from ..model.wrench import SCALE_FLOOR, JointWrench
 
 NX, NP = 9, 17                     # variables and parameters per joint
 N_EQUALITIES, N_INEQUALITIES = 8, 4

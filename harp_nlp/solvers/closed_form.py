@@ -32,11 +32,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contact import dot, contact_state, holds, normal_force_squared
-from .options import Options
+from ..model.contact import dot, contact_state, holds, normal_force_squared
+from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
-from .robot import Robot
-from .wrench import JointWrench
+from ..model.robot import Robot
+from ..model.wrench import JointWrench
 
 def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Product of polynomials with ascending coefficients along the last axis."""
@@ -318,8 +318,8 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     (B,) 1-based, ``per_link`` (B, n) N and ``binding`` (B,) names. Unbounded payloads are
     ``inf`` (weakest_link 0, binding ""); a joint that slips unloaded has payload 0.
     """
-    from .contact import binding_constraint
-    from .wrench import joint_wrenches
+    from ..model.contact import binding_constraint
+    from ..model.wrench import joint_wrenches
 
     phi = np.atleast_2d(np.asarray(phi, dtype=float))
     B, n = phi.shape
