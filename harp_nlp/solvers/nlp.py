@@ -44,6 +44,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
 from ..model.contact import ContactState, binding_constraint, contact_state, slip_margins
 from ..errors import SolverError
 from ..options import Options
@@ -52,27 +53,9 @@ from ..model.robot import Robot
 from ..model.wrench import SCALE_FLOOR, JointWrench
 
 NX, NP = 9, 17                     # variables and parameters per joint
-N_EQUALITIES, N_INEQUALITIES = 8, 4
 _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
          "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_slack_bound_push": 1e-9,
          "ipopt.warm_start_mult_bound_push": 1e-9}
-
-
-def contact_constraints(c: ca.SX, F: ca.SX, M: ca.SX, mu_f: ca.SX, mu_m: ca.SX, axis: ca.SX) -> ca.SX:
-    """The contact of MODEL.md §4 as NLP constraints, for contact variables c = [n, f_t, F_N, M_t]
-    (8) balancing the wrench (F, M), all in units where r_o = 1: 8 equalities (= 0) then
-    4 inequalities (>= 0): Coulomb cone, torsion both ways, socket side."""
-    n, ft, FN, Mt = c[0:3], c[3:6], c[6], c[7]
-    return ca.vertcat(
-        F + FN * n + ft,                                  # force equilibrium, eqs. (10), (14)
-        M + ca.cross(n, ft) + Mt * n,                     # moment equilibrium, eqs. (11), (15)
-        ca.dot(n, n) - 1,
-        ca.dot(n, ft),
-        mu_f**2 * FN**2 - ca.dot(ft, ft),                 # F_f <= mu_f F_N
-        mu_m * FN - Mt,                                   # |M_t| <= mu_m F_N, eq. (16)
-        mu_m * FN + Mt,
-        ca.dot(n, axis),                                  # n . x_{i-1} >= 0 (lift-off)
-    )
 
 
 def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
@@ -91,12 +74,6 @@ def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     return x, p, -s, g
 
 
-#: Bounds of the variables of one contact: [n, f_t, F_N, M_t]
-CONTACT_LB = np.r_[np.full(6, -np.inf), 0.0, -np.inf]
-CONTACT_UB = np.full(8, np.inf)
-#: Bounds of the constraints of one contact
-CONTACT_LBG = np.zeros(N_EQUALITIES + N_INEQUALITIES)
-CONTACT_UBG = np.r_[np.zeros(N_EQUALITIES), np.full(N_INEQUALITIES, np.inf)]
 
 
 @dataclass

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..solvers.closed_form import ClosedForm
 from ..model.contact import contact_state
-from ..solvers.nlp import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
+from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
 from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import Result

@@ -1,0 +1,52 @@
+"""``harp-nlp bench``: every method timed against the paper's sweep in the same run."""
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import sys
+
+from ..errors import ProblemError
+from ..model.problem import load_problem
+from ..studies.bench import METHODS as BENCH_METHODS
+from .common import EXIT_OK, count
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    b = sub.add_parser("bench", help="time every method against the paper's sweep", description=(
+        "Cold and warm time per snake of each method, the ratio to the sweep measured in the "
+        "same run, the agreement with the closed form, and the solvers' work counts."))
+    b.add_argument("files", nargs="*", help="problem files (default: problems/*.yaml)")
+    b.add_argument("--repeat", type=count(1), default=20, help="warm calls per fast method (20)")
+    b.add_argument("--sweep-repeat", type=count(1), default=2, help="warm calls of the sweep (2)")
+    b.add_argument("--methods", nargs="+", choices=list(BENCH_METHODS), default=list(BENCH_METHODS))
+    b.add_argument("--batch", type=count(0), default=1000, metavar="B",
+                   help="closed-form throughput on B random snakes (1000; 0 skips)")
+    b.add_argument("--memory", type=count(0), default=0, metavar="B",
+                   help="peak memory of the closed form on B random snakes (0 skips)")
+    b.add_argument("--json", action="store_true", help="print one JSON object")
+    b.set_defaults(run=_bench)
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from ..studies import bench
+
+    files = args.files or sorted(glob.glob("problems/*.yaml"))
+    if not files:
+        raise ProblemError("no problem files given and ./problems has none", key="FILES")
+    problems = [load_problem(f) for f in files]
+    tty = sys.stderr.isatty() and not args.json
+    progress = (lambda msg: print(f"\r\033[K{msg}", end="", file=sys.stderr, flush=True)) if tty \
+        else (lambda msg: None)
+    report_ = {"machine": bench.machine(), "problems": [
+        bench.bench_problem(p, args.repeat, args.sweep_repeat, args.methods, progress) for p in problems]}
+    if args.batch:
+        progress(f"closed-form batch of {args.batch}")
+        report_["batch"] = bench.bench_batch(args.batch)
+    if args.memory:
+        progress(f"closed-form memory on {args.memory}")
+        report_["memory"] = bench.bench_memory(args.memory)
+    if tty:
+        print("\r\033[K", end="", file=sys.stderr)
+    print(json.dumps(report_, allow_nan=False) if args.json else bench.table(report_))
+    return EXIT_OK

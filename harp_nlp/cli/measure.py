@@ -1,0 +1,64 @@
+"""``harp-nlp validate`` and ``calibrate``: the model against measured payloads."""
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from ..solvers.solve import METHODS
+from .common import EXIT_OK, output
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    v = sub.add_parser("validate", help="model against measured payloads (the paper's Table I)")
+    v.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
+    v.add_argument("--method", choices=list(METHODS), default="nlp")
+    v.add_argument("--json", action="store_true")
+    v.add_argument("--plot", type=output, metavar="PNG", help="predicted against measured")
+    v.set_defaults(run=_validate)
+
+    c = sub.add_parser("calibrate", help="fit the friction coefficient to measured payloads")
+    c.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
+    c.add_argument("--ring-radius", action="store_true", help="fit r_c too")
+    c.add_argument("--json", action="store_true")
+    c.set_defaults(run=_calibrate)
+
+
+def _validate(args: argparse.Namespace) -> int:
+    from ..studies import validation
+
+    ms = validation.read_measurements(args.data)
+    tab = validation.table(ms, validation.predict(ms, args.method))
+    if args.plot:
+        from ..studies import plots
+        plots.predicted_measured(tab, args.plot)
+    if args.json:
+        print(json.dumps({"file": args.data, "method": args.method, **tab}, allow_nan=False))
+        return EXIT_OK
+    print(f"{args.data}: {tab['overall']['experiments']} experiments, model: {args.method}\n")
+    print(f" {'configuration':<34} {'n':>3}  {'mean abs error':>20}  {'max error':>20}")
+    for name, s in [*tab["configurations"].items(), ("overall", tab["overall"])]:
+        pct = lambda x: "-" if x is None else f"{x:.2f}%"  # noqa: E731
+        print(f" {name:<34.34} {s['experiments']:>3}  {s['mean_abs_error']:>9.3f} N ({pct(s['mean_abs_error_pct']):>7})"
+              f"  {s['max_error']:>9.3f} N ({pct(s['max_error_pct']):>7})")
+    print("\n percentages: of the configuration's largest measured payload (as the paper's Table I)")
+    return EXIT_OK
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    from ..studies import validation
+
+    ms = validation.read_measurements(args.data)
+    c = validation.calibrate(ms, ring_radius=args.ring_radius)
+    if args.json:
+        print(json.dumps({"file": args.data, **c.to_dict()}, allow_nan=False))
+        return EXIT_OK
+    print(f"{args.data}: {c.experiments} experiments, least squares of predicted - measured payload")
+    print(f"  friction     mu_f = {c.friction:.4f} ± {c.friction_std:.4f} (1 sigma)")
+    if c.ring_radius is not None:
+        print(f"  ring radius  r_c  = {c.ring_radius * 1e3:.3f} ± {c.ring_radius_std * 1e3:.3f} mm")
+    res = np.array(c.residuals)
+    print(f"  residuals    rms {c.rms:.4f} N, max |.| {np.abs(res).max():.4f} N, mean {res.mean():+.4f} N"
+          f" ({c.evaluations} model evaluations)")
+    return EXIT_OK

@@ -1,0 +1,111 @@
+"""``harp-nlp solve`` and ``harp-nlp plot``: one problem file, its payload and its figure."""
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from ..model.problem import Problem, load_problem
+from ..solvers.result import FAILED, UNBOUNDED, Result
+from ..solvers.solve import METHODS, solve
+from ..studies.sensitivity import sensitivities
+from .common import EXIT_FAILED, EXIT_OK, fmt_list, num, output, with_tensions
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    s = sub.add_parser("solve", help="payload of one problem file", description=(
+        "Payload of the snake (N), the weakest link and the binding constraint, with a "
+        "per-link table."))
+    s.add_argument("file", help="problem file (YAML)")
+    s.add_argument("--method", choices=list(METHODS), default="nlp",
+                   help="nlp: CasADi + IPOPT (default); closed-form: exact roots of the slip "
+                   "margins; bisection: reference; sweep: the paper's 0.05 N sweep (slow)")
+    s.add_argument("--tensions", type=float, nargs="+", metavar="T",
+                   help="override the file's tensions (N): one value for all tendons or one each")
+    s.add_argument("--sensitivities", action="store_true",
+                   help="also d payload / d (tensions, friction, joint angles) at the weakest link")
+    s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.set_defaults(run=_solve)
+    f = sub.add_parser("plot", help="the snake, its utilisation and per-link payloads")
+    f.add_argument("file")
+    f.add_argument("--out", type=output, required=True, metavar="PNG")
+    f.add_argument("--method", choices=list(METHODS), default="nlp")
+    f.set_defaults(run=_plot)
+
+
+def _solve(args: argparse.Namespace) -> int:
+    problem = load_problem(args.file)
+    if args.tensions is not None:
+        problem = with_tensions(problem, args.tensions, args.file, "--tensions")
+    result = solve(problem, method=args.method)
+    sens = None
+    if args.sensitivities and result.bounded and result.weakest.status == "solved":
+        sens = sensitivities(problem, "closed-form" if args.method == "closed-form" else "nlp",
+                             result=result)
+    if args.json:
+        out = {"file": args.file, **result.to_dict(), "problem": problem.to_dict()}
+        if args.sensitivities:
+            out["sensitivities"] = None if sens is None else sens.to_dict()
+        print(json.dumps(out, allow_nan=False))
+    else:
+        print(report(result, problem, args.file))
+        if args.sensitivities:
+            print(_sensitivity_report(sens))
+    return EXIT_FAILED if result.status == FAILED else EXIT_OK
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from ..studies import plots
+
+    problem = load_problem(args.file)
+    result = solve(problem, args.method)
+    print(plots.snake(problem, result, args.out))
+    return EXIT_FAILED if result.status == FAILED else EXIT_OK
+
+
+def _sensitivity_report(s) -> str:
+    if s is None:
+        return "\nsensitivities: none (the payload is unbounded, zero, or failed)"
+    top = np.argsort(-np.abs(np.r_[s.phi, s.theta]))[:3]
+    n = s.phi.size
+    joints = ", ".join(f"{'phi' if k < n else 'theta'}_{k % n + 1} {np.r_[s.phi, s.theta][k]:+.3g}"
+                       for k in top)
+    return (f"\nsensitivities of link {s.link}'s payload ({s.method}):\n"
+            f"  d/dT_k     {fmt_list([round(x, 5) for x in s.tensions])} N/N\n"
+            f"  d/dmu_f    {s.friction:+.4g} N\n"
+            f"  d/dangles  largest: {joints} N/rad")
+
+
+def report(result: Result, problem: Problem, file: str = "") -> str:
+    """The human-readable report of a solve."""
+    r = problem.robot
+    u = ", ".join(f"{x:g}" for x in problem.load_direction)
+    lines = [
+        f"{problem.name}" + (f"  ({file})" if file else ""),
+        f"  robot: {r.links} links, L = {r.link_length * 1e3:g} mm, r_o = {r.contact_radius * 1e3:g} mm,"
+        f" mu_f = {r.friction:g}, mu_m = {r.torsion_friction * 1e3:.3g} mm;"
+        f" tensions {fmt_list(problem.tensions)} N; load along [{u}]",
+    ]
+    if result.status == FAILED:
+        failed = [l.link for l in result.links if l.status == FAILED]
+        lines.append(f"payload       unknown: the solver failed at joint(s) {fmt_list(failed)}")
+    elif not result.bounded:
+        lines.append("payload       unbounded: no joint slips up to the load cap")
+    else:
+        lines.append(f"payload       {result.payload:.4f} N")
+        lines.append(f"weakest link  {result.weakest_link} ({result.binding})")
+    lines.append(f"solved by     {result.method}, {len(result.links)} joints in "
+                 f"{result.time_s * 1e3:.1f} ms")
+    lines.append("")
+    lines.append(" link  payload[N]  binding        F_N[N]   F_f[N]  M_t[mN·m]  alpha[°]  beta[°]"
+                 "  gamma[°]  status")
+    for l in result.links:
+        pay = "unbounded" if l.status == UNBOUNDED else num(l.payload, "10.4f")
+        mark = " <" if l.link == result.weakest_link else ""
+        lines.append(
+            f" {l.link:4d}  {pay:>10}  {l.binding or '-':<12} {num(l.F_N, '8.3f')} "
+            f"{num(l.F_f, '8.3f')} {num(None if l.M_t is None else l.M_t * 1e3, '10.3f')} "
+            f"{num(l.alpha_deg, '9.2f')} {num(l.beta_deg, '8.2f')} {num(l.gamma_deg, '9.2f')}"
+            f"  {l.status}{'' if l.solver_status is None else ' (' + l.solver_status + ')'}{mark}")
+    return "\n".join(lines)

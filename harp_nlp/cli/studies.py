@@ -1,0 +1,185 @@
+"""``harp-nlp optimize``, ``tension-sweep`` and ``envelope``: the studies a designer runs."""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ProblemError
+from ..model.problem import load_problem
+from ..solvers.result import FAILED
+from ..solvers.solve import METHODS, solve
+from .common import (EXIT_FAILED, EXIT_OK, count, fmt_list, fmt_payload, output, progress, vector,
+                     with_tensions)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    o = sub.add_parser("optimize", help="optimal tendon tensions (one IPOPT program)", description=(
+        "Maximise the payload over tensions within bounds (and a budget), or find the least "
+        "total (or largest) tension that holds a required payload, in one or several directions."))
+    o.add_argument("file")
+    o.add_argument("--tension-min", type=float, default=0.0, help="N (default 0)")
+    o.add_argument("--tension-max", type=float, help="N")
+    o.add_argument("--budget", type=float, help="sum of tensions at most B (N)")
+    o.add_argument("--require-payload", type=float, metavar="P",
+                   help="find the least tension that holds P newtons instead")
+    o.add_argument("--minimize", choices=["total", "max"], default="total",
+                   help="with --require-payload: the total (default) or the largest tension")
+    o.add_argument("--direction", type=vector, action="append", metavar="X,Y,Z",
+                   help="load direction (repeatable; default: the file's)")
+    o.add_argument("--json", action="store_true")
+    o.add_argument("--plot", type=output, metavar="PNG", help="the snake at the optimal tensions")
+    o.set_defaults(run=_optimize)
+
+    t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)",
+                       description="Payload against tension for each file; one curve per file.")
+    t.add_argument("files", nargs="+", metavar="FILE")
+    t.add_argument("--levels", type=float, nargs="+", default=[5, 10, 15, 20, 25, 30, 35],
+                   help="T1 levels in N (default 5 10 ... 35)")
+    t.add_argument("--offsets", type=float, nargs="+", metavar="DT",
+                   help="T_k = level + DT_k, e.g. 0 5 5 for T2 = T3 = T1 + 5 N (default: equal)")
+    t.add_argument("--method", choices=list(METHODS), default="nlp")
+    t.add_argument("--csv", type=output, metavar="FILE", help="write the table as CSV")
+    t.add_argument("--json", action="store_true")
+    t.add_argument("--plot", type=output, metavar="PNG")
+    t.set_defaults(run=_tension_sweep)
+
+    e = sub.add_parser("envelope", help="payload against load direction")
+    e.add_argument("file")
+    g = e.add_mutually_exclusive_group()
+    g.add_argument("--plane", choices=["x-z", "y-z", "x-y"], help="directions in a world plane")
+    g.add_argument("--sphere", type=count(2), default=2000, metavar="N", help="N directions (2000)")
+    e.add_argument("--points", type=count(3), default=360, help="directions in the plane (360)")
+    e.add_argument("--compare-tensions", type=float, nargs="+", metavar="T",
+                   help="also with these tensions (N)")
+    e.add_argument("--json", action="store_true")
+    e.add_argument("--plot", type=output, metavar="PNG", help="polar plot (needs --plane)")
+    e.set_defaults(run=_envelope)
+
+
+def _optimize(args: argparse.Namespace) -> int:
+    from ..studies.optimize import optimize_tensions
+
+    problem = load_problem(args.file)
+    if args.require_payload is None and args.tension_max is None and args.budget is None:
+        raise ProblemError("give --tension-max or --budget (or --require-payload)", key="optimize",
+                           file=args.file)
+    for name in ("tension_min", "tension_max", "budget", "require_payload"):
+        v = getattr(args, name)
+        if v is not None and not (np.isfinite(v) and v >= 0):
+            raise ProblemError(f"must be a finite number >= 0, got {v}", key="--" + name.replace("_", "-"),
+                               file=args.file)
+    if args.tension_max is not None and args.tension_max < args.tension_min:
+        raise ProblemError("must be >= --tension-min", key="--tension-max", file=args.file)
+    opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
+                            args.require_payload, args.direction, args.minimize)
+    if args.plot and opt.success:
+        from ..studies import plots
+        best = problem.with_tensions(opt.tensions)
+        plots.snake(best, solve(best), args.plot, title=f"{problem.name}: optimal tensions "
+                    f"{fmt_list([round(t, 2) for t in opt.tensions])} N")
+    if args.json:
+        print(json.dumps({"file": args.file, **opt.to_dict()}, allow_nan=False, default=float))
+    else:
+        if not opt.success:
+            print(f"{problem.name}: the tension program failed ({opt.solver_status})")
+        else:
+            print(f"{problem.name}  ({args.file})\n  objective     {opt.objective}\n"
+                  f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
+                  f" (total {opt.total_tension:.4g} N)\n"
+                  f"  payload       {fmt_payload(opt.payload)} (certified by the closed form)\n"
+                  f"  per direction " + "; ".join(
+                      f"[{', '.join(f'{x:.3g}' for x in u)}]: {fmt_payload(q)}, weakest link {k}"
+                      for u, q, k in zip(opt.directions, opt.payloads, opt.weakest_links)) +
+                  f"\n  active bounds {', '.join(opt.active) or 'none'}\n"
+                  f"  solver        IPOPT {opt.solver_status}, {opt.iterations} iterations,"
+                  f" {opt.extra['rounds']} round(s)")
+    return EXIT_OK if opt.success else EXIT_FAILED
+
+
+def _tension_sweep(args: argparse.Namespace) -> int:
+    from ..studies.tension_sweep import tension_sweep
+
+    problems = [load_problem(f) for f in args.files]
+    for f, p in zip(args.files, problems):
+        if args.offsets is not None and len(args.offsets) != p.robot.tendons:
+            raise ProblemError(f"expected {p.robot.tendons} offsets, got {len(args.offsets)}",
+                               key="--offsets", file=f)
+    offsets = np.zeros(1) if args.offsets is None else np.asarray(args.offsets)
+    for f, p in zip(args.files, problems):
+        for level in args.levels:
+            with_tensions(p, list(np.broadcast_to(level + offsets, (p.robot.tendons,))), f,
+                           "--levels/--offsets")
+    bar = progress(sys.stderr.isatty() and not args.json, "tension sweep")
+    sweeps = []
+    for i, p in enumerate(problems):
+        sweeps.append(tension_sweep(p, args.levels, args.offsets, args.method,
+                                    lambda x, i=i: bar((i + x) / len(problems))))
+    if args.csv:
+        import csv
+        K = max(p.robot.tendons for p in problems)
+        with open(args.csv, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["problem", "level"] + [f"T{k + 1}" for k in range(K)] +
+                       ["payload", "weakest_link", "binding"])
+            for name, rows in zip(args.files, sweeps):
+                for r in rows:
+                    w.writerow([name, r["level"], *r["tensions"], *[""] * (K - len(r["tensions"])),
+                                "" if r["payload"] is None else r["payload"], r["weakest_link"] or "",
+                                r["binding"] or ""])
+    if args.plot:
+        from ..studies import plots
+        pattern = "equal tensions" if args.offsets is None else "T = T1 + " + fmt_list(args.offsets) + " N"
+        # label by file (a problem's name may describe its own tensions, not the sweep's)
+        plots.tension_curves([(Path(f).stem, rows) for f, rows in zip(args.files, sweeps)], args.plot,
+                             title=f"payload against tension ({pattern})")
+    if args.json:
+        print(json.dumps({"sweeps": [{"file": f, "name": p.name, "rows": rows}
+                                     for f, p, rows in zip(args.files, problems, sweeps)]}, allow_nan=False))
+    else:
+        for f, p, rows in zip(args.files, problems, sweeps):
+            print(f"{p.name}  ({f})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
+            for r in rows:
+                print(f" {r['level']:9.2f}  {fmt_list([round(t, 3) for t in r['tensions']]):<22} "
+                      f"{fmt_payload(r['payload']).replace(' N', ''):>11}  {r['weakest_link'] or '-':>7}"
+                      f"  {r['binding'] or '-'}")
+    failed = any(r["status"] == FAILED for rows in sweeps for r in rows)
+    return EXIT_FAILED if failed else EXIT_OK
+
+
+def _envelope(args: argparse.Namespace) -> int:
+    from ..studies.envelope import envelope, plane_directions, sphere_directions
+
+    problem = load_problem(args.file)
+    if args.plot and not args.plane:
+        raise ProblemError("the polar plot needs --plane", key="--plot", file=args.file)
+    if args.plane:
+        angles, U = plane_directions(args.plane, args.points)
+    else:
+        angles, U = None, sphere_directions(args.sphere)
+    cases = [problem]
+    if args.compare_tensions:
+        cases.append(with_tensions(problem, args.compare_tensions, args.file, "--compare-tensions"))
+    bar = progress(sys.stderr.isatty() and not args.json, "envelope")
+    envs = []
+    for i, p in enumerate(cases):
+        envs.append(envelope(p, U, angles))
+        bar((i + 1) / len(cases))
+    if args.plot:
+        from ..studies import plots
+        plots.polar_envelope([(f"T = {fmt_list(e.tensions)} N", e) for e in envs], args.plane, args.plot)
+    if args.json:
+        print(json.dumps({"file": args.file, "plane": args.plane, "envelopes": [e.to_dict() for e in envs]},
+                         allow_nan=False))
+    else:
+        where = f"the {args.plane} plane ({args.points} directions)" if args.plane else f"{len(U)} directions"
+        print(f"{problem.name}  ({args.file}): payload over {where}")
+        for e in envs:
+            fin = e.payload[np.isfinite(e.payload)]
+            print(f"  T = {fmt_list(e.tensions)} N: weakest direction [{', '.join(f'{x:.4f}' for x in e.weakest_direction)}]"
+                  f" holds {e.weakest_payload:.4f} N; strongest sampled "
+                  f"{fin.max() if fin.size else float('nan'):.4f} N; unbounded in {int((~np.isfinite(e.payload)).sum())}")
+    return EXIT_OK
