@@ -2,6 +2,12 @@
 from __future__ import annotations
 
 
+def printable(text: str) -> str:
+    """``text`` on one line whatever it holds: control characters (a key or name holding
+    "\r" or an escape sequence) are shown escaped, as Python writes them."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 class HarpError(Exception):
     """Base class of every error harp_nlp raises on purpose."""
 
@@ -25,9 +31,7 @@ class ProblemError(HarpError, ValueError):
 
     def __str__(self) -> str:
         parts = [p for p in (self.file, self.key) if p]
-        text = ": ".join(parts + [self.message])
-        # one line whatever the input: control characters (a key holding "\r") are escaped
-        return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+        return printable(": ".join(parts + [self.message]))
 
 
 class SolverError(HarpError, RuntimeError):

@@ -143,7 +143,7 @@ def test_bad_problem_file_gives_one_line_error_and_exit_2(capsys, tmp_path, what
     ("not yaml", "name: [unclosed\nshape: {", "not valid YAML: line"),
     ("not a mapping", "- 1\n- 2\n", "expected a mapping"),
     ("empty file", "", "empty"),
-    ("not utf-8", b"\xff\xfe\x00garbage", "cannot read"),
+    ("not utf-8", b"\xff\xfe\x00garbage", "not UTF-8 text"),
 ])
 def test_unparseable_file(capsys, tmp_path, what, content, words):
     f = tmp_path / "bad.yaml"

@@ -36,17 +36,17 @@ def _check(p):
     a, c = sensitivities(p, "nlp"), sensitivities(p, "closed-form")
     assert a.link == c.link and a.binding == c.binding
     assert a.payload == pytest.approx(c.payload, rel=1e-8)
-    scale = max(1.0, np.abs(c.phi).max(), np.abs(c.theta).max())
-    for x, y in ((a.tensions, c.tensions), (a.phi, c.phi), (a.theta, c.theta)):
+    scale = max(1.0, np.abs(c.d_phi).max(), np.abs(c.d_theta).max())
+    for x, y in ((a.d_tensions, c.d_tensions), (a.d_phi, c.d_phi), (a.d_theta, c.d_theta)):
         np.testing.assert_allclose(x, y, rtol=1e-6, atol=1e-7 * scale)
-    assert a.friction == pytest.approx(c.friction, rel=1e-6)
+    assert a.d_friction == pytest.approx(c.d_friction, rel=1e-6)
     dT, dmu, dphi, dth = _finite_differences(p, c.link)
-    np.testing.assert_allclose(c.tensions, dT, rtol=1e-5, atol=1e-7)
-    assert c.friction == pytest.approx(dmu, rel=1e-5)
+    np.testing.assert_allclose(c.d_tensions, dT, rtol=1e-5, atol=1e-7)
+    assert c.d_friction == pytest.approx(dmu, rel=1e-5)
     for i, v in dphi.items():
-        assert c.phi[i] == pytest.approx(v, rel=1e-4, abs=1e-5 * scale)
+        assert c.d_phi[i] == pytest.approx(v, rel=1e-4, abs=1e-5 * scale)
     for i, v in dth.items():
-        assert c.theta[i] == pytest.approx(v, rel=1e-4, abs=1e-5 * scale)
+        assert c.d_theta[i] == pytest.approx(v, rel=1e-4, abs=1e-5 * scale)
     return c
 
 
@@ -54,9 +54,9 @@ def _check(p):
 def test_sensitivities_on_shipped_problems(name):
     from conftest import ROOT
     c = _check(harp_nlp.load_problem(ROOT / "problems" / f"{name}.yaml"))
-    assert c.friction > 0                                  # more friction, more payload
+    assert c.d_friction > 0                                  # more friction, more payload
     if name == "straight":
-        assert c.tensions[0] < 0 < c.tensions[1]           # Table II: slacken the bottom tendon
+        assert c.d_tensions[0] < 0 < c.d_tensions[1]           # Table II: slacken the bottom tendon
 
 
 def test_sensitivities_on_random_scenarios():

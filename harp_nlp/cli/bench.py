@@ -11,18 +11,22 @@ from ..model.problem import load_problem
 from ..studies.bench import METHODS as BENCH_METHODS
 from .common import EXIT_OK, count
 
+#: --batch and --memory: random 20-link snakes (about 0.7 GB of inputs and results at the limit)
+MAX_BENCH_SNAKES = 1_000_000
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     b = sub.add_parser("bench", help="time every method against the paper's sweep", description=(
         "Cold and warm time per snake of each method, the ratio to the sweep measured in the "
         "same run, the agreement with the closed form, and the solvers' work counts."))
     b.add_argument("files", nargs="*", help="problem files (default: problems/*.yaml)")
-    b.add_argument("--repeat", type=count(1), default=20, help="warm calls per fast method (20)")
-    b.add_argument("--sweep-repeat", type=count(1), default=2, help="warm calls of the sweep (2)")
+    b.add_argument("--repeat", type=count(1, 100_000), default=20,
+                   help="warm calls per fast method (20)")
+    b.add_argument("--sweep-repeat", type=count(1, 100), default=2, help="warm calls of the sweep (2)")
     b.add_argument("--methods", nargs="+", choices=list(BENCH_METHODS), default=list(BENCH_METHODS))
-    b.add_argument("--batch", type=count(0), default=1000, metavar="B",
+    b.add_argument("--batch", type=count(0, MAX_BENCH_SNAKES), default=1000, metavar="B",
                    help="closed-form throughput on B random snakes (1000; 0 skips)")
-    b.add_argument("--memory", type=count(0), default=0, metavar="B",
+    b.add_argument("--memory", type=count(0, MAX_BENCH_SNAKES), default=0, metavar="B",
                    help="peak memory of the closed form on B random snakes (0 skips)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(run=_bench)

@@ -2,37 +2,60 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..errors import ProblemError, printable
+from ..model._checks import MAX_MAGNITUDE
 from ..model.problem import Problem
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
 
 
-def count(minimum: int):
-    """An argparse type: a whole number >= ``minimum``."""
+#: The figure formats every ``--plot``/``--out`` figure option accepts (matplotlib, headless).
+FIGURES = (".png", ".pdf", ".svg")
+
+
+def count(minimum: int, maximum: int | None = None):
+    """An argparse type: a whole number in [minimum, maximum] (the maximum is a documented
+    limit, checked before anything of that size is allocated)."""
     def parse(text: str) -> int:
         try:
             n = int(text)
         except ValueError:
             n = None
-        if n is None or n < minimum:
-            raise argparse.ArgumentTypeError(f"expected a whole number >= {minimum}, got {text!r}")
+        if n is None or n < minimum or (maximum is not None and n > maximum):
+            top = f" and <= {maximum}" if maximum is not None else ""
+            raise argparse.ArgumentTypeError(f"expected a whole number >= {minimum}{top}, got {text!r}")
         return n
     return parse
 
 
-def output(text: str) -> str:
-    """An argparse type: a file to write, in a directory that exists."""
-    parent = Path(text).parent
-    if not parent.is_dir():
-        raise argparse.ArgumentTypeError(f"cannot write {text!r}: no directory {str(parent)!r}")
-    return text
+def output(*suffixes: str):
+    """An argparse type: a file to write, checked before any work is done: not a directory, in
+    a directory that exists and is writable, with one of ``suffixes`` (case-insensitive)."""
+    def parse(text: str) -> str:
+        path = Path(text)
+        shown = printable(repr(text))
+        if not text or path.is_dir():
+            raise argparse.ArgumentTypeError(f"cannot write {shown}: it is a directory, give a file name")
+        if path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(f"cannot write {shown}: expected a file ending in "
+                                             f"{' or '.join(suffixes)}")
+        parent = path.parent
+        if not parent.is_dir():
+            raise argparse.ArgumentTypeError(f"cannot write {shown}: no directory {printable(repr(str(parent)))}")
+        if not os.access(parent, os.W_OK):
+            raise argparse.ArgumentTypeError(f"cannot write {shown}: the directory is not writable")
+        return text
+    return parse
+
+
+figure = output(*FIGURES)
 
 
 def with_tensions(problem: Problem, values, file: str, option: str) -> Problem:
@@ -43,13 +66,28 @@ def with_tensions(problem: Problem, values, file: str, option: str) -> Problem:
         raise ProblemError(f"{e.key}: {e.message}" if e.key else e.message, key=option, file=file) from None
 
 
+def numbers(length: int, what: str):
+    """An argparse type: ``length`` comma-separated finite numbers (``what`` names them)."""
+    def parse(text: str) -> list[float]:
+        try:
+            v = [float(x) for x in text.split(",")]
+        except ValueError:
+            v = []
+        if len(v) != length or not all(np.isfinite(v)) or max(map(abs, v)) > MAX_MAGNITUDE:
+            raise argparse.ArgumentTypeError(f"expected {length} finite numbers {what}, got "
+                                             f"{printable(repr(text))}")
+        return v
+    return parse
+
+
+_three = numbers(3, "X,Y,Z")
+
+
 def vector(text: str) -> list[float]:
-    try:
-        v = [float(x) for x in text.split(",")]
-    except ValueError:
-        v = []
-    if len(v) != 3 or not any(v) or not all(np.isfinite(v)):
-        raise argparse.ArgumentTypeError(f"expected three numbers X,Y,Z, not all zero: {text!r}")
+    """An argparse type: a direction X,Y,Z, not the zero vector."""
+    v = _three(text)
+    if not any(v):
+        raise argparse.ArgumentTypeError(f"expected a direction X,Y,Z, not the zero vector: {text!r}")
     return v
 
 

@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from collections.abc import Sequence
 
-from ..errors import HarpError, ProblemError, SolverError
+from .. import __version__
+from ..errors import HarpError, ProblemError, SolverError, printable
 from . import bench, measure, solve, studies
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK
 
@@ -29,10 +31,14 @@ FAMILIES = (solve, bench, studies, measure)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; return its exit status (0 done, 1 a solver failed, 2 bad input)."""
     parser = _parser()
-    args = parser.parse_args(argv)
     try:
+        args = parser.parse_args(_values_not_options(sys.argv[1:] if argv is None else list(argv)))
         return args.run(args)
+    except _UsageError as e:
+        print(printable(f"{e.prog}: error: {e} (see {e.prog} --help)"), file=sys.stderr)
+        return EXIT_INPUT
     except BrokenPipeError:                  # e.g. `harp-nlp solve FILE | head`: not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
@@ -40,19 +46,54 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"harp-nlp: error: {e}", file=sys.stderr)
         return EXIT_INPUT
     except SolverError as e:
-        print(f"harp-nlp: solver error: {e}", file=sys.stderr)
+        print(printable(f"harp-nlp: solver error: {e}"), file=sys.stderr)
         return EXIT_FAILED
     except HarpError as e:                   # e.g. matplotlib missing for a plot
-        print(f"harp-nlp: error: {e}", file=sys.stderr)
+        print(printable(f"harp-nlp: error: {e}"), file=sys.stderr)
         return EXIT_FAILED
+    except OSError as e:                     # writing an output failed (disk full, permissions)
+        print(printable(f"harp-nlp: error: {e.filename or ''}: {e.strerror or e}"), file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print("harp-nlp: interrupted", file=sys.stderr)
+        return 130
 
+
+class _UsageError(Exception):
+    def __init__(self, message: str, prog: str):
+        super().__init__(message)
+        self.prog = prog
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (``--help`` still prints the full usage)."""
+
+    def error(self, message: str):  # noqa: D102 - argparse's hook
+        raise _UsageError(message, self.prog)
+
+
+#: A value such as ``-1,0,0`` (a vector starting with a minus): argparse would take it for an option.
+_NEGATIVE_LIST = re.compile(r"^-[0-9.][0-9.eE+-]*(,[-+]?[0-9.][0-9.eE+-]*)+$")
+
+
+def _values_not_options(argv: list[str]) -> list[str]:
+    """``--direction -1,0,0`` becomes ``--direction=-1,0,0``: no option starts with a digit,
+    so a comma list after an option is always that option's value."""
+    out: list[str] = []
+    for arg in argv:
+        if out and _NEGATIVE_LIST.match(arg) and out[-1].startswith("--") and "=" not in out[-1]:
+            out[-1] = f"{out[-1]}={arg}"
+        else:
+            out.append(arg)
+    return out
 
 
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="harp-nlp", description=(
+    p = _Parser(prog="harp-nlp", description=(
         "Payload capacity of a tendon-stiffened HARP snake (Cai, Orekhov, Choset) before a "
         "joint slips."))
-    sub = p.add_subparsers(dest="command", required=True)
+    p.add_argument("--version", action="version", version=f"harp-nlp {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for family in FAMILIES:
         family.register(sub)
     return p

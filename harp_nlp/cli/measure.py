@@ -7,7 +7,7 @@ import json
 import numpy as np
 
 from ..solvers.solve import METHODS
-from .common import EXIT_OK, output
+from .common import EXIT_OK, figure
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -15,7 +15,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     v.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
     v.add_argument("--method", choices=list(METHODS), default="nlp")
     v.add_argument("--json", action="store_true")
-    v.add_argument("--plot", type=output, metavar="PNG", help="predicted against measured")
+    v.add_argument("--plot", type=figure, metavar="PNG", help="predicted against measured")
     v.set_defaults(run=_validate)
 
     c = sub.add_parser("calibrate", help="fit the friction coefficient to measured payloads")

@@ -6,11 +6,12 @@ import json
 
 import numpy as np
 
+from ..errors import printable
 from ..model.problem import Problem, load_problem
 from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import sensitivities
-from .common import EXIT_FAILED, EXIT_OK, fmt_list, num, output, with_tensions
+from .common import EXIT_FAILED, EXIT_OK, figure, fmt_list, num, with_tensions
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.set_defaults(run=_solve)
     f = sub.add_parser("plot", help="the snake, its utilisation and per-link payloads")
     f.add_argument("file")
-    f.add_argument("--out", type=output, required=True, metavar="PNG")
+    f.add_argument("--out", type=figure, required=True, metavar="PNG", help="the figure (.png, .pdf or .svg)")
     f.add_argument("--method", choices=list(METHODS), default="nlp")
     f.set_defaults(run=_plot)
 
@@ -51,7 +52,7 @@ def _solve(args: argparse.Namespace) -> int:
     else:
         print(report(result, problem, args.file))
         if args.sensitivities:
-            print(_sensitivity_report(sens))
+            print(_sensitivity_report(sens, args.method))
     return EXIT_FAILED if result.status == FAILED else EXIT_OK
 
 
@@ -64,25 +65,30 @@ def _plot(args: argparse.Namespace) -> int:
     return EXIT_FAILED if result.status == FAILED else EXIT_OK
 
 
-def _sensitivity_report(s) -> str:
+def _sensitivity_report(s, method: str) -> str:
+    """The derivatives come from the NLP or the closed form (:mod:`..studies.sensitivity`);
+    for a payload from bisection or the sweep, the report says that the NLP's are shown."""
     if s is None:
         return "\nsensitivities: none (the payload is unbounded, zero, or failed)"
-    top = np.argsort(-np.abs(np.r_[s.phi, s.theta]))[:3]
-    n = s.phi.size
-    joints = ", ".join(f"{'phi' if k < n else 'theta'}_{k % n + 1} {np.r_[s.phi, s.theta][k]:+.3g}"
+    top = np.argsort(-np.abs(np.r_[s.d_phi, s.d_theta]))[:3]
+    n = s.d_phi.size
+    joints = ", ".join(f"{'phi' if k < n else 'theta'}_{k % n + 1} {np.r_[s.d_phi, s.d_theta][k]:+.3g}"
                        for k in top)
-    return (f"\nsensitivities of link {s.link}'s payload ({s.method}):\n"
-            f"  d/dT_k     {fmt_list([round(x, 5) for x in s.tensions])} N/N\n"
-            f"  d/dmu_f    {s.friction:+.4g} N\n"
+    source = s.method if s.method == method else f"{s.method}; the payload above is from {method}"
+    return (f"\nsensitivities of link {s.link}'s payload (from the {source}):\n"
+            f"  d/dT_k     {fmt_list([round(x, 5) for x in s.d_tensions])} N/N\n"
+            f"  d/dmu_f    {s.d_friction:+.4g} N\n"
             f"  d/dangles  largest: {joints} N/rad")
 
 
 def report(result: Result, problem: Problem, file: str = "") -> str:
-    """The human-readable report of a solve."""
+    """The human-readable report of a solve: linear in the joints (the weakest link is found
+    once), and one line per row whatever the name holds (control characters escaped)."""
     r = problem.robot
     u = ", ".join(f"{x:g}" for x in problem.load_direction)
+    weakest = result.weakest
     lines = [
-        f"{problem.name}" + (f"  ({file})" if file else ""),
+        printable(problem.name) + (f"  ({printable(file)})" if file else ""),
         f"  robot: {r.links} links, L = {r.link_length * 1e3:g} mm, r_o = {r.contact_radius * 1e3:g} mm,"
         f" mu_f = {r.friction:g}, mu_m = {r.torsion_friction * 1e3:.3g} mm;"
         f" tensions {fmt_list(problem.tensions)} N; load along [{u}]",
@@ -93,8 +99,8 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
     elif not result.bounded:
         lines.append("payload       unbounded: no joint slips up to the load cap")
     else:
-        lines.append(f"payload       {result.payload:.4f} N")
-        lines.append(f"weakest link  {result.weakest_link} ({result.binding})")
+        lines.append(f"payload       {weakest.payload:.4f} N")
+        lines.append(f"weakest link  {weakest.link} ({weakest.binding})")
     lines.append(f"solved by     {result.method}, {len(result.links)} joints in "
                  f"{result.time_s * 1e3:.1f} ms")
     lines.append("")
@@ -102,7 +108,7 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
                  "  gamma[°]  status")
     for l in result.links:
         pay = "unbounded" if l.status == UNBOUNDED else num(l.payload, "10.4f")
-        mark = " <" if l.link == result.weakest_link else ""
+        mark = " <" if l is weakest else ""
         lines.append(
             f" {l.link:4d}  {pay:>10}  {l.binding or '-':<12} {num(l.F_N, '8.3f')} "
             f"{num(l.F_f, '8.3f')} {num(None if l.M_t is None else l.M_t * 1e3, '10.3f')} "

@@ -8,11 +8,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..errors import ProblemError, printable
+from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, count, fmt_list, fmt_payload, output, progress, vector,
+from .common import (EXIT_FAILED, EXIT_OK, count, fmt_list, fmt_payload, figure, output, progress, vector,
                      with_tensions)
 
 
@@ -31,7 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     o.add_argument("--direction", type=vector, action="append", metavar="X,Y,Z",
                    help="load direction (repeatable; default: the file's)")
     o.add_argument("--json", action="store_true")
-    o.add_argument("--plot", type=output, metavar="PNG", help="the snake at the optimal tensions")
+    o.add_argument("--plot", type=figure, metavar="PNG", help="the snake at the optimal tensions")
     o.set_defaults(run=_optimize)
 
     t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)",
@@ -42,21 +43,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--offsets", type=float, nargs="+", metavar="DT",
                    help="T_k = level + DT_k, e.g. 0 5 5 for T2 = T3 = T1 + 5 N (default: equal)")
     t.add_argument("--method", choices=list(METHODS), default="nlp")
-    t.add_argument("--csv", type=output, metavar="FILE", help="write the table as CSV")
+    t.add_argument("--csv", type=output(".csv"), metavar="FILE", help="write the table as CSV")
     t.add_argument("--json", action="store_true")
-    t.add_argument("--plot", type=output, metavar="PNG")
+    t.add_argument("--plot", type=figure, metavar="PNG")
     t.set_defaults(run=_tension_sweep)
 
     e = sub.add_parser("envelope", help="payload against load direction")
     e.add_argument("file")
     g = e.add_mutually_exclusive_group()
     g.add_argument("--plane", choices=["x-z", "y-z", "x-y"], help="directions in a world plane")
-    g.add_argument("--sphere", type=count(2), default=2000, metavar="N", help="N directions (2000)")
-    e.add_argument("--points", type=count(3), default=360, help="directions in the plane (360)")
+    g.add_argument("--sphere", type=count(2, MAX_DIRECTIONS), default=2000, metavar="N",
+                   help=f"N directions (2000; at most {MAX_DIRECTIONS})")
+    e.add_argument("--points", type=count(3, MAX_DIRECTIONS), default=360,
+                   help="directions in the plane (360)")
     e.add_argument("--compare-tensions", type=float, nargs="+", metavar="T",
                    help="also with these tensions (N)")
     e.add_argument("--json", action="store_true")
-    e.add_argument("--plot", type=output, metavar="PNG", help="polar plot (needs --plane)")
+    e.add_argument("--plot", type=figure, metavar="PNG", help="polar plot (needs --plane)")
     e.set_defaults(run=_envelope)
 
 
@@ -64,18 +67,12 @@ def _optimize(args: argparse.Namespace) -> int:
     from ..studies.optimize import optimize_tensions
 
     problem = load_problem(args.file)
-    if args.require_payload is None and args.tension_max is None and args.budget is None:
-        raise ProblemError("give --tension-max or --budget (or --require-payload)", key="optimize",
-                           file=args.file)
-    for name in ("tension_min", "tension_max", "budget", "require_payload"):
-        v = getattr(args, name)
-        if v is not None and not (np.isfinite(v) and v >= 0):
-            raise ProblemError(f"must be a finite number >= 0, got {v}", key="--" + name.replace("_", "-"),
-                               file=args.file)
-    if args.tension_max is not None and args.tension_max < args.tension_min:
-        raise ProblemError("must be >= --tension-min", key="--tension-max", file=args.file)
-    opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
-                            args.require_payload, args.direction, args.minimize)
+    try:
+        opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
+                                args.require_payload, args.direction, args.minimize)
+    except ProblemError as e:                  # the API's argument names, as options
+        raise ProblemError(e.message, key="--" + (e.key or "optimize").replace("_", "-"),
+                           file=args.file) from None
     if args.plot and opt.success:
         from ..studies import plots
         best = problem.with_tensions(opt.tensions)
@@ -85,7 +82,7 @@ def _optimize(args: argparse.Namespace) -> int:
         print(json.dumps({"file": args.file, **opt.to_dict()}, allow_nan=False, default=float))
     else:
         if not opt.success:
-            print(f"{problem.name}: the tension program failed ({opt.solver_status})")
+            print(f"{printable(problem.name)}: {opt.reason}")
         else:
             print(f"{problem.name}  ({args.file})\n  objective     {opt.objective}\n"
                   f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
@@ -103,6 +100,9 @@ def _optimize(args: argparse.Namespace) -> int:
 def _tension_sweep(args: argparse.Namespace) -> int:
     from ..studies.tension_sweep import tension_sweep
 
+    if len(args.files) * len(args.levels) > MAX_LEVELS:
+        raise ProblemError(f"{len(args.files)} files x {len(args.levels)} levels is more than "
+                           f"{MAX_LEVELS} solves, the limit of one sweep", key="--levels")
     problems = [load_problem(f) for f in args.files]
     for f, p in zip(args.files, problems):
         if args.offsets is not None and len(args.offsets) != p.robot.tendons:

@@ -6,9 +6,13 @@ same one-line message whether it came from a file or from code.
 from __future__ import annotations
 
 import difflib
+import itertools
 import math
+import reprlib
 from collections.abc import Iterable, Mapping
 from typing import Any
+
+import numpy as np
 
 from ..errors import ProblemError
 
@@ -19,9 +23,12 @@ MAX_MAGNITUDE = 1e12
 
 def number(value: Any, key: str, *, positive: bool = False, nonnegative: bool = False) -> float:
     """A finite real number (bool and strings are refused)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ProblemError(f"expected a number, got {_show(value)}", key=key)
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:                        # an integer beyond double precision
+        raise ProblemError(f"magnitude beyond {MAX_MAGNITUDE:g} (SI units)", key=key) from None
     if not math.isfinite(x):
         raise ProblemError(f"must be finite, got {value}", key=key)
     if abs(x) > MAX_MAGNITUDE:
@@ -33,26 +40,32 @@ def number(value: Any, key: str, *, positive: bool = False, nonnegative: bool = 
     return x
 
 
-def integer(value: Any, key: str, *, minimum: int | None = None) -> int:
-    """A whole number (``20`` or ``20.0``, not ``20.5`` or ``true``)."""
+def integer(value: Any, key: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
+    """A whole number (``20`` or ``20.0``, not ``20.5`` or ``true``) in [minimum, maximum]."""
     x = number(value, key)
     if not x.is_integer():
         raise ProblemError(f"expected a whole number, got {value}", key=key)
     if minimum is not None and x < minimum:
         raise ProblemError(f"must be >= {minimum}, got {int(x)}", key=key)
+    if maximum is not None and x > maximum:
+        raise ProblemError(f"must be <= {maximum} (the limit), got {int(x)}", key=key)
     return int(x)
 
 
 def numbers(value: Any, key: str, *, length: int | None = None, min_length: int = 0,
-            nonnegative: bool = False) -> tuple[float, ...]:
-    """A list of finite numbers, of a fixed ``length`` if given."""
+            max_length: int | None = None, nonnegative: bool = False) -> tuple[float, ...]:
+    """A list of finite numbers, of a fixed ``length`` if given (numpy arrays too)."""
     if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
         raise ProblemError(f"expected a list of numbers, got {_show(value)}", key=key)
-    items = list(value)
+    limit = max_length if length is None else length
+    items = list(itertools.islice(value, None if limit is None else limit + 1))
     if length is not None and len(items) != length:
-        raise ProblemError(f"expected {length} numbers, got {len(items)}", key=key)
+        raise ProblemError(f"expected {length} numbers, got {len(items)}"
+                           f"{' or more' if len(items) > length else ''}", key=key)
     if len(items) < min_length:
         raise ProblemError(f"expected at least {min_length} numbers, got {len(items)}", key=key)
+    if max_length is not None and len(items) > max_length:
+        raise ProblemError(f"expected at most {max_length} numbers (the limit)", key=key)
     return tuple(number(v, f"{key}[{i}]", nonnegative=nonnegative) for i, v in enumerate(items))
 
 
@@ -69,17 +82,6 @@ def mapping(value: Any, key: str, allowed: Iterable[str]) -> dict[str, Any]:
     return dict(value)
 
 
-def read_text(path: Any) -> str:
-    """A file's UTF-8 text; an unreadable file raises :class:`ProblemError` naming it."""
-    from pathlib import Path
-
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        reason = e.strerror if isinstance(e, OSError) and e.strerror else type(e).__name__
-        raise ProblemError(f"cannot read the file ({reason})", file=str(path)) from None
-
-
 def text(value: Any, key: str) -> str:
     if not isinstance(value, str):
         raise ProblemError(f"expected text, got {_show(value)}", key=key)
@@ -90,6 +92,11 @@ def _join(prefix: str, key: str) -> str:
     return f"{prefix}.{key}" if prefix else key
 
 
+_SHORT = reprlib.Repr()
+_SHORT.maxlevel, _SHORT.maxlist, _SHORT.maxdict, _SHORT.maxstring, _SHORT.maxother = 2, 4, 4, 30, 30
+
+
 def _show(value: Any) -> str:
-    s = repr(value)
+    """A short repr, bounded however large or shared ``value`` is (never the full repr)."""
+    s = _SHORT.repr(value)
     return s if len(s) <= 40 else s[:37] + "..."

@@ -8,7 +8,6 @@ at the distal link's origin, ``gravity`` to [0, 0, -9.81]. SI units unless a key
 from __future__ import annotations
 
 import os
-import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -19,6 +18,7 @@ import yaml
 from . import _checks as check
 from . import shapes
 from ..errors import ProblemError
+from .reader import load_yaml, read_text
 from .robot import Robot
 from .shapes import Shape
 from .wrench import JointWrench, joint_wrenches
@@ -122,13 +122,10 @@ class Problem:
 
 
 def load_problem(path: str | os.PathLike) -> Problem:
-    """Read one problem file; any defect raises :class:`ProblemError` naming file and key."""
+    """Read one problem file (``-``: standard input) through the bounded YAML 1.2 reader
+    (:mod:`.reader`); any defect raises :class:`ProblemError` naming file and key."""
     file = str(path)
-    text = check.read_text(path)
-    try:
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.YAMLError as e:
-        raise ProblemError(f"not valid YAML: {_yaml_reason(e)}", file=file) from None
+    data = load_yaml(read_text(path), file)
     if data is None:
         raise ProblemError("the file is empty", file=file)
     try:
@@ -136,30 +133,4 @@ def load_problem(path: str | os.PathLike) -> Problem:
     except ProblemError as e:
         raise e.with_file(file) from None
     named = isinstance(data, dict) and "name" in data       # an explicit "" stays ""
-    return problem if named else replace(problem, name=Path(path).stem)
-
-
-class _Loader(yaml.SafeLoader):
-    """SafeLoader that reads ``1e-3`` as a float (YAML 1.2) and refuses duplicate keys."""
-
-    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
-        seen = set()
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
-            if key in seen:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key '{key}'", key_node.start_mark)
-            seen.add(key)
-        return super().construct_mapping(node, deep=deep)
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:\d[\d_]*)?(?:\.\d*)?[eE][-+]?\d+$|^[-+]?\.(?:inf|Inf|INF)$|^\.(?:nan|NaN|NAN)$"),
-    list("-+0123456789."))
-
-
-def _yaml_reason(e: yaml.YAMLError) -> str:
-    mark = getattr(e, "problem_mark", None)
-    problem = getattr(e, "problem", None) or str(e).splitlines()[0]
-    return f"line {mark.line + 1}, column {mark.column + 1}: {problem}" if mark else problem
+    return problem if named or file == "-" else replace(problem, name=Path(path).stem)

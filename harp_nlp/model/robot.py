@@ -12,6 +12,7 @@ import numpy as np
 
 from . import _checks as check
 from ..errors import ProblemError
+from ..limits import MAX_LINKS, MAX_TENDONS
 
 
 MIN_LENGTH = 1e-9        #: m: shorter lengths are not a robot (and underflow the moments)
@@ -44,7 +45,7 @@ class Robot:
 
     def __post_init__(self) -> None:
         set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
-        set_("links", check.integer(self.links, "robot.links", minimum=1))
+        set_("links", check.integer(self.links, "robot.links", minimum=1, maximum=MAX_LINKS))
         for name in ("link_length", "tendon_radius", "channel_length", "contact_radius",
                      "ring_radius", "friction"):
             set_(name, check.number(getattr(self, name), f"robot.{name}", positive=True))
@@ -57,7 +58,8 @@ class Robot:
                 f"must be < link_length ({self.link_length:g} m), got {self.channel_length:g} m:"
                 " the free tendon segment between links would have no length",
                 key="robot.channel_length")
-        angles = check.numbers(self.tendon_angles_deg, "robot.tendon_angles_deg", min_length=3)
+        angles = check.numbers(self.tendon_angles_deg, "robot.tendon_angles_deg", min_length=3,
+                               max_length=MAX_TENDONS)
         set_("tendon_angles_deg", angles)
         wrapped = np.sort(np.mod(np.asarray(angles), 360.0))
         if np.any(np.diff(wrapped) < 1e-9):

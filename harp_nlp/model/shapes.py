@@ -6,6 +6,7 @@ so a problem round-trips to and from YAML.
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import Any
 
@@ -13,6 +14,10 @@ import numpy as np
 
 from . import _checks as check
 from ..errors import ProblemError
+from ..limits import MAX_LINKS
+
+#: rad: larger joint angles are refused (they lose every digit of their sine)
+MAX_ANGLE = 1e6
 
 #: The shape forms a problem file may give, exactly one at a time.
 FORMS = ("straight", "arc", "s_curve", "helix", "joints_deg")
@@ -20,19 +25,48 @@ FORMS = ("straight", "arc", "s_curve", "helix", "joints_deg")
 
 @dataclass(frozen=True, eq=False)
 class Shape:
-    """Joint angles in rad, one pair per joint; ``spec`` is the problem-file form."""
+    """Joint angles in rad, one pair per joint; ``spec`` is the problem-file form.
+
+    Build one from arrays with :meth:`from_radians` or :meth:`from_degrees`; without a
+    ``spec`` (None or empty) the shape is saved as its ``joints_deg`` list, so every shape
+    round-trips through a problem file. Angles must be finite and at most 1e6 rad in
+    magnitude; at most :data:`~harp_nlp.limits.MAX_LINKS` joints.
+    """
 
     phi: np.ndarray
     theta: np.ndarray
-    spec: dict[str, Any]
+    spec: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         for name in ("phi", "theta"):
-            a = np.array(getattr(self, name), dtype=float)
+            try:
+                a = np.array(getattr(self, name), dtype=float)
+            except (TypeError, ValueError):
+                raise ProblemError(f"{name} must be an array of numbers", key="shape") from None
             a.setflags(write=False)
             object.__setattr__(self, name, a)
         if self.phi.shape != self.theta.shape or self.phi.ndim != 1:
             raise ProblemError("phi and theta must be 1-D arrays of one length", key="shape")
+        if not 1 <= self.phi.size <= MAX_LINKS:
+            raise ProblemError(f"needs 1 to {MAX_LINKS} joints, got {self.phi.size}", key="shape")
+        for name in ("phi", "theta"):
+            a = getattr(self, name)
+            bad = np.flatnonzero(~(np.abs(a) <= MAX_ANGLE))
+            if bad.size:
+                raise ProblemError(f"joint {bad[0] + 1}: {name} must be finite and within "
+                                   f"{MAX_ANGLE:g} rad, got {a[bad[0]]}", key="shape")
+        if not self.spec:
+            object.__setattr__(self, "spec", {"joints_deg": np.degrees(np.c_[self.phi, self.theta]).tolist()})
+
+    @classmethod
+    def from_radians(cls, phi: Any, theta: Any) -> "Shape":
+        """A shape from bend angles phi_i and bending directions theta_i in rad (eq. 4)."""
+        return cls(phi, theta)
+
+    @classmethod
+    def from_degrees(cls, phi_deg: Any, theta_deg: Any) -> "Shape":
+        """A shape from bend angles and bending directions in degrees (the file's units)."""
+        return cls(np.deg2rad(np.asarray(phi_deg, dtype=float)), np.deg2rad(np.asarray(theta_deg, dtype=float)))
 
     @property
     def joints(self) -> int:
@@ -42,20 +76,33 @@ class Shape:
         return dict(self.spec)
 
 
+def _joints(n: Any) -> int:
+    """A joint count, checked before anything of that size is allocated."""
+    return check.integer(n, "robot.links", minimum=1, maximum=MAX_LINKS)
+
+
+def _angles(form: str, **values: Any) -> tuple[float, ...]:
+    """A generator's angle arguments (deg), checked as the file's ``shape.FORM.KEY`` are."""
+    return tuple(check.number(v, f"shape.{form}.{k}") for k, v in values.items())
+
+
 def straight(n: int) -> Shape:
     """All joints straight."""
+    n = _joints(n)
     return Shape(np.zeros(n), np.zeros(n), {"straight": True})
 
 
 def arc(n: int, bend_deg: float, direction_deg: float = 0.0) -> Shape:
     """The same (phi, theta) at every joint: a planar circular arc."""
+    n, bend_deg, direction_deg = _joints(n), *_angles("arc", bend_deg=bend_deg, direction_deg=direction_deg)
     phi, theta = np.full(n, np.deg2rad(bend_deg)), np.full(n, np.deg2rad(direction_deg))
     return Shape(phi, theta, {"arc": {"bend_deg": bend_deg, "direction_deg": direction_deg}})
 
 
 def s_curve(n: int, bend_deg: float, direction_deg: float = 0.0, split: int | None = None) -> Shape:
     """+bend at joints 1..split, -bend at joints split+1..n, all in one plane."""
-    split = n // 2 if split is None else split
+    n, bend_deg, direction_deg = _joints(n), *_angles("s_curve", bend_deg=bend_deg, direction_deg=direction_deg)
+    split = n // 2 if split is None else check.integer(split, "shape.s_curve.split")
     if not 0 <= split <= n:
         raise ProblemError(f"must be between 0 and links ({n}), got {split}", key="shape.s_curve.split")
     phi = np.deg2rad(bend_deg) * np.where(np.arange(1, n + 1) <= split, 1.0, -1.0)
@@ -65,6 +112,8 @@ def s_curve(n: int, bend_deg: float, direction_deg: float = 0.0, split: int | No
 
 def helix(n: int, bend_deg: float, twist_deg: float, direction_deg: float = 0.0) -> Shape:
     """Constant bend, bending direction advancing by ``twist`` per joint: theta_i = (i-1) twist."""
+    n, bend_deg, twist_deg, direction_deg = _joints(n), *_angles(
+        "helix", bend_deg=bend_deg, twist_deg=twist_deg, direction_deg=direction_deg)
     theta = np.deg2rad(direction_deg + twist_deg * np.arange(n))
     spec = {"helix": {"bend_deg": bend_deg, "twist_deg": twist_deg, "direction_deg": direction_deg}}
     return Shape(np.full(n, np.deg2rad(bend_deg)), theta, spec)
@@ -75,7 +124,10 @@ def joints_deg(pairs: Any) -> Shape:
     key = "shape.joints_deg"
     if isinstance(pairs, (str, bytes, dict)) or not hasattr(pairs, "__iter__"):
         raise ProblemError("expected a list of [phi_deg, theta_deg] pairs", key=key)
-    rows = [check.numbers(p, f"{key}[{i}]", length=2) for i, p in enumerate(pairs)]
+    rows = [check.numbers(p, f"{key}[{i}]", length=2)
+            for i, p in enumerate(itertools.islice(pairs, MAX_LINKS + 1))]
+    if len(rows) > MAX_LINKS:
+        raise ProblemError(f"more than {MAX_LINKS} pairs (the limit of robot.links)", key=key)
     if not rows:
         raise ProblemError("expected at least one [phi_deg, theta_deg] pair", key=key)
     a = np.deg2rad(np.array(rows))

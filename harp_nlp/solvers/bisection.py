@@ -20,6 +20,7 @@ from ..model.wrench import JointWrench
 
 GRID_POINTS = 4000
 GRID_DECADES = 12
+GRID_CHUNK_POINTS = 200_000     #: (grid point, joint) pairs tested at once: ~100 MB
 
 
 class Bisection:
@@ -37,8 +38,15 @@ class Bisection:
         top = self.options.load_cap * scale
         ramp = np.r_[0.0, np.geomspace(10.0**-GRID_DECADES, 1.0, GRID_POINTS)]
         grid = ramp[:, None] * top                                   # (G+1, n)
-        ok = holds(wrench.expand(0), robot, grid)                    # (G+1, n)
-        first_bad = np.where(ok.all(axis=0), -1, np.argmin(ok, axis=0))
+        first_bad = np.full(n, -1)
+        rows = max(1, GRID_CHUNK_POINTS // n)                        # bounded memory
+        for start in range(0, grid.shape[0], rows):                  # scan until every joint fails
+            todo = np.flatnonzero(first_bad < 0)
+            if not todo.size:
+                break
+            ok = holds(wrench.take(todo).expand(0), robot, grid[start:start + rows, todo])
+            failed = ~ok.all(axis=0)
+            first_bad[todo[failed]] = start + np.argmin(ok[:, failed], axis=0)
 
         lo = np.where(first_bad > 0, grid[np.maximum(first_bad - 1, 0), np.arange(n)], 0.0)
         hi = np.where(first_bad > 0, grid[np.maximum(first_bad, 0), np.arange(n)], 0.0)

@@ -36,6 +36,21 @@ class LinkResult:
     iterations: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        # Python types whatever a solver computed with (numpy scalars are not JSON): the record
+        # serialises as it is, in every case (issue: unbounded joints gave numpy.int64)
+        self.link, self.iterations, self.status = int(self.link), int(self.iterations), str(self.status)
+        for name in _NUMBERS:
+            value = getattr(self, name)
+            if value is not None:
+                value = float(value)
+                setattr(self, name, None if math.isnan(value) else value)
+        for name in ("binding", "solver_status"):
+            value = getattr(self, name)
+            if value is not None:
+                setattr(self, name, str(value))
+        self.extra = {str(k): _plain(v) for k, v in self.extra.items()}
+
     @property
     def limit(self) -> float:
         """Payload as a number for comparisons: inf when unbounded, nan when failed."""
@@ -52,6 +67,9 @@ class Result:
     method: str
     time_s: float
     name: str = ""
+
+    def __post_init__(self) -> None:
+        self.time_s = float(self.time_s)
 
     @property
     def status(self) -> str:
@@ -135,6 +153,20 @@ def link_results(links: Any, payloads: Any, state: Any, robot: Any, wrench: Any,
             M_t=float(state.torsion[j]), alpha_deg=a, beta_deg=b, gamma_deg=g,
             residual=float(residual[j]), **{k: v[j] for k, v in fields.items()}))
     return out
+
+
+_NUMBERS = ("payload", "F_N", "F_f", "M_t", "alpha_deg", "beta_deg", "gamma_deg", "residual")
+
+
+def _plain(value: Any) -> Any:
+    """``value`` in Python's own types (numpy scalars and arrays converted), for JSON."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
 
 
 def _opt(x: Any) -> float | None:

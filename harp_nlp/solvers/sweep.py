@@ -10,6 +10,12 @@ random guesses (seeded) as the paper did. The payload is the last step before F_
 
 It is slow by design: it is what the NLP and the closed form are measured against. It is exact
 only to its step: the true payload lies in [payload, payload + h) up to LM's tolerance.
+
+Bounded (our addition; the paper never met a joint that does not slip): beyond 100 N the step
+grows to 1 % of the load, and the sweep stops at the load cap that every method uses
+(``Options.load_cap`` times the joint's unloaded wrench), where the joint is *unbounded*. So a
+joint costs at most 2,000 + 100 ln(cap / 100 N) LM solves (about 2,700, 2 s, at the shipped
+tensions), and every joint of the shipped problems (all below 55 N) is the paper's sweep exactly.
 """
 from __future__ import annotations
 
@@ -17,7 +23,7 @@ import math
 
 import numpy as np
 
-from ..model.contact import ContactState, contact_state, slip_margins
+from ..model.contact import ContactState, contact_state
 from ..options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
@@ -50,12 +56,12 @@ class Sweep:
     method = "sweep"
 
     def __init__(self, options: Options = Options(), step: float = 0.05, seed: int = 0,
-                 max_restarts: int = 200, max_steps: int = 20000):
+                 max_restarts: int = 200, fine_up_to: float = 100.0, growth: float = 0.01):
         from scipy.optimize import least_squares       # the one place scipy is needed
 
         self._lsq = least_squares
         self.options, self.step, self.seed = options, step, seed
-        self.max_restarts, self.max_steps = max_restarts, max_steps
+        self.max_restarts, self.fine_up_to, self.growth = max_restarts, fine_up_to, growth
 
     def solve(self, wrench: JointWrench, robot: Robot) -> list[LinkResult]:
         rng = np.random.default_rng(self.seed)
@@ -86,8 +92,9 @@ class Sweep:
 
         z = np.array([scale, 0.0, math.radians(80.0), 0.0, 0.0, 0.0])   # fixed first guess
         last_ok, last_z = None, None
-        for k in range(self.max_steps + 1):
-            load = k * self.step
+        cap = self.options.load_cap * scale                 # the other methods' load cap
+        load = 0.0
+        while load <= cap:
             z = solve_at(load, z)
             if z is None:
                 return LinkResult(link=link, status=FAILED, iterations=counts["lm_solves"],
@@ -98,9 +105,10 @@ class Sweep:
                     and math.sin(a) > 0):
                 break
             last_ok, last_z = load, z
+            load += self.step if load < self.fine_up_to else self.growth * load   # 0.05 N; 1 % past 100 N
         else:
             return LinkResult(link=link, status=UNBOUNDED, iterations=counts["lm_solves"],
-                              solver_status=f"no slip up to {load:g} N (sweep limit)", extra=counts)
+                              solver_status=f"sweep: no slip up to the load cap, {cap:.4g} N", extra=counts)
         info = dict(solver_status="sweep", iterations=[counts["lm_solves"]], extra=[dict(counts)])
         if last_ok is None:                              # slips at F = 0
             F, M = w.at(0.0)

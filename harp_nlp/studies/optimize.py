@@ -30,6 +30,8 @@ import numpy as np
 from ..solvers.closed_form import ClosedForm
 from ..model.contact import contact_state
 from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
+from ..errors import ProblemError
+from ..model import _checks as check
 from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import Result
@@ -37,6 +39,8 @@ from ..model.wrench import joint_wrenches
 
 MAXIMISE, TOTAL, LARGEST = "max payload", "min total tension", "min largest tension"
 MAX_ROUNDS = 8
+#: load directions of one tension program (each multiplies its size)
+MAX_DIRECTIONS_OPTIMIZE = 20
 CONSERVATIVE = 1e-7
 
 
@@ -61,10 +65,22 @@ class TensionOptimum:
     def success(self) -> bool:
         return self.tensions is not None
 
+    @property
+    def reason(self) -> str:
+        """What the outcome means, in words (for a failure: why there are no tensions)."""
+        if self.success:
+            return "solved"
+        what = "hold the shape" if self.objective == MAXIMISE else "hold the required payload"
+        if self.solver_status == "Infeasible_Problem_Detected":
+            return (f"no tensions within the bounds {what}: IPOPT detected the tension program "
+                    f"infeasible ({self.solver_status})")
+        return f"the tension program failed ({self.solver_status}); no tensions are reported"
+
     def to_dict(self) -> dict[str, Any]:
         d = dict(vars(self))
         d.pop("extra")
         d["success"] = self.success
+        d["reason"] = self.reason
         return d
 
 
@@ -96,14 +112,29 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
     minimised.
     """
     robot, K = problem.robot, problem.robot.tendons
-    U = np.atleast_2d(problem.load_direction if directions is None else np.asarray(directions, float))
+    tension_min = check.number(tension_min, "tension_min", nonnegative=True)
+    tension_max, budget, require_payload = (
+        None if v is None else check.number(v, k, nonnegative=True)
+        for k, v in (("tension_max", tension_max), ("budget", budget), ("require_payload", require_payload)))
+    if tension_max is not None and tension_max < tension_min:
+        raise ProblemError(f"must be >= tension_min ({tension_min:g} N), got {tension_max:g}", key="tension_max")
+    if directions is None:
+        U = np.atleast_2d(problem.load_direction)
+    else:
+        rows = list(directions) if np.ndim(directions) == 2 else [directions]
+        if not 1 <= len(rows) <= MAX_DIRECTIONS_OPTIMIZE:
+            raise ProblemError(f"give 1 to {MAX_DIRECTIONS_OPTIMIZE} directions", key="direction")
+        U = np.array([check.numbers(u, f"direction[{i}]", length=3) for i, u in enumerate(rows)])
+        if not (np.linalg.norm(U, axis=1) > 0).all():
+            raise ProblemError("a direction is the zero vector", key="direction")
     U = U / np.linalg.norm(U, axis=1, keepdims=True)
     D = len(U)
     maximise = require_payload is None
     if maximise and tension_max is None and budget is None:
-        raise ValueError("maximising the payload needs tension_max or budget")
+        raise ProblemError("maximising the payload needs tension_max or budget (or give require_payload)",
+                           key="tension_max")
     if minimize not in ("total", "max"):
-        raise ValueError("minimize is 'total' or 'max'")
+        raise ProblemError(f"minimize is 'total' or 'max', got {minimize!r}", key="minimize")
     hi = np.inf if tension_max is None else float(tension_max)
     S = max(K * hi if np.isfinite(hi) else 0.0, budget or 0.0, float(np.sum(problem.tensions)), 1.0)
     basis = tension_basis(problem, U)

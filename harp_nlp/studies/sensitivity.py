@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..model.contact import FORCE_SLIP, LIFT_OFF, TORSION_SLIP, dot, normal_force_squared
-from ..errors import SolverError
+from ..errors import ProblemError, SolverError
 from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import SOLVED
@@ -44,15 +44,16 @@ class Sensitivity:
     link: int                    #: the weakest link (1-based)
     payload: float               #: N
     binding: str
-    tensions: np.ndarray         #: dP/dT_k, (K,), N/N
-    friction: float              #: dP/dmu_f, N
-    phi: np.ndarray              #: dP/dphi_i, (n,), N/rad
-    theta: np.ndarray            #: dP/dtheta_i, (n,), N/rad
+    d_tensions: np.ndarray       #: dP/dT_k, (K,), N/N
+    d_friction: float            #: dP/dmu_f, N
+    d_phi: np.ndarray            #: dP/dphi_i, (n,), N/rad
+    d_theta: np.ndarray          #: dP/dtheta_i, (n,), N/rad
 
     def to_dict(self) -> dict[str, Any]:
+        """The JSON form: the same names as the attributes."""
         return {"method": self.method, "link": self.link, "payload": self.payload,
-                "binding": self.binding, "d_tensions": self.tensions.tolist(),
-                "d_friction": self.friction, "d_phi": self.phi.tolist(), "d_theta": self.theta.tolist()}
+                "binding": self.binding, "d_tensions": self.d_tensions.tolist(),
+                "d_friction": self.d_friction, "d_phi": self.d_phi.tolist(), "d_theta": self.d_theta.tolist()}
 
 
 def wrench_jacobian(problem: Problem, joint: int) -> np.ndarray:
@@ -89,10 +90,10 @@ def sensitivities(problem: Problem, method: str = "nlp", options: Options = Opti
         payload, (dW, dmu) = link.payload, _implicit(w, problem.robot, link.payload, link.binding,
                                                      link.F_N)
     else:
-        raise ValueError(f"sensitivities come from 'nlp' or 'closed-form', not '{method}'")
+        raise ProblemError(f"sensitivities come from 'nlp' or 'closed-form', not '{method}'", key="method")
     d = wrench_jacobian(problem, j) @ dW
     K, n = problem.robot.tendons, problem.robot.links
-    return Sensitivity(method, link.link, float(payload), link.binding, d[:K], float(dmu),
+    return Sensitivity(method, link.link, float(payload), str(link.binding), d[:K], float(dmu),
                        d[K:K + n], d[K + n:])
 
 

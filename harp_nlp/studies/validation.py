@@ -13,7 +13,7 @@ A configuration is one problem file.
 from __future__ import annotations
 
 import csv
-import math
+import itertools
 import os
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -22,7 +22,9 @@ from typing import Any
 import numpy as np
 
 from ..model import _checks as check
+from ..model.reader import read_text
 from ..errors import ProblemError, SolverError
+from ..limits import MAX_MEASUREMENTS
 from ..model.problem import Problem, load_problem
 from ..solvers.solve import solve
 
@@ -40,11 +42,20 @@ class Measurement:
 def read_measurements(path: str | os.PathLike) -> list[Measurement]:
     """Read a measurement CSV; a defect raises :class:`ProblemError` naming file, line, column."""
     file = str(path)
-    text = check.read_text(path)
-    rows = list(csv.reader(text.splitlines()))
+    text = read_text(path)                       # bounded; an Excel byte-order mark is dropped
+    try:
+        rows = list(itertools.islice(csv.reader(text.splitlines()), MAX_MEASUREMENTS + 2))
+    except csv.Error as e:
+        raise ProblemError(f"not a CSV file ({e})", file=file) from None
     if not rows:
         raise ProblemError("the file is empty", file=file)
+    if len(rows) > MAX_MEASUREMENTS + 1:
+        raise ProblemError(f"more than {MAX_MEASUREMENTS} experiments, the limit of one file", file=file)
     header = [h.strip() for h in rows[0]]
+    twice = sorted({h for h in header if header.count(h) > 1})
+    if twice:
+        raise ProblemError(f"column '{twice[0]}' appears {header.count(twice[0])} times", file=file,
+                           key="line 1")
     for need in ("problem", "measured_payload"):
         if need not in header:
             raise ProblemError(f"missing column '{need}' (header: {', '.join(header)})", file=file,
@@ -95,13 +106,13 @@ def read_measurements(path: str | os.PathLike) -> list[Measurement]:
 
 
 def _number(text: str, file: str, key: str) -> float:
+    """A cell's number, with the checks of problem files (finite, within MAX_MAGNITUDE)."""
     try:
-        x = float(text)
+        return check.number(float(text), key)
     except ValueError:
         raise ProblemError(f"expected a number, got {text!r}", file=file, key=key) from None
-    if not math.isfinite(x):
-        raise ProblemError(f"must be finite, got {text}", file=file, key=key)
-    return x
+    except ProblemError as e:
+        raise e.with_file(file) from None
 
 
 def predict(measurements: list[Measurement], method: str = "nlp", **robot: Any) -> np.ndarray:

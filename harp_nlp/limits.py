@@ -1,0 +1,25 @@
+"""The input limits of harp_nlp, in one place: every file, problem and command is checked
+against them before anything is allocated, so that whatever passes finishes in bounded time
+and memory (README "Limits" states the measured bounds).
+"""
+from __future__ import annotations
+
+#: Problem files and measurement CSVs: larger files are refused unread (a 1000-link
+#: ``joints_deg`` list is about 30 KiB).
+MAX_FILE_BYTES = 1 << 20
+#: YAML nodes, counted with every alias expanded (an alias bomb is refused before it is built).
+MAX_YAML_NODES = 100_000
+#: YAML nesting depth (a problem file needs 4).
+MAX_YAML_DEPTH = 32
+#: Links of one robot (the HARP has 20-50; the NLP of 1000 links solves in seconds).
+MAX_LINKS = 1000
+#: Tendons of one robot.
+MAX_TENDONS = 64
+#: Joints of one closed-form batch call (problems x links), and so of a study chunk.
+MAX_BATCH_JOINTS = 20_000_000
+#: Load directions of one envelope.
+MAX_DIRECTIONS = 200_000
+#: Rows of one measurement CSV.
+MAX_MEASUREMENTS = 10_000
+#: Levels of one tension sweep (each is one solve).
+MAX_LEVELS = 10_000
