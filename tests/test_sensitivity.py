@@ -39,10 +39,10 @@ def _check(p):
     scale = max(1.0, np.abs(c.d_phi).max(), np.abs(c.d_theta).max())
     for x, y in ((a.d_tensions, c.d_tensions), (a.d_phi, c.d_phi), (a.d_theta, c.d_theta)):
         np.testing.assert_allclose(x, y, rtol=1e-6, atol=1e-7 * scale)
-    assert a.d_friction == pytest.approx(c.d_friction, rel=1e-6)
+    assert a.d_friction == pytest.approx(c.d_friction, rel=1e-6, abs=1e-9)   # 0 where the rim binds
     dT, dmu, dphi, dth = _finite_differences(p, c.link)
     np.testing.assert_allclose(c.d_tensions, dT, rtol=1e-5, atol=1e-7)
-    assert c.d_friction == pytest.approx(dmu, rel=1e-5)
+    assert c.d_friction == pytest.approx(dmu, rel=1e-5, abs=1e-7)
     for i, v in dphi.items():
         assert c.d_phi[i] == pytest.approx(v, rel=1e-4, abs=1e-5 * scale)
     for i, v in dth.items():
@@ -81,3 +81,15 @@ def test_unbounded_payload_has_no_sensitivity():
     p = Problem(robot=Robot(links=2), tensions=(10.0, 10.0, 10.0), load_direction=(-1, 0, 0), gravity=(0, 0, 0))
     with pytest.raises(harp_nlp.SolverError, match="unbounded"):
         sensitivities(p)
+
+
+def test_sensitivities_where_the_rim_binds():
+    """Rim lift-off binding (n . x_{i-1} reaching 0 with F_N > 0): the implicit derivative of
+    the rim margin in SI units needs r_o on its first term (a regression: it once gave
+    dP/dT = [42.7, 20.6, 20.6] here, against [1.74, 0.60, 0.60] from the NLP and differences)."""
+    p = Problem(robot=Robot(links=1, friction=2.0), tensions=(1.0, 1.0, 1.0), gravity=(0, 0, 0),
+                load_point=(-0.015, 0.0, 0.0))
+    link = solve(p, "closed-form").links[0]
+    assert link.binding == harp_nlp.LIFT_OFF and link.F_N > 0.1    # through the rim, not F_N -> 0
+    c = _check(p)
+    assert np.all(np.abs(c.d_tensions) < 5)

@@ -108,7 +108,7 @@ def margin(load: Any, W: np.ndarray, mu_f: Any, mu_m: Any, contact_radius: float
 
     FORCE_SLIP: mu^2 r_o^2 FF^2 - (1 + mu^2) MM FF + (1 + mu^2)^2 FM^2;
     TORSION_SLIP: r_o^2 FF - MM + (mu_m - r_o^2 / mu_m) |FM|;
-    LIFT_OFF through the rim: -v (F.e) - F_N ((M x F).e) - FM (M.e) (its sign is that of n.e);
+    LIFT_OFF through the rim: -r_o v (F.e) - F_N ((M x F).e) - FM (M.e) / r_o (the sign of n.e);
     LIFT_OFF where the force vanishes (``lifted``): d|F|^2/dF / 2 = F.F1.
     """
     F0, F1, M0, M1, e = (W[..., 3 * k:3 * k + 3] for k in range(5))
@@ -121,7 +121,7 @@ def margin(load: Any, W: np.ndarray, mu_f: Any, mu_m: Any, contact_radius: float
     if binding == LIFT_OFF and lifted:
         return dot(F, F1)
     v = normal_force_squared(FF, MM, FM, ro)[0]
-    return -v * dot(F, e) - np.sqrt(v) * dot(np.cross(M, F), e) - FM * dot(M, e) / ro
+    return -ro * v * dot(F, e) - np.sqrt(v) * dot(np.cross(M, F), e) - FM * dot(M, e) / ro
 
 
 def _implicit(w: JointWrench, robot: Robot, payload: float, binding: str, FN: float
