@@ -108,9 +108,11 @@ def read_measurements(path: str | os.PathLike) -> list[Measurement]:
 def _number(text: str, file: str, key: str) -> float:
     """A cell's number, with the checks of problem files (finite, within MAX_MAGNITUDE)."""
     try:
-        return check.number(float(text), key)
+        x = float(text)
     except ValueError:
         raise ProblemError(f"expected a number, got {text!r}", file=file, key=key) from None
+    try:
+        return check.number(x, key)
     except ProblemError as e:
         raise e.with_file(file) from None
 
