@@ -4,31 +4,54 @@
     >>> result = harp_nlp.solve(harp_nlp.load_problem("problems/straight.yaml"))
     >>> result.payload, result.weakest_link, result.binding
 
-The model is MODEL.md (Cai, Orekhov, Choset, statics of HARP with link-to-link friction).
+The model is docs/model.md (Cai, Orekhov, Choset, statics of HARP with link-to-link friction).
+
+The studies are imported on first use of their names (PEP 562), and casadi only where an NLP
+is built, so that ``import harp_nlp`` and a closed-form solve stay light.
 """
+from importlib import import_module
+from typing import Any
+
 from .model import shapes
 from .solvers.closed_form import payload_batch
 from .model.contact import BINDINGS, FORCE_SLIP, LIFT_OFF, TORSION_SLIP, ContactState, contact_state
-from .errors import HarpError, ProblemError, SolverError
-from .studies.optimize import TensionOptimum, optimize_tensions
+from .errors import HarpError, MissingDependencyError, ProblemError, SolverError
 from .options import Options
 from .model.problem import Problem, load_problem
+from .solvers.nlp import WarmStart
 from .solvers.result import FAILED, SLIPS_UNLOADED, SOLVED, STATUSES, UNBOUNDED, LinkResult, Result
 from .model.robot import Robot
-from .studies.sensitivity import Sensitivity, sensitivities
 from .model.shapes import Shape
-from .solvers.solve import METHODS, solve, solver
-from .studies.envelope import envelope
-from .studies.tension_sweep import tension_sweep
+from .solvers.solve import METHODS, solve, solve_many, solver
 from .model.wrench import JointWrench, joint_wrenches
 
 __version__ = "0.1.0"
 
+#: Names imported on first access: name -> module (relative to this package)
+_LAZY = {
+    "TensionOptimum": ".studies.optimize", "optimize_tensions": ".studies.optimize",
+    "Sensitivity": ".studies.sensitivity", "sensitivities": ".studies.sensitivity",
+    "envelope": ".studies.envelope", "tension_sweep": ".studies.tension_sweep",
+}
+
 __all__ = [
     "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
     "STATUSES", "TORSION_SLIP", "UNBOUNDED",
-    "ContactState", "HarpError", "JointWrench", "LinkResult", "Options", "Problem", "ProblemError",
-    "Result", "Robot", "Sensitivity", "Shape", "SolverError", "TensionOptimum",
+    "ContactState", "HarpError", "JointWrench", "LinkResult", "MissingDependencyError", "Options",
+    "Problem", "ProblemError", "Result", "Robot", "Sensitivity", "Shape", "SolverError",
+    "TensionOptimum", "WarmStart",
     "contact_state", "envelope", "joint_wrenches", "load_problem", "optimize_tensions",
-    "payload_batch", "sensitivities", "shapes", "solve", "solver", "tension_sweep",
+    "payload_batch", "sensitivities", "shapes", "solve", "solve_many", "solver", "tension_sweep",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(import_module(_LAZY[name], __name__), name)
+        globals()[name] = value                     # later accesses skip this hook
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

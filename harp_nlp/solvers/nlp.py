@@ -21,12 +21,14 @@ reaching the cap.
 
 The joints are decoupled, so one IPOPT call solves all of a snake's joints at once: the
 per-joint program is mapped over the joints and the objective is the sum of their s_i, whose
-maximum is every joint's maximum. It is built once per joint count, with the wrenches, mu_f,
-mu_m and the socket axes as its parameter vector, and re-solved for every shape and tension.
-The initial guess is the closed-form contact state at F = 0 (MODEL.md §4), fixed and
-deterministic; there are no restarts. ``warm_start=True`` starts instead from the previous
-solution (primal and dual) of the same size, for a sequence of nearby problems. If the stacked
-solve fails, each joint is solved alone so that the failure is reported where it is.
+maximum is every joint's maximum. It is built once per number of stacked joints, with the
+wrenches, mu_f, mu_m and the socket axes as its parameter vector, and re-solved for every shape
+and tension. For the same reason :meth:`PayloadNLP.solve_many` stacks the joints of many snakes,
+:data:`STACK` per call. The initial guess is the closed-form contact state at F = 0
+(MODEL.md §4), fixed and deterministic; there are no restarts. A caller's :class:`WarmStart`
+starts instead from that caller's previous solution (primal and dual), for a sequence of nearby
+problems. If a stacked solve fails, each joint is solved alone so that the failure is reported
+where it is. casadi is imported when the first program is built, not with this module.
 
 A joint that slips already at F = 0 has payload 0 and is not handed to IPOPT. Nor is a joint
 whose unloaded wrench vanishes (no tension, no weight): its contact problem is homogeneous in
@@ -38,21 +40,24 @@ against an independent bisection on every shipped and on random problems.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Sequence
 
-import casadi as ca
 import numpy as np
 
-from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
 from ..model.contact import ContactState, binding_constraint, contact_state, slip_margins
-from ..errors import SolverError
+from ..errors import ProblemError, SolverError
 from ..options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
 from ..model.wrench import SCALE_FLOOR, JointWrench
 
+if TYPE_CHECKING:                  # casadi is imported where a program is built, not here
+    import casadi as ca
+
 NX, NP = 9, 17                     # variables and parameters per joint
+#: Joints per IPOPT call in :meth:`PayloadNLP.solve_many`: ten 20-link snakes (README "Performance")
+STACK = 200
 _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
          "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_slack_bound_push": 1e-9,
          "ipopt.warm_start_mult_bound_push": 1e-9}
@@ -65,6 +70,10 @@ def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     also by r_o, s = F/(F + f_s); p = [F0/f_s, F1, M0/(f_s r_o), M1/r_o, mu_f, mu_m/r_o, axis];
     g = [8 equalities (= 0), 4 inequalities (>= 0)]; the objective is -s.
     """
+    import casadi as ca
+
+    from ..model.constraints import contact_constraints
+
     x = ca.SX.sym("x", NX)
     s = x[8]
     p = ca.SX.sym("p", NP)
@@ -74,6 +83,39 @@ def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     return x, p, -s, g
 
 
+@dataclass
+class WarmStart:
+    """The warm start of one sequence of nearby problems, owned by the caller (``method="nlp"``).
+
+    Keep one handle per sequence (a planner's branch, a continuation in tension) and pass it to
+    every solve of that sequence: ``ws = WarmStart()``, then ``solve(problem, warm_start=ws)``.
+    It holds the last converged primal-dual solution and the joints it was for. A solve starts
+    from it when the same joints of a snake with as many joints go to IPOPT (the normal case for
+    nearby problems), and starts cold otherwise, or again cold if the warm-started call fails;
+    the payloads are the same either way (to IPOPT's tolerance). Handles share nothing, so
+    unrelated sequences never start from each other's solutions.
+    """
+
+    solution: dict[str, np.ndarray] | None = field(default=None, repr=False)
+    key: tuple[int, tuple[int, ...]] | None = None   #: (snake's joints, joints solved) of ``solution``
+    warm: bool = False           #: the last solve started from the previous solution
+    iterations: int = 0          #: IPOPT iterations of the last solve
+    solves: int = 0              #: solves made with this handle
+
+    def clear(self) -> None:
+        """Forget the stored solution: the next solve starts cold."""
+        self.solution, self.key = None, None
+
+
+def check_warm_start(warm_start: Any) -> WarmStart | None:
+    """``warm_start`` as a :class:`WarmStart` or None (False and None mean cold)."""
+    if warm_start is None or warm_start is False:
+        return None
+    if isinstance(warm_start, WarmStart):
+        return warm_start
+    raise ProblemError("expects a harp_nlp.WarmStart() that the caller keeps for one sequence of "
+                       "nearby problems (warm_start=True, one warm start shared by every caller, "
+                       f"is no longer accepted), got {type(warm_start).__name__}", key="warm_start")
 
 
 @dataclass
@@ -85,12 +127,45 @@ class _Scaled:
     p: np.ndarray             # (m, NP)
     x0: np.ndarray            # (m, NX)
 
+    def rows(self, sl: slice) -> "_Scaled":
+        return _Scaled(self.joints[sl], self.scale[sl], self.p[sl], self.x0[sl])
+
+    @staticmethod
+    def concat(parts: Sequence["_Scaled"]) -> "_Scaled":
+        return _Scaled(*(np.concatenate([getattr(s, f) for s in parts])
+                         for f in ("joints", "scale", "p", "x0")))
+
+
+@dataclass
+class _Solved:
+    """IPOPT's answer for the rows of a :class:`_Scaled`: x (m, NX) and, per row, whether its
+    call succeeded, that call's return status and iteration count."""
+
+    x: np.ndarray
+    ok: np.ndarray
+    status: list[str]
+    iterations: np.ndarray
+
+    @classmethod
+    def of(cls, sol: dict[str, np.ndarray], stats: dict[str, Any], m: int) -> "_Solved":
+        return cls(sol["x"].reshape(m, NX), np.full(m, bool(stats["success"])),
+                   [str(stats["return_status"])] * m, np.full(m, int(stats["iter_count"])))
+
+    @classmethod
+    def concat(cls, parts: Sequence["_Solved"]) -> "_Solved":
+        return cls(np.concatenate([p.x for p in parts]), np.concatenate([p.ok for p in parts]),
+                   [s for p in parts for s in p.status], np.concatenate([p.iterations for p in parts]))
+
+    def rows(self, sl: slice) -> "_Solved":
+        return _Solved(self.x[sl], self.ok[sl], self.status[sl], self.iterations[sl])
+
 
 class PayloadNLP:
-    """The payload NLP, built once per joint count and re-solved.
+    """The payload NLP, built once per number of stacked joints and re-solved.
 
     :meth:`shared` gives the process-wide instance for given options, so that repeated solves
-    reuse the built CasADi Functions.
+    reuse the built CasADi Functions. It keeps no warm start: that is the caller's
+    :class:`WarmStart`.
     """
 
     method = "nlp"
@@ -98,9 +173,8 @@ class PayloadNLP:
 
     def __init__(self, options: Options = Options()):
         self.options = options
-        self._built: dict[tuple[int, bool], ca.Function] = {}
-        self._last: dict[int, dict[str, Any]] = {}
-        self.last_stats: dict[str, Any] = {}
+        self._built: dict[tuple[int, bool], tuple[Any, dict[str, np.ndarray]]] = {}
+        self.last_stats: dict[str, Any] = {}     #: IPOPT's stats of the last call (diagnostics)
 
     @classmethod
     def shared(cls, options: Options = Options()) -> "PayloadNLP":
@@ -110,49 +184,71 @@ class PayloadNLP:
         return cls._instances[options]
 
     # -- building ---------------------------------------------------------------------------
-    def program(self, m: int, warm: bool = False) -> ca.Function:
-        """The IPOPT solver of ``m`` stacked joints (built on first use, then cached)."""
+    def program(self, m: int, warm: bool = False) -> tuple[ca.Function, dict[str, np.ndarray]]:
+        """The IPOPT solver of ``m`` stacked joints and its bounds (built on first use, then
+        cached). IPOPT's timing statistics are recorded (``t_wall_total`` ...)."""
         key = (m, warm)
         if key not in self._built:
+            import casadi as ca
+
+            from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG
+
             x, p, f, g = payload_program()
             joint = ca.Function("joint", [x, p], [f, g])
             X, P = ca.SX.sym("X", NX, m), ca.SX.sym("P", NP, m)
             F, G = joint.map(m)(X, P)
-            opts = {**self.options.ipopt(), **(_WARM if warm else {})}
-            self._built[key] = ca.nlpsol(f"harp_payload_{m}", "ipopt",
-                                         {"x": ca.vec(X), "p": ca.vec(P), "f": ca.sum2(F),
-                                          "g": ca.vec(G)}, opts)
+            opts = {**self.options.ipopt(), "record_time": True, **(_WARM if warm else {})}
+            solver = ca.nlpsol(f"harp_payload_{m}", "ipopt",
+                               {"x": ca.vec(X), "p": ca.vec(P), "f": ca.sum2(F), "g": ca.vec(G)}, opts)
+            cap = self.options.load_cap / (1.0 + self.options.load_cap)
+            bounds = dict(lbx=np.tile(np.r_[CONTACT_LB, 0.0], m), ubx=np.tile(np.r_[CONTACT_UB, cap], m),
+                          lbg=np.tile(CONTACT_LBG, m), ubg=np.tile(CONTACT_UBG, m))
+            self._built[key] = solver, bounds
         return self._built[key]
 
     # -- solving ----------------------------------------------------------------------------
-    def solve(self, wrench: JointWrench, robot: Robot, warm_start: bool = False) -> list[LinkResult]:
-        """Every joint of one snake (wrench arrays (n, 3)) in one IPOPT call."""
-        ro = robot.contact_radius
-        start = contact_state(wrench.F0, wrench.M0, ro, wrench.axis)
-        holds = slip_margins(start, robot, wrench.axis).holds()
-        results: dict[int, LinkResult] = {}
-        slipping = np.flatnonzero(~holds)
-        if slipping.size:
-            for r in link_results(slipping + 1, np.zeros(slipping.size), _take(start, slipping),
-                                  robot, wrench.take(slipping), [SLIPS_UNLOADED] * slipping.size):
-                results[r.link] = r
-        empty = holds & (wrench.scale(ro) <= SCALE_FLOOR)
-        for i in np.flatnonzero(empty):
-            results[i + 1] = _homogeneous(wrench.joint(i), robot, i + 1)
-        joints = np.flatnonzero(holds & ~empty)
-        if joints.size:
-            scaled = _scale(wrench.take(joints), _take(start, joints), robot, joints)
-            sol, stats = self._run(scaled, warm_start)
-            if stats["success"] or joints.size == 1:
-                done = self._results(sol, stats, scaled, wrench, robot)
-            else:                                   # find the joint(s) that fail, one by one
-                done = []
-                for k in range(joints.size):
-                    one = _Scaled(joints[k:k + 1], scaled.scale[k:k + 1], scaled.p[k:k + 1],
-                                  scaled.x0[k:k + 1])
-                    done += self._results(*self._run(one, False), one, wrench, robot)
-            results.update((r.link, r) for r in done)
+    def solve(self, wrench: JointWrench, robot: Robot,
+              warm_start: WarmStart | None = None) -> list[LinkResult]:
+        """Every joint of one snake (wrench arrays (n, 3)) in one IPOPT call; with
+        ``warm_start``, started from that handle's previous solution (see :class:`WarmStart`)."""
+        warm_start = check_warm_start(warm_start)
+        results, sc = self._prepare(wrench, robot)
+        if sc.joints.size:
+            key = (wrench.joints, tuple(int(j) for j in sc.joints))
+            results.update((r.link, r) for r in self._results(self._stacked(sc, warm_start, key),
+                                                              sc, wrench, robot))
         return [results[i + 1] for i in range(wrench.joints)]
+
+    def solve_many(self, snakes: Sequence[tuple[JointWrench, Robot]],
+                   stack: int = STACK) -> list[list[LinkResult]]:
+        """Every joint of many snakes ((wrench, robot) pairs, wrench arrays (n, 3)), ``stack``
+        joints per IPOPT call whatever snake they belong to (the joints are decoupled, so a call
+        may hold parts of several snakes). The last call is filled up with joints of the one
+        before it, so that every call but a single short one has ``stack`` joints and one built
+        program serves them all; overlapping joints keep their first answer. A call that fails
+        is solved again joint by joint, so that a failure is reported at the joint(s) where it
+        is, as in :meth:`solve`. Per joint, ``iterations`` and ``solver_status`` are those of
+        the IPOPT call that solved it."""
+        if not isinstance(stack, (int, np.integer)) or isinstance(stack, bool) or stack < 1:
+            raise ProblemError(f"must be a positive integer, got {stack!r}", key="stack")
+        prepared = [self._prepare(w, r) for w, r in snakes]
+        every = _Scaled.concat([sc for _, sc in prepared])
+        J = every.joints.size
+        parts, done = [], 0
+        for start in [*range(0, J - stack, stack), max(J - stack, 0)] if J else []:
+            solved = self._stacked(every.rows(slice(start, start + stack)), None, None)
+            parts.append(solved.rows(slice(done - start, None)))
+            done = start + stack
+        answers = _Solved.concat(parts) if parts else None
+        out, offset = [], 0
+        for (results, sc), (w, robot) in zip(prepared, snakes):
+            m = sc.joints.size
+            if m:
+                results.update((r.link, r) for r in self._results(
+                    answers.rows(slice(offset, offset + m)), sc, w, robot))
+            offset += m
+            out.append([results[i + 1] for i in range(w.joints)])
+        return out
 
     def solve_joint(self, w: JointWrench, robot: Robot, link: int = 1) -> LinkResult:
         """The payload of one joint (wrench arrays (3,))."""
@@ -168,7 +264,7 @@ class PayloadNLP:
         one = w.expand(0)
         start = contact_state(one.F0, one.M0, robot.contact_radius, one.axis)
         sc = _scale(one, start, robot, np.array([0]))
-        sol, stats = self._run(sc, False)
+        sol, stats = self._run(sc)
         if not stats["success"]:
             raise SolverError(f"IPOPT: {stats['return_status']}")
         s, f, ro = sol["x"][8], sc.scale[0], robot.contact_radius
@@ -177,44 +273,71 @@ class PayloadNLP:
         dmu = dF_dp[12] + dF_dp[13] * robot.ring_radius / ro  # p13 = mu_f r_c / r_o
         return float(f * s / (1.0 - s)), dW, float(dmu)
 
-    def _run(self, sc: _Scaled, warm_start: bool) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        m = sc.joints.size
-        cap = self.options.load_cap / (1.0 + self.options.load_cap)
-        args = dict(p=sc.p.ravel(), lbx=np.tile(np.r_[CONTACT_LB, 0.0], m),
-                    ubx=np.tile(np.r_[CONTACT_UB, cap], m), lbg=np.tile(CONTACT_LBG, m),
-                    ubg=np.tile(CONTACT_UBG, m))
-        last = self._last.get(m) if warm_start else None
-        if last is not None:
-            solver = self.program(m, warm=True)
-            sol = solver(x0=last["x"], lam_x0=last["lam_x"], lam_g0=last["lam_g"], **args)
-            stats = dict(solver.stats())
-            if not stats["success"]:                 # a poor warm start: start cold instead
-                last = None
-        if last is None:
-            solver = self.program(m)
-            sol = solver(x0=sc.x0.ravel(), **args)
-            stats = dict(solver.stats())
-        sol = {k: np.asarray(v).ravel() for k, v in sol.items()}
-        if stats["success"]:
-            self._last[m] = sol
-        self.last_stats = stats
-        return sol, stats
+    # -- the steps --------------------------------------------------------------------------
+    def _prepare(self, wrench: JointWrench, robot: Robot) -> tuple[dict[int, LinkResult], _Scaled]:
+        """The joints decided without IPOPT (by link: slips unloaded, no unloaded wrench) and
+        the others, scaled for it."""
+        ro = robot.contact_radius
+        start = contact_state(wrench.F0, wrench.M0, ro, wrench.axis)
+        holds = slip_margins(start, robot, wrench.axis).holds()
+        results: dict[int, LinkResult] = {}
+        slipping = np.flatnonzero(~holds)
+        if slipping.size:
+            for r in link_results(slipping + 1, np.zeros(slipping.size), _take(start, slipping),
+                                  robot, wrench.take(slipping), [SLIPS_UNLOADED] * slipping.size):
+                results[r.link] = r
+        empty = holds & (wrench.scale(ro) <= SCALE_FLOOR)
+        for i in np.flatnonzero(empty):
+            results[i + 1] = _homogeneous(wrench.joint(i), robot, i + 1)
+        joints = np.flatnonzero(holds & ~empty)
+        return results, _scale(wrench.take(joints), _take(start, joints), robot, joints)
 
-    def _results(self, sol: dict[str, np.ndarray], stats: dict[str, Any], sc: _Scaled,
-                 wrench: JointWrench, robot: Robot) -> list[LinkResult]:
+    def _stacked(self, sc: _Scaled, warm_start: WarmStart | None,
+                 key: tuple[int, tuple[int, ...]] | None) -> _Solved:
+        """The rows of ``sc`` in one IPOPT call; if it fails, each row alone (the failure is
+        then reported where it is). ``warm_start`` is read and updated under ``key``."""
         m = sc.joints.size
-        info = {"solver_status": [stats["return_status"]] * m,
-                "iterations": [int(stats["iter_count"])] * m}
-        if not stats["success"]:
-            return [LinkResult(link=int(j) + 1, status=FAILED, solver_status=stats["return_status"],
-                               iterations=int(stats["iter_count"])) for j in sc.joints]
-        x = sol["x"].reshape(m, NX)
+        warm = warm_start.solution if warm_start is not None and warm_start.key == key else None
+        sol, stats = self._run(sc, warm)
+        if warm_start is not None:
+            warm_start.solves += 1
+            warm_start.warm = bool(stats.get("warm"))
+            warm_start.iterations = int(stats["iter_count"])
+            if stats["success"]:
+                warm_start.solution, warm_start.key = sol, key
+        if stats["success"] or m == 1:
+            return _Solved.of(sol, stats, m)
+        return _Solved.concat([_Solved.of(*self._run(sc.rows(slice(k, k + 1))), 1) for k in range(m)])
+
+    def _run(self, sc: _Scaled, warm: dict[str, np.ndarray] | None = None
+             ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """One IPOPT call on the rows of ``sc``: from ``warm`` (a previous solution of the same
+        program) if given, and cold if that fails. ``stats["warm"]`` says which answered."""
+        m = sc.joints.size
+        if warm is not None:
+            solver, bounds = self.program(m, warm=True)
+            sol = solver(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"], p=sc.p.ravel(),
+                         **bounds)
+            stats = dict(solver.stats(), warm=True)
+            if not stats["success"]:                 # a poor warm start: start cold instead
+                warm = None
+        if warm is None:
+            solver, bounds = self.program(m)
+            sol = solver(x0=sc.x0.ravel(), p=sc.p.ravel(), **bounds)
+            stats = dict(solver.stats(), warm=False)
+        self.last_stats = stats
+        return {k: np.asarray(v).ravel() for k, v in sol.items()}, stats
+
+    def _results(self, solved: _Solved, sc: _Scaled, wrench: JointWrench, robot: Robot
+                 ) -> list[LinkResult]:
+        x, joints = solved.x, sc.joints
         s = np.clip(x[:, 8], 0.0, None)                        # IPOPT relaxes bounds by ~1e-8
         cap = self.options.load_cap / (1.0 + self.options.load_cap)
-        unbounded = s >= cap * (1 - 1e-9)
-        out = [LinkResult(link=int(j) + 1, status=UNBOUNDED, solver_status=stats["return_status"],
-                          iterations=int(stats["iter_count"])) for j in sc.joints[unbounded]]
-        keep = ~unbounded
+        unbounded = solved.ok & (s >= cap * (1 - 1e-9))
+        out = [LinkResult(link=int(joints[k]) + 1, status=FAILED if not solved.ok[k] else UNBOUNDED,
+                          solver_status=solved.status[k], iterations=int(solved.iterations[k]))
+               for k in np.flatnonzero(~solved.ok | unbounded)]
+        keep = solved.ok & ~unbounded
         if keep.any():
             xs, unscale = x[keep], (sc.scale / (1.0 - s))[keep]      # f_s (1 + F/f_s)
             state = ContactState(
@@ -222,10 +345,11 @@ class PayloadNLP:
                 friction_force=np.linalg.norm(xs[:, 3:6], axis=1) * unscale,
                 torsion=xs[:, 7] * unscale * robot.contact_radius,
                 normal=xs[:, 0:3], friction=xs[:, 3:6] * unscale[:, None])
-            joints = sc.joints[keep]
-            out += link_results(joints + 1, (sc.scale * s / (1.0 - s))[keep], state, robot,
-                                wrench.take(joints), [SOLVED] * joints.size,
-                                **{k: [v[0]] * joints.size for k, v in info.items()})
+            kept = np.flatnonzero(keep)
+            out += link_results(joints[kept] + 1, (sc.scale * s / (1.0 - s))[kept], state, robot,
+                                wrench.take(joints[kept]), [SOLVED] * kept.size,
+                                solver_status=[solved.status[k] for k in kept],
+                                iterations=[int(solved.iterations[k]) for k in kept])
         return out
 
 

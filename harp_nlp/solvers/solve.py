@@ -1,24 +1,25 @@
-"""``solve(problem, method)``: the one entry point of every payload solver.
+"""``solve(problem, method)`` and ``solve_many(problems, method)``: the entry points of every
+payload solver.
 
 Data flows one way: problem -> kinematics -> joint wrenches -> solver -> :class:`Result`.
+The solvers are imported when a method is first asked for, so that a closed-form solve never
+imports casadi (the NLP) or scipy (the sweep).
 """
 from __future__ import annotations
 
 import time
-from typing import Protocol
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 
-from .bisection import Bisection
-from .closed_form import ClosedForm
-from ..errors import SolverError
-from .nlp import PayloadNLP
-from .sweep import Sweep
+from ..errors import ProblemError, SolverError
 from ..options import Options
 from ..model.problem import Problem
 from .result import LinkResult, Result
 from ..model.robot import Robot
-from ..model.wrench import JointWrench
+from ..model.wrench import JointWrench, joint_wrenches
+from .nlp import STACK, WarmStart, check_warm_start
 
 
 class Solver(Protocol):
@@ -27,37 +28,135 @@ class Solver(Protocol):
     def solve(self, wrench: JointWrench, robot: Robot) -> list[LinkResult]: ...
 
 
-#: Method name -> solver factory (options -> solver). Built solvers are cached by the factory.
-METHODS = {
-    "nlp": PayloadNLP.shared,
-    "closed-form": ClosedForm,
-    "bisection": Bisection,
-    "sweep": Sweep,
+def _nlp(options: Options) -> Solver:
+    from .nlp import PayloadNLP
+    return PayloadNLP.shared(options)
+
+
+def _closed_form(options: Options) -> Solver:
+    from .closed_form import ClosedForm
+    return ClosedForm(options)
+
+
+def _bisection(options: Options) -> Solver:
+    from .bisection import Bisection
+    return Bisection(options)
+
+
+def _sweep(options: Options) -> Solver:
+    from .sweep import Sweep
+    return Sweep(options)
+
+
+#: Method name -> solver factory (options -> solver), importing the solver's module on first use.
+#: The NLP is built once per options and reused.
+METHODS: dict[str, Callable[[Options], Solver]] = {
+    "nlp": _nlp,
+    "closed-form": _closed_form,
+    "bisection": _bisection,
+    "sweep": _sweep,
 }
 
 
 def solver(method: str = "nlp", options: Options = Options()) -> Solver:
     """The solver for ``method`` (the NLP is built once per options and reused)."""
     try:
-        return METHODS[method](options)
-    except KeyError:
-        raise ValueError(f"unknown method '{method}' (choose from {', '.join(METHODS)})") from None
+        factory = METHODS[method]
+    except (KeyError, TypeError):
+        raise ProblemError(f"unknown method {method!r} (choose from {', '.join(METHODS)})",
+                           key="method") from None
+    return factory(options)
 
 
 def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
-          warm_start: bool = False) -> Result:
+          warm_start: WarmStart | None = None) -> Result:
     """Payload of every joint and of the snake; ``time_s`` covers wrenches and solves.
 
-    ``warm_start`` (NLP only): start IPOPT from the previous solution of a snake with as many
-    joints, for a sequence of nearby problems (a planner's inner loop).
+    ``warm_start`` (NLP only): a :class:`WarmStart` handle that the caller keeps for one
+    sequence of nearby problems (a planner's inner loop); each solve starts from the previous
+    solution held by that handle. ``warm_start=True`` is refused: one warm start shared by every
+    caller made unrelated problems start from each other's solutions.
     """
+    handle = check_warm_start(warm_start)
+    if handle is not None and method != "nlp":
+        raise ProblemError(f"applies to method='nlp' only, not {method!r}", key="warm_start")
     s = solver(method, options)
     start = time.perf_counter()
-    extra = {"warm_start": True} if warm_start else {}
-    if warm_start and method != "nlp":
-        raise ValueError("warm_start applies to method='nlp' only")
-    wrench = problem.wrenches()
-    if not all(np.isfinite(a).all() for a in (wrench.F0, wrench.M0, wrench.M1)):
-        raise SolverError("the joint wrenches are not finite: the problem's magnitudes overflow")
-    links = s.solve(wrench, problem.robot, **extra)
+    wrench = _finite(problem.wrenches())
+    if handle is None:
+        links = s.solve(wrench, problem.robot)
+    else:
+        links = s.solve(wrench, problem.robot, warm_start=handle)
     return Result(links=links, method=method, time_s=time.perf_counter() - start, name=problem.name)
+
+
+def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Options = Options(),
+               stack: int = STACK) -> list[Result]:
+    """One :class:`Result` per problem, as :func:`solve` gives it, for many problems at once.
+
+    The wrenches of the problems that share a robot are computed in one vectorised call. With
+    ``method="nlp"`` the joints of all problems go to IPOPT ``stack`` per call (default: ten
+    20-link snakes; README "Performance"), and a call that fails is solved again joint by joint,
+    so that a failure is reported at the joint where it is. With ``"closed-form"`` the joints of
+    all problems that share a robot are one vectorised closed-form call. The other methods solve
+    the problems one by one. Payloads and statuses are those of separate solves (the NLP's to its
+    tolerance; the iteration counts are those of the stacked call). Each result's ``time_s`` is
+    its share of the whole call's time (the total divided by the number of problems).
+    """
+    problems = list(problems)
+    for k, p in enumerate(problems):
+        if not isinstance(p, Problem):
+            raise ProblemError(f"expected a Problem, got {type(p).__name__}", key=f"problems[{k}]")
+    s = solver(method, options)
+    start = time.perf_counter()
+    links: list[list[LinkResult] | None] = [None] * len(problems)
+    groups = _by_robot(problems)
+    if method == "nlp":
+        flat = [(w, robot) for robot, _, w in groups]
+        for (robot, members, w), joints in zip(groups, s.solve_many(flat, stack=stack)):
+            _split(joints, members, robot.links, links)
+    elif method == "closed-form":
+        for robot, members, w in groups:
+            _split(s.solve(w, robot), members, robot.links, links)
+    else:
+        for robot, members, w in groups:
+            n = robot.links
+            for j, k in enumerate(members):
+                links[k] = s.solve(w[j * n:(j + 1) * n], robot)
+    share = (time.perf_counter() - start) / max(len(problems), 1)
+    return [Result(links=l, method=method, time_s=share, name=p.name) for l, p in zip(links, problems)]
+
+
+def _finite(wrench: JointWrench, where: str = "") -> JointWrench:
+    if not all(np.isfinite(a).all() for a in (wrench.F0, wrench.M0, wrench.M1)):
+        raise SolverError(f"{where}the joint wrenches are not finite: the problem's magnitudes overflow")
+    return wrench
+
+
+def _by_robot(problems: Sequence[Problem]) -> list[tuple[Robot, list[int], JointWrench]]:
+    """The problems grouped by robot: (robot, indices, the joint wrenches of all its problems,
+    one after the other, arrays (B n, 3)), computed in one vectorised call per robot."""
+    members: dict[Robot, list[int]] = {}
+    for k, p in enumerate(problems):
+        members.setdefault(p.robot, []).append(k)
+    groups = []
+    for robot, ks in members.items():
+        ps = [problems[k] for k in ks]
+        stacked = lambda attr: np.array([getattr(p, attr) for p in ps], dtype=float)  # noqa: E731
+        w = joint_wrenches(robot, np.array([p.shape.phi for p in ps]), np.array([p.shape.theta for p in ps]),
+                           stacked("tensions"), stacked("load_direction"), stacked("gravity"),
+                           stacked("load_point"))
+        for j, k in enumerate(ks):
+            _finite(w[j], f"problem {k}: ")
+        groups.append((robot, ks, JointWrench(*(a.reshape((-1,) + a.shape[2:]) for a in
+                                                (w.F0, w.F1, w.M0, w.M1, w.frame)))))
+    return groups
+
+
+def _split(joints: list[LinkResult], members: list[int], n: int, out: list[Any]) -> None:
+    """Cut the link results of problems solved one after the other into one list per problem,
+    numbering each problem's links from 1."""
+    for j, k in enumerate(members):
+        out[k] = joints[j * n:(j + 1) * n]
+        for r in out[k]:
+            r.link -= j * n

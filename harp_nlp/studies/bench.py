@@ -3,7 +3,7 @@
 For each problem and method: *cold* is the first call in a fresh solver (for the NLP, building
 the CasADi/IPOPT program included); *warm* is the median, min and max of repeated calls of the
 whole ``solve`` (wrenches included). ``nlp+warm`` re-solves a sequence of nearby problems
-(tensions stepped by 0.01 N) with ``warm_start=True``. The ratio is the sweep's warm median over
+(tensions stepped by 0.01 N) with one :class:`WarmStart` handle. The ratio is the sweep's warm median over
 the method's, both measured here; ``max_dpayload`` is the largest per-link |payload - closed form|.
 The batch row times :func:`payload_batch` on random 20-link snakes.
 """
@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..solvers.closed_form import ClosedForm, payload_batch
-from ..solvers.nlp import PayloadNLP
+from ..solvers.nlp import PayloadNLP, WarmStart
 from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import Result
@@ -53,9 +53,9 @@ def bench_problem(problem: Problem, repeat: int = 20, sweep_repeat: int = 2,
         n = sweep_repeat if method == "sweep" else repeat
         if method in ("nlp", "nlp+warm"):
             solver = PayloadNLP(Options())                         # fresh: the cold call builds
-            warm = method == "nlp+warm"
+            warm = WarmStart() if method == "nlp+warm" else None
             calls = [lambda k=k: _result(problem.with_tensions([t + 0.01 * k for t in problem.tensions]),
-                                         solver, warm_start=True) for k in range(n)] if warm else None
+                                         solver, warm_start=warm) for k in range(n)] if warm else None
         else:
             solver = Sweep() if method == "sweep" else ClosedForm()
             calls = None
@@ -75,7 +75,7 @@ def bench_problem(problem: Problem, repeat: int = 20, sweep_repeat: int = 2,
         if method.startswith("nlp"):
             row["ipopt_iterations"] = res.links[0].iterations
             if warm:
-                row["ipopt_iterations"] = solver.last_stats.get("iter_count")
+                row["ipopt_iterations"] = warm.iterations
         if method == "sweep":
             row["lm_solves"] = sum(l.extra.get("lm_solves", 0) for l in res.links)
             row["restarts"] = sum(l.extra.get("restarts", 0) for l in res.links)
