@@ -159,6 +159,10 @@ class _Solved:
     def rows(self, sl: slice) -> "_Solved":
         return _Solved(self.x[sl], self.ok[sl], self.status[sl], self.iterations[sl])
 
+    def replace(self, sl: slice, other: "_Solved") -> "_Solved":
+        """These rows with ``sl`` taken from ``other`` (as many rows)."""
+        return _Solved.concat([self.rows(slice(None, sl.start)), other, self.rows(slice(sl.stop, None))])
+
 
 class PayloadNLP:
     """The payload NLP, built once per number of stacked joints and re-solved.
@@ -219,33 +223,49 @@ class PayloadNLP:
                                                               sc, wrench, robot))
         return [results[i + 1] for i in range(wrench.joints)]
 
-    def solve_many(self, snakes: Sequence[tuple[JointWrench, Robot]],
+    def solve_many(self, groups: Sequence[tuple[JointWrench, Robot]],
                    stack: int = STACK) -> list[list[LinkResult]]:
-        """Every joint of many snakes ((wrench, robot) pairs, wrench arrays (n, 3)), ``stack``
-        joints per IPOPT call whatever snake they belong to (the joints are decoupled, so a call
-        may hold parts of several snakes). The last call is filled up with joints of the one
-        before it, so that every call but a single short one has ``stack`` joints and one built
-        program serves them all; overlapping joints keep their first answer. A call that fails
-        is solved again joint by joint, so that a failure is reported at the joint(s) where it
-        is, as in :meth:`solve`. Per joint, ``iterations`` and ``solver_status`` are those of
-        the IPOPT call that solved it."""
+        """Every joint of many snakes. Each group is (wrench, robot) with wrench arrays (B n, 3):
+        B snakes of ``robot.links`` = n joints, one after the other, prepared and reported in
+        one vectorised pass; the result is, per group, its B n link results in that order
+        (``link`` counts along the group: 1 .. B n).
+
+        The joints of all groups go to IPOPT ``stack`` per call, whatever snake they belong to
+        (the joints are decoupled, so a call may hold parts of several snakes). The last call is
+        filled up with joints of the one before it, so that every call but a single short one
+        has ``stack`` joints and one built program serves them all; overlapping joints keep
+        their first answer. If a call fails, every snake with a joint in it is solved again as
+        :meth:`solve` solves it (its joints in one call, then one by one if that fails), so that
+        each failure is reported at the joint(s) where it is, as separate solves report it.
+        Per joint, ``iterations`` and ``solver_status`` are those of the call that answered it.
+        """
         if not isinstance(stack, (int, np.integer)) or isinstance(stack, bool) or stack < 1:
             raise ProblemError(f"must be a positive integer, got {stack!r}", key="stack")
-        prepared = [self._prepare(w, r) for w, r in snakes]
-        every = _Scaled.concat([sc for _, sc in prepared])
-        J = every.joints.size
-        parts, done = [], 0
+        prepared = [self._prepare(w, robot) for w, robot in groups]
+        # a global number for every snake: the rows of a group are sorted by joint
+        first = np.cumsum([0] + [w.joints // robot.links for w, robot in groups])
+        owner = np.concatenate([first[g] + sc.joints // robot.links
+                                for g, ((_, sc), (_, robot)) in enumerate(zip(prepared, groups))]
+                               + [np.zeros(0, dtype=int)])
+        every = _Scaled.concat([sc for _, sc in prepared]) if groups else None
+        J, parts, done, again = owner.size, [], 0, set()
         for start in [*range(0, J - stack, stack), max(J - stack, 0)] if J else []:
-            solved = self._stacked(every.rows(slice(start, start + stack)), None, None)
+            solved = self._stacked(every.rows(slice(start, start + stack)), None, None, alone=False)
+            if not solved.ok.all():
+                again.update(owner[start:start + stack].tolist())
             parts.append(solved.rows(slice(done - start, None)))
             done = start + stack
         answers = _Solved.concat(parts) if parts else None
         out, offset = [], 0
-        for (results, sc), (w, robot) in zip(prepared, snakes):
+        for g, ((results, sc), (w, robot)) in enumerate(zip(prepared, groups)):
             m = sc.joints.size
             if m:
-                results.update((r.link, r) for r in self._results(
-                    answers.rows(slice(offset, offset + m)), sc, w, robot))
+                mine = answers.rows(slice(offset, offset + m))
+                snake = sc.joints // robot.links
+                for b in sorted(k - first[g] for k in again if first[g] <= k < first[g + 1]):
+                    rows = slice(*np.searchsorted(snake, [b, b + 1]))
+                    mine = mine.replace(rows, self._stacked(sc.rows(rows), None, None))
+                results.update((r.link, r) for r in self._results(mine, sc, w, robot))
             offset += m
             out.append([results[i + 1] for i in range(w.joints)])
         return out
@@ -293,9 +313,9 @@ class PayloadNLP:
         return results, _scale(wrench.take(joints), _take(start, joints), robot, joints)
 
     def _stacked(self, sc: _Scaled, warm_start: WarmStart | None,
-                 key: tuple[int, tuple[int, ...]] | None) -> _Solved:
-        """The rows of ``sc`` in one IPOPT call; if it fails, each row alone (the failure is
-        then reported where it is). ``warm_start`` is read and updated under ``key``."""
+                 key: tuple[int, tuple[int, ...]] | None, alone: bool = True) -> _Solved:
+        """The rows of ``sc`` in one IPOPT call; if it fails and ``alone``, each row alone (the
+        failure is then reported where it is). ``warm_start`` is read and updated under ``key``."""
         m = sc.joints.size
         warm = warm_start.solution if warm_start is not None and warm_start.key == key else None
         sol, stats = self._run(sc, warm)
@@ -305,7 +325,7 @@ class PayloadNLP:
             warm_start.iterations = int(stats["iter_count"])
             if stats["success"]:
                 warm_start.solution, warm_start.key = sol, key
-        if stats["success"] or m == 1:
+        if stats["success"] or m == 1 or not alone:
             return _Solved.of(sol, stats, m)
         return _Solved.concat([_Solved.of(*self._run(sc.rows(slice(k, k + 1))), 1) for k in range(m)])
 

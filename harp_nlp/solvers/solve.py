@@ -112,8 +112,8 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
     links: list[list[LinkResult] | None] = [None] * len(problems)
     groups = _by_robot(problems)
     if method == "nlp":
-        flat = [(w, robot) for robot, _, w in groups]
-        for (robot, members, w), joints in zip(groups, s.solve_many(flat, stack=stack)):
+        every = s.solve_many([(w, robot) for robot, _, w in groups], stack=stack)
+        for (robot, members, _), joints in zip(groups, every):
             _split(joints, members, robot.links, links)
     elif method == "closed-form":
         for robot, members, w in groups:
