@@ -19,7 +19,8 @@ def small(tmp_path):
 
 
 def test_bench_json_measures_every_method_against_the_sweep(capsys, small):
-    assert main(["bench", small, "--repeat", "3", "--sweep-repeat", "1", "--batch", "20", "--json"]) == 0
+    assert main(["bench", small, "--repeat", "3", "--sweep-repeat", "1", "--batch", "20", "--many", "0",
+                 "--startup", "0", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     rows = d["problems"][0]["methods"]
     assert set(rows) == {"nlp", "nlp+warm", "closed-form", "sweep"}
@@ -36,7 +37,8 @@ def test_bench_json_measures_every_method_against_the_sweep(capsys, small):
 
 
 def test_bench_table_and_bad_file(capsys, small, tmp_path):
-    assert main(["bench", small, "--repeat", "2", "--methods", "nlp", "closed-form", "--batch", "0"]) == 0
+    assert main(["bench", small, "--repeat", "2", "--methods", "nlp", "closed-form", "--batch", "0",
+                 "--many", "0", "--startup", "0"]) == 0
     out = capsys.readouterr().out
     assert "45-55 s per 20-link snake" in out and "closed-form" in out and "x sweep" in out
     bad = tmp_path / "bad.yaml"

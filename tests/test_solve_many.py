@@ -103,3 +103,32 @@ def test_bad_calls_are_refused_in_one_line():
         assert e.value.key == key and "\n" not in str(e.value)
     with pytest.raises(ProblemError, match=r"problems\[1\]: expected a Problem"):
         harp_nlp.solve_many([PROBLEMS[0], "straight.yaml"])
+
+
+def test_bench_many_times_the_batched_nlp_against_separate_solves_and_the_floor(capsys, tmp_path):
+    from harp_nlp.cli.main import main
+
+    f = tmp_path / "small.yaml"
+    f.write_text("robot: {links: 4}\nshape: {arc: {bend_deg: 2}}\ntensions: [6, 7, 8]\n")
+    assert main(["bench", str(f), "--methods", "nlp", "sweep", "--repeat", "1", "--sweep-repeat", "1",
+                 "--batch", "0", "--startup", "0", "--many", "6", "--stacks", "2", "--many-repeat", "1",
+                 "--json"]) == 0
+    import json
+    d = json.loads(capsys.readouterr().out)
+    many = d["many"]
+    assert many["snakes"] == 6 and many["links"] == 4 and many["chosen"] == harp_nlp.solvers.nlp.STACK // 4
+    rows = many["rows"]
+    assert set(rows) == {"separate", "2", str(many["chosen"])}
+    assert rows["separate"]["calls"] == 6 and rows["2"]["calls"] == 3 and rows[str(many["chosen"])]["calls"] == 1
+    for row in rows.values():
+        assert row["max_dpayload"] < 1e-9 and row["iterations_per_call"] >= 1
+        assert 0 < row["floor_per_snake_ms"] < row["per_snake_min_ms"] <= row["per_snake_median_ms"]
+        assert row["multiple_of_floor"] > 1
+    t = d["targets"]
+    assert set(t) == {"nlp_batched_ms", "nlp_vs_sweep"}
+    assert t["nlp_vs_sweep"]["value"] == pytest.approx(
+        d["problems"][0]["methods"]["sweep"]["warm_median_ms"] / t["nlp_batched_ms"]["value"])
+    for bad in (["--stacks", "51"], ["--many", "2001"], ["--startup", "101"], ["--many-repeat", "0"]):
+        with pytest.raises(SystemExit) as e:
+            main(["bench", str(f), *bad])
+        assert e.value.code == 2

@@ -82,3 +82,20 @@ print(json.dumps({"lazy_before": lazy, "module": f.__module__, "casadi": "casadi
         assert getattr(harp_nlp, name) is not None
     with pytest.raises(AttributeError, match="no attribute 'optimise_tensions'"):
         harp_nlp.optimise_tensions
+
+
+def test_bench_startup_times_fresh_processes_and_names_the_install(capsys):
+    from harp_nlp.cli.main import main
+
+    assert main(["bench", STRAIGHT, "--methods", "closed-form", "--repeat", "1", "--batch", "0",
+                 "--many", "0", "--startup", "1", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    st = d["startup"]
+    assert st["runs"] == 1 and st["heavy_imports"] == []
+    assert st["install"]["kind"] in ("editable", "non-editable", "not installed")
+    assert st["install"]["location"].endswith("harp_nlp")
+    assert 0 < st["import_min_s"] <= st["import_median_s"]
+    assert 0 < st["closed_form_cli_min_s"] <= st["closed_form_cli_median_s"]
+    assert st["commands"]["closed_form_cli"].endswith("straight.yaml --method closed-form")
+    t = d["targets"]["closed_form_cli_s"]
+    assert t["value"] == st["closed_form_cli_median_s"] and t["met"] == (t["value"] <= 0.25)

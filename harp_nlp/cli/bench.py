@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import glob
 import json
+import os
 import sys
 
 from ..errors import ProblemError
@@ -12,10 +13,23 @@ from ..studies.bench import METHODS as BENCH_METHODS
 from .common import EXIT_OK, count
 
 
+def _bounded(minimum: int, maximum: int):
+    """An argparse type: a whole number in [minimum, maximum]."""
+    inner = count(minimum)
+
+    def parse(text: str) -> int:
+        n = inner(text)
+        if n > maximum:
+            raise argparse.ArgumentTypeError(f"expected a whole number <= {maximum}, got {text!r}")
+        return n
+    return parse
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     b = sub.add_parser("bench", help="time every method against the paper's sweep", description=(
         "Cold and warm time per snake of each method, the ratio to the sweep measured in the "
-        "same run, the agreement with the closed form, and the solvers' work counts."))
+        "same run, the agreement with the closed form, and the solvers' work counts; the batched "
+        "NLP per snake against IPOPT's own floor; start-up in fresh processes; the targets."))
     b.add_argument("files", nargs="*", help="problem files (default: problems/*.yaml)")
     b.add_argument("--repeat", type=count(1), default=20, help="warm calls per fast method (20)")
     b.add_argument("--sweep-repeat", type=count(1), default=2, help="warm calls of the sweep (2)")
@@ -24,6 +38,17 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="closed-form throughput on B random snakes (1000; 0 skips)")
     b.add_argument("--memory", type=count(0), default=0, metavar="B",
                    help="peak memory of the closed form on B random snakes (0 skips)")
+    b.add_argument("--many", type=_bounded(0, 2000), default=60, metavar="B",
+                   help="batched NLP (solve_many) per snake on B snakes: the problems at 0.8-1.2 x their"
+                        " tensions (60; 0 skips; at most 2000)")
+    b.add_argument("--stacks", type=_bounded(1, 50), nargs="+", default=[1, 2, 5, 10, 20], metavar="K",
+                   help="snakes per IPOPT call to measure with --many (1 2 5 10 20; each 1..50)")
+    b.add_argument("--many-repeat", type=_bounded(1, 100), default=5, metavar="N",
+                   help="rounds of the batched NLP (5)")
+    b.add_argument("--startup", type=_bounded(0, 100), default=10, metavar="N",
+                   help="time `python -c 'import harp_nlp'` and `harp-nlp solve FILE --method closed-form`"
+                        " in N fresh processes each (10; 0 skips; at most 100); FILE is straight.yaml"
+                        " if given, else the first file")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(run=_bench)
 
@@ -46,6 +71,13 @@ def _bench(args: argparse.Namespace) -> int:
     if args.memory:
         progress(f"closed-form memory on {args.memory}")
         report_["memory"] = bench.bench_memory(args.memory)
+    if args.many:
+        report_["many"] = bench.bench_many(problems, args.many, args.stacks, args.many_repeat, progress)
+    if args.startup:
+        progress(f"start-up, {args.startup} runs")
+        straight = [f for f in files if os.path.basename(f) == "straight.yaml"]
+        report_["startup"] = bench.bench_startup((straight or files)[0], args.startup)
+    report_["targets"] = bench.targets(report_)
     if tty:
         print("\r\033[K", end="", file=sys.stderr)
     print(json.dumps(report_, allow_nan=False) if args.json else bench.table(report_))

@@ -179,6 +179,7 @@ class PayloadNLP:
         self.options = options
         self._built: dict[tuple[int, bool], tuple[Any, dict[str, np.ndarray]]] = {}
         self.last_stats: dict[str, Any] = {}     #: IPOPT's stats of the last call (diagnostics)
+        self.stats_log: list[dict[str, Any]] | None = None   #: a list: every call's stats appended
 
     @classmethod
     def shared(cls, options: Options = Options()) -> "PayloadNLP":
@@ -346,6 +347,8 @@ class PayloadNLP:
             sol = solver(x0=sc.x0.ravel(), p=sc.p.ravel(), **bounds)
             stats = dict(solver.stats(), warm=False)
         self.last_stats = stats
+        if self.stats_log is not None:
+            self.stats_log.append(stats)
         return {k: np.asarray(v).ravel() for k, v in sol.items()}, stats
 
     def _results(self, solved: _Solved, sc: _Scaled, wrench: JointWrench, robot: Robot

@@ -6,13 +6,25 @@ whole ``solve`` (wrenches included). ``nlp+warm`` re-solves a sequence of nearby
 (tensions stepped by 0.01 N) with one :class:`WarmStart` handle. The ratio is the sweep's warm median over
 the method's, both measured here; ``max_dpayload`` is the largest per-link |payload - closed form|.
 The batch row times :func:`payload_batch` on random 20-link snakes.
+
+:func:`bench_many` times the batched NLP (:func:`solve_many`) per snake at several numbers of
+snakes per IPOPT call, against separate solves, with IPOPT's own per-iteration floor (its time
+with the function evaluations excluded, from its timing statistics); :func:`bench_startup`
+times ``import harp_nlp`` and the closed-form command end to end, in fresh processes.
 """
 from __future__ import annotations
 
 import datetime
+import json
 import os
 import platform
+import re
+import shlex
+import shutil
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 import tracemalloc
 from collections.abc import Callable, Sequence
@@ -21,11 +33,12 @@ from typing import Any
 import numpy as np
 
 from ..solvers.closed_form import ClosedForm, payload_batch
-from ..solvers.nlp import PayloadNLP, WarmStart
+from ..solvers.nlp import STACK, PayloadNLP, WarmStart
 from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import Result
 from ..model.robot import Robot
+from ..solvers.solve import solve, solve_many
 from ..solvers.sweep import Sweep
 
 METHODS = ("nlp", "nlp+warm", "closed-form", "sweep")
@@ -115,6 +128,146 @@ def bench_memory(snakes: int, seed: int = 0, robot: Robot = Robot()) -> dict[str
     return {"snakes": snakes, "peak_bytes": peak, "input_bytes": inputs, "time_s": dt}
 
 
+def _floor(log: list[dict[str, Any]]) -> tuple[float, int]:
+    """IPOPT's own time over the calls in ``log``, function evaluations excluded (its
+    ``t_wall_total`` less the ``t_wall_nlp_*`` of the evaluations), s, and their iterations."""
+    own = sum(st["t_wall_total"] - sum(v for k, v in st.items() if k.startswith("t_wall_nlp_"))
+              for st in log)
+    return own, sum(int(st["iter_count"]) for st in log)
+
+
+def bench_many(problems: Sequence[Problem], snakes: int = 60, stacks: Sequence[int] = (1, 2, 5, 10, 20),
+               repeat: int = 5, progress: Callable[[str], None] = lambda s: None) -> dict[str, Any]:
+    """The batched NLP per snake, ``k`` snakes per IPOPT call for each k in ``stacks``, and
+    separate solves of the same snakes, all in the same rounds (min and median over ``repeat``).
+
+    The snakes are ``problems`` at tensions from 0.8 to 1.2 times their own, ``snakes`` in all.
+    ``k`` snakes per call means ``stack = k n`` joints, n the mean number of links; the k of
+    :func:`solve_many`'s default (:data:`STACK` joints) is always measured (``chosen``). Per row:
+    IPOPT's own time with the evaluations excluded (the *floor*), per iteration and per snake,
+    and the whole time as a multiple of it; ``max_dpayload`` is the largest per-link
+    |payload - separate solve|.
+    """
+    levels = np.linspace(0.8, 1.2, max(1, -(-snakes // len(problems))))
+    batch = [p.with_tensions([t * f for t in p.tensions]) for f in levels for p in problems][:snakes]
+    n = round(statistics.mean(p.robot.links for p in batch))
+    chosen = max(1, STACK // n)                       # what solve_many's default stack holds
+    stacks = sorted(set(stacks) | {chosen})
+    nlp = PayloadNLP.shared()
+    separate = [solve(p) for p in batch]                         # builds the programs
+    for k in stacks:
+        solve_many(batch, stack=k * n)
+    rows: dict[str, dict[str, list]] = {"separate": {"t": [], "own": [], "iters": [], "calls": []},
+                                        **{str(k): {"t": [], "own": [], "iters": [], "calls": []} for k in stacks}}
+    worst = {str(k): 0.0 for k in stacks}
+    for r in range(repeat):
+        for name in rows:
+            progress(f"batched NLP, round {r + 1}/{repeat}: {name} snakes per call")
+            nlp.stats_log = []
+            try:
+                if name == "separate":
+                    dt, _ = _timed(lambda: [solve(p) for p in batch])
+                else:
+                    dt, out = _timed(lambda: solve_many(batch, stack=int(name) * n))
+                    per = np.array([l.limit for res in out for l in res.links])
+                    ref = np.array([l.limit for res in separate for l in res.links])
+                    ok = np.isfinite(ref)
+                    worst[name] = max(worst[name], float(np.abs(per[ok] - ref[ok]).max(initial=0.0)))
+                own, iters = _floor(nlp.stats_log)
+                for key, v in (("t", dt), ("own", own), ("iters", iters), ("calls", len(nlp.stats_log))):
+                    rows[name][key].append(v)
+            finally:
+                nlp.stats_log = None
+    out: dict[str, Any] = {"snakes": len(batch), "links": n, "repeat": repeat, "chosen": chosen,
+                           "stack": STACK, "rows": {}}
+    for name, m in rows.items():
+        best = int(np.argmin(m["t"]))
+        out["rows"][name] = {
+            "per_snake_min_ms": min(m["t"]) / len(batch) * 1e3,
+            "per_snake_median_ms": statistics.median(m["t"]) / len(batch) * 1e3,
+            "calls": m["calls"][best], "iterations_per_call": m["iters"][best] / m["calls"][best],
+            "floor_per_iteration_ms": m["own"][best] / m["iters"][best] * 1e3,
+            "floor_per_snake_ms": m["own"][best] / len(batch) * 1e3,
+            "multiple_of_floor": m["t"][best] / m["own"][best],
+            "max_dpayload": worst.get(name, 0.0)}
+    return out
+
+
+_INSTALL = """
+import json, pathlib, harp_nlp
+from importlib import metadata
+where = str(pathlib.Path(harp_nlp.__file__).parent)
+try:
+    dist = metadata.distribution("harp-nlp")
+    url = json.loads(dist.read_text("direct_url.json") or "{}")
+    kind = "editable" if url.get("dir_info", {}).get("editable") else "non-editable"
+except metadata.PackageNotFoundError:
+    kind = "not installed"
+print(json.dumps({"kind": kind, "location": where}))
+"""
+
+
+def bench_startup(problem_file: str, runs: int = 10) -> dict[str, Any]:
+    """``python -c "import harp_nlp"`` and ``harp-nlp solve FILE --method closed-form``, each
+    run ``runs`` times (after one unmeasured run) in fresh processes, from an empty directory
+    so that the installed package is what runs: min and median wall time, s. Also which install
+    that was, and whether the command imported casadi (from a run with Python's import log)."""
+    py = sys.executable
+    script = shutil.which("harp-nlp", path=os.path.dirname(py))
+    cli = [script] if script else [py, "-m", "harp_nlp"]
+    commands = {"import": [py, "-c", "import harp_nlp"],
+                "closed_form_cli": cli + ["solve", os.path.abspath(problem_file), "--method", "closed-form"]}
+    times: dict[str, list[float]] = {k: [] for k in commands}
+    with tempfile.TemporaryDirectory() as empty:
+        def run(cmd: list[str], **kw: Any) -> subprocess.CompletedProcess:
+            out = subprocess.run(cmd, cwd=empty, capture_output=True, text=True, timeout=60, **kw)
+            if out.returncode != 0:
+                raise RuntimeError(f"{' '.join(cmd)} exited {out.returncode}: {out.stderr.strip()[-300:]}")
+            return out
+        install = json.loads(run([py, "-c", _INSTALL]).stdout)
+        logged = run(commands["closed_form_cli"], env={**os.environ, "PYTHONPROFILEIMPORTTIME": "1"})
+        imported = sorted({m for m in ("casadi", "scipy", "matplotlib")
+                           if re.search(rf"\|\s*{m}$", logged.stderr, re.M)})
+        for cmd in commands.values():
+            run(cmd)                                                        # unmeasured
+        for _ in range(runs):
+            for name, cmd in commands.items():
+                times[name].append(_timed(lambda: run(cmd))[0])
+    return {"runs": runs, "install": install, "heavy_imports": imported,
+            "commands": {k: shlex.join(["python" if c == py else c for c in v]) for k, v in commands.items()},
+            **{f"{k}_min_s": min(v) for k, v in times.items()},
+            **{f"{k}_median_s": statistics.median(v) for k, v in times.items()}}
+
+
+#: The targets of issue 11 that this benchmark checks: name -> (what, unit, bound, higher is better)
+TARGETS = {"nlp_batched_ms": ("NLP per snake, batched", "ms", 4.0, False),
+           "nlp_vs_sweep": ("NLP vs the paper's sweep, batched NLP", "x", 500.0, True),
+           "closed_form_cli_s": ("harp-nlp solve straight.yaml --method closed-form, end to end", "s", 0.25, False)}
+
+
+def targets(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The measured value of each target in ``report`` (medians), and whether it is met."""
+    values: dict[str, Any] = {}
+    many = report.get("many")
+    if many:
+        chosen = str(many["chosen"])
+        values["nlp_batched_ms"] = many["rows"][chosen]["per_snake_median_ms"]
+        sweeps = [r["methods"]["sweep"]["warm_median_ms"] for r in report["problems"] if "sweep" in r["methods"]]
+        if sweeps:
+            values["nlp_vs_sweep"] = statistics.mean(sweeps) / values["nlp_batched_ms"]
+    if report.get("startup"):
+        values["closed_form_cli_s"] = report["startup"]["closed_form_cli_median_s"]
+    out = {}
+    for key, value in values.items():
+        what, unit, bound, higher = TARGETS[key]
+        met = value >= bound if higher else value <= bound
+        if key == "closed_form_cli_s":
+            met = met and "casadi" not in report["startup"]["heavy_imports"]
+        out[key] = {"what": what, "unit": unit, "target": bound, "higher_is_better": higher,
+                    "value": value, "met": bool(met)}
+    return out
+
+
 def machine() -> dict[str, Any]:
     import casadi
 
@@ -155,4 +308,33 @@ def table(report: dict[str, Any]) -> str:
         mem = report["memory"]
         lines.append(f"closed-form memory: {mem['snakes']:,} snakes, peak {mem['peak_bytes'] / 2**20:.0f} MiB"
                      f" traced (inputs {mem['input_bytes'] / 2**20:.0f} MiB), {mem['time_s']:.1f} s")
+    if report.get("many"):
+        b = report["many"]
+        lines += ["", f"batched NLP (solve_many): {b['snakes']} snakes of {b['links']} links (the problems at"
+                  f" 0.8-1.2 x their tensions), {b['repeat']} rounds; floor = IPOPT's own time, evaluations excluded",
+                  f"{'snakes per IPOPT call':<28} {'median ms':>10} {'min ms':>8} {'iter/call':>9}"
+                  f" {'floor ms/iter/snake':>19} {'x floor':>8} {'max|dP| N':>10}"]
+        for name, row in b["rows"].items():
+            label = ("separate solves" if name == "separate" else
+                     f"{name}" + (f" (default, {b['stack']} joints)" if int(name) == b["chosen"] else ""))
+            lines.append(f"{label:<28} {row['per_snake_median_ms']:>10.3f} {row['per_snake_min_ms']:>8.3f}"
+                         f" {row['iterations_per_call']:>9.1f}"
+                         f" {row['floor_per_snake_ms'] / row['iterations_per_call']:>19.4f}"
+                         f" {row['multiple_of_floor']:>8.2f} {row['max_dpayload']:>10.1e}")
+    if report.get("startup"):
+        st = report["startup"]
+        inst = st["install"]
+        lines += ["", f"start-up, fresh processes, {st['runs']} runs, {inst['kind']} install ({inst['location']}):",
+                  f"  import:     median {st['import_median_s']:.3f} s (min {st['import_min_s']:.3f})"
+                  f"  {st['commands']['import']}",
+                  f"  closed form: median {st['closed_form_cli_median_s']:.3f} s (min {st['closed_form_cli_min_s']:.3f})"
+                  f"  {st['commands']['closed_form_cli']}",
+                  f"  casadi, scipy, matplotlib imported by the closed-form command:"
+                  f" {', '.join(st['heavy_imports']) or 'none'}"]
+    if report.get("targets"):
+        lines += ["", "targets (medians):"]
+        for t in report["targets"].values():
+            sign = ">=" if t["higher_is_better"] else "<="
+            lines.append(f"  {t['what']:<62} {t['value']:>9.3f} {t['unit']:<2} target {sign} {t['target']:g}"
+                         f" {t['unit']:<2} {'met' if t['met'] else 'NOT MET'}")
     return "\n".join(lines)
