@@ -19,6 +19,13 @@ combination (1 - s) W0 + s W1 of the unloaded and the unit-load wrench, s = F/(F
 [0, 1): every variable stays of order one however large the load, and "unbounded" is s
 reaching the cap.
 
+Force equilibrium and n . f_t = 0 are solved in closed form, f_t = -(F_i + F_N n) and
+F_N = -n . F_i, so the program IPOPT sees has 5 variables per joint, n, M_t and s, and 9
+constraints: moment equilibrium and |n|^2 = 1 (equalities), the cone, torsion both ways, the
+socket side and F_N >= 0 (inequalities). It is the same program with fewer unknowns: IPOPT's
+own time per iteration, which is nearly all of the time, falls by ~40 %, while some problems
+take more iterations (README "Performance").
+
 The joints are decoupled, so one IPOPT call solves all of a snake's joints at once: the
 per-joint program is mapped over the joints and the objective is the sum of their s_i, whose
 maximum is every joint's maximum. It is built once per number of stacked joints, with the
@@ -55,7 +62,10 @@ from ..model.wrench import SCALE_FLOOR, JointWrench
 if TYPE_CHECKING:                  # casadi is imported where a program is built, not here
     import casadi as ca
 
-NX, NP = 9, 17                     # variables and parameters per joint
+NX, NP = 5, 17                     # variables and parameters per joint
+#: The rows of :func:`~harp_nlp.model.constraints.contact_constraints` that remain once force
+#: equilibrium (rows 0-2) and n . f_t = 0 (row 7, implied by |n| = 1) are solved in closed form
+_KEPT = [3, 4, 5, 6, 8, 9, 10, 11]
 #: Joints per IPOPT call in :meth:`PayloadNLP.solve_many`: ten 20-link snakes (README "Performance")
 STACK = 200
 _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
@@ -66,21 +76,30 @@ _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
 def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """The scaled per-joint NLP: (x, p, objective, constraints g).
 
-    x = [n (3), f_t (3), F_N, M_t, s], contact forces divided by f_s (1 + F/f_s) and moments
-    also by r_o, s = F/(F + f_s); p = [F0/f_s, F1, M0/(f_s r_o), M1/r_o, mu_f, mu_m/r_o, axis];
-    g = [8 equalities (= 0), 4 inequalities (>= 0)]; the objective is -s.
+    x = [n (3), M_t, s], M_t divided by f_s r_o (1 + F/f_s), s = F/(F + f_s);
+    p = [F0/f_s, F1, M0/(f_s r_o), M1/r_o, mu_f, mu_m/r_o, axis]; g = the kept rows of
+    :func:`contact_constraints` at f_t = -(F + F_N n), F_N = -n . F (4 equalities = 0, then
+    4 inequalities >= 0), and F_N >= 0; the objective is -s.
     """
     import casadi as ca
 
     from ..model.constraints import contact_constraints
 
     x = ca.SX.sym("x", NX)
-    s = x[8]
     p = ca.SX.sym("p", NP)
-    F0, F1, M0, M1 = p[0:3], p[3:6], p[6:9], p[9:12]
-    g = contact_constraints(x[0:8], (1 - s) * F0 + s * F1, (1 - s) * M0 + s * M1,
-                            p[12], p[13], p[14:17])
-    return x, p, -s, g
+    n, Mt, s = x[0:3], x[3], x[4]
+    F, M = (1 - s) * p[0:3] + s * p[3:6], (1 - s) * p[6:9] + s * p[9:12]
+    FN = -ca.dot(n, F)
+    g = contact_constraints(ca.vertcat(n, -(F + FN * n), FN, Mt), F, M, p[12], p[13], p[14:17])
+    return x, p, -s, ca.vertcat(*(g[k] for k in _KEPT), FN)
+
+
+def _contact(x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """F_N, f_t (m, 3) and M_t of the scaled solution x (m, NX) with parameters p (m, NP)."""
+    n, s = x[:, 0:3], x[:, 4:5]
+    F = (1 - s) * p[:, 0:3] + s * p[:, 3:6]
+    FN = -np.einsum("ij,ij->i", n, F)
+    return FN, -(F + FN[:, None] * n), x[:, 3]
 
 
 @dataclass
@@ -206,8 +225,11 @@ class PayloadNLP:
             solver = ca.nlpsol(f"harp_payload_{m}", "ipopt",
                                {"x": ca.vec(X), "p": ca.vec(P), "f": ca.sum2(F), "g": ca.vec(G)}, opts)
             cap = self.options.load_cap / (1.0 + self.options.load_cap)
-            bounds = dict(lbx=np.tile(np.r_[CONTACT_LB, 0.0], m), ubx=np.tile(np.r_[CONTACT_UB, cap], m),
-                          lbg=np.tile(CONTACT_LBG, m), ubg=np.tile(CONTACT_UBG, m))
+            x_rows = [0, 1, 2, 7]                   # n, M_t; F_N's bound becomes a constraint
+            bounds = dict(lbx=np.tile(np.r_[CONTACT_LB[x_rows], 0.0], m),
+                          ubx=np.tile(np.r_[CONTACT_UB[x_rows], cap], m),
+                          lbg=np.tile(np.r_[CONTACT_LBG[_KEPT], CONTACT_LB[6]], m),
+                          ubg=np.tile(np.r_[CONTACT_UBG[_KEPT], CONTACT_UB[6]], m))
             self._built[key] = solver, bounds
         return self._built[key]
 
@@ -288,7 +310,7 @@ class PayloadNLP:
         sol, stats = self._run(sc)
         if not stats["success"]:
             raise SolverError(f"IPOPT: {stats['return_status']}")
-        s, f, ro = sol["x"][8], sc.scale[0], robot.contact_radius
+        s, f, ro = sol["x"][NX - 1], sc.scale[0], robot.contact_radius
         dF_dp = sol["lam_p"] * f / (1.0 - s) ** 2              # F* = f s/(1 - s)
         dW = np.r_[dF_dp[0:3] / f, dF_dp[3:6], dF_dp[6:9] / (f * ro), dF_dp[9:12] / ro, dF_dp[14:17]]
         dmu = dF_dp[12] + dF_dp[13] * robot.ring_radius / ro  # p13 = mu_f r_c / r_o
@@ -354,7 +376,7 @@ class PayloadNLP:
     def _results(self, solved: _Solved, sc: _Scaled, wrench: JointWrench, robot: Robot
                  ) -> list[LinkResult]:
         x, joints = solved.x, sc.joints
-        s = np.clip(x[:, 8], 0.0, None)                        # IPOPT relaxes bounds by ~1e-8
+        s = np.clip(x[:, NX - 1], 0.0, None)                   # IPOPT relaxes bounds by ~1e-8
         cap = self.options.load_cap / (1.0 + self.options.load_cap)
         unbounded = solved.ok & (s >= cap * (1 - 1e-9))
         out = [LinkResult(link=int(joints[k]) + 1, status=FAILED if not solved.ok[k] else UNBOUNDED,
@@ -362,12 +384,12 @@ class PayloadNLP:
                for k in np.flatnonzero(~solved.ok | unbounded)]
         keep = solved.ok & ~unbounded
         if keep.any():
-            xs, unscale = x[keep], (sc.scale / (1.0 - s))[keep]      # f_s (1 + F/f_s)
+            FN, ft, Mt = _contact(x[keep], sc.p[keep])
+            unscale = (sc.scale / (1.0 - s))[keep]                     # f_s (1 + F/f_s)
             state = ContactState(
-                normal_force=xs[:, 6] * unscale,
-                friction_force=np.linalg.norm(xs[:, 3:6], axis=1) * unscale,
-                torsion=xs[:, 7] * unscale * robot.contact_radius,
-                normal=xs[:, 0:3], friction=xs[:, 3:6] * unscale[:, None])
+                normal_force=FN * unscale, friction_force=np.linalg.norm(ft, axis=1) * unscale,
+                torsion=Mt * unscale * robot.contact_radius, normal=x[keep, 0:3],
+                friction=ft * unscale[:, None])
             kept = np.flatnonzero(keep)
             out += link_results(joints[kept] + 1, (sc.scale * s / (1.0 - s))[kept], state, robot,
                                 wrench.take(joints[kept]), [SOLVED] * kept.size,
@@ -392,8 +414,7 @@ def _scale(w: JointWrench, start: ContactState, robot: Robot, joints: np.ndarray
     m = f.size
     p = np.c_[w.F0 / f[:, None], w.F1, w.M0 / (f[:, None] * ro), w.M1 / ro,
               np.full(m, robot.friction), np.full(m, robot.torsion_friction / ro), w.axis]
-    x0 = np.c_[start.normal, start.friction / f[:, None], start.normal_force / f,
-               start.torsion / (f * ro), np.zeros(m)]
+    x0 = np.c_[start.normal, start.torsion / (f * ro), np.zeros(m)]
     return _Scaled(joints, f, p, x0)
 
 
