@@ -15,16 +15,10 @@ times ``import harp_nlp`` and the closed-form command end to end, in fresh proce
 from __future__ import annotations
 
 import datetime
-import json
 import os
 import platform
-import re
-import shlex
-import shutil
 import statistics
-import subprocess
 import sys
-import tempfile
 import time
 import tracemalloc
 from collections.abc import Callable, Sequence
@@ -212,6 +206,13 @@ def bench_startup(problem_file: str, runs: int = 10) -> dict[str, Any]:
     run ``runs`` times (after one unmeasured run) in fresh processes, from an empty directory
     so that the installed package is what runs: min and median wall time, s. Also which install
     that was, and whether the command imported casadi (from a run with Python's import log)."""
+    import json                   # here, not at the top: `harp-nlp solve` imports this module
+    import re
+    import shlex
+    import shutil
+    import subprocess
+    import tempfile
+
     py = sys.executable
     script = shutil.which("harp-nlp", path=os.path.dirname(py))
     cli = [script] if script else [py, "-m", "harp_nlp"]
