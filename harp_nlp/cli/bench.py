@@ -16,18 +16,6 @@ from .common import EXIT_OK, count
 MAX_BENCH_SNAKES = 1_000_000
 
 
-def _bounded(minimum: int, maximum: int):
-    """An argparse type: a whole number in [minimum, maximum]."""
-    inner = count(minimum)
-
-    def parse(text: str) -> int:
-        n = inner(text)
-        if n > maximum:
-            raise argparse.ArgumentTypeError(f"expected a whole number <= {maximum}, got {text!r}")
-        return n
-    return parse
-
-
 def register(sub: argparse._SubParsersAction) -> None:
     b = sub.add_parser("bench", help="time every method against the paper's sweep", description=(
         "Cold and warm time per snake of each method, the ratio to the sweep measured in the "
@@ -42,14 +30,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="closed-form throughput on B random snakes (1000; 0 skips)")
     b.add_argument("--memory", type=count(0, MAX_BENCH_SNAKES), default=0, metavar="B",
                    help="peak memory of the closed form on B random snakes (0 skips)")
-    b.add_argument("--many", type=_bounded(0, 2000), default=60, metavar="B",
+    b.add_argument("--many", type=count(0, 2000), default=60, metavar="B",
                    help="batched NLP (solve_many) per snake on B snakes: the problems at 0.8-1.2 x their"
                         " tensions (60; 0 skips; at most 2000)")
-    b.add_argument("--stacks", type=_bounded(1, 50), nargs="+", default=[1, 2, 5, 10, 20], metavar="K",
+    b.add_argument("--stacks", type=count(1, 50), nargs="+", default=[1, 2, 5, 10, 20], metavar="K",
                    help="snakes per IPOPT call to measure with --many (1 2 5 10 20; each 1..50)")
-    b.add_argument("--many-repeat", type=_bounded(1, 100), default=5, metavar="N",
+    b.add_argument("--many-repeat", type=count(1, 100), default=5, metavar="N",
                    help="rounds of the batched NLP (5)")
-    b.add_argument("--startup", type=_bounded(0, 100), default=10, metavar="N",
+    b.add_argument("--startup", type=count(0, 100), default=10, metavar="N",
                    help="time `python -c 'import harp_nlp'` and `harp-nlp solve FILE --method closed-form`"
                         " in N fresh processes each (10; 0 skips; at most 100); FILE is straight.yaml"
                         " if given, else the first file")
