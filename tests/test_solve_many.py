@@ -129,6 +129,4 @@ def test_bench_many_times_the_batched_nlp_against_separate_solves_and_the_floor(
     assert t["nlp_vs_sweep"]["value"] == pytest.approx(
         d["problems"][0]["methods"]["sweep"]["warm_median_ms"] / t["nlp_batched_ms"]["value"])
     for bad in (["--stacks", "51"], ["--many", "2001"], ["--startup", "101"], ["--many-repeat", "0"]):
-        with pytest.raises(SystemExit) as e:
-            main(["bench", str(f), *bad])
-        assert e.value.code == 2
+        assert main(["bench", str(f), *bad]) == 2           # one line, exit status 2
