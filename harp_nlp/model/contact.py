@@ -70,7 +70,7 @@ def contact_state(F: np.ndarray, M: np.ndarray, contact_radius: float,
         Mt = np.where(FN > 0, FM / np.where(FN > 0, FN, 1.0),
                       np.sqrt(np.maximum(MM - ro**2 * Ff**2, 0.0)))
         s, c = -FN, -Mt
-        num = ro * s[..., None] * F - np.cross(M, F) + (c / ro)[..., None] * M
+        num = (ro * s)[..., None] * F - np.cross(M, F) + (c / ro)[..., None] * M
         den = ro * FF + c**2 / ro
         n = num / den[..., None]
     fallback = np.full(F.shape, np.nan) if axis is None else np.broadcast_to(axis, F.shape)
@@ -106,7 +106,8 @@ def equilibrium_residual(F: np.ndarray, M: np.ndarray, state: ContactState,
                          contact_radius: float) -> np.ndarray:
     """max |F + f_c|, |M + m_c| over the six equations (N and N m), per joint."""
     fc = state.normal_force[..., None] * state.normal + state.friction
-    mc = contact_radius * np.cross(state.normal, state.friction) + state.torsion[..., None] * state.normal
+    mc = (np.asarray(contact_radius)[..., None] * np.cross(state.normal, state.friction)
+          + state.torsion[..., None] * state.normal)
     return np.maximum(np.abs(F + fc).max(axis=-1), np.abs(M + mc).max(axis=-1))
 
 

@@ -37,9 +37,11 @@ def joint_rotations(phi: np.ndarray, theta: np.ndarray) -> np.ndarray:
     return rot_x(theta) @ rot_y(phi) @ rot_x(-np.asarray(theta))
 
 
-def link_frames(phi: np.ndarray, theta: np.ndarray, link_length: float
+def link_frames(phi: np.ndarray, theta: np.ndarray, link_length: float | np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
     """World poses of links 0..n, eq. (5): rotations (..., n+1, 3, 3), origins (..., n+1, 3).
+
+    ``link_length``: a number, or one per problem (the batch axes ``...``).
 
     The chain product R_1^0 R_2^1 ... R_i^{i-1} is an inclusive prefix scan done by
     doubling (log2 n batched matmuls), and O_i = O_{i-1} + R_i^w [L, 0, 0] (eq. 4) a cumsum.
@@ -53,19 +55,22 @@ def link_frames(phi: np.ndarray, theta: np.ndarray, link_length: float
         step *= 2
     eye = np.broadcast_to(np.eye(3), rel.shape[:-3] + (1, 3, 3))
     rotations = np.concatenate([eye, world], axis=-3)
-    steps = link_length * rotations[..., 1:, :, 0]
+    steps = np.asarray(link_length)[..., None, None] * rotations[..., 1:, :, 0]
     origins = np.concatenate([np.zeros(rel.shape[:-3] + (1, 3)), np.cumsum(steps, axis=-2)], axis=-2)
     return rotations, origins
 
 
 def to_world(rotations: np.ndarray, origins: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """Body-frame ``points`` (P, 3) of every frame in world coordinates: (..., m, P, 3)."""
-    return origins[..., :, None, :] + np.swapaxes(rotations @ points.T, -1, -2)
+    """Body-frame ``points`` (P, 3), or (..., P, 3) per problem, of every frame in world
+    coordinates: (..., m, P, 3)."""
+    return origins[..., :, None, :] + np.swapaxes(rotations @ np.swapaxes(points, -1, -2)[..., None, :, :], -1, -2)
 
 
 def tendon_points(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
-    """Channel entry p_k and exit p'_k in a link's body frame, eqs. (1)-(2): (K, 3) each."""
+    """Channel entry p_k and exit p'_k in a link's body frame, eqs. (1)-(2): (K, 3) each, or
+    (B, K, 3) for a :class:`~harp_nlp.model.batch.RobotBatch`."""
     a = robot.tendon_angles
-    entry = np.stack([np.zeros_like(a), robot.tendon_radius * np.cos(a),
-                      robot.tendon_radius * np.sin(a)], axis=-1)
-    return entry, entry + np.array([robot.channel_length, 0.0, 0.0])
+    r = np.asarray(robot.tendon_radius)[..., None]
+    entry = np.stack([np.zeros_like(a), r * np.cos(a), r * np.sin(a)], axis=-1)
+    d = np.asarray(robot.channel_length)[..., None, None]
+    return entry, entry + d * np.array([1.0, 0.0, 0.0])

@@ -51,7 +51,7 @@ class JointWrench:
     def joints(self) -> int:
         return self.F0.shape[-2]
 
-    def scale(self, contact_radius: float) -> np.ndarray:
+    def scale(self, contact_radius: float | np.ndarray) -> np.ndarray:
         """A force that sizes each joint's unloaded wrench: max(|F0|, |M0|/r_o), at least
         :data:`SCALE_FLOOR` (which therefore marks a vanishing unloaded wrench)."""
         return np.maximum(np.maximum(np.linalg.norm(self.F0, axis=-1),
@@ -85,7 +85,9 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
                    load_point: np.ndarray = (0.0, 0.0, 0.0)) -> JointWrench:
     """The affine joint wrenches of MODEL.md §3, vectorised over leading batch axes.
 
-    Analytic in every input: complex inputs give complex-step derivatives.
+    Analytic in every input: complex inputs give complex-step derivatives. ``robot`` is a
+    :class:`Robot`, or a :class:`~harp_nlp.model.batch.RobotBatch` whose arrays run over the
+    batch axes (one robot per problem).
 
     phi, theta: (..., n) rad; tensions: (..., K) N; direction: (..., 3) unit vector, world;
     gravity: (..., 3) m/s^2; load_point: (..., 3) m in the distal link's frame.
@@ -105,10 +107,10 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     tendon_moment = np.cross(a - centre[..., None, :], tau).sum(axis=-2)
 
     # gravity on links j = i..n: reverse cumulative sums of count and of com position
-    com = org[..., 1:, :] + rot[..., 1:, :, :] @ robot.center_of_mass
+    com = org[..., 1:, :] + (rot[..., 1:, :, :] @ np.asarray(robot.center_of_mass)[..., None, :, None])[..., 0]
     count = np.arange(n, 0, -1, dtype=float)[:, None]             # n - i + 1
     com_sum = np.flip(np.cumsum(np.flip(com, axis=-2), axis=-2), axis=-2)
-    weight = robot.link_mass * g
+    weight = np.asarray(robot.link_mass)[..., None, None] * g
 
     point = org[..., -1:, :] + (rot[..., -1:, :, :] @ _real_or_complex(load_point)[..., None, :, None])[..., 0]
     F1 = np.broadcast_to(u, centre.shape)

@@ -30,13 +30,18 @@ Everything is vectorised over any number of joints and problems.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
+from ..errors import ProblemError
+from ..model.batch import RobotBatch, array, at_least, robot_batch
 from ..model.contact import dot, contact_state, holds, normal_force_squared
 from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
-from ..model.wrench import JointWrench
+from ..model.wrench import JointWrench, joint_wrenches
 
 def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Product of polynomials with ascending coefficients along the last axis."""
@@ -148,17 +153,17 @@ def _polish(c: np.ndarray, roots: np.ndarray, value=None, steps: int = 3) -> np.
 class Polynomials:
     """The margin polynomials of many joints, in the scaled load t = F / f_s."""
 
-    def __init__(self, w: JointWrench, robot: Robot):
-        ro = robot.contact_radius
+    def __init__(self, w: JointWrench, robot: "Robot | JointContact"):
+        ro = np.asarray(robot.contact_radius)
         self.scale = w.scale(ro)
-        f = self.scale[..., None]
+        f, ro = self.scale[..., None], ro[..., None]
         F0, F1, M0, M1 = w.F0 / f, w.F1, w.M0 / (f * ro), w.M1 / ro
         quad = lambda a, b: np.stack([dot(a[0], b[0]), dot(a[0], b[1]) + dot(a[1], b[0]),  # noqa: E731
                                       dot(a[1], b[1])], axis=-1)
         self.FF = quad((F0, F1), (F0, F1))
         self.MM = quad((M0, M1), (M0, M1))
         self.FM = quad((F0, F1), (M0, M1))
-        mu, mum = robot.friction, robot.torsion_friction / ro
+        mu, mum = np.asarray(robot.friction)[..., None], np.asarray(robot.torsion_friction)[..., None] / ro
         self.mu = mu
         self.force = self._force(self.FF, self.MM, self.FM, _pmul)
         self.kappa = kappa = mum - 1.0 / mum
@@ -252,8 +257,10 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
                ) -> tuple[np.ndarray, np.ndarray]:
     """Payload (N) of every joint in ``w`` (arrays (..., 3)) and whether it holds unloaded.
 
-    Unbounded joints (no slip up to ``options.load_cap * f_s``) get inf.
+    Unbounded joints (no slip up to ``options.load_cap * f_s``) get inf. ``robot`` is a
+    :class:`Robot` or the per-joint :class:`JointContact` of a batch of robots.
     """
+    robot = JointContact.of(robot, w.F0.shape[:-1])
     poly = Polynomials(w, robot)
     cap = options.load_cap
     t, hi = _first_failure(poly, poly.candidates(cap))
@@ -274,12 +281,42 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
         f = poly.scale[narrow]
         for _ in range(60):
             c = 0.5 * (a + b)
-            good = holds(sub, robot, c * f)
+            good = holds(sub, robot[narrow], c * f)
             a, b = np.where(good, c, a), np.where(good, b, c)
         t[narrow] = a
     ok0 = holds(w, robot, np.zeros(poly.scale.shape))
     with np.errstate(invalid="ignore"):
         return np.where(ok0, t * poly.scale, 0.0), ok0
+
+
+@dataclass(frozen=True, eq=False)
+class JointContact:
+    """The contact parameters mu_f, r_o, r_c of every joint (arrays of the joints' shape): what
+    the closed form reads of a :class:`Robot`, per joint so that a batch of robots and the
+    subsets of joints it selects index alike."""
+
+    friction: np.ndarray
+    contact_radius: np.ndarray
+    ring_radius: np.ndarray
+
+    @classmethod
+    def of(cls, robot: "Robot | RobotBatch | JointContact", shape: tuple[int, ...]) -> "JointContact":
+        """Per-joint parameters of joints of ``shape`` (a batch's values run over its leading axes)."""
+        if isinstance(robot, JointContact):
+            return robot
+
+        def per(a: Any) -> np.ndarray:             # a: a number, or values over the leading axes
+            a = np.asarray(a, dtype=float)
+            return np.broadcast_to(a.reshape(a.shape + (1,) * (len(shape) - a.ndim)), shape)
+
+        return cls(per(robot.friction), per(robot.contact_radius), per(robot.ring_radius))
+
+    @property
+    def torsion_friction(self) -> np.ndarray:
+        return self.friction * self.ring_radius
+
+    def __getitem__(self, index: Any) -> "JointContact":
+        return JointContact(self.friction[index], self.contact_radius[index], self.ring_radius[index])
 
 
 class ClosedForm:
@@ -309,41 +346,74 @@ class ClosedForm:
 def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
                   directions: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                   load_point: np.ndarray = (0.0, 0.0, 0.0), options: Options = Options(),
-                  chunk: int = 256) -> dict[str, np.ndarray]:
-    """Closed-form payloads of B problems that share ``robot``, with no loop over problems
-    or joints (only over chunks of ``chunk`` problems, which bound the memory).
+                  chunk: int = 256, params: dict[str, Any] | None = None) -> dict[str, np.ndarray]:
+    """Closed-form payloads of B problems, with no loop over problems or joints (only over
+    chunks of ``chunk`` problems, which bound the memory).
 
-    phi, theta: (B, n) rad; tensions: (B, K) N; directions: (B, 3) (normalised here);
-    gravity, load_point: (3,) or (B, 3). Returns arrays ``payload`` (B,) N, ``weakest_link``
-    (B,) 1-based, ``per_link`` (B, n) N and ``binding`` (B,) names. Unbounded payloads are
-    ``inf`` (weakest_link 0, binding ""); a joint that slips unloaded has payload 0.
+    phi, theta: (B, n) rad, n = robot.links; tensions: (B, K) or (K,) N; directions: (B, 3) or
+    (3,) (normalised here); gravity, load_point: (3,) or (B, 3). ``params`` overrides robot
+    fields per problem: a mapping from ``friction``, ``contact_radius``, ``ring_radius``,
+    ``tendon_radius``, ``channel_length``, ``link_length``, ``link_mass`` (arrays (B,)),
+    ``tendon_angles_deg`` ((B, K)) and ``com`` ((B, 3)) to values; the links and the tendon
+    count stay ``robot``'s. Every input is checked as a problem file is (ProblemError naming
+    the key, e.g. ``params.friction[3]``).
+
+    Returns arrays ``payload`` (B,) N, ``weakest_link`` (B,) 1-based, ``per_link`` (B, n) N and
+    ``binding`` (B,) names. Unbounded payloads are ``inf`` (weakest_link 0, binding ""); a
+    joint that slips unloaded has payload 0.
     """
     from ..model.contact import binding_constraint
-    from ..model.wrench import joint_wrenches
 
-    phi = np.atleast_2d(np.asarray(phi, dtype=float))
+    phi, theta, tensions, u, gravity, load_point = batch_inputs(
+        robot, phi, theta, tensions, directions, gravity, load_point)
     B, n = phi.shape
-    u = np.asarray(directions, dtype=float).reshape(-1, 3)
-    u = np.broadcast_to(u / np.linalg.norm(u, axis=-1, keepdims=True), (B, 3))
-    per = lambda a: np.broadcast_to(np.asarray(a, dtype=float), (B,) + np.shape(a)[-1:])  # noqa: E731
-    theta, tensions, gravity, load_point = (np.broadcast_to(np.asarray(theta, dtype=float), (B, n)),
-                                            per(tensions), per(gravity), per(load_point))
+    robots = robot_batch(robot, params, B) if params else None
     per_link = np.empty((B, n))
     binding = np.full(B, "", dtype=object)
     for s in range(0, B, chunk):
         sl = slice(s, s + chunk)
-        w = joint_wrenches(robot, phi[sl], theta[sl], tensions[sl], u[sl], gravity[sl], load_point[sl])
-        per_link[sl], _ = first_slip(w, robot, options)
+        r = robot if robots is None else robots[sl]
+        w = joint_wrenches(r, phi[sl], theta[sl], tensions[sl], u[sl], gravity[sl], load_point[sl])
+        contact = JointContact.of(r, w.F0.shape[:-1])
+        per_link[sl], _ = first_slip(w, contact, options)
         weakest = np.argmin(per_link[sl], axis=1)
         bounded = np.isfinite(per_link[sl][np.arange(weakest.size), weakest])
         if bounded.any():
             rows = np.flatnonzero(bounded)
-            wj = w[rows, weakest[rows]]
+            wj, cj = w[rows, weakest[rows]], contact[rows, weakest[rows]]
             load = per_link[sl][rows, weakest[rows]]
             F, M = wj.at(load)
-            state = contact_state(F, M, robot.contact_radius, wj.axis)
-            binding[s + rows] = binding_constraint(state, robot, wj.axis, wj.scale(robot.contact_radius))
+            state = contact_state(F, M, cj.contact_radius, wj.axis)
+            binding[s + rows] = binding_constraint(state, cj, wj.axis, wj.scale(cj.contact_radius))
     payload = per_link.min(axis=1)
     weakest_link = np.where(np.isfinite(payload), np.argmin(per_link, axis=1) + 1, 0)
     return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link,
             "binding": binding.astype(str)}
+
+
+def batch_inputs(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: Any,
+                 gravity: Any, load_point: Any) -> tuple[np.ndarray, ...]:
+    """The problem arrays of :func:`payload_batch`, checked as :class:`Problem` checks a
+    problem's (ProblemError naming the argument and the first bad entry) and broadcast to B
+    problems: phi, theta (B, n), tensions (B, K), unit directions, gravity, load_point (B, 3)."""
+    if not isinstance(robot, Robot):
+        raise ProblemError("expected a Robot", key="robot")
+    n, K = robot.links, robot.tendons
+    phi = array(phi, "phi", (None, n), hint=f" (robot.links = {n} joints)")
+    B = phi.shape[0]
+    theta = array(theta, "theta", (B, n), broadcast=True)
+    if robot.max_bend_deg is not None:
+        bend = np.degrees(np.abs(phi))
+        worst = np.unravel_index(int(np.argmax(bend)), bend.shape)
+        if bend[worst] > robot.max_bend_deg * (1 + 1e-12):
+            raise ProblemError(f"joint {worst[1] + 1} bends {bend[worst]:.6g} deg, beyond "
+                               f"robot.max_bend_deg = {robot.max_bend_deg:g}", key=f"phi[{worst[0]}]")
+    tensions = array(tensions, "tensions", (B, K), broadcast=True)
+    at_least(tensions, "tensions", 0.0, "must be >= 0, got {}")
+    u = array(directions, "directions", (B, 3), broadcast=True)
+    norm = np.sqrt((u * u).sum(axis=-1, keepdims=True))
+    zero = ~(norm[:, 0] > 1e-12)
+    if zero.any():
+        raise ProblemError("must not be the zero vector", key=f"directions[{int(np.argmax(zero))}]")
+    return (phi, theta, tensions, u / norm, array(gravity, "gravity", (B, 3), broadcast=True),
+            array(load_point, "load_point", (B, 3), broadcast=True))
