@@ -19,7 +19,11 @@ from .kinematics import _real_or_complex, link_frames, tendon_points, to_world
 from .robot import Robot
 
 
-SCALE_FLOOR = 1e-6      #: N, the smallest wrench scale
+#: The wrench scale's floor, relative to the snake's largest unloaded wrench: the model is
+#: positively homogeneous (every force times lambda scales the payload by lambda; every length
+#: times lambda leaves it unchanged), so no floor in newtons is scale-free. Only an exactly
+#: vanishing unloaded wrench makes a joint homogeneous in the load (:meth:`JointWrench.homogeneous`).
+RELATIVE_FLOOR = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
@@ -36,6 +40,9 @@ class JointWrench:
     M0: np.ndarray
     M1: np.ndarray
     frame: np.ndarray
+    #: the snake's largest unloaded wrench as a force, max_j max(|F0_j|, |M0_j|/r_o), repeated
+    #: for each joint (..., n); None: computed from these joints (see :meth:`scale`)
+    reference: np.ndarray | None = None
 
     @property
     def axis(self) -> np.ndarray:
@@ -51,16 +58,33 @@ class JointWrench:
     def joints(self) -> int:
         return self.F0.shape[-2]
 
+    def unloaded(self, contact_radius: float | np.ndarray) -> np.ndarray:
+        """max(|F0|, |M0|/r_o) per joint (N): the size of each joint's unloaded wrench."""
+        return np.maximum(np.linalg.norm(self.F0, axis=-1),
+                          np.linalg.norm(self.M0, axis=-1) / contact_radius)
+
     def scale(self, contact_radius: float | np.ndarray) -> np.ndarray:
-        """A force that sizes each joint's unloaded wrench: max(|F0|, |M0|/r_o), at least
-        :data:`SCALE_FLOOR` (which therefore marks a vanishing unloaded wrench)."""
-        return np.maximum(np.maximum(np.linalg.norm(self.F0, axis=-1),
-                                     np.linalg.norm(self.M0, axis=-1) / contact_radius), SCALE_FLOOR)
+        """The force that sizes each joint's wrench, f_s (N): its unloaded wrench
+        (:meth:`unloaded`), at least :data:`RELATIVE_FLOOR` times the snake's largest
+        (:attr:`reference`). Where the whole snake has no unloaded wrench, every joint is
+        homogeneous and its answer (0 or unbounded) is the same at any scale: 1 N."""
+        own = self.unloaded(contact_radius)
+        ref = self.reference
+        if ref is None:
+            ref = own.max(axis=-1, keepdims=True) if own.ndim else own
+        f = np.maximum(own, RELATIVE_FLOOR * ref)
+        return np.where(f > 0, f, 1.0)
+
+    def homogeneous(self) -> np.ndarray:
+        """Joints whose unloaded wrench vanishes exactly (F0 = M0 = 0): their contact problem
+        is homogeneous in the load, so they hold every load or none (docs/model.md §5)."""
+        return ~(self.F0 != 0).any(axis=-1) & ~(self.M0 != 0).any(axis=-1)
 
     def _map(self, fn) -> "JointWrench":
-        """Apply ``fn(array, core)`` to every array; ``core`` is its per-joint rank (1 or 2)."""
+        """Apply ``fn(array, core)`` to every array; ``core`` is its per-joint rank (0, 1 or 2)."""
         return JointWrench(*(fn(a, 2 if a is self.frame else 1)
-                             for a in (self.F0, self.F1, self.M0, self.M1, self.frame)))
+                             for a in (self.F0, self.F1, self.M0, self.M1, self.frame)),
+                           reference=None if self.reference is None else fn(self.reference, 0))
 
     def __getitem__(self, index) -> "JointWrench":
         """Index the leading (batch and joint) axes: ``w[rows, cols]``, ``w[mask]``."""
@@ -114,10 +138,10 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
 
     point = org[..., -1:, :] + (rot[..., -1:, :, :] @ _real_or_complex(load_point)[..., None, :, None])[..., 0]
     F1 = np.broadcast_to(u, centre.shape)
-    return JointWrench(
-        F0=tau.sum(axis=-2) + count * weight,
-        F1=F1,
-        M0=tendon_moment + np.cross(com_sum - count * centre, weight),
-        M1=np.cross(point - centre, F1),
-        frame=rot[..., :-1, :, :],
-    )
+    F0 = tau.sum(axis=-2) + count * weight
+    M0 = tendon_moment + np.cross(com_sum - count * centre, weight)
+    ro = np.asarray(robot.contact_radius)[..., None]
+    own = np.maximum(np.linalg.norm(F0, axis=-1), np.linalg.norm(M0, axis=-1) / ro)   # real also for complex steps
+    return JointWrench(F0=F0, F1=F1, M0=M0, M1=np.cross(point - centre, F1), frame=rot[..., :-1, :, :],
+                       reference=np.broadcast_to(own.max(axis=-1, keepdims=True), own.shape))
+

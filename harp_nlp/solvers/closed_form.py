@@ -1,6 +1,12 @@
 """Exact payload from the closed-form contact solution (MODEL.md §4 "Closed form", §5).
 
-With t = F / f_s (f_s the joint's wrench scale) and moments in units of f_s r_o, the squared
+Scale-free units: forces in units of the joint's wrench scale f_s (its unloaded wrench,
+:meth:`JointWrench.scale`), moments in units of f_s r_o, and the load as t = F / f_L with
+f_L = f_s / max(|F1|, |M1|/r_o), the load whose own wrench is as large as the unloaded one.
+Then both halves of the wrench, W0 and t W1, have coefficients of order one whatever the
+forces, the lengths or the lever of the load (a load 1e6 m from the tip slips at 1e-8 f_s:
+t stays of order one), and the few numerical thresholds below (Ferrari's, the companion
+matrix's, the narrow interval's) are relative to the joint's own scales. The squared
 norms and the dot product of the joint wrench are polynomials in t:
 FF = |F|^2, MM = |M|^2 (quadratic), FM = F.M (quadratic; linear for a point load). The
 no-slip conditions are exactly polynomial sign conditions:
@@ -78,14 +84,15 @@ def _quadratic_roots(c: np.ndarray) -> np.ndarray:
 def _roots(c: np.ndarray) -> np.ndarray:
     """Real roots of polynomials of degree d (ascending coefficients), NaN for complex; (..., d).
 
-    Eigenvalues of the batched companion matrices. A vanishing leading coefficient is replaced
-    by a tiny one: the root it adds lies beyond any load cap.
+    Eigenvalues of the batched companion matrices (LAPACK balances them, so roots spread over
+    twenty decades come out). A leading coefficient below 1e-30 of the largest is replaced by
+    1e-30: the root it adds lies beyond any load cap in t (at most ~1e24, from the input limits).
     """
     d = c.shape[-1] - 1
     scale = np.abs(c).max(axis=-1, keepdims=True)
     c = c / np.where(scale > 0, scale, 1.0)
     lead = c[..., d]
-    lead = np.where(np.abs(lead) < 1e-13, np.copysign(1e-13, lead), lead)
+    lead = np.where(np.abs(lead) < 1e-30, np.copysign(1e-30, lead), lead)
     comp = np.zeros(c.shape[:-1] + (d, d))
     comp[..., 1:, :-1] = np.eye(d - 1)
     comp[..., :, -1] = -c[..., :d] / lead[..., None]
@@ -151,13 +158,17 @@ def _polish(c: np.ndarray, roots: np.ndarray, value=None, steps: int = 3) -> np.
 
 
 class Polynomials:
-    """The margin polynomials of many joints, in the scaled load t = F / f_s."""
+    """The margin polynomials of many joints, in the scaled load t = F / f_L (module docstring);
+    ``scale`` is f_s, ``load`` f_L (N) and ``cap`` the load cap in t, per joint."""
 
-    def __init__(self, w: JointWrench, robot: "Robot | JointContact"):
+    def __init__(self, w: JointWrench, robot: "Robot | JointContact", load_cap: float):
         ro = np.asarray(robot.contact_radius)
         self.scale = w.scale(ro)
-        f, ro = self.scale[..., None], ro[..., None]
-        F0, F1, M0, M1 = w.F0 / f, w.F1, w.M0 / (f * ro), w.M1 / ro
+        lever = np.maximum(np.linalg.norm(w.F1, axis=-1), np.linalg.norm(w.M1, axis=-1) / ro)
+        self.load = self.scale / lever                 #: N per unit of t
+        self.cap = load_cap * lever                    #: the load cap, load_cap * f_s, in t
+        f, g, ro = self.scale[..., None], 1.0 / lever[..., None], ro[..., None]
+        F0, F1, M0, M1 = w.F0 / f, w.F1 * g, w.M0 / (f * ro), w.M1 * g / ro
         quad = lambda a, b: np.stack([dot(a[0], b[0]), dot(a[0], b[1]) + dot(a[1], b[0]),  # noqa: E731
                                       dot(a[1], b[1])], axis=-1)
         self.FF = quad((F0, F1), (F0, F1))
@@ -227,14 +238,15 @@ class Polynomials:
             vertex = np.where(c2 < 0, np.clip(-c1 / (2 * c2), 0.0, t), 0.0)
         return np.maximum.reduce([_pval(self.near_rim, x) for x in (np.zeros_like(t), t, vertex)]) >= 0
 
-    def candidates(self, cap: float) -> np.ndarray:
+    def candidates(self) -> np.ndarray:
         """Sorted candidate loads t in (0, cap] (all but the rim's), padded with cap; (..., 12)."""
+        cap = self.cap[..., None]
         with np.errstate(divide="ignore", invalid="ignore"):
             smallest_force = -self.F0F1 / self.F1F1
         parts = [_polish(self.force, _quartic_roots(self.force), self.force_value),
                  _quadratic_roots(self.torsion_pos), _quadratic_roots(self.torsion_neg),
                  _quadratic_roots(self.FM), smallest_force[..., None],
-                 np.full(self.scale.shape + (1,), cap)]
+                 cap]
         c = np.concatenate(parts, axis=-1)
         c = np.where((c > 0) & (c <= cap), c, cap)
         return np.sort(c, axis=-1)
@@ -261,16 +273,16 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
     :class:`Robot` or the per-joint :class:`JointContact` of a batch of robots.
     """
     robot = JointContact.of(robot, w.F0.shape[:-1])
-    poly = Polynomials(w, robot)
-    cap = options.load_cap
-    t, hi = _first_failure(poly, poly.candidates(cap))
-    near = poly.may_reach_rim(np.minimum(hi, cap))
+    poly = Polynomials(w, robot, options.load_cap)
+    t, hi = _first_failure(poly, poly.candidates())
+    near = poly.may_reach_rim(np.minimum(hi, poly.cap))
     if near.any():                                           # add the rim crossings there
         sub = poly.take(near)
         R = sub.rim()
         roots = _polish(R, _roots(R), sub.rim)
-        cand = np.sort(np.concatenate([sub.candidates(cap),
-                                       np.where((roots > 0) & (roots <= cap), roots, cap)], -1), -1)
+        cap = sub.cap[..., None]
+        cand = np.sort(np.concatenate([sub.candidates(), np.where((roots > 0) & (roots <= cap), roots, cap)],
+                                      -1), -1)
         t[near] = _first_failure(sub, cand)[0]
     # a narrow first failing interval means clustered candidates (a near-double root, whose
     # eigenvalues or Ferrari roots are good to ~sqrt(eps) only): bisect it on the exact test
@@ -278,7 +290,7 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
         narrow = np.isfinite(t) & (hi - t <= 1e-6 * np.maximum(t, 1e-3))
     if narrow.any():
         sub, a, b = w[narrow], t[narrow], 0.5 * (t[narrow] + hi[narrow])
-        f = poly.scale[narrow]
+        f = poly.load[narrow]
         for _ in range(60):
             c = 0.5 * (a + b)
             good = holds(sub, robot[narrow], c * f)
@@ -286,7 +298,7 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
         t[narrow] = a
     ok0 = holds(w, robot, np.zeros(poly.scale.shape))
     with np.errstate(invalid="ignore"):
-        return np.where(ok0, t * poly.scale, 0.0), ok0
+        return np.where(ok0, t * poly.load, 0.0), ok0
 
 
 @dataclass(frozen=True, eq=False)

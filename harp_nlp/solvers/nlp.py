@@ -50,7 +50,7 @@ from ..errors import SolverError
 from ..options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
-from ..model.wrench import SCALE_FLOOR, JointWrench
+from ..model.wrench import JointWrench
 
 NX, NP = 9, 17                     # variables and parameters per joint
 _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
@@ -136,7 +136,7 @@ class PayloadNLP:
             for r in link_results(slipping + 1, np.zeros(slipping.size), _take(start, slipping),
                                   robot, wrench.take(slipping), [SLIPS_UNLOADED] * slipping.size):
                 results[r.link] = r
-        empty = holds & (wrench.scale(ro) <= SCALE_FLOOR)
+        empty = holds & wrench.homogeneous()
         for i in np.flatnonzero(empty):
             results[i + 1] = _homogeneous(wrench.joint(i), robot, i + 1)
         joints = np.flatnonzero(holds & ~empty)
