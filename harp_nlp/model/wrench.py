@@ -75,6 +75,15 @@ class JointWrench:
         f = np.maximum(own, RELATIVE_FLOOR * ref)
         return np.where(f > 0, f, 1.0)
 
+    def referenced(self, contact_radius: float | np.ndarray) -> "JointWrench":
+        """This wrench with :attr:`reference` set (from its own joints if it had none), so that
+        subsets of its joints keep the snake's scale floor."""
+        if self.reference is not None:
+            return self
+        own = self.unloaded(contact_radius)
+        ref = np.broadcast_to(own.max(axis=-1, keepdims=True), own.shape) if own.ndim else own
+        return JointWrench(self.F0, self.F1, self.M0, self.M1, self.frame, reference=ref)
+
     def homogeneous(self) -> np.ndarray:
         """Joints whose unloaded wrench vanishes exactly (F0 = M0 = 0): their contact problem
         is homogeneous in the load, so they hold every load or none (docs/model.md §5)."""

@@ -37,13 +37,15 @@ Everything is vectorised over any number of joints and problems.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from ..errors import ProblemError
 from ..model.batch import RobotBatch, array, at_least, robot_batch
-from ..model.contact import dot, contact_state, holds, normal_force_squared
+from ..model.contact import BINDINGS, dot, contact_state, holds, normal_force_squared
+from . import kernel
 from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
@@ -106,12 +108,13 @@ def _quartic_roots(c: np.ndarray) -> np.ndarray:
 
     Complex roots whose imaginary part is small (|Im| <= 1e-4 (1 + |Re|)) are returned as real:
     a spurious candidate only adds an interval to test, a missed one could hide a slip window.
-    Quartics whose leading coefficient is small (< 1e-2 of the largest) go to the companion
-    solver: with widely spread roots Ferrari loses the small ones.
+    Quartics with widely spread roots, whose leading coefficient is small (< 1e-2 of the
+    largest) or whose constant one is (< 1e-8: roots 1e4 times smaller than others), go to
+    the companion solver: there Ferrari loses the small roots.
     """
     scale = np.abs(c).max(axis=-1, keepdims=True)
     c = c / np.where(scale > 0, scale, 1.0)
-    degenerate = np.abs(c[..., 4]) < 1e-2          # widely spread roots: Ferrari loses digits
+    degenerate = (np.abs(c[..., 4]) < 1e-2) | (np.abs(c[..., 0]) < 1e-8)   # widely spread roots
     with np.errstate(all="ignore"):
         c = c.astype(complex)
         a, b, cc, d = (c[..., k] / c[..., 4] for k in (3, 2, 1, 0))
@@ -147,14 +150,25 @@ def _quartic_roots(c: np.ndarray) -> np.ndarray:
 def _polish(c: np.ndarray, roots: np.ndarray, value=None, steps: int = 3) -> np.ndarray:
     """Newton steps on the roots of c; ``value(t)`` evaluates the polynomial more accurately
     than its expanded coefficients do (from the low-degree pieces it is built of)."""
+    return _newton(c, roots, value, steps)[0]
+
+
+def _newton(c: np.ndarray, roots: np.ndarray, value=None, steps: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_polish`, and the Newton step that would come next (how far from converged)."""
     d = _pder(c)
-    for _ in range(steps):
+    for k in range(steps + 1):
         f = _pval(c[..., None, :], roots) if value is None else value(roots)
         df = _pval(d[..., None, :], roots)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(df != 0, f / df, 0.0)
+        if k == steps:
+            return roots, step
         roots = np.where(np.abs(step) < 0.1 * (1 + np.abs(roots)), roots - step, roots)
-    return roots
+    raise AssertionError  # pragma: no cover
+
+
+#: A polished root whose next Newton step exceeds this fraction of it has not converged.
+CONVERGED = 1e-9
 
 
 class Polynomials:
@@ -243,13 +257,32 @@ class Polynomials:
         cap = self.cap[..., None]
         with np.errstate(divide="ignore", invalid="ignore"):
             smallest_force = -self.F0F1 / self.F1F1
-        parts = [_polish(self.force, _quartic_roots(self.force), self.force_value),
+        parts = [self.force_roots(),
                  _quadratic_roots(self.torsion_pos), _quadratic_roots(self.torsion_neg),
                  _quadratic_roots(self.FM), smallest_force[..., None],
                  cap]
         c = np.concatenate(parts, axis=-1)
         c = np.where((c > 0) & (c <= cap), c, cap)
         return np.sort(c, axis=-1)
+
+
+    def force_roots(self) -> np.ndarray:
+        """The real roots of P_f in t, polished; (..., 4), NaN for complex.
+
+        Ferrari's method runs in t / lever = F / f_s, where for usual joints the leading
+        coefficient dominates (few degenerate quartics); every root is polished in t by
+        Newton steps on the directly evaluated P_f. Where a root has not converged after three
+        steps (a next step beyond :data:`CONVERGED` of it), the joint's roots are the companion
+        matrix's eigenvalues in t instead, polished.
+        """
+        lever = (self.scale / self.load)[..., None]
+        roots, step = _newton(self.force, lever * _quartic_roots(self.force * lever ** np.arange(5)),
+                              self.force_value)
+        slow = (np.abs(step) > CONVERGED * np.abs(roots)).any(axis=-1)         # NaN: no root
+        if slow.any():
+            sub = self.take(slow)
+            roots[slow] = _polish(sub.force, _roots(sub.force), sub.force_value)
+        return roots
 
 
 def _first_failure(poly: Polynomials, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -270,8 +303,24 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
     """Payload (N) of every joint in ``w`` (arrays (..., 3)) and whether it holds unloaded.
 
     Unbounded joints (no slip up to ``options.load_cap * f_s``) get inf. ``robot`` is a
-    :class:`Robot` or the per-joint :class:`JointContact` of a batch of robots.
+    :class:`Robot` or the per-joint :class:`JointContact` of a batch of robots. The compiled
+    kernel does the joints it can (:mod:`.kernel`), this module's numpy code the others.
     """
+    contact = JointContact.of(robot, w.F0.shape[:-1])
+    w = w.referenced(contact.contact_radius)
+    if not kernel.available() or np.iscomplexobj(w.F0):
+        return numpy_first_slip(w, contact, options)
+    payload, flags = kernel.joints(w, contact, options.load_cap)
+    ok0 = (flags & kernel.FLAG_HOLDS) != 0
+    hard = (flags & kernel.FLAG_NUMPY) != 0
+    if hard.any():
+        payload[hard], ok0[hard] = numpy_first_slip(w[hard], contact[hard], options)
+    return payload, ok0
+
+
+def numpy_first_slip(w: JointWrench, robot: "Robot | JointContact", options: Options = Options()
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`first_slip` in numpy alone: the statement of record, and the kernel's fallback."""
     robot = JointContact.of(robot, w.F0.shape[:-1])
     poly = Polynomials(w, robot, options.load_cap)
     t, hi = _first_failure(poly, poly.candidates())
@@ -385,13 +434,20 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     for s in range(0, B, chunk):
         sl = slice(s, s + chunk)
         r = robot if robots is None else robots[sl]
-        w = joint_wrenches(r, phi[sl], theta[sl], tensions[sl], u[sl], gravity[sl], load_point[sl])
+        args = (phi[sl], theta[sl], tensions[sl], u[sl], gravity[sl], load_point[sl])
+        if kernel.available():
+            per_link[sl], code, w = _kernel_snakes(r, args, options)
+        else:
+            w = joint_wrenches(r, *args)
+            per_link[sl], _ = numpy_first_slip(w, r, options)
+            code = np.full(w.F0.shape[0], -1)
         contact = JointContact.of(r, w.F0.shape[:-1])
-        per_link[sl], _ = first_slip(w, contact, options)
         weakest = np.argmin(per_link[sl], axis=1)
         bounded = np.isfinite(per_link[sl][np.arange(weakest.size), weakest])
-        if bounded.any():
-            rows = np.flatnonzero(bounded)
+        known = bounded & (code >= 0)                        # the kernel's binding
+        binding[s + np.flatnonzero(known)] = np.asarray(BINDINGS, dtype=object)[code[known]]
+        if (bounded & ~known).any():
+            rows = np.flatnonzero(bounded & ~known)
             wj, cj = w[rows, weakest[rows]], contact[rows, weakest[rows]]
             load = per_link[sl][rows, weakest[rows]]
             F, M = wj.at(load)
@@ -401,6 +457,31 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     weakest_link = np.where(np.isfinite(payload), np.argmin(per_link, axis=1) + 1, 0)
     return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link,
             "binding": binding.astype(str)}
+
+
+def _kernel_snakes(robot: "Robot | RobotBatch", args: tuple[np.ndarray, ...], options: Options
+                   ) -> tuple[np.ndarray, np.ndarray, JointWrench]:
+    """One chunk of :func:`payload_batch` through the compiled kernel: per-link payloads, the
+    binding code of each weakest link (-1: to be found here) and the wrenches, with the
+    kernel's flagged joints done by the numpy code on the kernel's wrenches."""
+    payload, flags, code, W = kernel.snakes(_robot_rows(robot), *args, options.load_cap)
+    w = JointWrench(W[..., 0:3], W[..., 3:6], W[..., 6:9], W[..., 9:12],
+                    W[..., 12:21].reshape(W.shape[:-1] + (3, 3)), reference=W[..., 21])
+    hard = (flags & kernel.FLAG_NUMPY) != 0
+    if hard.any():
+        contact = JointContact.of(robot, payload.shape)
+        payload[hard] = numpy_first_slip(w[hard], contact[hard], options)[0]
+        code[hard.any(axis=1)] = -1
+    return payload, code, w
+
+
+@lru_cache(maxsize=32)
+def _shared_rows(robot: Robot) -> np.ndarray:
+    return kernel.robot_rows(robot)
+
+
+def _robot_rows(robot: "Robot | RobotBatch") -> np.ndarray:
+    return _shared_rows(robot) if isinstance(robot, Robot) else kernel.robot_rows(robot)
 
 
 def batch_inputs(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: Any,

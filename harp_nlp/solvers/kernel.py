@@ -1,0 +1,93 @@
+"""The compiled closed-form kernel (``_kernel.c``), when it was built, and its calls.
+
+The kernel does the common joints of :func:`closed_form.first_slip` and
+:func:`closed_form.payload_batch` (kinematics and wrenches included for the batch) and flags
+the rare hard ones (degenerate quartic, possible rim contact, narrow interval) for the numpy
+code, which stays the one fallback and the statement of record. ``pip install`` builds it
+where a C compiler is present; without one, or with ``HARP_NLP_KERNEL=0`` in the
+environment, :data:`PATH` is ``"numpy"`` and every answer comes from the numpy code.
+"""
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+
+try:
+    if os.environ.get("HARP_NLP_KERNEL", "1") == "0":
+        raise ImportError("disabled by HARP_NLP_KERNEL=0")
+    from . import _kernel as _lib
+except ImportError:                         # no compiler at install time: numpy only
+    _lib = None
+
+#: Which closed form runs: "compiled" (the C kernel) or "numpy".
+PATH = "numpy" if _lib is None else "compiled"
+FLAG_NUMPY, FLAG_HOLDS = 1, 2
+NWRENCH = 22
+ROBOT_FIXED = 10
+
+
+def available() -> bool:
+    return _lib is not None
+
+
+def _c(a: Any, dtype: Any = float) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=dtype)
+
+
+def joints(w: Any, contact: Any, load_cap: float) -> tuple[np.ndarray, np.ndarray]:
+    """Payloads (N) and flags of the joints of the :class:`JointWrench` ``w`` (arrays
+    (..., 3)) with per-joint :class:`JointContact` ``contact``; flagged payloads are NaN."""
+    shape = w.F0.shape[:-1]
+    m = int(np.prod(shape))
+    vec = lambda a: _c(np.broadcast_to(a, shape + (3,)))  # noqa: E731
+    ref = w.reference if w.reference is not None else w.unloaded(contact.contact_radius).max(
+        axis=-1, keepdims=True)
+    payload, flags = np.empty(shape), np.empty(shape, dtype=np.uint8)
+    _lib.joints(m, float(load_cap), vec(w.F0), vec(w.F1), vec(w.M0), vec(w.M1), vec(w.axis),
+                _c(np.broadcast_to(ref, shape)), _c(contact.friction), _c(contact.contact_radius),
+                _c(contact.ring_radius), payload, flags)
+    return payload, flags
+
+
+def polynomials(w: Any, contact: Any, load_cap: float) -> np.ndarray:
+    """The kernel's scale, load, cap and margin polynomials of joints (m, 33), for the tests."""
+    shape = w.F0.shape[:-1]
+    m = int(np.prod(shape))
+    vec = lambda a: _c(np.broadcast_to(a, shape + (3,)))  # noqa: E731
+    out = np.empty((m, 33))
+    _lib.polynomials(m, float(load_cap), vec(w.F0), vec(w.F1), vec(w.M0), vec(w.M1), vec(w.axis),
+                     _c(np.broadcast_to(w.reference, shape)), _c(contact.friction),
+                     _c(contact.contact_radius), _c(contact.ring_radius), out)
+    return out
+
+
+def robot_rows(robot: Any) -> np.ndarray:
+    """The kernel's robot rows, (1 or B, 10 + 2K): L, r, d, r_o, r_c, mu_f, mass, com, cos a_k,
+    sin a_k, from a :class:`Robot` or a :class:`RobotBatch`."""
+    a = np.atleast_2d(robot.tendon_angles)
+    cols = [np.atleast_1d(np.asarray(getattr(robot, k), dtype=float)) for k in
+            ("link_length", "tendon_radius", "channel_length", "contact_radius", "ring_radius",
+             "friction", "link_mass")]
+    com = np.atleast_2d(robot.center_of_mass)
+    rows = max(len(cols[0]), len(a), len(com))
+    return _c(np.concatenate([np.broadcast_to(c[:, None], (rows, 1)) for c in cols]
+                             + [np.broadcast_to(com, (rows, 3)), np.broadcast_to(np.cos(a), (rows, a.shape[1])),
+                                np.broadcast_to(np.sin(a), (rows, a.shape[1]))], axis=1))
+
+
+def snakes(rows: np.ndarray, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray, u: np.ndarray,
+           gravity: np.ndarray, load_point: np.ndarray, load_cap: float
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Kinematics, wrenches and payloads of B snakes (arrays as :func:`payload_batch` checked
+    them; ``rows`` from :func:`robot_rows`): per-link payloads (B, n) (NaN where flagged),
+    flags (B, n), the binding code of each snake's weakest link (B,) (-1: none, or a flagged
+    link) and the wrenches (B, n, 22): F0, F1, M0, M1, frame (row-major), reference."""
+    B, n = phi.shape
+    K = tensions.shape[1]
+    payload, flags = np.empty((B, n)), np.empty((B, n), dtype=np.uint8)
+    binding, wrench = np.empty(B, dtype=np.int8), np.empty((B, n, NWRENCH))
+    _lib.snakes(B, n, K, rows.shape[0], float(load_cap), _c(phi), _c(theta), _c(tensions), _c(u),
+                _c(gravity), _c(load_point), rows, payload, flags, binding, wrench)
+    return payload, flags, binding, wrench
