@@ -114,22 +114,23 @@ def array(value: Any, key: str, shape: tuple[int | None, ...], broadcast: bool =
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise ProblemError(f"expected an array of numbers, got {check._show(value)}", key=key) from None
-    shown = "(" + ", ".join("B" if d is None else str(d) for d in shape) + ("," if len(shape) == 1 else "") + ")"
+    shown = lambda: "(" + ", ".join("B" if d is None else str(d) for d in shape) + ("," if len(shape) == 1 else "") + ")"  # noqa: E731
     if broadcast:
-        try:
-            a = np.broadcast_to(a, shape)
-        except ValueError:
-            raise ProblemError(f"expected shape {shown} or one that broadcasts to it, got {a.shape}{hint}",
-                               key=key) from None
+        if a.shape != shape:
+            try:
+                a = np.broadcast_to(a, shape)
+            except ValueError:
+                raise ProblemError(f"expected shape {shown()} or one that broadcasts to it, got {a.shape}{hint}",
+                                   key=key) from None
     else:
         a = a.reshape((1,) * (len(shape) - a.ndim) + a.shape) if a.ndim < len(shape) else a
         if a.ndim != len(shape) or any(d is not None and d != m for d, m in zip(shape, a.shape)):
-            raise ProblemError(f"expected shape {shown}, got {a.shape}{hint}", key=key)
-    ok = np.isfinite(a)
-    if not ok.all():
-        raise ProblemError(f"must be finite, got {a[~ok][0]}", key=_at(key, ~ok))
-    big = np.abs(a) > check.MAX_MAGNITUDE
-    if big.any():
+            raise ProblemError(f"expected shape {shown()}, got {a.shape}{hint}", key=key)
+    if not (np.abs(a) <= check.MAX_MAGNITUDE).all():          # one pass: NaN fails it too
+        ok = np.isfinite(a)
+        if not ok.all():
+            raise ProblemError(f"must be finite, got {a[~ok][0]}", key=_at(key, ~ok))
+        big = np.abs(a) > check.MAX_MAGNITUDE
         raise ProblemError(f"magnitude beyond {check.MAX_MAGNITUDE:g} (SI units), got {a[big][0]:g}",
                            key=_at(key, big))
     return a

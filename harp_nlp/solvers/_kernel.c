@@ -333,13 +333,167 @@ static int may_reach_rim(const Poly *P, double t)
     return maxp(a, maxp(b, v)) >= 0;
 }
 
+/* -- contact at the socket's rim: the octic R (Polynomials.rim) ------------------------------ */
+static void pmul(const double *a, int na, const double *b, int nb, double *o)   /* na, nb: lengths */
+{
+    for (int k = 0; k < na + nb - 1; k++) o[k] = 0.0;
+    for (int k = 0; k < na; k++)
+        for (int i = 0; i < nb; i++) o[k + i] += a[k] * b[i];
+}
+
+static void rim_poly(const Poly *P, double *R)        /* R, 9 coefficients, as numpy's _rim */
+{
+    double FeFe[3], MeMe[3], S[3], XX[5], MmF[3], t4a[5], FeFM[4], t4b[5], B[5], FMFM[5], SS[5], MS[5];
+    double a8[9], b8[9], c8[9];
+    pmul(P->Fe, 2, P->Fe, 2, FeFe);
+    pmul(P->Me, 2, P->Me, 2, MeMe);
+    for (int k = 0; k < 3; k++) { S[k] = FeFe[k] + MeMe[k]; MmF[k] = P->MM[k] - P->FF[k]; }
+    pmul(P->X, 3, P->X, 3, XX);
+    pmul(FeFe, 3, MmF, 3, t4a);
+    pmul(P->Fe, 2, P->FM, 3, FeFM);
+    pmul(FeFM, 4, P->Me, 2, t4b);
+    for (int k = 0; k < 5; k++) B[k] = XX[k] + t4a[k] - 2 * t4b[k];
+    pmul(P->FM, 3, P->FM, 3, FMFM);
+    pmul(S, 3, S, 3, SS);
+    pmul(FMFM, 5, SS, 5, a8);
+    pmul(MmF, 3, S, 3, MS);
+    pmul(MS, 5, B, 5, b8);
+    pmul(B, 5, B, 5, c8);
+    for (int k = 0; k < 9; k++) R[k] = a8[k] + b8[k] - c8[k];
+}
+
+static double rim_value(const Poly *P, double t)       /* R at t from its pieces (Polynomials.rim(t)) */
+{
+    double FF = pval(P->FF, 3, t), MM = pval(P->MM, 3, t), FM = pval(P->FM, 3, t);
+    double Fe = pval(P->Fe, 2, t), Me = pval(P->Me, 2, t), X = pval(P->X, 3, t);
+    double S = Fe * Fe + Me * Me, B = X * X + (Fe * Fe) * (MM - FF) - 2 * ((Fe * FM) * Me);
+    return (FM * FM) * (S * S) + ((MM - FF) * S) * B - B * B;
+}
+
+/* A root of c (n coefficients) in [a, b] where f(a), f(b) have opposite signs: Illinois. */
+static double bracketed(const double *c, int n, double a, double b, double fa, double fb)
+{
+    int side = 0;
+    for (int it = 0; it < 200 && b - a > 4e-16 * (fabs(a) > fabs(b) ? fabs(a) : fabs(b)); it++) {
+        double x = (a * fb - b * fa) / (fb - fa);
+        if (!(x > a && x < b)) x = 0.5 * (a + b);
+        double fx = pval(c, n, x);
+        if (fx == 0) return x;
+        if ((fx > 0) == (fa > 0)) {
+            a = x; fa = fx;
+            if (side == -1) fb *= 0.5;
+            side = -1;
+        } else {
+            b = x; fb = fx;
+            if (side == 1) fa *= 0.5;
+            side = 1;
+        }
+    }
+    return 0.5 * (a + b);
+}
+
+/* Every real root of c (degree d <= 8, ascending) in [a, b], sorted, into out; the roots of
+ * its derivative (the critical points) separate them, found the same way, recursively. */
+static int real_roots(const double *c, int d, double a, double b, double *out, double *crit, int *ncrit)
+{
+    double dc[8], cr[8], inner[8];
+    int m = 0, count = 0, dummy;
+    while (d > 0 && c[d] == 0) d--;
+    if (d == 0) { *ncrit = 0; return 0; }
+    for (int k = 1; k <= d; k++) dc[k - 1] = k * c[k];
+    if (d > 1) m = real_roots(dc, d - 1, a, b, cr, inner, &dummy);
+    double lo = a, flo = pval(c, d + 1, a);
+    for (int i = 0; i <= m; i++) {
+        double hi = i < m ? cr[i] : b, fhi = pval(c, d + 1, hi);
+        if (flo == 0) { if (count == 0 || out[count - 1] != lo) out[count++] = lo; }
+        else if ((flo < 0) != (fhi < 0) && fhi != 0) out[count++] = bracketed(c, d + 1, lo, hi, flo, fhi);
+        lo = hi; flo = fhi;
+    }
+    if (flo == 0 && (count == 0 || out[count - 1] != lo)) out[count++] = lo;
+    for (int i = 0; i < m; i++) crit[i] = cr[i];
+    *ncrit = m;
+    return count;
+}
+
+/* Newton steps on R with its value from the pieces (_polish(R, roots, sub.rim)) */
+static double polish_rim(const Poly *P, const double *R, double t)
+{
+    double dR[8];
+    for (int k = 1; k < 9; k++) dR[k - 1] = k * R[k];
+    for (int k = 0; k < 3; k++) {
+        double f = rim_value(P, t), df = pval(dR, 8, t), step = df != 0 ? f / df : 0.0;
+        if (fabs(step) < 0.1 * (1 + fabs(t))) t -= step;
+    }
+    return t;
+}
+
+static inline double sgn(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : (x == 0 ? 0.0 : NAN)); }
+
+/* _sign_change: r moved to the nearest sign change of R's pieces within 1e-2 of it */
+static double sign_change(const Poly *P, double r)
+{
+    if (!(r > 0) || !isfinite(r)) return r;
+    double f0 = sgn(rim_value(P, r)), inner = 0.0, step = 1e-13, a = r, b = r;
+    if (f0 == 0 || f0 != f0) return r;
+    int found = 0;
+    while (!found && step <= 1e-2) {
+        for (int side = -1; side <= 1 && !found; side += 2) {
+            double x = r * (1 + side * step);
+            if (sgn(rim_value(P, x)) != f0) {
+                double y = r * (1 + side * inner);
+                a = x < y ? x : y;
+                b = x < y ? y : x;
+                found = 1;
+            }
+        }
+        inner = step;
+        step *= 2;
+    }
+    if (!found || !(a < b)) return r;
+    double fa = sgn(rim_value(P, a));
+    for (int k = 0; k < 60; k++) {
+        double m = 0.5 * (a + b);
+        if (sgn(rim_value(P, m)) == fa) a = m; else b = m;
+    }
+    return a;
+}
+
+static void sort(double *c, int n)                     /* insertion sort */
+{
+    for (int k = 1; k < n; k++) {
+        double x = c[k];
+        int i = k - 1;
+        while (i >= 0 && c[i] > x) { c[i + 1] = c[i]; i--; }
+        c[i + 1] = x;
+    }
+}
+
+/* _first_failure: [t, hi] of the first failing interval between sorted candidates */
+static void first_failure(const Poly *P, const double *cand, int n, double *t, double *hi)
+{
+    double lo = 0.0;
+    *t = *hi = INFINITY;
+    for (int k = 0; k < n; k++) {
+        if (lo < cand[k] && !poly_holds(P, 0.5 * (lo + cand[k]))) {
+            *t = lo;
+            *hi = cand[k];
+            return;
+        }
+        lo = cand[k];
+    }
+}
+
 /* -- one joint: payload (N), flags ---------------------------------------------------------- */
 static int joint_payload(const Joint *j, double load_cap, double *payload, double *fs)
 {
     Poly P;
     build_poly(j, load_cap, &P);
     *fs = P.scale;
-    double cand[12], cap = P.cap, old[5], scale = 1.0;
+    if (!holds_at(j, 0.0)) {                               /* slips unloaded: payload 0 */
+        *payload = 0.0;
+        return isfinite(P.scale) ? 0 : FLAG_NUMPY;
+    }
+    double cand[12 + 8 + 7], cap = P.cap, old[5], scale = 1.0;
     for (int k = 0; k < 5; k++, scale *= P.lever) old[k] = P.force[k] * scale;   /* in t / lever */
     if (!isfinite(P.load) || !isfinite(cap) || quartic_roots(old, cand)) return FLAG_NUMPY;
     int slow = 0;
@@ -355,26 +509,36 @@ static int joint_payload(const Joint *j, double load_cap, double *payload, doubl
         double x = cand[k];
         cand[k] = (x > 0 && x <= cap) ? x : cap;
     }
-    for (int k = 1; k < 12; k++) {                           /* insertion sort */
-        double x = cand[k];
-        int i = k - 1;
-        while (i >= 0 && cand[i] > x) { cand[i + 1] = cand[i]; i--; }
-        cand[i + 1] = x;
-    }
-    double t = INFINITY, hi = INFINITY, lo = 0.0;
-    for (int k = 0; k < 12; k++) {                           /* the first failing interval */
-        if (lo < cand[k] && !poly_holds(&P, 0.5 * (lo + cand[k]))) {
-            t = lo;
-            hi = cand[k];
-            break;
+    sort(cand, 12);
+    double t, hi;
+    first_failure(&P, cand, 12, &t, &hi);
+    double reach = hi < cap ? hi : cap;
+    if (may_reach_rim(&P, reach)) {                        /* add the rim crossings up to there */
+        double R[9], crit[8];
+        int ncrit, n = 12;
+        rim_poly(&P, R);
+        for (int k = 0; k < 9; k++)
+            if (!isfinite(R[k])) return FLAG_NUMPY;
+        int m = real_roots(R, 8, 0.0, reach, cand + 12, crit, &ncrit);
+        for (int k = 0; k < m; k++) {
+            double x = sign_change(&P, polish_rim(&P, R, cand[12 + k]));
+            cand[n++] = (x > 0 && x <= cap) ? x : cap;
         }
-        lo = cand[k];
+        for (int k = 0; k < ncrit; k++) {                  /* touching roots: harmless extras */
+            double x = sign_change(&P, crit[k]);
+            if (x > 0 && x <= cap) cand[n++] = x;
+        }
+        sort(cand, n);
+        double hi_rim;
+        first_failure(&P, cand, n, &t, &hi_rim);
+        /* the octic can lose most digits (a nearly axial pull): keep the answer only where the
+         * exact test holds just below it and fails just above, else the numpy code decides */
+        if (isfinite(t) && !(holds_at(j, t * (1 - 1e-9) * P.load) && !holds_at(j, t * (1 + 1e-9) * P.load)))
+            return FLAG_NUMPY;
     }
-    if (may_reach_rim(&P, fmin(hi, cap))) return FLAG_NUMPY;
     if (isfinite(t) && hi - t <= 1e-6 * maxp(t, 1e-3)) return FLAG_NUMPY;
-    int ok0 = holds_at(j, 0.0);
-    *payload = ok0 ? t * P.load : 0.0;
-    return ok0 ? FLAG_HOLDS : 0;
+    *payload = t * P.load;
+    return FLAG_HOLDS;
 }
 
 /* -- kinematics and wrenches of one snake (kinematics.link_frames, wrench.joint_wrenches) --- */
@@ -488,7 +652,8 @@ static void release(Buf *b, int count)
 
 static const char snakes_doc[] =
     "snakes(B, n, K, rows, load_cap, phi, theta, T, u, g, point, robot, payload, flags, binding, wrench)\n"
-    "Payloads of B snakes of n joints and K tendons; robot has `rows` rows (1 or B) of 10 + 2K numbers.";
+    "Payloads of B snakes of n joints and K tendons; robot has `rows` rows (1 or B) of 10 + 2K numbers;\n"
+    "wrench (B, n, 22) receives the joint wrenches, or is None.";
 
 static PyObject *snakes(PyObject *self, PyObject *args)
 {
@@ -509,17 +674,18 @@ static PyObject *snakes(PyObject *self, PyObject *args)
     const char *names[11] = {"phi", "theta", "T", "u", "g", "point", "robot", "payload", "flags", "binding", "wrench"};
     Py_ssize_t sizes[11] = {B * n, B * n, B * K, B * 3, B * 3, B * 3, rows * RW, B * n, B * n, B, B * n * NWRENCH};
     const char *fmts[11] = {"d", "d", "d", "d", "d", "d", "d", "d", "B", "b", "d"};
-    for (int k = 0; k < 11; k++)
+    int keep = o[10] != Py_None;                             /* wrench=None: not returned */
+    for (int k = 0; k < (keep ? 11 : 10); k++)
         if (get(o[k], &b[k], sizes[k], fmts[k], k >= 7, names[k]) < 0) { release(b, 11); return NULL; }
-    double *scratch = PyMem_Malloc(sizeof(double) * (size_t)(n + 1) * 15);
+    double *scratch = PyMem_Malloc(sizeof(double) * ((size_t)(n + 1) * 15 + (keep ? 0 : (size_t)n * NWRENCH)));
     if (!scratch) { release(b, 11); return PyErr_NoMemory(); }
-    double *R = scratch, *O = scratch + 9 * (n + 1), *S = scratch + 12 * (n + 1);
+    double *R = scratch, *O = scratch + 9 * (n + 1), *S = scratch + 12 * (n + 1), *own = scratch + 15 * (n + 1);
     unsigned char *flags = (unsigned char *)b[8].view.buf;
     signed char *binding = (signed char *)b[9].view.buf;
     Py_BEGIN_ALLOW_THREADS
     for (Py_ssize_t s = 0; s < B; s++) {
         const double *rob = D(b[6]) + (rows == 1 ? 0 : s * RW);
-        double *W = D(b[10]) + s * n * NWRENCH, *pay = D(b[7]) + s * n, e[3], fs, best = INFINITY;
+        double *W = keep ? D(b[10]) + s * n * NWRENCH : own, *pay = D(b[7]) + s * n, e[3], fs, best = INFINITY;
         unsigned char *fl = flags + s * n;
         snake_wrenches((int)n, (int)K, D(b[0]) + s * n, D(b[1]) + s * n, D(b[2]) + s * K, D(b[3]) + 3 * s,
                        D(b[4]) + 3 * s, D(b[5]) + 3 * s, rob, R, O, S, W);

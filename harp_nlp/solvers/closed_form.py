@@ -167,6 +167,37 @@ def _newton(c: np.ndarray, roots: np.ndarray, value=None, steps: int = 3) -> tup
     raise AssertionError  # pragma: no cover
 
 
+def _sign_change(value, roots: np.ndarray) -> np.ndarray:
+    """Each root moved to the nearest sign change of ``value`` (the polynomial evaluated from
+    its pieces) within 1e-2 of it, bisected to the last bit; kept where there is none.
+
+    The rim's octic can lose most digits in expanded form (a nearly axial pull): its
+    eigenvalues and their Newton steps then miss the crossing by up to ~1e-4, while the
+    pieces still give its sign (docs/model.md §4).
+    """
+    ok = np.isfinite(roots) & (roots > 0)
+    r = np.where(ok, roots, 1.0)
+    f0 = np.sign(value(r))
+    todo = ok & (f0 != 0)
+    a, b = r.copy(), r.copy()                           # the bracket, once found
+    inner, step = np.zeros_like(r), 1e-13               # |relative offset| already searched
+    while todo.any() and step <= 1e-2:
+        for side in (-1.0, 1.0):
+            x = r * (1 + side * step)
+            hit = todo & (np.sign(value(x)) != f0)
+            y = r * (1 + side * inner)
+            a, b = np.where(hit, np.minimum(x, y), a), np.where(hit, np.maximum(x, y), b)
+            todo &= ~hit
+        inner, step = np.full_like(r, step), 2 * step
+    found = ok & (a < b)
+    fa = np.sign(value(a))
+    for _ in range(60):
+        m = 0.5 * (a + b)
+        same = np.sign(value(m)) == fa
+        a, b = np.where(found & same, m, a), np.where(found & ~same, m, b)
+    return np.where(found, a, roots)
+
+
 #: A polished root whose next Newton step exceeds this fraction of it has not converged.
 CONVERGED = 1e-9
 
@@ -328,7 +359,7 @@ def numpy_first_slip(w: JointWrench, robot: "Robot | JointContact", options: Opt
     if near.any():                                           # add the rim crossings there
         sub = poly.take(near)
         R = sub.rim()
-        roots = _polish(R, _roots(R), sub.rim)
+        roots = _sign_change(sub.rim, _polish(R, _roots(R), sub.rim))
         cap = sub.cap[..., None]
         cand = np.sort(np.concatenate([sub.candidates(), np.where((roots > 0) & (roots <= cap), roots, cap)],
                                       -1), -1)
@@ -423,65 +454,82 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     ``binding`` (B,) names. Unbounded payloads are ``inf`` (weakest_link 0, binding ""); a
     joint that slips unloaded has payload 0.
     """
-    from ..model.contact import binding_constraint
-
-    phi, theta, tensions, u, gravity, load_point = batch_inputs(
-        robot, phi, theta, tensions, directions, gravity, load_point)
-    B, n = phi.shape
+    arrays = batch_inputs(robot, phi, theta, tensions, directions, gravity, load_point)
+    B, n = arrays[0].shape
     robots = robot_batch(robot, params, B) if params else None
-    per_link = np.empty((B, n))
-    binding = np.full(B, "", dtype=object)
-    for s in range(0, B, chunk):
-        sl = slice(s, s + chunk)
-        r = robot if robots is None else robots[sl]
-        args = (phi[sl], theta[sl], tensions[sl], u[sl], gravity[sl], load_point[sl])
-        if kernel.available():
-            per_link[sl], code, w = _kernel_snakes(r, args, options)
-        else:
-            w = joint_wrenches(r, *args)
-            per_link[sl], _ = numpy_first_slip(w, r, options)
-            code = np.full(w.F0.shape[0], -1)
-        contact = JointContact.of(r, w.F0.shape[:-1])
-        weakest = np.argmin(per_link[sl], axis=1)
-        bounded = np.isfinite(per_link[sl][np.arange(weakest.size), weakest])
-        known = bounded & (code >= 0)                        # the kernel's binding
-        binding[s + np.flatnonzero(known)] = np.asarray(BINDINGS, dtype=object)[code[known]]
-        if (bounded & ~known).any():
-            rows = np.flatnonzero(bounded & ~known)
-            wj, cj = w[rows, weakest[rows]], contact[rows, weakest[rows]]
-            load = per_link[sl][rows, weakest[rows]]
-            F, M = wj.at(load)
-            state = contact_state(F, M, cj.contact_radius, wj.axis)
-            binding[s + rows] = binding_constraint(state, cj, wj.axis, wj.scale(cj.contact_radius))
+    run = _batch_compiled if kernel.available() else _batch_numpy
+    per_link, binding = run(robot if robots is None else robots, arrays, options, max(int(chunk), 1))
     payload = per_link.min(axis=1)
     weakest_link = np.where(np.isfinite(payload), np.argmin(per_link, axis=1) + 1, 0)
-    return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link,
-            "binding": binding.astype(str)}
+    return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link, "binding": binding}
 
 
-def _kernel_snakes(robot: "Robot | RobotBatch", args: tuple[np.ndarray, ...], options: Options
-                   ) -> tuple[np.ndarray, np.ndarray, JointWrench]:
-    """One chunk of :func:`payload_batch` through the compiled kernel: per-link payloads, the
-    binding code of each weakest link (-1: to be found here) and the wrenches, with the
-    kernel's flagged joints done by the numpy code on the kernel's wrenches."""
-    payload, flags, code, W = kernel.snakes(_robot_rows(robot), *args, options.load_cap)
-    w = JointWrench(W[..., 0:3], W[..., 3:6], W[..., 6:9], W[..., 9:12],
-                    W[..., 12:21].reshape(W.shape[:-1] + (3, 3)), reference=W[..., 21])
-    hard = (flags & kernel.FLAG_NUMPY) != 0
-    if hard.any():
-        contact = JointContact.of(robot, payload.shape)
-        payload[hard] = numpy_first_slip(w[hard], contact[hard], options)[0]
-        code[hard.any(axis=1)] = -1
-    return payload, code, w
+def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
+                 chunk: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`payload_batch` in numpy, ``chunk`` problems at a time: per-link payloads, bindings."""
+    B, n = arrays[0].shape
+    per_link, binding = np.empty((B, n)), np.full(B, "", dtype=object)
+    for s in range(0, B, chunk):
+        sl = slice(s, s + chunk)
+        r = robot if isinstance(robot, Robot) else robot[sl]
+        w = joint_wrenches(r, *(a[sl] for a in arrays))
+        contact = JointContact.of(r, w.F0.shape[:-1])
+        per_link[sl], _ = numpy_first_slip(w, contact, options)
+        binding[sl] = _weakest_binding(w, contact, per_link[sl])
+    return per_link, binding.astype(str)
+
+
+def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
+                    chunk: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`payload_batch` through the compiled kernel, ``chunk`` problems per call. The
+    kernel flags hard joints; their snakes are gathered and done by the numpy code at the end
+    (payloads and bindings), on the kernel's wrenches."""
+    B, n = arrays[0].shape
+    per_link, code = np.empty((B, n)), np.empty(B, dtype=np.int8)
+    hard = np.zeros((B, n), dtype=bool)
+    shared = _shared_rows(robot) if isinstance(robot, Robot) else None
+    for s in range(0, B, chunk):
+        sl = slice(s, s + chunk)
+        rows = shared if shared is not None else kernel.robot_rows(robot[sl])
+        per_link[sl], flags, code[sl], _ = kernel.snakes(rows, *(a[sl] for a in arrays), options.load_cap)
+        hard[sl] = (flags & kernel.FLAG_NUMPY) != 0
+    binding = np.asarray(("",) + BINDINGS)[code.astype(np.intp) + 1]
+    rows = np.flatnonzero(hard.any(axis=1))
+    if rows.size:                                  # their wrenches, from the kernel again
+        robot_rows = shared if shared is not None else kernel.robot_rows(robot[rows])
+        W = kernel.snakes(robot_rows, *(a[rows] for a in arrays), options.load_cap, wrenches=True)[3]
+        hard = hard[rows]
+        w = JointWrench(W[..., 0:3], W[..., 3:6], W[..., 6:9], W[..., 9:12],
+                        W[..., 12:21].reshape(W.shape[:-1] + (3, 3)), reference=W[..., 21])
+        contact = JointContact.of(robot if isinstance(robot, Robot) else robot[rows], hard.shape)
+        sub = per_link[rows]
+        sub[hard] = numpy_first_slip(w[hard], contact[hard], options)[0]
+        per_link[rows] = sub
+        binding[rows] = _weakest_binding(w, contact, sub)
+    return per_link, binding
+
+
+def _weakest_binding(w: JointWrench, contact: JointContact, per_link: np.ndarray) -> np.ndarray:
+    """The binding constraint at the weakest joint of each snake (rows of ``per_link``), ""
+    where the snake is unbounded."""
+    from ..model.contact import binding_constraint
+
+    out = np.full(per_link.shape[0], "", dtype=object)
+    weakest = np.argmin(per_link, axis=1)
+    load = per_link[np.arange(weakest.size), weakest]
+    rows = np.flatnonzero(np.isfinite(load))
+    if rows.size:
+        wj, cj = w[rows, weakest[rows]], contact[rows, weakest[rows]]
+        F, M = wj.at(load[rows])
+        state = contact_state(F, M, cj.contact_radius, wj.axis)
+        out[rows] = binding_constraint(state, cj, wj.axis, wj.scale(cj.contact_radius))
+    return out
 
 
 @lru_cache(maxsize=32)
 def _shared_rows(robot: Robot) -> np.ndarray:
+    """The kernel's robot row of one robot (cached: robots are frozen)."""
     return kernel.robot_rows(robot)
-
-
-def _robot_rows(robot: "Robot | RobotBatch") -> np.ndarray:
-    return _shared_rows(robot) if isinstance(robot, Robot) else kernel.robot_rows(robot)
 
 
 def batch_inputs(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: Any,

@@ -78,16 +78,19 @@ def robot_rows(robot: Any) -> np.ndarray:
 
 
 def snakes(rows: np.ndarray, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray, u: np.ndarray,
-           gravity: np.ndarray, load_point: np.ndarray, load_cap: float
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+           gravity: np.ndarray, load_point: np.ndarray, load_cap: float, wrenches: bool = False
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Kinematics, wrenches and payloads of B snakes (arrays as :func:`payload_batch` checked
     them; ``rows`` from :func:`robot_rows`): per-link payloads (B, n) (NaN where flagged),
     flags (B, n), the binding code of each snake's weakest link (B,) (-1: none, or a flagged
-    link) and the wrenches (B, n, 22): F0, F1, M0, M1, frame (row-major), reference."""
+    link) and, with ``wrenches``, the wrenches (B, n, 22): F0, F1, M0, M1, frame (row-major),
+    reference (without, the kernel keeps them in its cache: memory traffic is most of a large
+    batch's time)."""
     B, n = phi.shape
     K = tensions.shape[1]
     payload, flags = np.empty((B, n)), np.empty((B, n), dtype=np.uint8)
-    binding, wrench = np.empty(B, dtype=np.int8), np.empty((B, n, NWRENCH))
+    binding = np.empty(B, dtype=np.int8)
+    wrench = np.empty((B, n, NWRENCH)) if wrenches else None
     _lib.snakes(B, n, K, rows.shape[0], float(load_cap), _c(phi), _c(theta), _c(tensions), _c(u),
                 _c(gravity), _c(load_point), rows, payload, flags, binding, wrench)
     return payload, flags, binding, wrench
