@@ -230,3 +230,19 @@ def test_without_the_kernel_the_numpy_code_answers(tmp_path):
     (path_off, p_off), (path_on, p_on) = off.stdout.split(), on.stdout.split()
     assert (path_off, path_on) == ("numpy", "compiled")
     assert float(p_on) == pytest.approx(float(p_off), rel=1e-12)
+
+
+def test_bench_reports_the_path_the_bound_and_one_snake_per_call():
+    from harp_nlp.studies import bench
+
+    b = bench.bench_batch(snakes=20, repeat=2)
+    assert b["path"] == "compiled" and b["snakes"] == 20
+    bound = b["scalar_bound"]
+    assert bound["joints_per_s"] > 0 and 0 < b["fraction_of_bound"] < 1   # a bound: never reached
+    # the bound is the count of work at the measured rates
+    w = bench.JOINT_WORK
+    t = max(w["flops"] / bound["flops_per_s"], w["sqrt"] / bound["sqrt_per_s"] + w["div"] / bound["div_per_s"])
+    assert bound["joints_per_s"] == pytest.approx(1 / (t + w["sincos"] / bound["sincos_per_s"]))
+    one = b["single_snake"]
+    assert one["calls"] == 1000 and 0 < one["min_s"] <= one["median_s"]
+    assert "of this core's scalar bound" in bench.table({"machine": bench.machine(), "problems": [], "batch": b})

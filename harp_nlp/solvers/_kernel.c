@@ -786,7 +786,58 @@ static PyObject *polynomials(PyObject *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+/* -- the core's scalar rates, for the benchmark's bound (README "Performance") ------------- */
+#include <time.h>
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static const char rates_doc[] =
+    "rates(n) -> (flops, sqrts, divisions, sincos pairs) per second, scalar, on this core:\n"
+    "12 independent multiply-add chains; independent square roots, divisions, sin+cos pairs.";
+
+#if defined(__GNUC__) && !defined(__clang__)
+__attribute__((optimize("no-tree-vectorize", "no-tree-slp-vectorize")))   /* scalar: the bound is */
+#endif
+static PyObject *rates(PyObject *self, PyObject *args)
+{
+    (void)self;
+    long n;
+    if (!PyArg_ParseTuple(args, "l", &n)) return NULL;
+    volatile double seed = 1.0000001, sink;
+    double a = seed, b = 1e-9 * seed, x[12], t0, out[4];
+    for (int k = 0; k < 12; k++) x[k] = seed + k;
+    Py_BEGIN_ALLOW_THREADS
+    t0 = now();
+    for (long i = 0; i < n; i++)
+        for (int k = 0; k < 12; k++) x[k] = x[k] * a + b;           /* 2 flops each */
+    out[0] = 24.0 * n / (now() - t0);
+    double acc[4] = {0, 0, 0, 0}, y = seed;
+    t0 = now();
+    for (long i = 0; i < n; i++, y += 1.0)
+        for (int k = 0; k < 4; k++) acc[k] += sqrt(y + k);
+    out[1] = 4.0 * n / (now() - t0);
+    t0 = now();
+    for (long i = 0; i < n; i++, y += 1.0)
+        for (int k = 0; k < 4; k++) acc[k] += a / (y + k);
+    out[2] = 4.0 * n / (now() - t0);
+    long m = n / 4 > 0 ? n / 4 : 1;
+    t0 = now();
+    for (long i = 0; i < m; i++, y += 0.1) acc[i & 3] += sin(y) + cos(y);
+    out[3] = (double)m / (now() - t0);
+    double all = acc[0] + acc[1] + acc[2] + acc[3];
+    for (int k = 0; k < 12; k++) all += x[k];                    /* every chain is live */
+    sink = all;
+    (void)sink;
+    Py_END_ALLOW_THREADS
+    return Py_BuildValue("dddd", out[0], out[1], out[2], out[3]);
+}
+
 static PyMethodDef methods[] = {
+    {"rates", rates, METH_VARARGS, rates_doc},
     {"snakes", snakes, METH_VARARGS, snakes_doc},
     {"joints", joints, METH_VARARGS, joints_doc},
     {"polynomials", polynomials, METH_VARARGS, polynomials_doc},
@@ -805,5 +856,8 @@ PyMODINIT_FUNC PyInit__kernel(void)
     PyModule_AddIntConstant(m, "NWRENCH", NWRENCH);
     PyModule_AddIntConstant(m, "NPOLY", NPOLY);
     PyModule_AddIntConstant(m, "ROBOT_FIXED", ROBOT_FIXED);
+#ifdef KERNEL_SOURCE_SHA256
+    PyModule_AddStringConstant(m, "SOURCE_SHA256", KERNEL_SOURCE_SHA256);
+#endif
     return m;
 }

@@ -9,19 +9,29 @@ environment, :data:`PATH` is ``"numpy"`` and every answer comes from the numpy c
 """
 from __future__ import annotations
 
+import hashlib
 import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-try:
+def _load() -> tuple[Any, str]:
+    """The compiled module and why it is not used ("" when it is)."""
     if os.environ.get("HARP_NLP_KERNEL", "1") == "0":
-        raise ImportError("disabled by HARP_NLP_KERNEL=0")
-    from . import _kernel as _lib
-except ImportError:                         # no compiler at install time: numpy only
-    _lib = None
+        return None, "disabled by HARP_NLP_KERNEL=0"
+    try:
+        from . import _kernel
+    except ImportError:                     # no compiler at install time: numpy only
+        return None, "not built (no C compiler at install time?)"
+    source = Path(__file__).with_name("_kernel.c")
+    if source.exists() and getattr(_kernel, "SOURCE_SHA256", None) != hashlib.sha256(source.read_bytes()).hexdigest():
+        return None, "built from other sources than _kernel.c: reinstall"
+    return _kernel, ""
 
-#: Which closed form runs: "compiled" (the C kernel) or "numpy".
+
+_lib, WHY_NOT = _load()
+#: Which closed form runs: "compiled" (the C kernel) or "numpy" (:data:`WHY_NOT` says why).
 PATH = "numpy" if _lib is None else "compiled"
 FLAG_NUMPY, FLAG_HOLDS = 1, 2
 NWRENCH = 22

@@ -5,7 +5,9 @@ the CasADi/IPOPT program included); *warm* is the median, min and max of repeate
 whole ``solve`` (wrenches included). ``nlp+warm`` re-solves a sequence of nearby problems
 (tensions stepped by 0.01 N) with ``warm_start=True``. The ratio is the sweep's warm median over
 the method's, both measured here; ``max_dpayload`` is the largest per-link |payload - closed form|.
-The batch row times :func:`payload_batch` on random 20-link snakes.
+The batch rows time :func:`payload_batch` on random 20-link snakes, against this core's scalar
+bound (:func:`scalar_bound`), and one snake per call (a planner's validity check); they say
+whether the compiled kernel or the numpy closed form ran.
 """
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from ..solvers import kernel
 from ..solvers.closed_form import ClosedForm, payload_batch
 from ..solvers.nlp import PayloadNLP
 from ..options import Options
@@ -86,33 +89,70 @@ def bench_problem(problem: Problem, repeat: int = 20, sweep_repeat: int = 2,
     return {"problem": problem.name, "methods": rows}
 
 
-def bench_batch(snakes: int = 1000, seed: int = 0, robot: Robot = Robot()) -> dict[str, Any]:
-    """Closed-form throughput over random 20-link snakes (bends up to 8 deg, any load direction)."""
+#: Work per joint of the closed form (a count of its operations, README "Performance"):
+#: flops, square roots, divisions, sin/cos pairs.
+JOINT_WORK = {"flops": 1100, "sqrt": 17, "div": 28, "sincos": 2}
+
+
+def _random_snakes(snakes: int, seed: int, robot: Robot) -> tuple[np.ndarray, ...]:
+    """phi, theta, tensions, directions of random snakes: bends up to 8 deg, any load direction."""
     rng = np.random.default_rng(seed)
     n = robot.links
     phi, theta = np.deg2rad(rng.uniform(-8, 8, (snakes, n))), rng.uniform(-np.pi, np.pi, (snakes, n))
     T = rng.uniform(5, 35, (snakes, 1)) + rng.uniform(-2, 2, (snakes, robot.tendons))
-    u = rng.normal(size=(snakes, 3))
+    return phi, theta, T, rng.normal(size=(snakes, 3))
+
+
+def scalar_bound() -> dict[str, Any] | None:
+    """This core's scalar bound on closed-form joints per second, from :data:`JOINT_WORK` and
+    the scalar rates measured here by the compiled kernel (best of 3): the arithmetic and the
+    divider (square roots, divisions) overlap at best, the sin/cos calls add. None without
+    the kernel."""
+    if not kernel.available():
+        return None
+    runs = [kernel._lib.rates(20_000_000) for _ in range(3)]
+    flops, sqrts, divs, sincos = (max(r[k] for r in runs) for k in range(4))
+    w = JOINT_WORK
+    seconds = max(w["flops"] / flops, w["sqrt"] / sqrts + w["div"] / divs) + w["sincos"] / sincos
+    return {"flops_per_s": flops, "sqrt_per_s": sqrts, "div_per_s": divs, "sincos_per_s": sincos,
+            "joints_per_s": 1.0 / seconds}
+
+
+def bench_single(calls: int = 1000, seed: int = 1, robot: Robot = Robot()) -> dict[str, Any]:
+    """One snake per :func:`payload_batch` call (a planner's validity check), ``calls`` random
+    snakes in turn: median and min time per call."""
+    phi, theta, T, u = _random_snakes(calls, seed, robot)
+    payload_batch(robot, phi[:1], theta[:1], T[0], u[0])
+    times = [_timed(lambda: payload_batch(robot, phi[k:k + 1], theta[k:k + 1], T[k], u[k]))[0]
+             for k in range(calls)]
+    return {"calls": calls, "links": robot.links, "median_s": statistics.median(times), "min_s": min(times)}
+
+
+def bench_batch(snakes: int = 1000, seed: int = 0, robot: Robot = Robot(), repeat: int = 20) -> dict[str, Any]:
+    """Closed-form throughput over random 20-link snakes (best of ``repeat`` runs), as a fraction
+    of :func:`scalar_bound`, and :func:`bench_single`; ``path`` says which closed form ran."""
+    phi, theta, T, u = _random_snakes(snakes, seed, robot)
     payload_batch(robot, phi[:10], theta[:10], T[:10], u[:10])          # warm the code paths
-    times = [_timed(lambda: payload_batch(robot, phi, theta, T, u))[0] for _ in range(5)]
+    times = [_timed(lambda: payload_batch(robot, phi, theta, T, u))[0] for _ in range(repeat)]
     best = min(times)
-    return {"snakes": snakes, "links": n, "best_s": best,
-            "joint_payloads_per_s": snakes * n / best}
+    rate = snakes * robot.links / best
+    bound = scalar_bound()
+    return {"snakes": snakes, "links": robot.links, "path": kernel.PATH, "repeat": repeat, "best_s": best,
+            "median_s": statistics.median(times), "joint_payloads_per_s": rate, "scalar_bound": bound,
+            "fraction_of_bound": None if bound is None else rate / bound["joints_per_s"],
+            "single_snake": bench_single(robot=robot)}
 
 
 def bench_memory(snakes: int, seed: int = 0, robot: Robot = Robot()) -> dict[str, Any]:
     """Peak memory traced while :func:`payload_batch` solves ``snakes`` random snakes."""
-    rng = np.random.default_rng(seed)
-    n = robot.links
-    args = (np.deg2rad(rng.uniform(-8, 8, (snakes, n))), rng.uniform(-np.pi, np.pi, (snakes, n)),
-            rng.uniform(5, 35, (snakes, robot.tendons)), rng.normal(size=(snakes, 3)))
+    args = _random_snakes(snakes, seed, robot)
     tracemalloc.start()
     base = tracemalloc.get_traced_memory()[0]
     dt, _ = _timed(lambda: payload_batch(robot, *args))
     peak = tracemalloc.get_traced_memory()[1] - base
     tracemalloc.stop()
     inputs = sum(a.nbytes for a in args)
-    return {"snakes": snakes, "peak_bytes": peak, "input_bytes": inputs, "time_s": dt}
+    return {"snakes": snakes, "peak_bytes": peak, "input_bytes": inputs, "time_s": dt, "path": kernel.PATH}
 
 
 def machine() -> dict[str, Any]:
@@ -149,8 +189,19 @@ def table(report: dict[str, Any]) -> str:
                          f" {row['warm_max_ms']:>9.3f} {ratio:>8} {dp:>10}  {counts}")
     if report.get("batch"):
         b = report["batch"]
-        lines += ["", f"closed-form batch: {b['snakes']} random {b['links']}-link snakes in"
-                  f" {b['best_s'] * 1e3:.0f} ms = {b['joint_payloads_per_s']:,.0f} joint payloads/s"]
+        lines += ["", f"closed-form batch ({b['path']} closed form): {b['snakes']} random {b['links']}-link snakes"
+                  f" in {b['best_s'] * 1e3:.1f} ms (best of {b['repeat']}; median {b['median_s'] * 1e3:.1f} ms)"
+                  f" = {b['joint_payloads_per_s']:,.0f} joint payloads/s"]
+        bound = b.get("scalar_bound")
+        if bound:
+            w = JOINT_WORK
+            lines.append(f"  = {b['fraction_of_bound']:.0%} of this core's scalar bound, {bound['joints_per_s']:,.0f}"
+                         f" joints/s ({w['flops']} flops at {bound['flops_per_s'] / 1e9:.1f} Gflop/s, {w['sqrt']} sqrt"
+                         f" at {bound['sqrt_per_s'] / 1e6:.0f} M/s and {w['div']} div at {bound['div_per_s'] / 1e6:.0f} M/s"
+                         f" overlapped, + {w['sincos']} sin/cos pairs at {bound['sincos_per_s'] / 1e6:.0f} M/s)")
+        one = b["single_snake"]
+        lines.append(f"one {one['links']}-link snake through payload_batch: median {one['median_s'] * 1e6:.0f} us,"
+                     f" min {one['min_s'] * 1e6:.0f} us over {one['calls']} calls")
     if report.get("memory"):
         mem = report["memory"]
         lines.append(f"closed-form memory: {mem['snakes']:,} snakes, peak {mem['peak_bytes'] / 2**20:.0f} MiB"
