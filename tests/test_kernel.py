@@ -148,7 +148,8 @@ def _close(a, b, rtol):
 
 def test_the_kernel_is_built_wherever_there_is_a_compiler():
     cc = (sysconfig.get_config_var("CC") or "cc").split()[0]
-    assert kernel.available() == (shutil.which(cc) is not None) and kernel.PATH == "compiled"
+    assert kernel.available() == (shutil.which(cc) is not None)
+    assert kernel.PATH == ("compiled" if kernel.available() else "numpy")
 
 
 def test_kernel_payloads_equal_the_numpy_closed_form_on_100000_random_joints():
