@@ -1,6 +1,12 @@
 """Exact payload from the closed-form contact solution (MODEL.md §4 "Closed form", §5).
 
-With t = F / f_s (f_s the joint's wrench scale) and moments in units of f_s r_o, the squared
+Scale-free units: forces in units of the joint's wrench scale f_s (its unloaded wrench,
+:meth:`JointWrench.scale`), moments in units of f_s r_o, and the load as t = F / f_L with
+f_L = f_s / max(|F1|, |M1|/r_o), the load whose own wrench is as large as the unloaded one.
+Then both halves of the wrench, W0 and t W1, have coefficients of order one whatever the
+forces, the lengths or the lever of the load (a load 1e6 m from the tip slips at 1e-8 f_s:
+t stays of order one), and the few numerical thresholds below (Ferrari's, the companion
+matrix's, the narrow interval's) are relative to the joint's own scales. The squared
 norms and the dot product of the joint wrench are polynomials in t:
 FF = |F|^2, MM = |M|^2 (quadratic), FM = F.M (quadratic; linear for a point load). The
 no-slip conditions are exactly polynomial sign conditions:
@@ -30,13 +36,20 @@ Everything is vectorised over any number of joints and problems.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
 import numpy as np
 
-from ..model.contact import dot, contact_state, holds, normal_force_squared
+from ..errors import ProblemError
+from ..model.batch import RobotBatch, array, at_least, robot_batch
+from ..model.contact import BINDINGS, dot, contact_state, holds, normal_force_squared
+from . import kernel
 from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
-from ..model.wrench import JointWrench
+from ..model.wrench import JointWrench, joint_wrenches
 
 def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Product of polynomials with ascending coefficients along the last axis."""
@@ -73,14 +86,15 @@ def _quadratic_roots(c: np.ndarray) -> np.ndarray:
 def _roots(c: np.ndarray) -> np.ndarray:
     """Real roots of polynomials of degree d (ascending coefficients), NaN for complex; (..., d).
 
-    Eigenvalues of the batched companion matrices. A vanishing leading coefficient is replaced
-    by a tiny one: the root it adds lies beyond any load cap.
+    Eigenvalues of the batched companion matrices (LAPACK balances them, so roots spread over
+    twenty decades come out). A leading coefficient below 1e-30 of the largest is replaced by
+    1e-30: the root it adds lies beyond any load cap in t (at most ~1e24, from the input limits).
     """
     d = c.shape[-1] - 1
     scale = np.abs(c).max(axis=-1, keepdims=True)
     c = c / np.where(scale > 0, scale, 1.0)
     lead = c[..., d]
-    lead = np.where(np.abs(lead) < 1e-13, np.copysign(1e-13, lead), lead)
+    lead = np.where(np.abs(lead) < 1e-30, np.copysign(1e-30, lead), lead)
     comp = np.zeros(c.shape[:-1] + (d, d))
     comp[..., 1:, :-1] = np.eye(d - 1)
     comp[..., :, -1] = -c[..., :d] / lead[..., None]
@@ -94,12 +108,13 @@ def _quartic_roots(c: np.ndarray) -> np.ndarray:
 
     Complex roots whose imaginary part is small (|Im| <= 1e-4 (1 + |Re|)) are returned as real:
     a spurious candidate only adds an interval to test, a missed one could hide a slip window.
-    Quartics whose leading coefficient is small (< 1e-2 of the largest) go to the companion
-    solver: with widely spread roots Ferrari loses the small ones.
+    Quartics with widely spread roots, whose leading coefficient is small (< 1e-2 of the
+    largest) or whose constant one is (< 1e-8: roots 1e4 times smaller than others), go to
+    the companion solver: there Ferrari loses the small roots.
     """
     scale = np.abs(c).max(axis=-1, keepdims=True)
     c = c / np.where(scale > 0, scale, 1.0)
-    degenerate = np.abs(c[..., 4]) < 1e-2          # widely spread roots: Ferrari loses digits
+    degenerate = (np.abs(c[..., 4]) < 1e-2) | (np.abs(c[..., 0]) < 1e-8)   # widely spread roots
     with np.errstate(all="ignore"):
         c = c.astype(complex)
         a, b, cc, d = (c[..., k] / c[..., 4] for k in (3, 2, 1, 0))
@@ -135,30 +150,76 @@ def _quartic_roots(c: np.ndarray) -> np.ndarray:
 def _polish(c: np.ndarray, roots: np.ndarray, value=None, steps: int = 3) -> np.ndarray:
     """Newton steps on the roots of c; ``value(t)`` evaluates the polynomial more accurately
     than its expanded coefficients do (from the low-degree pieces it is built of)."""
+    return _newton(c, roots, value, steps)[0]
+
+
+def _newton(c: np.ndarray, roots: np.ndarray, value=None, steps: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_polish`, and the Newton step that would come next (how far from converged)."""
     d = _pder(c)
-    for _ in range(steps):
+    for k in range(steps + 1):
         f = _pval(c[..., None, :], roots) if value is None else value(roots)
         df = _pval(d[..., None, :], roots)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(df != 0, f / df, 0.0)
+        if k == steps:
+            return roots, step
         roots = np.where(np.abs(step) < 0.1 * (1 + np.abs(roots)), roots - step, roots)
-    return roots
+    raise AssertionError  # pragma: no cover
+
+
+def _sign_change(value, roots: np.ndarray) -> np.ndarray:
+    """Each root moved to the nearest sign change of ``value`` (the polynomial evaluated from
+    its pieces) within 1e-2 of it, bisected to the last bit; kept where there is none.
+
+    The rim's octic can lose most digits in expanded form (a nearly axial pull): its
+    eigenvalues and their Newton steps then miss the crossing by up to ~1e-4, while the
+    pieces still give its sign (docs/model.md §4).
+    """
+    ok = np.isfinite(roots) & (roots > 0)
+    r = np.where(ok, roots, 1.0)
+    f0 = np.sign(value(r))
+    todo = ok & (f0 != 0)
+    a, b = r.copy(), r.copy()                           # the bracket, once found
+    inner, step = np.zeros_like(r), 1e-13               # |relative offset| already searched
+    while todo.any() and step <= 1e-2:
+        for side in (-1.0, 1.0):
+            x = r * (1 + side * step)
+            hit = todo & (np.sign(value(x)) != f0)
+            y = r * (1 + side * inner)
+            a, b = np.where(hit, np.minimum(x, y), a), np.where(hit, np.maximum(x, y), b)
+            todo &= ~hit
+        inner, step = np.full_like(r, step), 2 * step
+    found = ok & (a < b)
+    fa = np.sign(value(a))
+    for _ in range(60):
+        m = 0.5 * (a + b)
+        same = np.sign(value(m)) == fa
+        a, b = np.where(found & same, m, a), np.where(found & ~same, m, b)
+    return np.where(found, a, roots)
+
+
+#: A polished root whose next Newton step exceeds this fraction of it has not converged.
+CONVERGED = 1e-9
 
 
 class Polynomials:
-    """The margin polynomials of many joints, in the scaled load t = F / f_s."""
+    """The margin polynomials of many joints, in the scaled load t = F / f_L (module docstring);
+    ``scale`` is f_s, ``load`` f_L (N) and ``cap`` the load cap in t, per joint."""
 
-    def __init__(self, w: JointWrench, robot: Robot):
-        ro = robot.contact_radius
+    def __init__(self, w: JointWrench, robot: "Robot | JointContact", load_cap: float):
+        ro = np.asarray(robot.contact_radius)
         self.scale = w.scale(ro)
-        f = self.scale[..., None]
-        F0, F1, M0, M1 = w.F0 / f, w.F1, w.M0 / (f * ro), w.M1 / ro
+        lever = np.maximum(np.linalg.norm(w.F1, axis=-1), np.linalg.norm(w.M1, axis=-1) / ro)
+        self.load = self.scale / lever                 #: N per unit of t
+        self.cap = load_cap * lever                    #: the load cap, load_cap * f_s, in t
+        f, g, ro = self.scale[..., None], 1.0 / lever[..., None], ro[..., None]
+        F0, F1, M0, M1 = w.F0 / f, w.F1 * g, w.M0 / (f * ro), w.M1 * g / ro
         quad = lambda a, b: np.stack([dot(a[0], b[0]), dot(a[0], b[1]) + dot(a[1], b[0]),  # noqa: E731
                                       dot(a[1], b[1])], axis=-1)
         self.FF = quad((F0, F1), (F0, F1))
         self.MM = quad((M0, M1), (M0, M1))
         self.FM = quad((F0, F1), (M0, M1))
-        mu, mum = robot.friction, robot.torsion_friction / ro
+        mu, mum = np.asarray(robot.friction)[..., None], np.asarray(robot.torsion_friction)[..., None] / ro
         self.mu = mu
         self.force = self._force(self.FF, self.MM, self.FM, _pmul)
         self.kappa = kappa = mum - 1.0 / mum
@@ -222,17 +283,37 @@ class Polynomials:
             vertex = np.where(c2 < 0, np.clip(-c1 / (2 * c2), 0.0, t), 0.0)
         return np.maximum.reduce([_pval(self.near_rim, x) for x in (np.zeros_like(t), t, vertex)]) >= 0
 
-    def candidates(self, cap: float) -> np.ndarray:
+    def candidates(self) -> np.ndarray:
         """Sorted candidate loads t in (0, cap] (all but the rim's), padded with cap; (..., 12)."""
+        cap = self.cap[..., None]
         with np.errstate(divide="ignore", invalid="ignore"):
             smallest_force = -self.F0F1 / self.F1F1
-        parts = [_polish(self.force, _quartic_roots(self.force), self.force_value),
+        parts = [self.force_roots(),
                  _quadratic_roots(self.torsion_pos), _quadratic_roots(self.torsion_neg),
                  _quadratic_roots(self.FM), smallest_force[..., None],
-                 np.full(self.scale.shape + (1,), cap)]
+                 cap]
         c = np.concatenate(parts, axis=-1)
         c = np.where((c > 0) & (c <= cap), c, cap)
         return np.sort(c, axis=-1)
+
+
+    def force_roots(self) -> np.ndarray:
+        """The real roots of P_f in t, polished; (..., 4), NaN for complex.
+
+        Ferrari's method runs in t / lever = F / f_s, where for usual joints the leading
+        coefficient dominates (few degenerate quartics); every root is polished in t by
+        Newton steps on the directly evaluated P_f. Where a root has not converged after three
+        steps (a next step beyond :data:`CONVERGED` of it), the joint's roots are the companion
+        matrix's eigenvalues in t instead, polished.
+        """
+        lever = (self.scale / self.load)[..., None]
+        roots, step = _newton(self.force, lever * _quartic_roots(self.force * lever ** np.arange(5)),
+                              self.force_value)
+        slow = (np.abs(step) > CONVERGED * np.abs(roots)).any(axis=-1)         # NaN: no root
+        if slow.any():
+            sub = self.take(slow)
+            roots[slow] = _polish(sub.force, _roots(sub.force), sub.force_value)
+        return roots
 
 
 def _first_failure(poly: Polynomials, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -252,18 +333,36 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
                ) -> tuple[np.ndarray, np.ndarray]:
     """Payload (N) of every joint in ``w`` (arrays (..., 3)) and whether it holds unloaded.
 
-    Unbounded joints (no slip up to ``options.load_cap * f_s``) get inf.
+    Unbounded joints (no slip up to ``options.load_cap * f_s``) get inf. ``robot`` is a
+    :class:`Robot` or the per-joint :class:`JointContact` of a batch of robots. The compiled
+    kernel does the joints it can (:mod:`.kernel`), this module's numpy code the others.
     """
-    poly = Polynomials(w, robot)
-    cap = options.load_cap
-    t, hi = _first_failure(poly, poly.candidates(cap))
-    near = poly.may_reach_rim(np.minimum(hi, cap))
+    contact = JointContact.of(robot, w.F0.shape[:-1])
+    w = w.referenced(contact.contact_radius)
+    if not kernel.available() or np.iscomplexobj(w.F0):
+        return numpy_first_slip(w, contact, options)
+    payload, flags = kernel.joints(w, contact, options.load_cap)
+    ok0 = (flags & kernel.FLAG_HOLDS) != 0
+    hard = (flags & kernel.FLAG_NUMPY) != 0
+    if hard.any():
+        payload[hard], ok0[hard] = numpy_first_slip(w[hard], contact[hard], options)
+    return payload, ok0
+
+
+def numpy_first_slip(w: JointWrench, robot: "Robot | JointContact", options: Options = Options()
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`first_slip` in numpy alone: the statement of record, and the kernel's fallback."""
+    robot = JointContact.of(robot, w.F0.shape[:-1])
+    poly = Polynomials(w, robot, options.load_cap)
+    t, hi = _first_failure(poly, poly.candidates())
+    near = poly.may_reach_rim(np.minimum(hi, poly.cap))
     if near.any():                                           # add the rim crossings there
         sub = poly.take(near)
         R = sub.rim()
-        roots = _polish(R, _roots(R), sub.rim)
-        cand = np.sort(np.concatenate([sub.candidates(cap),
-                                       np.where((roots > 0) & (roots <= cap), roots, cap)], -1), -1)
+        roots = _sign_change(sub.rim, _polish(R, _roots(R), sub.rim))
+        cap = sub.cap[..., None]
+        cand = np.sort(np.concatenate([sub.candidates(), np.where((roots > 0) & (roots <= cap), roots, cap)],
+                                      -1), -1)
         t[near] = _first_failure(sub, cand)[0]
     # a narrow first failing interval means clustered candidates (a near-double root, whose
     # eigenvalues or Ferrari roots are good to ~sqrt(eps) only): bisect it on the exact test
@@ -271,15 +370,45 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
         narrow = np.isfinite(t) & (hi - t <= 1e-6 * np.maximum(t, 1e-3))
     if narrow.any():
         sub, a, b = w[narrow], t[narrow], 0.5 * (t[narrow] + hi[narrow])
-        f = poly.scale[narrow]
+        f = poly.load[narrow]
         for _ in range(60):
             c = 0.5 * (a + b)
-            good = holds(sub, robot, c * f)
+            good = holds(sub, robot[narrow], c * f)
             a, b = np.where(good, c, a), np.where(good, b, c)
         t[narrow] = a
     ok0 = holds(w, robot, np.zeros(poly.scale.shape))
     with np.errstate(invalid="ignore"):
-        return np.where(ok0, t * poly.scale, 0.0), ok0
+        return np.where(ok0, t * poly.load, 0.0), ok0
+
+
+@dataclass(frozen=True, eq=False)
+class JointContact:
+    """The contact parameters mu_f, r_o, r_c of every joint (arrays of the joints' shape): what
+    the closed form reads of a :class:`Robot`, per joint so that a batch of robots and the
+    subsets of joints it selects index alike."""
+
+    friction: np.ndarray
+    contact_radius: np.ndarray
+    ring_radius: np.ndarray
+
+    @classmethod
+    def of(cls, robot: "Robot | RobotBatch | JointContact", shape: tuple[int, ...]) -> "JointContact":
+        """Per-joint parameters of joints of ``shape`` (a batch's values run over its leading axes)."""
+        if isinstance(robot, JointContact):
+            return robot
+
+        def per(a: Any) -> np.ndarray:             # a: a number, or values over the leading axes
+            a = np.asarray(a, dtype=float)
+            return np.broadcast_to(a.reshape(a.shape + (1,) * (len(shape) - a.ndim)), shape)
+
+        return cls(per(robot.friction), per(robot.contact_radius), per(robot.ring_radius))
+
+    @property
+    def torsion_friction(self) -> np.ndarray:
+        return self.friction * self.ring_radius
+
+    def __getitem__(self, index: Any) -> "JointContact":
+        return JointContact(self.friction[index], self.contact_radius[index], self.ring_radius[index])
 
 
 class ClosedForm:
@@ -309,41 +438,123 @@ class ClosedForm:
 def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
                   directions: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                   load_point: np.ndarray = (0.0, 0.0, 0.0), options: Options = Options(),
-                  chunk: int = 256) -> dict[str, np.ndarray]:
-    """Closed-form payloads of B problems that share ``robot``, with no loop over problems
-    or joints (only over chunks of ``chunk`` problems, which bound the memory).
+                  chunk: int = 256, params: dict[str, Any] | None = None) -> dict[str, np.ndarray]:
+    """Closed-form payloads of B problems, with no loop over problems or joints (only over
+    chunks of ``chunk`` problems, which bound the memory).
 
-    phi, theta: (B, n) rad; tensions: (B, K) N; directions: (B, 3) (normalised here);
-    gravity, load_point: (3,) or (B, 3). Returns arrays ``payload`` (B,) N, ``weakest_link``
-    (B,) 1-based, ``per_link`` (B, n) N and ``binding`` (B,) names. Unbounded payloads are
-    ``inf`` (weakest_link 0, binding ""); a joint that slips unloaded has payload 0.
+    phi, theta: (B, n) rad, n = robot.links; tensions: (B, K) or (K,) N; directions: (B, 3) or
+    (3,) (normalised here); gravity, load_point: (3,) or (B, 3). ``params`` overrides robot
+    fields per problem: a mapping from ``friction``, ``contact_radius``, ``ring_radius``,
+    ``tendon_radius``, ``channel_length``, ``link_length``, ``link_mass`` (arrays (B,)),
+    ``tendon_angles_deg`` ((B, K)) and ``com`` ((B, 3)) to values; the links and the tendon
+    count stay ``robot``'s. Every input is checked as a problem file is (ProblemError naming
+    the key, e.g. ``params.friction[3]``).
+
+    Returns arrays ``payload`` (B,) N, ``weakest_link`` (B,) 1-based, ``per_link`` (B, n) N and
+    ``binding`` (B,) names. Unbounded payloads are ``inf`` (weakest_link 0, binding ""); a
+    joint that slips unloaded has payload 0.
     """
-    from ..model.contact import binding_constraint
-    from ..model.wrench import joint_wrenches
-
-    phi = np.atleast_2d(np.asarray(phi, dtype=float))
-    B, n = phi.shape
-    u = np.asarray(directions, dtype=float).reshape(-1, 3)
-    u = np.broadcast_to(u / np.linalg.norm(u, axis=-1, keepdims=True), (B, 3))
-    per = lambda a: np.broadcast_to(np.asarray(a, dtype=float), (B,) + np.shape(a)[-1:])  # noqa: E731
-    theta, tensions, gravity, load_point = (np.broadcast_to(np.asarray(theta, dtype=float), (B, n)),
-                                            per(tensions), per(gravity), per(load_point))
-    per_link = np.empty((B, n))
-    binding = np.full(B, "", dtype=object)
-    for s in range(0, B, chunk):
-        sl = slice(s, s + chunk)
-        w = joint_wrenches(robot, phi[sl], theta[sl], tensions[sl], u[sl], gravity[sl], load_point[sl])
-        per_link[sl], _ = first_slip(w, robot, options)
-        weakest = np.argmin(per_link[sl], axis=1)
-        bounded = np.isfinite(per_link[sl][np.arange(weakest.size), weakest])
-        if bounded.any():
-            rows = np.flatnonzero(bounded)
-            wj = w[rows, weakest[rows]]
-            load = per_link[sl][rows, weakest[rows]]
-            F, M = wj.at(load)
-            state = contact_state(F, M, robot.contact_radius, wj.axis)
-            binding[s + rows] = binding_constraint(state, robot, wj.axis, wj.scale(robot.contact_radius))
+    arrays = batch_inputs(robot, phi, theta, tensions, directions, gravity, load_point)
+    B, n = arrays[0].shape
+    robots = robot_batch(robot, params, B) if params else None
+    run = _batch_compiled if kernel.available() else _batch_numpy
+    per_link, binding = run(robot if robots is None else robots, arrays, options, max(int(chunk), 1))
     payload = per_link.min(axis=1)
     weakest_link = np.where(np.isfinite(payload), np.argmin(per_link, axis=1) + 1, 0)
-    return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link,
-            "binding": binding.astype(str)}
+    return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link, "binding": binding}
+
+
+def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
+                 chunk: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`payload_batch` in numpy, ``chunk`` problems at a time: per-link payloads, bindings."""
+    B, n = arrays[0].shape
+    per_link, binding = np.empty((B, n)), np.full(B, "", dtype=object)
+    for s in range(0, B, chunk):
+        sl = slice(s, s + chunk)
+        r = robot if isinstance(robot, Robot) else robot[sl]
+        w = joint_wrenches(r, *(a[sl] for a in arrays))
+        contact = JointContact.of(r, w.F0.shape[:-1])
+        per_link[sl], _ = numpy_first_slip(w, contact, options)
+        binding[sl] = _weakest_binding(w, contact, per_link[sl])
+    return per_link, binding.astype(str)
+
+
+def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
+                    chunk: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`payload_batch` through the compiled kernel, ``chunk`` problems per call. The
+    kernel flags hard joints; their snakes are gathered and done by the numpy code at the end
+    (payloads and bindings), on the kernel's wrenches."""
+    B, n = arrays[0].shape
+    per_link, code = np.empty((B, n)), np.empty(B, dtype=np.int8)
+    hard = np.zeros((B, n), dtype=bool)
+    shared = _shared_rows(robot) if isinstance(robot, Robot) else None
+    for s in range(0, B, chunk):
+        sl = slice(s, s + chunk)
+        rows = shared if shared is not None else kernel.robot_rows(robot[sl])
+        per_link[sl], flags, code[sl], _ = kernel.snakes(rows, *(a[sl] for a in arrays), options.load_cap)
+        hard[sl] = (flags & kernel.FLAG_NUMPY) != 0
+    binding = np.asarray(("",) + BINDINGS)[code.astype(np.intp) + 1]
+    rows = np.flatnonzero(hard.any(axis=1))
+    if rows.size:                                  # their wrenches, from the kernel again
+        robot_rows = shared if shared is not None else kernel.robot_rows(robot[rows])
+        W = kernel.snakes(robot_rows, *(a[rows] for a in arrays), options.load_cap, wrenches=True)[3]
+        hard = hard[rows]
+        w = JointWrench(W[..., 0:3], W[..., 3:6], W[..., 6:9], W[..., 9:12],
+                        W[..., 12:21].reshape(W.shape[:-1] + (3, 3)), reference=W[..., 21])
+        contact = JointContact.of(robot if isinstance(robot, Robot) else robot[rows], hard.shape)
+        sub = per_link[rows]
+        sub[hard] = numpy_first_slip(w[hard], contact[hard], options)[0]
+        per_link[rows] = sub
+        binding[rows] = _weakest_binding(w, contact, sub)
+    return per_link, binding
+
+
+def _weakest_binding(w: JointWrench, contact: JointContact, per_link: np.ndarray) -> np.ndarray:
+    """The binding constraint at the weakest joint of each snake (rows of ``per_link``), ""
+    where the snake is unbounded."""
+    from ..model.contact import binding_constraint
+
+    out = np.full(per_link.shape[0], "", dtype=object)
+    weakest = np.argmin(per_link, axis=1)
+    load = per_link[np.arange(weakest.size), weakest]
+    rows = np.flatnonzero(np.isfinite(load))
+    if rows.size:
+        wj, cj = w[rows, weakest[rows]], contact[rows, weakest[rows]]
+        F, M = wj.at(load[rows])
+        state = contact_state(F, M, cj.contact_radius, wj.axis)
+        out[rows] = binding_constraint(state, cj, wj.axis, wj.scale(cj.contact_radius))
+    return out
+
+
+@lru_cache(maxsize=32)
+def _shared_rows(robot: Robot) -> np.ndarray:
+    """The kernel's robot row of one robot (cached: robots are frozen)."""
+    return kernel.robot_rows(robot)
+
+
+def batch_inputs(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: Any,
+                 gravity: Any, load_point: Any) -> tuple[np.ndarray, ...]:
+    """The problem arrays of :func:`payload_batch`, checked as :class:`Problem` checks a
+    problem's (ProblemError naming the argument and the first bad entry) and broadcast to B
+    problems: phi, theta (B, n), tensions (B, K), unit directions, gravity, load_point (B, 3)."""
+    if not isinstance(robot, Robot):
+        raise ProblemError("expected a Robot", key="robot")
+    n, K = robot.links, robot.tendons
+    phi = array(phi, "phi", (None, n), hint=f" (robot.links = {n} joints)")
+    B = phi.shape[0]
+    theta = array(theta, "theta", (B, n), broadcast=True)
+    if robot.max_bend_deg is not None:
+        bend = np.degrees(np.abs(phi))
+        worst = np.unravel_index(int(np.argmax(bend)), bend.shape)
+        if bend[worst] > robot.max_bend_deg * (1 + 1e-12):
+            raise ProblemError(f"joint {worst[1] + 1} bends {bend[worst]:.6g} deg, beyond "
+                               f"robot.max_bend_deg = {robot.max_bend_deg:g}", key=f"phi[{worst[0]}]")
+    tensions = array(tensions, "tensions", (B, K), broadcast=True)
+    at_least(tensions, "tensions", 0.0, "must be >= 0, got {}")
+    u = array(directions, "directions", (B, 3), broadcast=True)
+    norm = np.sqrt((u * u).sum(axis=-1, keepdims=True))
+    zero = ~(norm[:, 0] > 1e-12)
+    if zero.any():
+        raise ProblemError("must not be the zero vector", key=f"directions[{int(np.argmax(zero))}]")
+    return (phi, theta, tensions, u / norm, array(gravity, "gravity", (B, 3), broadcast=True),
+            array(load_point, "load_point", (B, 3), broadcast=True))
