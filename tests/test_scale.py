@@ -60,19 +60,16 @@ def test_tiny_payloads_on_a_long_lever_are_exact():
     previous = None
     for lever in (1e3, 1e6, 1e9, 1e12):
         q = replace(p, load_point=(lever, 0.0, 0.0))
-        c, b = solve(q, "closed-form"), solve(q, "bisection")
+        c, b, n = solve(q, "closed-form"), solve(q, "bisection"), solve(q, "nlp")
         np.testing.assert_allclose(c.per_link, b.per_link, rtol=1e-9)
+        # the NLP's load variable is scaled by the unit load's wrench too: relative accuracy
+        np.testing.assert_allclose(n.per_link, c.per_link, rtol=1e-10)   # measured 4.4e-12
         assert [l.binding for l in c.links] == [l.binding for l in b.links]
         assert c.payload > 0 and all(l.status == "solved" for l in c.links)
         if previous is not None:        # the moment binds: payload x lever is nearly constant
             assert c.payload * lever == pytest.approx(previous, rel=1e-3)
         previous = c.payload * lever
         if lever == 1e6:
-            # IPOPT's tolerance applies to the program scaled by the joint's wrench f_s: the
-            # NLP is good to a fraction of f_s (here 1e-13 of 100 N), at any scale
-            n = solve(q, "nlp")
-            f_s = q.wrenches().scale(q.robot.contact_radius)
-            assert np.all(np.abs(np.array(n.per_link) - c.per_link) <= 1e-10 * f_s)
             batch = payload_batch(q.robot, q.shape.phi, q.shape.theta, q.tensions, q.load_direction,
                                   q.gravity, q.load_point)
             np.testing.assert_allclose(batch["per_link"][0], c.per_link, rtol=1e-12)

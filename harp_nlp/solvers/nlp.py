@@ -14,10 +14,12 @@ For joint i, with the affine wrench F_i = F0 + F F1, M_i = M0 + F M1 (MODEL.md ย
 
 The variables are singularity free (no angle chart; MODEL.md ยง4) and scaled: forces by the
 joint's wrench scale f_s, lengths by r_o. The contact equations are positively homogeneous in
-(wrench, contact forces), so dividing everything by 1 + F/f_s turns the wrench into the convex
-combination (1 - s) W0 + s W1 of the unloaded and the unit-load wrench, s = F/(F + f_s) in
-[0, 1): every variable stays of order one however large the load, and "unbounded" is s
-reaching the cap.
+(wrench, contact forces), so dividing everything by f_s + lambda F turns the wrench into the
+convex combination (1 - s) W0/f_s + s W1/lambda of the unloaded and the unit-load wrench, with
+lambda = max(|F1|, |M1|/r_o) the size of the unit load's wrench and s = lambda F/(f_s + lambda F)
+in [0, 1): every variable stays of order one however large or small the load (a 1e12 m lever
+makes payloads 1e-13 of the tendon forces; s is then still of order one), and "unbounded" is
+s reaching the cap, F = load_cap f_s.
 
 Force equilibrium and n . f_t = 0 are solved in closed form, f_t = -(F_i + F_N n) and
 F_N = -n . F_i, so the program IPOPT sees has 5 variables per joint, n, M_t and s, and 9
@@ -76,8 +78,8 @@ _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
 def payload_program() -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """The scaled per-joint NLP: (x, p, objective, constraints g).
 
-    x = [n (3), M_t, s], M_t divided by f_s r_o (1 + F/f_s), s = F/(F + f_s);
-    p = [F0/f_s, F1, M0/(f_s r_o), M1/r_o, mu_f, mu_m/r_o, axis]; g = the kept rows of
+    x = [n (3), M_t, s], M_t divided by r_o (f_s + lambda F), s = lambda F/(f_s + lambda F);
+    p = [F0/f_s, F1/lambda, M0/(f_s r_o), M1/(lambda r_o), mu_f, mu_m/r_o, axis]; g = the kept rows of
     :func:`contact_constraints` at f_t = -(F + F_N n), F_N = -n . F (4 equalities = 0, then
     4 inequalities >= 0), and F_N >= 0; the objective is -s.
     """
@@ -143,16 +145,25 @@ class _Scaled:
 
     joints: np.ndarray        # 0-based indices
     scale: np.ndarray         # f_s per joint, N
+    lever: np.ndarray         # lambda = max(|F1|, |M1|/r_o) per joint: the unit load's wrench
     p: np.ndarray             # (m, NP)
     x0: np.ndarray            # (m, NX)
 
     def rows(self, sl: slice) -> "_Scaled":
-        return _Scaled(self.joints[sl], self.scale[sl], self.p[sl], self.x0[sl])
+        return _Scaled(self.joints[sl], self.scale[sl], self.lever[sl], self.p[sl], self.x0[sl])
 
     @staticmethod
     def concat(parts: Sequence["_Scaled"]) -> "_Scaled":
         return _Scaled(*(np.concatenate([getattr(s, f) for s in parts])
-                         for f in ("joints", "scale", "p", "x0")))
+                         for f in ("joints", "scale", "lever", "p", "x0")))
+
+    def load(self, s: np.ndarray) -> np.ndarray:
+        """The load F (N) of the program's load variable s = lambda F / (f_s + lambda F)."""
+        return self.scale * s / (self.lever * (1.0 - s))
+
+    def cap(self, load_cap: float) -> np.ndarray:
+        """s at the load cap F = load_cap f_s, per joint."""
+        return self.lever * load_cap / (1.0 + self.lever * load_cap)
 
 
 @dataclass
@@ -224,10 +235,9 @@ class PayloadNLP:
             opts = {**self.options.ipopt(), "record_time": True, **(_WARM if warm else {})}
             solver = ca.nlpsol(f"harp_payload_{m}", "ipopt",
                                {"x": ca.vec(X), "p": ca.vec(P), "f": ca.sum2(F), "g": ca.vec(G)}, opts)
-            cap = self.options.load_cap / (1.0 + self.options.load_cap)
             x_rows = [0, 1, 2, 7]                   # n, M_t; F_N's bound becomes a constraint
-            bounds = dict(lbx=np.tile(np.r_[CONTACT_LB[x_rows], 0.0], m),
-                          ubx=np.tile(np.r_[CONTACT_UB[x_rows], cap], m),
+            bounds = dict(lbx=np.tile(np.r_[CONTACT_LB[x_rows], 0.0], m),   # s < 1: see _capped
+                          ubx=np.tile(np.r_[CONTACT_UB[x_rows], 1.0], m),
                           lbg=np.tile(np.r_[CONTACT_LBG[_KEPT], CONTACT_LB[6]], m),
                           ubg=np.tile(np.r_[CONTACT_UBG[_KEPT], CONTACT_UB[6]], m))
             self._built[key] = solver, bounds
@@ -310,11 +320,12 @@ class PayloadNLP:
         sol, stats = self._run(sc)
         if not stats["success"]:
             raise SolverError(f"IPOPT: {stats['return_status']}")
-        s, f, ro = sol["x"][NX - 1], sc.scale[0], robot.contact_radius
-        dF_dp = sol["lam_p"] * f / (1.0 - s) ** 2              # F* = f s/(1 - s)
-        dW = np.r_[dF_dp[0:3] / f, dF_dp[3:6], dF_dp[6:9] / (f * ro), dF_dp[9:12] / ro, dF_dp[14:17]]
+        s, f, lam, ro = sol["x"][NX - 1], sc.scale[0], sc.lever[0], robot.contact_radius
+        dF_dp = sol["lam_p"] * f / (lam * (1.0 - s) ** 2)       # F* = f s / (lambda (1 - s))
+        dW = np.r_[dF_dp[0:3] / f, dF_dp[3:6] / lam, dF_dp[6:9] / (f * ro), dF_dp[9:12] / (lam * ro),
+                   dF_dp[14:17]]
         dmu = dF_dp[12] + dF_dp[13] * robot.ring_radius / ro  # p13 = mu_f r_c / r_o
-        return float(f * s / (1.0 - s)), dW, float(dmu)
+        return float(sc.load(np.array([s]))[0]), dW, float(dmu)
 
     # -- the steps --------------------------------------------------------------------------
     def _prepare(self, wrench: JointWrench, robot: Robot) -> tuple[dict[int, LinkResult], _Scaled]:
@@ -360,38 +371,43 @@ class PayloadNLP:
         if warm is not None:
             solver, bounds = self.program(m, warm=True)
             sol = solver(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"], p=sc.p.ravel(),
-                         **bounds)
+                         **self._capped(bounds, sc))
             stats = dict(solver.stats(), warm=True)
             if not stats["success"]:                 # a poor warm start: start cold instead
                 warm = None
         if warm is None:
             solver, bounds = self.program(m)
-            sol = solver(x0=sc.x0.ravel(), p=sc.p.ravel(), **bounds)
+            sol = solver(x0=sc.x0.ravel(), p=sc.p.ravel(), **self._capped(bounds, sc))
             stats = dict(solver.stats(), warm=False)
         self.last_stats = stats
         if self.stats_log is not None:
             self.stats_log.append(stats)
         return {k: np.asarray(v).ravel() for k, v in sol.items()}, stats
 
+    def _capped(self, bounds: dict[str, np.ndarray], sc: _Scaled) -> dict[str, np.ndarray]:
+        """The program's bounds with each joint's load variable capped at load_cap f_s."""
+        ubx = bounds["ubx"].copy()
+        ubx[NX - 1::NX] = sc.cap(self.options.load_cap)
+        return {**bounds, "ubx": ubx}
+
     def _results(self, solved: _Solved, sc: _Scaled, wrench: JointWrench, robot: Robot
                  ) -> list[LinkResult]:
         x, joints = solved.x, sc.joints
         s = np.clip(x[:, NX - 1], 0.0, None)                   # IPOPT relaxes bounds by ~1e-8
-        cap = self.options.load_cap / (1.0 + self.options.load_cap)
-        unbounded = solved.ok & (s >= cap * (1 - 1e-9))
+        unbounded = solved.ok & (s >= sc.cap(self.options.load_cap) * (1 - 1e-9))
         out = [LinkResult(link=int(joints[k]) + 1, status=FAILED if not solved.ok[k] else UNBOUNDED,
                           solver_status=solved.status[k], iterations=int(solved.iterations[k]))
                for k in np.flatnonzero(~solved.ok | unbounded)]
         keep = solved.ok & ~unbounded
         if keep.any():
             FN, ft, Mt = _contact(x[keep], sc.p[keep])
-            unscale = (sc.scale / (1.0 - s))[keep]                     # f_s (1 + F/f_s)
+            unscale = (sc.scale / (1.0 - s))[keep]                     # f_s + lambda F
             state = ContactState(
                 normal_force=FN * unscale, friction_force=np.linalg.norm(ft, axis=1) * unscale,
                 torsion=Mt * unscale * robot.contact_radius, normal=x[keep, 0:3],
                 friction=ft * unscale[:, None])
             kept = np.flatnonzero(keep)
-            out += link_results(joints[kept] + 1, (sc.scale * s / (1.0 - s))[kept], state, robot,
+            out += link_results(joints[kept] + 1, sc.load(s)[kept], state, robot,
                                 wrench.take(joints[kept]), [SOLVED] * kept.size,
                                 solver_status=[solved.status[k] for k in kept],
                                 iterations=[int(solved.iterations[k]) for k in kept])
@@ -411,11 +427,12 @@ def _homogeneous(w: JointWrench, robot: Robot, link: int) -> LinkResult:
 def _scale(w: JointWrench, start: ContactState, robot: Robot, joints: np.ndarray) -> _Scaled:
     ro = robot.contact_radius
     f = w.scale(ro)
+    lam = np.maximum(np.linalg.norm(w.F1, axis=-1), np.linalg.norm(w.M1, axis=-1) / ro)
     m = f.size
-    p = np.c_[w.F0 / f[:, None], w.F1, w.M0 / (f[:, None] * ro), w.M1 / ro,
+    p = np.c_[w.F0 / f[:, None], w.F1 / lam[:, None], w.M0 / (f[:, None] * ro), w.M1 / (lam[:, None] * ro),
               np.full(m, robot.friction), np.full(m, robot.torsion_friction / ro), w.axis]
     x0 = np.c_[start.normal, start.torsion / (f * ro), np.zeros(m)]
-    return _Scaled(joints, f, p, x0)
+    return _Scaled(joints, f, lam, p, x0)
 
 
 def _take(state: ContactState, idx: np.ndarray) -> ContactState:
