@@ -1,0 +1,550 @@
+"""The payload-maximising shape that puts the tip at a target: :func:`plan_shape`.
+
+One IPOPT program over the joint coordinates (the smooth ``"vector"`` chart of
+:mod:`.blocks`), the tensions when they are free, the load, and every joint's contact
+variables at sample loads:
+
+    maximise F    (or: minimise sum T_k, with F the required payload)
+    s.t.  tip(q) = target                         (the load point, eqs. 4-5)
+          x_n(q) parallel to the tip axis          (when one is given)
+          |phi_i| <= max bend                      (a_i^2 + b_i^2 <= phi_max^2)
+          every link outside every obstacle        (sampled points, exact margin: blocks.link_points)
+          every joint holds at lam F, lam in {0, 1/2, 1}   (blocks.hold_constraints)
+          T_min <= T_k <= T_max
+
+**Certified.** Holding at sample loads is not holding up to F (blocks' docstring), so the
+payload reported is always the closed form's at the planned shape and tensions
+(``solve(..., method="closed-form")``), never the program's F. Where it falls short, the load
+just past the first slip becomes a new sample and the program is solved again (at most
+``MAX_ROUNDS`` rounds). Friction in the program is reduced by 1e-7 and obstacles grown by
+0.1 um, so that a constraint that binds at the optimum keeps strict slack in the exact checks.
+
+**Deterministic initial guesses, no random restarts.** The program is non-convex in the
+angles, and its local optima differ in which way the snake bends. Each guess is a reference
+shape pulled onto the target by a small least-squares program (the closest shape to it that
+reaches the target, within the joint limits and outside the obstacles):
+
+1. ``straight``: the least total bending that reaches the target;
+2. ``sag``: an S that first bends along the load, then back (the shape the paper's vertical S
+   is, and the reason it holds 2.64 N against the straight snake's 1.87 N: at a joint bent
+   toward the load, the tendons' moment opposes the load's);
+3. ``arc``: a constant bend toward the target, in the plane of the base axis and the target
+   (the other side of a lateral obstacle from ``sag``, when there is one).
+
+Each guess is solved to its local optimum, and the best certified result wins (the largest
+payload, or the least total tension). The guesses depend only on the problem and the target.
+
+**What cannot be planned** raises :class:`PlanError` (one line): a target beyond the snake's
+reach or inside an obstacle, no guess that reaches the target within ``tolerance``, or a
+required payload that no guess certifies. A plan never reports a shape that misses the target:
+the tip error is measured with the numpy kinematics and must be within ``tolerance``.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any, Sequence
+
+import casadi as ca
+import numpy as np
+
+from ..errors import HarpError, ProblemError
+from ..model.kinematics import link_frames as np_link_frames
+from ..model.problem import Problem
+from ..model.wrench import joint_wrenches as np_joint_wrenches
+from ..options import Options
+from ..solvers.solve import solve
+from . import blocks as B
+
+TIP_TOLERANCE = 1e-6        #: m, default distance allowed between the tip and the target
+DEFAULT_MAX_BEND_DEG = 30.0  #: joint limit when the robot has none (see plan_shape)
+MAX_ITER = 100              #: IPOPT iterations per solve of the payload program
+MAX_ROUNDS = 6              #: certification rounds per guess
+CONSERVATIVE = 1e-7         #: relative friction reduction in the program
+CLEARANCE_SLACK = 1e-7      #: m, extra clearance the program keeps beyond the exact one
+AXIS_TOLERANCE_DEG = 1e-4     #: deg, allowed angle between the tip axis and the requested one
+SAMPLES_PER_LINK = 2        #: points per link for the obstacle constraints (blocks.link_points)
+TILT = np.deg2rad(15.0)      #: the sag guess leaves the load plane by this much (see guesses)
+MAXIMISE, MIN_TENSION = "max payload", "min total tension"
+
+
+class PlanError(HarpError):
+    """No plan: the target is out of reach, or the requirement cannot be met."""
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A sphere: ``centre`` (m, world frame) and ``radius`` (m)."""
+
+    centre: tuple[float, float, float]
+    radius: float
+
+    def as_row(self) -> list[float]:
+        return [*self.centre, self.radius]
+
+
+@dataclass
+class Plan:
+    """A planned shape and tensions, certified by the closed form."""
+
+    problem: Problem                  #: the input problem with the planned shape and tensions
+    target: list[float]               #: m
+    tip: list[float]                  #: m, the reached tip (the load point)
+    tip_error: float                  #: m, |tip - target|
+    tip_axis: list[float] | None      #: the requested tip axis (unit), if any
+    axis_error_deg: float | None      #: angle between the reached and requested tip axis
+    payload: float | None             #: N, closed form at the planned shape (None: unbounded)
+    weakest_link: int | None
+    binding: str | None
+    objective: str
+    program_load: float               #: N, the program's F (maximise) or the requirement
+    require_payload: float | None
+    guess: str                        #: the initial guess that won
+    guesses: list[dict[str, Any]]     #: every guess: name, payload, total tension, status
+    clearance: float | None           #: m, smallest link-surface-to-obstacle distance
+    rounds: int
+    time_s: float
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def joints_deg(self) -> list[list[float]]:
+        return [list(p) for p in self.problem.shape.spec["joints_deg"]]
+
+    @property
+    def tensions(self) -> list[float]:
+        return list(self.problem.tensions)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = {k: v for k, v in vars(self).items() if k not in ("problem", "extra")}
+        return {"joints_deg": self.joints_deg, "tensions": self.tensions, **d,
+                "bounded": self.payload is not None}
+
+
+def plan_shape(problem: Problem, target: Sequence[float], tip_axis: Sequence[float] | None = None,
+               tolerance: float = TIP_TOLERANCE, require_payload: float | None = None,
+               tension_min: float | None = None, tension_max: float | None = None,
+               obstacles: Sequence[Any] = (), max_bend_deg: float | None = None,
+               options: Options = Options()) -> Plan:
+    """The shape (and tensions, with bounds or a requirement) of ``problem``'s robot that puts
+    the tip at ``target`` and maximises the certified payload in the problem's load direction,
+    or holds ``require_payload`` with the least total tension (see the module docstring).
+
+    ``tension_min``/``tension_max`` (N) free the tensions within bounds (maximising needs
+    ``tension_max``; a requirement frees them in [tension_min or 0, tension_max or inf]).
+    ``obstacles``: spheres (x, y, z, radius) or :class:`Obstacle`. ``max_bend_deg``: the joint
+    limit, default the robot's (else 90 deg). Bad arguments raise ProblemError; what cannot be
+    planned raises :class:`PlanError`.
+    """
+    start = time.perf_counter()
+    spec = _Spec.check(problem, target, tip_axis, tolerance, require_payload, tension_min,
+                       tension_max, obstacles, max_bend_deg)
+    spec.reachable()
+    planner = _Planner.shared(spec.key(), options)
+    results = [planner.run(spec, name, q) for name, q in planner.guesses(spec)]
+    good = [r for r in results if r["ok"]]
+    if not good:
+        raise PlanError(spec.failure_message(results))
+    if spec.require is None:
+        best = max(good, key=lambda r: (np.inf if r["payload"] is None else r["payload"]))
+    else:
+        best = min(good, key=lambda r: r["total"])
+    return spec.result(best, results, time.perf_counter() - start)
+
+
+# -- the specification -----------------------------------------------------------------------
+@dataclass
+class _Spec:
+    problem: Problem
+    target: np.ndarray
+    axis: np.ndarray | None
+    tolerance: float
+    require: float | None
+    t_lo: float
+    t_hi: float
+    free_tensions: bool
+    obstacles: list[Obstacle]
+    max_bend: float                   # rad
+
+    @classmethod
+    def check(cls, problem, target, tip_axis, tolerance, require, t_lo, t_hi, obstacles, max_bend_deg):
+        from ..model import _checks as check
+
+        if not isinstance(problem, Problem):
+            raise ProblemError("expected a Problem", key="problem")
+        robot = problem.robot
+        target = np.array(check.numbers(target, "target", length=3))
+        axis = None
+        if tip_axis is not None:
+            axis = np.array(check.numbers(tip_axis, "tip_axis", length=3))
+            if not np.linalg.norm(axis) > 1e-12:
+                raise ProblemError("must not be the zero vector", key="tip_axis")
+            axis = axis / np.linalg.norm(axis)
+        tolerance = check.number(tolerance, "tolerance", positive=True)
+        if require is not None:
+            require = check.number(require, "require_payload", nonnegative=True)
+        lo = 0.0 if t_lo is None else check.number(t_lo, "tension_min", nonnegative=True)
+        hi = np.inf if t_hi is None else check.number(t_hi, "tension_max", nonnegative=True)
+        if hi < lo:
+            raise ProblemError(f"must be >= tension_min ({lo:g} N), got {hi:g}", key="tension_max")
+        free = require is not None or t_hi is not None
+        if require is None and t_lo is not None and t_hi is None:
+            raise ProblemError("maximising the payload over tensions needs tension_max",
+                               key="tension_min")
+        obs = []
+        for k, ob in enumerate(obstacles):
+            row = ob.as_row() if isinstance(ob, Obstacle) else ob
+            c = check.numbers(row, f"obstacles[{k}]", length=4)
+            o = Obstacle(tuple(c[:3]), check.number(c[3], f"obstacles[{k}].radius", positive=True))
+            gap = np.linalg.norm(o.centre) - o.radius - robot.contact_radius
+            if gap <= 0:
+                raise ProblemError(f"the sphere at {list(o.centre)} of radius {o.radius:g} m contains "
+                                   f"the base (link 1 starts at the origin, {robot.contact_radius:g} m "
+                                   "thick)", key=f"obstacles[{k}]")
+            obs.append(o)
+        limit = robot.max_bend_deg if max_bend_deg is None else check.number(
+            max_bend_deg, "max_bend_deg", positive=True)
+        limit = DEFAULT_MAX_BEND_DEG if limit is None else min(float(limit), DEFAULT_MAX_BEND_DEG)
+        if robot.max_bend_deg is not None:
+            limit = min(limit, robot.max_bend_deg)
+        return cls(problem, target, axis, tolerance, require, lo, hi, free, obs, np.deg2rad(limit))
+
+    def key(self) -> tuple:
+        return (self.problem.robot, self.axis is not None, len(self.obstacles), self.free_tensions,
+                self.require is None)
+
+    def reachable(self) -> None:
+        robot = self.problem.robot
+        reach = robot.length + float(np.linalg.norm(self.problem.load_point))
+        dist = float(np.linalg.norm(self.target))
+        if dist > reach:
+            raise PlanError(f"the target is {dist:.4g} m from the base, beyond the snake's reach "
+                            f"({reach:.4g} m)")
+        for k, o in enumerate(self.obstacles):
+            gap = np.linalg.norm(self.target - np.asarray(o.centre)) - o.radius - robot.contact_radius
+            if gap < 0 and np.allclose(self.problem.load_point, 0):
+                raise PlanError(f"the target lies within obstacle {k + 1} (a link there would "
+                                f"overlap it by {-gap:.3g} m)")
+
+    def failure_message(self, results) -> str:
+        """One line: why no guess gave a plan."""
+        where = "at the target" + ("" if self.axis is None else " with the tip axis")
+        limits = f"within the joint limits (|phi| <= {np.degrees(self.max_bend):g} deg)" + (
+            " and outside the obstacles" if self.obstacles else "")
+        if not any(r["pulled"] for r in results):
+            best = min(results, key=lambda r: r["tip_error"])
+            return (f"no shape puts the tip {where} {limits} (closest: {best['tip_error']:.3g} m, "
+                    f"from the {best['name']} guess)")
+        statuses = "; ".join(f"{r['name']}: {r['status']}" for r in results if r["pulled"])
+        if self.require is not None:
+            bounds = f"tensions in [{self.t_lo:g}, {self.t_hi:g}] N"
+            return f"cannot hold {self.require:g} N {where} with {bounds} ({statuses})"
+        return f"no shape found that holds itself {where} {limits} ({statuses})"
+
+    def result(self, best, results, elapsed) -> Plan:
+        p = best["problem"]
+        guesses = [{k: r[k] for k in ("name", "payload", "total", "status", "tip_error", "rounds")}
+                   for r in results]
+        return Plan(problem=p, target=self.target.tolist(), tip=best["tip"].tolist(),
+                    tip_error=best["tip_error"], tip_axis=None if self.axis is None else self.axis.tolist(),
+                    axis_error_deg=best["axis_error_deg"], payload=best["payload"],
+                    weakest_link=best["weakest_link"], binding=best["binding"],
+                    objective=MAXIMISE if self.require is None else MIN_TENSION,
+                    program_load=best["load"], require_payload=self.require, guess=best["name"],
+                    guesses=guesses, clearance=best["clearance"], rounds=best["rounds"],
+                    time_s=elapsed)
+
+
+# -- the programs ----------------------------------------------------------------------------
+class _Planner:
+    """The built programs for one robot and problem structure (cached, reused per target)."""
+
+    _instances: dict[tuple, "_Planner"] = {}
+
+    def __init__(self, key: tuple, options: Options):
+        self.robot, self.has_axis, self.n_obstacles, self.free, self.maximise = key
+        self.options = options
+        self._ik: ca.Function | None = None
+        self._nlp: dict[int, tuple[ca.Function, dict]] = {}
+
+    @classmethod
+    def shared(cls, key: tuple, options: Options) -> "_Planner":
+        k = key + (options,)
+        if k not in cls._instances:
+            cls._instances[k] = cls(key, options)
+        return cls._instances[k]
+
+    # geometry shared by both programs: tip, tip axis, joint limits, obstacles
+    def _geometry(self, prog: B.Program, a, b):
+        r, n = self.robot, self.robot.links
+        target = prog.parameter(3, name="target")
+        point = prog.parameter(3, name="load_point")
+        frames = B.link_frames(a, b, r.link_length, "vector")
+        R, O = frames
+        tip = O[-1] + ca.mtimes(R[-1], point)
+        prog.subject_to((tip - target) / r.link_length)
+        if self.has_axis:
+            basis = prog.parameter(3, 3, name="axis_basis")     # columns e1, e2, d
+            x = R[-1][:, 0]
+            prog.subject_to(ca.vertcat(ca.dot(x, basis[:, 0]), ca.dot(x, basis[:, 1])))
+            prog.subject_to(ca.dot(x, basis[:, 2]), 0.0, np.inf)
+        limit = prog.parameter(1, name="max_bend")
+        prog.subject_to(a * a + b * b - limit**2, -np.inf, 0.0)
+        if self.n_obstacles:
+            obs = prog.parameter(4, self.n_obstacles, name="obstacles")   # centre, R + margin
+            pts, _ = B.link_points(r, O, SAMPLES_PER_LINK)
+            rows = [ca.sumsqr(p - obs[0:3, k]) - obs[3, k] ** 2 for k in range(self.n_obstacles)
+                    for p in pts[1:]]
+            prog.subject_to(ca.vertcat(*rows) / r.link_length**2, 0.0, np.inf)
+        return frames, {"target": target, "point": point, "limit": limit,
+                        **({"basis": basis} if self.has_axis else {}),
+                        **({"obstacles": obs} if self.n_obstacles else {})}
+
+    def ik(self) -> tuple[ca.Function, B.Program, dict]:
+        """min |q - q_ref|^2 s.t. the geometry: a guess pulled onto the target."""
+        if self._ik is None:
+            n = self.robot.links
+            prog = B.Program()
+            q = prog.variable(2 * n, name="q")
+            ref = prog.parameter(2 * n, name="q_ref")
+            _, par = self._geometry(prog, q[:n], q[n:])
+            par["ref"] = ref
+            solver = ca.nlpsol("harp_plan_ik", "ipopt", prog.nlp(ca.sumsqr(q - ref)),
+                               {**self.options.ipopt(), "ipopt.tol": 1e-10})
+            self._ik = (solver, prog, par)
+        return self._ik
+
+    def nlp(self, fractions: tuple[float, ...]):
+        """The payload program holding at ``fractions`` of the load (built once per count)."""
+        if fractions not in self._nlp:
+            r, n, K = self.robot, self.robot.links, self.robot.tendons
+            prog = B.Program()
+            q = prog.variable(2 * n, name="q")
+            frames, par = self._geometry(prog, q[:n], q[n:])
+            S = prog.parameter(1, name="S")
+            if self.free:
+                t = prog.variable(K, name="T")        # T / S
+                T = S * t
+            else:
+                T = prog.parameter(K, name="T")
+            Fs = prog.parameter(1, name="F_scale")
+            if self.maximise:
+                f = prog.variable(1, name="F")        # F / F_scale
+                F = Fs * f
+            else:
+                F = prog.parameter(1, name="F")
+            u, g = prog.parameter(3, name="direction"), prog.parameter(3, name="gravity")
+            w = B.joint_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames)
+            hold = B.hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
+                                      force_scale=1.0, conservative=CONSERVATIVE,
+                                      wrench=_scaled(w, S))
+            objective = -f if self.maximise else ca.sum1(t)
+            solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective),
+                               {**self.options.ipopt(), "ipopt.tol": 1e-10, "ipopt.max_iter": MAX_ITER})
+            par.update(S=S, T=T if not self.free else t, Fs=Fs, F=F if not self.maximise else f,
+                       u=u, g=g, q=q, contacts=hold.contacts)
+            self._nlp[fractions] = (solver, prog, par)
+        return self._nlp[fractions]
+
+    # -- guesses --------------------------------------------------------------------------
+    def guesses(self, spec: _Spec) -> list[tuple[str, np.ndarray]]:
+        """The deterministic guesses of the module docstring, pulled onto the target."""
+        n, out = self.robot.links, []
+        lim = spec.max_bend
+        u = np.asarray(spec.problem.load_direction)
+        lateral = u[1:] if np.linalg.norm(u[1:]) > 1e-9 else np.array([0.0, -1.0])
+        t_lat = spec.target[1:] if np.linalg.norm(spec.target[1:]) > 1e-9 else lateral
+        # bending direction theta moves the tip toward (sin theta, -cos theta) in (y, z)
+        theta_load = np.arctan2(lateral[0], -lateral[1])
+        theta_target = np.arctan2(t_lat[0], -t_lat[1])
+        bend = min(lim / 2, np.deg2rad(5.0))
+        sag = np.where(np.arange(n) < n // 2, bend, -bend)
+        refs = {"straight": np.zeros(2 * n),
+                "sag": np.r_[sag * np.cos(theta_load + TILT), sag * np.sin(theta_load + TILT)],
+                "arc": np.r_[np.full(n, bend * np.cos(theta_target)), np.full(n, bend * np.sin(theta_target))]}
+        for name, ref in refs.items():
+            # the straight snake is a critical point of the tip's axial coordinate: start its
+            # pull from a tenth of the arc instead
+            start = 0.1 * refs["arc"] if name == "straight" else ref
+            out.append((name, self._pull(spec, ref, start)))
+        return out
+
+    def _pull(self, spec: _Spec, ref: np.ndarray, start: np.ndarray) -> np.ndarray:
+        solver, prog, par = self.ik()
+        values = self._geometry_values(spec)
+        values["ref"] = ref
+        sol = solver(**self._call(prog, par, values, x0=start))
+        return np.asarray(sol["x"]).ravel()
+
+    def _geometry_values(self, spec: _Spec) -> dict[str, Any]:
+        v = {"target": spec.target, "point": np.asarray(spec.problem.load_point),
+             "limit": spec.max_bend}
+        if self.has_axis:
+            d = spec.axis
+            e1 = np.cross(d, [1.0, 0, 0] if abs(d[0]) < 0.9 else [0, 1.0, 0])
+            e1 /= np.linalg.norm(e1)
+            v["basis"] = np.c_[e1, np.cross(d, e1), d]
+        if self.n_obstacles:
+            ro = self.robot.contact_radius
+            s = self.robot.link_length / SAMPLES_PER_LINK
+            v["obstacles"] = np.array([[*o.centre, o.radius + B.sphere_margin(o.radius, ro, s)
+                                        + CLEARANCE_SLACK] for o in spec.obstacles]).T
+        return v
+
+    def _call(self, prog: B.Program, par: dict, values: dict, x0=None) -> dict:
+        for k, v in values.items():
+            prog.set_value(par[k], v)
+        b = prog.bounds()
+        if x0 is not None:
+            b["x0"][:np.size(x0)] = np.ravel(x0)
+        return {k: b[k] for k in ("x0", "lbx", "ubx", "lbg", "ubg", "p")}
+
+    # -- one guess to its certified local optimum -----------------------------------------------
+    def run(self, spec: _Spec, name: str, q0: np.ndarray) -> dict[str, Any]:
+        r, n = self.robot, self.robot.links
+        problem = spec.problem
+        out = {"name": name, "ok": False, "pulled": False, "solved": False, "reached": False,
+               "payload": None, "total": None, "rounds": 0, "status": "", "load": None}
+        out["tip_error"], out["axis_error_deg"] = self._errors(spec, q0)
+        if not self._within(spec, out):
+            out["status"] = (f"the guess does not reach the target (tip {out['tip_error']:.3g} m away"
+                             + ("" if spec.axis is None else f", axis {out['axis_error_deg']:.3g} deg off")
+                             + ")")
+            return out
+        out["pulled"] = True
+        T0 = np.asarray(problem.tensions, float)
+        if spec.free_tensions:
+            T0 = np.clip(T0, spec.t_lo, spec.t_hi)
+        S = 2.0 ** np.round(np.log2(max(T0.sum(), spec.t_lo * r.tendons,
+                                        0.0 if not np.isfinite(spec.t_hi) else spec.t_hi, 1.0)))
+        p0 = _problem_at(problem, q0, T0)
+        first = solve(p0, "closed-form", self.options)
+        guess_load = spec.require if spec.require is not None else (first.payload or 0.0)
+        Fs = 2.0 ** np.round(np.log2(max(guess_load, 1e-3 * S, 1e-6)))
+        fractions = (0.0, 0.5, 1.0)
+        q, T, load = q0, T0, guess_load
+        for rounds in range(1, MAX_ROUNDS + 1):
+            solver, prog, par = self.nlp(fractions)
+            values = self._geometry_values(spec)
+            values.update(S=S, Fs=Fs, u=np.asarray(problem.load_direction), g=np.asarray(problem.gravity))
+            if not spec.free_tensions:
+                values["T"] = T0
+            if spec.require is not None:
+                values["F"] = spec.require
+            if spec.free_tensions:
+                prog.set_bounds(par["T"], spec.t_lo / S, spec.t_hi / S)
+            if spec.require is None:
+                prog.set_bounds(par["F"], 0.0, self.options.load_cap * S / Fs)
+            call = self._call(prog, par, values)
+            x0 = self._x0(prog, par, spec, q, T, load, fractions, S, Fs)
+            sol = solver(**{**call, "x0": x0})
+            stats = solver.stats()
+            xs = np.asarray(sol["x"]).ravel()
+            out["rounds"] = rounds
+            out["status"] = stats["return_status"]
+            if not stats["success"]:
+                return out
+            out["solved"] = True
+            q = xs[:2 * n]
+            T = np.clip(xs[2 * n:2 * n + r.tendons] * S, spec.t_lo, spec.t_hi) if spec.free_tensions else T0
+            load = float(xs[2 * n + (r.tendons if spec.free_tensions else 0)] * Fs) if spec.require is None \
+                else spec.require
+            q = _clip_bend(q, spec.max_bend)
+            planned = _problem_at(problem, q, T)
+            check = solve(planned, "closed-form", self.options)
+            cert = B.HoldCertificate(load, check.payload if check.bounded else None,
+                                     check.weakest_link, check.binding)
+            if cert.holds or cert.next_fraction is None:
+                break
+            fractions = tuple(sorted(set(fractions) | {round(cert.next_fraction, 12)}))
+        out.update(self._report(spec, planned, check, q, T, load))
+        out["ok"] = out["reached"] and out["clear"] and (spec.require is None or cert.holds)
+        if not out["reached"]:
+            out["status"] += f"; tip {out['tip_error']:.3g} m from the target"
+        elif not out["clear"]:
+            out["status"] += f"; a link {-out['clearance']:.3g} m into an obstacle"
+        elif spec.require is not None and not cert.holds:
+            out["status"] += f"; not certified after {rounds} rounds"
+        return out
+
+    def _x0(self, prog, par, spec, q, T, load, fractions, S, Fs) -> np.ndarray:
+        n, r = self.robot.links, self.robot
+        x0 = prog.bounds()["x0"]
+        x0[:2 * n] = q
+        k = 2 * n
+        if spec.free_tensions:
+            x0[k:k + r.tendons] = T / S
+            k += r.tendons
+        if spec.require is None:
+            x0[k] = load / Fs
+            k += 1
+        phi, theta = B.to_angles(q[:n], q[n:])
+        w = np_joint_wrenches(r, phi, theta, T, spec.problem.load_direction, spec.problem.gravity,
+                              spec.problem.load_point)
+        for lam in fractions:
+            c = B.contact_guess(w.F0, w.F1, w.M0, w.M1, w.axis, lam * load, S, r.contact_radius)
+            x0[k:k + 8 * n] = np.nan_to_num(c).ravel(order="F")
+            k += 8 * n
+        return x0
+
+    def _errors(self, spec: _Spec, q: np.ndarray) -> tuple[float, float | None]:
+        """|tip - target| (m) and the tip axis's angle from the requested one (deg, or None)."""
+        R, tip = _tip(self.robot, q, spec.problem.load_point)
+        axis = None
+        if spec.axis is not None:
+            axis = float(np.degrees(np.arccos(np.clip(R[:, 0] @ spec.axis, -1, 1))))
+        return float(np.linalg.norm(tip - spec.target)), axis
+
+    @staticmethod
+    def _within(spec: _Spec, out: dict) -> bool:
+        return out["tip_error"] <= spec.tolerance and (out["axis_error_deg"] is None
+                                                        or out["axis_error_deg"] <= AXIS_TOLERANCE_DEG)
+
+    def _report(self, spec, planned, check, q, T, load) -> dict[str, Any]:
+        R, tip = _tip(self.robot, q, spec.problem.load_point)
+        out = {"tip": tip}
+        out["tip_error"], out["axis_error_deg"] = self._errors(spec, q)
+        clearance = _clearance(self.robot, q, spec.obstacles)
+        return {**out, "problem": planned, "reached": self._within(spec, out),
+                "clear": clearance is None or clearance >= 0, "clearance": clearance,
+                "payload": check.payload if check.bounded else None, "weakest_link": check.weakest_link,
+                "binding": check.binding, "total": float(np.sum(T)), "load": load}
+
+
+def _scaled(w: B.SymbolicWrench, S) -> B.SymbolicWrench:
+    """The wrench in units of S (forces) with the load term kept per newton of F."""
+    return B.SymbolicWrench(w.F0 / S, w.F1 / S, w.M0 / S, w.M1 / S, w.axis)
+
+
+def _problem_at(problem: Problem, q: np.ndarray, tensions: np.ndarray) -> Problem:
+    n = q.size // 2
+    p = B.with_solution(problem, q[:n], q[n:], tensions, chart="vector")
+    return replace(p, name=(problem.name + ", planned") if problem.name else "planned")
+
+
+def _clip_bend(q: np.ndarray, limit: float) -> np.ndarray:
+    """Joint coordinates with |phi| <= limit exactly (IPOPT may overshoot a bound by ~1e-9)."""
+    n = q.size // 2
+    a, b = q[:n], q[n:]
+    phi = np.hypot(a, b)
+    f = np.where(phi > limit, limit / np.where(phi > 0, phi, 1.0), 1.0)
+    return np.r_[a * f, b * f]
+
+
+def _tip(robot, q: np.ndarray, point) -> tuple[np.ndarray, np.ndarray]:
+    n = q.size // 2
+    phi, theta = B.to_angles(q[:n], q[n:])
+    R, O = np_link_frames(phi, theta, robot.link_length)
+    return R[-1], O[-1] + R[-1] @ np.asarray(point, dtype=float)
+
+
+def _clearance(robot, q: np.ndarray, obstacles: Sequence[Obstacle]) -> float | None:
+    """Smallest distance between a link's surface (a capsule of radius r_o about O_{i-1} O_i)
+    and an obstacle's, exact (segment-to-point distances); None without obstacles."""
+    if not obstacles:
+        return None
+    from .validity import segment_clearance
+
+    n = q.size // 2
+    phi, theta = B.to_angles(q[:n], q[n:])
+    _, O = np_link_frames(phi, theta, robot.link_length)
+    return float(segment_clearance(O, np.array([o.as_row() for o in obstacles]), robot.contact_radius).min())
