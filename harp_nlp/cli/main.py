@@ -7,6 +7,8 @@
     harp-nlp tension-sweep FILE [FILE ...] [--levels 5 10 ...] [--offsets 0 5 5] [--csv F] [--json] [--plot F]
     harp-nlp envelope FILE [--plane x-z | --sphere N] [--compare-tensions T ...] [--json] [--plot F]
     harp-nlp plot FILE --out FIG.png
+    harp-nlp plan FILE --target X,Y,Z [--tip-axis D] [--obstacle X,Y,Z,R ...] [--require-payload F] [--out PLAN.yaml]
+    harp-nlp deploy FILE [--require-payload F] [--json | --csv] [--plot F]
     harp-nlp validate DATA.csv [--method M] [--json] [--plot PNG]
     harp-nlp calibrate DATA.csv [--ring-radius] [--json]
 
@@ -21,11 +23,11 @@ import sys
 from collections.abc import Sequence
 
 from ..errors import HarpError, ProblemError, SolverError
-from . import bench, measure, solve, studies
+from . import bench, measure, planning, solve, studies
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK
 
 #: The command families, in the order ``--help`` lists them.
-FAMILIES = (solve, bench, studies, measure)
+FAMILIES = (solve, bench, studies, planning, measure)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -57,8 +57,11 @@ from ..solvers.solve import solve
 from . import blocks as B
 
 TIP_TOLERANCE = 1e-6        #: m, default distance allowed between the tip and the target
-DEFAULT_MAX_BEND_DEG = 30.0  #: joint limit when the robot has none (see plan_shape)
-MAX_ITER = 100              #: IPOPT iterations per solve of the payload program
+DEFAULT_MAX_BEND_DEG = 15.0  #: joint limit when the robot has none (see plan_shape)
+#: IPOPT starts with a small barrier parameter: the guesses are feasible (the closed-form contact
+#: states hold exactly), and the default 0.1 lets the first steps trade feasibility for load
+IPOPT = {"ipopt.tol": 1e-10, "ipopt.mu_init": 1e-2}
+MAX_ITER = 80               #: IPOPT iterations per solve of the payload program
 MAX_ROUNDS = 6              #: certification rounds per guess
 CONSERVATIVE = 1e-7         #: relative friction reduction in the program
 CLEARANCE_SLACK = 1e-7      #: m, extra clearance the program keeps beyond the exact one
@@ -339,7 +342,7 @@ class _Planner:
                                       wrench=_scaled(w, S))
             objective = -f if self.maximise else ca.sum1(t)
             solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective),
-                               {**self.options.ipopt(), "ipopt.tol": 1e-10, "ipopt.max_iter": MAX_ITER})
+                               {**self.options.ipopt(), **IPOPT, "ipopt.max_iter": MAX_ITER})
             par.update(S=S, T=T if not self.free else t, Fs=Fs, F=F if not self.maximise else f,
                        u=u, g=g, q=q, contacts=hold.contacts)
             self._nlp[fractions] = (solver, prog, par)

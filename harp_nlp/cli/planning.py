@@ -1,0 +1,237 @@
+"""``harp-nlp plan`` and ``harp-nlp deploy``: a payload-maximising shape to a target, and the
+payload along a follow-the-leader deployment.
+
+Options are read as text and checked here, so that every bad one (a target that is not three
+numbers, a negative radius, an obstacle containing the base, a negative required payload)
+gets the one-line ``harp-nlp: error: FILE: --OPTION: ...`` and exit status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+from ..errors import ProblemError
+from ..model.problem import load_problem
+from .common import EXIT_FAILED, EXIT_OK, fmt_list, fmt_payload
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plan", help="payload-maximising shape that reaches a target", description=(
+        "The joint angles (and tensions, with bounds or a requirement) that put the tip at the "
+        "target, keep the joint limits and clear the obstacles, and maximise the payload "
+        "certified by the closed form (or hold --require-payload with the least total tension)."))
+    p.add_argument("file", help="problem file (its robot, tensions, load and gravity)")
+    p.add_argument("--target", required=True, metavar="X,Y,Z", help="tip position, m (world frame)")
+    p.add_argument("--tip-axis", metavar="DX,DY,DZ", help="direction of the distal link's axis")
+    p.add_argument("--tolerance", default="1e-6", metavar="M", help="tip error allowed, m (1e-6)")
+    p.add_argument("--require-payload", metavar="F",
+                   help="hold F newtons with the least total tension (default: maximise the payload)")
+    p.add_argument("--tension-min", metavar="A", help="N: free the tensions within [A, B]")
+    p.add_argument("--tension-max", metavar="B", help="N")
+    p.add_argument("--obstacle", action="append", default=[], metavar="X,Y,Z,R",
+                   help="a sphere to keep every link out of, m (repeatable)")
+    p.add_argument("--max-bend", metavar="DEG", help="joint limit |phi|, deg (default: the robot's, else 30)")
+    p.add_argument("--out", metavar="PLAN.yaml", help="write the planned problem (joints_deg)")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--plot", metavar="FIG.png", help="the planned snake, target and obstacles")
+    p.set_defaults(run=_plan)
+
+    d = sub.add_parser("deploy", help="payload at every depth of a follow-the-leader deployment",
+                       description="Payload, weakest link and binding constraint at every insertion "
+                       "depth (links 1..k of the file's shape), and the weakest depth; with "
+                       "--require-payload, the least tensions that hold it at each depth.")
+    d.add_argument("file")
+    d.add_argument("--require-payload", metavar="F", help="N")
+    d.add_argument("--tension-min", metavar="A", default="0", help="N, with --require-payload (0)")
+    d.add_argument("--tension-max", metavar="B", help="N, with --require-payload (default: none)")
+    out = d.add_mutually_exclusive_group()
+    out.add_argument("--json", action="store_true")
+    out.add_argument("--csv", action="store_true", help="print the table as CSV")
+    d.add_argument("--plot", metavar="FIG.png", help="payload against insertion depth")
+    d.set_defaults(run=_deploy)
+
+
+# -- option checks (one line, exit 2) --------------------------------------------------------
+def _numbers(text: str, option: str, file: str, count: int, what: str) -> list[float]:
+    try:
+        v = [float(x) for x in text.split(",")]
+    except ValueError:
+        v = []
+    if len(v) != count or not all(math.isfinite(x) for x in v):
+        raise ProblemError(f"expected {what}, got {text!r}", key=option, file=file)
+    return v
+
+
+def _number(text: str | None, option: str, file: str, positive: bool = False) -> float | None:
+    if text is None:
+        return None
+    try:
+        x = float(text)
+    except ValueError:
+        x = math.nan
+    if not math.isfinite(x) or x < 0 or (positive and x == 0):
+        raise ProblemError(f"expected a finite number {'>' if positive else '>='} 0, got {text!r}",
+                           key=option, file=file)
+    return x
+
+
+def _output(text: str | None, option: str, file: str) -> str | None:
+    if text is not None and not Path(text).parent.is_dir():
+        raise ProblemError(f"cannot write {text!r}: no directory {str(Path(text).parent)!r}",
+                           key=option, file=file)
+    return text
+
+
+def _api_error(e: ProblemError, file: str) -> ProblemError:
+    """A ProblemError of the planning API, named by its command-line option."""
+    option = {"target": "--target", "tip_axis": "--tip-axis", "tolerance": "--tolerance",
+              "require_payload": "--require-payload", "tension_min": "--tension-min",
+              "tension_max": "--tension-max", "max_bend_deg": "--max-bend"}
+    key = e.key or ""
+    head = key.split("[")[0].split(".")[0]
+    if head == "obstacles":
+        key = "--obstacle " + key[len("obstacles"):].split(".")[0].replace("[", "#").replace("]", "")
+    else:
+        key = option.get(head, key)
+    return ProblemError(e.message, key=key, file=file)
+
+
+# -- plan ------------------------------------------------------------------------------------
+def _plan(args: argparse.Namespace) -> int:
+    from ..planning.plan import plan_shape
+
+    f = args.file
+    target = _numbers(args.target, "--target", f, 3, "three numbers X,Y,Z (m)")
+    axis = None if args.tip_axis is None else _numbers(args.tip_axis, "--tip-axis", f, 3,
+                                                       "three numbers DX,DY,DZ")
+    if axis is not None and not any(axis):
+        raise ProblemError("must not be the zero vector", key="--tip-axis", file=f)
+    tol = _number(args.tolerance, "--tolerance", f, positive=True)
+    require = _number(args.require_payload, "--require-payload", f)
+    t_lo = _number(args.tension_min, "--tension-min", f)
+    t_hi = _number(args.tension_max, "--tension-max", f)
+    bend = _number(args.max_bend, "--max-bend", f, positive=True)
+    obstacles = []
+    for k, text in enumerate(args.obstacle):
+        ob = _numbers(text, f"--obstacle #{k}", f, 4, "four numbers X,Y,Z,R (m)")
+        if ob[3] <= 0:
+            raise ProblemError(f"the radius must be > 0, got {ob[3]:g}", key=f"--obstacle #{k}", file=f)
+        obstacles.append(ob)
+    out, plot = _output(args.out, "--out", f), _output(args.plot, "--plot", f)
+    problem = load_problem(f)
+    try:
+        plan = plan_shape(problem, target, tip_axis=axis, tolerance=tol, require_payload=require,
+                          tension_min=t_lo, tension_max=t_hi, obstacles=obstacles, max_bend_deg=bend)
+    except ProblemError as e:
+        raise _api_error(e, f) from None
+    if out:
+        plan.problem.save(out)
+    if plot:
+        from ..planning import plots
+        plots.planned_snake(plan, plot, obstacles)
+    if args.json:
+        print(json.dumps({"file": f, **plan.to_dict(), "problem": plan.problem.to_dict()},
+                         allow_nan=False, default=float))
+    else:
+        print(plan_report(plan, problem.name, f))
+    return EXIT_OK
+
+
+def plan_report(plan, name: str, file: str) -> str:
+    """The human-readable report of a plan."""
+    axis = "" if plan.axis_error_deg is None else f", tip axis within {plan.axis_error_deg:.2g} deg"
+    lines = [f"{name}  ({file}): planned to target {fmt_list([round(x, 6) for x in plan.target])} m",
+             f"  payload       {fmt_payload(plan.payload)} (closed form at the planned shape)"
+             + ("" if plan.weakest_link is None else f"; weakest link {plan.weakest_link} ({plan.binding})"),
+             f"  tip           {fmt_list([round(x, 6) for x in plan.tip])} m, error {plan.tip_error:.2g} m{axis}",
+             f"  tensions      {fmt_list([round(t, 4) for t in plan.tensions])} N (total {sum(plan.tensions):.4g} N)",
+             f"  objective     {plan.objective}"
+             + (f" (hold {plan.require_payload:g} N)" if plan.require_payload is not None else "")
+             + f"; {plan.rounds} round(s)",
+             "  guesses       " + "; ".join(
+                 f"{g['name']}: " + (fmt_payload(g['payload']) if g['status'] in ('Solve_Succeeded', 'Solved_To_Acceptable_Level')
+                                     else g['status']) for g in plan.guesses) + f"  (best: {plan.guess})"]
+    if plan.clearance is not None:
+        lines.append(f"  clearance     {plan.clearance * 1e3:.3f} mm (closest link surface to an obstacle)")
+    lines.append(f"  time          {plan.time_s:.2f} s")
+    lines.append("")
+    lines.append(" joint   phi[°]   theta[°]")
+    for i, (a, b) in enumerate(plan.joints_deg, 1):
+        lines.append(f" {i:5d} {a:8.4f} {b:10.4f}")
+    return "\n".join(lines)
+
+
+# -- deploy ----------------------------------------------------------------------------------
+def _deploy(args: argparse.Namespace) -> int:
+    from ..planning.deploy import deployment
+
+    f = args.file
+    require = _number(args.require_payload, "--require-payload", f)
+    t_lo = _number(args.tension_min, "--tension-min", f)
+    t_hi = _number(args.tension_max, "--tension-max", f)
+    if t_hi is not None and t_hi < t_lo:
+        raise ProblemError("must be >= --tension-min", key="--tension-max", file=f)
+    plot = _output(args.plot, "--plot", f)
+    problem = load_problem(f)
+    dep = deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)
+    if plot:
+        from ..planning import plots
+        plots.payload_by_depth(dep, plot)
+    rows = dep.to_dict()["depths"]
+    if args.json:
+        print(json.dumps({"file": f, **dep.to_dict()}, allow_nan=False))
+    elif args.csv:
+        w = csv.writer(sys.stdout, lineterminator="\n")
+        K = problem.robot.tendons
+        w.writerow(["depth", "payload", "weakest_link", "binding"]
+                   + ([f"T{k + 1}" for k in range(K)] + ["total_tension", "certified_payload"]
+                      if require is not None else []))
+        for d in rows:
+            extra = []
+            if require is not None:
+                extra = (d["tensions"] or [""] * K) + [_blank(d["total_tension"]), _blank(d["certified_payload"])]
+            w.writerow([d["depth"], _blank(d["payload"]), _blank(d["weakest_link"]), d["binding"] or ""] + extra)
+    else:
+        print(deploy_report(dep, f))
+    if not dep.feasible:
+        bad = [d.depth for d in dep.depths if d.tensions is None or d.status == "failed"]
+        print(f"harp-nlp: error: no tensions in [{t_lo:g}, {'inf' if t_hi is None else f'{t_hi:g}'}] N "
+              f"hold {require:g} N at depth(s) {fmt_list(bad)}", file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+def _blank(x):
+    return "" if x is None else x
+
+
+def deploy_report(dep, file: str) -> str:
+    """The human-readable report of a deployment."""
+    req = dep.require_payload
+    lines = [f"{dep.name}  ({file}): follow-the-leader deployment, {len(dep.depths)} depths",
+             f"  weakest depth {dep.weakest_depth}"
+             + ("" if dep.weakest_depth is None else
+                f" ({fmt_payload(dep.depths[dep.weakest_depth - 1].payload)})")]
+    if req is not None:
+        lines.append(f"  holding {req:g} N: most demanding depth {dep.most_demanding_depth}")
+    lines.append(f"  time          {dep.time_s:.3f} s")
+    lines.append("")
+    head = " depth  payload[N]  weakest  binding"
+    if req is not None:
+        head += "       least tensions [N]        total[N]  certified[N]"
+    lines.append(head)
+    for d in dep.depths:
+        pay = "unbounded" if d.payload is None else f"{d.payload:10.4f}"
+        row = f" {d.depth:5d}  {pay:>10}  {d.weakest_link or '-':>7}  {d.binding or '-':<12}"
+        if req is not None:
+            if d.tensions is None:
+                row += f"  none ({d.solver_status})"
+            else:
+                row += (f"  {fmt_list([round(t, 3) for t in d.tensions]):<24} {d.total_tension:9.3f}"
+                        f"  {fmt_payload(d.certified_payload).replace(' N', ''):>12}")
+        lines.append(row)
+    return "\n".join(lines)

@@ -1,0 +1,87 @@
+"""Planning figures (matplotlib, headless): the planned snake with its target and obstacles,
+and the payload against insertion depth. Each function writes one PNG and returns its path."""
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..model.kinematics import link_frames
+from ..studies.plots import _finish, _pyplot, utilisation
+
+
+def planned_snake(plan, path: str | os.PathLike, obstacles: Sequence[Sequence[float]] = (),
+                  title: str | None = None, reference=None) -> str:
+    """The planned snake in 3D (links coloured by friction utilisation at its payload), the
+    target, the requested tip axis and the obstacles; ``reference`` (a Problem, e.g. the
+    straight snake) is drawn grey for comparison."""
+    plt = _pyplot()
+    from matplotlib import cm, colors
+
+    p = plan.problem
+    r = p.robot
+    mm = 1e3
+    R, O = link_frames(p.shape.phi, p.shape.theta, r.link_length)
+    util = utilisation(p, plan.payload if plan.payload is not None else 0.0)
+    norm, cmap = colors.Normalize(0, 1), cm.viridis
+    fig = plt.figure(figsize=(7.2, 6.0))
+    ax = fig.add_subplot(projection="3d")
+    if reference is not None:
+        _, O_ref = link_frames(reference.shape.phi, reference.shape.theta, r.link_length)
+        ax.plot(*(O_ref * mm).T, color="0.6", lw=3, alpha=0.6, label="straight snake")
+    for i in range(r.links):
+        ax.plot(*(O[i:i + 2] * mm).T, lw=7, color=cmap(norm(min(util[i], 1.0))), solid_capstyle="round")
+    ax.scatter(*(O * mm).T, s=8, color="k", depthshade=False)
+    t = np.asarray(plan.target) * mm
+    ax.scatter(*t, s=120, marker="*", color="crimson", depthshade=False,
+               label=f"target (reached to {plan.tip_error:.1e} m)")
+    if plan.tip_axis is not None:
+        ax.quiver(*t, *(np.asarray(plan.tip_axis) * 0.12 * r.length * mm), color="crimson", lw=1.5)
+    if plan.weakest_link is not None:
+        ax.scatter(*(O[plan.weakest_link - 1] * mm), s=160, facecolors="none", edgecolors="red",
+                   linewidths=2, depthshade=False, label=f"weakest: joint {plan.weakest_link}")
+    u, v = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
+    pts = [O * mm, t[None]]
+    for k, ob in enumerate(obstacles):
+        c, rad = np.asarray(ob[:3]) * mm, ob[3] * mm
+        ax.plot_surface(c[0] + rad * np.cos(u) * np.sin(v), c[1] + rad * np.sin(u) * np.sin(v),
+                        c[2] + rad * np.cos(v), color="tab:orange", alpha=0.35, linewidth=0)
+        pts.append(np.array([c - rad, c + rad]))
+    allp = np.concatenate(pts)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    mid, half = (lo + hi) / 2, max((hi - lo).max() / 2, 10.0)
+    ax.set(xlim=(mid[0] - half, mid[0] + half), ylim=(mid[1] - half, mid[1] + half),
+           zlim=(mid[2] - half, mid[2] + half), xlabel="x [mm]", ylabel="y [mm]", zlabel="z [mm]")
+    ax.set_box_aspect((1, 1, 1))
+    ax.legend(loc="upper left", fontsize=8)
+    fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.55, pad=0.1,
+                 label="friction utilisation at the payload")
+    pay = "unbounded" if plan.payload is None else f"{plan.payload:.3f} N"
+    ax.set_title(title or f"planned shape: payload {pay} (closed form), "
+                 f"T = [{', '.join(f'{x:.3g}' for x in plan.tensions)}] N", fontsize=9)
+    return _finish(fig, None, path)
+
+
+def payload_by_depth(dep, path: str | os.PathLike, title: str | None = None) -> str:
+    """Payload against insertion depth (the weakest depth marked); with a requirement, the
+    least total tension per depth on a second axis."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.8, 4.4))
+    k = np.array([d.depth for d in dep.depths])
+    pay = np.array([np.nan if d.payload is None else d.payload for d in dep.depths])
+    ax.plot(k, pay, "o-", color="tab:blue", label="payload at the file's tensions")
+    if dep.weakest_depth is not None:
+        w = dep.weakest_depth
+        ax.plot([w], [pay[w - 1]], "o", ms=12, mfc="none", mec="red", mew=2,
+                label=f"weakest depth {w}: {pay[w - 1]:.3f} N")
+    ax.set(xlabel="insertion depth k (links deployed)", ylabel="payload [N]", xticks=k[::max(1, k.size // 10)])
+    ax.set_yscale("log" if np.nanmax(pay) > 20 * max(np.nanmin(pay), 1e-9) else "linear")
+    if dep.require_payload is not None:
+        bx = ax.twinx()
+        tot = np.array([np.nan if d.total_tension is None else d.total_tension for d in dep.depths])
+        bx.plot(k, tot, "s--", color="tab:green", label=f"least total tension for {dep.require_payload:g} N")
+        bx.set_ylabel("total tension [N]")
+        bx.legend(loc="upper center", fontsize=8)
+    ax.set_title(title or f"{dep.name}: follow-the-leader deployment", fontsize=10)
+    return _finish(fig, ax, path)
