@@ -24,6 +24,18 @@ from .model.wrench import JointWrench, joint_wrenches
 
 __version__ = "0.1.0"
 
+#: The planning layer (harp_nlp.planning), imported on first use: its blocks and planner build
+#: CasADi programs, and ``import harp_nlp`` must not import casadi (PEP 562).
+_PLANNING = ("Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker", "deployment",
+             "hold_certificate", "hold_constraints", "plan_shape")
+
+
+def __getattr__(name: str):
+    if name in _PLANNING:
+        from . import planning
+        return getattr(planning, name)
+    raise AttributeError(f"module 'harp_nlp' has no attribute {name!r}")
+
 __all__ = [
     "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
     "STATUSES", "TORSION_SLIP", "UNBOUNDED",
@@ -31,4 +43,5 @@ __all__ = [
     "Result", "Robot", "Sensitivity", "Shape", "SolverError", "TensionOptimum",
     "contact_state", "envelope", "joint_wrenches", "load_problem", "optimize_tensions",
     "payload_batch", "sensitivities", "shapes", "solve", "solver", "tension_sweep",
+    *_PLANNING,
 ]
