@@ -152,22 +152,28 @@ def main(argv=None) -> int:
 
 
 def plot(problem, plan, path, obstacles, file):
+    """The shapes along the path (start dark, goal light), from the side and from above."""
     from harp_nlp.model.kinematics import link_frames
     from harp_nlp.studies.plots import _finish, _pyplot
 
     plt = _pyplot()
     n, L = problem.robot.links, problem.robot.link_length
-    fig, ax = plt.subplots(figsize=(7, 4.2))
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6.4), sharex=True)
     dense = densify(path, 0.05)
-    for k, q in enumerate(dense):
-        _, O = link_frames(np.hypot(q[:n], q[n:]), np.arctan2(q[n:], q[:n]), L)
-        ax.plot(O[:, 0] * 1e3, O[:, 2] * 1e3, color=plt.cm.viridis(k / max(len(dense) - 1, 1)), lw=1)
-    for o in obstacles:
-        ax.add_patch(plt.Circle((o[0] * 1e3, o[2] * 1e3), o[3] * 1e3, color="tab:orange", alpha=0.4))
-    ax.plot(TARGET[0] * 1e3, TARGET[2] * 1e3, "r*", ms=12, label="target")
-    ax.set(xlabel="x [mm]", ylabel="z [mm]", aspect="equal",
-           title=f"RRT-Connect from straight to the planned shape, holding {LOAD} N (x-z view)")
-    _finish(fig, ax, file)
+    for ax, (j, name) in zip(axes, ((2, "z"), (1, "y"))):
+        for k, q in enumerate(dense):
+            _, O = link_frames(np.hypot(q[:n], q[n:]), np.arctan2(q[n:], q[:n]), L)
+            ax.plot(O[:, 0] * 1e3, O[:, j] * 1e3, color=plt.cm.viridis(k / max(len(dense) - 1, 1)), lw=1)
+        for o in obstacles:
+            ax.add_patch(plt.Circle((o[0] * 1e3, o[j] * 1e3), o[3] * 1e3, color="tab:orange", alpha=0.4))
+        ax.plot(TARGET[0] * 1e3, TARGET[j] * 1e3, "r*", ms=12, label="target")
+        ax.set(ylabel=f"{name} [mm]", aspect="equal")
+        ax.grid(alpha=0.3)
+    axes[0].set_title(f"RRT-Connect from straight to the planned shape, holding {LOAD} N\n"
+                      "(side view, then from above; start dark, goal light)", fontsize=10)
+    axes[1].set_xlabel("x [mm]")
+    axes[0].legend(fontsize=8)
+    _finish(fig, None, file)
 
 
 if __name__ == "__main__":

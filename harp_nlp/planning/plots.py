@@ -25,8 +25,8 @@ def planned_snake(plan, path: str | os.PathLike, obstacles: Sequence[Sequence[fl
     R, O = link_frames(p.shape.phi, p.shape.theta, r.link_length)
     util = utilisation(p, plan.payload if plan.payload is not None else 0.0)
     norm, cmap = colors.Normalize(0, 1), cm.viridis
-    fig = plt.figure(figsize=(7.2, 6.0))
-    ax = fig.add_subplot(projection="3d")
+    fig = plt.figure(figsize=(12, 5.4))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
     if reference is not None:
         _, O_ref = link_frames(reference.shape.phi, reference.shape.theta, r.link_length)
         ax.plot(*(O_ref * mm).T, color="0.6", lw=3, alpha=0.6, label="straight snake")
@@ -58,9 +58,21 @@ def planned_snake(plan, path: str | os.PathLike, obstacles: Sequence[Sequence[fl
     fig.colorbar(cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.55, pad=0.1,
                  label="friction utilisation at the payload")
     pay = "unbounded" if plan.payload is None else f"{plan.payload:.3f} N"
-    ax.set_title(title or f"planned shape: payload {pay} (closed form), "
-                 f"T = [{', '.join(f'{x:.3g}' for x in plan.tensions)}] N", fontsize=9)
-    return _finish(fig, None, path)
+    ax.set_title("3D", fontsize=9)
+    bx = fig.add_subplot(1, 2, 2)                   # the view from above: obstacles as circles
+    if reference is not None:
+        bx.plot(O_ref[:, 0] * mm, O_ref[:, 1] * mm, color="0.6", lw=3, alpha=0.6)
+    bx.plot(O[:, 0] * mm, O[:, 1] * mm, "o-", color="tab:blue", ms=3, lw=2, label="planned snake")
+    bx.plot(*t[:2], "*", ms=14, color="crimson")
+    for ob in obstacles:
+        bx.add_patch(plt.Circle((ob[0] * mm, ob[1] * mm), ob[3] * mm, color="tab:orange", alpha=0.4))
+        bx.add_patch(plt.Circle((ob[0] * mm, ob[1] * mm), (ob[3] + r.contact_radius) * mm, fill=False,
+                                ls="--", color="tab:orange"))
+    bx.set(xlabel="x [mm]", ylabel="y [mm]", aspect="equal",
+           title="from above (dashed: obstacle grown by the link radius r_o)")
+    fig.suptitle(title or f"planned shape: payload {pay} (closed form), "
+                 f"T = [{', '.join(f'{x:.3g}' for x in plan.tensions)}] N", fontsize=10)
+    return _finish(fig, bx, path)
 
 
 def payload_by_depth(dep, path: str | os.PathLike, title: str | None = None) -> str:
@@ -77,11 +89,14 @@ def payload_by_depth(dep, path: str | os.PathLike, title: str | None = None) -> 
                 label=f"weakest depth {w}: {pay[w - 1]:.3f} N")
     ax.set(xlabel="insertion depth k (links deployed)", ylabel="payload [N]", xticks=k[::max(1, k.size // 10)])
     ax.set_yscale("log" if np.nanmax(pay) > 20 * max(np.nanmin(pay), 1e-9) else "linear")
+    lines = ax.get_lines()
     if dep.require_payload is not None:
         bx = ax.twinx()
         tot = np.array([np.nan if d.total_tension is None else d.total_tension for d in dep.depths])
-        bx.plot(k, tot, "s--", color="tab:green", label=f"least total tension for {dep.require_payload:g} N")
+        lines += bx.plot(k, tot, "s--", color="tab:green",
+                         label=f"least total tension for {dep.require_payload:g} N (right)")
         bx.set_ylabel("total tension [N]")
-        bx.legend(loc="upper center", fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(lines, [x.get_label() for x in lines], loc="center right", fontsize=8)
     ax.set_title(title or f"{dep.name}: follow-the-leader deployment", fontsize=10)
-    return _finish(fig, ax, path)
+    return _finish(fig, None, path)
