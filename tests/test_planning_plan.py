@@ -94,6 +94,24 @@ def test_tip_axis_obstacle_and_required_payload():
     assert sum(need.tensions) < straight.total_tension
 
 
+def test_deployable_plan_holds_itself_at_every_depth():
+    """On a 10-link snake the unconstrained optimum slips unloaded at every shallower depth of
+    its follow-the-leader deployment; the deployable plan holds at all of them, for 0.01 % less."""
+    from dataclasses import replace
+
+    base = harp_nlp.load_problem(STRAIGHT)
+    problem = replace(base, robot=replace(base.robot, links=10), shape=None)
+    target = (0.08, 0.0, -0.015)
+    free = harp_nlp.plan_shape(problem, target)
+    plan = harp_nlp.plan_shape(problem, target, deployable=True)
+    assert plan.deployable and plan.tip_error <= 1e-6
+    shallow = [d.payload for d in harp_nlp.deployment(free.problem).depths[:-1]]
+    assert max(shallow) == 0.0                               # every depth slips unloaded
+    depths = harp_nlp.deployment(plan.problem).depths
+    assert all(d.payload > 0 for d in depths)
+    assert depths[-1].payload == plan.payload and free.payload * (1 - 1e-3) < plan.payload <= free.payload
+
+
 def test_cli_plan_out_file_solves_back_to_the_same_payload(capsys, tmp_path):
     out, fig = tmp_path / "plan.yaml", tmp_path / "plan.png"
     code = main(["plan", STRAIGHT, "--target", "0.16,0,0", "--out", str(out), "--json", "--plot", str(fig)])

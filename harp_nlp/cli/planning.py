@@ -34,7 +34,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--tension-max", metavar="B", help="N")
     p.add_argument("--obstacle", action="append", default=[], metavar="X,Y,Z,R",
                    help="a sphere to keep every link out of, m (repeatable)")
-    p.add_argument("--max-bend", metavar="DEG", help="joint limit |phi|, deg (default: the robot's, else 30)")
+    p.add_argument("--max-bend", metavar="DEG", help="joint limit |phi|, deg (default: the robot's, else 15)")
+    p.add_argument("--deployable", action="store_true",
+                   help="every shallower depth of a follow-the-leader deployment must hold itself too")
     p.add_argument("--out", metavar="PLAN.yaml", help="write the planned problem (joints_deg)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", metavar="FIG.png", help="the planned snake, target and obstacles")
@@ -125,7 +127,8 @@ def _plan(args: argparse.Namespace) -> int:
     problem = load_problem(f)
     try:
         plan = plan_shape(problem, target, tip_axis=axis, tolerance=tol, require_payload=require,
-                          tension_min=t_lo, tension_max=t_hi, obstacles=obstacles, max_bend_deg=bend)
+                          tension_min=t_lo, tension_max=t_hi, obstacles=obstacles, max_bend_deg=bend,
+                          deployable=args.deployable)
     except ProblemError as e:
         raise _api_error(e, f) from None
     if out:
@@ -151,6 +154,7 @@ def plan_report(plan, name: str, file: str) -> str:
              f"  tensions      {fmt_list([round(t, 4) for t in plan.tensions])} N (total {sum(plan.tensions):.4g} N)",
              f"  objective     {plan.objective}"
              + (f" (hold {plan.require_payload:g} N)" if plan.require_payload is not None else "")
+             + ("; deployable (every depth holds itself)" if plan.deployable else "")
              + f"; {plan.rounds} round(s)",
              "  guesses       " + "; ".join(
                  f"{g['name']}: " + (fmt_payload(g['payload']) if g['status'] in ('Solve_Succeeded', 'Solved_To_Acceptable_Level')

@@ -55,6 +55,7 @@ from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
 from ..solvers.solve import solve
 from . import blocks as B
+from .deploy import depth_problem
 
 TIP_TOLERANCE = 1e-6        #: m, default distance allowed between the tip and the target
 DEFAULT_MAX_BEND_DEG = 15.0  #: joint limit when the robot has none (see plan_shape)
@@ -107,6 +108,7 @@ class Plan:
     clearance: float | None           #: m, smallest link-surface-to-obstacle distance
     rounds: int
     time_s: float
+    deployable: bool = False          #: planned (and checked) to hold itself at every depth
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -127,7 +129,7 @@ def plan_shape(problem: Problem, target: Sequence[float], tip_axis: Sequence[flo
                tolerance: float = TIP_TOLERANCE, require_payload: float | None = None,
                tension_min: float | None = None, tension_max: float | None = None,
                obstacles: Sequence[Any] = (), max_bend_deg: float | None = None,
-               options: Options = Options()) -> Plan:
+               deployable: bool = False, options: Options = Options()) -> Plan:
     """The shape (and tensions, with bounds or a requirement) of ``problem``'s robot that puts
     the tip at ``target`` and maximises the certified payload in the problem's load direction,
     or holds ``require_payload`` with the least total tension (see the module docstring).
@@ -135,12 +137,13 @@ def plan_shape(problem: Problem, target: Sequence[float], tip_axis: Sequence[flo
     ``tension_min``/``tension_max`` (N) free the tensions within bounds (maximising needs
     ``tension_max``; a requirement frees them in [tension_min or 0, tension_max or inf]).
     ``obstacles``: spheres (x, y, z, radius) or :class:`Obstacle`. ``max_bend_deg``: the joint
-    limit, default the robot's (else 90 deg). Bad arguments raise ProblemError; what cannot be
-    planned raises :class:`PlanError`.
+    limit, default the robot's (else 15 deg). ``deployable``: every shallower depth of the
+    follow-the-leader deployment (:func:`harp_nlp.deployment`) must hold itself too. Bad
+    arguments raise ProblemError; what cannot be planned raises :class:`PlanError`.
     """
     start = time.perf_counter()
     spec = _Spec.check(problem, target, tip_axis, tolerance, require_payload, tension_min,
-                       tension_max, obstacles, max_bend_deg)
+                       tension_max, obstacles, max_bend_deg, deployable)
     spec.reachable()
     planner = _Planner.shared(spec.key(), options)
     results = [planner.run(spec, name, q) for name, q in planner.guesses(spec)]
@@ -167,9 +170,11 @@ class _Spec:
     free_tensions: bool
     obstacles: list[Obstacle]
     max_bend: float                   # rad
+    deployable: bool = False
 
     @classmethod
-    def check(cls, problem, target, tip_axis, tolerance, require, t_lo, t_hi, obstacles, max_bend_deg):
+    def check(cls, problem, target, tip_axis, tolerance, require, t_lo, t_hi, obstacles, max_bend_deg,
+              deployable=False):
         from ..model import _checks as check
 
         if not isinstance(problem, Problem):
@@ -209,11 +214,12 @@ class _Spec:
         limit = DEFAULT_MAX_BEND_DEG if limit is None else min(float(limit), DEFAULT_MAX_BEND_DEG)
         if robot.max_bend_deg is not None:
             limit = min(limit, robot.max_bend_deg)
-        return cls(problem, target, axis, tolerance, require, lo, hi, free, obs, np.deg2rad(limit))
+        return cls(problem, target, axis, tolerance, require, lo, hi, free, obs, np.deg2rad(limit),
+                   bool(deployable))
 
     def key(self) -> tuple:
         return (self.problem.robot, self.axis is not None, len(self.obstacles), self.free_tensions,
-                self.require is None)
+                self.require is None, self.deployable)
 
     def reachable(self) -> None:
         robot = self.problem.robot
@@ -254,7 +260,7 @@ class _Spec:
                     objective=MAXIMISE if self.require is None else MIN_TENSION,
                     program_load=best["load"], require_payload=self.require, guess=best["name"],
                     guesses=guesses, clearance=best["clearance"], rounds=best["rounds"],
-                    time_s=elapsed)
+                    time_s=elapsed, deployable=self.deployable)
 
 
 # -- the programs ----------------------------------------------------------------------------
@@ -264,7 +270,7 @@ class _Planner:
     _instances: dict[tuple, "_Planner"] = {}
 
     def __init__(self, key: tuple, options: Options):
-        self.robot, self.has_axis, self.n_obstacles, self.free, self.maximise = key
+        self.robot, self.has_axis, self.n_obstacles, self.free, self.maximise, self.deployable = key
         self.options = options
         self._ik: ca.Function | None = None
         self._nlp: dict[int, tuple[ca.Function, dict]] = {}
@@ -340,6 +346,13 @@ class _Planner:
             hold = B.hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
                                       force_scale=1.0, conservative=CONSERVATIVE,
                                       wrench=_scaled(w, S))
+            if self.deployable:                       # every shallower depth holds itself
+                R, O = frames
+                for k in range(1, n):
+                    wk = B.joint_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
+                                          "vector", frames=(R[:k + 1], O[:k + 1]))
+                    B.hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
+                                       force_scale=1.0, conservative=CONSERVATIVE, wrench=_scaled(wk, S))
             objective = -f if self.maximise else ca.sum1(t)
             solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective),
                                {**self.options.ipopt(), **IPOPT, "ipopt.max_iter": MAX_ITER})
@@ -460,7 +473,11 @@ class _Planner:
                 break
             fractions = tuple(sorted(set(fractions) | {round(cert.next_fraction, 12)}))
         out.update(self._report(spec, planned, check, q, T, load))
-        out["ok"] = out["reached"] and out["clear"] and (spec.require is None or cert.holds)
+        out["deploys"] = _deploys(planned) if spec.deployable else None
+        out["ok"] = (out["reached"] and out["clear"] and (spec.require is None or cert.holds)
+                     and out["deploys"] is not False)
+        if out["deploys"] is False:
+            out["status"] += "; a shallower depth slips unloaded"
         if not out["reached"]:
             out["status"] += f"; tip {out['tip_error']:.3g} m from the target"
         elif not out["clear"]:
@@ -487,6 +504,13 @@ class _Planner:
             c = B.contact_guess(w.F0, w.F1, w.M0, w.M1, w.axis, lam * load, S, r.contact_radius)
             x0[k:k + 8 * n] = np.nan_to_num(c).ravel(order="F")
             k += 8 * n
+        if spec.deployable:
+            planned = _problem_at(spec.problem, q, T)
+            for depth in range(1, n):
+                wk = depth_problem(planned, depth).wrenches()
+                c = B.contact_guess(wk.F0, wk.F1, wk.M0, wk.M1, wk.axis, 0.0, S, r.contact_radius)
+                x0[k:k + 8 * depth] = np.nan_to_num(c).ravel(order="F")
+                k += 8 * depth
         return x0
 
     def _errors(self, spec: _Spec, q: np.ndarray) -> tuple[float, float | None]:
@@ -511,6 +535,14 @@ class _Planner:
                 "clear": clearance is None or clearance >= 0, "clearance": clearance,
                 "payload": check.payload if check.bounded else None, "weakest_link": check.weakest_link,
                 "binding": check.binding, "total": float(np.sum(T)), "load": load}
+
+
+def _deploys(planned: Problem) -> bool:
+    """Whether every shallower depth of the follow-the-leader deployment holds itself."""
+    from ..model.contact import holds
+
+    return all(bool(holds(depth_problem(planned, k).wrenches(), planned.robot, 0.0).all())
+               for k in range(1, planned.robot.links))
 
 
 def _scaled(w: B.SymbolicWrench, S) -> B.SymbolicWrench:
