@@ -126,6 +126,7 @@ def test_cli_plan_out_file_solves_back_to_the_same_payload(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("argv, words", [
+    ([], "--target: required"),
     (["--target", "0.1,0"], "--target: expected three numbers X,Y,Z"),
     (["--target", "a,b,c"], "--target: expected three numbers"),
     (["--target", "0.1,0,nan"], "--target: expected three numbers"),
@@ -144,6 +145,15 @@ def test_bad_plan_options_one_line_exit_2(capsys, argv, words):
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
     assert err.startswith(f"harp-nlp: error: {STRAIGHT}: ") and words in err, err
+
+
+def test_argparse_errors_are_one_line_too(capsys):
+    for argv in (["plan", STRAIGHT, "--target"], ["deploy", STRAIGHT, "--json", "--csv"]):
+        with pytest.raises(SystemExit) as e:
+            main(argv)
+        out, err = capsys.readouterr()
+        assert e.value.code == 2 and out == "" and len(err.strip().splitlines()) == 1
+        assert err.startswith(f"harp-nlp: error: {argv[0]}: ")
 
 
 @pytest.mark.parametrize("argv, words", [

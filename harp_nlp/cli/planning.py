@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "target, keep the joint limits and clear the obstacles, and maximise the payload "
         "certified by the closed form (or hold --require-payload with the least total tension)."))
     p.add_argument("file", help="problem file (its robot, tensions, load and gravity)")
-    p.add_argument("--target", required=True, metavar="X,Y,Z", help="tip position, m (world frame)")
+    p.add_argument("--target", metavar="X,Y,Z", help="tip position, m (world frame; required)")
     p.add_argument("--tip-axis", metavar="DX,DY,DZ", help="direction of the distal link's axis")
     p.add_argument("--tolerance", default="1e-6", metavar="M", help="tip error allowed, m (1e-6)")
     p.add_argument("--require-payload", metavar="F",
@@ -55,6 +55,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     out.add_argument("--csv", action="store_true", help="print the table as CSV")
     d.add_argument("--plot", metavar="FIG.png", help="payload against insertion depth")
     d.set_defaults(run=_deploy)
+    for parser in (p, d):
+        _one_line_errors(parser)
+
+
+def _one_line_errors(parser: argparse.ArgumentParser) -> None:
+    """argparse's own errors (an option without its value, two exclusive options) as one line and
+    exit status 2, like every other bad option of these commands (no usage block)."""
+    def error(message: str):
+        print(f"harp-nlp: error: {parser.prog.split()[-1]}: {message}", file=sys.stderr)
+        sys.exit(2)
+    parser.error = error
 
 
 # -- option checks (one line, exit 2) --------------------------------------------------------
@@ -107,6 +118,8 @@ def _plan(args: argparse.Namespace) -> int:
     from ..planning.plan import plan_shape
 
     f = args.file
+    if args.target is None:
+        raise ProblemError("required: the tip position X,Y,Z (m)", key="--target", file=f)
     target = _numbers(args.target, "--target", f, 3, "three numbers X,Y,Z (m)")
     axis = None if args.tip_axis is None else _numbers(args.tip_axis, "--tip-axis", f, 3,
                                                        "three numbers DX,DY,DZ")
