@@ -165,7 +165,6 @@ class Program:
 
     def variable(self, rows: int, cols: int = 1, lb=-np.inf, ub=np.inf, x0=0.0, name: str = "x"):
         x = self.sym.sym(f"{name}{len(self._x)}", rows, cols)
-        size = rows * cols
         self._x.append(ca.vec(x))
         for store, value in ((self._x0, x0), (self._lbx, lb), (self._ubx, ub)):
             store.append(_flat(value, rows, cols))

@@ -34,6 +34,12 @@ reaches the target, within the joint limits and outside the obstacles):
 Each guess is solved to its local optimum, and the best certified result wins (the largest
 payload, or the least total tension). The guesses depend only on the problem and the target.
 
+**Deployable** (``deployable=True``): the final shape alone may hold only with its distal links'
+weight on its proximal joints, so that a follow-the-leader deployment slips at a shallower depth
+(:mod:`.deploy`). The option adds every shallower depth's joints, unloaded, to the program
+(exact: holding at F = 0 is one load, not a sample), and checks the plan's depths with the
+closed form.
+
 **What cannot be planned** raises :class:`PlanError` (one line): a target beyond the snake's
 reach or inside an obstacle, no guess that reaches the target within ``tolerance``, or a
 required payload that no guess certifies. A plan never reports a shape that misses the target:
@@ -284,7 +290,7 @@ class _Planner:
 
     # geometry shared by both programs: tip, tip axis, joint limits, obstacles
     def _geometry(self, prog: B.Program, a, b):
-        r, n = self.robot, self.robot.links
+        r = self.robot
         target = prog.parameter(3, name="target")
         point = prog.parameter(3, name="load_point")
         frames = B.link_frames(a, b, r.link_length, "vector")
