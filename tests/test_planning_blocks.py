@@ -43,6 +43,15 @@ def test_kinematics_and_wrenches_match_the_numpy_model(sym, chart):
         assert np.abs(got[6].ravel() - (O[-1] + R[-1] @ point)).max() <= 1e-12
 
 
+def test_the_validity_checks_single_chain_matches_the_model():
+    from harp_nlp.planning.validity import chain_origins
+
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        phi, theta = rng.uniform(-0.4, 0.4, 20), rng.uniform(-np.pi, np.pi, 20)
+        assert np.abs(chain_origins(phi, theta, 8.5e-3) - link_frames(phi, theta, 8.5e-3)[1]).max() < 1e-15
+
+
 def test_vector_chart_is_smooth_through_the_straight_joint():
     x = ca.SX.sym("x", 2)
     R = blocks.joint_rotation(x[0], x[1], "vector")

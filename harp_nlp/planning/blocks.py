@@ -38,6 +38,7 @@ from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG
 from ..model.contact import ContactState, contact_state
 from ..model.kinematics import tendon_points
 from ..model.robot import Robot
+from ._rotation import rotation_entries
 
 CHARTS = ("angles", "vector")
 DEFAULT_FRACTIONS = (0.0, 0.5, 1.0)
@@ -50,11 +51,8 @@ def joint_rotation(u, v, chart: str = "angles"):
     ``chart="angles"`` (u, v) = (phi, theta), or exp([0, a, b]^) for ``chart="vector"``
     (u, v) = (a, b) = phi (cos theta, sin theta)."""
     if chart == "angles":
-        cp, sp, ct, st = ca.cos(u), ca.sin(u), ca.cos(v), ca.sin(v)
-        return ca.vertcat(
-            ca.horzcat(cp, -sp * st, sp * ct),
-            ca.horzcat(sp * st, ct * ct + cp * st * st, ct * st * (1 - cp)),
-            ca.horzcat(-sp * ct, ct * st * (1 - cp), st * st + cp * ct * ct))
+        e = rotation_entries(ca.cos(u), ca.sin(u), ca.cos(v), ca.sin(v))
+        return ca.vertcat(ca.horzcat(*e[0:3]), ca.horzcat(*e[3:6]), ca.horzcat(*e[6:9]))
     if chart != "vector":
         raise ValueError(f"unknown chart {chart!r} (choose from {', '.join(CHARTS)})")
     # Rodrigues: R = I + s K + c K^2, s = sin(phi)/phi, c = 2 sin^2(phi/2)/phi^2 (no

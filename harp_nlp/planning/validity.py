@@ -17,10 +17,24 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..model.kinematics import link_frames
 from ..model.problem import Problem
 from ..options import Options
 from ..solvers.closed_form import payload_batch
+from ._rotation import rotation_entries
+
+
+def chain_origins(phi: np.ndarray, theta: np.ndarray, link_length: float) -> np.ndarray:
+    """Link origins O_0..O_n (n+1, 3) of one snake, eqs. (4)-(5): the same as
+    :func:`harp_nlp.model.kinematics.link_frames`, faster for a single snake (one vectorised
+    rotation per joint, then a loop of n small products instead of batched scans)."""
+    e = rotation_entries(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta))
+    rel = np.stack(e, axis=-1).reshape(phi.shape + (3, 3))
+    R = np.eye(3)
+    steps = np.zeros((phi.size + 1, 3))
+    for i in range(phi.size):
+        R = R @ rel[i]
+        steps[i + 1] = R[:, 0]
+    return np.cumsum(link_length * steps, axis=0)
 
 
 def segment_clearance(origins: np.ndarray, obstacles: np.ndarray, contact_radius: float) -> np.ndarray:
@@ -71,7 +85,7 @@ class ValidityChecker:
     def collision_free(self, phi: np.ndarray, theta: np.ndarray) -> bool:
         if not self._obstacles.size:
             return True
-        _, O = link_frames(np.asarray(phi, float), np.asarray(theta, float), self.problem.robot.link_length)
+        O = chain_origins(np.asarray(phi, float), np.asarray(theta, float), self.problem.robot.link_length)
         return bool(segment_clearance(O, self._obstacles, self.problem.robot.contact_radius).min()
                     >= self.clearance)
 
@@ -88,7 +102,7 @@ class ValidityChecker:
 
     def details(self, phi: np.ndarray, theta: np.ndarray) -> dict[str, Any]:
         """Payload and clearance of one shape, for reports."""
-        _, O = link_frames(np.asarray(phi, float), np.asarray(theta, float), self.problem.robot.link_length)
+        O = chain_origins(np.asarray(phi, float), np.asarray(theta, float), self.problem.robot.link_length)
         clear = (segment_clearance(O, self._obstacles, self.problem.robot.contact_radius).min()
                  if self._obstacles.size else None)
         return {"payload": self.payload(phi, theta), "clearance": None if clear is None else float(clear)}
