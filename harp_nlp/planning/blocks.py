@@ -307,7 +307,8 @@ def contact_guess(F0, F1, M0, M1, axis, load: float, force_scale: float, contact
     """The closed-form contact state (docs/model.md §4) of joint wrenches given as (n, 3)
     arrays, at ``load``, as the 8 x n scaled contact variables of :func:`hold_constraints`."""
     S, ro = force_scale, contact_radius
-    st = contact_state(F0 + load * F1, M0 + load * M1, ro, axis)
+    with np.errstate(invalid="ignore", divide="ignore"):     # a vanishing wrench has no normal: NaN
+        st = contact_state(F0 + load * F1, M0 + load * M1, ro, axis)
     return np.c_[st.normal, st.friction / S, st.normal_force / S, st.torsion / (S * ro)].T
 
 

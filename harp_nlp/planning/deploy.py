@@ -8,10 +8,12 @@ ending at link k and the load at link k's load point. Each depth is its own prob
 form (docs/model.md §4-5); the weakest depth is the one with the least payload (the earliest
 on a tie).
 
-With ``require_payload``, each depth also gets the least total tension that holds that load
-(:func:`harp_nlp.optimize_tensions`, certified by the closed form), each depth's program
-starting from the tensions found at the depth before: consecutive depths differ by one link,
-so their optimal tensions are close.
+With ``require_payload``, each depth also gets the least total tension that holds that load,
+certified by the closed form: one tension program (the one ``optimize_tensions`` solves, on
+:func:`.blocks.hold_constraints`), built once for the full snake and solved depth after depth,
+each from the previous depth's solution (its duals, and its tensions scaled by the growth of
+the lever arm, k / (k - 1)): about 5 IPOPT iterations per depth. A depth it does not certify is
+handed to :func:`harp_nlp.optimize_tensions` itself.
 """
 from __future__ import annotations
 
@@ -106,15 +108,17 @@ def deployment(problem: Problem, require_payload: float | None = None, tension_m
         if tension_max < tension_min:
             raise ProblemError(f"must be >= tension_min ({tension_min:g} N), got {tension_max:g}",
                                key="tension_max")
-    depths, warm = [], problem.tensions
+    depths = []
+    sequence = None if require_payload is None else _TensionSequence.shared(problem.robot, options)
+    if sequence is not None:
+        sequence.start(problem, require_payload, tension_min, tension_max)
     for k in range(1, problem.robot.links + 1):
         pk = depth_problem(problem, k)
         r = solve(pk, "closed-form", options)
         d = Depth(depth=k, payload=r.payload, bounded=r.bounded, weakest_link=r.weakest_link,
                   binding=r.binding, status=r.status)
-        if require_payload is not None:
-            warm = _least_tensions(d, pk.with_tensions(list(warm)), require_payload, tension_min,
-                                   tension_max, options) or warm
+        if sequence is not None:
+            sequence.next(d, pk)
         depths.append(d)
     bounded = [d for d in depths if d.bounded]
     weakest = min(bounded, key=lambda d: (d.payload, d.depth)).depth if bounded else None
@@ -123,10 +127,136 @@ def deployment(problem: Problem, require_payload: float | None = None, tension_m
                       tension_max=tension_max, time_s=time.perf_counter() - start)
 
 
+WARM_ITERATIONS = 30      #: a warm start that needs more is dropped for a cold one
+
+
+class _TensionSequence:
+    """The least-total-tension program of one depth, built once for the full snake and
+    re-solved depth after depth, each from the previous depth's primal-dual solution.
+
+    The joint wrench is affine in the tensions (:func:`harp_nlp.studies.optimize.tension_basis`),
+    so the program's parameters are, per joint, the unit-tension wrenches, gravity's, the
+    load's and the socket axis. Joints beyond the depth get a wrench that holds at every load
+    (pure compression along the socket axis). The constraints are
+    :func:`.blocks.hold_constraints` at 0, 1/2 and 1 times the load, friction reduced by 1e-7,
+    as in ``optimize_tensions``; each depth's answer is certified by the closed form, and a
+    depth it does not certify is solved again by ``optimize_tensions`` (with its constraint
+    generation).
+    """
+
+    _instances: dict = {}
+
+    def __init__(self, robot, options: Options):
+        import casadi as ca
+
+        from . import blocks
+        from ..studies.optimize import CONSERVATIVE
+
+        self.robot, self.options = robot, options
+        n, K = robot.links, robot.tendons
+        self.width = 6 * K + 15
+        prog = blocks.Program()
+        t = prog.variable(K, lb=0.0, name="t")                     # T / S
+        P = prog.parameter(self.width, n, name="pieces")
+        F = prog.parameter(1, name="F")                              # load / S
+        F0 = sum(t[k] * P[3 * k:3 * k + 3, :] for k in range(K)) + P[6 * K:6 * K + 3, :]
+        M0 = sum(t[k] * P[3 * K + 3 * k:3 * K + 3 * k + 3, :] for k in range(K)) + P[6 * K + 3:6 * K + 6, :]
+        w = blocks.SymbolicWrench(F0, P[6 * K + 6:6 * K + 9, :], M0, P[6 * K + 9:6 * K + 12, :],
+                                  P[6 * K + 12:6 * K + 15, :])
+        self.hold = blocks.hold_constraints(prog, robot, None, None, None, F, force_scale=1.0,
+                                            conservative=CONSERVATIVE, wrench=w)
+        self.prog, self.t, self.P, self.F = prog, t, P, F
+        opts = {**options.ipopt(), "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_slack_bound_push": 1e-9,
+                "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.max_iter": WARM_ITERATIONS}
+        self.solver = ca.nlpsol("harp_deploy_tensions", "ipopt", prog.nlp(ca.sum1(t)), opts)
+        self._cold = None
+
+    @property
+    def cold(self):
+        """The same program started cold (the first depth, or after a failed warm start)."""
+        if self._cold is None:
+            import casadi as ca
+
+            self._cold = ca.nlpsol("harp_deploy_tensions_cold", "ipopt", self.prog.nlp(ca.sum1(self.t)),
+                                   self.options.ipopt())
+        return self._cold
+
+    @classmethod
+    def shared(cls, robot, options: Options) -> "_TensionSequence":
+        key = (robot, options)
+        if key not in cls._instances:
+            cls._instances[key] = cls(robot, options)
+        return cls._instances[key]
+
+    def start(self, problem: Problem, require: float, lo: float, hi: float | None) -> None:
+        self.require, self.lo, self.hi = require, lo, hi
+        T0 = np.clip(np.asarray(problem.tensions, float), lo, np.inf if hi is None else hi)
+        self.S = float(max(T0.sum(), (hi or 0.0) * self.robot.tendons, 1.0))
+        self.T, self.last = T0, None
+
+    def next(self, d: Depth, pk: Problem) -> None:
+        """Fill ``d`` with the least tensions of depth ``pk``."""
+        from . import blocks
+        from ..studies.optimize import tension_basis
+
+        n, K, k, S = self.robot.links, self.robot.tendons, pk.robot.links, self.S
+        basis = tension_basis(pk, np.atleast_2d(pk.load_direction))
+        pieces = np.zeros((self.width, n))
+        axis = np.tile([[1.0], [0.0], [0.0]], (1, n))
+        pieces[6 * K:6 * K + 3] = -axis                              # beyond the depth: compression
+        pieces[6 * K + 12:] = axis
+        ro = self.robot.contact_radius
+        pieces[:3 * K, :k] = basis["A_F"].transpose(0, 2, 1).reshape(3 * K, k)
+        pieces[3 * K:6 * K, :k] = basis["A_M"].transpose(0, 2, 1).reshape(3 * K, k)
+        pieces[6 * K:6 * K + 3, :k] = basis["G_F"].T / S
+        pieces[6 * K + 3:6 * K + 6, :k] = basis["G_M"].T / S
+        pieces[6 * K + 6:6 * K + 9, :k] = basis["F1"][0].T
+        pieces[6 * K + 9:6 * K + 12, :k] = basis["M1"][0].T
+        pieces[6 * K + 12:, :k] = basis["axis"].T
+        self.prog.set_value(self.P, pieces)
+        self.prog.set_value(self.F, self.require / S)
+        self.prog.set_bounds(self.t, self.lo / S, np.inf if self.hi is None else self.hi / S)
+        args = self.prog.bounds()
+        x0 = args["x0"]
+        # the least tension grows about like the load's lever arm, the depth: start from there
+        T0 = self.T if self.last is None else np.clip(self.T * k / (k - 1), self.lo,
+                                                      np.inf if self.hi is None else self.hi)
+        x0[:K] = T0 / S
+        F0 = np.einsum("k,kni->ni", T0 / S, basis["A_F"]) + basis["G_F"] / S
+        M0 = np.einsum("k,kni->ni", T0 / S, basis["A_M"]) + basis["G_M"] / S
+        for j, lam in enumerate(self.hold.fractions):
+            c = np.tile([[1.0], [0], [0], [0], [0], [0], [1.0], [0]], (1, n))   # the trivial contact
+            c[:, :k] = np.nan_to_num(blocks.contact_guess(F0, basis["F1"][0], M0, basis["M1"][0], basis["axis"],
+                                                          lam * self.require / S, 1.0, ro))
+            x0[K + 8 * n * j:K + 8 * n * (j + 1)] = c.ravel(order="F")
+        call = {key: args[key] for key in ("lbx", "ubx", "lbg", "ubg", "p")}
+        if self.last is not None:                                    # the previous depth's duals
+            sol = self.solver(x0=x0, lam_x0=self.last["lam_x"], lam_g0=self.last["lam_g"], **call)
+            stats = self.solver.stats()
+        if self.last is None or not stats["success"]:
+            sol = self.cold(x0=x0, **call)
+            stats = self.cold.stats()
+        d.solver_status = stats["return_status"]
+        T = np.clip(np.asarray(sol["x"]).ravel()[:K] * S, self.lo, np.inf if self.hi is None else self.hi)
+        check = solve(pk.with_tensions(T.tolist()), "closed-form", self.options) if stats["success"] else None
+        if check is not None and (not check.bounded or check.payload >= self.require * (1 - 1e-9)):
+            self.last = {key: np.asarray(v).ravel() for key, v in sol.items()}
+            self.T = T
+            d.tensions, d.total_tension = T.tolist(), float(T.sum())
+            d.certified_payload = check.payload if check.bounded else None
+            return
+        self.last = None                                             # not certified: the optimiser
+        T = _least_tensions(d, pk.with_tensions(self.T.tolist()), self.require, self.lo, self.hi, self.options)
+        if T is not None:
+            self.T = np.asarray(T)
+
+
 def _least_tensions(d: Depth, warm: Problem, require: float, lo: float, hi: float | None,
                     options: Options) -> list[float] | None:
-    """Fill ``d`` with the least total tension holding ``require`` (from ``warm``'s tensions);
-    returns the tensions, or None where the program finds none that the closed form certifies."""
+    """Fill ``d`` with the least total tension holding ``require`` (from ``warm``'s tensions)
+    by ``optimize_tensions`` (certified, with constraint generation); returns the tensions, or
+    None where it finds none that the closed form certifies."""
     from ..studies.optimize import optimize_tensions
 
     start = warm.with_tensions([min(max(t, lo), hi if hi is not None else t) for t in warm.tensions])
