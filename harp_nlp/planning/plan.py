@@ -27,7 +27,9 @@ reaches the target, within the joint limits and outside the obstacles):
 1. ``straight``: the least total bending that reaches the target;
 2. ``sag``: an S that first bends along the load, then back (the shape the paper's vertical S
    is, and the reason it holds 2.64 N against the straight snake's 1.87 N: at a joint bent
-   toward the load, the tendons' moment opposes the load's);
+   toward the load, the tendons' moment opposes the load's), tilted ``TILT`` = 15 deg out of
+   the load's plane: the better optima leave that plane, and from inside it, by symmetry,
+   IPOPT would not;
 3. ``arc``: a constant bend toward the target, in the plane of the base axis and the target
    (the other side of a lateral obstacle from ``sag``, when there is one).
 
@@ -217,8 +219,8 @@ class _Spec:
             obs.append(o)
         limit = robot.max_bend_deg if max_bend_deg is None else check.number(
             max_bend_deg, "max_bend_deg", positive=True)
-        limit = DEFAULT_MAX_BEND_DEG if limit is None else min(float(limit), DEFAULT_MAX_BEND_DEG)
-        if robot.max_bend_deg is not None:
+        limit = DEFAULT_MAX_BEND_DEG if limit is None else float(limit)
+        if robot.max_bend_deg is not None:                 # never beyond the robot's own limit
             limit = min(limit, robot.max_bend_deg)
         return cls(problem, target, axis, tolerance, require, lo, hi, free, obs, np.deg2rad(limit),
                    bool(deployable))
