@@ -474,13 +474,11 @@ class _Planner:
                 else spec.require
             q = _clip_bend(q, spec.max_bend)
             planned = _problem_at(problem, q, T)
-            check = solve(planned, "closed-form", self.options)
-            cert = B.HoldCertificate(load, check.payload if check.bounded else None,
-                                     check.weakest_link, check.binding)
+            cert = B.hold_certificate(planned, load, options=self.options)     # the closed form
             if cert.holds or cert.next_fraction is None:
                 break
             fractions = tuple(sorted(set(fractions) | {round(cert.next_fraction, 12)}))
-        out.update(self._report(spec, planned, check, q, T, load))
+        out.update(self._report(spec, planned, cert, q, T, load))
         out["deploys"] = _deploys(planned) if spec.deployable else None
         out["ok"] = (out["reached"] and out["clear"] and (spec.require is None or cert.holds)
                      and out["deploys"] is not False)
@@ -534,15 +532,15 @@ class _Planner:
         return out["tip_error"] <= spec.tolerance and (out["axis_error_deg"] is None
                                                         or out["axis_error_deg"] <= AXIS_TOLERANCE_DEG)
 
-    def _report(self, spec, planned, check, q, T, load) -> dict[str, Any]:
+    def _report(self, spec, planned, cert: B.HoldCertificate, q, T, load) -> dict[str, Any]:
         R, tip = _tip(self.robot, q, spec.problem.load_point)
         out = {"tip": tip}
         out["tip_error"], out["axis_error_deg"] = self._errors(spec, q)
         clearance = _clearance(self.robot, q, spec.obstacles)
         return {**out, "problem": planned, "reached": self._within(spec, out),
                 "clear": clearance is None or clearance >= 0, "clearance": clearance,
-                "payload": check.payload if check.bounded else None, "weakest_link": check.weakest_link,
-                "binding": check.binding, "total": float(np.sum(T)), "load": load}
+                "payload": cert.payload, "weakest_link": cert.weakest_link,
+                "binding": cert.binding, "total": float(np.sum(T)), "load": load}
 
 
 def _deploys(planned: Problem) -> bool:
