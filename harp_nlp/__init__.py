@@ -27,11 +27,14 @@ from .model.wrench import JointWrench, joint_wrenches
 
 __version__ = "0.1.0"
 
-#: Names imported on first access: name -> module (relative to this package)
+#: Names imported on first access: name -> module (relative to this package). The studies and
+#: the planning layer build CasADi programs, and ``import harp_nlp`` must not import casadi.
 _LAZY = {
     "TensionOptimum": ".studies.optimize", "optimize_tensions": ".studies.optimize",
     "Sensitivity": ".studies.sensitivity", "sensitivities": ".studies.sensitivity",
     "envelope": ".studies.envelope", "tension_sweep": ".studies.tension_sweep",
+    **{name: ".planning" for name in ("Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker",
+                                      "deployment", "hold_certificate", "hold_constraints", "plan_shape")},
 }
 
 __all__ = [
@@ -42,6 +45,8 @@ __all__ = [
     "TensionOptimum", "WarmStart",
     "contact_state", "envelope", "joint_wrenches", "load_problem", "optimize_tensions",
     "payload_batch", "sensitivities", "shapes", "solve", "solve_many", "solver", "tension_sweep",
+    "Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker", "deployment", "hold_certificate",
+    "hold_constraints", "plan_shape",
 ]
 
 
