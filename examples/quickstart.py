@@ -10,7 +10,7 @@ result = harp_nlp.solve(problem)                   # one IPOPT NLP per joint
 print(f"1. payload {result.payload:.3f} N, weakest link {result.weakest_link} ({result.binding})")
 
 # 2. The same robot, built in code: a 3 deg/joint arc bending sideways, 20 N per tendon.
-robot = harp_nlp.Robot()                           # MODEL.md §7 defaults
+robot = harp_nlp.Robot()                           # docs/model.md §7 defaults
 arc = harp_nlp.Problem(robot=robot, shape=shapes.arc(robot.links, bend_deg=3, direction_deg=90),
                        tensions=(20.0, 20.0, 20.0), load_direction=(0, 0, -1))
 print(f"2. side arc at 20 N: {harp_nlp.solve(arc).payload:.3f} N")

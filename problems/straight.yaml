@@ -1,7 +1,7 @@
 # The paper's straight configuration (Fig. 6a), equal tensions. The paper's experiments use
 # 5..35 N per tendon; 35 N is its largest, where it measured a payload of about 1.9 N.
 name: straight snake, equal tensions
-robot: {}                        # the paper's prototype, MODEL.md §7 (d, r_c, link mass assumed)
+robot: {}                        # the paper's prototype, docs/model.md §7 (d, r_c, link mass assumed)
 shape:
   straight: true
 tensions: [35, 35, 35]           # N

@@ -1,4 +1,4 @@
-"""A literal, loop-by-loop implementation of eqs. (1)-(11) (MODEL.md §2-3) for cross-checks.
+"""A literal, loop-by-loop implementation of eqs. (1)-(11) (docs/model.md §2-3) for cross-checks.
 
 Deliberately naive: 4x4 homogeneous transforms multiplied one joint at a time, every force
 and moment summed in a Python loop. It shares no code with harp_nlp's vectorised model.

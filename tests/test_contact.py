@@ -28,7 +28,7 @@ def test_closed_form_balances_random_wrenches():
 
 
 def test_closed_form_is_the_compressive_solution_of_norm_identities():
-    # F_N^2 + F_f^2 = |F|^2, M_t^2 + r_o^2 F_f^2 = |M|^2, F_N M_t = F.M (MODEL.md §4)
+    # F_N^2 + F_f^2 = |F|^2, M_t^2 + r_o^2 F_f^2 = |M|^2, F_N M_t = F.M (docs/model.md §4)
     rng = np.random.default_rng(6)
     F, M = rng.normal(size=(500, 3)) * 50, rng.normal(size=(500, 3)) * 0.2
     s = contact_state(F, M, RO)

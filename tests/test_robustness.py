@@ -206,7 +206,7 @@ def test_the_largest_allowed_problem_solves_in_seconds_within_400_mb(tmp_path):
     payloads, rss_kb = proc.stdout.rsplit(" ", 1)
     payloads = json.loads(payloads)
     assert payloads[0] > 0 and max(payloads) - min(payloads) < 1e-9 * payloads[0]
-    assert int(rss_kb) < 400 * 1024
+    assert int(rss_kb) < 400 * 1024, f"{int(rss_kb) >> 10} MB"
 
 
 def test_the_report_is_linear_in_the_joints(monkeypatch):

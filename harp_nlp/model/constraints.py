@@ -14,7 +14,7 @@ N_EQUALITIES, N_INEQUALITIES = 8, 4
 
 
 def contact_constraints(c, F, M, mu_f, mu_m, axis):
-    """The contact of MODEL.md §4 as NLP constraints, for contact variables c = [n, f_t, F_N, M_t]
+    """The contact of docs/model.md §4 as NLP constraints, for contact variables c = [n, f_t, F_N, M_t]
     (8) balancing the wrench (F, M), all in units where r_o = 1: 8 equalities (= 0) then
     4 inequalities (>= 0): Coulomb cone, torsion both ways, socket side."""
     n, ft, FN, Mt = c[0:3], c[3:6], c[6], c[7]

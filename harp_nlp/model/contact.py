@@ -1,4 +1,4 @@
-"""The contact model of a joint and its closed-form solution (MODEL.md §4, eqs. 12-16).
+"""The contact model of a joint and its closed-form solution (docs/model.md §4, eqs. 12-16).
 
 Link i-1 acts on the sub-chain i..n at one point c + r_o n of the contact sphere:
 
@@ -46,7 +46,7 @@ class ContactState:
 
 def contact_state(F: np.ndarray, M: np.ndarray, contact_radius: float,
                   axis: np.ndarray | None = None) -> ContactState:
-    """The unique compressive contact state that balances the wrench (F, M) (MODEL.md §4).
+    """The unique compressive contact state that balances the wrench (F, M) (docs/model.md §4).
 
     v = F_N^2 is the non-negative root of r_o^2 v^2 + (|M|^2 - r_o^2 |F|^2) v - (F.M)^2 = 0.
     F_f^2 = |F|^2 - v is computed as the small root of its own quadratic,
@@ -82,7 +82,7 @@ def contact_state(F: np.ndarray, M: np.ndarray, contact_radius: float,
 def normal_force_squared(FF: np.ndarray, MM: np.ndarray, FM: np.ndarray, contact_radius: float
                          ) -> tuple[np.ndarray, np.ndarray]:
     """v = F_N^2, the non-negative root of r_o^2 v^2 + (MM - r_o^2 FF) v - FM^2 = 0, without
-    cancellation, and the discriminant's root D (MODEL.md §4). FF = |F|^2, MM = |M|^2,
+    cancellation, and the discriminant's root D (docs/model.md §4). FF = |F|^2, MM = |M|^2,
     FM = F.M. Analytic (the branch is chosen on real parts), so complex steps differentiate it.
     """
     ro2 = contact_radius**2
@@ -133,7 +133,7 @@ class SlipMargins:
 
 
 def slip_margins(state: ContactState, robot: Robot, axis: np.ndarray) -> SlipMargins:
-    """The no-slip conditions of eqs. (14)-(16) and the lift-off condition (MODEL.md §4)."""
+    """The no-slip conditions of eqs. (14)-(16) and the lift-off condition (docs/model.md §4)."""
     mu_f, r_c = robot.friction, robot.ring_radius
     return SlipMargins(
         force=mu_f * state.normal_force - state.friction_force,

@@ -1,4 +1,4 @@
-"""Forward kinematics, eqs. (1)-(5) (MODEL.md §2), vectorised over any leading batch axes.
+"""Forward kinematics, eqs. (1)-(5) (docs/model.md §2), vectorised over any leading batch axes.
 
 Every operation is analytic, so complex angles give complex-step derivatives.
 

@@ -1,7 +1,7 @@
 """A payload problem: robot, shape, tensions, load and gravity; its YAML schema and checks.
 
 One scenario per file (README "Problem files"). Every ``robot`` key is optional and defaults
-to MODEL.md §7; ``shape`` and ``tensions`` are required; ``load`` defaults to a hanging load
+to docs/model.md §7; ``shape`` and ``tensions`` are required; ``load`` defaults to a hanging load
 at the distal link's origin, ``gravity`` to [0, 0, -9.81]. SI units unless a key says
 ``_deg``. A problem round-trips: ``load_problem(p.save(path))`` equals ``p``.
 """
@@ -78,7 +78,7 @@ class Problem:
         set_("name", check.text(self.name, "name"))
 
     def wrenches(self) -> JointWrench:
-        """F0, F1, M0, M1 of every joint (MODEL.md §3)."""
+        """F0, F1, M0, M1 of every joint (docs/model.md §3)."""
         return joint_wrenches(self.robot, self.shape.phi, self.shape.theta, self.tensions,
                               self.load_direction, self.gravity, self.load_point)
 

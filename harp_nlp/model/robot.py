@@ -1,6 +1,6 @@
-"""Robot geometry and its defaults: the paper's prototype (MODEL.md §7).
+"""Robot geometry and its defaults: the paper's prototype (docs/model.md §7).
 
-Values the paper does not give are marked *assumed* (MODEL.md §7): ``channel_length``,
+Values the paper does not give are marked *assumed* (docs/model.md §7): ``channel_length``,
 ``ring_radius``, ``link_mass`` and, by consequence, ``com``.
 """
 from __future__ import annotations
@@ -25,7 +25,7 @@ class Robot:
     All lengths in m, masses in kg, angles of the tendon pattern in degrees (the only
     degree-valued field, hence the ``_deg`` suffix). ``com`` is each link's centre of mass in
     its own body frame; ``None`` means ``[-L/2, 0, 0]``, halfway between the link's two
-    rotation centres (MODEL.md §3). ``max_bend_deg`` is the joint limit: a bend beyond it
+    rotation centres (docs/model.md §3). ``max_bend_deg`` is the joint limit: a bend beyond it
     would take the contact off the spherical cap of a real link, so problems whose shape
     exceeds it are refused (default: no limit, the model's hemisphere).
     """

@@ -1,7 +1,7 @@
 """Random problems for tests, examples and benchmarks: seeded, so every run sees the same.
 
 A *feasible* scenario is one whose snake holds its shape unloaded: every joint passes the
-closed-form no-slip test at F = 0 (MODEL.md §4). Infeasible draws are redrawn.
+closed-form no-slip test at F = 0 (docs/model.md §4). Infeasible draws are redrawn.
 """
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ def random_problem(rng: np.random.Generator, links: int = 20, max_bend_deg: floa
                    tendons: int | None = None) -> Problem:
     """One random scenario: robot near the prototype, 3 or 4 tendons, any gravity and load.
 
-    Lengths vary about MODEL.md §7 by up to a factor ~2, mu_f in [0.2, 1], tensions in
+    Lengths vary about docs/model.md §7 by up to a factor ~2, mu_f in [0.2, 1], tensions in
     [5, 40] N, per-joint bends up to ``max_bend_deg`` in any direction, the load point within
     5 mm of the distal origin.
     """

@@ -1,7 +1,7 @@
 """Joint-angle generators: the shape of the snake as (phi_i, theta_i), i = 1..n (eq. 4).
 
 ``phi`` is the bending angle and ``theta`` the bending-direction angle of joint i
-(MODEL.md §2). A :class:`Shape` keeps the problem-file form it was made from (``spec``),
+(docs/model.md §2). A :class:`Shape` keeps the problem-file form it was made from (``spec``),
 so a problem round-trips to and from YAML.
 """
 from __future__ import annotations

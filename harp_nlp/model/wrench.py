@@ -1,4 +1,4 @@
-"""The wrench on the distal sub-chain at each joint, eqs. (6)-(11) corrected (MODEL.md §3).
+"""The wrench on the distal sub-chain at each joint, eqs. (6)-(11) corrected (docs/model.md §3).
 
 Cutting the snake at joint i and keeping links i..n as one free body, the wrench about the
 rotation centre c = O_{i-1} is affine in the load magnitude F:
@@ -32,7 +32,7 @@ class JointWrench:
 
     ``frame`` is the world rotation of link i-1, (..., n, 3, 3): the frame the paper's
     contact angles alpha, beta, gamma are read in (eq. 12), and whose x-axis is the axis of
-    joint i's socket (the lift-off test, MODEL.md §4).
+    joint i's socket (the lift-off test, docs/model.md §4).
     """
 
     F0: np.ndarray
@@ -116,7 +116,7 @@ class JointWrench:
 def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
                    direction: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                    load_point: np.ndarray = (0.0, 0.0, 0.0)) -> JointWrench:
-    """The affine joint wrenches of MODEL.md §3, vectorised over leading batch axes.
+    """The affine joint wrenches of docs/model.md §3, vectorised over leading batch axes.
 
     Analytic in every input: complex inputs give complex-step derivatives. ``robot`` is a
     :class:`Robot`, or a :class:`~harp_nlp.model.batch.RobotBatch` whose arrays run over the

@@ -1,4 +1,4 @@
-"""Reference payload: bisection on the closed-form slip margins (MODEL.md §4-5).
+"""Reference payload: bisection on the closed-form slip margins (docs/model.md §4-5).
 
 Independent of the NLP: it scans the load on a geometric grid from 0 to the load cap for the
 first load at which the closed-form contact state (:func:`contact_state`) slips, then bisects

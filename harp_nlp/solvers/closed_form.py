@@ -1,4 +1,4 @@
-"""Exact payload from the closed-form contact solution (MODEL.md §4 "Closed form", §5).
+"""Exact payload from the closed-form contact solution (docs/model.md §4.4, §5, §6.2).
 
 Scale-free units: forces in units of the joint's wrench scale f_s (its unloaded wrench,
 :meth:`JointWrench.scale`), moments in units of f_s r_o, and the load as t = F / f_L with

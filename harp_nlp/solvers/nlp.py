@@ -1,6 +1,6 @@
-"""Payload of every joint as a nonlinear program, solved by IPOPT through CasADi (MODEL.md §6.1).
+"""Payload of every joint as a nonlinear program, solved by IPOPT through CasADi (docs/model.md §6.1).
 
-For joint i, with the affine wrench F_i = F0 + F F1, M_i = M0 + F M1 (MODEL.md §3):
+For joint i, with the affine wrench F_i = F0 + F F1, M_i = M0 + F M1 (docs/model.md §3):
 
     maximise  F
     over      n, f_t in R^3,  F_N, M_t, F
@@ -12,7 +12,7 @@ For joint i, with the affine wrench F_i = F0 + F F1, M_i = M0 + F M1 (MODEL.md �
               n . x_{i-1} >= 0                           contact on the socket side (lift-off)
               F_N >= 0,  0 <= F <= load_cap * f_s
 
-The variables are singularity free (no angle chart; MODEL.md §4) and scaled: forces by the
+The variables are singularity free (no angle chart; docs/model.md §4) and scaled: forces by the
 joint's wrench scale f_s, lengths by r_o. The contact equations are positively homogeneous in
 (wrench, contact forces), so dividing everything by f_s + lambda F turns the wrench into the
 convex combination (1 - s) W0/f_s + s W1/lambda of the unloaded and the unit-load wrench, with
@@ -34,7 +34,7 @@ maximum is every joint's maximum. It is built once per number of stacked joints,
 wrenches, mu_f, mu_m and the socket axes as its parameter vector, and re-solved for every shape
 and tension. For the same reason :meth:`PayloadNLP.solve_many` stacks the joints of many snakes,
 :data:`STACK` per call. The initial guess is the closed-form contact state at F = 0
-(MODEL.md §4), fixed and deterministic; there are no restarts. A caller's :class:`WarmStart`
+(docs/model.md §4), fixed and deterministic; there are no restarts. A caller's :class:`WarmStart`
 starts instead from that caller's previous solution (primal and dual), for a sequence of nearby
 problems. If a stacked solve fails, each joint is solved alone so that the failure is reported
 where it is. casadi is imported when the first program is built, not with this module.
@@ -43,7 +43,7 @@ A joint that slips already at F = 0 has payload 0 and is not handed to IPOPT. No
 whose unloaded wrench vanishes (no tension, no weight): its contact problem is homogeneous in
 F, so it holds every load or none, as the closed-form contact state of the unit-load wrench
 says (payload 0, or unbounded). The program
-maximises F over the feasible loads; the payload is defined by the first slip (MODEL.md §5).
+maximises F over the feasible loads; the payload is defined by the first slip (docs/model.md §5).
 The two agree when the feasible loads form one interval [0, F*], which the tests check
 against an independent bisection on every shipped and on random problems.
 """

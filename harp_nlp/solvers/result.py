@@ -1,4 +1,4 @@
-"""Results of a payload solve: per-link records and the snake's summary (MODEL.md §5)."""
+"""Results of a payload solve: per-link records and the snake's summary (docs/model.md §5)."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""The paper's incremental sweep, faithfully, as the benchmark baseline (MODEL.md §6.3).
+"""The paper's incremental sweep, faithfully, as the benchmark baseline (docs/model.md §6.3).
 
 Per joint: F = 0, h, 2h, ... (h = 0.05 N); at each step solve the six equilibrium equations
 (10)-(11) with the contact of eqs. (12)-(15) for z = (F_N, F_f, alpha, beta, gamma, M_t) by
@@ -6,7 +6,7 @@ Levenberg-Marquardt (scipy's ``least_squares(method="lm")``, MINPACK, the counte
 MATLAB's ``fsolve`` LM), in link i-1's frame, where the paper writes the normal. The first
 guess is the previous step's solution; if LM does not converge with F_N > 0, it restarts from
 random guesses (seeded) as the paper did. The payload is the last step before F_f <= mu_f F_N,
-|M_t| <= mu_m F_N or the socket-side condition (alpha > 0, MODEL.md §4) fails.
+|M_t| <= mu_m F_N or the socket-side condition (alpha > 0, docs/model.md §4) fails.
 
 It is slow by design: it is what the NLP and the closed form are measured against. It is exact
 only to its step: the true payload lies in [payload, payload + h) up to LM's tolerance.

@@ -1,6 +1,6 @@
 """Optimal tendon tensions, one CasADi/IPOPT program each (the paper's future work, §IV).
 
-The joint wrench is affine in the tensions (MODEL.md §3): F0_i(T) = sum_k T_k A_ik + G_i, and
+The joint wrench is affine in the tensions (docs/model.md §3): F0_i(T) = sum_k T_k A_ik + G_i, and
 likewise M0_i. So one NLP holds every joint of the snake, for every load direction, with the
 tensions as variables:
 
@@ -12,7 +12,7 @@ tensions as variables:
 
 Each joint's contact is the constraint set of :func:`nlp.contact_constraints`, imposed at loads
 lambda F for sample fractions lambda (initially 0, 1/2, 1: the snake must also hold its shape
-unloaded, MODEL.md §5). The payload is the *first* slip, and holding at samples does not
+unloaded, docs/model.md §5). The payload is the *first* slip, and holding at samples does not
 imply holding in between, so every answer is *certified*: the closed form computes the payload
 at the optimal tensions in every direction. Where it falls short of the program's load, the
 load just past that first slip is added as a sample and the program solved again (constraint

@@ -1,7 +1,7 @@
 """Payload sensitivities for planners: d payload / d (T_k, mu_f, phi_i, theta_i) at the weakest link.
 
 The payload F* of a joint depends on the parameters only through that joint's wrench pieces
-W = (F0, F1, M0, M1, x_{i-1}) (MODEL.md §3) and on mu_f (and mu_m = mu_f r_c). So
+W = (F0, F1, M0, M1, x_{i-1}) (docs/model.md §3) and on mu_f (and mu_m = mu_f r_c). So
 
     dF*/d(theta) = dW/d(theta) . dF*/dW,
 
@@ -11,7 +11,7 @@ and dF*/dW from one of two independent routes:
 - ``method="nlp"``: the NLP's parametric sensitivity (CasADi's ``lam_p``, minus the derivative
   of the optimal objective with respect to the parameter vector), by the envelope theorem;
 - ``method="closed-form"``: implicit differentiation of the binding margin g(F, W) = 0 of
-  MODEL.md §4 (the force quartic, the torsion quadratic, the rim condition, or the zero-force
+  docs/model.md §4 (the force quartic, the torsion quadratic, the rim condition, or the zero-force
   point), dF* = -dg/dW / dg/dF, with complex-step partial derivatives.
 
 The derivative is that of the weakest link's payload, which is the snake's payload wherever
@@ -104,7 +104,7 @@ def _pieces(w: JointWrench, joint: int) -> np.ndarray:
 
 def margin(load: Any, W: np.ndarray, mu_f: Any, mu_m: Any, contact_radius: float,
            binding: str, lifted: bool = False) -> np.ndarray:
-    """The binding margin g(F, W) of MODEL.md §4 in SI units, analytic (complex-safe).
+    """The binding margin g(F, W) of docs/model.md §4 in SI units, analytic (complex-safe).
 
     FORCE_SLIP: mu^2 r_o^2 FF^2 - (1 + mu^2) MM FF + (1 + mu^2)^2 FM^2;
     TORSION_SLIP: r_o^2 FF - MM + (mu_m - r_o^2 / mu_m) |FM|;
