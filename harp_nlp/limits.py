@@ -23,3 +23,12 @@ MAX_DIRECTIONS = 200_000
 MAX_MEASUREMENTS = 10_000
 #: Levels of one tension sweep (each is one solve).
 MAX_LEVELS = 10_000
+#: Monte Carlo samples of one payload distribution (and samples x links <= MAX_BATCH_JOINTS):
+#: 10^6 samples of a 20-link snake take about a minute and 0.4 GB at most.
+MAX_SAMPLES = 1_000_000
+#: Uncertain inputs of one guaranteed payload (the box's dimensions; a 20-link snake's joint
+#: angles are 40): each optimisation step evaluates 2 x dimensions + 1 problems.
+MAX_BOX_DIMENSIONS = 200
+#: Scenarios of one design study (grid product or random draws), checked before anything is
+#: allocated; a study streams chunk by chunk, so memory does not grow with it.
+MAX_STUDY_SCENARIOS = 100_000_000

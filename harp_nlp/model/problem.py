@@ -21,9 +21,10 @@ from ..errors import ProblemError
 from .reader import load_yaml, read_text
 from .robot import Robot
 from .shapes import Shape
+from .uncertainty import Uncertainty
 from .wrench import JointWrench, joint_wrenches
 
-TOP_KEYS = ("name", "robot", "shape", "tensions", "load", "gravity")
+TOP_KEYS = ("name", "robot", "shape", "tensions", "load", "gravity", "uncertainty")
 LOAD_KEYS = ("direction", "point")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 DEFAULT_DIRECTION = (0.0, 0.0, -1.0)
@@ -34,7 +35,8 @@ class Problem:
     """One scenario. ``shape`` defaults to straight; ``tensions`` (N) to 20 N per tendon.
 
     ``load_direction`` (world frame) is normalised; ``load_point`` is in the distal link's
-    frame (m); ``gravity`` in m/s^2.
+    frame (m); ``gravity`` in m/s^2. ``uncertainty`` (optional) says which parameters are
+    uncertain, for :func:`harp_nlp.payload_distribution` and :func:`harp_nlp.guaranteed_payload`.
     """
 
     robot: Robot = field(default_factory=Robot)
@@ -44,6 +46,7 @@ class Problem:
     load_point: tuple[float, float, float] = (0.0, 0.0, 0.0)
     gravity: tuple[float, float, float] = DEFAULT_GRAVITY
     name: str = ""
+    uncertainty: Uncertainty | None = None
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -76,6 +79,10 @@ class Problem:
         set_("load_point", check.numbers(self.load_point, "load.point", length=3))
         set_("gravity", check.numbers(self.gravity, "gravity", length=3))
         set_("name", check.text(self.name, "name"))
+        if self.uncertainty is not None:
+            if not isinstance(self.uncertainty, Uncertainty):
+                raise ProblemError("expected an Uncertainty", key="uncertainty")
+            self.uncertainty.check(self.tensions)
 
     def wrenches(self) -> JointWrench:
         """F0, F1, M0, M1 of every joint (MODEL.md §3)."""
@@ -90,7 +97,7 @@ class Problem:
 
     # -- files ----------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        return {
+        out = {
             "name": self.name,
             "robot": self.robot.to_dict(),
             "shape": self.shape.to_dict(),
@@ -98,6 +105,9 @@ class Problem:
             "load": {"direction": list(self.load_direction), "point": list(self.load_point)},
             "gravity": list(self.gravity),
         }
+        if self.uncertainty is not None:
+            out["uncertainty"] = self.uncertainty.to_dict()
+        return out
 
     @classmethod
     def from_dict(cls, data: Any) -> "Problem":
@@ -113,7 +123,8 @@ class Problem:
                    load_direction=load.get("direction", DEFAULT_DIRECTION),
                    load_point=load.get("point", (0.0, 0.0, 0.0)),
                    gravity=data.get("gravity", DEFAULT_GRAVITY),
-                   name=data.get("name", ""))
+                   name=data.get("name", ""),
+                   uncertainty=Uncertainty.from_dict(data["uncertainty"]) if "uncertainty" in data else None)
 
     def save(self, path: str | os.PathLike) -> Path:
         path = Path(path)

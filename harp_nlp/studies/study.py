@@ -1,0 +1,425 @@
+"""Running a design study in chunks: in this process, on a local Dask cluster, or on any Dask
+cluster (README "Design studies").
+
+- The scenarios are cut into chunks sized for about :data:`TARGET_SECONDS` of work each
+  (timed on a pilot batch, or ``chunk=``), so a task is long against Dask's per-task cost.
+- Each chunk is written as it completes, atomically, to ``OUT.parts/chunk-NNNNNN.EXT``, and
+  ``OUT.study.json`` records the study's digest and the chunk size. A rerun of the same study
+  skips the chunks on disk: a stopped run, or a worker that died, loses nothing finished.
+- When every chunk is there, they are joined in scenario order into ``OUT`` (Parquet by
+  pyarrow, or CSV, by its extension) and the parts are removed. The rows are the same however
+  the chunks were computed (scenario ``i`` is a pure function of the study and ``i``).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import __version__
+from ..errors import MissingDependencyError, ProblemError, SolverError
+from ..limits import MAX_BATCH_JOINTS
+from .design import Study, compute_chunk, load_study
+
+#: Seconds of work per chunk that the automatic chunk size aims at (tasks of >= ~100 ms even
+#: when the pilot's estimate is off by a few times).
+TARGET_SECONDS = 0.5
+#: Scenarios of the pilot batch that times one scenario.
+PILOT = 512
+FORMATS = (".parquet", ".csv")
+
+
+@dataclass
+class StudyRun:
+    """What :func:`run_study` did. ``columns`` holds the rows when no ``out`` was given."""
+
+    scenarios: int
+    chunk: int
+    chunks: int
+    computed: int                 #: chunks computed in this run
+    skipped: int                  #: chunks found finished on disk
+    seconds: float
+    out: str | None = None
+    workers: int | None = None
+    columns: dict[str, Any] | None = field(default=None, repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {k: v for k, v in vars(self).items() if k != "columns"}
+
+
+def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = None, *,
+              workers: int | None = None, scheduler: str | None = None, client: Any = None,
+              chunk: int | None = None, progress: bool = False, fresh: bool = False,
+              on_chunk: Callable[[int, int, int], None] | None = None) -> StudyRun:
+    """Run a study (a :class:`Study` or a study file) and write its rows to ``out``.
+
+    ``out``: a ``.parquet`` (needs pyarrow) or ``.csv`` file; None keeps the rows in memory
+    (``StudyRun.columns``, no checkpoints). Where it runs: ``client`` (a
+    ``distributed.Client``), else ``scheduler`` (the address of a running Dask scheduler),
+    else ``workers`` (a ``LocalCluster`` of that many single-threaded worker processes), else
+    this process. ``chunk``: scenarios per task (default: timed for about 0.5 s each).
+    ``fresh``: discard the chunks of an earlier run. ``on_chunk(index, done, total)`` is
+    called after each chunk is written; ``progress`` shows a tqdm bar on stderr.
+    """
+    start_time = time.perf_counter()
+    if not isinstance(study, Study):
+        study = load_study(study)
+    S = study.scenarios
+    fmt = _format(out) if out is not None else None
+    store = _Store(Path(out), fmt, study) if out is not None else None
+    if store is not None and fresh:
+        store.clear()
+    if store is not None and (m := store.finished()) is not None:       # nothing left to do
+        return StudyRun(scenarios=S, chunk=m["chunk"], chunks=m["chunks"], computed=0, skipped=m["chunks"],
+                        seconds=time.perf_counter() - start_time, out=str(out))
+    saved = store.saved_chunk() if store is not None else None
+    if chunk is not None and saved is not None and chunk != saved:
+        raise ProblemError(f"{store.parts} holds chunks of {saved} scenarios from an earlier run of this "
+                           f"study: rerun with --chunk {saved}, or --fresh to start again", key="--chunk")
+    size = saved or chunk or auto_chunk(study)
+    size = max(1, min(size, S, MAX_BATCH_JOINTS // study.problem.robot.links))
+    C = -(-S // size)
+    if store is not None:
+        store.begin(size, C)
+        done = store.done(C)
+    else:
+        done = set()
+    todo = [i for i in range(C) if i not in done]
+    memory: dict[int, dict[str, Any]] = {}
+    bar = _bar(progress, S, sum(_rows(i, size, S) for i in done))
+    finished = [len(done)]
+
+    def finish(index: int, rows: dict[str, Any]) -> None:
+        if store is not None:
+            store.write(index, rows)
+        else:
+            memory[index] = rows
+        finished[0] += 1
+        bar.update(_rows(index, size, S))
+        if on_chunk is not None:
+            on_chunk(index, finished[0], C)
+
+    n_workers = None
+    try:
+        if todo and (client is not None or scheduler is not None or workers is not None):
+            with _dask(client, scheduler, workers) as c:
+                n_workers = len(c.scheduler_info().get("workers", {}))
+                _on_cluster(c, study, todo, size, finish)
+        else:
+            for i in todo:
+                finish(i, compute_chunk(study, i, size))
+    finally:
+        bar.close()
+    columns = None
+    if store is not None:
+        store.join(C)
+    else:
+        columns = _concat([memory[i] for i in range(C)], study)
+    return StudyRun(scenarios=S, chunk=size, chunks=C, computed=len(todo), skipped=len(done),
+                    seconds=time.perf_counter() - start_time, out=None if out is None else str(out),
+                    workers=n_workers, columns=columns)
+
+
+def auto_chunk(study: Study, target: float = TARGET_SECONDS,
+               timer: Callable[[], float] = time.perf_counter) -> int:
+    """Scenarios per chunk for about ``target`` seconds of work, from a timed pilot batch of
+    the study's first scenarios (whose rows are not kept)."""
+    n = min(PILOT, study.scenarios)
+    compute_chunk(study, 0, min(8, n))                    # imports and caches warm
+    t0 = timer()
+    compute_chunk(study, 0, n)
+    per = max(timer() - t0, 1e-9) / n
+    return chunk_size(per, target)
+
+
+def chunk_size(seconds_per_scenario: float, target: float = TARGET_SECONDS) -> int:
+    """Scenarios that take ``target`` seconds at ``seconds_per_scenario``."""
+    return max(1, int(np.ceil(target / seconds_per_scenario)))
+
+
+def _rows(index: int, size: int, S: int) -> int:
+    return min(size, S - index * size)
+
+
+def _format(out: str | os.PathLike) -> str:
+    ext = Path(out).suffix.lower()
+    if ext not in FORMATS:
+        raise ProblemError(f"expected a file ending in {' or '.join(FORMATS)}, got {str(out)!r}", key="out")
+    if ext == ".parquet":
+        _pyarrow()
+    return ext
+
+
+def _pyarrow():
+    try:
+        import pyarrow
+        import pyarrow.parquet  # noqa: F401
+    except ImportError:
+        raise MissingDependencyError("Parquet output needs pyarrow: pip install 'harp-nlp[parquet]' "
+                                     "(or write .csv)") from None
+    return pyarrow
+
+
+def _bar(enabled: bool, total: int, initial: int):
+    try:
+        from tqdm import tqdm
+    except ImportError:                                    # pragma: no cover - tqdm is a dependency
+        enabled = False
+    if not enabled:
+        class _Null:
+            def update(self, n: int) -> None: ...
+            def close(self) -> None: ...
+        return _Null()
+    return tqdm(total=total, initial=initial, unit="scenario", unit_scale=True, file=sys.stderr,
+                desc="study", smoothing=0.1)
+
+
+# -- Dask ------------------------------------------------------------------------------------
+class _dask:
+    """The client to run on: the caller's, one connected to ``scheduler``, or a new
+    LocalCluster of ``workers`` single-threaded processes (closed afterwards)."""
+
+    def __init__(self, client: Any, scheduler: str | None, workers: int | None):
+        self.given, self.scheduler, self.workers = client, scheduler, workers
+        self.made: list[Any] = []
+
+    def __enter__(self):
+        if self.given is not None:
+            return self.given
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise MissingDependencyError("--workers and --scheduler need Dask: pip install "
+                                         "'harp-nlp[cluster]'") from None
+        if self.scheduler is not None:
+            try:
+                c = Client(self.scheduler, timeout="20s")
+            except (OSError, TimeoutError, ValueError) as e:
+                raise SolverError(f"cannot reach the Dask scheduler at {self.scheduler}: "
+                                  f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}") from None
+            self.made.append(c)
+            return c
+        cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        self.made.append(cluster)
+        c = Client(cluster)
+        self.made.append(c)
+        return c
+
+    def __exit__(self, *exc) -> None:
+        for thing in reversed(self.made):
+            thing.close()
+
+
+def _on_cluster(client: Any, study: Study, todo: list[int], size: int,
+                finish: Callable[[int, dict[str, Any]], None]) -> None:
+    """Submit every chunk still to do and write each as it completes (any order)."""
+    from distributed import as_completed
+
+    tag = study.digest[:12]
+    futures = {client.submit(compute_chunk, study, i, size, key=f"harp-study-{tag}-{size}-{i}",
+                             pure=False): i for i in todo}
+    try:
+        for fut in as_completed(futures):
+            i = futures[fut]
+            try:
+                rows = fut.result()
+            except Exception as e:
+                if isinstance(e, (ProblemError, SolverError)):
+                    raise
+                raise SolverError(f"chunk {i} failed on the cluster ({type(e).__name__}: "
+                                  f"{str(e).splitlines()[0] if str(e) else ''}); rerun to resume") from None
+            finish(i, rows)
+            fut.release()
+    finally:
+        client.cancel(list(futures))
+
+
+# -- files ----------------------------------------------------------------------------------
+class _Store:
+    """The output file, its manifest ``OUT.study.json`` and the chunks ``OUT.parts/``."""
+
+    def __init__(self, out: Path, fmt: str, study: Study):
+        self.out, self.fmt, self.study = out, fmt, study
+        self.parts = Path(str(out) + ".parts")
+        self.manifest = Path(str(out) + ".study.json")
+
+    def _read_manifest(self) -> dict[str, Any] | None:
+        if not self.manifest.is_file() or not self.parts.is_dir():
+            return None
+        try:
+            m = json.loads(self.manifest.read_text())
+        except (OSError, ValueError):
+            return None
+        if m.get("digest") != self.study.digest:
+            raise ProblemError(f"{self.parts} holds chunks of another study (or another version of "
+                               f"this one): rerun with --fresh to discard them, or choose another --out",
+                               key="--out")
+        return m
+
+    def finished(self) -> dict[str, Any] | None:
+        """The manifest of a complete run of this study whose output is there, else None."""
+        try:
+            m = json.loads(self.manifest.read_text())
+        except (OSError, ValueError):
+            return None
+        ok = m.get("complete") and m.get("digest") == self.study.digest and self.out.is_file()
+        return m if ok and not self.parts.is_dir() else None
+
+    def saved_chunk(self) -> int | None:
+        m = self._read_manifest()
+        return int(m["chunk"]) if m else None
+
+    def clear(self) -> None:
+        shutil.rmtree(self.parts, ignore_errors=True)
+        self.manifest.unlink(missing_ok=True)
+
+    def begin(self, chunk: int, chunks: int) -> None:
+        self.parts.mkdir(exist_ok=True)
+        self._write_manifest(chunk, chunks, complete=False)
+        self.chunk = chunk
+
+    def _write_manifest(self, chunk: int, chunks: int, complete: bool) -> None:
+        m = {"study": self.study.file, "name": self.study.name, "digest": self.study.digest,
+             "scenarios": self.study.scenarios, "chunk": chunk, "chunks": chunks,
+             "columns": list(self.study.columns), "complete": complete, "harp_nlp": __version__,
+             "definition": self.study.to_dict()}
+        _atomic_text(self.manifest, json.dumps(m, indent=1))
+
+    def path(self, index: int) -> Path:
+        return self.parts / f"chunk-{index:06d}{self.fmt}"
+
+    def done(self, chunks: int) -> set[int]:
+        return {i for i in range(chunks) if self.path(i).is_file()}
+
+    def write(self, index: int, rows: dict[str, Any]) -> None:
+        tmp = self.path(index).with_suffix(".tmp")
+        if self.fmt == ".parquet":
+            import pyarrow.parquet as pq
+            pq.write_table(_table(rows, self.study), tmp)
+        else:
+            with open(tmp, "w", newline="") as f:
+                _csv_rows(csv.writer(f), rows, self.study)
+        os.replace(tmp, self.path(index))
+
+    def join(self, chunks: int) -> None:
+        """Join the chunks in order into OUT (atomically) and remove them."""
+        tmp = self.out.with_name(self.out.name + ".tmp")
+        if self.fmt == ".parquet":
+            import pyarrow.parquet as pq
+            writer = None
+            try:
+                for i in range(chunks):
+                    t = pq.read_table(self.path(i))
+                    if writer is None:
+                        meta = {b"harp_nlp.study": json.dumps({"digest": self.study.digest,
+                                                               "definition": self.study.to_dict()}).encode()}
+                        writer = pq.ParquetWriter(tmp, t.schema.with_metadata(meta))
+                    writer.write_table(t.replace_schema_metadata(writer.schema.metadata))
+            finally:
+                if writer is not None:
+                    writer.close()
+        else:
+            with open(tmp, "w", newline="") as f:
+                csv.writer(f).writerow(self.study.columns)
+                for i in range(chunks):
+                    with open(self.path(i), newline="") as part:
+                        shutil.copyfileobj(part, f)
+        os.replace(tmp, self.out)
+        self._write_manifest(self.chunk, chunks, complete=True)
+        shutil.rmtree(self.parts, ignore_errors=True)
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _table(rows: dict[str, Any], study: Study):
+    pa = _pyarrow()
+    arrays = {}
+    for a in study.axes:
+        v = rows[a.key]
+        if a.kind == "shape":
+            arrays[a.key] = pa.array([_shape_label(s) for s in v], pa.string())
+        elif a.kind == "vector":
+            arrays[a.key] = pa.FixedSizeListArray.from_arrays(pa.array(np.ravel(v), pa.float64()), 3)
+        else:
+            arrays[a.key] = pa.array(v)
+    arrays["payload"] = pa.array(rows["payload"], pa.float64())
+    arrays["weakest_link"] = pa.array(rows["weakest_link"], pa.int64())
+    arrays["binding"] = pa.array(rows["binding"].tolist(), pa.string())
+    return pa.table(arrays)
+
+
+def _csv_rows(w: Any, rows: dict[str, Any], study: Study) -> None:
+    cols = []
+    for a in study.axes:
+        v = rows[a.key]
+        if a.kind == "shape":
+            cols.append([_shape_label(s) for s in v])
+        elif a.kind == "vector":
+            cols.append([json.dumps(list(map(float, x))) for x in v])
+        else:
+            cols.append(np.asarray(v).tolist())
+    cols += [rows["payload"].tolist(), rows["weakest_link"].tolist(), rows["binding"].tolist()]
+    w.writerows(zip(*cols))
+
+
+def _shape_label(spec: dict[str, Any]) -> str:
+    """A shape spec as one line of JSON (the problem file's form), e.g. {"arc": {"bend_deg": 3}}."""
+    return json.dumps(spec, sort_keys=True)
+
+
+def _concat(parts: list[dict[str, Any]], study: Study) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k in study.columns:
+        vals = [p[k] for p in parts]
+        out[k] = sum(vals, []) if isinstance(vals[0], list) else np.concatenate(vals)
+    return out
+
+
+def read_results(path: str | os.PathLike) -> dict[str, Any]:
+    """A study's rows as columns: numpy arrays (vectors (N, 3); shapes and bindings as text).
+    Parquet needs pyarrow; CSV is read with the study's column kinds (from its manifest)."""
+    path = Path(path)
+    if path.suffix.lower() == ".parquet":
+        import pyarrow.parquet as pq
+        _pyarrow()
+        t = pq.read_table(path)
+        out = {}
+        for name in t.column_names:
+            col = t.column(name).combine_chunks()
+            if hasattr(col, "flatten") and str(col.type).startswith("fixed_size_list"):
+                out[name] = col.flatten().to_numpy().reshape(-1, 3)
+            else:
+                out[name] = np.asarray(col.to_pylist()) if str(col.type) == "string" else col.to_numpy()
+        return out
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        data = list(zip(*reader)) or [()] * len(header)
+    out = {}
+    for name, col in zip(header, data):
+        if name in ("binding",):
+            out[name] = np.asarray(col, dtype=str)
+        elif name == "weakest_link" or name.endswith(".split"):
+            out[name] = np.asarray(col, dtype=np.int64)
+        elif col and col[0].startswith("["):
+            out[name] = np.asarray([json.loads(x) for x in col], dtype=float)
+        elif col and col[0].startswith("{"):
+            out[name] = np.asarray(col, dtype=str)
+        else:
+            out[name] = np.asarray(col, dtype=float)
+    return out
+
