@@ -24,6 +24,13 @@ from .model.wrench import JointWrench, joint_wrenches
 
 __version__ = "0.1.0"
 
+#: Names imported on first access (PEP 562), so that ``import harp_nlp`` loads no scipy, dask or
+#: pyarrow: name -> module (relative to this package).
+_LAZY = {
+    "payload_distribution": ".studies.uncertainty", "guaranteed_payload": ".studies.uncertainty",
+    "run_study": ".studies.study",
+}
+
 __all__ = [
     "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
     "STATUSES", "TORSION_SLIP", "UNBOUNDED",
@@ -31,4 +38,15 @@ __all__ = [
     "Result", "Robot", "Sensitivity", "Shape", "SolverError", "TensionOptimum",
     "contact_state", "envelope", "joint_wrenches", "load_problem", "optimize_tensions",
     "payload_batch", "sensitivities", "shapes", "solve", "solver", "tension_sweep",
+    "guaranteed_payload", "payload_distribution", "run_study",
 ]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        from importlib import import_module
+
+        value = getattr(import_module(_LAZY[name], __name__), name)
+        globals()[name] = value                     # later accesses skip this hook
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -23,11 +23,11 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import HarpError, ProblemError, SolverError, printable
-from . import bench, measure, solve, studies
+from . import bench, measure, solve, studies, study, uncertainty
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK
 
 #: The command families, in the order ``--help`` lists them.
-FAMILIES = (solve, bench, studies, measure)
+FAMILIES = (solve, bench, studies, measure, uncertainty, study)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -165,3 +165,79 @@ def predicted_measured(table: dict[str, Any], path: str | os.PathLike) -> str:
            f" max {o['max_error']:.3f} N")
     ax.set_aspect("equal")
     return _finish(fig, ax, path)
+
+
+def distribution(dist: Any, path: str | os.PathLike, title: str = "payload under uncertainty") -> str:
+    """A :class:`~harp_nlp.studies.uncertainty.PayloadDistribution`: histogram of the sampled
+    payloads with the 5/50/95 % quantiles (and the load held, if given), and how often each
+    link is the weakest, by binding constraint."""
+    plt = _pyplot()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [3, 2]})
+    p = dist.payloads[np.isfinite(dist.payloads)]
+    ax.hist(p, bins=min(80, max(10, int(np.sqrt(p.size)))), color="tab:blue", alpha=0.75)
+    for k, style in zip(("5", "50", "95"), (":", "-", ":")):
+        q = dist.quantiles[k]
+        if q is not None:
+            ax.axvline(q, color="k", ls=style, lw=1.3, label=f"{k} %: {q:.3f} N")
+    if dist.load is not None:
+        ax.axvline(dist.load, color="crimson", lw=1.5,
+                   label=f"load {dist.load:g} N: holds {100 * dist.probability_holds:.1f} %")
+    ax.set(xlabel="payload [N]", ylabel="samples",
+           title=f"{dist.samples} samples: mean {dist.mean:.3f} N, std {dist.std:.3f} N"
+           if dist.mean is not None else f"{dist.samples} samples")
+    links = sorted({w["link"] for w in dist.weakest_links if w["link"] is not None})
+    bindings = sorted({w["binding"] for w in dist.weakest_links if w["link"] is not None})
+    bottom = np.zeros(len(links))
+    for b in bindings:
+        h = np.array([sum(w["fraction"] for w in dist.weakest_links if w["link"] == l and w["binding"] == b)
+                      for l in links])
+        bx.bar([str(l) for l in links], 100 * h, bottom=bottom, label=b)
+        bottom += 100 * h
+    bx.set(xlabel="weakest link", ylabel="% of samples", title="weakest link and binding constraint")
+    bx.legend(fontsize=8)
+    bx.grid(alpha=0.3)
+    import textwrap
+    fig.suptitle(textwrap.fill(title, 120), fontsize=10)
+    return _finish(fig, ax, path)
+
+
+def payload_map(columns: dict[str, Any], x: str, y: str, facet: str | None, path: str | os.PathLike,
+                title: str = "payload map") -> str:
+    """Payload over two varied keys of a study (a colour map per value of ``facet``, at most 12
+    panels); where other keys vary too, each cell shows their least payload (the worst case)."""
+    plt = _pyplot()
+    from matplotlib import colors
+
+    pay = np.asarray(columns["payload"], dtype=float)
+    xs, ys = np.asarray(columns[x], dtype=float), np.asarray(columns[y], dtype=float)
+    fv = np.asarray(columns[facet], dtype=float) if facet else np.zeros(pay.size)
+    ux, uy, uf = np.unique(xs), np.unique(ys), np.unique(fv)
+    if uf.size > 12:
+        uf = uf[np.linspace(0, uf.size - 1, 12).round().astype(int)]
+    cols = min(4, uf.size)
+    rows = -(-uf.size // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols + 1.2, 3.0 * rows + 0.8), squeeze=False,
+                             sharex=True, sharey=True)
+    finite = pay[np.isfinite(pay)]
+    norm = colors.Normalize(0, float(finite.max()) if finite.size else 1.0)
+    ix, iy = np.searchsorted(ux, xs), np.searchsorted(uy, ys)
+    for k, (ax, f) in enumerate(zip(axes.flat, uf)):
+        grid = np.full((uy.size, ux.size), np.inf)
+        m = fv == f
+        np.minimum.at(grid, (iy[m], ix[m]), pay[m])
+        shown = np.where(np.isfinite(grid), grid, np.nan)
+        mesh = ax.pcolormesh(ux, uy, shown, norm=norm, cmap="viridis", shading="nearest")
+        ax.set_title(f"{facet} = {f:g}" if facet else "", fontsize=9)
+        if k % cols == 0:
+            ax.set_ylabel(y)
+        if k >= (rows - 1) * cols:
+            ax.set_xlabel(x)
+    for ax in list(axes.flat)[uf.size:]:
+        ax.set_visible(False)
+    others = set(columns) - {x, y, facet, "payload", "weakest_link", "binding"}
+    fig.colorbar(mesh, ax=axes, label="payload [N]" + (" (least over " + ", ".join(sorted(others)) + ")"
+                                                       if others else ""), shrink=0.9)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return str(path)

@@ -71,10 +71,12 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
     called after each chunk is written; ``progress`` shows a tqdm bar on stderr.
     """
     start_time = time.perf_counter()
+    if client is None and (scheduler is not None or workers is not None):
+        _distributed()
     if not isinstance(study, Study):
         study = load_study(study)
     S = study.scenarios
-    fmt = _format(out) if out is not None else None
+    fmt = output_format(out) if out is not None else None
     store = _Store(Path(out), fmt, study) if out is not None else None
     if store is not None and fresh:
         store.clear()
@@ -150,7 +152,8 @@ def _rows(index: int, size: int, S: int) -> int:
     return min(size, S - index * size)
 
 
-def _format(out: str | os.PathLike) -> str:
+def output_format(out: str | os.PathLike) -> str:
+    """The output's format from its extension (".parquet" or ".csv"), pyarrow checked for Parquet."""
     ext = Path(out).suffix.lower()
     if ext not in FORMATS:
         raise ProblemError(f"expected a file ending in {' or '.join(FORMATS)}, got {str(out)!r}", key="out")
@@ -184,6 +187,15 @@ def _bar(enabled: bool, total: int, initial: int):
 
 
 # -- Dask ------------------------------------------------------------------------------------
+def _distributed():
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise MissingDependencyError("--workers and --scheduler need Dask: pip install "
+                                     "'harp-nlp[cluster]'") from None
+    return Client, LocalCluster
+
+
 class _dask:
     """The client to run on: the caller's, one connected to ``scheduler``, or a new
     LocalCluster of ``workers`` single-threaded processes (closed afterwards)."""
@@ -195,11 +207,7 @@ class _dask:
     def __enter__(self):
         if self.given is not None:
             return self.given
-        try:
-            from distributed import Client, LocalCluster
-        except ImportError:
-            raise MissingDependencyError("--workers and --scheduler need Dask: pip install "
-                                         "'harp-nlp[cluster]'") from None
+        Client, LocalCluster = _distributed()
         if self.scheduler is not None:
             try:
                 c = Client(self.scheduler, timeout="20s")
