@@ -414,7 +414,7 @@ class GuaranteedPayload:
         return dict(vars(self))
 
 
-def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None, starts: int = 4,
+def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None, starts: int = 2,
                        candidates: int = 1024, seed: int = 0) -> GuaranteedPayload:
     """The least payload over the box of the bounded parameters (``uniform`` and ``interval``
     specs, default: ``problem.uncertainty``); a ``normal`` spec has no box and is refused.
@@ -429,6 +429,8 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
     from scipy.optimize import minimize
     from scipy.stats import qmc
 
+    starts = check.integer(starts, "starts", minimum=1, maximum=64)
+    candidates = check.integer(candidates, "candidates", minimum=1, maximum=1 << 16)
     unc = problem.uncertainty if uncertainty is None else uncertainty
     ins = inputs(problem, unc)
     for x in ins:
@@ -477,7 +479,7 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
                 step = (up - dn).diagonal()
                 return float(v[0]), (v[1:d + 1] - v[d + 1:]) / np.where(step > 0, step, 1.0)
             r = minimize(fun, u0, jac=True, method="L-BFGS-B", bounds=[(0.0, 1.0)] * d,
-                         options={"ftol": 1e-15, "gtol": 1e-12, "maxiter": 200})
+                         options={"ftol": 1e-12, "gtol": 1e-10, "maxiter": 200})
             finals.append(_to_faces(np.clip(r.x, 0, 1), f))
         best = min(finals, key=lambda t: t[1])[0][None]
     X = values(best)
