@@ -87,7 +87,7 @@ def _summary(rows: dict) -> dict:
 
 
 def _map_keys(args: argparse.Namespace, study) -> tuple[str, str, str | None]:
-    numeric = [a.key for a in study.axes if a.kind in ("number", "integer") and a.values is not None]
+    numeric = [a.key for a in study.axes if a.kind in ("number", "integer") and a.size is not None]
     if args.map:
         keys = args.map.split(",")
         if not 2 <= len(keys) <= 3 or any(k not in numeric for k in keys):

@@ -53,16 +53,30 @@ RESULT_COLUMNS = ("payload", "weakest_link", "binding")
 
 @dataclass(frozen=True)
 class Axis:
-    """One varied key: a finite list of ``values`` (numbers, 3-vectors or shape specs), or a
-    continuous ``range`` [lo, hi] (random designs only)."""
+    """One varied key: a list of ``values`` (numbers, 3-vectors or shape specs), ``steps``
+    equal steps over ``range`` [lo, hi] (both ends included), or the continuous ``range``
+    (random designs only)."""
 
     key: str
     values: tuple[Any, ...] | None = None
     range: tuple[float, float] | None = None
+    steps: int | None = None
 
     @property
     def size(self) -> int | None:
-        return None if self.values is None else len(self.values)
+        """How many values (None: a continuous range)."""
+        return len(self.values) if self.values is not None else self.steps
+
+    def pick(self, index: np.ndarray) -> Any:
+        """The values at ``index`` (no array of all the steps is ever built)."""
+        if self.values is not None:
+            if self.kind == "shape":
+                return [self.values[i] for i in index]
+            return np.asarray(self.values, dtype=float)[index]
+        lo, hi = self.range
+        if self.steps == 1:
+            return np.full(len(index), lo)
+        return np.where(index == self.steps - 1, hi, lo + (hi - lo) * (index / (self.steps - 1)))
 
     @property
     def kind(self) -> str:
@@ -74,7 +88,9 @@ class Axis:
         return "integer" if self.key.endswith(".split") else "number"
 
     def to_dict(self) -> Any:
-        return list(self.values) if self.values is not None else {"range": list(self.range)}
+        if self.values is not None:
+            return [list(v) if isinstance(v, tuple) else v for v in self.values]
+        return {"range": list(self.range), **({"steps": self.steps} if self.steps else {})}
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,12 +136,7 @@ class Study:
             picks = self._draws(start, stop)
         for a in self.axes:
             p = picks[a.key]
-            if a.values is None:
-                out[a.key] = p
-            elif a.kind == "shape":
-                out[a.key] = [a.values[i] for i in p]
-            else:
-                out[a.key] = np.asarray(a.values, dtype=float)[p]
+            out[a.key] = p if a.size is None else a.pick(p)
             if a.kind == "integer":
                 out[a.key] = out[a.key].astype(np.int64)
         assert all(len(v) == B for v in out.values())
@@ -138,7 +149,7 @@ class Study:
             rng = np.random.default_rng([self.seed, block])
             lo, hi = max(start - block * BLOCK, 0), min(stop - block * BLOCK, BLOCK)
             for a in self.axes:
-                if a.values is None:
+                if a.size is None:
                     v = a.range[0] + (a.range[1] - a.range[0]) * rng.random(BLOCK)
                 else:
                     v = rng.integers(0, a.size, BLOCK)
@@ -254,8 +265,8 @@ def study_from_dict(data: Any, base_dir: Path = Path("."), file: str = "") -> St
         name = check.text(problem, "problem")
         path = base_dir / name
         if not path.is_file():
-            raise ProblemError(f"no base problem file {name!r} (relative to the study file: {path})",
-                               key="problem")
+            where = "" if Path(name).is_absolute() else f" (relative to the study file: {path})"
+            raise ProblemError(f"no base problem file {name!r}{where}", key="problem")
         try:
             base = load_problem(path)
         except ProblemError as e:
@@ -278,7 +289,7 @@ def study_from_dict(data: Any, base_dir: Path = Path("."), file: str = "") -> St
 def _design(design: Any, axes: tuple[Axis, ...]) -> tuple[int | None, int]:
     if design == "grid":
         for a in axes:
-            if a.values is None:
+            if a.size is None:
                 raise ProblemError("a grid needs steps (or a list): {range: [lo, hi], steps: N}",
                                    key=f"vary.{a.key}")
         return None, 0
@@ -336,9 +347,14 @@ def _axis(key: str, value: Any, base: Problem) -> Axis:
                     raise ProblemError("must not be the zero vector", key=f"{where}[{i}]")
         return Axis(key, vs)
     axis = _numbers(value, where)
-    if axis.kind == "integer" and axis.values is None:
-        raise ProblemError("a whole-number key needs a list or steps, not a continuous range", key=where)
-    for x in (axis.values if axis.values is not None else axis.range):
+    if axis.kind == "integer":
+        if axis.values is None:
+            raise ProblemError("a whole-number key needs a list of values", key=where)
+        for i, x in enumerate(axis.values):
+            check.integer(x, f"{where}[{i}]")
+    # every check of a number is a bound on it (or on its magnitude): the extremes decide
+    ends = axis.range if axis.values is None else (min(axis.values), max(axis.values))
+    for x in ends:
         _check_value(key, x, base, where)
     return axis
 
@@ -364,7 +380,7 @@ def _numbers(value: Any, where: str) -> Axis:
     steps = check.integer(value["steps"], f"{where}.steps", minimum=1, maximum=MAX_STUDY_SCENARIOS)
     if steps > 1 and lo == hi:
         raise ProblemError(f"{steps} steps over an empty range [{lo:g}, {hi:g}]", key=f"{where}.range")
-    return Axis(key, tuple(np.linspace(lo, hi, steps).tolist()))
+    return Axis(key, range=(lo, hi), steps=steps)
 
 
 def _directions(value: Mapping, where: str) -> np.ndarray:
