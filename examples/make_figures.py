@@ -4,6 +4,7 @@
 """
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -21,6 +22,12 @@ COMMANDS = [
      "--plot", OUT / "envelope_straight.png"],
     ["optimize", P / "straight.yaml", "--tension-min", "2", "--tension-max", "35",
      "--plot", OUT / "optimal_straight.png"],
+    ["uncertainty", P / "straight.yaml", "--friction-normal", "0.58,0.03", "--tension-std", "1",
+     "--load", "1.8", "--plot", OUT / "distribution_straight.png"],
+    ["uncertainty", P / "vertical_s.yaml", "--friction-normal", "0.58,0.03", "--tension-std", "1",
+     "--param", "joint_angles_deg=normal:0,0.3", "--load", "2.2", "--plot", OUT / "distribution_vertical_s.png"],
+    ["study", ROOT / "examples" / "study_straight.yaml", "--out", Path(tempfile.mkdtemp()) / "straight.parquet",
+     "--plot", OUT / "payload_map.png"],
 ]
 
 OUT.mkdir(parents=True, exist_ok=True)

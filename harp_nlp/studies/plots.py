@@ -227,6 +227,9 @@ def payload_map(columns: dict[str, Any], x: str, y: str, facet: str | None, path
         np.minimum.at(grid, (iy[m], ix[m]), pay[m])
         shown = np.where(np.isfinite(grid), grid, np.nan)
         mesh = ax.pcolormesh(ux, uy, shown, norm=norm, cmap="viridis", shading="nearest")
+        if ux.size > 1 and uy.size > 1 and np.isfinite(shown).sum() > 3 and np.nanmax(shown) > np.nanmin(shown):
+            cs = ax.contour(ux, uy, shown, levels=4, colors="w", linewidths=0.6)
+            ax.clabel(cs, fontsize=7, fmt="%.2f")
         ax.set_title(f"{facet} = {f:g}" if facet else "", fontsize=9)
         if k % cols == 0:
             ax.set_ylabel(y)
