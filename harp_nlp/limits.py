@@ -27,8 +27,10 @@ MAX_LEVELS = 10_000
 #: 10^6 samples of a 20-link snake take about a minute and 0.4 GB at most.
 MAX_SAMPLES = 1_000_000
 #: Uncertain inputs of one guaranteed payload (the box's dimensions; a 20-link snake's joint
-#: angles are 40): each optimisation step evaluates 2 x dimensions + 1 problems.
+#: angles are 40), and inputs x links: each optimisation step evaluates 2 x inputs + 1 problems,
+#: so the work grows with both (minutes at the limit).
 MAX_BOX_DIMENSIONS = 200
+MAX_BOX_JOINTS = 20_000
 #: Scenarios of one design study (grid product or random draws), checked before anything is
 #: allocated; a study streams chunk by chunk, so memory does not grow with it.
 MAX_STUDY_SCENARIOS = 100_000_000

@@ -71,6 +71,8 @@ def test_scenarios_are_the_problems_the_solvers_solve(tmp_path):
         res = solve(p, "closed-form")
         assert r["payload"][i] == (np.inf if res.payload is None else pytest.approx(res.payload, rel=1e-12))
         assert r["weakest_link"][i] == (res.weakest_link or 0) and r["binding"][i] == (res.binding or "")
+    study = load_study(f)                                   # the same scenarios as Problems
+    assert [solve(q, "closed-form").payload for q in study.problems(6, 9)] == pytest.approx(r["payload"][6:9], rel=1e-12)
     # the first key varies slowest, as a grid is read
     assert r["shape.s_curve.bend_deg"][:18].tolist() == [1.0] * 18 and r["robot.link_mass"][:2].tolist() == [0, 2e-3]
 

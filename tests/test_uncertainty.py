@@ -104,7 +104,10 @@ def test_sizes_beyond_the_limits_are_refused_before_allocating():
         harp_nlp.payload_distribution(p, samples=MAX_BATCH_JOINTS // 1000 + 1)
     with pytest.raises(ProblemError, match=f"<= {MAX_SAMPLES}"):
         harp_nlp.payload_distribution(p, samples=10**12)
-    assert time.perf_counter() - start < 1
+    box = replace(p, uncertainty=block(joint_angles_deg=Spec("interval", -0.1, 0.1)))
+    with pytest.raises(ProblemError, match="2000 uncertain inputs x 1000 links is beyond the limits"):
+        harp_nlp.guaranteed_payload(box)
+    assert time.perf_counter() - start < 5                  # refused, not attempted
 
 
 # -- Monte Carlo against exact results ------------------------------------------------------

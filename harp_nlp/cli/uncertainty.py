@@ -90,7 +90,7 @@ def _block(args: argparse.Namespace, problem) -> tuple[Uncertainty, object | Non
 
 
 def _run(args: argparse.Namespace) -> int:
-    from ..studies.uncertainty import guaranteed_payload, inputs, payload_distribution
+    from ..studies.uncertainty import check_box_size, guaranteed_payload, inputs, payload_distribution
 
     problem = load_problem(args.file)
     if args.load is not None and not args.load >= 0:
@@ -101,7 +101,15 @@ def _run(args: argparse.Namespace) -> int:
         ins = inputs(problem)
         dist = payload_distribution(problem, args.samples, args.seed, args.load,
                                     noise_std=calib.rms if calib is not None else None)
-        guaranteed = guaranteed_payload(problem, seed=args.seed) if all(x.spec.bounded for x in ins) else None
+        guaranteed, why = None, "needs every uncertain parameter bounded: uniform or interval"
+        if all(x.spec.bounded for x in ins):
+            try:
+                check_box_size(len(ins), problem.robot.links)
+                guaranteed = guaranteed_payload(problem, seed=args.seed)
+            except ProblemError as e:
+                if e.key != "uncertainty":
+                    raise
+                why = e.message
     except ProblemError as e:
         raise (e if e.file else e.with_file(args.file)) from None
     if args.plot:
@@ -110,12 +118,14 @@ def _run(args: argparse.Namespace) -> int:
     if args.json:
         out = {"file": args.file, "name": problem.name, "method": "closed-form batch", **dist.to_dict(),
                "guaranteed": None if guaranteed is None else guaranteed.to_dict()}
+        if guaranteed is None:
+            out["guaranteed_note"] = why
         if calib is not None:
             out["calibration"] = {"file": calib.file, "friction": calib.spec.a, "friction_std": calib.spec.b,
                                   "rms": calib.rms}
         print(json.dumps(out, allow_nan=False))
         return EXIT_OK
-    print(report(problem, args.file, dist, guaranteed, calib))
+    print(report(problem, args.file, dist, guaranteed, calib, why))
     return EXIT_OK
 
 
@@ -127,7 +137,7 @@ def _n(x: float | None, se: float | None = None, unit: str = " N") -> str:
     return f"{x:.{d}f}" + ("" if se is None else f" ± {se:.{d}f}") + unit
 
 
-def report(problem, file: str, dist, guaranteed, calib) -> str:
+def report(problem, file: str, dist, guaranteed, calib, why: str = "") -> str:
     """The text report of ``harp-nlp uncertainty``."""
     lines = [f"{printable(problem.name)}  ({printable(file)}): {dist.samples} samples, seed {dist.seed}, "
              "batch closed form",
@@ -164,5 +174,5 @@ def report(problem, file: str, dist, guaranteed, calib) -> str:
         lines.append(f"  guaranteed    {_n(guaranteed.payload)} over the box (weakest link "
                      f"{guaranteed.weakest_link}, {guaranteed.binding}), at {at or 'an interior point'}")
     else:
-        lines.append("  guaranteed    - (needs every uncertain parameter bounded: uniform or interval)")
+        lines.append(f"  guaranteed    - ({why})")
     return "\n".join(lines)

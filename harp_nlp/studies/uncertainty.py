@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ProblemError
-from ..limits import MAX_BATCH_JOINTS, MAX_BOX_DIMENSIONS, MAX_SAMPLES
+from ..limits import MAX_BATCH_JOINTS, MAX_BOX_DIMENSIONS, MAX_BOX_JOINTS, MAX_SAMPLES
 from ..model import _checks as check
 from ..model.problem import Problem
 from ..model.reader import read_text
@@ -426,9 +426,6 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
     lower bounds: the payload never decreases with them (README). The reported payload is the
     closed form's at the minimiser.
     """
-    from scipy.optimize import minimize
-    from scipy.stats import qmc
-
     starts = check.integer(starts, "starts", minimum=1, maximum=64)
     candidates = check.integer(candidates, "candidates", minimum=1, maximum=1 << 16)
     unc = problem.uncertainty if uncertainty is None else uncertainty
@@ -437,9 +434,10 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
         if not x.spec.bounded:
             raise ProblemError("a normal distribution has no bounded range: the guaranteed payload "
                                "needs {interval: [lo, hi]} or {uniform: [lo, hi]}", key=f"uncertainty.{x.group}")
-    if len(ins) > MAX_BOX_DIMENSIONS:
-        raise ProblemError(f"{len(ins)} uncertain inputs is more than {MAX_BOX_DIMENSIONS}, the limit "
-                           "of one guaranteed payload", key="uncertainty")
+    check_box_size(len(ins), problem.robot.links)
+    from scipy.optimize import minimize
+    from scipy.stats import qmc
+
     lo = np.array([x.range[0] for x in ins])
     hi = np.array([x.range[1] for x in ins])
     monotone = [x.name for x in ins if x.group in MONOTONE and hi[ins.index(x)] > lo[ins.index(x)]]
@@ -479,7 +477,7 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
                 step = (up - dn).diagonal()
                 return float(v[0]), (v[1:d + 1] - v[d + 1:]) / np.where(step > 0, step, 1.0)
             r = minimize(fun, u0, jac=True, method="L-BFGS-B", bounds=[(0.0, 1.0)] * d,
-                         options={"ftol": 1e-12, "gtol": 1e-10, "maxiter": 200})
+                         options={"ftol": 1e-12, "gtol": 1e-10, "maxiter": 200, "maxfun": 400})
             finals.append(_to_faces(np.clip(r.x, 0, 1), f))
         best = min(finals, key=lambda t: t[1])[0][None]
     X = values(best)
@@ -502,6 +500,14 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
         at_bound=at_bound, box={x.name: [float(lo[j]), float(hi[j])] for j, x in enumerate(ins)},
         sampled_minimum=sampled if sampled is None or math.isfinite(sampled) else None,
         evaluations=count[0], fixed_by_monotonicity=monotone)
+
+
+def check_box_size(inputs: int, links: int) -> None:
+    """ProblemError if a box of ``inputs`` dimensions on ``links`` links is beyond the limits."""
+    if inputs > MAX_BOX_DIMENSIONS or inputs * links > MAX_BOX_JOINTS:
+        raise ProblemError(f"{inputs} uncertain inputs x {links} links is beyond the limits of one guaranteed "
+                           f"payload ({MAX_BOX_DIMENSIONS} inputs, {MAX_BOX_JOINTS} inputs x links)",
+                           key="uncertainty")
 
 
 def _to_faces(u: np.ndarray, f) -> tuple[np.ndarray, float]:
