@@ -36,6 +36,17 @@ def monte_carlo(repeat: int) -> None:
           f"{statistics.median(times):.3f} s over {repeat} runs (target <= 1 s on one core)")
 
 
+def _cpu(client) -> float:
+    """CPU seconds (user + system) used so far by all the workers' processes."""
+    import resource
+
+    def used() -> float:
+        r = resource.getrusage(resource.RUSAGE_SELF)
+        return r.ru_utime + r.ru_stime
+
+    return sum(client.run(used).values())
+
+
 def study(repeat: int, chunk: int | None) -> None:
     from distributed import Client, LocalCluster
 
@@ -47,7 +58,7 @@ def study(repeat: int, chunk: int | None) -> None:
         "robot.friction": {"range": [0.3, 0.8], "steps": 20},
         "tensions": {"range": [5, 40], "steps": 100}}}, ROOT / "problems")
     joints = s.scenarios * s.problem.robot.links
-    size = chunk or auto_chunk(s)
+    size = chunk or auto_chunk(s, workers=2)
     print(f"study: {s.scenarios} scenarios x {s.problem.robot.links} links = {joints} joints, "
           f"chunks of {size} ({-(-s.scenarios // size)} tasks)")
     medians = {}
@@ -57,13 +68,15 @@ def study(repeat: int, chunk: int | None) -> None:
                     Client(cl) as client:
                 run_study(s, Path(tmp) / "warm.parquet", chunk=size, client=client)   # workers import
                 times = []
+                cpu0 = _cpu(client)
                 for _ in range(repeat):
                     t = time.perf_counter()
                     run_study(s, Path(tmp) / f"w{n}.parquet", chunk=size, client=client, fresh=True)
                     times.append(time.perf_counter() - t)
+                cores = (_cpu(client) - cpu0) / sum(times)
             medians[n] = statistics.median(times)
             print(f"  {n} worker{'s' if n > 1 else ' '}: min {min(times):.2f} s, median {medians[n]:.2f} s "
-                  f"({joints / medians[n]:,.0f} joints/s)")
+                  f"({joints / medians[n]:,.0f} joints/s); the workers got {cores:.2f} cores on average")
     print(f"  speed-up of 2 workers over 1: {medians[1] / medians[2]:.2f}x (target >= 1.6x)")
 
 

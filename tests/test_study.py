@@ -170,6 +170,11 @@ def test_chunks_are_sized_for_the_target():
     study = load_study(ROOT / "examples" / "study_straight.yaml")
     assert auto_chunk(study, timer=lambda: next(ticks)) == chunk_size(0.256 / min(512, study.scenarios))
     assert TARGET_SECONDS >= 0.1
+    big = load_study(ROOT / "examples" / "study_design_1e6.yaml")      # 10^6 scenarios
+    fake = lambda: (lambda t=iter([0.0, 512e-4]): lambda: next(t))()  # noqa: E731  1e-4 s each
+    assert auto_chunk(big, timer=fake()) == 5000                       # 0.5 s
+    assert auto_chunk(big, workers=100, timer=fake()) == 2500          # 4 chunks a worker
+    assert auto_chunk(big, workers=1000, timer=fake()) == 1500         # but >= 0.15 s of work
 
 
 # -- runs: in process, on the cluster, interrupted, a worker killed ---------------------------

@@ -115,7 +115,8 @@ class Spec:
 class Uncertainty:
     """The uncertain parameters of a problem: ``specs`` maps a name of :data:`PARAMETERS` to a
     :class:`Spec` (``tensions``: one Spec for every tendon, or a tuple of one Spec or None per
-    tendon)."""
+    tendon). Give a dict or (name, spec) pairs; it is kept as sorted pairs, so equal blocks
+    compare equal: ``Uncertainty({"friction": Spec("normal", 0.58, 0.03)})``."""
 
     specs: tuple[tuple[str, Any], ...] = ()
 

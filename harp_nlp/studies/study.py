@@ -12,6 +12,7 @@ cluster (README "Design studies").
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import os
@@ -33,6 +34,8 @@ from .design import Study, compute_chunk, load_study
 #: Seconds of work per chunk that the automatic chunk size aims at (tasks of >= ~100 ms even
 #: when the pilot's estimate is off by a few times).
 TARGET_SECONDS = 0.5
+#: The least work per chunk when chunks are made smaller to balance several workers.
+MIN_SECONDS = 0.15
 #: Scenarios of the pilot batch that times one scenario.
 PILOT = 512
 FORMATS = (".parquet", ".csv")
@@ -87,40 +90,40 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
     if chunk is not None and saved is not None and chunk != saved:
         raise ProblemError(f"{store.parts} holds chunks of {saved} scenarios from an earlier run of this "
                            f"study: rerun with --chunk {saved}, or --fresh to start again", key="--chunk")
-    size = saved or chunk or auto_chunk(study)
-    size = max(1, min(size, S, MAX_BATCH_JOINTS // study.problem.robot.links))
-    C = -(-S // size)
-    if store is not None:
-        store.begin(size, C)
-        done = store.done(C)
-    else:
-        done = set()
-    todo = [i for i in range(C) if i not in done]
-    memory: dict[int, dict[str, Any]] = {}
-    bar = _bar(progress, S, sum(_rows(i, size, S) for i in done))
-    finished = [len(done)]
-
-    def finish(index: int, rows: dict[str, Any]) -> None:
+    on_dask = client is not None or scheduler is not None or workers is not None
+    with (_dask(client, scheduler, workers) if on_dask else contextlib.nullcontext()) as c:
+        n_workers = len(c.scheduler_info().get("workers", {})) if c is not None else None
+        size = saved or chunk or auto_chunk(study, workers=n_workers or 1)
+        size = max(1, min(size, S, MAX_BATCH_JOINTS // study.problem.robot.links))
+        C = -(-S // size)
         if store is not None:
-            store.write(index, rows)
+            store.begin(size, C)
+            done = store.done(C)
         else:
-            memory[index] = rows
-        finished[0] += 1
-        bar.update(_rows(index, size, S))
-        if on_chunk is not None:
-            on_chunk(index, finished[0], C)
+            done = set()
+        todo = [i for i in range(C) if i not in done]
+        memory: dict[int, dict[str, Any]] = {}
+        bar = _bar(progress, S, sum(_rows(i, size, S) for i in done))
+        finished = [len(done)]
 
-    n_workers = None
-    try:
-        if todo and (client is not None or scheduler is not None or workers is not None):
-            with _dask(client, scheduler, workers) as c:
-                n_workers = len(c.scheduler_info().get("workers", {}))
+        def finish(index: int, rows: dict[str, Any]) -> None:
+            if store is not None:
+                store.write(index, rows)
+            else:
+                memory[index] = rows
+            finished[0] += 1
+            bar.update(_rows(index, size, S))
+            if on_chunk is not None:
+                on_chunk(index, finished[0], C)
+
+        try:
+            if c is not None:
                 _on_cluster(c, study, todo, size, finish)
-        else:
-            for i in todo:
-                finish(i, compute_chunk(study, i, size))
-    finally:
-        bar.close()
+            else:
+                for i in todo:
+                    finish(i, compute_chunk(study, i, size))
+        finally:
+            bar.close()
     columns = None
     if store is not None:
         store.join(C)
@@ -131,16 +134,20 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
                     workers=n_workers, columns=columns)
 
 
-def auto_chunk(study: Study, target: float = TARGET_SECONDS,
+def auto_chunk(study: Study, target: float = TARGET_SECONDS, workers: int = 1,
                timer: Callable[[], float] = time.perf_counter) -> int:
     """Scenarios per chunk for about ``target`` seconds of work, from a timed pilot batch of
-    the study's first scenarios (whose rows are not kept)."""
+    the study's first scenarios (whose rows are not kept). With several workers, smaller
+    chunks (down to :data:`MIN_SECONDS` of work) so that each worker gets about 4 of them."""
     n = min(PILOT, study.scenarios)
     compute_chunk(study, 0, min(8, n))                    # imports and caches warm
     t0 = timer()
     compute_chunk(study, 0, n)
     per = max(timer() - t0, 1e-9) / n
-    return chunk_size(per, target)
+    size = chunk_size(per, target)
+    if workers > 1:
+        size = max(chunk_size(per, MIN_SECONDS), min(size, -(-study.scenarios // (4 * workers))))
+    return size
 
 
 def chunk_size(seconds_per_scenario: float, target: float = TARGET_SECONDS) -> int:
