@@ -50,11 +50,12 @@ def _run(args: argparse.Namespace) -> int:
                     fresh=args.fresh, progress=sys.stderr.isatty() and not args.json)
     summary = None
     if study.scenarios <= SUMMARY_ROWS or args.plot:
-        rows = read_results(args.out)
+        rows = read_results(args.out, ["payload", "weakest_link", *[k for k in keys or () if k]])
         summary = _summary(rows)
         if args.plot:
             from ..studies import plots
-            plots.payload_map(rows, *keys, args.plot, title=f"{study.name}: payload map")
+            plots.payload_map(rows, *keys, args.plot, title=f"{study.name}: payload map",
+                              others=[a.key for a in study.axes if a.key not in keys])
     if args.json:
         print(json.dumps({"file": args.study, "name": study.name, "columns": list(study.columns),
                           **run.to_dict(), "summary": summary}, allow_nan=False))

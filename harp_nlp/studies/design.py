@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ProblemError
-from ..limits import MAX_STUDY_SCENARIOS
+from ..limits import MAX_DIRECTIONS, MAX_STUDY_SCENARIOS
 from ..model import _checks as check
 from ..model import shapes
 from ..model.batch import PER_PROBLEM
@@ -385,7 +385,6 @@ def _numbers(value: Any, where: str) -> Axis:
 
 def _directions(value: Mapping, where: str) -> np.ndarray:
     value = check.mapping(value, where, ("sphere", "plane", "points"))
-    from ..limits import MAX_DIRECTIONS
     if "sphere" in value:
         return sphere_directions(check.integer(value["sphere"], f"{where}.sphere", minimum=2, maximum=MAX_DIRECTIONS))
     plane = value["plane"]

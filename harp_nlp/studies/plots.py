@@ -202,9 +202,9 @@ def distribution(dist: Any, path: str | os.PathLike, title: str = "payload under
 
 
 def payload_map(columns: dict[str, Any], x: str, y: str, facet: str | None, path: str | os.PathLike,
-                title: str = "payload map") -> str:
+                title: str = "payload map", others: Sequence[str] = ()) -> str:
     """Payload over two varied keys of a study (a colour map per value of ``facet``, at most 12
-    panels); where other keys vary too, each cell shows their least payload (the worst case)."""
+    panels); where ``others`` keys vary too, each cell shows their least payload (the worst case)."""
     plt = _pyplot()
     from matplotlib import colors
 
@@ -218,14 +218,16 @@ def payload_map(columns: dict[str, Any], x: str, y: str, facet: str | None, path
     rows = -(-uf.size // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(3.4 * cols + 1.2, 3.0 * rows + 0.8), squeeze=False,
                              sharex=True, sharey=True)
-    finite = pay[np.isfinite(pay)]
-    norm = colors.Normalize(0, float(finite.max()) if finite.size else 1.0)
     ix, iy = np.searchsorted(ux, xs), np.searchsorted(uy, ys)
-    for k, (ax, f) in enumerate(zip(axes.flat, uf)):
+    grids = []
+    for f in uf:                                   # least payload per cell (inf: unbounded or none)
         grid = np.full((uy.size, ux.size), np.inf)
         m = fv == f
         np.minimum.at(grid, (iy[m], ix[m]), pay[m])
-        shown = np.where(np.isfinite(grid), grid, np.nan)
+        grids.append(np.where(np.isfinite(grid), grid, np.nan))
+    top = max((np.nanmax(g) for g in grids if np.isfinite(g).any()), default=1.0)
+    norm = colors.Normalize(0, top)
+    for k, (ax, f, shown) in enumerate(zip(axes.flat, uf, grids)):
         mesh = ax.pcolormesh(ux, uy, shown, norm=norm, cmap="viridis", shading="nearest")
         if ux.size > 1 and uy.size > 1 and np.isfinite(shown).sum() > 3 and np.nanmax(shown) > np.nanmin(shown):
             cs = ax.contour(ux, uy, shown, levels=4, colors="w", linewidths=0.6)
@@ -237,9 +239,9 @@ def payload_map(columns: dict[str, Any], x: str, y: str, facet: str | None, path
             ax.set_xlabel(x)
     for ax in list(axes.flat)[uf.size:]:
         ax.set_visible(False)
-    others = set(columns) - {x, y, facet, "payload", "weakest_link", "binding"}
-    fig.colorbar(mesh, ax=axes, label="payload [N]" + (" (least over " + ", ".join(sorted(others)) + ")"
-                                                       if others else ""), shrink=0.9)
+    import textwrap
+    label = "payload [N]" + (" (least over " + ", ".join(others) + ")" if others else "")
+    fig.colorbar(mesh, ax=axes, label=textwrap.fill(label, 45), shrink=0.9)
     fig.suptitle(title)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)

@@ -404,14 +404,14 @@ def _concat(parts: list[dict[str, Any]], study: Study) -> dict[str, Any]:
     return out
 
 
-def read_results(path: str | os.PathLike) -> dict[str, Any]:
-    """A study's rows as columns: numpy arrays (vectors (N, 3); shapes and bindings as text).
-    Parquet needs pyarrow; CSV is read with the study's column kinds (from its manifest)."""
+def read_results(path: str | os.PathLike, columns: list[str] | None = None) -> dict[str, Any]:
+    """A study's rows as columns (all, or ``columns``): numpy arrays (vectors (N, 3); shapes
+    and bindings as text). Parquet needs pyarrow; CSV is read with the csv module."""
     path = Path(path)
     if path.suffix.lower() == ".parquet":
-        import pyarrow.parquet as pq
         _pyarrow()
-        t = pq.read_table(path)
+        import pyarrow.parquet as pq
+        t = pq.read_table(path, columns=columns)
         out = {}
         for name in t.column_names:
             col = t.column(name).combine_chunks()
@@ -426,7 +426,9 @@ def read_results(path: str | os.PathLike) -> dict[str, Any]:
         data = list(zip(*reader)) or [()] * len(header)
     out = {}
     for name, col in zip(header, data):
-        if name in ("binding",):
+        if columns is not None and name not in columns:
+            continue
+        if name == "binding":
             out[name] = np.asarray(col, dtype=str)
         elif name == "weakest_link" or name.endswith(".split"):
             out[name] = np.asarray(col, dtype=np.int64)
