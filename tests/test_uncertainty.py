@@ -7,6 +7,8 @@ and plain sampling of the box.
 """
 import json
 import math
+import subprocess
+import sys
 import time
 from dataclasses import replace
 
@@ -356,3 +358,12 @@ def test_the_figure_is_written(capsys, tmp_path):
     code, out, _ = run(capsys, "uncertainty", VERTICAL_S, "--friction-normal", "0.58,0.03",
                        "--param", "joint_angles_deg=normal:0,0.3", "--samples", "500", "--plot", png)
     assert code == 0 and png.stat().st_size > 10_000 and "weakest" in out
+
+
+def test_the_new_names_load_no_scipy_dask_or_pyarrow_on_import():
+    code = ("import sys, harp_nlp; f = (harp_nlp.payload_distribution, harp_nlp.guaranteed_payload, "
+            "harp_nlp.run_study); print(sorted(m for m in ('scipy', 'dask', 'distributed', 'pyarrow') "
+            "if m in sys.modules), all(n in harp_nlp.__all__ for n in "
+            "('payload_distribution', 'guaranteed_payload', 'run_study')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert out.stdout.split() == ["[]", "True"], out.stderr
