@@ -277,7 +277,8 @@ def study_from_dict(data: Any, base_dir: Path = Path("."), file: str = "") -> St
     axes = tuple(_axis(str(k), v, base) for k, v in vary.items())
     _check_combinations(axes, base)
     random, seed = _design(data.get("design", "grid"), axes)
-    study = Study(base, axes, random, seed, check.text(data.get("name", base.name), "name"), file)
+    name = check.text(data.get("name", base.name or Path(file).stem), "name")
+    study = Study(base, axes, random, seed, name, file)
     if random is None:
         count = math.prod(a.size for a in axes)
         if count > MAX_STUDY_SCENARIOS:

@@ -240,9 +240,11 @@ def _on_cluster(client: Any, study: Study, todo: list[int], size: int,
     """Submit every chunk still to do and write each as it completes (any order)."""
     from distributed import as_completed
 
-    tag = study.digest[:12]
-    futures = {client.submit(compute_chunk, study, i, size, key=f"harp-study-{tag}-{size}-{i}",
-                             pure=False): i for i in todo}
+    import uuid
+
+    tag = f"{study.digest[:12]}-{uuid.uuid4().hex[:8]}"       # one run's keys never meet another's
+    futures = {client.submit(compute_chunk, study, i, size, key=f"harp-study-{tag}-{i}", pure=False): i
+               for i in todo}
     try:
         for fut in as_completed(futures):
             i = futures[fut]
