@@ -5,7 +5,8 @@
 
 Monte Carlo: 10,000 samples of the straight 20-link snake (friction 0.58 +- 0.03, every tension
 +- 1 N), payload_distribution end to end (draws, batch closed form, statistics); min and median of
---repeat runs. Study: 50,000 scenarios of 20 links (10^6 joint payloads) on a LocalCluster of 1
+--repeat runs. Study: 50,000 scenarios of 20 links (10^6 joint payloads; --joints 1e6 1e7 for
+more) on a LocalCluster of 1
 and of 2 single-threaded workers, the same chunks, the cluster started and warmed before timing,
 Parquet written; min and median of --repeat runs each, and the speed-up of the medians.
 """
@@ -47,7 +48,7 @@ def _cpu(client) -> float:
     return sum(client.run(used).values())
 
 
-def study(repeat: int, chunk: int | None) -> None:
+def study(repeat: int, chunk: int | None, joints: int = 10**6) -> None:
     from distributed import Client, LocalCluster
 
     from harp_nlp.studies.design import study_from_dict
@@ -56,7 +57,7 @@ def study(repeat: int, chunk: int | None) -> None:
     s = study_from_dict({"problem": "straight.yaml", "vary": {
         "robot.contact_radius": {"range": [5e-3, 8e-3], "steps": 25},
         "robot.friction": {"range": [0.3, 0.8], "steps": 20},
-        "tensions": {"range": [5, 40], "steps": 100}}}, ROOT / "problems")
+        "tensions": {"range": [5, 40], "steps": max(1, joints // (20 * 500))}}}, ROOT / "problems")
     joints = s.scenarios * s.problem.robot.links
     size = chunk or auto_chunk(s, workers=2)
     print(f"study: {s.scenarios} scenarios x {s.problem.robot.links} links = {joints} joints, "
@@ -86,8 +87,10 @@ if __name__ == "__main__":
     ap.add_argument("--study", action="store_true")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--chunk", type=int, help="scenarios per task (default: timed)")
+    ap.add_argument("--joints", type=float, nargs="+", default=[1e6], help="study sizes (default 1e6)")
     a = ap.parse_args()
     if a.monte_carlo or not a.study:
         monte_carlo(a.repeat)
     if a.study or not a.monte_carlo:
-        study(max(1, a.repeat // 2), a.chunk)
+        for j in a.joints:
+            study(max(1, a.repeat // 2), a.chunk, int(j))

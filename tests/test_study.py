@@ -174,7 +174,8 @@ def test_chunks_are_sized_for_the_target():
     fake = lambda: (lambda t=iter([0.0, 512e-4]): lambda: next(t))()  # noqa: E731  1e-4 s each
     assert auto_chunk(big, timer=fake()) == 5000                       # 0.5 s
     assert auto_chunk(big, workers=100, timer=fake()) == 2500          # 4 chunks a worker
-    assert auto_chunk(big, workers=1000, timer=fake()) == 1500         # but >= 0.15 s of work
+    assert auto_chunk(big, workers=1000, timer=fake()) == 1000         # 1 a worker: >= 0.1 s each
+    assert auto_chunk(big, workers=30, timer=fake()) == 5000           # enough chunks already
 
 
 # -- runs: in process, on the cluster, interrupted, a worker killed ---------------------------

@@ -35,7 +35,7 @@ from .design import Study, compute_chunk, load_study
 #: when the pilot's estimate is off by a few times).
 TARGET_SECONDS = 0.5
 #: The least work per chunk when chunks are made smaller to balance several workers.
-MIN_SECONDS = 0.15
+MIN_SECONDS = 0.1
 #: Scenarios of the pilot batch that times one scenario.
 PILOT = 512
 FORMATS = (".parquet", ".csv")
@@ -137,16 +137,19 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
 def auto_chunk(study: Study, target: float = TARGET_SECONDS, workers: int = 1,
                timer: Callable[[], float] = time.perf_counter) -> int:
     """Scenarios per chunk for about ``target`` seconds of work, from a timed pilot batch of
-    the study's first scenarios (whose rows are not kept). With several workers, smaller
-    chunks (down to :data:`MIN_SECONDS` of work) so that each worker gets about 4 of them."""
+    the study's first scenarios (whose rows are not kept). With several workers and fewer
+    than 4 such chunks each, the chunks are cut smaller (down to :data:`MIN_SECONDS` of work)
+    into a multiple of the workers, so that all finish together."""
     n = min(PILOT, study.scenarios)
     compute_chunk(study, 0, min(8, n))                    # imports and caches warm
     t0 = timer()
     compute_chunk(study, 0, n)
     per = max(timer() - t0, 1e-9) / n
+    S = study.scenarios
     size = chunk_size(per, target)
-    if workers > 1:
-        size = max(chunk_size(per, MIN_SECONDS), min(size, -(-study.scenarios // (4 * workers))))
+    if workers > 1 and -(-S // size) < 4 * workers:
+        rounds = max(1, min(4, int(per * S / (workers * MIN_SECONDS))))
+        size = -(-S // (workers * rounds))
     return size
 
 
