@@ -22,7 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                            "scenario: a column per varied key, then payload, weakest_link, binding. Chunks "
                            "are written as they finish; a rerun skips finished chunks."))
     s.add_argument("study", help="study file (YAML)")
-    s.add_argument("--out", type=output(".parquet", ".csv"), required=True,
+    s.add_argument("--out", type=output(".parquet", ".csv"), required=True, metavar="RESULTS",
                    help="results: .parquet (pyarrow) or .csv")
     where = s.add_mutually_exclusive_group()
     where.add_argument("--workers", type=count(1, 1024), metavar="N",

@@ -50,9 +50,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     u.add_argument("--seed", type=count(0), default=0, help="random seed (0): the same seed gives the same output")
     u.add_argument("--load", type=float, metavar="F", help="the probability of holding F newtons")
     g = u.add_mutually_exclusive_group()
-    g.add_argument("--friction-normal", type=_spec_option("normal"), metavar="MEAN,STD")
-    g.add_argument("--friction-uniform", type=_spec_option("uniform"), metavar="LO,HI")
-    g.add_argument("--friction-interval", type=_spec_option("interval"), metavar="LO,HI")
+    g.add_argument("--friction-normal", type=_spec_option("normal"), metavar="MEAN,STD",
+                   help="friction ~ normal(MEAN, STD)")
+    g.add_argument("--friction-uniform", type=_spec_option("uniform"), metavar="LO,HI",
+                   help="friction ~ uniform(LO, HI)")
+    g.add_argument("--friction-interval", type=_spec_option("interval"), metavar="LO,HI",
+                   help="friction within [LO, HI]: a box for the guaranteed payload")
     g.add_argument("--friction-from", metavar="CALIB.json",
                    help="normal(friction, friction_std) from 'harp-nlp calibrate --json' output; its "
                         "residual rms adds the predictive interval of a new measurement")
@@ -170,7 +173,10 @@ def report(problem, file: str, dist, guaranteed, calib, why: str = "") -> str:
         if mass > 1e-6:
             lines.append(f"  truncated     {name}: {100 * mass:.3g} % of its normal lies outside its range")
     if guaranteed is not None:
-        at = ", ".join(f"{k} = {guaranteed.parameters[k]:.6g} ({v})" for k, v in guaranteed.at_bound.items())
+        faces = list(guaranteed.at_bound.items())
+        at = ", ".join(f"{k} = {guaranteed.parameters[k]:.6g} ({v})" for k, v in faces[:6])
+        if len(faces) > 6:
+            at += f" and {len(faces) - 6} more inputs on a face (--json lists them)"
         lines.append(f"  guaranteed    {_n(guaranteed.payload)} over the box (weakest link "
                      f"{guaranteed.weakest_link}, {guaranteed.binding}), at {at or 'an interior point'}")
     else:

@@ -95,7 +95,8 @@ class Axis:
 
 @dataclass(frozen=True, eq=False)
 class Study:
-    """A base problem, the keys to vary, and the design (``seed`` None for a grid)."""
+    """A base problem, the keys to vary, and the design: a grid (``random`` None) or ``random``
+    draws seeded by ``seed``."""
 
     problem: Problem
     axes: tuple[Axis, ...]
@@ -127,7 +128,6 @@ class Study:
     def values(self, start: int, stop: int) -> dict[str, Any]:
         """Each varied key's values for scenarios ``start .. stop-1``: arrays (B,) for numbers,
         (B, 3) for vectors, lists of specs for shapes."""
-        B = stop - start
         out: dict[str, Any] = {}
         if self.random is None:
             idx = np.unravel_index(np.arange(start, stop), [a.size for a in self.axes])
@@ -139,7 +139,6 @@ class Study:
             out[a.key] = p if a.size is None else a.pick(p)
             if a.kind == "integer":
                 out[a.key] = out[a.key].astype(np.int64)
-        assert all(len(v) == B for v in out.values())
         return out
 
     def _draws(self, start: int, stop: int) -> dict[str, np.ndarray]:
