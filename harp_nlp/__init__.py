@@ -35,6 +35,8 @@ _LAZY = {
     "envelope": ".studies.envelope", "tension_sweep": ".studies.tension_sweep",
     **{name: ".planning" for name in ("Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker",
                                       "deployment", "hold_certificate", "hold_constraints", "plan_shape")},
+    "payload_distribution": ".studies.uncertainty", "guaranteed_payload": ".studies.uncertainty",
+    "run_study": ".studies.study",
 }
 
 __all__ = [
@@ -47,6 +49,7 @@ __all__ = [
     "payload_batch", "sensitivities", "shapes", "solve", "solve_many", "solver", "tension_sweep",
     "Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker", "deployment", "hold_certificate",
     "hold_constraints", "plan_shape",
+    "guaranteed_payload", "payload_distribution", "run_study",
 ]
 
 
