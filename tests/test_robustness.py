@@ -194,13 +194,15 @@ def test_too_many_links_are_refused_before_allocating(links, tmp_path):
 
 def test_the_largest_allowed_problem_solves_in_seconds_within_400_mb(tmp_path):
     """README "Limits": 1000 links, every method but the sweep, in one process: measured
-    0.01 s (closed form), 1.1 s (NLP), 1.1 s (bisection), 124 MB peak."""
+    0.01 s (closed form), 0.9 s (NLP), 0.95 s (bisection), 222 MiB peak resident."""
     p = Problem(robot=Robot(links=MAX_LINKS), shape=shapes.helix(MAX_LINKS, 0.3, 18.0),
                 tensions=(35.0,) * 3, gravity=(0.0, 0.0, 0.0))
     f = p.save(tmp_path / "largest.yaml")
-    script = ("import resource, sys, harp_nlp; p = harp_nlp.load_problem(sys.argv[1]); "
+    # the peak is the child's own VmHWM (ru_maxrss would count the forking pytest process's)
+    script = ("import sys, harp_nlp; p = harp_nlp.load_problem(sys.argv[1]); "
               "r = [harp_nlp.solve(p, method=m) for m in ('closed-form', 'nlp', 'bisection')]; "
-              "print([x.payload for x in r], resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+              "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1]; "
+              "print([x.payload for x in r], hwm)")
     proc = subprocess.run([sys.executable, "-c", script, str(f)], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     payloads, rss_kb = proc.stdout.rsplit(" ", 1)
