@@ -9,7 +9,6 @@ tens of kN (a load nearly along the axis): there the slip margin crosses zero so
 (2.5e-7 N of margin per N of load, seen) that rounding alone moves the root by ~1e-4 N.
 """
 import sys
-import time
 
 import numpy as np
 

@@ -1,5 +1,4 @@
 """Degenerate inputs with defined answers, solver failures, determinism."""
-import dataclasses
 import json
 
 import numpy as np

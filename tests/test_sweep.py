@@ -1,6 +1,5 @@
 """The paper's sweep: a step below the exact payload, reproducible, and counting its work."""
 import numpy as np
-import pytest
 
 import harp_nlp
 from harp_nlp import Problem, Robot, solve
