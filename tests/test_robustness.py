@@ -266,6 +266,10 @@ def test_output_paths_are_refused_before_computing(capsys, tmp_path, make_argv, 
     (lambda: Problem(tensions=(1.0, float("inf"), 1.0)), "tensions[1]"),
     (lambda: Robot(links=np.int64(10**9)), "robot.links"),
     (lambda: shapes.helix(20, "3", 18), "shape.helix.bend_deg"),
+    (lambda: solve(Problem(), method="magic"), "method"),
+    (lambda: harp_nlp.sensitivities(Problem(), method="bisection"), "method"),
+    (lambda: harp_nlp.optimize_tensions(Problem(), tension_max=-1.0), "tension_max"),
+    (lambda: harp_nlp.optimize_tensions(Problem(), tension_max=35.0, directions=[[0, 0, 0]]), "direction"),
 ])
 def test_the_api_refuses_what_a_file_would(make, key):
     with pytest.raises(ProblemError) as e:
