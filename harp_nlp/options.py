@@ -1,8 +1,11 @@
 """Solver options, one frozen (hashable) object shared by every solver."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
+
+from .errors import ProblemError
 
 
 @dataclass(frozen=True)
@@ -19,6 +22,20 @@ class Options:
     load_cap: float = 1e3            #: see above
     print_level: int = 0             #: IPOPT ``print_level`` (0 silent .. 12)
     bisection_tol: float = 1e-12     #: relative width at which the bisection stops
+
+    def __post_init__(self) -> None:
+        # checked like a problem file (ground layer: the check is written out, not imported)
+        def bad(name: str, why: str) -> None:
+            raise ProblemError(f"{why}, got {getattr(self, name)!r}", key=f"options.{name}")
+
+        for name in ("tol", "load_cap", "bisection_tol"):
+            x = getattr(self, name)
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or not 0 < x < math.inf:
+                bad(name, "must be a finite number > 0")
+        for name, lo, hi in (("max_iter", 1, 10**6), ("print_level", 0, 12)):
+            x = getattr(self, name)
+            if isinstance(x, bool) or not isinstance(x, int) or not lo <= x <= hi:
+                bad(name, f"must be a whole number in [{lo}, {hi}]")
 
     def ipopt(self) -> dict[str, Any]:
         """The ``nlpsol`` options for IPOPT."""

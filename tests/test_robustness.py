@@ -130,6 +130,13 @@ HOSTILE = {
     "set tag": "shape: {straight: true}\ntensions: !!set {1, 2, 3}\n",
     "two documents": "shape: {straight: true}\ntensions: [1, 1, 1]\n---\nname: x\n",
     "undefined alias": "shape: {straight: true}\ntensions: *nowhere\n",
+    "5000-digit integer": "shape: {straight: true}\ntensions: [" + "9" * 5000 + ", 1, 1]\n",
+    "4000-digit hex name": "name: 0x" + "f" * 4000 + "\nshape: {straight: true}\ntensions: [1, 1, 1]\n",
+    "!!map on a list": "shape: !!map [1]\ntensions: [1, 1, 1]\n",
+    "!!seq on a word": "shape: {straight: true}\ntensions: !!seq x\n",
+    "!!bool maybe": "shape: {straight: true}\ntensions: [!!bool maybe, 1, 1]\n",
+    "!!bool on (YAML 1.1)": "shape: {straight: !!bool on}\ntensions: [1, 1, 1]\n",
+    "robot: false": "robot: false\nshape: {straight: true}\ntensions: [1, 1, 1]\n",
 }
 
 
@@ -247,6 +254,10 @@ def test_counts_beyond_the_limits_are_refused_first(capsys, argv, words):
     (lambda d: ["plot", STRAIGHT, "--method", "sweep", "--out", d / "x.txt"], ".png"),
     (lambda d: ["plot", STRAIGHT, "--out", d / "missing" / "x.png"], "no directory"),
     (lambda d: ["validate", ROOT / "examples" / "measurements.csv", "--plot", d / "x.jpg"], ".png"),
+    (lambda d: ["plan", STRAIGHT, "--target", "0.15,0,-0.05", "--plot", d / "x.txt"], ".png"),
+    (lambda d: ["plan", STRAIGHT, "--target", "0.15,0,-0.05", "--plot", d], "is a directory"),
+    (lambda d: ["plan", STRAIGHT, "--target", "0.15,0,-0.05", "--out", d / "plan.txt"], ".yaml"),
+    (lambda d: ["deploy", STRAIGHT, "--plot", d / "x.txt"], ".png"),
 ])
 def test_output_paths_are_refused_before_computing(capsys, tmp_path, make_argv, words):
     start = time.perf_counter()
@@ -317,6 +328,7 @@ def test_an_excel_csv_with_a_byte_order_mark_reads(capsys, tmp_path):
     (f"problem,measured_payload\n{STRAIGHT},1e300\n", "magnitude beyond"),
     (f"problem,T1,T2,T3,measured_payload\n{STRAIGHT},1e300,1,1,1\n", "magnitude beyond"),
     (f"problem,measured_payload\n{STRAIGHT},nan\n", "finite"),
+    (f"problem,T\u00b2,measured_payload\n{STRAIGHT},1,1\n", "unknown column"),
     ("problem,measured_payload\n" + "x.yaml,1\n" * 10_001, "more than 10000 experiments"),
 ])
 def test_bad_csvs_get_one_line(capsys, tmp_path, text, words):
@@ -372,6 +384,45 @@ def test_a_negative_vector_is_a_value_not_an_option(capsys):
     d = json.loads(out)
     assert code == 0 and d["success"]
     np.testing.assert_allclose(d["directions"][0], np.array([-1, 0, -1]) / np.sqrt(2))
+
+
+def test_closed_standard_input_is_one_line(capsys, monkeypatch):
+    monkeypatch.setattr(sys, "stdin", None)
+    refused(*run(capsys, "solve", "-"), "-: no standard input")
+
+
+def test_solver_options_are_checked():
+    for kw in (dict(load_cap=-1.0), dict(load_cap=float("nan")), dict(tol=0.0), dict(max_iter=0),
+               dict(print_level=13), dict(bisection_tol=float("inf"))):
+        with pytest.raises(ProblemError) as e:
+            harp_nlp.Options(**kw)
+        assert e.value.key == f"options.{next(iter(kw))}"
+
+
+def test_a_sweep_whose_cap_is_below_one_step_tests_the_cap():
+    """Tiny tensions put the load cap below the 0.05 N step: the sweep tests the cap itself
+    and agrees with the closed form (it once said unbounded without testing any load)."""
+    p = Problem(robot=Robot(links=3), tensions=(1e-5,) * 3, gravity=(0.0, 0.0, 0.0))
+    sweep, exact = Sweep().solve(p.wrenches(), p.robot), solve(p, "closed-form").links
+    assert [l.status for l in sweep] == [l.status for l in exact]
+    assert all(abs(a.limit - b.limit) <= 0.05 for a, b in zip(sweep, exact))
+
+
+def test_solve_many_keeps_each_snakes_scale():
+    """Two snakes of one robot stacked: each keeps its own scale floor and load cap."""
+    u = (-0.99982, 0.0, -0.018745)
+    small = Problem(tensions=(1e-3,) * 3, gravity=(0.0, 0.0, 0.0), load_direction=u)
+    huge = Problem(tensions=(1e12,) * 3, gravity=(0.0, 0.0, 0.0), load_direction=u)
+    for method in ("closed-form", "nlp"):
+        assert harp_nlp.solve_many([small, huge], method=method)[0].payload == solve(small, method).payload
+
+
+def test_no_sensitivity_for_a_joint_that_holds_nothing(capsys, tmp_path):
+    f = write(tmp_path, "shape: {straight: true}\ntensions: [0, 0, 0]\ngravity: [0, 0, 0]\n")
+    with pytest.raises(harp_nlp.SolverError, match="holds no load"):
+        harp_nlp.sensitivities(harp_nlp.load_problem(f), "nlp")
+    code, out, _ = run(capsys, "solve", f, "--sensitivities")
+    assert code == 0 and "sensitivities: none" in out
 
 
 def test_standard_input_is_a_file(capsys, monkeypatch):

@@ -12,11 +12,12 @@ import csv
 import json
 import math
 import sys
-from pathlib import Path
 
-from ..errors import ProblemError
+from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import EXIT_FAILED, EXIT_OK, fmt_list, fmt_payload
+from .common import EXIT_FAILED, EXIT_OK, figure, fmt_list, fmt_payload, output
+
+_PLAN_FILE = output(".yaml", ".yml")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -92,11 +93,14 @@ def _number(text: str | None, option: str, file: str, positive: bool = False) ->
     return x
 
 
-def _output(text: str | None, option: str, file: str) -> str | None:
-    if text is not None and not Path(text).parent.is_dir():
-        raise ProblemError(f"cannot write {text!r}: no directory {str(Path(text).parent)!r}",
-                           key=option, file=file)
-    return text
+def _output(text: str | None, option: str, file: str, kind=figure) -> str | None:
+    """An output path, checked by the common rules (:func:`.common.output`) before any work."""
+    if text is None:
+        return None
+    try:
+        return kind(text)
+    except argparse.ArgumentTypeError as e:
+        raise ProblemError(str(e), key=option, file=file) from None
 
 
 def _api_error(e: ProblemError, file: str) -> ProblemError:
@@ -107,7 +111,7 @@ def _api_error(e: ProblemError, file: str) -> ProblemError:
     key = e.key or ""
     head = key.split("[")[0].split(".")[0]
     if head == "obstacles":
-        key = "--obstacle " + key[len("obstacles"):].split(".")[0].replace("[", "#").replace("]", "")
+        key = "--obstacle #" + key[len("obstacles"):].split(".")[0].strip("[]").split("][")[0]
     else:
         key = option.get(head, key)
     return ProblemError(e.message, key=key, file=file)
@@ -136,7 +140,7 @@ def _plan(args: argparse.Namespace) -> int:
         if ob[3] <= 0:
             raise ProblemError(f"the radius must be > 0, got {ob[3]:g}", key=f"--obstacle #{k}", file=f)
         obstacles.append(ob)
-    out, plot = _output(args.out, "--out", f), _output(args.plot, "--plot", f)
+    out, plot = _output(args.out, "--out", f, _PLAN_FILE), _output(args.plot, "--plot", f)
     problem = load_problem(f)
     try:
         plan = plan_shape(problem, target, tip_axis=axis, tolerance=tol, require_payload=require,
@@ -153,7 +157,7 @@ def _plan(args: argparse.Namespace) -> int:
         print(json.dumps({"file": f, **plan.to_dict(), "problem": plan.problem.to_dict()},
                          allow_nan=False, default=float))
     else:
-        print(plan_report(plan, problem.name, f))
+        print(plan_report(plan, printable(problem.name), printable(f)))
     return EXIT_OK
 
 
@@ -194,7 +198,10 @@ def _deploy(args: argparse.Namespace) -> int:
         raise ProblemError("must be >= --tension-min", key="--tension-max", file=f)
     plot = _output(args.plot, "--plot", f)
     problem = load_problem(f)
-    dep = deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)
+    try:
+        dep = deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)
+    except ProblemError as e:
+        raise _api_error(e, f) from None
     if plot:
         from ..planning import plots
         plots.payload_by_depth(dep, plot)
@@ -216,8 +223,9 @@ def _deploy(args: argparse.Namespace) -> int:
         print(deploy_report(dep, f))
     if not dep.feasible:
         bad = [d.depth for d in dep.depths if d.tensions is None or d.status == "failed"]
+        what = "hold the shape" if require is None else f"hold {require:g} N"
         print(f"harp-nlp: error: no tensions in [{t_lo:g}, {'inf' if t_hi is None else f'{t_hi:g}'}] N "
-              f"hold {require:g} N at depth(s) {fmt_list(bad)}", file=sys.stderr)
+              f"{what} at depth(s) {fmt_list(bad)}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
@@ -229,7 +237,7 @@ def _blank(x):
 def deploy_report(dep, file: str) -> str:
     """The human-readable report of a deployment."""
     req = dep.require_payload
-    lines = [f"{dep.name}  ({file}): follow-the-leader deployment, {len(dep.depths)} depths",
+    lines = [f"{printable(dep.name)}  ({printable(file)}): follow-the-leader deployment, {len(dep.depths)} depths",
              f"  weakest depth {dep.weakest_depth}"
              + ("" if dep.weakest_depth is None else
                 f" ({fmt_payload(dep.depths[dep.weakest_depth - 1].payload)})")]

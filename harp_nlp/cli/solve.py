@@ -41,7 +41,8 @@ def _solve(args: argparse.Namespace) -> int:
         problem = with_tensions(problem, args.tensions, args.file, "--tensions")
     result = solve(problem, method=args.method)
     sens = None
-    if args.sensitivities and result.bounded and result.weakest.status == "solved":
+    if (args.sensitivities and result.bounded and result.weakest.status == "solved"
+            and result.weakest.payload > 0):
         sens = sensitivities(problem, "closed-form" if args.method == "closed-form" else "nlp",
                              result=result)
     if args.json:

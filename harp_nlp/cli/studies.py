@@ -84,7 +84,7 @@ def _optimize(args: argparse.Namespace) -> int:
         if not opt.success:
             print(f"{printable(problem.name)}: {opt.reason}")
         else:
-            print(f"{problem.name}  ({args.file})\n  objective     {opt.objective}\n"
+            print(f"{printable(problem.name)}  ({printable(args.file)})\n  objective     {opt.objective}\n"
                   f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
                   f" (total {opt.total_tension:.4g} N)\n"
                   f"  payload       {fmt_payload(opt.payload)} (certified by the closed form)\n"
@@ -141,7 +141,7 @@ def _tension_sweep(args: argparse.Namespace) -> int:
                                      for f, p, rows in zip(args.files, problems, sweeps)]}, allow_nan=False))
     else:
         for f, p, rows in zip(args.files, problems, sweeps):
-            print(f"{p.name}  ({f})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
+            print(f"{printable(p.name)}  ({printable(f)})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
             for r in rows:
                 print(f" {r['level']:9.2f}  {fmt_list([round(t, 3) for t in r['tensions']]):<22} "
                       f"{fmt_payload(r['payload']).replace(' N', ''):>11}  {r['weakest_link'] or '-':>7}"
@@ -176,7 +176,7 @@ def _envelope(args: argparse.Namespace) -> int:
                          allow_nan=False))
     else:
         where = f"the {args.plane} plane ({args.points} directions)" if args.plane else f"{len(U)} directions"
-        print(f"{problem.name}  ({args.file}): payload over {where}")
+        print(f"{printable(problem.name)}  ({printable(args.file)}): payload over {where}")
         for e in envs:
             fin = e.payload[np.isfinite(e.payload)]
             print(f"  T = {fmt_list(e.tensions)} N: weakest direction [{', '.join(f'{x:.4f}' for x in e.weakest_direction)}]"

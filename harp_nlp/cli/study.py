@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..errors import printable, ProblemError
 from ..limits import MAX_STUDY_SCENARIOS
 from .common import EXIT_OK, count, figure, output
 
@@ -61,7 +61,7 @@ def _run(args: argparse.Namespace) -> int:
                           **run.to_dict(), "summary": summary}, allow_nan=False))
         return EXIT_OK
     where = ("this process" if run.workers is None else f"{run.workers} Dask workers")
-    print(f"{study.name}  ({args.study}): {run.scenarios} scenarios in {run.chunks} chunks of {run.chunk} "
+    print(f"{printable(study.name)}  ({printable(args.study)}): {run.scenarios} scenarios in {run.chunks} chunks of {run.chunk} "
           f"({run.computed} computed on {where}, {run.skipped} already done), {run.seconds:.1f} s")
     print(f"  wrote         {args.out}: {', '.join(study.columns)}")
     if summary is not None:

@@ -74,22 +74,22 @@ def _block(args: argparse.Namespace, problem) -> tuple[Uncertainty, object | Non
 
     unc = problem.uncertainty or Uncertainty()
     calib = None
-    for name, spec in args.param or []:
-        unc = unc.with_spec(name, spec)
-    friction = args.friction_normal or args.friction_uniform or args.friction_interval
-    if args.friction_from:
-        calib = friction_from_calibration(args.friction_from)
-        friction = calib.spec
-    if friction is not None:
-        unc = unc.with_spec("friction", friction)
-    if args.tension_std is not None:
-        if not args.tension_std >= 0:
-            raise ProblemError(f"must be >= 0, got {args.tension_std:g}", key="--tension-std", file=args.file)
-        unc = unc.with_spec("tensions", Spec("normal", 0.0, args.tension_std))
-    try:
+    try:                                  # every option's value is checked as the file's block is
+        for name, spec in args.param or []:
+            unc = unc.with_spec(name, spec)
+        friction = args.friction_normal or args.friction_uniform or args.friction_interval
+        if args.friction_from:
+            calib = friction_from_calibration(args.friction_from)
+            friction = calib.spec
+        if friction is not None:
+            unc = unc.with_spec("friction", friction)
+        if args.tension_std is not None:
+            if not 0 <= args.tension_std < float("inf"):
+                raise ProblemError(f"must be a finite number >= 0, got {args.tension_std:g}", key="--tension-std")
+            unc = unc.with_spec("tensions", Spec("normal", 0.0, args.tension_std))
         return Uncertainty(unc.specs), calib
-    except ProblemError as e:
-        raise e.with_file(args.file) from None
+    except ProblemError as e:                 # a calibration file's own errors keep its name
+        raise (e if e.file else e.with_file(args.file)) from None
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -115,8 +115,8 @@ class Problem:
         for key in ("shape", "tensions"):
             if key not in data:
                 raise ProblemError("missing (required)", key=key)
-        robot = Robot.from_dict(data.get("robot") or {})
-        load = check.mapping(data.get("load") or {}, "load", LOAD_KEYS)
+        robot = Robot.from_dict({} if data.get("robot") is None else data["robot"])   # `robot:` alone: defaults
+        load = check.mapping({} if data.get("load") is None else data["load"], "load", LOAD_KEYS)
         return cls(robot=robot,
                    shape=shapes.from_dict(data["shape"], robot.links),
                    tensions=data["tensions"],

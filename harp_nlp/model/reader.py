@@ -34,6 +34,8 @@ def read_text(path: Any) -> str:
         raise ProblemError("empty file name", file="''")
     try:
         if file == "-":
+            if sys.stdin is None:
+                raise ProblemError("no standard input to read", file="-")
             data = sys.stdin.buffer.read(MAX_FILE_BYTES + 1)
         else:
             with open(file, "rb") as f:
@@ -118,11 +120,15 @@ for _tag, _regexp, _first in (
 
 
 class _Constructor(yaml.constructor.SafeConstructor):
-    """Plain data only, YAML 1.2 numbers; non-scalar and duplicate keys refused."""
+    """Plain data only, YAML 1.2 scalars; non-scalar and duplicate keys refused. Every scalar
+    constructor checks its node, so an explicit tag on the wrong node (``!!map [1]``,
+    ``!!bool maybe``, ``!!int 0b11``) is a one-line error too."""
 
     yaml_constructors: dict = {}
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        if not isinstance(node, yaml.MappingNode):
+            raise yaml.constructor.ConstructorError(None, None, "expected a mapping", node.start_mark)
         seen = set()
         for key_node, _ in node.value:
             if not isinstance(key_node, yaml.ScalarNode):
@@ -135,18 +141,37 @@ class _Constructor(yaml.constructor.SafeConstructor):
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
 
-    def construct_yaml_int(self, node: yaml.ScalarNode) -> int:
-        value = self.construct_scalar(node)
-        if not _INT.match(value):
-            raise yaml.constructor.ConstructorError(None, None, f"not an integer: {value!r}", node.start_mark)
+    def construct_sequence(self, node: yaml.SequenceNode, deep: bool = False) -> list:
+        if not isinstance(node, yaml.SequenceNode):
+            raise yaml.constructor.ConstructorError(None, None, "expected a list", node.start_mark)
+        return super().construct_sequence(node, deep=deep)
+
+    def _scalar(self, node: yaml.Node, pattern: re.Pattern, what: str) -> str:
+        """A scalar node's text, which must match ``pattern`` (YAML 1.2 core schema)."""
+        if not isinstance(node, yaml.ScalarNode):
+            raise yaml.constructor.ConstructorError(None, None, f"expected {what}", node.start_mark)
+        value = node.value
+        if len(value) > 40:                           # no number needs more than 40 characters
+            raise yaml.constructor.ConstructorError(None, None, f"too long for {what} ({len(value)} "
+                                                    "characters)", node.start_mark)
+        if not pattern.match(value):
+            raise yaml.constructor.ConstructorError(None, None, f"not {what}: {value!r}", node.start_mark)
+        return value
+
+    def construct_yaml_null(self, node: yaml.Node) -> None:
+        self._scalar(node, _NULL, "null")
+
+    def construct_yaml_bool(self, node: yaml.Node) -> bool:
+        return self._scalar(node, _BOOL, "true or false").lower() == "true"
+
+    def construct_yaml_int(self, node: yaml.Node) -> int:
+        value = self._scalar(node, _INT, "an integer")
         sign, digits = (-1, value[1:]) if value[0] == "-" else (1, value.lstrip("+"))
         base = {"0o": 8, "0x": 16}.get(digits[:2], 10)
         return sign * int(digits[2:] if base != 10 else digits, base)
 
-    def construct_yaml_float(self, node: yaml.ScalarNode) -> float:
-        value = self.construct_scalar(node)
-        if not _FLOAT.match(value):
-            raise yaml.constructor.ConstructorError(None, None, f"not a number: {value!r}", node.start_mark)
+    def construct_yaml_float(self, node: yaml.Node) -> float:
+        value = self._scalar(node, _FLOAT, "a number")
         return float(value.replace(".inf", "inf").replace(".Inf", "inf").replace(".INF", "inf")
                      .lower().replace(".nan", "nan"))
 

@@ -144,7 +144,7 @@ def from_dict(data: Any, links: int, key: str = "shape") -> Shape:
     k = f"{key}.{form}"
     if form == "straight":
         if args is not True:
-            raise ProblemError(f"expected 'true', got {args!r}", key=k)
+            raise ProblemError(f"expected 'true', got {check._show(args)}", key=k)
         return straight(links)
     if form == "joints_deg":
         shape = joints_deg(args)

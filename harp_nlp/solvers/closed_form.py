@@ -19,8 +19,9 @@ no-slip conditions are exactly polynomial sign conditions:
 boundary values of v; r_o = 1 in these units). Between consecutive real roots of P_f, of P_t
 on both sides, of FM, and the point where the transmitted force is smallest (where a pulled
 joint opens), every sign is constant; so the payload is the first candidate after which the
-joint fails, found by testing one point inside each interval. The quartic's roots are the
-eigenvalues of its companion matrices, batched; every root is polished by Newton steps.
+joint fails, found by testing one point inside each interval. The quartic is solved by
+Ferrari's method (the companion matrix's eigenvalues where it is degenerate or the polish does
+not converge); every root is polished by Newton steps.
 
 Lift-off through the rim of the socket (n . x_{i-1} crossing 0 with F_N > 0, x_{i-1} = e):
 squaring n . e = 0 and reducing it modulo q(v) gives a polynomial of degree 8 in t,
@@ -43,12 +44,15 @@ from typing import Any
 import numpy as np
 
 from ..errors import ProblemError
+from ..limits import MAX_BATCH_JOINTS
+from ..model import _checks as check
 from ..model.batch import RobotBatch, array, at_least, robot_batch
 from ..model.contact import BINDINGS, dot, contact_state, holds, normal_force_squared
 from . import kernel
 from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
+from ..model.shapes import MAX_ANGLE
 from ..model.wrench import JointWrench, joint_wrenches
 
 def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -458,7 +462,8 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     B, n = arrays[0].shape
     robots = robot_batch(robot, params, B) if params else None
     run = _batch_compiled if kernel.available() else _batch_numpy
-    per_link, binding = run(robot if robots is None else robots, arrays, options, max(int(chunk), 1))
+    chunk = check.integer(chunk, "chunk", minimum=1)
+    per_link, binding = run(robot if robots is None else robots, arrays, options, chunk)
     payload = per_link.min(axis=1)
     weakest_link = np.where(np.isfinite(payload), np.argmin(per_link, axis=1) + 1, 0)
     return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link, "binding": binding}
@@ -540,9 +545,19 @@ def batch_inputs(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: 
     if not isinstance(robot, Robot):
         raise ProblemError("expected a Robot", key="robot")
     n, K = robot.links, robot.tendons
+    rows = np.shape(phi)[0] if np.ndim(phi) == 2 else 1
+    if rows * n > MAX_BATCH_JOINTS:                  # before anything of that size is built
+        raise ProblemError(f"{rows} problems x {n} links is more than {MAX_BATCH_JOINTS} joints, "
+                           "the limit of one call: split the batch", key="phi")
     phi = array(phi, "phi", (None, n), hint=f" (robot.links = {n} joints)")
     B = phi.shape[0]
     theta = array(theta, "theta", (B, n), broadcast=True)
+    for name, a in (("phi", phi), ("theta", theta)):             # as Shape checks them
+        bad = ~(np.abs(a) <= MAX_ANGLE)
+        if bad.any():
+            b, j = np.unravel_index(int(np.argmax(bad)), bad.shape)
+            raise ProblemError(f"joint {j + 1}: must be within {MAX_ANGLE:g} rad, got {a[b, j]}",
+                               key=f"{name}[{b}]")
     if robot.max_bend_deg is not None:
         bend = np.degrees(np.abs(phi))
         worst = np.unravel_index(int(np.argmax(bend)), bend.shape)

@@ -35,7 +35,6 @@ _lib, WHY_NOT = _load()
 PATH = "numpy" if _lib is None else "compiled"
 FLAG_NUMPY, FLAG_HOLDS = 1, 2
 NWRENCH = 22
-ROBOT_FIXED = 10
 
 
 def available() -> bool:

@@ -148,8 +148,10 @@ def _by_robot(problems: Sequence[Problem]) -> list[tuple[Robot, list[int], Joint
                            stacked("load_point"))
         for j, k in enumerate(ks):
             _finite(w[j], f"problem {k}: ")
+        w = w.referenced(robot.contact_radius)          # each snake's own scale floor, kept
         groups.append((robot, ks, JointWrench(*(a.reshape((-1,) + a.shape[2:]) for a in
-                                                (w.F0, w.F1, w.M0, w.M1, w.frame)))))
+                                                (w.F0, w.F1, w.M0, w.M1, w.frame)),
+                                              reference=w.reference.reshape(-1))))
     return groups
 
 

@@ -93,8 +93,9 @@ class Sweep:
         z = np.array([scale, 0.0, math.radians(80.0), 0.0, 0.0, 0.0])   # fixed first guess
         last_ok, last_z = None, None
         cap = self.options.load_cap * scale                 # the other methods' load cap
-        load = 0.0
-        while load <= cap:
+        load, last = 0.0, False
+        while not last:                                     # ... the cap itself is the last step
+            last = load >= cap
             z = solve_at(load, z)
             if z is None:
                 return LinkResult(link=link, status=FAILED, iterations=counts["lm_solves"],
@@ -105,7 +106,7 @@ class Sweep:
                     and math.sin(a) > 0):
                 break
             last_ok, last_z = load, z
-            load += self.step if load < self.fine_up_to else self.growth * load   # 0.05 N; 1 % past 100 N
+            load = min(cap, load + (self.step if load < self.fine_up_to else self.growth * load))  # 1 % past 100 N
         else:
             return LinkResult(link=link, status=UNBOUNDED, iterations=counts["lm_solves"],
                               solver_status=f"sweep: no slip up to the load cap, {cap:.4g} N", extra=counts)

@@ -83,6 +83,9 @@ def sensitivities(problem: Problem, method: str = "nlp", options: Options = Opti
         raise SolverError(f"no payload sensitivity: the weakest joint's payload is {why}")
     j = link.link - 1
     w = problem.wrenches().joint(j)
+    if bool(w.homogeneous()) or not link.payload > 0:
+        raise SolverError("no payload sensitivity: the weakest joint holds no load (payload 0"
+                          + (", no unloaded wrench)" if bool(w.homogeneous()) else ")"))
     if method == "nlp":
         from ..solvers.nlp import PayloadNLP
         payload, dW, dmu = PayloadNLP.shared(options).gradient(w, problem.robot)

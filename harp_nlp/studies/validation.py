@@ -60,7 +60,7 @@ def read_measurements(path: str | os.PathLike) -> list[Measurement]:
         if need not in header:
             raise ProblemError(f"missing column '{need}' (header: {', '.join(header)})", file=file,
                                key="line 1")
-    tcols = [h for h in header if h.startswith("T") and h[1:].isdigit()]
+    tcols = [h for h in header if h.startswith("T") and h[1:].isascii() and h[1:].isdigit()]
     if [int(h[1:]) for h in tcols] != list(range(1, len(tcols) + 1)):
         raise ProblemError(f"tension columns must be T1..TK in order, got {', '.join(tcols)}",
                            file=file, key="line 1")
