@@ -26,6 +26,14 @@ MAX_LEVELS = 10_000
 #: Monte Carlo samples of one payload distribution (and samples x links <= MAX_BATCH_JOINTS):
 #: 10^6 samples of a 20-link snake take about a minute and 0.4 GB at most.
 MAX_SAMPLES = 1_000_000
+#: Sampled values of one Monte Carlo run (samples x uncertain inputs): about 55 bytes each at
+#: the peak (draws, ranks, regression), so ~0.6 GB at the limit.
+MAX_SAMPLE_VALUES = 10_000_000
+#: Links of a snake that ``plan`` shapes (one IPOPT program over every joint: 20 s and 0.6 GB
+#: at 60 links, growing as n^2.5), and of a ``--deployable`` plan (every depth held: n^2/2
+#: joints; 7 s and 0.3 GB at 20 links, 70 s and 1.9 GB at 40).
+MAX_PLAN_LINKS = 60
+MAX_DEPLOYABLE_LINKS = 30
 #: Uncertain inputs of one guaranteed payload (the box's dimensions; a 20-link snake's joint
 #: angles are 40), and inputs x links: each optimisation step evaluates 2 x inputs + 1 problems,
 #: so the work grows with both (minutes at the limit).

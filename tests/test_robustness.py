@@ -472,3 +472,42 @@ def test_every_document_the_text_names_exists():
     assert named, "the README names files"
     missing = sorted(n for n in named if not (ROOT / n).exists())
     assert not missing, missing
+
+
+# -- found in review: planners, samples and studies are bounded too --------------------------
+def test_plans_beyond_their_size_limit_are_refused_first(capsys, tmp_path):
+    from harp_nlp.limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS
+    f = write(tmp_path, f"robot: {{links: {MAX_PLAN_LINKS + 1}}}\nshape: {{straight: true}}\ntensions: [35, 35, 35]\n")
+    start = time.perf_counter()
+    refused(*run(capsys, "plan", f, "--target", "0.15,0,-0.05"), "robot.links", f"at most {MAX_PLAN_LINKS} links")
+    g = write(tmp_path, f"robot: {{links: {MAX_DEPLOYABLE_LINKS + 1}}}\nshape: {{straight: true}}\ntensions: [35, 35, 35]\n", "g.yaml")
+    refused(*run(capsys, "plan", g, "--target", "0.15,0,-0.05", "--deployable"), "(deployable)")
+    assert time.perf_counter() - start < 5
+
+
+def test_monte_carlo_values_are_bounded_before_drawing():
+    from harp_nlp.limits import MAX_SAMPLE_VALUES
+    from harp_nlp.model.uncertainty import Uncertainty
+    p = harp_nlp.load_problem(STRAIGHT)
+    unc = Uncertainty.from_dict({"joint_angles_deg": {"normal": [0, 0.3]}})
+    with pytest.raises(ProblemError, match=f"more than {MAX_SAMPLE_VALUES} sampled values"):
+        harp_nlp.payload_distribution(p, samples=1_000_000, uncertainty=unc)
+
+
+def test_deploy_tension_bounds_need_a_required_payload(capsys):
+    refused(*run(capsys, "deploy", STRAIGHT, "--tension-max", "10"), "--tension-max", "--require-payload")
+
+
+def test_a_study_does_not_replace_another_studys_results(capsys, tmp_path):
+    for name, levels in (("a.yaml", "[10, 20]"), ("b.yaml", "[30, 40, 50]")):
+        write(tmp_path, f"problem: {STRAIGHT}\nvary:\n  tensions: {levels}\n", name)
+    out = tmp_path / "ab.csv"
+    assert run(capsys, "study", tmp_path / "a.yaml", "--out", out)[0] == 0
+    refused(*run(capsys, "study", tmp_path / "b.yaml", "--out", out), "another study", "--fresh")
+    assert run(capsys, "study", tmp_path / "b.yaml", "--out", out, "--fresh")[0] == 0
+
+
+def test_a_listed_study_shape_is_held_to_the_joint_limit(capsys, tmp_path):
+    base = write(tmp_path, "robot: {max_bend_deg: 5}\nshape: {arc: {bend_deg: 3}}\ntensions: [35, 35, 35]\n", "base.yaml")
+    f = write(tmp_path, f"problem: {base}\nvary:\n  shape: [{{arc: {{bend_deg: 3}}}}, {{arc: {{bend_deg: 10}}}}]\n", "s.yaml")
+    refused(*run(capsys, "study", f, "--out", tmp_path / "s.csv"), "vary.shape[1]", "max_bend_deg")

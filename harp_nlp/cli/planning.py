@@ -194,6 +194,9 @@ def _deploy(args: argparse.Namespace) -> int:
     require = _number(args.require_payload, "--require-payload", f)
     t_lo = _number(args.tension_min, "--tension-min", f)
     t_hi = _number(args.tension_max, "--tension-max", f)
+    if require is None and (t_hi is not None or t_lo != 0):
+        raise ProblemError("tension bounds apply with --require-payload only (the file's tensions "
+                           "are used otherwise)", key="--tension-max" if t_hi is not None else "--tension-min", file=f)
     if t_hi is not None and t_hi < t_lo:
         raise ProblemError("must be >= --tension-min", key="--tension-max", file=f)
     plot = _output(args.plot, "--plot", f)

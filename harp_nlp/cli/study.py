@@ -11,8 +11,9 @@ from ..errors import printable, ProblemError
 from ..limits import MAX_STUDY_SCENARIOS
 from .common import EXIT_OK, count, figure, output
 
-#: Studies up to this many rows are summarised (payload quantiles) after the run.
-SUMMARY_ROWS = 10_000_000
+#: Studies up to this many rows are summarised (payload quantiles) after the run, and may be
+#: drawn (--plot): numeric Parquet columns (~0.25 GB at the limit), or CSV read as text (~0.3 GB).
+SUMMARY_ROWS = {".parquet": 10_000_000, ".csv": 1_000_000}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -44,12 +45,16 @@ def _run(args: argparse.Namespace) -> int:
     from ..studies.study import output_format, read_results, run_study
 
     study = load_study(args.study)
-    output_format(args.out)                                      # pyarrow present for .parquet, before work
+    fmt = output_format(args.out)                                # pyarrow present for .parquet, before work
+    small = study.scenarios <= SUMMARY_ROWS[fmt]
+    if args.plot and not small:
+        raise ProblemError(f"a payload map reads every row: at most {SUMMARY_ROWS[fmt]} scenarios in a "
+                           f"{fmt} file, this study has {study.scenarios}", key="--plot", file=args.study)
     keys = _map_keys(args, study) if args.plot else None
     run = run_study(study, args.out, workers=args.workers, scheduler=args.scheduler, chunk=args.chunk,
                     fresh=args.fresh, progress=sys.stderr.isatty() and not args.json)
     summary = None
-    if study.scenarios <= SUMMARY_ROWS or args.plot:
+    if small:
         rows = read_results(args.out, ["payload", "weakest_link", *[k for k in keys or () if k]])
         summary = _summary(rows)
         if args.plot:

@@ -57,6 +57,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import HarpError, ProblemError
+from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS
 from ..model.kinematics import link_frames as np_link_frames
 from ..model.problem import Problem
 from ..model.wrench import joint_wrenches as np_joint_wrenches
@@ -188,6 +189,10 @@ class _Spec:
         if not isinstance(problem, Problem):
             raise ProblemError("expected a Problem", key="problem")
         robot = problem.robot
+        limit = MAX_DEPLOYABLE_LINKS if deployable else MAX_PLAN_LINKS
+        if robot.links > limit:                     # the program grows as n^2.5 (n^3 deployable)
+            raise ProblemError(f"plans snakes of at most {limit} links{' (deployable)' if deployable else ''}"
+                               f", the limit of one program; this robot has {robot.links}", key="robot.links")
         target = np.array(check.numbers(target, "target", length=3))
         axis = None
         if tip_axis is not None:

@@ -325,10 +325,10 @@ def _axis(key: str, value: Any, base: Problem) -> Axis:
         if len(value) > MAX_STUDY_SCENARIOS:
             raise ProblemError("too many values", key=where)
         for i, s in enumerate(value):
-            try:
-                shapes.from_dict(s, base.robot.links, key=f"{where}[{i}]")
+            try:                                     # the shape, and the robot's joint limit
+                replace(base, shape=shapes.from_dict(s, base.robot.links, key=f"{where}[{i}]"))
             except ProblemError as e:
-                raise ProblemError(e.message, key=e.key) from None
+                raise ProblemError(e.message, key=e.key if e.key.startswith(where) else f"{where}[{i}]") from None
         return Axis(key, tuple(value))
     if key.startswith("shape."):
         form = key.split(".")[1]

@@ -83,6 +83,8 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
     store = _Store(Path(out), fmt, study) if out is not None else None
     if store is not None and fresh:
         store.clear()
+    if store is not None:
+        store.refuse_another()
     if store is not None and (m := store.finished()) is not None:       # nothing left to do
         return StudyRun(scenarios=S, chunk=m["chunk"], chunks=m["chunks"], computed=0, skipped=m["chunks"],
                         seconds=time.perf_counter() - start_time, out=str(out))
@@ -286,6 +288,17 @@ class _Store:
                                key="--out")
         return m
 
+    def refuse_another(self) -> None:
+        """The results of a different study, finished or not, are not replaced without --fresh."""
+        try:
+            m = json.loads(self.manifest.read_text())
+        except (OSError, ValueError):
+            return
+        if m.get("digest") != self.study.digest:
+            raise ProblemError(f"{self.out} holds the results of another study (or another version "
+                               "of this one): rerun with --fresh to replace them, or choose another --out",
+                               key="--out")
+
     def finished(self) -> dict[str, Any] | None:
         """The manifest of a complete run of this study whose output is there, else None."""
         try:
@@ -425,14 +438,16 @@ def read_results(path: str | os.PathLike, columns: list[str] | None = None) -> d
             else:
                 out[name] = np.asarray(col.to_pylist()) if str(col.type) == "string" else col.to_numpy()
         return out
-    with open(path, newline="") as f:
+    with open(path, newline="") as f:                # only the wanted columns are kept
         reader = csv.reader(f)
         header = next(reader)
-        data = list(zip(*reader)) or [()] * len(header)
+        keep = [k for k, name in enumerate(header) if columns is None or name in columns]
+        cols: list[list[str]] = [[] for _ in keep]
+        for row in reader:
+            for c, k in zip(cols, keep):
+                c.append(row[k])
     out = {}
-    for name, col in zip(header, data):
-        if columns is not None and name not in columns:
-            continue
+    for name, col in zip((header[k] for k in keep), cols):
         if name == "binding":
             out[name] = np.asarray(col, dtype=str)
         elif name == "weakest_link" or name.endswith(".split"):

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ProblemError
-from ..limits import MAX_BATCH_JOINTS, MAX_BOX_DIMENSIONS, MAX_BOX_JOINTS, MAX_SAMPLES
+from ..limits import MAX_BATCH_JOINTS, MAX_BOX_DIMENSIONS, MAX_BOX_JOINTS, MAX_SAMPLE_VALUES, MAX_SAMPLES
 from ..model import _checks as check
 from ..model.problem import Problem
 from ..model.reader import read_text
@@ -245,6 +245,9 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
         noise_std = check.number(noise_std, "noise_std", nonnegative=True)
     unc = problem.uncertainty if uncertainty is None else uncertainty
     ins = inputs(problem, unc)
+    if samples * max(len(ins), 1) > MAX_SAMPLE_VALUES:         # draws, ranks and regression
+        raise ProblemError(f"{samples} samples x {len(ins)} uncertain inputs is more than "
+                           f"{MAX_SAMPLE_VALUES} sampled values, the limit of one distribution", key="samples")
     rng = np.random.default_rng(seed)
     X = draw(ins, samples, rng)
     res = evaluate(problem, ins, X)
