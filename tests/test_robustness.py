@@ -511,3 +511,12 @@ def test_a_listed_study_shape_is_held_to_the_joint_limit(capsys, tmp_path):
     base = write(tmp_path, "robot: {max_bend_deg: 5}\nshape: {arc: {bend_deg: 3}}\ntensions: [35, 35, 35]\n", "base.yaml")
     f = write(tmp_path, f"problem: {base}\nvary:\n  shape: [{{arc: {{bend_deg: 3}}}}, {{arc: {{bend_deg: 10}}}}]\n", "s.yaml")
     refused(*run(capsys, "study", f, "--out", tmp_path / "s.csv"), "vary.shape[1]", "max_bend_deg")
+
+
+def test_planner_caches_are_bounded():
+    from harp_nlp.planning._cache import CACHED, keep_room
+    cache: dict = {}
+    for i in range(3 * CACHED):
+        keep_room(cache)
+        cache[i] = i
+    assert len(cache) == CACHED and min(cache) == 2 * CACHED      # the oldest went first

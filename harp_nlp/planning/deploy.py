@@ -28,6 +28,7 @@ from ..model import shapes
 from ..model.problem import Problem
 from ..options import Options
 from ..solvers.solve import solve
+from ._cache import keep_room
 
 
 @dataclass
@@ -186,6 +187,7 @@ class _TensionSequence:
     def shared(cls, robot, options: Options) -> "_TensionSequence":
         key = (robot, options)
         if key not in cls._instances:
+            keep_room(cls._instances)
             cls._instances[key] = cls(robot, options)
         return cls._instances[key]
 

@@ -64,6 +64,7 @@ from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
 from ..solvers.solve import solve
 from . import blocks as B
+from ._cache import keep_room
 from .deploy import depth_problem
 
 TIP_TOLERANCE = 1e-6        #: m, default distance allowed between the tip and the target
@@ -292,6 +293,7 @@ class _Planner:
     def shared(cls, key: tuple, options: Options) -> "_Planner":
         k = key + (options,)
         if k not in cls._instances:
+            keep_room(cls._instances)
             cls._instances[k] = cls(key, options)
         return cls._instances[k]
 
@@ -336,8 +338,10 @@ class _Planner:
         return self._ik
 
     def nlp(self, fractions: tuple[float, ...]):
-        """The payload program holding at ``fractions`` of the load (built once per count)."""
+        """The payload program holding at ``fractions`` of the load (built once per set of
+        fractions, the last :data:`._cache.CACHED` kept)."""
         if fractions not in self._nlp:
+            keep_room(self._nlp)
             r, n, K = self.robot, self.robot.links, self.robot.tendons
             prog = B.Program()
             q = prog.variable(2 * n, name="q")
