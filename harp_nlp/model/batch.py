@@ -15,7 +15,7 @@ import numpy as np
 
 from . import _checks as check
 from ..errors import ProblemError
-from .robot import MIN_LENGTH, Robot
+from .robot import MIN_LENGTH, Robot, coincident_tendons
 
 #: Robot fields that ``params`` may give per problem, and the trailing shape of each.
 PER_PROBLEM = {"friction": (), "contact_radius": (), "ring_radius": (), "tendon_radius": (),
@@ -91,8 +91,7 @@ def robot_batch(robot: Robot, params: Any, B: int) -> RobotBatch:
                            key=f"params.{'channel_length' if 'channel_length' in values else 'link_length'}[{b}]")
     angles = values.get("tendon_angles_deg", np.broadcast_to(np.asarray(robot.tendon_angles_deg), (B, K)))
     if "tendon_angles_deg" in values:
-        wrapped = np.sort(np.mod(angles, 360.0), axis=-1)
-        bad = np.flatnonzero((np.diff(wrapped, axis=-1) < 1e-9).any(axis=-1))
+        bad = np.flatnonzero(coincident_tendons(angles))
         if bad.size:
             raise ProblemError("two tendons at the same angle", key=f"params.tendon_angles_deg[{bad[0]}]")
     if "com" in values:

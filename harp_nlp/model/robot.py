@@ -18,6 +18,12 @@ from ..limits import MAX_LINKS, MAX_TENDONS
 MIN_LENGTH = 1e-9        #: m: shorter lengths are not a robot (and underflow the moments)
 
 
+def coincident_tendons(angles_deg: Any) -> np.ndarray:
+    """Whether two tendon angles (deg, along the last axis) coincide modulo 360 deg, to 1e-9."""
+    wrapped = np.sort(np.mod(np.asarray(angles_deg, dtype=float), 360.0), axis=-1)
+    return (np.diff(wrapped, axis=-1) < 1e-9).any(axis=-1)
+
+
 @dataclass(frozen=True)
 class Robot:
     """A HARP outer snake: ``links`` equal links joined by spherical friction joints.
@@ -61,8 +67,7 @@ class Robot:
         angles = check.numbers(self.tendon_angles_deg, "robot.tendon_angles_deg", min_length=3,
                                max_length=MAX_TENDONS)
         set_("tendon_angles_deg", angles)
-        wrapped = np.sort(np.mod(np.asarray(angles), 360.0))
-        if np.any(np.diff(wrapped) < 1e-9):
+        if coincident_tendons(angles):
             raise ProblemError("two tendons at the same angle", key="robot.tendon_angles_deg")
         if self.max_bend_deg is not None:
             set_("max_bend_deg", check.number(self.max_bend_deg, "robot.max_bend_deg", positive=True))
