@@ -11,7 +11,7 @@ from conftest import ROOT
 
 
 def _example():
-    spec = importlib.util.spec_from_file_location("ompl_planner", ROOT / "examples" / "ompl_planner.py")
+    spec = importlib.util.spec_from_file_location("ompl_planner", ROOT / "examples" / "04_ompl_planner.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod

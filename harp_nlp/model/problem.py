@@ -18,14 +18,16 @@ import yaml
 from . import _checks as check
 from . import shapes
 from ..errors import ProblemError
+from .keys import children
 from .reader import load_yaml, read_text
 from .robot import Robot
 from .shapes import Shape
 from .uncertainty import Uncertainty
 from .wrench import JointWrench, joint_wrenches
 
-TOP_KEYS = ("name", "robot", "shape", "tensions", "load", "gravity", "uncertainty")
-LOAD_KEYS = ("direction", "point")
+#: The keys a problem file may hold, from the one key table (:mod:`.keys`).
+TOP_KEYS = children("")
+LOAD_KEYS = children("load")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 DEFAULT_DIRECTION = (0.0, 0.0, -1.0)
 

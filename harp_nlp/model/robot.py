@@ -12,6 +12,7 @@ import numpy as np
 
 from . import _checks as check
 from ..errors import ProblemError
+from .keys import children
 from ..limits import MAX_LINKS, MAX_TENDONS
 
 
@@ -119,5 +120,4 @@ class Robot:
 
     @classmethod
     def from_dict(cls, data: Any, key: str = "robot") -> "Robot":
-        allowed = [f.name for f in fields(cls) if f.init]
-        return cls(**check.mapping(data, key, allowed))
+        return cls(**check.mapping(data, key, children("robot")))      # the one key table

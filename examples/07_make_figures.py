@@ -1,6 +1,6 @@
 """Regenerate every figure of the README with the harp-nlp commands.
 
-    python examples/make_figures.py        (from the repository root; writes docs/figures/*.png)
+    python examples/07_make_figures.py        (from the repository root; writes docs/figures/*.png)
 """
 import subprocess
 import sys

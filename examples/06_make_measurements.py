@@ -5,7 +5,7 @@ data are made by the model itself: the four validation shapes and the two Table 
 5..35 N, three repeats each, with mu_f = 0.55 and Gaussian noise of 0.05 N (seed 1). They exist
 to exercise `harp-nlp validate` and `harp-nlp calibrate`; replace them with your own.
 
-    python examples/make_measurements.py
+    python examples/06_make_measurements.py
 """
 import dataclasses
 from pathlib import Path

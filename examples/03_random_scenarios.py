@@ -1,6 +1,6 @@
 """Solve many random feasible 20-link scenarios with the NLP and count the successes.
 
-    python examples/random_scenarios.py [COUNT] [SEED]     (default 1000 scenarios, seed 0)
+    python examples/03_random_scenarios.py [COUNT] [SEED]     (default 1000 scenarios, seed 0)
 
 Every joint must come back from IPOPT with Solve_Succeeded (no restarts exist to hide a
 failure) and agree with the independent bisection on the closed-form margins to

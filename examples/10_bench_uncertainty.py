@@ -1,7 +1,7 @@
 """Speed of the uncertainty and study tools (README "Payload under uncertainty", "Design studies").
 
-    taskset -c 0 python examples/bench_uncertainty.py --monte-carlo     # one core
-    python examples/bench_uncertainty.py --study                        # 1 vs 2 local Dask workers
+    taskset -c 0 python examples/10_bench_uncertainty.py --monte-carlo     # one core
+    python examples/10_bench_uncertainty.py --study                        # 1 vs 2 local Dask workers
 
 Monte Carlo: 10,000 samples of the straight 20-link snake (friction 0.58 +- 0.03, every tension
 +- 1 N), payload_distribution end to end (draws, batch closed form, statistics); min and median of

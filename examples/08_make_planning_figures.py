@@ -1,6 +1,6 @@
 """The README's planning figures, in docs/figures/.
 
-    python examples/make_planning_figures.py        # needs the planning extra for the OMPL figure
+    python examples/08_make_planning_figures.py        # needs the planning extra for the OMPL figure
 """
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def main() -> None:
     vs = harp_nlp.load_problem(ROOT / "problems" / "vertical_s.yaml")
     dep = harp_nlp.deployment(vs, require_payload=1.5)
     print(plots.payload_by_depth(dep, OUT / "deploy_vertical_s.png"))
-    spec = importlib.util.spec_from_file_location("ompl_planner", ROOT / "examples" / "ompl_planner.py")
+    spec = importlib.util.spec_from_file_location("ompl_planner", ROOT / "examples" / "04_ompl_planner.py")
     ex = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(ex)
     problem, goal, obstacles = ex.scenario()

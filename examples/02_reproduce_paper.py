@@ -1,6 +1,6 @@
 """The paper's Fig. 6 and Table II / Fig. 7, computed by the model with the default robot.
 
-    python examples/reproduce_paper.py [--markdown]
+    python examples/02_reproduce_paper.py [--markdown]
 
 Fig. 6: payload of the four validation shapes at equal tensions T = 5..35 N (the paper's
 range). Table II / Fig. 7: T2 = T3 = T1 + 5 N on the straight and vertical-S snakes, for

@@ -1,4 +1,4 @@
-"""A tour of harp_nlp in five steps. Run from the repository root: python examples/quickstart.py"""
+"""A tour of harp_nlp in five steps. Run from the repository root: python examples/01_quickstart.py"""
 import dataclasses
 
 import harp_nlp

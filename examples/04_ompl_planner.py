@@ -1,7 +1,7 @@
 """OMPL plans a HARP's change of shape while it holds a load; harp_nlp is its validity checker.
 
     pip install 'harp-nlp[planning]'         # OMPL's Python bindings (the `ompl` package)
-    python examples/ompl_planner.py [--time 5] [--plot path.png]
+    python examples/04_ompl_planner.py [--time 5] [--plot path.png]
 
 The problem. The snake has been deployed straight (through a straight port, say) and carries
 a 1.6 N tool at its tip. It must reshape to reach a target below and ahead of it, around a

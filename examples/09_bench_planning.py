@@ -1,6 +1,6 @@
 """Speed of the planning layer, on the 20-link prototype (run it pinned to one core).
 
-    taskset -c 0 python examples/bench_planning.py [--repeat 5] [--checks 2000] [--json]
+    taskset -c 0 python examples/09_bench_planning.py [--repeat 5] [--checks 2000] [--json]
 
 - plan: plan_shape per target, the first call (building the programs) and warm calls;
 - deploy: the payload at 20 depths; and with a required payload (least tensions per depth);

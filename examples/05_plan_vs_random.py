@@ -1,6 +1,6 @@
 """plan_shape against the best of many random shapes pulled onto the same target.
 
-    python examples/plan_vs_random.py [--shapes 2000] [--seed 0]
+    python examples/05_plan_vs_random.py [--shapes 2000] [--seed 0]
 
 The baseline (the same as tests/test_planning_plan.py's, with 2,000 shapes instead of 200):
 random shapes within the joint limit (per shape a bend scale, per joint a bend up to it,

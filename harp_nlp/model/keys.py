@@ -1,0 +1,175 @@
+"""The problem file's keys, in one table: what the reader accepts, and what the manual lists.
+
+Every key a problem file may hold is one :class:`Key` of :data:`KEYS`: its dotted path, its
+type, its default, its unit, its limit and what it means. :meth:`Robot.from_dict
+<harp_nlp.model.robot.Robot.from_dict>` and :meth:`Problem.from_dict
+<harp_nlp.model.problem.Problem.from_dict>` take their allowed keys from it (:func:`children`),
+and the manual's problem-file reference is generated from it, so the two cannot drift
+(``tests/test_docs.py`` checks the table against the dataclasses and the reader).
+
+Examples
+--------
+>>> from harp_nlp.model.keys import children, key
+>>> children("load")
+('direction', 'point')
+>>> key("robot.friction").default
+0.58
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from ..limits import MAX_LINKS, MAX_TENDONS
+
+#: The default of a key that has none: the file must give it.
+REQUIRED = "required"
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key of a problem file.
+
+    Parameters
+    ----------
+    path : str
+        Dotted path from the top level, e.g. ``"robot.friction"``; ``"shape.arc.bend_deg"`` is
+        an argument of a shape form.
+    type : str
+        What the value is, in words (``"number"``, ``"list of 3 numbers"``, ``"mapping"``).
+    default : Any
+        The value taken when the key is absent; :data:`REQUIRED` if the file must give it,
+        ``None`` if absent means "none" (e.g. no joint limit).
+    unit : str
+        SI unit of the value (``""`` for none); keys ending in ``_deg`` are in degrees.
+    limit : str
+        The range a value must lie in, in words (``""``: any finite value below 1e12).
+    description : str
+        What the key means, with the paper's symbol and equation where it has one.
+    """
+
+    path: str
+    type: str
+    default: Any
+    unit: str
+    limit: str
+    description: str
+
+    @property
+    def name(self) -> str:
+        """The last component of :attr:`path`."""
+        return self.path.rsplit(".", 1)[-1]
+
+    @property
+    def parent(self) -> str:
+        """The path of the mapping that holds this key (``""`` for the top level)."""
+        return self.path.rsplit(".", 1)[0] if "." in self.path else ""
+
+
+_SPEC = ("mapping: exactly one of normal: [mean, std], uniform: [lo, hi], interval: [lo, hi]")
+
+#: Every key of a problem file, in the order the manual lists them.
+KEYS: tuple[Key, ...] = (
+    Key("name", "text", "", "", "", "a label for reports; default: the file's stem"),
+    Key("robot", "mapping", {}, "", "", "the robot's geometry; every key optional (docs/model.md §7)"),
+    Key("robot.links", "integer", 20, "", f"1 .. {MAX_LINKS}", "n, the number of links (and joints)"),
+    Key("robot.link_length", "number", 8.5e-3, "m", "> 0, >= 1 nm",
+        "L, pitch between rotation centres (paper: 170 mm / 20)"),
+    Key("robot.tendon_radius", "number", 4.95e-3, "m", "> 0, >= 1 nm", "r, tendon radius, eq. (1)"),
+    Key("robot.channel_length", "number", 6.0e-3, "m", "> 0, >= 1 nm, < link_length",
+        "d, length of a link's tendon channel, eq. (2) (assumed: not in the paper)"),
+    Key("robot.contact_radius", "number", 6.35e-3, "m", "> 0, >= 1 nm",
+        "r_o, radius of the contact sphere, eq. (15)"),
+    Key("robot.ring_radius", "number", 5.0e-3, "m", "> 0, >= 1 nm",
+        "r_c, radius of the contact ring; mu_m = friction * ring_radius, eq. (16) (assumed)"),
+    Key("robot.friction", "number", 0.58, "", "> 0", "mu_f, link-to-link Coulomb friction (calibrated)"),
+    Key("robot.link_mass", "number", 1.0e-3, "kg", ">= 0", "m, mass of one link (assumed)"),
+    Key("robot.com", "list of 3 numbers", None, "m", "",
+        "each link's centre of mass in its own frame; none: [-L/2, 0, 0]"),
+    Key("robot.tendon_angles_deg", "list of numbers", [-90.0, 30.0, 150.0], "deg",
+        f"3 .. {MAX_TENDONS} tendons, no two at one angle", "a_k, the tendons' angles about the axis, eq. (1)"),
+    Key("robot.max_bend_deg", "number", None, "deg", "> 0",
+        "the joint limit |phi_i|; shapes beyond it are refused; none: no limit"),
+    Key("shape", "mapping", REQUIRED, "", "exactly one form", "the joint angles, in one of the forms below"),
+    Key("shape.straight", "true", None, "", "", "every joint straight"),
+    Key("shape.arc", "mapping", None, "", "", "the same (phi, theta) at every joint"),
+    Key("shape.arc.bend_deg", "number", REQUIRED, "deg", "", "phi at every joint"),
+    Key("shape.arc.direction_deg", "number", 0.0, "deg", "", "theta at every joint (0: the x-z plane)"),
+    Key("shape.s_curve", "mapping", None, "", "", "+bend up to joint split, -bend after, in one plane"),
+    Key("shape.s_curve.bend_deg", "number", REQUIRED, "deg", "", "|phi| at every joint"),
+    Key("shape.s_curve.direction_deg", "number", 0.0, "deg", "", "theta at every joint"),
+    Key("shape.s_curve.split", "integer", "links // 2", "", "0 .. links", "the last joint bent by +bend"),
+    Key("shape.helix", "mapping", None, "", "", "constant bend, bending direction advancing per joint"),
+    Key("shape.helix.bend_deg", "number", REQUIRED, "deg", "", "phi at every joint"),
+    Key("shape.helix.twist_deg", "number", REQUIRED, "deg", "", "theta_i = direction + (i - 1) twist"),
+    Key("shape.helix.direction_deg", "number", 0.0, "deg", "", "theta_1"),
+    Key("shape.joints_deg", "list of [phi, theta] pairs", None, "deg", "one pair per joint",
+        "explicit joint angles, [[phi_1, theta_1], ..., [phi_n, theta_n]]"),
+    Key("tensions", "list of numbers", REQUIRED, "N", ">= 0, one per tendon", "T_k, the tendon tensions"),
+    Key("load", "mapping", {}, "", "", "the payload's direction and point of application"),
+    Key("load.direction", "list of 3 numbers", [0.0, 0.0, -1.0], "", "not zero",
+        "u, the load's direction in the world frame (normalised)"),
+    Key("load.point", "list of 3 numbers", [0.0, 0.0, 0.0], "m", "",
+        "where the load acts, in the distal link's frame"),
+    Key("gravity", "list of 3 numbers", [0.0, 0.0, -9.81], "m/s^2", "", "g, in the world frame"),
+    Key("uncertainty", "mapping", None, "", "",
+        "uncertain parameters, for harp-nlp uncertainty (docs/guide/uncertainty.md)"),
+    Key("uncertainty.friction", _SPEC, None, "", "> 0", "mu_f, one value per sample"),
+    Key("uncertainty.contact_radius", _SPEC, None, "m", ">= 1 nm", "r_o, one value per sample"),
+    Key("uncertainty.ring_radius", _SPEC, None, "m", ">= 1 nm", "r_c, one value per sample"),
+    Key("uncertainty.tendon_radius", _SPEC, None, "m", ">= 1 nm", "r, one value per sample"),
+    Key("uncertainty.link_mass", _SPEC, None, "kg", ">= 0", "m, one value per sample"),
+    Key("uncertainty.tensions", _SPEC + " (+ relative: true), or a list of K of them (null: exact)",
+        None, "N", "tensions stay >= 0", "an error added to each tension (relative: a fraction of it)"),
+    Key("uncertainty.joint_angles_deg", _SPEC, None, "deg", "|error| <= 90",
+        "a per-joint error about the joint's y and z axes (the mold's tolerance)"),
+)
+
+_BY_PATH = {k.path: k for k in KEYS}
+
+
+def key(path: str) -> Key:
+    """The :class:`Key` at a dotted path.
+
+    Parameters
+    ----------
+    path : str
+        E.g. ``"robot.friction"``.
+
+    Returns
+    -------
+    Key
+        Its row of :data:`KEYS`.
+
+    Raises
+    ------
+    KeyError
+        If no key has that path.
+
+    Examples
+    --------
+    >>> key("tensions").unit
+    'N'
+    """
+    return _BY_PATH[path]
+
+
+def children(parent: str) -> tuple[str, ...]:
+    """The names of the keys directly under ``parent``, in table order.
+
+    Parameters
+    ----------
+    parent : str
+        A dotted path (``"robot"``, ``"shape.arc"``), or ``""`` for the top level.
+
+    Returns
+    -------
+    tuple of str
+        The allowed key names of that mapping; empty if ``parent`` holds no keys.
+
+    Examples
+    --------
+    >>> children("shape")
+    ('straight', 'arc', 's_curve', 'helix', 'joints_deg')
+    """
+    return tuple(k.name for k in KEYS if k.parent == parent)
