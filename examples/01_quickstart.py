@@ -1,4 +1,11 @@
-"""A tour of harp_nlp in five steps. Run from the repository root: python examples/01_quickstart.py"""
+"""A tour of harp_nlp in five steps: a problem file, a robot built in code, repeated solves, per-link detail, a round trip.
+
+    python examples/01_quickstart.py        (from the repository root)
+
+It solves the paper's straight snake at 35 N per tendon (1.870 N, weakest link 1, force slip),
+builds a sideways arc in code, re-solves it at three tensions with one built solver, prints
+the contact forces of the first joints, and saves the arc as YAML and reads it back.
+"""
 import dataclasses
 
 import harp_nlp
@@ -24,7 +31,7 @@ for link in result.links[:3]:
     print(f"4. joint {link.link}: {link.payload:.3f} N, F_N = {link.F_N:.1f} N, F_f = {link.F_f:.1f} N")
 
 # 5. Round trip: save the code-built problem as YAML and read it back.
-path = arc.save("/tmp/side_arc.yaml")
+path = arc.save("side_arc.yaml")
 same = harp_nlp.load_problem(path)
 print(f"5. reloaded {path}: {harp_nlp.solve(same).payload:.3f} N;"
       f" friction x 1.2 -> {harp_nlp.solve(dataclasses.replace(same, robot=dataclasses.replace(robot, friction=0.696))).payload:.3f} N")

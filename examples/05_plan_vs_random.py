@@ -1,6 +1,6 @@
 """plan_shape against the best of many random shapes pulled onto the same target.
 
-    python examples/05_plan_vs_random.py [--shapes 2000] [--seed 0]
+    python examples/05_plan_vs_random.py [--shapes 2000] [--seed 0] [--targets 5]
 
 The baseline (the same as tests/test_planning_plan.py's, with 2,000 shapes instead of 200):
 random shapes within the joint limit (per shape a bend scale, per joint a bend up to it,
@@ -36,6 +36,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--shapes", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--targets", type=int, default=len(TARGETS), help="how many of the targets")
     args = ap.parse_args(argv)
     pull = baseline()
     problem = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
@@ -43,7 +44,7 @@ def main(argv=None) -> int:
     rng = np.random.default_rng(args.seed)
     print(f"{'target [m]':<24} {'reached':>8} {'best random [N]':>16} {'plan [N]':>9} {'ratio':>6}"
           f" {'plan time [s]':>14}")
-    for target in TARGETS:
+    for target in TARGETS[:args.targets]:
         phi, theta = pull(robot, np.array(target), args.shapes, rng)
         best = 0.0
         if len(phi):

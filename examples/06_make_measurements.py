@@ -5,8 +5,11 @@ data are made by the model itself: the four validation shapes and the two Table 
 5..35 N, three repeats each, with mu_f = 0.55 and Gaussian noise of 0.05 N (seed 1). They exist
 to exercise `harp-nlp validate` and `harp-nlp calibrate`; replace them with your own.
 
-    python examples/06_make_measurements.py
+    python examples/06_make_measurements.py [--out examples/measurements.csv]
+
+The tests run it and check that it writes exactly the shipped examples/measurements.csv.
 """
+import argparse
 import dataclasses
 from pathlib import Path
 
@@ -19,6 +22,9 @@ TRUE_FRICTION, NOISE, SEED = 0.55, 0.05, 1
 CASES = [("straight.yaml", (0, 0, 0)), ("horizontal_s.yaml", (0, 0, 0)), ("vertical_s.yaml", (0, 0, 0)),
          ("nonplanar.yaml", (0, 0, 0)), ("straight_table2.yaml", (0, 5, 5)), ("vertical_s_table2.yaml", (0, 5, 5))]
 
+ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap.add_argument("--out", type=Path, default=HERE / "measurements.csv", help="the CSV to write")
+out = ap.parse_args().out
 rng = np.random.default_rng(SEED)
 lines = ["problem,T1,T2,T3,measured_payload"]
 for file, offsets in CASES:
@@ -30,5 +36,5 @@ for file, offsets in CASES:
         for _ in range(3):
             lines.append(f"../problems/{file},{T[0]:g},{T[1]:g},{T[2]:g},"
                          f"{max(exact + rng.normal(0, NOISE), 0):.3f}")
-(HERE / "measurements.csv").write_text("\n".join(lines) + "\n")
-print(f"wrote {len(lines) - 1} synthetic experiments to examples/measurements.csv")
+out.write_text("\n".join(lines) + "\n")
+print(f"wrote {len(lines) - 1} synthetic experiments to {out}")

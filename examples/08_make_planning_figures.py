@@ -1,9 +1,15 @@
-"""The README's planning figures, in docs/figures/.
+"""Regenerate the manual's planning figures: a plan between two obstacles, a deployment, an OMPL path.
 
-    python examples/08_make_planning_figures.py        # needs the planning extra for the OMPL figure
+    python examples/08_make_planning_figures.py [--out docs/figures] [--no-ompl]
+
+It writes docs/figures/plan_obstacles.png (plan_shape between two obstacles, beside the straight
+snake), docs/figures/deploy_vertical_s.png (payload and least total tension by insertion depth)
+and, with the planning extra (OMPL), docs/figures/ompl_path.png (RRT-Connect's path from
+examples/04_ompl_planner.py).
 """
 from __future__ import annotations
 
+import argparse
 import importlib.util
 from pathlib import Path
 
@@ -11,18 +17,24 @@ import harp_nlp
 from harp_nlp.planning import plots
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "docs" / "figures"
 TARGET = (0.15, 0.0, -0.05)
 OBSTACLES = [(0.0925, 0.0256, -0.032, 0.006), (0.0925, -0.0256, -0.032, 0.006)]
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, default=ROOT / "docs" / "figures", help="directory of the figures")
+    ap.add_argument("--no-ompl", action="store_true", help="skip the OMPL figure")
+    args = ap.parse_args()
+    OUT = args.out
     straight = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
     plan = harp_nlp.plan_shape(straight, TARGET, obstacles=OBSTACLES)
     print(plots.planned_snake(plan, OUT / "plan_obstacles.png", OBSTACLES, reference=straight))
     vs = harp_nlp.load_problem(ROOT / "problems" / "vertical_s.yaml")
     dep = harp_nlp.deployment(vs, require_payload=1.5)
     print(plots.payload_by_depth(dep, OUT / "deploy_vertical_s.png"))
+    if args.no_ompl:
+        return
     spec = importlib.util.spec_from_file_location("ompl_planner", ROOT / "examples" / "04_ompl_planner.py")
     ex = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(ex)

@@ -1,6 +1,6 @@
 """Speed of the planning layer, on the 20-link prototype (run it pinned to one core).
 
-    taskset -c 0 python examples/09_bench_planning.py [--repeat 5] [--checks 2000] [--json]
+    taskset -c 0 python examples/09_bench_planning.py [--repeat 5] [--checks 2000] [--targets 5] [--json]
 
 - plan: plan_shape per target, the first call (building the programs) and warm calls;
 - deploy: the payload at 20 depths; and with a required payload (least tensions per depth);
@@ -43,12 +43,13 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--checks", type=int, default=2000)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--targets", type=int, default=len(TARGETS), help="how many of the targets")
     args = ap.parse_args(argv)
     problem = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
     t = time.perf_counter()
     harp_nlp.plan_shape(problem, TARGETS[0])
     cold = time.perf_counter() - t
-    plan = [timed(lambda: harp_nlp.plan_shape(problem, x), 1)[0] for x in TARGETS]
+    plan = [timed(lambda: harp_nlp.plan_shape(problem, x), 1)[0] for x in TARGETS[:args.targets]]
     vs = harp_nlp.load_problem(ROOT / "problems" / "vertical_s.yaml")
     harp_nlp.deployment(vs)
     dep = timed(lambda: harp_nlp.deployment(vs), args.repeat)
@@ -80,7 +81,7 @@ def main(argv=None) -> int:
     row = lambda name, s, unit, target: print(f"{name:<44} {s['median']:9.4g} {unit:<3} (min {s['min']:.4g}, "   # noqa: E731
                                               f"max {s['max']:.4g}, n = {s['n']})  target {target}")
     print(f"{'plan, first call (builds the programs)':<44} {cold:9.4g} s")
-    row("plan, per target (warm, 5 targets)", report["plan_warm_s"], "s", "<= 2 s")
+    row(f"plan, per target (warm, {args.targets} targets)", report["plan_warm_s"], "s", "<= 2 s")
     row("deploy, 20 depths", report["deploy_20_depths_s"], "s", "<= 0.5 s")
     row("deploy --require-payload 1.5, 20 depths", report["deploy_require_20_depths_s"], "s", "(none)")
     row("validity check, per call", report["validity_call_ms"], "ms", "<= 0.2 ms")

@@ -1,4 +1,6 @@
-"""Speed of the uncertainty and study tools (README "Payload under uncertainty", "Design studies").
+"""Speed of the uncertainty and study tools: Monte Carlo on one core, and a study on 1 vs 2 Dask workers.
+
+The figures of docs/guide/uncertainty.md and docs/guide/studies-dask.md come from it.
 
     taskset -c 0 python examples/10_bench_uncertainty.py --monte-carlo     # one core
     python examples/10_bench_uncertainty.py --study                        # 1 vs 2 local Dask workers
