@@ -54,7 +54,6 @@ markdown_extensions:
 
 exclude_docs: |
   hooks.py
-  _generated/
 
 nav:
   - Home: index.md

@@ -339,21 +339,13 @@ def _root_links(text: str, depth: int) -> str:
 
 # -- the hooks ---------------------------------------------------------------------------------
 GENERATED = {
-    "reference/problem-file.md": lambda: "# Problem-file schema\n\n" + _read_intro("problem-file")
-    + problem_file_reference() + "\n",
-    "reference/json-schemas.md": lambda: "# JSON output schemas\n\n" + _read_intro("json-schemas")
-    + json_schemas_reference() + "\n",
-    "reference/api.md": lambda: "# Python API\n\n" + api_reference(),
     "contributing.md": lambda: _root_links((ROOT / "CONTRIBUTING.md").read_text(), depth=0),
     "changelog.md": lambda: _root_links((ROOT / "CHANGELOG.md").read_text(), depth=0),
     "gallery/index.md": gallery_index,
 }
-MARKERS = {"cli": cli_reference, "limits": limits_reference}
-
-
-def _read_intro(name: str) -> str:
-    f = ROOT / "docs" / "_generated" / f"{name}.md"
-    return f.read_text() + "\n" if f.exists() else ""
+#: Markers of the committed pages, and what replaces each when the site is built.
+MARKERS = {"cli": cli_reference, "limits": limits_reference, "problem-file": problem_file_reference,
+           "json-schemas": json_schemas_reference, "api": api_reference}
 
 
 def pages() -> dict[str, str]:

@@ -91,6 +91,8 @@ def test_no_internal_link_or_anchor_is_broken(site):
     pages = {p: _parse(p) for p in site.rglob("*.html")}
     broken = []
     for page, parsed in pages.items():
+        if page.name == "404.html":                       # absolute links, by design
+            continue
         for href in parsed.hrefs:
             if re.match(r"^(?:[a-z]+:|//)", href) or href.startswith("data:"):
                 continue
@@ -309,6 +311,7 @@ def _run_cli(command: str) -> str:
     assert code in (0, 1), (command, code)
     if redirect:
         Path(redirect).write_text(buf.getvalue())
+        return ""                                      # the terminal shows nothing
     return buf.getvalue()
 
 
@@ -318,15 +321,29 @@ def test_every_console_sample_is_what_the_command_prints(document, scratch):
         if d != document:
             continue
         actual = _run_cli(command).splitlines()
-        i = 0
-        for line in shown:
-            if line.strip() in ("...", "") :
-                continue
-            while i < len(actual) and not line_matches(line, actual[i]):
-                i += 1
-            assert i < len(actual), (f"{d.name}: `{command}`: the sample's line\n  {line}\nis not in the output "
-                                     "(in order):\n" + "\n".join(actual))
+        problem = sample_mismatch(shown, actual)
+        assert problem is None, f"{d.name}: `{command}`: {problem}\nthe output:\n" + "\n".join(actual)
+
+
+def sample_mismatch(shown: list[str], actual: list[str]) -> str | None:
+    """Why ``shown`` is not ``actual`` (None if it is): consecutive lines must be consecutive
+    output lines, ``...`` skips any number of lines, and a sample that does not end in ``...``
+    ends where the output ends."""
+    while shown and not shown[-1].strip():
+        shown = shown[:-1]
+    i, skip = 0, False
+    for line in shown:
+        if line.strip() == "...":
+            skip = True
+            continue
+        while skip and i < len(actual) and not line_matches(line, actual[i]):
             i += 1
+        if i >= len(actual) or not line_matches(line, actual[i]):
+            return f"the sample's line\n  {line}\nis not the output's line {i + 1}"
+        i, skip = i + 1, False
+    if not skip and i < len(actual):
+        return f"the output goes on after the sample (line {i + 1}: {actual[i]!r}); end the sample with ..."
+    return None
 
 
 def test_the_sample_matcher_can_fail():
@@ -335,6 +352,11 @@ def test_the_sample_matcher_can_fail():
     assert not line_matches("weakest link  1 (force slip)", "weakest link  2 (force slip)")
     assert line_matches("solved by nlp, 20 joints in 70.1 ms", "solved by nlp, 20 joints in 5.2 ms")
     assert not line_matches("solved by nlp, 20 joints", "solved by nlp, 21 joints")
+    out = ["a 1", "b 2", "c 3"]
+    assert sample_mismatch(["a 1", "...", "c 3"], out) is None
+    assert sample_mismatch(["a 1", "c 3"], out) is not None          # a line left out without ...
+    assert sample_mismatch(["a 1", "b 2"], out) is not None          # the output goes on
+    assert sample_mismatch(["a 1", "b 2", "..."], out) is None
 
 
 # -- the gallery ----------------------------------------------------------------------------
