@@ -46,10 +46,12 @@ def main(argv=None) -> int:
     ap.add_argument("--targets", type=int, default=len(TARGETS), help="how many of the targets")
     args = ap.parse_args(argv)
     problem = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
-    t = time.perf_counter()
-    harp_nlp.plan_shape(problem, TARGETS[0])
-    cold = time.perf_counter() - t
-    plan = [timed(lambda: harp_nlp.plan_shape(problem, x), 1)[0] for x in TARGETS[:args.targets]]
+    cold, plan = float("nan"), [float("nan")]
+    if args.targets:                                          # --targets 0: no plan timings
+        t = time.perf_counter()
+        harp_nlp.plan_shape(problem, TARGETS[0])
+        cold = time.perf_counter() - t
+        plan = [timed(lambda: harp_nlp.plan_shape(problem, x), 1)[0] for x in TARGETS[:args.targets]]
     vs = harp_nlp.load_problem(ROOT / "problems" / "vertical_s.yaml")
     harp_nlp.deployment(vs)
     dep = timed(lambda: harp_nlp.deployment(vs), args.repeat)

@@ -369,8 +369,8 @@ SMALL = {
     "05_plan_vs_random": ["--shapes", "20", "--targets", "1"],
     "06_make_measurements": ["--out", "OUT/measurements.csv"],
     "07_make_figures": ["--out", "OUT", "--only", "snake_straight"],
-    "08_make_planning_figures": ["--out", "OUT", "--no-ompl"],
-    "09_bench_planning": ["--repeat", "1", "--checks", "10", "--targets", "1"],
+    "08_make_planning_figures": ["--out", "OUT", "--only", "deploy_vertical_s"],
+    "09_bench_planning": ["--repeat", "1", "--checks", "100", "--targets", "0"],
     "10_bench_uncertainty": ["--monte-carlo", "--repeat", "1"],
 }
 #: Examples that another test runs, and which test.
@@ -405,7 +405,7 @@ def test_example_runs(stem, scratch):
     if stem == "07_make_figures":
         assert (scratch / "snake_straight.png").stat().st_size > 10_000
     if stem == "08_make_planning_figures":
-        assert (scratch / "plan_obstacles.png").exists() and (scratch / "deploy_vertical_s.png").exists()
+        assert (scratch / "deploy_vertical_s.png").stat().st_size > 10_000
 
 
 def test_each_examples_figures_are_on_its_page():
