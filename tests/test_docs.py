@@ -414,3 +414,22 @@ def test_each_examples_figures_are_on_its_page():
         for fig in re.findall(r"docs/figures/[\w.-]+\.png", ex.read_text()):
             assert (ROOT / fig).exists(), fig
             assert f"]({fig.replace('docs/', '../', 1)})" in page, (ex.name, fig)
+
+
+# -- the front door ------------------------------------------------------------------------
+def test_the_readme_is_a_front_door():
+    readme = (ROOT / "README.md").read_text()
+    assert len(readme.splitlines()) <= 200
+    command = re.search(r"^(python3 -m venv .*pytest -q)$", readme, re.M).group(1)
+    assert command in (ROOT / ".ci" / "run").read_text(), ".ci/run runs the README's test command"
+    for page in ("docs/getting-started.md", "docs/reference/limits.md", "docs/guide/planning.md",
+                 "docs/reference/cli.md", "docs/reference/api.md", "CONTRIBUTING.md", "CHANGELOG.md"):
+        assert f"]({page}" in readme, page
+
+
+def test_the_test_extra_builds_the_manual():
+    import tomllib
+
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    assert set(extras["docs"]) <= set(extras["test"])
+    assert (ROOT / "mkdocs.yml").exists() and "docs/hooks.py" in (ROOT / "mkdocs.yml").read_text()
