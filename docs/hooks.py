@@ -168,6 +168,21 @@ def _type(spec: dict) -> str:
     return t or "any"
 
 
+def _rows(props: dict, required: set, prefix: str, depth: int = 0):
+    """(dotted key, spec, required) of an object's properties, and of the objects inside it
+    (``links[].F_N``), two levels deep."""
+    for k, spec in props.items():
+        spec = spec if isinstance(spec, dict) else {}
+        yield f"{prefix}{k}", spec, k in required
+        if depth >= 2:
+            continue
+        inner, mark = spec, ""
+        if spec.get("type") == "array" or "items" in spec:
+            inner, mark = spec.get("items", {}) if isinstance(spec.get("items"), dict) else {}, "[]"
+        if isinstance(inner.get("properties"), dict):
+            yield from _rows(inner["properties"], set(inner.get("required", [])), f"{prefix}{k}{mark}.", depth + 1)
+
+
 def json_schemas_reference() -> str:
     files = schema_files()
     if not files:
@@ -185,9 +200,8 @@ def json_schemas_reference() -> str:
         if props:
             required = set(schema.get("required", []))
             lines += ["| key | type | required | meaning |", "|---|---|---|---|"]
-            for k, spec in props.items():
-                spec = spec if isinstance(spec, dict) else {}
-                lines.append(f"| `{k}` | {_cell(_type(spec))} | {'yes' if k in required else ''} | "
+            for k, spec, req in _rows(props, required, ""):
+                lines.append(f"| `{k}` | {_cell(_type(spec))} | {'yes' if req else ''} | "
                              f"{_cell(spec.get('description', ''))} |")
             lines.append("")
         lines += ["??? note \"The whole schema\"", "", "    ```json"]

@@ -2,6 +2,8 @@
 
     python examples/02_reproduce_paper.py [--markdown]
 
+With --markdown it prints the tables of docs/paper.md, exactly (the tests check every row).
+
 Fig. 6: payload of the four validation shapes at equal tensions T = 5..35 N (the paper's
 range). Table II / Fig. 7: T2 = T3 = T1 + 5 N on the straight and vertical-S snakes, for
 T1 = 5..30 N. The paper's text does not give the tensions of Fig. 7; we stop at T1 = 30 N so

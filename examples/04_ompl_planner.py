@@ -3,6 +3,8 @@
     pip install 'harp-nlp[planning]'         # OMPL's Python bindings (the `ompl` package)
     python examples/04_ompl_planner.py [--time 5] [--plot path.png]
 
+The path it finds is docs/figures/ompl_path.png (drawn by examples/08_make_planning_figures.py).
+
 The problem. The snake has been deployed straight (through a straight port, say) and carries
 a 1.6 N tool at its tip. It must reshape to reach a target below and ahead of it, around a
 spherical obstacle, and never drop the tool on the way: every intermediate shape must hold the

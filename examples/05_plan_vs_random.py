@@ -5,7 +5,8 @@
 The baseline (the same as tests/test_planning_plan.py's, with 2,000 shapes instead of 200):
 random shapes within the joint limit (per shape a bend scale, per joint a bend up to it,
 bending directions a random walk), each pulled onto the target by damped least squares on the
-tip position, scored by the closed-form payload. Prints both payloads for several targets.
+tip position, scored by the closed-form payload. Prints both payloads for several targets: the
+table of the manual's planning guide (docs/guide/planning.md).
 """
 from __future__ import annotations
 
