@@ -94,7 +94,12 @@ def cli_reference() -> str:
             helptext = "" if a.help in (None, argparse.SUPPRESS) else a.help
             if a.help == argparse.SUPPRESS:
                 helptext = "(hidden: a deprecated alias)"
-            default = _default(a) if a.option_strings else "required"
+            if a.option_strings:
+                default = _default(a)
+            else:                                   # a positional: required unless * or ?
+                default = "required" if a.nargs not in ("*", "?") else _default(a)
+            if helptext and "%(" in helptext:
+                helptext = helptext % {**vars(a), "prog": sub.prog}
             lines.append(f"| {names} | {value} | {_cell(default)} | {_cell(helptext)} |")
         lines.append("")
     return "\n".join(lines)
