@@ -128,6 +128,44 @@ def test_every_public_name_has_a_docstring_and_is_on_the_api_page(site):
         assert f"harp_nlp.{name}" in text
 
 
+def _public_objects():
+    for name in harp_nlp.__all__:
+        obj = getattr(harp_nlp, name)
+        if inspect.isclass(obj) or inspect.isroutine(obj) or inspect.ismodule(obj):
+            yield name, obj
+
+
+def test_every_public_docstring_is_numpy_style_with_an_example():
+    """Parameters (or Attributes for a result), Returns for a function, and Examples."""
+    missing = []
+    for name, obj in _public_objects():
+        doc = inspect.getdoc(obj) or ""
+        sections = set(re.findall(r"^(\w+)\n-{3,}$", doc, re.M))
+        want = {"Examples"}
+        if inspect.isroutine(obj):
+            want |= {"Parameters", "Returns"}
+        if inspect.isclass(obj) and not issubclass(obj, Exception) and not sections & {"Parameters", "Attributes"}:
+            want.add("Parameters or Attributes")
+        if not want <= sections:
+            missing.append(f"{name}: {sorted(want - sections)}")
+    assert not missing, missing
+
+
+def test_every_docstring_example_runs(scratch):
+    """The examples of the API page are doctests, run in the scratch directory."""
+    failures = []
+    for name, obj in _public_objects():
+        module = obj if inspect.ismodule(obj) else importlib.import_module(obj.__module__)
+        test = doctest.DocTestParser().get_doctest(inspect.getdoc(obj) or "", dict(vars(module)),
+                                                   f"harp_nlp.{name}", module.__file__, 0)
+        runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+        out = io.StringIO()
+        runner.run(test, out=out.write)
+        if runner.failures:
+            failures.append(out.getvalue())
+    assert not failures, "\n".join(failures)
+
+
 def test_every_command_and_option_is_on_the_cli_page(site):
     text = _text(site / "reference" / "cli" / "index.html")
     commands = hooks.command_options()
@@ -390,12 +428,19 @@ def test_every_example_is_numbered_documented_and_run():
 
 
 @pytest.mark.parametrize("stem", sorted(SMALL))
-def test_example_runs(stem, scratch):
+def test_example_runs(stem, scratch, capsys, monkeypatch):
+    """Each example runs as ``python examples/NN.py ARGS`` would, in this process (runpy), so
+    that the imports and built programs of the other tests serve it too."""
+    import runpy
+
     args = [a.replace("OUT", str(scratch)) for a in SMALL[stem]]
-    run = subprocess.run([sys.executable, str(ROOT / "examples" / f"{stem}.py"), *args], cwd=scratch,
-                         capture_output=True, text=True, timeout=300,
-                         env={**os.environ, "MPLBACKEND": "Agg"})
-    assert run.returncode == 0, run.stderr[-3000:]
+    path = ROOT / "examples" / f"{stem}.py"
+    monkeypatch.setattr(sys, "argv", [str(path), *args])
+    try:
+        runpy.run_path(str(path), run_name="__main__")
+    except SystemExit as e:
+        assert e.code in (None, 0), f"{stem} exited with {e.code}"
+    run = subprocess.CompletedProcess([], 0, capsys.readouterr().out, "")
     if stem == "02_reproduce_paper":          # the paper page shows exactly these tables
         paper = (ROOT / "docs" / "paper.md").read_text()
         rows = [line for line in run.stdout.splitlines() if line.startswith("|")]
