@@ -305,6 +305,9 @@ def _same_number(shown: str, actual: str) -> bool:
 
 
 def line_matches(shown: str, actual: str) -> bool:
+    if "..." in shown.strip():                       # a line shortened in the middle: the
+        pieces = [re.escape(" ".join(x.split())) for x in shown.strip().split("...")]   # pieces, in order
+        return re.fullmatch(".*".join(pieces), " ".join(actual.split())) is not None
     a, b = _tokens(shown), _tokens(actual)
     if len(a) != len(b):
         return False
@@ -318,16 +321,19 @@ def line_matches(shown: str, actual: str) -> bool:
 
 
 def samples():
-    """(document, command, shown lines) of every console sample in the README and docs/."""
+    """(document, command, shown lines) of every console sample in the README and docs/: a
+    ``harp-nlp`` command of a ``text`` or ``console`` block that shows its output or writes a
+    file (``> FILE``) that a later command reads. A command shown alone is an instruction."""
     out = []
     for d in DOCUMENTS:
         for lang, body, note in blocks(d):
-            if lang != "text" or not re.search(r"^\$ harp-nlp ", body, re.M) or note.startswith("no-check:"):
+            if lang not in ("text", "console") or note.startswith("no-check:"):
                 continue
             command, shown = None, []
             for line in body.splitlines() + ["$ end"]:
                 if line.startswith("$ "):
-                    if command:
+                    if command and command.startswith("harp-nlp ") and (
+                            any(x.strip() for x in shown) or " > " in command):
                         out.append((d, command, shown))
                     command, shown = line[2:], []
                 else:
@@ -395,6 +401,8 @@ def test_the_sample_matcher_can_fail():
     assert sample_mismatch(["a 1", "c 3"], out) is not None          # a line left out without ...
     assert sample_mismatch(["a 1", "b 2"], out) is not None          # the output goes on
     assert sample_mismatch(["a 1", "b 2", "..."], out) is None
+    assert line_matches('{"a": 1, ..., "c": 3}', '{"a": 1, "b": [2], "c": 3}')
+    assert not line_matches('{"a": 1, ..., "c": 3}', '{"a": 2, "b": [2], "c": 3}')
 
 
 # -- the gallery ----------------------------------------------------------------------------
