@@ -486,3 +486,20 @@ def test_the_test_extra_builds_the_manual():
     extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
     assert set(extras["docs"]) <= set(extras["test"])
     assert (ROOT / "mkdocs.yml").exists() and "docs/hooks.py" in (ROOT / "mkdocs.yml").read_text()
+
+
+def test_the_readmes_links_resolve():
+    """The README is read on its own (GitHub, PyPI): every relative link names a file that
+    exists, and every anchor a heading of that file."""
+    from markdown.extensions.toc import slugify
+
+    readme = (ROOT / "README.md").read_text()
+    for target in re.findall(r"\]\(([^)\s]+)\)", readme):
+        if re.match(r"^[a-z]+:", target):
+            continue
+        path, _, anchor = target.partition("#")
+        assert (ROOT / path).exists(), target
+        if anchor:
+            headings = re.findall(r"^#+ (.+)$", (ROOT / path).read_text(), re.M)
+            slugs = {slugify(re.sub(r"[`*]", "", h), "-") for h in headings}
+            assert anchor in slugs, target
