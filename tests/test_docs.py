@@ -151,6 +151,29 @@ def test_every_public_docstring_is_numpy_style_with_an_example():
     assert not missing, missing
 
 
+def _documented_parameters(doc: str) -> list[str]:
+    m = re.search(r"^Parameters\n-+\n(.*?)(?=^\w+\n-{3,}$|\Z)", doc, re.M | re.S)
+    names = []
+    for line in (m.group(1) if m else "").splitlines():
+        if line and not line[0].isspace():
+            names += [n.strip().lstrip("*") for n in line.split(" : ")[0].split(",")]
+    return names
+
+
+def test_every_public_functions_parameters_are_documented():
+    """The Parameters section names exactly the signature's parameters, in order."""
+    wrong = []
+    for name, obj in _public_objects():
+        if not inspect.isroutine(obj):
+            continue
+        signature = [p for p in inspect.signature(obj).parameters.values()
+                     if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+        documented = _documented_parameters(inspect.getdoc(obj) or "")
+        if documented != [p.name for p in signature]:
+            wrong.append(f"{name}: documented {documented}, signature {[p.name for p in signature]}")
+    assert not wrong, wrong
+
+
 def test_every_docstring_example_runs(scratch):
     """The examples of the API page are doctests, run in the scratch directory."""
     failures = []
