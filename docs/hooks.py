@@ -394,3 +394,11 @@ def on_files(files, config, **kwargs):
 
 def on_page_markdown(markdown, page, config, files, **kwargs):
     return MARKER.sub(lambda m: MARKERS[m.group(1)](), markdown)
+
+
+#: A Sphinx role left in a docstring (``:func:`solve```), as mkdocstrings renders it.
+ROLE = re.compile(r":(?:py:)?(?:func|class|meth|data|mod|attr|exc|obj):(?=<code)")
+
+
+def on_page_content(html, page, config, files, **kwargs):
+    return ROLE.sub("", html)
