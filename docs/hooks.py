@@ -116,7 +116,9 @@ def problem_file_reference() -> str:
         if v == REQUIRED:
             return "**required**"
         if v == {}:
-            return "{}"
+            return "`{}`"
+        if v == "":
+            return '`""`'
         return f"`{json.dumps(v) if not isinstance(v, str) else v}`"
 
     lines = ["| key | type | default | unit | limit | meaning |", "|---|---|---|---|---|---|"]
