@@ -467,6 +467,7 @@ def test_example_runs(stem, scratch, capsys, monkeypatch):
     args = [a.replace("OUT", str(scratch)) for a in SMALL[stem]]
     path = ROOT / "examples" / f"{stem}.py"
     monkeypatch.setattr(sys, "argv", [str(path), *args])
+    monkeypatch.setattr(sys, "path", list(sys.path))      # an example's sys.path.insert stays its own
     try:
         runpy.run_path(str(path), run_name="__main__")
     except SystemExit as e:
@@ -497,7 +498,10 @@ def test_the_readme_is_a_front_door():
     readme = (ROOT / "README.md").read_text()
     assert len(readme.splitlines()) <= 200
     command = re.search(r"^(python3 -m venv .*pytest -q)$", readme, re.M).group(1)
-    assert command in (ROOT / ".ci" / "run").read_text(), ".ci/run runs the README's test command"
+    ci = " ".join((ROOT / ".ci" / "run").read_text().split())
+    steps = [" ".join(step.split()) for step in command.split("&&")]
+    assert all(step in ci for step in steps), ".ci/run runs the README's test command"
+    assert ci.index(steps[-1]) > ci.index(steps[0]), "in the README's order"
     for page in ("docs/getting-started.md", "docs/reference/limits.md", "docs/guide/planning.md",
                  "docs/reference/cli.md", "docs/reference/api.md", "CONTRIBUTING.md", "CHANGELOG.md"):
         assert f"]({page}" in readme, page
