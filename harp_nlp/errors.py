@@ -9,15 +9,42 @@ def printable(text: str) -> str:
 
 
 class HarpError(Exception):
-    """Base class of every error harp_nlp raises on purpose."""
+    """Base class of every error harp_nlp raises on purpose.
+
+    Catch it to catch them all: :class:`ProblemError` (bad input), :class:`SolverError` (no
+    trustworthy answer) and :class:`MissingDependencyError` (an optional extra is missing).
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> issubclass(harp_nlp.ProblemError, harp_nlp.HarpError)
+    True
+    """
 
 
 class ProblemError(HarpError, ValueError):
-    """A problem (file or object) is malformed.
+    """A problem (file or object) is malformed; a :class:`ValueError`.
 
-    ``str(error)`` is one line: ``FILE: KEY: what is wrong``. ``key`` is the dotted path
-    of the offending entry (``robot.friction``, ``shape.joints_deg``); ``file`` is set when
-    the problem came from a file.
+    ``str(error)`` is one line: ``FILE: KEY: what is wrong``. The CLI prints it as
+    ``harp-nlp: error: ...`` and exits with status 2.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+    key : str, optional
+        The dotted path of the offending entry (``robot.friction``, ``shape.joints_deg``).
+    file : str, optional
+        The file the problem came from.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> try:
+    ...     harp_nlp.Robot(friction=-1)
+    ... except harp_nlp.ProblemError as e:
+    ...     print(e.key, "|", e)
+    robot.friction | robot.friction: must be > 0, got -1
     """
 
     def __init__(self, message: str, *, key: str | None = None, file: str | None = None):
@@ -35,8 +62,28 @@ class ProblemError(HarpError, ValueError):
 
 
 class SolverError(HarpError, RuntimeError):
-    """A solver could not produce a trustworthy answer."""
+    """A solver could not produce a trustworthy answer.
+
+    The CLI prints ``harp-nlp: solver error: ...`` and exits with status 1. A joint that IPOPT
+    does not solve is not an exception: it has status ``failed`` in the :class:`Result`.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> issubclass(harp_nlp.SolverError, harp_nlp.HarpError)
+    True
+    """
 
 
 class MissingDependencyError(HarpError, RuntimeError):
-    """An optional dependency (matplotlib for plots) is not installed."""
+    """An optional dependency is not installed (matplotlib for plots, pyarrow, Dask, OMPL).
+
+    Its message names the extra to install, e.g. ``pip install 'harp-nlp[cluster]'``; the CLI
+    prints it on one line and exits with status 1.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> issubclass(harp_nlp.MissingDependencyError, harp_nlp.HarpError)
+    True
+    """

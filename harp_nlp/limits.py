@@ -1,6 +1,6 @@
 """The input limits of harp_nlp, in one place: every file, problem and command is checked
 against them before anything is allocated, so that whatever passes finishes in bounded time
-and memory (README "Limits" states the measured bounds).
+and memory (docs/reference/limits.md states the measured bounds).
 """
 from __future__ import annotations
 

@@ -12,9 +12,33 @@ from .errors import ProblemError
 class Options:
     """Options of the payload solvers.
 
-    ``load_cap``: loads above ``load_cap * scale`` (``scale`` = the joint's unloaded wrench as
-    a force, :attr:`JointWrench.scale`) are not explored; a joint that holds up to there is
-    reported *unbounded*. 1e3 means a thousand times the tendon force it carries.
+    Parameters
+    ----------
+    tol : float
+        IPOPT's tolerance (scaled variables).
+    max_iter : int
+        IPOPT's iteration limit.
+    load_cap : float
+        Loads above ``load_cap * scale`` (``scale`` = the joint's unloaded wrench as a force,
+        :attr:`JointWrench.scale`) are not explored; a joint that holds up to there is reported
+        *unbounded*. 1e3 means a thousand times the tendon force it carries.
+    print_level : int
+        IPOPT's output (0: none).
+    bisection_tol : float
+        Relative tolerance of the bisection reference.
+
+    Raises
+    ------
+    ProblemError
+        If an option is out of range.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> r = harp_nlp.solve(p, options=harp_nlp.Options(max_iter=100))
+    >>> round(r.payload, 4)
+    1.87
     """
 
     tol: float = 1e-12               #: IPOPT ``tol`` on the scaled NLP

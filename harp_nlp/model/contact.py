@@ -35,7 +35,30 @@ BINDINGS = (FORCE_SLIP, TORSION_SLIP, LIFT_OFF)
 
 @dataclass(frozen=True, eq=False)
 class ContactState:
-    """Contact forces of one or many joints (arrays broadcast over leading axes); SI units."""
+    """Contact forces of one or many joints (arrays broadcast over leading axes), SI units (§4).
+
+    Attributes
+    ----------
+    normal_force : numpy.ndarray
+        F_N, N (>= 0: the joint can only push).
+    friction_force : numpy.ndarray
+        F_f = |f_t|, N, the magnitude of the friction force in the contact plane.
+    torsion : numpy.ndarray
+        M_t, N m, the torsional friction moment about the normal.
+    normal : numpy.ndarray
+        n, (..., 3), the unit contact normal (world frame).
+    friction : numpy.ndarray
+        f_t, (..., 3), the friction force, perpendicular to ``normal``.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> w = p.wrenches()
+    >>> state = harp_nlp.contact_state(w.F0[0], w.M0[0], p.robot.contact_radius)
+    >>> round(float(state.normal_force), 3)          # unloaded base joint, N
+    104.967
+    """
 
     normal_force: np.ndarray     #: F_N >= 0, N
     friction_force: np.ndarray   #: F_f = |f_t|, N
@@ -46,7 +69,7 @@ class ContactState:
 
 def contact_state(F: np.ndarray, M: np.ndarray, contact_radius: float,
                   axis: np.ndarray | None = None) -> ContactState:
-    """The unique compressive contact state that balances the wrench (F, M) (docs/model.md §4).
+    """The unique compressive contact state that balances the wrench (F, M) (docs/model.md §4.2).
 
     v = F_N^2 is the non-negative root of r_o^2 v^2 + (|M|^2 - r_o^2 |F|^2) v - (F.M)^2 = 0.
     F_f^2 = |F|^2 - v is computed as the small root of its own quadratic,
@@ -55,7 +78,28 @@ def contact_state(F: np.ndarray, M: np.ndarray, contact_radius: float,
 
         n = (r_o s F - M x F + (c/r_o) M) / (r_o |F|^2 + c^2/r_o),  s = -F_N, c = -M_t.
 
-    Where the wrench vanishes, n is undefined and ``axis`` (default NaN) stands in.
+    Parameters
+    ----------
+    F : numpy.ndarray
+        Force transmitted through the joint, (..., 3), N.
+    M : numpy.ndarray
+        Moment about the joint's rotation centre, (..., 3), N m.
+    contact_radius : float
+        r_o, m (eq. 15).
+    axis : numpy.ndarray, optional
+        Stands in for n where the wrench vanishes and n is undefined (default NaN).
+
+    Returns
+    -------
+    ContactState
+        F_N, F_f, M_t, n and f_t, broadcast over the leading axes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = contact_state(np.array([-10.0, 0, 0]), np.zeros(3), 6.35e-3)   # pure compression
+    >>> float(s.normal_force), float(s.friction_force), float(s.normal[0])
+    (10.0, 0.0, 1.0)
     """
     F, M = np.asarray(F, dtype=float), np.asarray(M, dtype=float)
     ro = contact_radius

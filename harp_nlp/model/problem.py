@@ -1,6 +1,6 @@
 """A payload problem: robot, shape, tensions, load and gravity; its YAML schema and checks.
 
-One scenario per file (README "Problem files"). Every ``robot`` key is optional and defaults
+One scenario per file (docs/guide/problem-files.md). Every ``robot`` key is optional and defaults
 to docs/model.md §7; ``shape`` and ``tensions`` are required; ``load`` defaults to a hanging load
 at the distal link's origin, ``gravity`` to [0, 0, -9.81]. SI units unless a key says
 ``_deg``. A problem round-trips: ``load_problem(p.save(path))`` equals ``p``.
@@ -34,11 +34,44 @@ DEFAULT_DIRECTION = (0.0, 0.0, -1.0)
 
 @dataclass(frozen=True, eq=False)
 class Problem:
-    """One scenario. ``shape`` defaults to straight; ``tensions`` (N) to 20 N per tendon.
+    """One scenario: a robot in a shape, its tendon tensions, the load and gravity.
 
-    ``load_direction`` (world frame) is normalised; ``load_point`` is in the distal link's
-    frame (m); ``gravity`` in m/s^2. ``uncertainty`` (optional) says which parameters are
-    uncertain, for :func:`harp_nlp.payload_distribution` and :func:`harp_nlp.guaranteed_payload`.
+    A frozen dataclass: change it with :func:`dataclasses.replace` or :meth:`with_tensions`.
+    It round-trips through a problem file (:meth:`save`, :func:`load_problem`).
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot (default: the paper's prototype, docs/model.md §7).
+    shape : Shape, optional
+        The joint angles; default straight.
+    tensions : sequence of float, optional
+        T_k, N, one per tendon; default 20 N each.
+    load_direction : sequence of 3 float
+        The load's direction in the world frame (normalised); default [0, 0, -1].
+    load_point : sequence of 3 float
+        Where the load acts, m, in the distal link's frame; default its origin.
+    gravity : sequence of 3 float
+        m/s^2, default [0, 0, -9.81].
+    name : str
+        A label for reports.
+    uncertainty : harp_nlp.model.uncertainty.Uncertainty, optional
+        Which parameters are uncertain, for :func:`harp_nlp.payload_distribution` and
+        :func:`harp_nlp.guaranteed_payload`.
+
+    Raises
+    ------
+    ProblemError
+        If a value is malformed (it names the key): a shape of another joint count, a bend beyond
+        ``robot.max_bend_deg``, negative tensions or the wrong count, a zero load direction.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> robot = harp_nlp.Robot(links=3)
+    >>> p = harp_nlp.Problem(robot=robot, shape=harp_nlp.shapes.arc(3, bend_deg=2), tensions=(10, 10, 10))
+    >>> p.with_tensions(12).tensions
+    (12.0, 12.0, 12.0)
     """
 
     robot: Robot = field(default_factory=Robot)
@@ -135,8 +168,31 @@ class Problem:
 
 
 def load_problem(path: str | os.PathLike) -> Problem:
-    """Read one problem file (``-``: standard input) through the bounded YAML 1.2 reader
-    (:mod:`.reader`); any defect raises :class:`ProblemError` naming file and key."""
+    """Read one problem file through the bounded YAML 1.2 reader (``harp_nlp.model.reader``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file; ``-`` reads standard input.
+
+    Returns
+    -------
+    Problem
+        The problem; its name defaults to the file's stem.
+
+    Raises
+    ------
+    ProblemError
+        On any defect, naming the file and the key: a missing or unreadable file, text that is not
+        YAML, an unknown key (with its near miss), a value out of range, a file beyond the limits.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> p.name, p.robot.links, p.tensions
+    ('straight snake, equal tensions', 20, (35.0, 35.0, 35.0))
+    """
     file = str(path)
     data = load_yaml(read_text(path), file)
     if data is None:

@@ -1,5 +1,5 @@
 """Reading input files safely: bounded text, and YAML as version 1.2 reads it, refused fast
-when hostile (README "Limits").
+when hostile (docs/reference/limits.md).
 
 - Files are read up to :data:`~harp_nlp.limits.MAX_FILE_BYTES` (``/dev/zero`` is refused after
   one bounded read); ``-`` is standard input; a UTF-8 byte-order mark is dropped.

@@ -29,12 +29,45 @@ def coincident_tendons(angles_deg: Any) -> np.ndarray:
 class Robot:
     """A HARP outer snake: ``links`` equal links joined by spherical friction joints.
 
-    All lengths in m, masses in kg, angles of the tendon pattern in degrees (the only
-    degree-valued field, hence the ``_deg`` suffix). ``com`` is each link's centre of mass in
-    its own body frame; ``None`` means ``[-L/2, 0, 0]``, halfway between the link's two
-    rotation centres (docs/model.md §3). ``max_bend_deg`` is the joint limit: a bend beyond it
-    would take the contact off the spherical cap of a real link, so problems whose shape
-    exceeds it are refused (default: no limit, the model's hemisphere).
+    A frozen dataclass; the defaults are the paper's prototype (docs/model.md §7). Every field
+    is a key of a problem file's ``robot:`` section (docs/reference/problem-file.md).
+
+    Parameters
+    ----------
+    links : int
+        n, 1 .. ``MAX_LINKS``.
+    link_length : float
+        L, m, the pitch between rotation centres.
+    tendon_radius : float
+        r, m (eq. 1).
+    channel_length : float
+        d, m, a link's tendon channel (eq. 2); must be < ``link_length``. Assumed.
+    contact_radius : float
+        r_o, m, the contact sphere (eq. 15).
+    ring_radius : float
+        r_c, m, the contact ring: mu_m = friction * ring_radius (eq. 16). Assumed.
+    friction : float
+        mu_f, link-to-link Coulomb friction.
+    link_mass : float
+        kg per link. Assumed.
+    com : sequence of 3 float, optional
+        Each link's centre of mass in its own frame; None means [-L/2, 0, 0].
+    tendon_angles_deg : sequence of float
+        a_k, degrees (eq. 1), at least 3 tendons, no two at one angle.
+    max_bend_deg : float, optional
+        The joint limit |phi_i|, degrees: shapes beyond it are refused (default: no limit).
+
+    Raises
+    ------
+    ProblemError
+        If a value is out of range (it names the key, e.g. ``robot.channel_length``).
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> robot = harp_nlp.Robot(friction=0.5)
+    >>> robot.links, robot.tendons, round(robot.torsion_friction * 1e3, 3)    # mu_m in mm
+    (20, 3, 2.5)
     """
 
     links: int = 20                      #: n (paper)

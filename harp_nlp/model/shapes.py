@@ -2,7 +2,16 @@
 
 ``phi`` is the bending angle and ``theta`` the bending-direction angle of joint i
 (docs/model.md §2). A :class:`Shape` keeps the problem-file form it was made from (``spec``),
-so a problem round-trips to and from YAML.
+so a problem round-trips to and from YAML. The generators are the problem file's shape forms:
+``straight(n)``, ``arc(n, bend_deg, direction_deg)``, ``s_curve(n, bend_deg, direction_deg,
+split)``, ``helix(n, bend_deg, twist_deg, direction_deg)`` and ``joints_deg(pairs)``.
+
+Examples
+--------
+>>> from harp_nlp import shapes
+>>> s = shapes.s_curve(4, bend_deg=3, split=2)
+>>> s.to_dict()
+{'s_curve': {'bend_deg': 3.0, 'direction_deg': 0.0, 'split': 2}}
 """
 from __future__ import annotations
 
@@ -25,12 +34,33 @@ FORMS = ("straight", "arc", "s_curve", "helix", "joints_deg")
 
 @dataclass(frozen=True, eq=False)
 class Shape:
-    """Joint angles in rad, one pair per joint; ``spec`` is the problem-file form.
+    """Joint angles in rad, one pair (phi_i, theta_i) per joint (eq. 4); ``spec`` is the
+    problem-file form.
 
-    Build one from arrays with :meth:`from_radians` or :meth:`from_degrees`; without a
-    ``spec`` (None or empty) the shape is saved as its ``joints_deg`` list, so every shape
-    round-trips through a problem file. Angles must be finite and at most 1e6 rad in
-    magnitude; at most :data:`~harp_nlp.limits.MAX_LINKS` joints.
+    Build one with the generators of :mod:`harp_nlp.shapes` or from arrays with
+    :meth:`from_radians` or :meth:`from_degrees`. Without a ``spec`` (None or empty) the shape
+    is saved as its ``joints_deg`` list, so every shape round-trips through a problem file.
+
+    Parameters
+    ----------
+    phi : numpy.ndarray
+        Bending angles, (n,), rad.
+    theta : numpy.ndarray
+        Bending-direction angles, (n,), rad.
+    spec : dict, optional
+        The problem-file form it was made from (``{"arc": {"bend_deg": 3}}``).
+
+    Raises
+    ------
+    ProblemError
+        If an angle is not finite or beyond 1e6 rad, or there are more than ``MAX_LINKS`` joints.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> s = harp_nlp.Shape.from_degrees([3, 3], [0, 90])
+    >>> s.joints, round(float(s.phi[0]), 6)           # rad
+    (2, 0.05236)
     """
 
     phi: np.ndarray

@@ -19,7 +19,7 @@ for the parameters
 
 One value per sample is shared by every link (friction, radii, mass): the links of one robot
 are molded of one material at one size; the tensions and the joint angles are per tendon and
-per joint. README "Payload under uncertainty" states the semantics in full.
+per joint. docs/guide/uncertainty.md states the semantics in full.
 """
 from __future__ import annotations
 
@@ -44,8 +44,30 @@ MAX_ANGLE_ERROR_DEG = 90.0
 
 @dataclass(frozen=True)
 class Spec:
-    """One parameter's distribution: ``kind`` in :data:`KINDS` with its two numbers ``a, b``
-    (mean and std, or lo and hi); ``relative`` only for tensions."""
+    """One parameter's distribution: ``kind`` with its two numbers ``a, b``.
+
+    Parameters
+    ----------
+    kind : {"normal", "uniform", "interval"}
+        ``normal``: a, b = mean, std (truncated to the parameter's range); ``uniform``: lo, hi;
+        ``interval``: lo, hi, unknown within (a box for the guarantee; Monte Carlo samples it
+        uniformly).
+    a, b : float
+        Its numbers.
+    relative : bool
+        Only for tensions: the error is a fraction of each tension, T_k (1 + e).
+
+    Raises
+    ------
+    ProblemError
+        If the kind is unknown, std < 0 or lo > hi.
+
+    Examples
+    --------
+    >>> from harp_nlp.model.uncertainty import Spec
+    >>> Spec("interval", 0.52, 0.64).bounded, Spec("normal", 0.58, 0.03).bounded
+    (True, False)
+    """
 
     kind: str
     a: float
@@ -113,10 +135,27 @@ class Spec:
 
 @dataclass(frozen=True)
 class Uncertainty:
-    """The uncertain parameters of a problem: ``specs`` maps a name of :data:`PARAMETERS` to a
-    :class:`Spec` (``tensions``: one Spec for every tendon, or a tuple of one Spec or None per
-    tendon). Give a dict or (name, spec) pairs; it is kept as sorted pairs, so equal blocks
-    compare equal: ``Uncertainty({"friction": Spec("normal", 0.58, 0.03)})``."""
+    """The uncertain parameters of a problem: the ``uncertainty:`` block of a problem file.
+
+    Parameters
+    ----------
+    specs : dict or sequence of (name, Spec)
+        A name of :data:`PARAMETERS` -> its :class:`Spec` (``tensions``: one Spec for every tendon,
+        or a tuple of one Spec or None per tendon). It is kept as sorted pairs, so equal blocks
+        compare equal.
+
+    Raises
+    ------
+    ProblemError
+        If a name is unknown (with its near miss), or a spec does not fit its parameter.
+
+    Examples
+    --------
+    >>> from harp_nlp.model.uncertainty import Spec, Uncertainty
+    >>> u = Uncertainty((("friction", Spec("normal", 0.58, 0.03)),))
+    >>> u.to_dict()
+    {'friction': {'normal': [0.58, 0.03]}}
+    """
 
     specs: tuple[tuple[str, Any], ...] = ()
 

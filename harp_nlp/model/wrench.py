@@ -28,11 +28,30 @@ RELATIVE_FLOOR = 1e-12
 
 @dataclass(frozen=True, eq=False)
 class JointWrench:
-    """F0, F1, M0, M1 of every joint, world frame, shape (..., n, 3); N and N m.
+    """F0, F1, M0, M1 of every joint: the wrench at joint i is F0 + F F1, M0 + F M1 (§3).
 
-    ``frame`` is the world rotation of link i-1, (..., n, 3, 3): the frame the paper's
-    contact angles alpha, beta, gamma are read in (eq. 12), and whose x-axis is the axis of
-    joint i's socket (the lift-off test, docs/model.md §4).
+    World frame, shape (..., n, 3); N and N m. Made by :func:`joint_wrenches` and
+    :meth:`Problem.wrenches`.
+
+    Attributes
+    ----------
+    F0, M0 : numpy.ndarray
+        The unloaded wrench (tendons and link weights), (..., n, 3).
+    F1, M1 : numpy.ndarray
+        The wrench of a unit load along the load direction, (..., n, 3).
+    frame : numpy.ndarray
+        The world rotation of link i-1, (..., n, 3, 3): the frame the paper's contact angles
+        alpha, beta, gamma are read in (eq. 12), and whose x-axis is the axis of joint i's socket
+        (the lift-off test, docs/model.md §4.3).
+    reference : numpy.ndarray or None
+        The largest unloaded wrench of each snake, the floor of the joints' scales (§6).
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> w = harp_nlp.load_problem("problems/straight.yaml").wrenches()
+    >>> w.F0.shape, w.frame.shape
+    ((20, 3), (20, 3, 3))
     """
 
     F0: np.ndarray
@@ -116,14 +135,44 @@ class JointWrench:
 def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
                    direction: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                    load_point: np.ndarray = (0.0, 0.0, 0.0)) -> JointWrench:
-    """The affine joint wrenches of docs/model.md §3, vectorised over leading batch axes.
+    """The affine joint wrenches of docs/model.md §3 (eqs. 6-11, corrected), vectorised over
+    leading batch axes.
 
-    Analytic in every input: complex inputs give complex-step derivatives. ``robot`` is a
-    :class:`Robot`, or a :class:`~harp_nlp.model.batch.RobotBatch` whose arrays run over the
-    batch axes (one robot per problem).
+    Analytic in every input: complex inputs give complex-step derivatives.
 
-    phi, theta: (..., n) rad; tensions: (..., K) N; direction: (..., 3) unit vector, world;
-    gravity: (..., 3) m/s^2; load_point: (..., 3) m in the distal link's frame.
+    Parameters
+    ----------
+    robot : Robot or harp_nlp.model.batch.RobotBatch
+        The robot; a ``RobotBatch`` has arrays that run over the batch axes (one robot per problem).
+    phi, theta : numpy.ndarray
+        Joint angles, (..., n), rad (eq. 4).
+    tensions : numpy.ndarray
+        T_k, (..., K), N.
+    direction : numpy.ndarray
+        The load's unit direction, (..., 3), world frame.
+    gravity : numpy.ndarray, optional
+        (..., 3), m/s^2; default [0, 0, -9.81].
+    load_point : numpy.ndarray, optional
+        Where the load acts, (..., 3), m, in the distal link's frame; default its origin.
+
+    Returns
+    -------
+    JointWrench
+        F0, F1, M0, M1 and the frames of every joint.
+
+    Raises
+    ------
+    ProblemError
+        If the robot is not a robot.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import harp_nlp
+    >>> robot = harp_nlp.Robot(links=3)
+    >>> w = harp_nlp.joint_wrenches(robot, np.zeros(3), np.zeros(3), [10.0, 10.0, 10.0], [0, 0, -1.0])
+    >>> w.F1[0].tolist()                    # a unit load along -z reaches every joint
+    [0.0, 0.0, -1.0]
     """
     phi, tensions = _real_or_complex(phi), _real_or_complex(tensions)
     u = _real_or_complex(direction)[..., None, :]                 # (..., 1, 3)

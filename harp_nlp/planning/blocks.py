@@ -257,17 +257,61 @@ def hold_constraints(program, robot: Robot, u, v, tensions, load, direction=(0.0
                      fractions: Sequence[float] = DEFAULT_FRACTIONS, chart: str = "angles",
                      force_scale: float | None = None, conservative: float = 0.0,
                      wrench: SymbolicWrench | None = None) -> Hold:
-    """Add to ``program`` (a :class:`casadi.Opti` or a :class:`Program`) the contact variables
-    of every joint at each sample load ``lam * load``, lam in ``fractions``, and the contact
-    constraints (force and moment equilibrium, unit normal, Coulomb cone, torsion, socket side:
-    :func:`harp_nlp.model.constraints.contact_constraints`) that make the snake hold there.
+    """Add to ``program`` the contact variables of every joint at each sample load
+    ``lam * load``, lam in ``fractions``, and the contact constraints that make the snake hold
+    there: force and moment equilibrium, unit normal, Coulomb cone, torsion and socket side
+    (:func:`harp_nlp.model.constraints.contact_constraints`, the one statement of the contact).
 
-    The shape (``u``, ``v`` in ``chart``), ``tensions`` and ``load`` (N) are symbols of the
-    program or numbers; ``wrench`` may pass :func:`joint_wrenches` already built. Forces are
-    scaled by ``force_scale`` (default: the largest unloaded joint wrench at the initial
-    guess) and moments also by r_o. Friction is ``(1 - conservative)`` times the robot's. The
-    contact variables start at the closed-form contact state of the initial guess (exact where
-    it holds). See the module docstring for what "holds" means between the samples.
+    The contact variables start at the closed-form contact state of the initial guess (exact
+    where it holds). Holding at the samples is not holding up to ``load``: certify a solution
+    with :func:`hold_certificate`, and add its ``next_fraction`` when it does not hold.
+
+    Parameters
+    ----------
+    program : casadi.Opti or harp_nlp.planning.blocks.Program
+        The program to add to.
+    robot : Robot
+        The robot.
+    u, v : casadi symbols or numbers
+        The shape in ``chart``.
+    tensions, load : casadi symbols or numbers
+        N.
+    direction, gravity, load_point : sequence of 3 float
+        As in a problem file.
+    fractions : sequence of float
+        The sample loads, as fractions of ``load``.
+    chart : {"angles", "vector"}
+        ``(phi, theta)`` or the rotation vectors.
+    force_scale : float, optional
+        Forces are scaled by it (default: the largest unloaded joint wrench at the initial
+        guess), and moments also by r_o.
+    conservative : float
+        Friction is ``(1 - conservative)`` times the robot's, so that an optimum on a constraint
+        keeps strict slack in the true model.
+    wrench : SymbolicWrench, optional
+        The joint wrenches, if already built.
+
+    Returns
+    -------
+    Hold
+        The contact variables added, per sample.
+
+    Examples
+    --------
+    >>> import casadi as ca
+    >>> import numpy as np
+    >>> import harp_nlp
+    >>> robot = harp_nlp.Robot(links=3)
+    >>> opti = ca.Opti()
+    >>> T, F = opti.variable(3), opti.variable()
+    >>> opti.set_initial(T, [10, 10, 10]); opti.set_initial(F, 1.0)
+    >>> _ = harp_nlp.hold_constraints(opti, robot, np.zeros(3), np.zeros(3), T, F, conservative=1e-7)
+    >>> opti.subject_to(opti.bounded(0, T, 10)); opti.minimize(-F)
+    >>> opti.solver("ipopt", {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"})
+    >>> sol = opti.solve()
+    >>> p = harp_nlp.Problem(robot=robot, tensions=(10, 10, 10))
+    >>> harp_nlp.hold_certificate(p, sol.value(F), tensions=sol.value(T)).holds
+    True
     """
     if wrench is None:
         wrench = joint_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart)
@@ -370,9 +414,38 @@ class HoldCertificate:
 
 def hold_certificate(problem, load: float, u=None, v=None, tensions=None, chart: str = "angles",
                      options=None) -> HoldCertificate:
-    """Whether ``problem`` (with the solution's shape ``u``, ``v`` in ``chart`` and
-    ``tensions``, numbers, where given) holds every load up to ``load``: its closed-form
-    payload (docs/model.md §4-5)."""
+    """Whether ``problem``, with a solution's shape and tensions, holds every load up to ``load``:
+    its closed-form payload (docs/model.md §4-5).
+
+    Parameters
+    ----------
+    problem : Problem
+        The robot and load (and the shape and tensions where the solution gives none).
+    load : float
+        The load the program imposed, N.
+    u, v : array_like, optional
+        The solution's shape in ``chart`` (numbers).
+    tensions : array_like, optional
+        The solution's tensions, N.
+    chart : {"angles", "vector"}
+        ``(phi, theta)`` or the rotation vectors ``(a, b) = phi (cos theta, sin theta)``.
+    options : Options, optional
+        Solver options.
+
+    Returns
+    -------
+    HoldCertificate
+        ``payload`` (the first slip), ``holds`` (payload >= load), ``weakest_link``, ``binding``
+        and ``next_fraction``, the sample load to add when it does not hold.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> cert = harp_nlp.hold_certificate(p, 1.8)
+    >>> round(cert.payload, 4), cert.holds
+    (1.87, True)
+    """
     from ..options import Options
     from ..solvers.solve import solve
 

@@ -49,7 +49,33 @@ class Depth:
 
 @dataclass
 class Deployment:
-    """The payload along a follow-the-leader deployment."""
+    """The payload along a follow-the-leader deployment: at depth k the snake is links 1..k of the
+    final shape, the tendons ending at link k and the load at its load point.
+
+    Attributes
+    ----------
+    name : str
+        The problem's name.
+    depths : list of Depth
+        Per depth: ``depth``, ``payload`` (N at the problem's tensions), ``weakest_link``,
+        ``binding``, ``status``; with a requirement also ``tensions``, ``total_tension`` and
+        ``certified_payload``.
+    weakest_depth : int or None
+        The depth with the least payload.
+    require_payload : float or None
+        The load to hold, N.
+    tension_min, tension_max : float
+        The tension bounds, N.
+    time_s : float
+        Seconds.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> d = harp_nlp.deployment(harp_nlp.Problem(robot=harp_nlp.Robot(links=3), tensions=(10, 10, 10)))
+    >>> [round(x.payload, 3) for x in d.depths], d.weakest_depth
+    ([12.124, 5.714, 3.763], 3)
+    """
 
     name: str
     depths: list[Depth]
@@ -95,9 +121,39 @@ def depth_problem(problem: Problem, depth: int) -> Problem:
 
 def deployment(problem: Problem, require_payload: float | None = None, tension_min: float = 0.0,
                tension_max: float | None = None, options: Options = Options()) -> Deployment:
-    """Payload, weakest link and binding constraint at every insertion depth 1..n of
-    ``problem`` (and, with ``require_payload``, the least tensions within ``tension_min`` ..
-    ``tension_max`` that hold it at each depth); see the module docstring."""
+    """Payload, weakest link and binding constraint at every insertion depth 1..n of ``problem``
+    (the closed form); with ``require_payload``, also the least total tension within the bounds
+    that holds it at each depth, certified by the closed form (one tension program re-solved
+    depth after depth).
+
+    Parameters
+    ----------
+    problem : Problem
+        The final shape, tensions and load.
+    require_payload : float, optional
+        The load to hold at every depth, N.
+    tension_min, tension_max : float
+        Bounds on the tensions, N.
+    options : Options
+        Solver options.
+
+    Returns
+    -------
+    Deployment
+        Every depth, and the weakest one.
+
+    Raises
+    ------
+    ProblemError
+        If an argument is malformed, or tension bounds come without ``require_payload``.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.Problem(robot=harp_nlp.Robot(links=3), tensions=(10, 10, 10))
+    >>> round(harp_nlp.deployment(p).depths[-1].payload, 4)
+    3.7632
+    """
     from ..model import _checks as check
 
     start = time.perf_counter()

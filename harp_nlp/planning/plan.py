@@ -83,12 +83,37 @@ MAXIMISE, MIN_TENSION = "max payload", "min total tension"
 
 
 class PlanError(HarpError):
-    """No plan: the target is out of reach, or the requirement cannot be met."""
+    """No plan: the target is out of reach or inside an obstacle, no guess reaches it within the
+    tolerance, or the requirement cannot be met. A :class:`SolverError`; the CLI exits with 1.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> try:
+    ...     harp_nlp.plan_shape(harp_nlp.load_problem("problems/straight.yaml"), (1.0, 0, 0))
+    ... except harp_nlp.PlanError as e:
+    ...     print("refused")
+    refused
+    """
 
 
 @dataclass(frozen=True)
 class Obstacle:
-    """A sphere: ``centre`` (m, world frame) and ``radius`` (m)."""
+    """A sphere the snake must keep clear of.
+
+    Parameters
+    ----------
+    centre : tuple of 3 float
+        m, world frame.
+    radius : float
+        m, > 0.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> harp_nlp.Obstacle((0.1, 0.0, -0.03), 0.006).radius
+    0.006
+    """
 
     centre: tuple[float, float, float]
     radius: float
@@ -99,7 +124,38 @@ class Obstacle:
 
 @dataclass
 class Plan:
-    """A planned shape and tensions, certified by the closed form."""
+    """A planned shape and tensions, certified by the closed form.
+
+    Attributes
+    ----------
+    problem : Problem
+        The planned problem (``shape: joints_deg``, the tensions): ``harp-nlp solve`` reads it back.
+    target, tip : list of float
+        The target and the planned tip, m.
+    tip_error : float
+        |tip - target|, m (numpy kinematics).
+    payload : float or None
+        The closed form's payload at the planned shape and tensions, N.
+    weakest_link, binding
+        Where and how it slips.
+    objective : str
+        ``max payload`` or ``min total tension``.
+    guess, guesses
+        The winning initial guess (``straight``, ``sag``, ``arc``) and every guess's result.
+    clearance : float or None
+        The least distance from a link to an obstacle, m.
+    rounds : int
+        Certification rounds.
+    joints_deg, tensions
+        The planned (phi, theta) per joint in degrees, and the tensions in N.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> plan = harp_nlp.plan_shape(harp_nlp.load_problem("problems/straight.yaml"), (0.15, 0, -0.05))
+    >>> round(plan.payload, 4), plan.tip_error < 1e-6, plan.guess
+    (3.8042, True, 'sag')
+    """
 
     problem: Problem                  #: the input problem with the planned shape and tensions
     target: list[float]               #: m
@@ -140,16 +196,55 @@ def plan_shape(problem: Problem, target: Sequence[float], tip_axis: Sequence[flo
                tension_min: float | None = None, tension_max: float | None = None,
                obstacles: Sequence[Any] = (), max_bend_deg: float | None = None,
                deployable: bool = False, options: Options = Options()) -> Plan:
-    """The shape (and tensions, with bounds or a requirement) of ``problem``'s robot that puts
-    the tip at ``target`` and maximises the certified payload in the problem's load direction,
-    or holds ``require_payload`` with the least total tension (see the module docstring).
+    """The shape (and tensions, with bounds or a requirement) of ``problem``'s robot that puts the
+    tip at ``target`` and maximises the certified payload in the problem's load direction, or
+    holds ``require_payload`` with the least total tension.
 
-    ``tension_min``/``tension_max`` (N) free the tensions within bounds (maximising needs
-    ``tension_max``; a requirement frees them in [tension_min or 0, tension_max or inf]).
-    ``obstacles``: spheres (x, y, z, radius) or :class:`Obstacle`. ``max_bend_deg``: the joint
-    limit, default the robot's (else 15 deg). ``deployable``: every shallower depth of the
-    follow-the-leader deployment (:func:`harp_nlp.deployment`) must hold itself too. Bad
-    arguments raise ProblemError; what cannot be planned raises :class:`PlanError`.
+    One IPOPT program over the joints' rotation vectors, the tensions, the load and every
+    joint's contact at the sample loads, from three deterministic guesses (straight, sag, arc);
+    the best certified one wins (docs/guide/planning.md).
+
+    Parameters
+    ----------
+    problem : Problem
+        The robot, tensions and load direction.
+    target : sequence of 3 float
+        Where the tip (the load point) must be, m.
+    tip_axis : sequence of 3 float, optional
+        The distal link's axis at the target.
+    tolerance : float
+        The largest accepted tip error, m.
+    require_payload : float, optional
+        The load to hold, N (then the least total tension is found).
+    tension_min, tension_max : float, optional
+        Free the tensions within bounds, N (maximising needs ``tension_max``).
+    obstacles : sequence
+        Spheres (x, y, z, radius) or :class:`Obstacle`.
+    max_bend_deg : float, optional
+        The joint limit; default the robot's, else 15 deg.
+    deployable : bool
+        Every shallower depth of the follow-the-leader deployment must hold itself too.
+    options : Options
+        Solver options.
+
+    Returns
+    -------
+    Plan
+        The planned problem, its certified payload, the tip and its error.
+
+    Raises
+    ------
+    ProblemError
+        If an argument is malformed (or the robot beyond ``MAX_PLAN_LINKS``).
+    PlanError
+        If the target cannot be reached or the requirement met.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> plan = harp_nlp.plan_shape(harp_nlp.load_problem("problems/straight.yaml"), (0.15, 0, -0.05))
+    >>> round(plan.payload, 4), len(plan.joints_deg)
+    (3.8042, 20)
     """
     start = time.perf_counter()
     spec = _Spec.check(problem, target, tip_axis, tolerance, require_payload, tension_min,

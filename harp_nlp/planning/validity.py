@@ -51,11 +51,42 @@ def segment_clearance(origins: np.ndarray, obstacles: np.ndarray, contact_radius
 
 @dataclass
 class ValidityChecker:
-    """``checker(phi, theta)``: whether the snake of ``problem``'s robot, tensions and load, in
-    the shape (phi, theta) (rad, n each), holds ``require_payload`` newtons and keeps every
-    link at least ``clearance`` m from every obstacle (x, y, z, R). ``margin`` asks for
-    ``(1 + margin) * require_payload``. :meth:`vector` takes the ``"vector"`` chart
-    (a, b) = phi (cos theta, sin theta) instead. ``calls`` counts the checks."""
+    """A sampling planner's validity check: ``checker(phi, theta)`` says whether the snake of
+    ``problem``'s robot, tensions and load, in the shape (phi, theta) (rad, n each), holds the
+    load and keeps clear of every obstacle.
+
+    The payload is the closed form's (``payload_batch`` on one snake); the obstacle test uses
+    exact capsule-sphere distances.
+
+    Parameters
+    ----------
+    problem : Problem
+        The robot, tensions and load direction.
+    require_payload : float
+        The load to hold, N.
+    obstacles : sequence of (x, y, z, R)
+        Spheres, m.
+    margin : float
+        Ask for ``(1 + margin) * require_payload``.
+    clearance : float
+        The least distance from every link to every obstacle, m.
+    max_bend_deg : float, optional
+        The joint limit; default the robot's.
+
+    Raises
+    ------
+    ProblemError
+        If an argument is malformed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> straight = np.zeros(20), np.zeros(20)
+    >>> bool(harp_nlp.ValidityChecker(p, 1.5)(*straight)), bool(harp_nlp.ValidityChecker(p, 2.0)(*straight))
+    (True, False)
+    """
 
     problem: Problem
     require_payload: float

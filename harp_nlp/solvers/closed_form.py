@@ -443,20 +443,54 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
                   directions: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                   load_point: np.ndarray = (0.0, 0.0, 0.0), options: Options = Options(),
                   chunk: int = 256, params: dict[str, Any] | None = None) -> dict[str, np.ndarray]:
-    """Closed-form payloads of B problems, with no loop over problems or joints (only over
-    chunks of ``chunk`` problems, which bound the memory).
+    """Closed-form payloads of B problems at once, with no loop over problems or joints (only over
+    chunks of ``chunk`` problems, which bound the memory). The compiled kernel runs it where it
+    is built (``harp_nlp.solvers.kernel.PATH``), the numpy code otherwise, with the same answers.
 
-    phi, theta: (B, n) rad, n = robot.links; tensions: (B, K) or (K,) N; directions: (B, 3) or
-    (3,) (normalised here); gravity, load_point: (3,) or (B, 3). ``params`` overrides robot
-    fields per problem: a mapping from ``friction``, ``contact_radius``, ``ring_radius``,
-    ``tendon_radius``, ``channel_length``, ``link_length``, ``link_mass`` (arrays (B,)),
-    ``tendon_angles_deg`` ((B, K)) and ``com`` ((B, 3)) to values; the links and the tendon
-    count stay ``robot``'s. Every input is checked as a problem file is (ProblemError naming
-    the key, e.g. ``params.friction[3]``).
+    Parameters
+    ----------
+    robot : Robot
+        The robot; its links and tendon count are every problem's.
+    phi, theta : numpy.ndarray
+        Joint angles, (B, n), rad, n = robot.links.
+    tensions : numpy.ndarray
+        (B, K) or (K,), N.
+    directions : numpy.ndarray
+        Load directions, (B, 3) or (3,) (normalised here).
+    gravity, load_point : numpy.ndarray, optional
+        (3,) or (B, 3); m/s^2 and m (in the distal link's frame).
+    options : Options
+        Solver options (the load cap).
+    chunk : int
+        Problems per vectorised chunk.
+    params : dict, optional
+        Robot fields per problem: ``friction``, ``contact_radius``, ``ring_radius``,
+        ``tendon_radius``, ``channel_length``, ``link_length``, ``link_mass`` (arrays (B,)),
+        ``tendon_angles_deg`` ((B, K)) and ``com`` ((B, 3)).
 
-    Returns arrays ``payload`` (B,) N, ``weakest_link`` (B,) 1-based, ``per_link`` (B, n) N and
-    ``binding`` (B,) names. Unbounded payloads are ``inf`` (weakest_link 0, binding ""); a
-    joint that slips unloaded has payload 0.
+    Returns
+    -------
+    dict of numpy.ndarray
+        ``payload`` (B,) N, ``weakest_link`` (B,) 1-based, ``per_link`` (B, n) N and ``binding``
+        (B,) names. Unbounded payloads are ``inf`` (weakest link 0, binding ``""``); a joint that
+        slips unloaded has payload 0.
+
+    Raises
+    ------
+    ProblemError
+        If an input is malformed, checked as a problem file is (naming the key, e.g.
+        ``params.friction[3]``), or the batch is beyond ``MAX_BATCH_JOINTS``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import harp_nlp
+    >>> robot = harp_nlp.Robot()
+    >>> zero = np.zeros((2, robot.links))
+    >>> out = harp_nlp.payload_batch(robot, zero, zero, [35.0, 35.0, 35.0], [0, 0, -1.0],
+    ...                              params={"friction": [0.58, 0.7]})
+    >>> out["payload"].round(4).tolist(), out["weakest_link"].tolist()
+    ([1.87, 2.1516], [1, 1])
     """
     arrays = batch_inputs(robot, phi, theta, tensions, directions, gravity, load_point)
     B, n = arrays[0].shape

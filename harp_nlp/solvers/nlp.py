@@ -26,7 +26,7 @@ F_N = -n . F_i, so the program IPOPT sees has 5 variables per joint, n, M_t and 
 constraints: moment equilibrium and |n|^2 = 1 (equalities), the cone, torsion both ways, the
 socket side and F_N >= 0 (inequalities). It is the same program with fewer unknowns: IPOPT's
 own time per iteration, which is nearly all of the time, falls by ~40 %, while some problems
-take more iterations (README "Performance").
+take more iterations (docs/performance.md).
 
 The joints are decoupled, so one IPOPT call solves all of a snake's joints at once: the
 per-joint program is mapped over the joints and the objective is the sum of their s_i, whose
@@ -68,7 +68,7 @@ NX, NP = 5, 17                     # variables and parameters per joint
 #: The rows of :func:`~harp_nlp.model.constraints.contact_constraints` that remain once force
 #: equilibrium (rows 0-2) and n . f_t = 0 (row 7, implied by |n| = 1) are solved in closed form
 _KEPT = [3, 4, 5, 6, 8, 9, 10, 11]
-#: Joints per IPOPT call in :meth:`PayloadNLP.solve_many`: ten 20-link snakes (README "Performance")
+#: Joints per IPOPT call in :meth:`PayloadNLP.solve_many`: ten 20-link snakes (docs/performance.md)
 STACK = 200
 _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
          "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_slack_bound_push": 1e-9,
@@ -109,12 +109,31 @@ class WarmStart:
     """The warm start of one sequence of nearby problems, owned by the caller (``method="nlp"``).
 
     Keep one handle per sequence (a planner's branch, a continuation in tension) and pass it to
-    every solve of that sequence: ``ws = WarmStart()``, then ``solve(problem, warm_start=ws)``.
-    It holds the last converged primal-dual solution and the joints it was for. A solve starts
-    from it when the same joints of a snake with as many joints go to IPOPT (the normal case for
-    nearby problems), and starts cold otherwise, or again cold if the warm-started call fails;
-    the payloads are the same either way (to IPOPT's tolerance). Handles share nothing, so
-    unrelated sequences never start from each other's solutions.
+    every solve of that sequence. It holds the last converged primal-dual solution and the
+    joints it was for. A solve starts from it when the same joints of a snake with as many
+    joints go to IPOPT (the normal case for nearby problems), and starts cold otherwise, or
+    again cold if the warm-started call fails; the payloads are the same either way (to IPOPT's
+    tolerance). Handles share nothing, so unrelated sequences never start from each other's
+    solutions.
+
+    Attributes
+    ----------
+    warm : bool
+        Whether the last solve started warm.
+    iterations : int
+        IPOPT iterations of the last solve.
+    solves : int
+        Solves made with this handle.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> ws = harp_nlp.WarmStart()
+    >>> for t in (30.0, 30.1, 30.2):
+    ...     r = harp_nlp.solve(p.with_tensions(t), warm_start=ws)
+    >>> ws.warm, ws.solves
+    (True, 3)
     """
 
     solution: dict[str, np.ndarray] | None = field(default=None, repr=False)

@@ -15,10 +15,35 @@ STATUSES = (SOLVED, UNBOUNDED, SLIPS_UNLOADED, FAILED)
 
 @dataclass
 class LinkResult:
-    """One joint: payload of joint ``link`` (1-based; it joins links ``link-1`` and ``link``).
+    """One joint's answer: the payload of joint ``link`` (it joins links ``link - 1`` and ``link``).
 
-    The contact fields are the state at the slip load (None where there is none): F_N, F_f
-    in N, M_t in N m, the paper's angles in degrees (None where its chart is undefined).
+    Attributes
+    ----------
+    link : int
+        1-based joint index.
+    status : str
+        ``SOLVED``, ``UNBOUNDED``, ``SLIPS_UNLOADED`` or ``FAILED``.
+    payload : float or None
+        N; None when unbounded or failed.
+    binding : str or None
+        The constraint that fails first: ``force slip``, ``torsion slip`` or ``lift-off``.
+    F_N, F_f, M_t : float or None
+        The contact state at the slip load: N, N and N m (None where there is none).
+    alpha_deg, beta_deg, gamma_deg : float or None
+        The paper's contact angles (eqs. 12-13), degrees; None where their chart is undefined.
+    residual : float or None
+        The largest equilibrium residual, N or N m.
+    solver_status : str or None
+        IPOPT's return status (``Solve_Succeeded``), or the method's own.
+    iterations : int
+        IPOPT iterations of the call that answered this joint.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> link = harp_nlp.solve(harp_nlp.load_problem("problems/straight.yaml"), "closed-form").links[0]
+    >>> link.link, link.status, link.binding, round(link.F_N, 3)
+    (1, 'solved', 'force slip', 90.846)
     """
 
     link: int
@@ -61,7 +86,28 @@ class LinkResult:
 
 @dataclass
 class Result:
-    """The snake's payload: the minimum over joints; the argmin is the weakest link."""
+    """The snake's payload: the minimum over its joints; the argmin is the weakest link (§5).
+
+    Attributes
+    ----------
+    links : list of LinkResult
+        One per joint, base first.
+    method : str
+        The method that solved it (``nlp``, ``closed-form``, ``bisection``, ``sweep``).
+    time_s : float
+        Seconds for the wrenches and the solve.
+    name : str
+        The problem's name.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> r = harp_nlp.solve(harp_nlp.load_problem("problems/straight.yaml"), "closed-form")
+    >>> round(r.payload, 4), r.weakest_link, r.binding, r.status, r.bounded
+    (1.87, 1, 'force slip', 'solved', True)
+    >>> sorted(r.to_dict())[:4]                  # JSON-ready, Python types only
+    ['binding', 'bounded', 'links', 'method']
+    """
 
     links: list[LinkResult]
     method: str

@@ -59,7 +59,33 @@ METHODS: dict[str, Callable[[Options], Solver]] = {
 
 
 def solver(method: str = "nlp", options: Options = Options()) -> Solver:
-    """The solver for ``method`` (the NLP is built once per options and reused)."""
+    """The solver object for ``method`` (the NLP is built once per options and reused).
+
+    Parameters
+    ----------
+    method : str
+        A key of :data:`METHODS`.
+    options : Options
+        Solver options.
+
+    Returns
+    -------
+    Solver
+        An object with ``method`` and ``solve(wrench, robot) -> list[LinkResult]``.
+
+    Raises
+    ------
+    ProblemError
+        If ``method`` is unknown (key ``method``).
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> links = harp_nlp.solver("closed-form").solve(p.wrenches(), p.robot)
+    >>> len(links), round(min(l.payload for l in links), 4)
+    (20, 1.87)
+    """
     try:
         factory = METHODS[method]
     except (KeyError, TypeError):
@@ -70,12 +96,37 @@ def solver(method: str = "nlp", options: Options = Options()) -> Solver:
 
 def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
           warm_start: WarmStart | None = None) -> Result:
-    """Payload of every joint and of the snake; ``time_s`` covers wrenches and solves.
+    """The payload of every joint and of the snake (docs/model.md §5).
 
-    ``warm_start`` (NLP only): a :class:`WarmStart` handle that the caller keeps for one
-    sequence of nearby problems (a planner's inner loop); each solve starts from the previous
-    solution held by that handle. ``warm_start=True`` is refused: one warm start shared by every
-    caller made unrelated problems start from each other's solutions.
+    Parameters
+    ----------
+    problem : Problem
+        The scenario.
+    method : {"nlp", "closed-form", "bisection", "sweep"}
+        The solver (:data:`METHODS`); all four agree (docs/guide/solving.md).
+    options : Options
+        Solver options.
+    warm_start : WarmStart, optional
+        NLP only: a handle that the caller keeps for one sequence of nearby problems; each solve
+        starts from the previous solution held by that handle. ``warm_start=True`` is refused.
+
+    Returns
+    -------
+    Result
+        One :class:`LinkResult` per joint; ``time_s`` covers the wrenches and the solve.
+
+    Raises
+    ------
+    ProblemError
+        If ``method`` is unknown or ``warm_start`` is not a handle.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> nlp, exact = harp_nlp.solve(p), harp_nlp.solve(p, "closed-form")
+    >>> round(nlp.payload, 4), abs(nlp.payload - exact.payload) < 1e-9
+    (1.87, True)
     """
     handle = check_warm_start(warm_start)
     if handle is not None and method != "nlp":
@@ -96,12 +147,41 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
 
     The wrenches of the problems that share a robot are computed in one vectorised call. With
     ``method="nlp"`` the joints of all problems go to IPOPT ``stack`` per call (default: ten
-    20-link snakes; README "Performance"), and a call that fails is solved again joint by joint,
+    20-link snakes; docs/performance.md), and a call that fails is solved again joint by joint,
     so that a failure is reported at the joint where it is. With ``"closed-form"`` the joints of
     all problems that share a robot are one vectorised closed-form call. The other methods solve
     the problems one by one. Payloads and statuses are those of separate solves (the NLP's to its
     tolerance; the iteration counts are those of the stacked call). Each result's ``time_s`` is
-    its share of the whole call's time (the total divided by the number of problems).
+    its share of the whole call's time.
+
+    Parameters
+    ----------
+    problems : sequence of Problem
+        Any robots and link counts (grouped by robot).
+    method : str
+        As for :func:`solve`.
+    options : Options
+        Solver options.
+    stack : int
+        Joints per IPOPT call (NLP).
+
+    Returns
+    -------
+    list of Result
+        In the order of ``problems``.
+
+    Raises
+    ------
+    ProblemError
+        If ``method`` is unknown.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> rs = harp_nlp.solve_many([p.with_tensions(t) for t in (10, 20, 30)], method="closed-form")
+    >>> [round(r.payload, 3) for r in rs]
+    [0.464, 1.027, 1.589]
     """
     problems = list(problems)
     for k, p in enumerate(problems):

@@ -96,7 +96,7 @@ def bench_problem(problem: Problem, repeat: int = 20, sweep_repeat: int = 2,
     return {"problem": problem.name, "methods": rows}
 
 
-#: Work per joint of the closed form (a count of its operations, README "Performance"):
+#: Work per joint of the closed form (a count of its operations, docs/performance.md):
 #: flops, square roots, divisions, sin/cos pairs.
 JOINT_WORK = {"flops": 1100, "sqrt": 17, "div": 28, "sincos": 2}
 

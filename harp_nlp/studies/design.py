@@ -1,5 +1,5 @@
 """A design study: its file, its scenarios, and the payload of any range of them
-(README "Design studies").
+(docs/guide/studies-dask.md).
 
     problem: ../problems/straight.yaml          # the base problem, relative to the study file
     vary:

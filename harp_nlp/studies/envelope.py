@@ -32,7 +32,37 @@ def plane_directions(plane: str, count: int) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass
 class Envelope:
-    """Payload against load direction (unbounded directions: inf)."""
+    """Payload against load direction (closed form; unbounded directions: inf).
+
+    Attributes
+    ----------
+    directions : numpy.ndarray
+        (D, 3) unit vectors.
+    payload : numpy.ndarray
+        (D,) N.
+    weakest_link : numpy.ndarray
+        (D,) 1-based, per direction.
+    binding : numpy.ndarray
+        (D,) the binding constraint, per direction.
+    weakest_direction : numpy.ndarray
+        The refined minimiser over the sphere (or the plane).
+    weakest_payload : float
+        N, at most the sample's minimum.
+    tensions : list of float
+        N.
+    angles : numpy.ndarray or None
+        For a plane, the directions' angles, rad.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> from harp_nlp.studies.envelope import plane_directions
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> angles, directions = plane_directions("y-z", 8)
+    >>> e = harp_nlp.envelope(p, directions, angles)
+    >>> e.payload.shape, e.weakest_direction.shape
+    ((8,), (3,))
+    """
 
     directions: np.ndarray       #: (D, 3)
     payload: np.ndarray          #: (D,) N
@@ -54,11 +84,43 @@ class Envelope:
 
 def envelope(problem: Problem, directions: np.ndarray, angles: np.ndarray | None = None,
              refine: bool = True) -> Envelope:
-    """Closed-form payload for every direction and the weakest direction.
+    """Closed-form payload for every load direction, and the weakest direction.
 
     The weakest sampled direction is refined by a local search (Nelder-Mead on the sphere's
-    angles, or on the plane's angle when ``angles`` is given), so the reported weakest
-    payload is at most the sample's minimum.
+    angles, or on the plane's angle when ``angles`` is given), so the reported weakest payload
+    is at most the sample's minimum.
+
+    Parameters
+    ----------
+    problem : Problem
+        The robot, shape and tensions (its own load direction is not used).
+    directions : numpy.ndarray
+        Unit load directions, (D, 3): ``sphere_directions(count)`` or the second half of
+        ``plane_directions(plane, count)`` from :mod:`harp_nlp.studies.envelope`.
+    angles : numpy.ndarray, optional
+        For a plane, the directions' angles (rad), so the refinement stays in the plane.
+    refine : bool
+        Refine the weakest direction.
+
+    Returns
+    -------
+    Envelope
+        ``directions``, ``payload`` (D,) N (inf where unbounded), ``weakest_link``, ``binding``,
+        ``weakest_direction`` and ``weakest_payload``.
+
+    Raises
+    ------
+    ProblemError
+        If a direction is malformed.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> from harp_nlp.studies.envelope import sphere_directions
+    >>> p = harp_nlp.Problem(robot=harp_nlp.Robot(links=3), tensions=(10, 10, 10))
+    >>> e = harp_nlp.envelope(p, sphere_directions(50))
+    >>> e.payload.shape, bool(e.weakest_payload <= e.payload.min())
+    ((50,), True)
     """
     out = _payloads(problem, directions)
     i = int(np.argmin(out["payload"]))

@@ -46,7 +46,40 @@ CONSERVATIVE = 1e-7
 
 @dataclass
 class TensionOptimum:
-    """The optimal tensions and what they hold."""
+    """The optimal tensions and what they hold, certified by the closed form.
+
+    Attributes
+    ----------
+    objective : str
+        ``max payload``, ``min total`` or ``min max``.
+    tensions : list of float or None
+        The optimal tensions, N (None if no tensions in the range hold the shape).
+    payload : float or None
+        The closed form's payload at ``tensions``, N: the certified number (the least over the
+        directions).
+    nlp_payload : float or None
+        The program's own load, N.
+    directions : list of list of float
+        The load directions.
+    payloads, weakest_links : list
+        Per direction, the closed form's payload and weakest link.
+    active : list of str
+        The bounds that bind at the optimum.
+    solver_status : str
+        IPOPT's return status.
+    iterations : int
+        IPOPT iterations, over every certification round.
+    total_tension : float or None
+        The sum of ``tensions``, N.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.Problem(robot=harp_nlp.Robot(links=3), tensions=(10, 10, 10))
+    >>> best = harp_nlp.optimize_tensions(p, tension_max=10)
+    >>> best.objective, [round(t, 3) for t in best.tensions]
+    ('max payload', [0.0, 10.0, 10.0])
+    """
 
     objective: str
     tensions: list[float] | None         #: N, one per tendon (None if IPOPT failed)
@@ -104,12 +137,48 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
                       budget: float | None = None, require_payload: float | None = None,
                       directions: Any = None, minimize: str = "total",
                       options: Options = Options()) -> TensionOptimum:
-    """Optimal tensions for ``problem``'s robot and shape (see the module docstring).
+    """Optimal tensions for ``problem``'s robot and shape: one IPOPT program over every joint and
+    direction, with the tensions as variables (the paper's future work).
 
-    ``directions``: load directions (D, 3), default the problem's own. Without
-    ``require_payload`` the payload is maximised (then ``tension_max`` or ``budget`` is
-    needed); with it, the total (``minimize="total"``) or the largest (``"max"``) tension is
-    minimised.
+    Without ``require_payload`` the payload is maximised within the bounds (and the budget);
+    with it, the total (``minimize="total"``) or the largest (``"max"``) tension that holds it
+    is minimised. The answer is certified: the closed form recomputes the payload at the
+    optimal tensions, and where it falls short of the program's load, the load just past the
+    first slip becomes another sample and the program is solved again.
+
+    Parameters
+    ----------
+    problem : Problem
+        The robot, shape and load.
+    tension_min, tension_max : float
+        Bounds on every tension, N (maximising needs ``tension_max`` or ``budget``).
+    budget : float, optional
+        A bound on the total tension, N.
+    require_payload : float, optional
+        The load to hold, N.
+    directions : array_like, optional
+        Load directions (D, 3); default the problem's own.
+    minimize : {"total", "max"}
+        What to minimise with ``require_payload``.
+    options : Options
+        Solver options.
+
+    Returns
+    -------
+    TensionOptimum
+        The tensions and what they hold.
+
+    Raises
+    ------
+    ProblemError
+        If the bounds are inconsistent or a direction is zero.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.Problem(robot=harp_nlp.Robot(links=3), tensions=(10, 10, 10))
+    >>> round(harp_nlp.optimize_tensions(p, tension_max=10).payload, 3)
+    4.488
     """
     robot, K = problem.robot, problem.robot.tendons
     tension_min = check.number(tension_min, "tension_min", nonnegative=True)

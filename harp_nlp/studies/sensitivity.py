@@ -38,7 +38,32 @@ _H = 1e-30                      # complex step
 
 @dataclass
 class Sensitivity:
-    """Derivatives of the weakest link's payload (N per unit of each parameter)."""
+    """Derivatives of the weakest link's payload, N per unit of each parameter.
+
+    Attributes
+    ----------
+    method : str
+        ``nlp`` (the NLP's parametric sensitivity) or ``closed-form`` (implicit differentiation).
+    link : int
+        The weakest link, whose payload is differentiated.
+    payload : float
+        Its payload, N.
+    binding : str
+        Its binding constraint.
+    d_tensions : numpy.ndarray
+        d payload / d T_k, (K,), N/N.
+    d_friction : float
+        d payload / d mu_f, N.
+    d_phi, d_theta : numpy.ndarray
+        d payload / d phi_i and d theta_i, (n,), N/rad.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> s = harp_nlp.sensitivities(harp_nlp.load_problem("problems/straight.yaml"), "closed-form")
+    >>> s.link, [round(float(x), 4) for x in s.d_tensions]
+    (1, [-0.0104, 0.0333, 0.0333])
+    """
 
     method: str
     link: int                    #: the weakest link (1-based)
@@ -73,7 +98,37 @@ def sensitivities(problem: Problem, method: str = "nlp", options: Options = Opti
                   result: Any = None) -> Sensitivity:
     """d payload / d (tensions, friction, joint angles) at the weakest link.
 
-    ``result``: the problem's solve result, if at hand (it only names the weakest link).
+    From the NLP's parametric sensitivity (CasADi's ``lam_p``, by the envelope theorem) or by
+    implicit differentiation of the closed form's binding margin; both chain with the wrench's
+    Jacobian, exact by complex step.
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem.
+    method : {"nlp", "closed-form"}
+        Where the derivatives come from.
+    options : Options
+        Solver options.
+    result : Result, optional
+        The problem's solve result, if at hand (it only names the weakest link).
+
+    Returns
+    -------
+    Sensitivity
+        The derivatives.
+
+    Raises
+    ------
+    ProblemError
+        If ``method`` is neither, or the weakest link holds nothing (unbounded, zero or failed).
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> s = harp_nlp.sensitivities(harp_nlp.load_problem("problems/straight.yaml"), "closed-form")
+    >>> round(float(s.d_tensions[0]), 4)       # slackening the bottom tendon raises the payload
+    -0.0104
     """
     if result is None:
         result = solve(problem, "closed-form" if method == "closed-form" else "nlp", options)

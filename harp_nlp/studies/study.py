@@ -1,5 +1,5 @@
 """Running a design study in chunks: in this process, on a local Dask cluster, or on any Dask
-cluster (README "Design studies").
+cluster (docs/guide/studies-dask.md).
 
 - The scenarios are cut into chunks sized for about :data:`TARGET_SECONDS` of work each
   (timed on a pilot batch, or ``chunk=``), so a task is long against Dask's per-task cost.
@@ -43,7 +43,32 @@ FORMATS = (".parquet", ".csv")
 
 @dataclass
 class StudyRun:
-    """What :func:`run_study` did. ``columns`` holds the rows when no ``out`` was given."""
+    """What :func:`run_study` did.
+
+    Attributes
+    ----------
+    scenarios : int
+        Scenarios of the study.
+    chunk, chunks : int
+        Scenarios per chunk, and chunks.
+    computed, skipped : int
+        Chunks computed in this run, and found finished on disk.
+    seconds : float
+        Wall time.
+    out : str or None
+        The results file.
+    workers : int or None
+        Dask workers (None: in this process).
+    columns : dict or None
+        The rows, column by column, when no ``out`` was given.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> run = harp_nlp.run_study("examples/study_straight.yaml")
+    >>> run.chunks, run.computed, run.skipped, run.out
+    (1, 1, 0, None)
+    """
 
     scenarios: int
     chunk: int
@@ -63,15 +88,52 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
               workers: int | None = None, scheduler: str | None = None, client: Any = None,
               chunk: int | None = None, progress: bool = False, fresh: bool = False,
               on_chunk: Callable[[int, int, int], None] | None = None) -> StudyRun:
-    """Run a study (a :class:`Study` or a study file) and write its rows to ``out``.
+    """Run a design study (a :class:`Study` or a study file) and write its rows to ``out``.
 
-    ``out``: a ``.parquet`` (needs pyarrow) or ``.csv`` file; None keeps the rows in memory
-    (``StudyRun.columns``, no checkpoints). Where it runs: ``client`` (a
-    ``distributed.Client``), else ``scheduler`` (the address of a running Dask scheduler),
-    else ``workers`` (a ``LocalCluster`` of that many single-threaded worker processes), else
-    this process. ``chunk``: scenarios per task (default: timed for about 0.5 s each).
-    ``fresh``: discard the chunks of an earlier run. ``on_chunk(index, done, total)`` is
-    called after each chunk is written; ``progress`` shows a tqdm bar on stderr.
+    Scenarios are computed in chunks, each written as it completes to ``OUT.parts/``, so a
+    stopped run resumes where it was; the rows are those of any chunking, in scenario order
+    (docs/guide/studies-dask.md).
+
+    Parameters
+    ----------
+    study : Study or str or os.PathLike
+        The study.
+    out : str or os.PathLike, optional
+        A ``.parquet`` (needs pyarrow) or ``.csv`` file; None keeps the rows in memory
+        (``StudyRun.columns``, no checkpoints).
+    workers : int, optional
+        A ``LocalCluster`` of that many single-threaded worker processes.
+    scheduler : str, optional
+        The address of a running Dask scheduler.
+    client : distributed.Client, optional
+        A client to run on (e.g. of a ``dask_jobqueue`` cluster).
+    chunk : int, optional
+        Scenarios per task (default: timed for about 0.5 s each).
+    progress : bool
+        A tqdm bar on stderr.
+    fresh : bool
+        Discard the chunks of an earlier run.
+    on_chunk : callable, optional
+        Called as ``on_chunk(index, done, total)`` after each chunk.
+
+    Returns
+    -------
+    StudyRun
+        ``scenarios``, ``chunks``, ``computed``, ``skipped``, ``out``, and a ``summary``.
+
+    Raises
+    ------
+    ProblemError
+        If the study is malformed, beyond ``MAX_STUDY_SCENARIOS``, or another study owns ``out``.
+    MissingDependencyError
+        If pyarrow or Dask is needed and missing.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> run = harp_nlp.run_study("examples/study_straight.yaml")          # in memory
+    >>> run.scenarios, len(run.columns["payload"])
+    (196, 196)
     """
     start_time = time.perf_counter()
     if client is None and (scheduler is not None or workers is not None):

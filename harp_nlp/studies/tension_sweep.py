@@ -15,9 +15,36 @@ def tension_sweep(problem: Problem, levels: Sequence[float], offsets: Sequence[f
                   ) -> list[dict[str, Any]]:
     """Payload at tensions T_k = level + offset_k for every level (equal tensions: offsets 0).
 
-    ``offsets`` = (0, 5, 5) is the paper's T2 = T3 = T1 + 5 N. One row per level: ``level``,
-    ``tensions``, ``payload`` (None if unbounded), ``weakest_link``, ``binding``. A negative
-    tension is refused (:class:`ProblemError`), not clipped.
+    Parameters
+    ----------
+    problem : Problem
+        The robot, shape and load.
+    levels : sequence of float
+        Tension levels, N.
+    offsets : sequence of float, optional
+        Per tendon, N; ``(0, 5, 5)`` is the paper's T2 = T3 = T1 + 5 N.
+    method : str
+        As for :func:`solve`.
+    progress : callable, optional
+        Called with the fraction done.
+
+    Returns
+    -------
+    list of dict
+        One row per level: ``level``, ``tensions``, ``payload`` (None if unbounded),
+        ``weakest_link``, ``binding``, ``status``.
+
+    Raises
+    ------
+    ProblemError
+        If a tension would be negative (it is refused, not clipped).
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> [round(row["payload"], 3) for row in harp_nlp.tension_sweep(p, [5, 35], method="closed-form")]
+    [0.183, 1.87]
     """
     K = problem.robot.tendons
     offsets = np.zeros(K) if offsets is None else np.asarray(offsets, dtype=float)

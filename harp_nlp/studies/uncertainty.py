@@ -1,4 +1,4 @@
-"""Payload under uncertainty (README "Payload under uncertainty").
+"""Payload under uncertainty (docs/guide/uncertainty.md).
 
 - :func:`payload_distribution`: Monte Carlo over the problem's ``uncertainty:`` block, every
   sample solved exactly by the batch closed form (:func:`~harp_nlp.payload_batch` with
@@ -35,7 +35,7 @@ from ..solvers.closed_form import payload_batch
 
 #: The quantiles reported, in percent (JSON keys "5", "50", "95").
 QUANTILES = (5, 50, 95)
-#: Parameters whose increase never lowers the payload (README: the contact state does not depend
+#: Parameters whose increase never lowers the payload (docs/guide/uncertainty.md: the contact state does not depend
 #: on them, and every no-slip condition relaxes as they grow); their box minimum is at lo.
 MONOTONE = ("friction", "ring_radius")
 
@@ -188,6 +188,39 @@ class PayloadDistribution:
     sample's fourth moment, sqrt((m4 - s^4) / N) / (2 s); of a quantile, half the spread of
     the order statistics N p -+ sqrt(N p (1-p)) (distribution-free); of a probability
     sqrt(p (1-p) / N).
+
+    Attributes
+    ----------
+    samples, seed : int
+        The draws and their seed.
+    mean, std : float or None
+        N, with ``mean_se`` and ``std_se``.
+    quantiles : dict
+        ``"5"``, ``"50"``, ``"95"`` -> N, with ``quantiles_se``.
+    unbounded_fraction : float
+        The share of samples that hold every load.
+    probability_holds : float or None
+        With a load to hold: the share of samples that hold it, with ``probability_holds_se``.
+    weakest_links : list of dict
+        How often each link is the weakest, and by which constraint.
+    importance : list of dict
+        Per input: Spearman correlation and ``share`` of the payload's rank variance (SRRC^2).
+    most_important : str or None
+        The input with the largest share.
+    predictive : dict or None
+        With ``noise_std``: the quantiles of a new measurement, payload plus noise.
+    payloads : numpy.ndarray
+        (N,) per sample, inf where unbounded.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> from harp_nlp.model.uncertainty import Spec, Uncertainty
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> friction = Uncertainty((("friction", Spec("normal", 0.58, 0.03)),))
+    >>> d = harp_nlp.payload_distribution(p, samples=1000, uncertainty=friction)
+    >>> d.samples, d.most_important, sorted(d.quantiles)
+    (1000, 'friction', ['5', '50', '95'])
     """
 
     samples: int
@@ -227,12 +260,46 @@ class PayloadDistribution:
 def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
                          load: float | None = None, uncertainty: Uncertainty | None = None,
                          noise_std: float | None = None) -> PayloadDistribution:
-    """Monte Carlo of the payload over ``uncertainty`` (default: ``problem.uncertainty``).
+    """Monte Carlo of the payload over the uncertain parameters, each sample solved exactly by the
+    batch closed form.
 
-    ``samples`` draws with ``numpy.random.default_rng(seed)`` (same seed, same result), each
-    solved by the batch closed form. With ``load`` (N), the probability that the snake holds
-    it (payload >= load). With ``noise_std`` (N, e.g. a calibration's residual rms), also the
-    ``predictive`` quantiles of a new measurement: payload plus Gaussian noise.
+    Parameters
+    ----------
+    problem : Problem
+        The problem.
+    samples : int
+        Draws, at most ``MAX_SAMPLES``.
+    seed : int
+        ``numpy.random.default_rng(seed)``: the same seed gives the same result.
+    load : float, optional
+        N: also the probability that the snake holds it (payload >= load).
+    uncertainty : harp_nlp.model.uncertainty.Uncertainty, optional
+        Default ``problem.uncertainty``.
+    noise_std : float, optional
+        N, e.g. a calibration's residual rms: also the ``predictive`` quantiles of a new
+        measurement (payload plus Gaussian noise).
+
+    Returns
+    -------
+    PayloadDistribution
+        ``mean``, ``std``, ``quantiles`` (``"5"``, ``"50"``, ``"95"``) with their Monte Carlo
+        standard errors, ``probability_holds``, ``weakest_links``, ``importance``, ``payloads``;
+        ``to_dict()`` is the JSON of ``harp-nlp uncertainty``.
+
+    Raises
+    ------
+    ProblemError
+        If nothing is uncertain, or the run is beyond the limits.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> from harp_nlp.model.uncertainty import Spec, Uncertainty
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> friction = Uncertainty((("friction", Spec("uniform", 0.52, 0.64)),))
+    >>> d = harp_nlp.payload_distribution(p, samples=2000, uncertainty=friction)
+    >>> bool(1.71 < d.quantiles["5"] < d.quantiles["95"] < 2.07), d.samples
+    (True, 2000)
     """
     samples = check.integer(samples, "samples", minimum=2, maximum=MAX_SAMPLES)
     seed = check.integer(seed, "seed", minimum=0)
@@ -398,10 +465,36 @@ def friction_from_calibration(path: str | os.PathLike) -> CalibratedFriction:
 # -- guaranteed payload --------------------------------------------------------------------
 @dataclass
 class GuaranteedPayload:
-    """The least payload over the box of the bounded parameters (N), where it is attained
-    (``parameters``: input -> value; ``at_bound``: input -> "lo"/"hi" for inputs on a face),
-    and its weakest link and binding there. ``payload`` is the closed form's value at that
-    point (the certificate); ``sampled_minimum`` is the best of the optimiser's start points."""
+    """The least payload over the box of the bounded parameters, and where it is attained.
+
+    Attributes
+    ----------
+    payload : float or None
+        N, the closed form's value at the minimiser (the certificate); None if unbounded.
+    weakest_link, binding
+        Where and how the snake slips there.
+    parameters : dict
+        Input -> value at the minimiser.
+    at_bound : dict
+        Input -> ``"lo"`` or ``"hi"``, for the inputs on a face of the box.
+    box : dict
+        Input -> [lo, hi].
+    sampled_minimum : float or None
+        N, the best of the optimiser's start points.
+    evaluations : int
+        Closed-form evaluations.
+    fixed_by_monotonicity : list of str
+        Inputs set to their lower bound without search (the payload never decreases with them).
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> from harp_nlp.model.uncertainty import Spec, Uncertainty
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> g = harp_nlp.guaranteed_payload(p, Uncertainty((("friction", Spec("interval", 0.52, 0.64)),)))
+    >>> g.at_bound, g.fixed_by_monotonicity
+    ({'friction': 'lo'}, ['friction'])
+    """
 
     payload: float | None
     weakest_link: int | None
@@ -420,14 +513,48 @@ class GuaranteedPayload:
 def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None, starts: int = 2,
                        candidates: int = 1024, seed: int = 0) -> GuaranteedPayload:
     """The least payload over the box of the bounded parameters (``uniform`` and ``interval``
-    specs, default: ``problem.uncertainty``); a ``normal`` spec has no box and is refused.
+    specs), found by optimisation, not by sampling.
 
-    Found by optimisation: ``candidates`` scrambled Sobol points (seeded) and, for up to 10
-    free inputs, every vertex; projected L-BFGS-B (scipy) from the ``starts`` best, with
-    central-difference gradients batched in one closed-form call; then the face of the box
-    that lowers it most is taken while any does. ``friction`` and ``ring_radius`` sit at their
-    lower bounds: the payload never decreases with them (README). The reported payload is the
+    ``candidates`` scrambled Sobol points (seeded) and, for up to 10 free inputs, every vertex
+    are scored; projected L-BFGS-B (scipy) runs from the ``starts`` best, with central-difference
+    gradients batched in one closed-form call; then the face of the box that lowers the payload
+    most is taken while any does. ``friction`` and ``ring_radius`` sit at their lower bounds: the
+    payload never decreases with them (docs/guide/uncertainty.md). The reported payload is the
     closed form's at the minimiser.
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem.
+    uncertainty : harp_nlp.model.uncertainty.Uncertainty, optional
+        Default ``problem.uncertainty``.
+    starts : int
+        Local searches.
+    candidates : int
+        Sobol points scored first.
+    seed : int
+        The Sobol points' seed.
+
+    Returns
+    -------
+    GuaranteedPayload
+        ``payload`` (N), ``parameters`` (the minimiser), ``at_bound`` (the inputs on a face),
+        ``weakest_link``, ``binding``.
+
+    Raises
+    ------
+    ProblemError
+        If a spec is ``normal`` (no box), or the box is beyond ``MAX_BOX_DIMENSIONS``.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> from harp_nlp.model.uncertainty import Spec, Uncertainty
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> friction = Uncertainty((("friction", Spec("interval", 0.52, 0.64)),))
+    >>> g = harp_nlp.guaranteed_payload(p, friction)
+    >>> round(g.payload, 4), g.parameters
+    (1.7117, {'friction': 0.52})
     """
     starts = check.integer(starts, "starts", minimum=1, maximum=64)
     candidates = check.integer(candidates, "candidates", minimum=1, maximum=1 << 16)

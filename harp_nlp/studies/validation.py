@@ -1,7 +1,7 @@
 """Model against measurement: the paper's Table I from a CSV of experiments, and friction
 calibration (the paper's Fig. 5b) by least squares.
 
-CSV format, one row per experiment (README "Measurements"):
+CSV format, one row per experiment (docs/guide/calibration.md):
 
     problem,T1,T2,T3,measured_payload
     ../problems/straight.yaml,5,5,5,0.21
