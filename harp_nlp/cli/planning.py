@@ -227,6 +227,9 @@ def _deploy(args: argparse.Namespace) -> int:
     if not dep.feasible:
         bad = [d.depth for d in dep.depths if d.tensions is None or d.status == "failed"]
         what = "hold the shape" if require is None else f"hold {require:g} N"
+        if "refused" in dep.extra:
+            print(f"harp-nlp: error: {dep.extra['refused']}", file=sys.stderr)
+            return EXIT_FAILED
         print(f"harp-nlp: error: no tensions in [{t_lo:g}, {'inf' if t_hi is None else f'{t_hi:g}'}] N "
               f"{what} at depth(s) {fmt_list(bad)}", file=sys.stderr)
         return EXIT_FAILED
@@ -254,7 +257,8 @@ def deploy_report(dep, file: str) -> str:
     lines.append(head)
     for d in dep.depths:
         pay = "unbounded" if d.payload is None else f"{d.payload:10.4f}"
-        row = f" {d.depth:5d}  {pay:>10}  {d.weakest_link or '-':>7}  {d.binding or '-':<12}"
+        binding = "slips unloaded" if d.status == "slips unloaded" else d.binding or "-"
+        row = f" {d.depth:5d}  {pay:>10}  {d.weakest_link or '-':>7}  {binding:<12}"
         if req is not None:
             if d.tensions is None:
                 row += f"  none ({d.solver_status})"

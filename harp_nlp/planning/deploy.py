@@ -24,9 +24,11 @@ from typing import Any
 import numpy as np
 
 from ..errors import ProblemError
+from ..limits import MAX_DEPLOY_TENSION_LINKS
 from ..model import shapes
 from ..model.problem import Problem
 from ..options import Options
+from ..solvers.result import SLIPS_UNLOADED
 from ..solvers.solve import solve
 from ._cache import keep_room
 
@@ -40,7 +42,7 @@ class Depth:
     bounded: bool
     weakest_link: int | None
     binding: str | None
-    status: str
+    status: str                      #: solved, slips unloaded (payload 0) or failed
     tensions: list[float] | None = None        #: N, least total tension holding the requirement
     total_tension: float | None = None
     certified_payload: float | None = None     #: N, closed form at ``tensions``
@@ -109,23 +111,48 @@ def deployment(problem: Problem, require_payload: float | None = None, tension_m
         if tension_max < tension_min:
             raise ProblemError(f"must be >= tension_min ({tension_min:g} N), got {tension_max:g}",
                                key="tension_max")
-    depths = []
-    sequence = None if require_payload is None else _TensionSequence.shared(problem.robot, options)
+    n = problem.robot.links
+    if require_payload is not None and n > MAX_DEPLOY_TENSION_LINKS:
+        raise ProblemError(f"finds tensions for snakes of at most {MAX_DEPLOY_TENSION_LINKS} links (one "
+                           f"tension program per depth); this robot has {n}", key="require_payload")
+    depths, extra = [], {}
+    hopeless = [] if require_payload is None else _hopeless(problem, require_payload, tension_max)
+    if hopeless:
+        low = min(hopeless, key=lambda kb: kb[1])
+        extra["refused"] = (f"no tensions in [{tension_min:g}, {tension_max:g}] N hold {require_payload:g} N "
+                            f"at depth(s) {[k for k, _ in hopeless]}: at depth {low[0]}, {low[1]:.6g} N is the most any can hold "
+                            "(payload_bound)")
+    sequence = None if require_payload is None or hopeless else _TensionSequence.shared(problem.robot, options)
     if sequence is not None:
         sequence.start(problem, require_payload, tension_min, tension_max)
-    for k in range(1, problem.robot.links + 1):
+    for k in range(1, n + 1):
         pk = depth_problem(problem, k)
         r = solve(pk, "closed-form", options)
+        status = r.weakest.status if r.weakest is not None and r.weakest.status == SLIPS_UNLOADED else r.status
         d = Depth(depth=k, payload=r.payload, bounded=r.bounded, weakest_link=r.weakest_link,
-                  binding=r.binding, status=r.status)
+                  binding=r.binding, status=status)
         if sequence is not None:
             sequence.next(d, pk)
+        elif hopeless:
+            d.solver_status = "not attempted"
         depths.append(d)
     bounded = [d for d in depths if d.bounded]
     weakest = min(bounded, key=lambda d: (d.payload, d.depth)).depth if bounded else None
     return Deployment(name=problem.name, depths=depths, weakest_depth=weakest,
                       require_payload=require_payload, tension_min=tension_min,
-                      tension_max=tension_max, time_s=time.perf_counter() - start)
+                      tension_max=tension_max, time_s=time.perf_counter() - start, extra=extra)
+
+
+def _hopeless(problem: Problem, require: float, tension_max: float | None) -> list[tuple[int, float]]:
+    """The depths (and their bounds, N) where no tensions up to ``tension_max`` can hold
+    ``require``: :func:`harp_nlp.studies.optimize.payload_bound`, checked before any program."""
+    from ..studies.optimize import payload_bound
+
+    if tension_max is None:
+        return []
+    bounds = ((k, payload_bound(depth_problem(problem, k), tension_max=tension_max))
+              for k in range(1, problem.robot.links + 1))
+    return [(k, b) for k, b in bounds if b < require]
 
 
 WARM_ITERATIONS = 30      #: a warm start that needs more is dropped for a cold one
@@ -197,12 +224,25 @@ class _TensionSequence:
         self.S = float(max(T0.sum(), (hi or 0.0) * self.robot.tendons, 1.0))
         self.T, self.last = T0, None
 
+    def _scale(self, d: Depth, pk: Problem) -> float:
+        """N, the program's scale at this depth: about the total tension that holds the
+        requirement (the problem's tensions times requirement / payload, by homogeneity)."""
+        total = float(np.sum(pk.tensions))
+        if self.last is not None:
+            return max(float(self.T.sum()) * pk.robot.links / (pk.robot.links - 1), 1e-12)
+        if d.payload and total > 0 and self.require > 0:
+            return max(total * self.require / d.payload, 1e-12)
+        return self.S
+
     def next(self, d: Depth, pk: Problem) -> None:
         """Fill ``d`` with the least tensions of depth ``pk``."""
         from . import blocks
         from ..studies.optimize import tension_basis
 
-        n, K, k, S = self.robot.links, self.robot.tendons, pk.robot.links, self.S
+        from ..studies.optimize import AIM
+
+        self.S = S = self._scale(d, pk)
+        n, K, k = self.robot.links, self.robot.tendons, pk.robot.links
         basis = tension_basis(pk, np.atleast_2d(pk.load_direction))
         pieces = np.zeros((self.width, n))
         axis = np.tile([[1.0], [0.0], [0.0]], (1, n))
@@ -217,7 +257,7 @@ class _TensionSequence:
         pieces[6 * K + 9:6 * K + 12, :k] = basis["M1"][0].T
         pieces[6 * K + 12:, :k] = basis["axis"].T
         self.prog.set_value(self.P, pieces)
-        self.prog.set_value(self.F, self.require / S)
+        self.prog.set_value(self.F, self.require * (1 + AIM) / S)
         self.prog.set_bounds(self.t, self.lo / S, np.inf if self.hi is None else self.hi / S)
         args = self.prog.bounds()
         x0 = args["x0"]
@@ -230,7 +270,7 @@ class _TensionSequence:
         for j, lam in enumerate(self.hold.fractions):
             c = np.tile([[1.0], [0], [0], [0], [0], [0], [1.0], [0]], (1, n))   # the trivial contact
             c[:, :k] = np.nan_to_num(blocks.contact_guess(F0, basis["F1"][0], M0, basis["M1"][0], basis["axis"],
-                                                          lam * self.require / S, 1.0, ro))
+                                                          lam * self.require * (1 + AIM) / S, 1.0, ro))
             x0[K + 8 * n * j:K + 8 * n * (j + 1)] = c.ravel(order="F")
         call = {key: args[key] for key in ("lbx", "ubx", "lbg", "ubg", "p")}
         if self.last is not None:                                    # the previous depth's duals
@@ -242,7 +282,7 @@ class _TensionSequence:
         d.solver_status = stats["return_status"]
         T = np.clip(np.asarray(sol["x"]).ravel()[:K] * S, self.lo, np.inf if self.hi is None else self.hi)
         check = solve(pk.with_tensions(T.tolist()), "closed-form", self.options) if stats["success"] else None
-        if check is not None and (not check.bounded or check.payload >= self.require * (1 - 1e-9)):
+        if check is not None and (not check.bounded or check.payload >= self.require):
             self.last = {key: np.asarray(v).ravel() for key, v in sol.items()}
             self.T = T
             d.tensions, d.total_tension = T.tolist(), float(T.sum())
@@ -265,8 +305,7 @@ def _least_tensions(d: Depth, warm: Problem, require: float, lo: float, hi: floa
     opt = optimize_tensions(start, tension_min=lo, tension_max=hi, require_payload=require,
                             options=options)
     d.solver_status = opt.solver_status
-    certified = opt.success and (opt.payload is None or opt.payload >= require * (1 - 1e-9))
-    if not certified:
+    if not opt.success:                    # success: certified >= require (optimize_tensions)
         return None
     d.tensions, d.total_tension, d.certified_payload = opt.tensions, opt.total_tension, opt.payload
     return opt.tensions

@@ -18,6 +18,13 @@ at the optimal tensions in every direction. Where it falls short of the program'
 load just past that first slip is added as a sample and the program solved again (constraint
 generation, at most ``MAX_ROUNDS`` times). The certified payload is what is reported;
 ``nlp_payload`` is the program's own value.
+
+With ``require_payload`` F, the program aims at F (1 + ``AIM``), a small relative margin over
+the solver's tolerances, and a success is a closed-form payload >= F in every direction. Where
+the rounds still leave it short, the tensions are raised along themselves (T -> c T, c > 1, up to
+``tension_max`` and ``budget``) until the closed form certifies F; otherwise the answer is a
+failure that says how short it is. A requirement above :func:`payload_bound` (what any tensions
+within the bounds can hold) is refused before the program is built.
 """
 from __future__ import annotations
 
@@ -42,6 +49,10 @@ MAX_ROUNDS = 8
 #: load directions of one tension program (each multiplies its size)
 MAX_DIRECTIONS_OPTIMIZE = 20
 CONSERVATIVE = 1e-7
+#: relative margin of the load a ``require_payload`` program aims at (above the requirement)
+AIM = 1e-6
+#: raises of the tensions along themselves when a certified payload falls just short
+MAX_RAISES = 20
 
 
 @dataclass
@@ -62,14 +73,28 @@ class TensionOptimum:
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def required(self) -> float | None:
+        """N, the payload to hold (None: the payload was maximised)."""
+        return self.extra.get("require_payload")
+
+    @property
     def success(self) -> bool:
-        return self.tensions is not None
+        """Tensions found and, with a requirement, certified to hold it (closed-form payload
+        >= the requirement in every direction)."""
+        if self.tensions is None:
+            return False
+        return self.required is None or self.payload is None or self.payload >= self.required
 
     @property
     def reason(self) -> str:
         """What the outcome means, in words (for a failure: why there are no tensions)."""
         if self.success:
             return "solved"
+        if "refused" in self.extra:
+            return self.extra["refused"]
+        if self.tensions is not None:
+            return (f"the best tensions found hold {self.payload:.9g} N (closed form), short of the "
+                    f"required {self.required:g} N ({self.solver_status}); not certified")
         what = "hold the shape" if self.objective == MAXIMISE else "hold the required payload"
         if self.solver_status == "Infeasible_Problem_Detected":
             return (f"no tensions within the bounds {what}: IPOPT detected the tension program "
@@ -144,13 +169,30 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
     if budget is not None and T0.sum() > budget:
         T0 *= budget / T0.sum()
     F_req = None if maximise else float(require_payload)
+    if F_req is not None:
+        bound = payload_bound(problem, U, hi, budget)
+        if bound < F_req:
+            why = (f"no tensions in [{tension_min:g}, {hi:g}] N"
+                   + ("" if budget is None else f" with total <= {budget:g} N")
+                   + f" hold {F_req:g} N: {bound:.6g} N is the most that any can hold (payload_bound)")
+            return TensionOptimum(objective=objective_name, tensions=None, payload=None, nlp_payload=None,
+                                  directions=U.tolist(), payloads=[None] * D, weakest_links=[None] * D,
+                                  active=[], solver_status="not attempted", iterations=0,
+                                  extra={"rounds": 0, "require_payload": F_req, "refused": why,
+                                         "payload_bound": bound})
+        # the least tension grows with the load: scale the program to the tensions it needs
+        S = _tension_scale(problem, U, F_req, options)
+        if T0.sum() > 0:
+            T0 = np.clip(T0 * S / T0.sum(), tension_min, hi)
     fractions = [0.0, 0.5, 1.0]
+    aim = None if maximise else F_req * (1 + AIM)
     for round_ in range(MAX_ROUNDS):
-        sol, stats = _program(basis, robot, S, fractions, T0, tension_min, hi, budget, F_req,
+        sol, stats = _program(basis, robot, S, fractions, T0, tension_min, hi, budget, aim,
                               minimize, options)
         common = dict(objective=objective_name, directions=U.tolist(), iterations=int(stats["iter_count"]),
                       solver_status=stats["return_status"], extra={"rounds": round_ + 1,
-                                                                    "fractions": list(fractions)})
+                                                                    "fractions": list(fractions),
+                                                                    "require_payload": F_req})
         if not stats["success"]:
             return TensionOptimum(tensions=None, payload=None, nlp_payload=None, payloads=[None] * D,
                                   weakest_links=[None] * D, active=[], **common)
@@ -160,14 +202,21 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
         unbounded = maximise and xs[K] >= options.load_cap * (1 - 1e-9)
         results = [certify(problem, Topt, u, options) for u in U]
         per = [r.payload for r in results]
-        short = [p for p in per if p is not None and p < load * (1 - 1e-6) - 1e-9]
+        floor = load * (1 - 1e-6) - 1e-9 if maximise else F_req
+        short = [p for p in per if p is not None and p < floor]
         if unbounded or not short:
             break
         # hold just past the first slip too, and solve again
         fractions = sorted(set(fractions) | {min(1.0, (p + 1e-3 * (load - p)) / load) for p in short})
         T0 = Topt
     else:
-        common["solver_status"] += f"; not certified after {MAX_ROUNDS} rounds"
+        if not maximise:                      # just short: raise the tensions along themselves
+            Topt, results = _raise(problem, Topt, U, F_req, hi, budget, options)
+            per = [r.payload for r in results]
+        if maximise or any(p is not None and p < F_req for p in per):
+            common["solver_status"] += f"; not certified after {MAX_ROUNDS} rounds"
+        else:
+            common["extra"]["raised"] = True
     bounded = [p for p in per if p is not None]
     tol = 1e-6 * S
     active = [f"T{k + 1} = T_min" for k in range(K) if Topt[k] <= tension_min + tol]
@@ -178,6 +227,74 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
                           nlp_payload=None if unbounded else float(load), payloads=per,
                           weakest_links=[r.weakest_link for r in results], active=active,
                           total_tension=float(Topt.sum()), **common)
+
+
+def payload_bound(problem: Problem, directions: Any = None, tension_max: float = np.inf,
+                  budget: float | None = None) -> float:
+    """N, an upper bound on the payload that any tensions T_k <= ``tension_max`` (with
+    sum T_k <= ``budget``) hold in every one of ``directions`` (default: the problem's).
+
+    A joint that holds has |M_i| = |r_o n x f_t + M_t n| <= c |F_i|, c = sqrt(r_o^2 mu_f^2 +
+    mu_m^2) (eqs. 14-16: F_f <= mu_f F_N, |M_t| <= mu_m F_N, F_N <= |F_i|). With the affine
+    wrench (docs/model.md §3) F_i = F0_i + F u, M_i = M0_i + F M1_i this needs
+    F (|M1_i| - c) <= c |F0_i| + |M0_i|, and |F0_i|, |M0_i| are at most the unit-tension
+    wrenches' norms times the tensions, plus gravity's. Inf where no joint's lever arm exceeds
+    c, or the tensions are unbounded. Cheap: one wrench evaluation per tendon.
+
+    Examples
+    --------
+    A requirement above ``payload_bound(problem, tension_max=35)`` cannot be held by any
+    tensions up to 35 N; the bound is an order of magnitude above the true optimum.
+    """
+    U = np.atleast_2d(problem.load_direction if directions is None else directions).astype(float)
+    U = U / np.linalg.norm(U, axis=1, keepdims=True)
+    r = problem.robot
+    b = tension_basis(problem, U)
+    c = float(np.hypot(r.contact_radius * r.friction, r.torsion_friction))
+    per_t = c * np.linalg.norm(b["A_F"], axis=2) + np.linalg.norm(b["A_M"], axis=2)   # (K, n)
+    if budget is not None:
+        tendons = np.minimum(per_t.max(axis=0) * budget,
+                             per_t.sum(axis=0) * tension_max if np.isfinite(tension_max) else np.inf)
+    elif np.isfinite(tension_max):
+        tendons = per_t.sum(axis=0) * tension_max
+    else:
+        return float("inf")
+    held = tendons + c * np.linalg.norm(b["G_F"], axis=1) + np.linalg.norm(b["G_M"], axis=1)  # (n,)
+    arm = np.linalg.norm(b["M1"], axis=2) - c * np.linalg.norm(b["F1"], axis=2)              # (D, n)
+    with np.errstate(divide="ignore"):
+        F = np.where(arm > 0, held[None] / np.where(arm > 0, arm, 1.0), np.inf)
+    return float(F.min())
+
+
+def _tension_scale(problem: Problem, U: np.ndarray, F_req: float, options: Options) -> float:
+    """N, about the total tension that holds ``F_req``: the problem's tensions scaled by the
+    requirement over their payload (homogeneity, docs/model.md §3), for the program's scale."""
+    T = np.asarray(problem.tensions, float)
+    if T.sum() <= 0:
+        return 1.0
+    pays = [certify(problem, T, u, options).payload for u in U]
+    bounded = [p for p in pays if p is not None and p > 0]
+    if not bounded or F_req <= 0:
+        return float(T.sum())
+    return float(T.sum() * F_req / min(bounded))
+
+
+def _raise(problem: Problem, T: np.ndarray, U: np.ndarray, F_req: float, hi: float,
+           budget: float | None, options: Options) -> tuple[np.ndarray, list[Result]]:
+    """Tensions c T (c >= 1, within ``hi`` and ``budget``) whose closed-form payload holds
+    ``F_req`` in every direction, raising c by the shortfall at most ``MAX_RAISES`` times."""
+    results = [certify(problem, T, u, options) for u in U]
+    for _ in range(MAX_RAISES):
+        pays = [r.payload for r in results]
+        low = min((p for p in pays if p is not None), default=None)
+        if low is None or low >= F_req or low <= 0 or T.sum() <= 0:
+            return T, results
+        T2 = np.minimum(T * (F_req / low) * (1 + 1e-9), hi)
+        if (budget is not None and T2.sum() > budget) or np.array_equal(T2, T):
+            return T, results
+        T = T2
+        results = [certify(problem, T, u, options) for u in U]
+    return T, results
 
 
 def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarray, lo: float,
