@@ -177,8 +177,12 @@ def report(problem, file: str, dist, guaranteed, calib, why: str = "") -> str:
         at = ", ".join(f"{k} = {guaranteed.parameters[k]:.6g} ({v})" for k, v in faces[:6])
         if len(faces) > 6:
             at += f" and {len(faces) - 6} more inputs on a face (--json lists them)"
-        lines.append(f"  guaranteed    {_n(guaranteed.payload)} over the box (weakest link "
-                     f"{guaranteed.weakest_link}, {guaranteed.binding}), at {at or 'an interior point'}")
+        where = at or ("an interior point" if guaranteed.parameters else "the file's values (nothing uncertain)")
+        if guaranteed.payload is None:
+            lines.append(f"  guaranteed    unbounded over the box (no joint slips up to the load cap), at {where}")
+        else:
+            lines.append(f"  guaranteed    {_n(guaranteed.payload)} over the box (weakest link "
+                         f"{guaranteed.weakest_link}, {guaranteed.binding}), at {where}")
     else:
         lines.append(f"  guaranteed    - ({why})")
     return "\n".join(lines)

@@ -291,6 +291,9 @@ class _Planner:
     def __init__(self, key: tuple, options: Options):
         self.robot, self.has_axis, self.n_obstacles, self.free, self.maximise, self.deployable = key
         self.options = options
+        # 3 tip equations (and 2 for the axis) need as many joint angles (2 per link), or IPOPT
+        # refuses the program as overconstrained
+        self.tip_inequality = 2 * self.robot.links < 3 + (2 if self.has_axis else 0)
         self._ik: ca.Function | None = None
         self._nlp: dict[int, tuple[ca.Function, dict]] = {}
 
@@ -310,7 +313,13 @@ class _Planner:
         frames = B.link_frames(a, b, r.link_length, "vector")
         R, O = frames
         tip = O[-1] + ca.mtimes(R[-1], point)
-        prog.subject_to((tip - target) / r.link_length)
+        extra = {}
+        if self.tip_inequality:        # fewer joint angles than tip equations (1 or 2 links):
+            tol = prog.parameter(1, name="tip_tolerance")     # the tip within the tolerance
+            prog.subject_to(ca.sumsqr(tip - target) / r.link_length**2 - tol**2, -np.inf, 0.0)
+            extra["tip_tolerance"] = tol
+        else:
+            prog.subject_to((tip - target) / r.link_length)
         if self.has_axis:
             basis = prog.parameter(3, 3, name="axis_basis")     # columns e1, e2, d
             x = R[-1][:, 0]
@@ -324,7 +333,7 @@ class _Planner:
             rows = [ca.sumsqr(p - obs[0:3, k]) - obs[3, k] ** 2 for k in range(self.n_obstacles)
                     for p in pts[1:]]
             prog.subject_to(ca.vertcat(*rows) / r.link_length**2, 0.0, np.inf)
-        return frames, {"target": target, "point": point, "limit": limit,
+        return frames, {"target": target, "point": point, "limit": limit, **extra,
                         **({"basis": basis} if self.has_axis else {}),
                         **({"obstacles": obs} if self.n_obstacles else {})}
 
@@ -416,6 +425,8 @@ class _Planner:
     def _geometry_values(self, spec: _Spec) -> dict[str, Any]:
         v = {"target": spec.target, "point": np.asarray(spec.problem.load_point),
              "limit": spec.max_bend}
+        if self.tip_inequality:
+            v["tip_tolerance"] = 0.5 * spec.tolerance / self.robot.link_length
         if self.has_axis:
             d = spec.axis
             e1 = np.cross(d, [1.0, 0, 0] if abs(d[0]) < 0.9 else [0, 1.0, 0])

@@ -441,10 +441,10 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
     from scipy.optimize import minimize
     from scipy.stats import qmc
 
-    lo = np.array([x.range[0] for x in ins])
-    hi = np.array([x.range[1] for x in ins])
+    lo = np.array([x.range[0] for x in ins], dtype=float)
+    hi = np.array([x.range[1] for x in ins], dtype=float)
     monotone = [x.name for x in ins if x.group in MONOTONE and hi[ins.index(x)] > lo[ins.index(x)]]
-    free = np.array([(h > l) and x.group not in MONOTONE for x, l, h in zip(ins, lo, hi)])
+    free = np.array([(h > l) and x.group not in MONOTONE for x, l, h in zip(ins, lo, hi)], dtype=bool)
     d = int(free.sum())
     count = [0]
 
