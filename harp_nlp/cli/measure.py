@@ -3,11 +3,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 import numpy as np
 
 from ..solvers.solve import METHODS
-from .common import EXIT_OK, figure
+from .common import EXIT_FAILED, EXIT_OK, figure
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,11 +50,20 @@ def _validate(args: argparse.Namespace) -> int:
 def _calibrate(args: argparse.Namespace) -> int:
     from ..studies import validation
 
+    from ..errors import ProblemError
+
     ms = validation.read_measurements(args.data)
-    c = validation.calibrate(ms, ring_radius=args.ring_radius)
+    try:
+        c = validation.calibrate(ms, ring_radius=args.ring_radius)
+    except ProblemError as e:
+        raise (e if e.file else e.with_file(args.data)) from None
+    status = EXIT_OK
+    if c.trouble:                                  # the fit is shown, and refused
+        print(f"harp-nlp: error: {args.data}: the fit is not usable: {'; '.join(c.trouble)}", file=sys.stderr)
+        status = EXIT_FAILED
     if args.json:
         print(json.dumps({"file": args.data, **c.to_dict()}, allow_nan=False))
-        return EXIT_OK
+        return status
     print(f"{args.data}: {c.experiments} experiments, least squares of predicted - measured payload")
     print(f"  friction     mu_f = {c.friction:.4f} ± {c.friction_std:.4f} (1 sigma)")
     if c.ring_radius is not None:
@@ -61,4 +71,4 @@ def _calibrate(args: argparse.Namespace) -> int:
     res = np.array(c.residuals)
     print(f"  residuals    rms {c.rms:.4f} N, max |.| {np.abs(res).max():.4f} N, mean {res.mean():+.4f} N"
           f" ({c.evaluations} model evaluations)")
-    return EXIT_OK
+    return status

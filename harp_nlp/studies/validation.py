@@ -165,18 +165,63 @@ class Calibration:
     experiments: int
     evaluations: int
 
+    contact_radius: float | None = None   #: r_o of the robot, m (the ring radius's upper bound)
+
+    @property
+    def trouble(self) -> list[str]:
+        """Why the fit is not physical or not determined (empty: it is usable)."""
+        out = []
+        lo, hi = FRICTION_RANGE
+        if not lo < self.friction <= hi:
+            out.append(f"mu_f = {self.friction:.6g} is outside the physical range ({lo:g}, {hi:g}]")
+        if not self.friction_std <= self.friction:
+            out.append(f"the standard error of mu_f ({self.friction_std:.3g}) exceeds its value "
+                       f"({self.friction:.6g}): the data do not determine it")
+        if self.ring_radius is not None:
+            top = self.contact_radius if self.contact_radius is not None else np.inf
+            if not RING_RADIUS_FLOOR < self.ring_radius <= top:
+                out.append(f"r_c = {self.ring_radius * 1e3:.6g} mm is outside the physical range (0, r_o = "
+                           f"{top * 1e3:g} mm]")
+            if not self.ring_radius_std <= self.ring_radius:
+                out.append(f"the standard error of r_c ({self.ring_radius_std * 1e3:.3g} mm) exceeds its value "
+                           f"({self.ring_radius * 1e3:.6g} mm): the data do not determine it")
+        return out
+
     def to_dict(self) -> dict[str, Any]:
-        return dict(vars(self))
+        d = dict(vars(self))
+        d.pop("contact_radius")
+        return d
+
+
+#: The physical range of a fitted friction coefficient, (lo, hi]: at the fit's lower bound the
+#: data push mu_f to 0, and no dry friction of link materials comes near 2.
+FRICTION_RANGE = (1e-3, 2.0)
+#: The fit's lower bound of r_c, m (at it, the data push the contact ring to nothing).
+RING_RADIUS_FLOOR = 1e-6
 
 
 def calibrate(measurements: list[Measurement], ring_radius: bool = False, method: str = "closed-form",
               start: tuple[float, float] | None = None) -> Calibration:
     """Fit mu_f (and r_c with ``ring_radius``) minimising sum (predicted - measured)^2.
 
-    Uncertainty from the fit's Jacobian: cov = s^2 (J^T J)^-1, s^2 = SSR / (m - p).
+    Uncertainty from the fit's Jacobian: cov = s^2 (J^T J)^-1, s^2 = SSR / (m - p). The fit is
+    returned whatever it is; :attr:`Calibration.trouble` says why it is not to be used (outside
+    :data:`FRICTION_RANGE` or the ring radius outside (0, r_o], or a standard error above its
+    value).
+
+    Raises
+    ------
+    ProblemError
+        Fewer experiments than parameters + 1 (key ``measured_payload``): bad input.
+    SolverError
+        The data do not determine a parameter (a singular Jacobian).
     """
     from scipy.optimize import least_squares
 
+    p = 2 if ring_radius else 1
+    if len(measurements) <= p:
+        raise ProblemError(f"{len(measurements)} experiment(s) cannot determine {p} parameter(s) with an "
+                           f"uncertainty: give at least {p + 1} rows", key="measured_payload")
     measured = np.array([m.measured for m in measurements])
     r0 = measurements[0].problem.robot
     x0 = np.array(start if start is not None else (r0.friction, r0.ring_radius))[: 2 if ring_radius else 1]
@@ -196,9 +241,7 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
 
     lower = [1e-3, 1e-3][: x0.size]
     sol = least_squares(residual, x0 / scale, bounds=(lower, np.inf), x_scale="jac", diff_step=1e-6)
-    m, p = len(measured), x0.size
-    if m <= p:
-        raise SolverError(f"{m} experiments cannot determine {p} parameter(s)")
+    m = len(measured)
     s2 = float(sol.fun @ sol.fun) / (m - p)
     J = sol.jac
     names = ["friction", "ring_radius"]
@@ -216,4 +259,4 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
                        ring_radius=float(est[1]) if ring_radius else None,
                        ring_radius_std=float(std[1]) if ring_radius else None,
                        residuals=sol.fun.tolist(), rms=float(np.sqrt(np.mean(sol.fun**2))),
-                       experiments=m, evaluations=count[0])
+                       experiments=m, evaluations=count[0], contact_radius=r0.contact_radius)
