@@ -30,6 +30,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        help="start a local Dask cluster of N worker processes (needs harp-nlp[cluster])")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786")
+    s.add_argument("--connect-timeout", type=_seconds, default=5.0, metavar="S",
+                   help="seconds to reach --scheduler before giving up (5)")
     s.add_argument("--chunk", type=count(1, MAX_STUDY_SCENARIOS), metavar="N",
                    help="scenarios per task (default: timed for about 0.5 s each)")
     s.add_argument("--fresh", action="store_true", help="discard the chunks of an earlier run")
@@ -38,6 +40,17 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the keys of --plot's axes and panels (default: the first three numeric keys)")
     s.add_argument("--json", action="store_true")
     s.set_defaults(run=_run)
+
+
+def _seconds(text: str) -> float:
+    """An argparse type: seconds in (0, 3600]."""
+    try:
+        x = float(text)
+    except ValueError:
+        x = float("nan")
+    if not 0 < x <= 3600:
+        raise argparse.ArgumentTypeError(f"expected seconds in (0, 3600], got {text!r}")
+    return x
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -52,7 +65,8 @@ def _run(args: argparse.Namespace) -> int:
                            f"{fmt} file, this study has {study.scenarios}", key="--plot", file=args.study)
     keys = _map_keys(args, study) if args.plot else None
     run = run_study(study, args.out, workers=args.workers, scheduler=args.scheduler, chunk=args.chunk,
-                    fresh=args.fresh, progress=sys.stderr.isatty() and not args.json)
+                    fresh=args.fresh, progress=sys.stderr.isatty() and not args.json,
+                    connect_timeout=args.connect_timeout)
     summary = None
     if small:
         rows = read_results(args.out, ["payload", "weakest_link", *[k for k in keys or () if k]])

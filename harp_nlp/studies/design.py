@@ -54,8 +54,9 @@ RESULT_COLUMNS = ("payload", "weakest_link", "binding")
 @dataclass(frozen=True)
 class Axis:
     """One varied key: a list of ``values`` (numbers, 3-vectors or shape specs), ``steps``
-    equal steps over ``range`` [lo, hi] (both ends included), or the continuous ``range``
-    (random designs only)."""
+    equal steps over ``range`` [lo, hi] (both ends included, so ``steps >= 2``; ``steps: 1``
+    only over an empty range [x, x], the one value x), or the continuous ``range`` (random
+    designs only)."""
 
     key: str
     values: tuple[Any, ...] | None = None
@@ -360,7 +361,10 @@ def _axis(key: str, value: Any, base: Problem) -> Axis:
 
 
 def _numbers(value: Any, where: str) -> Axis:
-    """A list of numbers, ``{range: [lo, hi], steps: N}`` or ``{range: [lo, hi]}``."""
+    """A list of numbers, ``{range: [lo, hi], steps: N}`` or ``{range: [lo, hi]}``.
+
+    Both ends of a stepped range are values, so ``steps: 1`` over a range lo < hi (which
+    would keep only one end) is refused; over [x, x] it is the one value x."""
     key = where[len("vary."):]
     if isinstance(value, list):
         if not value:
@@ -380,6 +384,9 @@ def _numbers(value: Any, where: str) -> Axis:
     steps = check.integer(value["steps"], f"{where}.steps", minimum=1, maximum=MAX_STUDY_SCENARIOS)
     if steps > 1 and lo == hi:
         raise ProblemError(f"{steps} steps over an empty range [{lo:g}, {hi:g}]", key=f"{where}.range")
+    if steps == 1 and lo < hi:
+        raise ProblemError(f"1 step over [{lo:g}, {hi:g}] would keep only one end: give steps >= 2 (both "
+                           f"ends are values), or a list [{lo:g}] for one value", key=f"{where}.steps")
     return Axis(key, range=(lo, hi), steps=steps)
 
 

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..errors import MissingDependencyError, ProblemError, SolverError
+from ..errors import HarpError, MissingDependencyError, ProblemError, SolverError
 from ..limits import MAX_BATCH_JOINTS
 from .design import Study, compute_chunk, load_study
 
@@ -39,6 +39,10 @@ MIN_SECONDS = 0.1
 #: Scenarios of the pilot batch that times one scenario.
 PILOT = 512
 FORMATS = (".parquet", ".csv")
+#: Seconds to reach a Dask scheduler (``--connect-timeout``) before the study gives up.
+CONNECT_TIMEOUT = 5.0
+#: The address schemes of Dask's communication layers.
+SCHEMES = ("tcp", "tls", "ucx", "inproc", "ws", "wss")
 
 
 @dataclass
@@ -62,7 +66,8 @@ class StudyRun:
 def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = None, *,
               workers: int | None = None, scheduler: str | None = None, client: Any = None,
               chunk: int | None = None, progress: bool = False, fresh: bool = False,
-              on_chunk: Callable[[int, int, int], None] | None = None) -> StudyRun:
+              on_chunk: Callable[[int, int, int], None] | None = None,
+              connect_timeout: float = CONNECT_TIMEOUT) -> StudyRun:
     """Run a study (a :class:`Study` or a study file) and write its rows to ``out``.
 
     ``out``: a ``.parquet`` (needs pyarrow) or ``.csv`` file; None keeps the rows in memory
@@ -72,14 +77,31 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
     this process. ``chunk``: scenarios per task (default: timed for about 0.5 s each).
     ``fresh``: discard the chunks of an earlier run. ``on_chunk(index, done, total)`` is
     called after each chunk is written; ``progress`` shows a tqdm bar on stderr.
+    ``connect_timeout``: seconds to reach ``scheduler`` before giving up (a malformed address
+    is refused at once, :func:`scheduler_address`).
+
+    With ``out``, the run holds the lock ``OUT.lock`` (:class:`StudyLock`): a second run on the
+    same ``out`` is refused at once, naming the holder; a lock whose process is gone is taken over.
     """
     start_time = time.perf_counter()
+    if scheduler is not None:
+        scheduler = scheduler_address(scheduler)
+    if not (isinstance(connect_timeout, (int, float)) and 0 < connect_timeout <= 3600):
+        raise ProblemError(f"expected seconds in (0, 3600], got {connect_timeout!r}", key="--connect-timeout")
     if client is None and (scheduler is not None or workers is not None):
         _distributed()
     if not isinstance(study, Study):
         study = load_study(study)
-    S = study.scenarios
     fmt = output_format(out) if out is not None else None
+    with (StudyLock(out) if out is not None else contextlib.nullcontext()):
+        return _run_locked(study, out, fmt, workers, scheduler, client, chunk, progress, fresh, on_chunk,
+                           connect_timeout, start_time)
+
+
+def _run_locked(study: Study, out, fmt, workers, scheduler, client, chunk, progress, fresh, on_chunk,
+                connect_timeout, start_time) -> StudyRun:
+    """:func:`run_study` once its lock on ``out`` is held."""
+    S = study.scenarios
     store = _Store(Path(out), fmt, study) if out is not None else None
     if store is not None and fresh:
         store.clear()
@@ -93,7 +115,7 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
         raise ProblemError(f"{store.parts} holds chunks of {saved} scenarios from an earlier run of this "
                            f"study: rerun with --chunk {saved}, or --fresh to start again", key="--chunk")
     on_dask = client is not None or scheduler is not None or workers is not None
-    with (_dask(client, scheduler, workers) if on_dask else contextlib.nullcontext()) as c:
+    with (_dask(client, scheduler, workers, connect_timeout) if on_dask else contextlib.nullcontext()) as c:
         n_workers = len(c.scheduler_info().get("workers", {})) if c is not None else None
         size = saved or chunk or auto_chunk(study, workers=n_workers or 1)
         size = max(1, min(size, S, MAX_BATCH_JOINTS // study.problem.robot.links))
@@ -199,6 +221,30 @@ def _bar(enabled: bool, total: int, initial: int):
 
 
 # -- Dask ------------------------------------------------------------------------------------
+
+
+def scheduler_address(text: str) -> str:
+    """``text`` if it is a Dask scheduler address (``[SCHEME://]HOST:PORT``, SCHEME one of
+    :data:`SCHEMES`, PORT 1..65535), else a ProblemError (key ``--scheduler``) before any work.
+
+    Examples
+    --------
+    >>> scheduler_address("tcp://10.0.0.5:8786")
+    'tcp://10.0.0.5:8786'
+    """
+    import re
+
+    shown = repr(text)
+    m = re.fullmatch(r"(?:([a-z]+)://)?(\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+):([0-9]{1,5})", str(text))
+    if m is None and str(text).startswith("inproc://") and not re.search(r"\s", str(text)):
+        return str(text)
+    if m is None or (m.group(1) or "tcp") not in SCHEMES or not 1 <= int(m.group(3)) <= 65535:
+        raise ProblemError(f"expected a Dask scheduler address [SCHEME://]HOST:PORT (SCHEME one of "
+                           f"{', '.join(SCHEMES)}; PORT 1..65535), e.g. tcp://10.0.0.5:8786, got {shown}",
+                           key="--scheduler")
+    return str(text)
+
+
 def _distributed():
     try:
         from distributed import Client, LocalCluster
@@ -212,8 +258,9 @@ class _dask:
     """The client to run on: the caller's, one connected to ``scheduler``, or a new
     LocalCluster of ``workers`` single-threaded processes (closed afterwards)."""
 
-    def __init__(self, client: Any, scheduler: str | None, workers: int | None):
-        self.given, self.scheduler, self.workers = client, scheduler, workers
+    def __init__(self, client: Any, scheduler: str | None, workers: int | None,
+                 timeout: float = 5.0):
+        self.given, self.scheduler, self.workers, self.timeout = client, scheduler, workers, timeout
         self.made: list[Any] = []
 
     def __enter__(self):
@@ -222,9 +269,10 @@ class _dask:
         Client, LocalCluster = _distributed()
         if self.scheduler is not None:
             try:
-                c = Client(self.scheduler, timeout="20s")
+                c = Client(self.scheduler, timeout=f"{self.timeout}s")
             except (OSError, TimeoutError, ValueError) as e:
-                raise SolverError(f"cannot reach the Dask scheduler at {self.scheduler}: "
+                raise SolverError(f"cannot reach the Dask scheduler at {self.scheduler} within "
+                                  f"{self.timeout:g} s (--connect-timeout): "
                                   f"{type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}") from None
             self.made.append(c)
             return c
@@ -264,6 +312,94 @@ def _on_cluster(client: Any, study: Study, todo: list[int], size: int,
             fut.release()
     finally:
         client.cancel(list(futures))
+
+
+# -- the lock on --out -----------------------------------------------------------------------
+class StudyLocked(HarpError):
+    """Another live run holds the study's output (its lock ``OUT.lock``)."""
+
+
+class StudyLock:
+    """``OUT.lock``, created with O_EXCL and holding ``{"pid", "host", "started"}``: one run per
+    output at a time. A lock left by a process of this host that is gone (a killed run) is taken
+    over; one held by a live process, or by another host, refuses the run at once, naming it.
+    Removed when the run ends (normally or by an exception)."""
+
+    def __init__(self, out: str | os.PathLike):
+        self.path = Path(str(out) + ".lock")
+        self.mine: str | None = None
+
+    def __enter__(self) -> "StudyLock":
+        import socket
+
+        me = json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "started": time.time()})
+        for _ in range(3):
+            try:
+                fd = os.open(self.path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                holder = self._read()
+                if holder is None or not self._stale(holder[1]):
+                    raise StudyLocked(self._refusal(holder)) from None
+                self._take_over(holder[0])
+                continue
+            with os.fdopen(fd, "w") as f:
+                f.write(me)
+            self.mine = me
+            return self
+        raise StudyLocked(self._refusal(self._read()))
+
+    def __exit__(self, *exc) -> None:
+        if self.mine is not None and self._read() is not None and self._read()[0] == self.mine:
+            self.path.unlink(missing_ok=True)
+        self.mine = None
+
+    def _read(self) -> tuple[str, dict] | None:
+        try:
+            text = self.path.read_text()
+            d = json.loads(text)
+            return (text, d) if isinstance(d, dict) else (text, {})
+        except FileNotFoundError:
+            return None
+        except (OSError, ValueError):
+            return ("", {})
+
+    @staticmethod
+    def _stale(holder: dict) -> bool:
+        """The holder is a process of this host that no longer runs."""
+        import socket
+
+        pid = holder.get("pid")
+        if holder.get("host") != socket.gethostname() or not isinstance(pid, int) or pid <= 0:
+            return False
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        except PermissionError:                   # alive, another user's
+            return False
+        return False
+
+    def _take_over(self, text: str) -> None:
+        """Remove the stale lock whose content is ``text`` (and no newer one)."""
+        aside = self.path.with_name(f"{self.path.name}.{os.getpid()}.stale")
+        try:
+            os.rename(self.path, aside)
+        except FileNotFoundError:
+            return
+        if aside.read_text() != text:             # a newer lock moved aside: put it back
+            try:
+                os.link(aside, self.path)
+            except FileExistsError:
+                pass
+        aside.unlink(missing_ok=True)
+
+    def _refusal(self, holder: tuple[str, dict] | None) -> str:
+        d = holder[1] if holder else {}
+        who = (f"process {d.get('pid')} on {d.get('host')}" if d.get("pid") else "an unreadable lock")
+        since = (time.strftime(" since %Y-%m-%d %H:%M:%S", time.localtime(d["started"]))
+                 if isinstance(d.get("started"), (int, float)) else "")
+        return (f"{str(self.path)[:-len('.lock')]}: another study run holds this "
+                f"output ({who}{since}, lock {self.path}); wait for it, or remove the lock if that run is gone")
 
 
 # -- files ----------------------------------------------------------------------------------
