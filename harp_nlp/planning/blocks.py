@@ -8,7 +8,9 @@ constraints that make the snake hold a load, on SX or MX symbols (or plain numbe
   statement of the contact in the package, shared with the payload NLP and the tension
   optimiser), added to a :class:`casadi.Opti` or to a :class:`Program` for ``nlpsol``;
 - :func:`clearance_constraints`: the links outside spherical obstacles;
-- :func:`hold_certificate`: the closed-form check of a solution.
+- :func:`hold_certificate`: the closed-form check of a solution;
+- :func:`ipopt_options`: solver options under which a solution keeps its variables' bounds
+  exactly (IPOPT relaxes them by 1e-8 relative otherwise: tensions of 35.0000003 against 35).
 
 The shape comes in one of two charts (``chart=``). ``"angles"``: the paper's (phi_i, theta_i)
 of eq. (4), R = Rx(theta) Ry(phi) Rx(-theta). ``"vector"``: (a_i, b_i) = phi_i (cos theta_i,
@@ -43,6 +45,25 @@ from ._rotation import rotation_entries
 CHARTS = ("angles", "vector")
 DEFAULT_FRACTIONS = (0.0, 0.5, 1.0)
 _SMALL = 1e-6        #: rad^2: below it the rotation-vector chart uses its Taylor series
+
+
+def ipopt_options(**overrides: Any) -> dict[str, Any]:
+    """Options for ``opti.solver("ipopt", ...)`` or ``nlpsol(..., "ipopt", ...)`` with these blocks.
+
+    Quiet (no banner, no iteration log, no timings), and the returned solution inside its
+    variables' bounds: ``detect_simple_bounds`` makes an ``opti.bounded(lo, x, hi)`` on a
+    variable a bound of IPOPT's rather than a constraint, and ``honor_original_bounds`` puts the
+    final point back inside the bounds IPOPT relaxed (``bound_relax_factor``, 1e-8 relative).
+    ``overrides`` (CasADi option names, e.g. ``**{"ipopt.max_iter": 500}``) replace or add.
+
+    Examples
+    --------
+    >>> opts = ipopt_options()
+    >>> opts["ipopt.honor_original_bounds"], opts["detect_simple_bounds"]
+    ('yes', True)
+    """
+    return {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False,
+            "detect_simple_bounds": True, "ipopt.honor_original_bounds": "yes", **overrides}
 
 
 # -- kinematics ------------------------------------------------------------------------------
