@@ -95,7 +95,8 @@ class TensionOptimum:
         if self.tensions is not None:
             return (f"the best tensions found hold {self.payload:.9g} N (closed form), short of the "
                     f"required {self.required:g} N ({self.solver_status}); not certified")
-        what = "hold the shape" if self.objective == MAXIMISE else "hold the required payload"
+        what = ("hold the shape" if self.objective == MAXIMISE else
+                "hold the required payload" + ("" if self.required is None else f" ({self.required:g} N)"))
         if self.solver_status == "Infeasible_Problem_Detected":
             return (f"no tensions within the bounds {what}: IPOPT detected the tension program "
                     f"infeasible ({self.solver_status})")
