@@ -12,8 +12,14 @@ With ``require_payload``, each depth also gets the least total tension that hold
 certified by the closed form: one tension program (the one ``optimize_tensions`` solves, on
 :func:`.blocks.hold_constraints`), built once for the full snake and solved depth after depth,
 each from the previous depth's solution (its duals, and its tensions scaled by the growth of
-the lever arm, k / (k - 1)): about 5 IPOPT iterations per depth. A depth it does not certify is
-handed to :func:`harp_nlp.optimize_tensions` itself.
+the lever arm, k / (k - 1)): about 5 IPOPT iterations per depth. Each depth's program is scaled
+to the tensions it needs (the statics are homogeneous in the forces, docs/model.md §3: the file's
+tensions times requirement / payload), and aims at the requirement times (1 + ``AIM``); a depth is
+certified only when its closed-form payload is >= the requirement. A depth it does not certify is
+handed to :func:`harp_nlp.optimize_tensions` itself. A requirement above what any tensions up to
+``tension_max`` can hold at some depth (:func:`harp_nlp.studies.optimize.payload_bound`) is
+refused before any program is built, and snakes beyond ``MAX_DEPLOY_TENSION_LINKS`` links are
+refused (limits.py).
 """
 from __future__ import annotations
 
