@@ -239,13 +239,28 @@ def payload_bound(problem: Problem, directions: Any = None, tension_max: float =
     mu_m^2) (eqs. 14-16: F_f <= mu_f F_N, |M_t| <= mu_m F_N, F_N <= |F_i|). With the affine
     wrench (docs/model.md §3) F_i = F0_i + F u, M_i = M0_i + F M1_i this needs
     F (|M1_i| - c) <= c |F0_i| + |M0_i|, and |F0_i|, |M0_i| are at most the unit-tension
-    wrenches' norms times the tensions, plus gravity's. Inf where no joint's lever arm exceeds
-    c, or the tensions are unbounded. Cheap: one wrench evaluation per tendon.
+    wrenches' norms times the tensions, plus gravity's. Cheap: one wrench evaluation per tendon.
+
+    Parameters
+    ----------
+    problem : Problem
+        The robot, shape, load point and gravity (its own tensions are not used).
+    directions : array_like, optional
+        Load directions (D, 3); default the problem's.
+    tension_max : float
+        N, the largest tension of any tendon (inf: unbounded).
+    budget : float, optional
+        N, the largest total tension.
+
+    Returns
+    -------
+    float
+        N; inf where the tensions are unbounded or no joint's lever arm exceeds c.
 
     Examples
     --------
     A requirement above ``payload_bound(problem, tension_max=35)`` cannot be held by any
-    tensions up to 35 N; the bound is an order of magnitude above the true optimum.
+    tensions up to 35 N (vertical_s.yaml: 6.5 N fully deployed, against 2.6 N at 35 N each).
     """
     U = np.atleast_2d(problem.load_direction if directions is None else directions).astype(float)
     U = U / np.linalg.norm(U, axis=1, keepdims=True)
