@@ -129,7 +129,7 @@ def test_plan_obstacle_limit_refused_before_building(capsys):
     far = ["--obstacle", "1,1,1,0.01"]
     code = main(["plan", STRAIGHT, "--target", "0.15,0,-0.05", *far * (MAX_PLAN_OBSTACLES + 1)])
     err = capsys.readouterr().err
-    assert code == 2 and f"at most {MAX_PLAN_OBSTACLES} obstacles" in err and len(err.splitlines()) == 1
+    assert code == 2 and f"at most {MAX_PLAN_OBSTACLES} obstacles" in err and ": --obstacle: " in err and len(err.splitlines()) == 1
     with pytest.raises(harp_nlp.ProblemError, match="obstacles x links"):
         harp_nlp.plan_shape(straight(60), [0.4, 0, 0],
                             obstacles=[[1, 1, 1, 0.01]] * (MAX_PLAN_OBSTACLE_LINKS // 60 + 1))

@@ -110,7 +110,9 @@ def _api_error(e: ProblemError, file: str) -> ProblemError:
               "tension_max": "--tension-max", "max_bend_deg": "--max-bend"}
     key = e.key or ""
     head = key.split("[")[0].split(".")[0]
-    if head == "obstacles":
+    if key == "obstacles":                      # all of them (their count)
+        key = "--obstacle"
+    elif head == "obstacles":
         key = "--obstacle #" + key[len("obstacles"):].split(".")[0].strip("[]").split("][")[0]
     else:
         key = option.get(head, key)
