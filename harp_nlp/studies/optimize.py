@@ -207,6 +207,12 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
         short = [p for p in per if p is not None and p < floor]
         if unbounded or not short:
             break
+        if not maximise and min(short) >= F_req * (1 - 1e-4):     # a rounding short: raise T
+            Traised, raised = _raise(problem, Topt, U, F_req, hi, budget, options)
+            if all(r.payload is None or r.payload >= F_req for r in raised):
+                Topt, results, per = Traised, raised, [r.payload for r in raised]
+                common["extra"]["raised"] = True
+                break
         # hold just past the first slip too, and solve again
         fractions = sorted(set(fractions) | {min(1.0, (p + 1e-3 * (load - p)) / load) for p in short})
         T0 = Topt
