@@ -42,11 +42,12 @@ MAX_BOX_JOINTS = 20_000
 #: Scenarios of one design study (grid product or random draws), checked before anything is
 #: allocated; a study streams chunk by chunk, so memory does not grow with it.
 MAX_STUDY_SCENARIOS = 100_000_000
-#: Obstacles of one ``plan``, and obstacles x links: each adds a clearance constraint per link
-#: sample to the program (about 0.4 s each on a 20-link snake: 10 obstacles took 4.5 s, 60
-#: took 23 s and 0.3 GB), so 20 obstacles on 20 links, or 6 on a 60-link snake.
+#: Obstacles of one ``plan``, and obstacles x links^2: each adds a clearance constraint per link
+#: sample, and its cost grows about as n^2 (CPU time measured: 20 obstacles on 20 links 8 s
+#: against 2.7 s without; 6 on 60 links 40 s against 23 s without), so 20 obstacles on 20
+#: links, 5 on 40, 2 on 60.
 MAX_PLAN_OBSTACLES = 20
-MAX_PLAN_OBSTACLE_LINKS = 400
+MAX_PLAN_OBSTACLE_LINKS_SQUARED = 8000
 #: Links of a ``deploy --require-payload`` (one tension program per depth, each over the full
 #: snake's joints: n^2 joint solves in all; 100 links take about 10 s, 1000 would take hours).
 MAX_DEPLOY_TENSION_LINKS = 100

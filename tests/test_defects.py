@@ -124,7 +124,7 @@ def test_unbounded_guarantee_says_unbounded(tmp_path, capsys):
 
 # -- item 4: bounded run time -----------------------------------------------------------------------
 def test_plan_obstacle_limit_refused_before_building(capsys):
-    from harp_nlp.limits import MAX_PLAN_OBSTACLE_LINKS, MAX_PLAN_OBSTACLES
+    from harp_nlp.limits import MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 
     far = ["--obstacle", "1,1,1,0.01"]
     code = main(["plan", STRAIGHT, "--target", "0.15,0,-0.05", *far * (MAX_PLAN_OBSTACLES + 1)])
@@ -132,7 +132,7 @@ def test_plan_obstacle_limit_refused_before_building(capsys):
     assert code == 2 and f"at most {MAX_PLAN_OBSTACLES} obstacles" in err and ": --obstacle: " in err and len(err.splitlines()) == 1
     with pytest.raises(harp_nlp.ProblemError, match="obstacles x links"):
         harp_nlp.plan_shape(straight(60), [0.4, 0, 0],
-                            obstacles=[[1, 1, 1, 0.01]] * (MAX_PLAN_OBSTACLE_LINKS // 60 + 1))
+                            obstacles=[[1, 1, 1, 0.01]] * (MAX_PLAN_OBSTACLE_LINKS_SQUARED // 60**2 + 1))
 
 
 def test_deploy_require_payload_length_limit(tmp_path, capsys):

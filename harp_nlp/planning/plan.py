@@ -57,7 +57,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import HarpError, ProblemError
-from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS, MAX_PLAN_OBSTACLES
+from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 from ..model.kinematics import link_frames as np_link_frames
 from ..model.problem import Problem
 from ..model.wrench import joint_wrenches as np_joint_wrenches
@@ -213,9 +213,9 @@ class _Spec:
             raise ProblemError("maximising the payload over tensions needs tension_max",
                                key="tension_min")
         obstacles = list(obstacles)
-        if len(obstacles) > min(MAX_PLAN_OBSTACLES, MAX_PLAN_OBSTACLE_LINKS // robot.links):
+        if len(obstacles) > min(MAX_PLAN_OBSTACLES, MAX_PLAN_OBSTACLE_LINKS_SQUARED // robot.links**2):
             raise ProblemError(f"plans around at most {MAX_PLAN_OBSTACLES} obstacles, and obstacles x "
-                               f"links <= {MAX_PLAN_OBSTACLE_LINKS} (the limit of one program); got "
+                               f"links^2 <= {MAX_PLAN_OBSTACLE_LINKS_SQUARED} (the limit of one program); got "
                                f"{len(obstacles)} obstacles for {robot.links} links", key="obstacles")
         obs = []
         for k, ob in enumerate(obstacles):
