@@ -225,7 +225,22 @@ def _bar(enabled: bool, total: int, initial: int):
 
 def scheduler_address(text: str) -> str:
     """``text`` if it is a Dask scheduler address (``[SCHEME://]HOST:PORT``, SCHEME one of
-    :data:`SCHEMES`, PORT 1..65535), else a ProblemError (key ``--scheduler``) before any work.
+    :data:`SCHEMES`, PORT 1..65535; or ``inproc://...``), checked before any work.
+
+    Parameters
+    ----------
+    text : str
+        The address, e.g. ``tcp://10.0.0.5:8786`` or ``10.0.0.5:8786``.
+
+    Returns
+    -------
+    str
+        ``text`` unchanged.
+
+    Raises
+    ------
+    ProblemError
+        A malformed address (key ``--scheduler``): bad input, exit 2 from the CLI.
 
     Examples
     --------
