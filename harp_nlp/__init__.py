@@ -37,6 +37,7 @@ _LAZY = {
                                       "deployment", "hold_certificate", "hold_constraints", "plan_shape")},
     "payload_distribution": ".studies.uncertainty", "guaranteed_payload": ".studies.uncertainty",
     "run_study": ".studies.study",
+    "view": ".view",
 }
 
 __all__ = [
@@ -49,7 +50,7 @@ __all__ = [
     "payload_batch", "sensitivities", "shapes", "solve", "solve_many", "solver", "tension_sweep",
     "Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker", "deployment", "hold_certificate",
     "hold_constraints", "plan_shape",
-    "guaranteed_payload", "payload_distribution", "run_study",
+    "guaranteed_payload", "payload_distribution", "run_study", "view",
 ]
 
 

@@ -11,6 +11,7 @@
     harp-nlp deploy FILE [--require-payload F] [--json | --csv] [--plot F]
     harp-nlp validate DATA.csv [--method M] [--json] [--plot PNG]
     harp-nlp calibrate DATA.csv [--ring-radius] [--json]
+    harp-nlp view FILE [--port 8080] [--host 127.0.0.1] [--open] [--obstacle X,Y,Z,R ...]   (the view extra)
 
 Exit status: 0 done, 1 a solver failed (or could not answer: a fit the data do not determine,
 matplotlib missing for a plot), 2 bad input (files and options).
@@ -25,11 +26,11 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import HarpError, ProblemError, SolverError, printable
-from . import bench, measure, planning, solve, studies, study, uncertainty
+from . import bench, measure, planning, solve, studies, study, uncertainty, view
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK
 
 #: The command families, in the order ``--help`` lists them.
-FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study)
+FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study, view)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
