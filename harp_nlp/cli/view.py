@@ -54,15 +54,15 @@ def _view(args: argparse.Namespace) -> int:
     except OSError as e:
         raise ProblemError(f"cannot listen on {args.host}:{args.port} ({e.strerror or e})",
                            key="--port", file=args.file) from None
-    print(f"harp-nlp view: {args.file} at {viewer.url} (Ctrl-C to stop)", flush=True)
-    if args.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"harp-nlp view: listening on {args.host}: anyone who can reach this port can use the "
-              "viewer (no login, no encryption)", file=sys.stderr, flush=True)
-    if args.open:
-        import webbrowser
-        webbrowser.open(viewer.url)
     import time
-    try:
+    try:                                   # Ctrl-C from here on stops the server cleanly
+        print(f"harp-nlp view: {args.file} at {viewer.url} (Ctrl-C to stop)", flush=True)
+        if args.host not in ("127.0.0.1", "localhost", "::1"):
+            print(f"harp-nlp view: listening on {args.host}: anyone who can reach this port can use "
+                  "the viewer (no login, no encryption)", file=sys.stderr, flush=True)
+        if args.open:
+            import webbrowser
+            webbrowser.open(viewer.url)
         while True:
             time.sleep(0.2)
     except KeyboardInterrupt:

@@ -92,6 +92,8 @@ class Session:
         self.closed = False
         self.last: Readout | None = None
         self.update_ms: list[float] = []
+        self.drawn: dict[str, dict[str, Any]] = {}
+        self.gravity: tuple[float, ...] | None = None
 
     # -- layout -----------------------------------------------------------------------------
     def start(self) -> None:
@@ -217,35 +219,58 @@ class Session:
     # -- drawing ----------------------------------------------------------------------------
     def _draw(self, r: Readout, prefix: str = "/snake", colours: np.ndarray | None = None,
               problem: Problem | None = None) -> None:
+        """Send what changed: link colours always, the shape's nodes only when it moved."""
         s = self.client.scene
-        g = scene.geometry(self.design.problem if problem is None else problem)
-        n = len(g.origins) - 1
+        problem = self.design.problem if problem is None else problem
         rgb = scene.viridis(r.utilisation) if colours is None else colours
+        drawn = self.drawn.setdefault(prefix, {})
+        key = (problem.shape.phi.tobytes(), problem.shape.theta.tobytes(), problem.load_point,
+               problem.load_direction, problem.robot.link_length, problem.robot.contact_radius,
+               problem.robot.tendon_radius, problem.robot.channel_length)
+        weak = r.result.weakest_link
         with self.client.atomic():
-            for i in range(n):                       # link i spans O_{i-1} .. O_i
-                a, b = g.origins[i], g.origins[i + 1]
-                s.add_cylinder(f"{prefix}/link{i + 1}", radius=g.contact_radius, height=g.link_length,
-                               color=tuple(int(x) for x in rgb[i]), opacity=0.4,
-                               wxyz=tuple(scene.quaternion_z_to(b - a)), position=tuple((a + b) / 2))
-            s.add_point_cloud(f"{prefix}/joints", points=g.origins[:-1].astype(np.float32),
-                              colors=(20, 20, 20), point_size=0.0015, point_shape="circle")
-            s.add_line_segments(f"{prefix}/tendons", points=scene.segments(g.tendons).astype(np.float32),
-                                colors=_TENDON, thickness=0.0004)
-            weak = r.result.weakest_link
-            if prefix == "/snake":
+            if drawn.get("key") != key:
+                g = scene.geometry(problem)
+                n = len(g.origins) - 1
+                links = []
+                for i in range(n):                       # link i spans O_{i-1} .. O_i
+                    a, b = g.origins[i], g.origins[i + 1]
+                    links.append(s.add_cylinder(
+                        f"{prefix}/link{i + 1}", radius=g.contact_radius, height=g.link_length,
+                        color=tuple(int(x) for x in rgb[i]), opacity=0.4, cast_shadow=False,
+                        receive_shadow=False, wxyz=tuple(scene.quaternion_z_to(b - a)),
+                        position=tuple((a + b) / 2)))
+                s.add_point_cloud(f"{prefix}/joints", points=g.origins[:-1].astype(np.float32),
+                                  colors=(20, 20, 20), point_size=0.0015, point_shape="circle")
+                s.add_line_segments(f"{prefix}/tendons", points=scene.segments(g.tendons).astype(np.float32),
+                                    colors=_TENDON, thickness=0.0004)
+                if prefix == "/snake":
+                    u = np.asarray(problem.load_direction) * 0.2 * g.length
+                    s.add_arrows("/snake/load", points=np.array([[g.tip, g.tip + u]], dtype=np.float32),
+                                 colors=_LOAD, shaft_radius=0.0008, head_radius=0.002, head_length=0.005)
+                    s.add_label("/snake/load/label", "load", position=tuple(g.tip + u))
+                drawn.update(key=key, links=links, rgb=rgb.copy(), origins=g.origins, weak=None)
+            else:
+                for handle, old, new in zip(drawn["links"], drawn["rgb"], rgb):
+                    if (old != new).any():
+                        handle.color = tuple(int(x) for x in new)
+                drawn["rgb"] = rgb.copy()
+            if prefix == "/snake" and drawn.get("weak", 0) != weak:
+                drawn["weak"] = weak
                 if weak is not None:
-                    s.add_icosphere("/snake/weakest", radius=1.35 * g.contact_radius, color=_WEAK,
-                                    wireframe=True, position=tuple(g.origins[weak - 1]))
-                    s.add_label("/snake/weakest/label", f"weakest: joint {weak}",
-                                position=(0.0, 0.0, 2.0 * g.contact_radius))
+                    R = problem.robot.contact_radius
+                    s.add_icosphere("/snake/weakest", radius=1.35 * R, color=_WEAK, wireframe=True,
+                                    cast_shadow=False, receive_shadow=False,
+                                    position=tuple(drawn["origins"][weak - 1]))
+                    s.add_label("/snake/weakest/label", f"weakest: joint {weak}", position=(0.0, 0.0, 2.0 * R))
                 else:
-                    s.add_icosphere("/snake/weakest", radius=1e-6, color=_WEAK, visible=False)
-                u = np.asarray(self.design.problem.load_direction) * 0.2 * g.length
-                s.add_arrows("/snake/load", points=np.array([[g.tip, g.tip + u]], dtype=np.float32),
-                             colors=_LOAD, shaft_radius=0.0008, head_radius=0.002, head_length=0.005)
-                s.add_label("/snake/load/label", "load", position=tuple(g.tip + u))
+                    s.remove_by_name("/snake/weakest")
 
     def _gravity(self, g: np.ndarray) -> None:
+        if self.gravity == tuple(g):
+            return
+        self.gravity = tuple(g)
+        self.client.scene.remove_by_name("/gravity")
         L = self.design.problem.robot.length
         norm = float(np.linalg.norm(g))
         if norm > 0:
@@ -306,6 +331,7 @@ class Session:
                 return
             self.design.adopt(plan.problem)
             self.client.scene.remove_by_name("/planned")
+            self.drawn.pop("/planned", None)
             for key, ctl in {c.key: c for c in self.design.controls()}.items():
                 if key in self.widgets and not key.startswith("shape."):
                     self.widgets[key].value = ctl.value

@@ -47,12 +47,17 @@ def segments(polylines: np.ndarray) -> np.ndarray:
     return np.stack([polylines[:, :-1], polylines[:, 1:]], axis=2).reshape(-1, 2, 3)
 
 
-def viridis(values: np.ndarray) -> np.ndarray:
-    """RGB 0..255 (m, 3) of ``values`` clipped to [0, 1] (inf, a lifted-off joint: 1)."""
-    from matplotlib import colormaps
+_LUT: list[np.ndarray] = []
 
+
+def viridis(values: np.ndarray) -> np.ndarray:
+    """RGB 0..255 (m, 3) of ``values`` clipped to [0, 1] (inf, a lifted-off joint: 1): the
+    figures' colour map, sampled once at 256 levels."""
+    if not _LUT:
+        from matplotlib import colormaps
+        _LUT.append((np.asarray(colormaps["viridis"](np.linspace(0, 1, 256)))[:, :3] * 255).astype(np.uint8))
     v = np.clip(np.nan_to_num(np.asarray(values, dtype=float), nan=1.0, posinf=1.0), 0.0, 1.0)
-    return (np.asarray(colormaps["viridis"](v))[:, :3] * 255).astype(np.uint8)
+    return _LUT[0][np.rint(v * 255).astype(int)]
 
 
 def quaternion_z_to(direction: np.ndarray) -> np.ndarray:

@@ -1,0 +1,327 @@
+"""The viewer (harp-nlp view, harp_nlp.view): its design state and geometry without a browser,
+the command's refusals and Ctrl-C, and the page in a real headless Chromium (playwright driving
+Debian's /usr/bin/chromium with software WebGL). One server and one browser for the module;
+every wait is bounded."""
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import harp_nlp
+from harp_nlp import ProblemError, load_problem, solve
+from harp_nlp.cli.main import main
+from harp_nlp.view.design import Design
+from harp_nlp.view.scene import geometry, quaternion_z_to, segments
+
+ROOT = Path(__file__).resolve().parents[1]
+STRAIGHT = ROOT / "problems" / "straight.yaml"
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
+WAIT_MS = 20_000                       #: bound of every wait on the page
+
+
+def _cli_payload(path: Path) -> float:
+    """The payload that ``harp-nlp solve FILE --method closed-form --json`` prints."""
+    out = subprocess.run([sys.executable, "-m", "harp_nlp", "solve", str(path), "--method", "closed-form",
+                          "--json"], capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)["payload"]
+
+
+# -- without a browser ---------------------------------------------------------------------------
+def test_design_refuses_bad_values_and_keeps_its_state():
+    d = Design(load_problem(STRAIGHT))
+    before = d.readout().payload
+    for key, value in (("load_direction", "0,0,0"), ("load_direction", "1,2"), ("tensions[1]", -3),
+                       ("robot.friction", 0), ("gravity", "a,b,c"), ("load", float("nan")),
+                       ("shape.form", "spiral"), ("method", "guess")):
+        with pytest.raises(ProblemError) as e:
+            d.set(key, value)
+        assert str(e.value).split(":")[0] in (key, key.split("[")[0], "load.direction", "tensions",
+                                              "robot.friction"), str(e.value)
+    assert d.readout().payload == before                     # nothing changed
+
+
+def test_design_tension_change_is_the_closed_form_at_that_tension():
+    p = load_problem(STRAIGHT)
+    d = Design(p)
+    d.set("tensions[2]", 12.5)
+    assert d.readout().payload == solve(p.with_tensions([35, 35, 12.5]), method="closed-form").payload
+    # the shape form's parameters: an s-curve with 3 deg at 10 joints is problems/vertical_s.yaml
+    d = Design(p)
+    assert d.set("shape.form", "s_curve") is True             # new layout: the form's sliders
+    d.set("shape.bend_deg", 3.0)
+    d.set("shape.split", 10)
+    vs = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    assert d.readout().payload == solve(vs, method="closed-form").payload
+    keys = [c.key for c in d.controls()]
+    assert {"shape.bend_deg", "shape.direction_deg", "shape.split"} <= set(keys)
+    d.set("shape.form", "joints_deg")                         # one (phi, theta) pair per joint
+    assert sum(k.startswith("shape.joints_deg[") for k in (c.key for c in d.controls())) == 2 * 20
+    assert d.readout().payload == pytest.approx(solve(vs, method="closed-form").payload, rel=1e-9)
+
+
+def test_saved_yaml_solves_back_to_the_same_payload(tmp_path):
+    d = Design(load_problem(ROOT / "problems" / "nonplanar.yaml"))
+    d.set("tensions[0]", 27.5)
+    d.set("robot.friction", 0.41)
+    d.set("shape.twist_deg", 25.0)
+    f = tmp_path / "saved.yaml"
+    f.write_text(d.problem_yaml())
+    assert _cli_payload(f) == d.readout().payload
+
+
+def test_geometry_tendons_sit_at_the_tendon_radius_of_a_straight_snake():
+    p = load_problem(STRAIGHT)
+    g, r = geometry(p), p.robot
+    assert g.origins[-1] == pytest.approx([r.length, 0, 0])
+    # straight: every channel point at (x, r cos a_k, r sin a_k), eq. (1)
+    for k, a in enumerate(np.deg2rad(r.tendon_angles_deg)):
+        assert np.allclose(g.tendons[k, :, 1:], [r.tendon_radius * np.cos(a), r.tendon_radius * np.sin(a)])
+    assert segments(g.tendons).shape == (r.tendons * (2 * r.links + 1), 2, 3)
+    for d in ([1, 0, 0], [0, -1, 0], [0, 0, -1], [0.3, -0.2, 0.9]):
+        q = quaternion_z_to(np.array(d, float))
+        w, v = q[0], q[1:]
+        z = np.array([0.0, 0.0, 1.0])
+        rotated = z + 2 * w * np.cross(v, z) + 2 * np.cross(v, np.cross(v, z))
+        assert rotated == pytest.approx(np.array(d) / np.linalg.norm(d))
+
+
+def test_view_without_viser_is_one_line_naming_the_extra(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "viser", None)          # import viser raises ImportError
+    assert main(["view", str(STRAIGHT)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "harp-nlp[view]" in err
+    with pytest.raises(harp_nlp.MissingDependencyError, match=r"harp-nlp\[view\]"):
+        harp_nlp.view(load_problem(STRAIGHT), block=False)
+
+
+def test_view_refuses_bad_input_in_one_line(capsys, tmp_path):
+    assert main(["view", str(tmp_path / "missing.yaml")]) == 2
+    assert main(["view", str(STRAIGHT), "--obstacle", "1,2,3"]) == 2
+    assert main(["view", str(STRAIGHT), "--obstacle", "0.1,0,0,-1"]) == 2
+    assert main(["view", str(STRAIGHT), "--port", "70000"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 4 and all(line.startswith("harp-nlp") for line in err)
+    with pytest.raises(ProblemError, match="obstacles"):
+        harp_nlp.view(load_problem(STRAIGHT), obstacles=[(0, 0, 0)], block=False)
+
+
+# -- the server --------------------------------------------------------------------------------
+viser = pytest.importorskip("viser", reason="the view extra (viser) is not installed")
+
+
+def test_ctrl_c_stops_the_server_cleanly():
+    proc = subprocess.Popen([sys.executable, "-m", "harp_nlp", "view", str(STRAIGHT), "--port", "0"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        line = proc.stdout.readline()                       # bounded: the server starts or exits
+        assert "http://127.0.0.1:" in line, line + proc.stderr.read()
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=20) == 0
+        assert "stopped" in proc.stderr.read()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+# -- in the browser ----------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def viewer():
+    v = harp_nlp.view(load_problem(STRAIGHT), port=0, block=False)
+    yield v
+    v.stop()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"no browser: {CHROMIUM} is missing (apt-get install chromium)")
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
+    with sync_api.sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        yield b
+        b.close()
+
+
+def _open(browser, viewer):
+    page = browser.new_page(viewport={"width": 1100, "height": 720}, accept_downloads=True)
+    page.set_default_timeout(WAIT_MS)
+    page.goto(viewer.url)
+    page.wait_for_selector("#harp-payload")
+    return page
+
+
+@pytest.fixture(scope="module")
+def page(browser, viewer):
+    """One tab for the module's tests (a page load costs seconds of software WebGL); each test
+    reads the state it starts from off the page (:func:`_page_problem`)."""
+    p = _open(browser, viewer)
+    yield p
+    p.close()
+
+
+def _payload(page) -> str:
+    return page.inner_text("#harp-payload").strip()
+
+
+def _sliders(page):
+    return page.get_by_role("slider")
+
+
+def _page_problem(page) -> harp_nlp.Problem:
+    """problems/straight.yaml with the tensions, friction and load direction the page shows
+    (sliders: T1, T2, T3, load, friction)."""
+    values = [float(_sliders(page).nth(i).get_attribute("aria-valuenow")) for i in range(5)]
+    direction = [float(x) for x in _text_box(page, "load direction").input_value().split(",")]
+    p = load_problem(STRAIGHT)
+    return harp_nlp.Problem(robot=replace(p.robot, friction=values[4]), shape=p.shape, tensions=tuple(values[:3]),
+                            load_direction=tuple(direction), gravity=p.gravity, name=p.name)
+
+
+def _text_box(page, label: str):
+    """viser's text input in the row of ``label`` (its <label for> names another element)."""
+    return page.locator(f"xpath=//label[normalize-space()='{label}']/../../..//input")
+
+
+def _closed_form(problem) -> str:
+    return f"{solve(problem, method='closed-form').payload:.4f}"
+
+
+def _move_slider(page, index: int, key: str, presses: int) -> float:
+    """Press ``key`` on the index-th slider ``presses`` times; its new value."""
+    thumb = _sliders(page).nth(index)
+    thumb.focus()
+    for _ in range(presses):
+        thumb.press(key)
+    return float(thumb.get_attribute("aria-valuenow"))
+
+
+def _shows(page, expected: str) -> str:
+    """The payload shown once it is ``expected`` (key presses reach the server one by one), or
+    after the bounded wait: what the page shows then."""
+    try:
+        page.wait_for_function("x => document.querySelector('#harp-payload').textContent.trim() === x",
+                               arg=expected, timeout=10_000)
+    except Exception:  # noqa: BLE001 - playwright's TimeoutError; the caller's assert reports it
+        pass
+    return _payload(page)
+
+
+def _wait_for_change(page, old: str) -> str:
+    page.wait_for_function("old => document.querySelector('#harp-payload').textContent.trim() !== old", arg=old)
+    return _payload(page)
+
+
+def test_page_shows_the_payload_of_solve_closed_form(page, tmp_path):
+    shown = _payload(page)
+    decimals = len(shown.split(".")[1])
+    assert decimals >= 3
+    f = tmp_path / "shown.yaml"
+    _page_problem(page).save(f)
+    assert shown == f"{_cli_payload(f):.{decimals}f}"
+    assert page.inner_text("#harp-weakest") == str(solve(load_problem(f), method="closed-form").weakest_link)
+
+
+def test_canvas_is_not_blank(page):
+    from PIL import Image
+
+    canvas = page.locator("canvas").first
+    box = canvas.bounding_box()
+    t = time.perf_counter()
+    png = page.screenshot(clip=box, animations="disabled", caret="initial")
+    print(f"\nscreenshot {time.perf_counter() - t:.1f} s")
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=float)
+    assert img.std() > 10, f"canvas looks blank: pixel std {img.std():.2f}"
+    colours = len(np.unique(img.reshape(-1, 3).astype(int) // 16, axis=0))
+    assert colours > 20, f"only {colours} colour bins on the canvas"
+
+
+def test_tension_slider_then_save_give_the_closed_form_at_the_new_tension(page, tmp_path):
+    before = _page_problem(page)
+    old = _payload(page)
+    t1 = _move_slider(page, 0, "ArrowRight", 3)              # T1 + 1.5 N (step 0.5)
+    assert t1 == before.tensions[0] + 1.5
+    new = _closed_form(before.with_tensions([t1, *before.tensions[1:]]))
+    assert new != old and _shows(page, new) == new
+    with page.expect_download() as info:
+        page.get_by_role("button", name="Save problem").click()
+    saved = tmp_path / "saved.yaml"
+    info.value.save_as(saved)
+    assert load_problem(saved).tensions == (t1, *before.tensions[1:])
+    assert f"{_cli_payload(saved):.4f}" == new
+
+
+def test_bad_value_gets_an_inline_message_and_the_server_keeps_serving(page):
+    before, shown = _page_problem(page), _payload(page)
+    box = _text_box(page, "load direction")
+    box.fill("0,0,0")
+    box.press("Enter")
+    page.wait_for_selector("#harp-message")
+    assert "load.direction" in page.inner_text("#harp-message")
+    assert _payload(page) == shown
+    box.fill("1,0,-1")                                       # a good value clears the message
+    box.press("Enter")
+    new = _closed_form(replace(before, load_direction=(1.0, 0.0, -1.0)))
+    assert _shows(page, new) == new
+    assert page.locator("#harp-message").count() == 0
+    box.fill("0,0,-1")
+    box.press("Enter")
+    assert _shows(page, _closed_form(before)) == _closed_form(before)
+
+
+def test_two_tabs_at_once_and_a_closed_tab_frees_its_session(browser, viewer, page):
+    count = len(viewer.sessions)
+    other = _open(browser, viewer)
+    try:
+        assert len(viewer.sessions) == count + 1
+        mine, start = _page_problem(page), _payload(page)
+        fresh = _closed_form(load_problem(STRAIGHT))
+        assert _payload(other) == fresh                      # a new tab starts from the file
+        t2 = _move_slider(other, 1, "ArrowRight", 4)          # the other tab: T2 + 2 N
+        expected = _closed_form(load_problem(STRAIGHT).with_tensions([35, t2, 35]))
+        assert _shows(other, expected) == expected
+        assert _payload(page) == start                       # each tab its own design
+        t3 = _move_slider(page, 2, "ArrowLeft", 2)            # and this one still answers
+        expected = _closed_form(mine.with_tensions([*mine.tensions[:2], t3]))
+        assert _shows(page, expected) == expected
+    finally:
+        other.close()
+    deadline = time.monotonic() + 10
+    while len(viewer.sessions) > count and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert len(viewer.sessions) == count
+
+
+def test_update_latency_from_key_press_to_readout(page, viewer):
+    """Key press to the readout's new text, measured in the page (printed; loosely bounded: the
+    machine is shared). The server's share (apply + closed form + scene) is ``update_ms``."""
+    page.evaluate("""() => {
+        window.__harp = [];
+        new MutationObserver(() => window.__harp.push(performance.now()))
+            .observe(document.body, {subtree: true, childList: true, characterData: true});
+    }""")
+    thumb = _sliders(page).nth(0)
+    thumb.focus()
+    times = []
+    for _ in range(10):
+        old = _payload(page)
+        t0 = page.evaluate("() => { window.__harp = []; return performance.now(); }")
+        thumb.press("ArrowLeft")
+        _wait_for_change(page, old)
+        times.append(page.evaluate("() => window.__harp[window.__harp.length - 1]") - t0)
+    server = [ms for s in viewer.sessions.values() for ms in s.update_ms[-10:]]
+    print(f"\nkey press -> readout: median {np.median(times):.1f} ms, max {max(times):.1f} ms; "
+          f"server (apply + closed form + scene): median {np.median(server):.2f} ms")
+    assert np.median(times) < 1000
