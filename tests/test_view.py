@@ -82,6 +82,22 @@ def test_saved_yaml_solves_back_to_the_same_payload(tmp_path):
     assert _cli_payload(f) == d.readout().payload
 
 
+def test_nlp_on_demand_and_plan_to_a_target_agree_with_the_closed_form():
+    p = load_problem(STRAIGHT)
+    p6 = replace(p, robot=replace(p.robot, links=6), shape=harp_nlp.shapes.straight(6))
+    d = Design(p6)
+    d.set("method", "nlp")
+    nlp, closed = d.readout("nlp"), d.readout()
+    assert nlp.result.method == "nlp" and nlp.payload == pytest.approx(closed.payload, rel=1e-6)
+    target = geometry(p6).tip + np.array([-0.002, 0.0, 0.008])
+    plan = d.plan(target)
+    assert plan.tip_error <= 1e-6
+    assert np.linalg.norm(geometry(plan.problem).tip - target) <= 1e-6      # the viewer's kinematics too
+    assert plan.payload == solve(plan.problem, method="closed-form").payload
+    with pytest.raises(harp_nlp.PlanError, match="reach"):
+        d.plan([1.0, 0.0, 0.0])
+
+
 def test_geometry_tendons_sit_at_the_tendon_radius_of_a_straight_snake():
     p = load_problem(STRAIGHT)
     g, r = geometry(p), p.robot
@@ -151,12 +167,13 @@ def browser():
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
     with sync_api.sync_playwright() as pw:
         b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        yield b
+        context = b.new_context(viewport={"width": 1000, "height": 700}, accept_downloads=True)
+        yield context                                    # tabs of one window share the page's cache
         b.close()
 
 
 def _open(browser, viewer):
-    page = browser.new_page(viewport={"width": 1100, "height": 720}, accept_downloads=True)
+    page = browser.new_page()
     page.set_default_timeout(WAIT_MS)
     page.goto(viewer.url)
     page.wait_for_selector("#harp-payload")
@@ -239,9 +256,7 @@ def test_canvas_is_not_blank(page):
 
     canvas = page.locator("canvas").first
     box = canvas.bounding_box()
-    t = time.perf_counter()
     png = page.screenshot(clip=box, animations="disabled", caret="initial")
-    print(f"\nscreenshot {time.perf_counter() - t:.1f} s")
     img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=float)
     assert img.std() > 10, f"canvas looks blank: pixel std {img.std():.2f}"
     colours = len(np.unique(img.reshape(-1, 3).astype(int) // 16, axis=0))
@@ -305,23 +320,47 @@ def test_two_tabs_at_once_and_a_closed_tab_frees_its_session(browser, viewer, pa
 
 
 def test_update_latency_from_key_press_to_readout(page, viewer):
-    """Key press to the readout's new text, measured in the page (printed; loosely bounded: the
-    machine is shared). The server's share (apply + closed form + scene) is ``update_ms``."""
-    page.evaluate("""() => {
-        window.__harp = [];
-        new MutationObserver(() => window.__harp.push(performance.now()))
-            .observe(document.body, {subtree: true, childList: true, characterData: true});
-    }""")
-    thumb = _sliders(page).nth(0)
-    thumb.focus()
-    times = []
-    for _ in range(10):
-        old = _payload(page)
-        t0 = page.evaluate("() => { window.__harp = []; return performance.now(); }")
-        thumb.press("ArrowLeft")
-        _wait_for_change(page, old)
-        times.append(page.evaluate("() => window.__harp[window.__harp.length - 1]") - t0)
+    """A key press on a tension slider to the readout's new payload, timed inside the page
+    (keydown dispatched and the change observed in the same clock): printed, and loosely
+    bounded, the machine being shared. The server's share (apply + closed form + scene) is
+    each session's ``update_ms``."""
+    timed = """async () => {
+        const shown = document.querySelector('#harp-payload').textContent;
+        const thumb = document.querySelectorAll('[role=slider]')[0];
+        thumb.focus();
+        const changed = new Promise(resolve => {
+            const watch = new MutationObserver(() => {
+                const now = document.querySelector('#harp-payload');
+                if (now && now.textContent !== shown) { watch.disconnect(); resolve(performance.now()); }
+            });
+            watch.observe(document.body, {subtree: true, childList: true, characterData: true});
+            setTimeout(() => { watch.disconnect(); resolve(NaN); }, 10000);
+        });
+        const t0 = performance.now();
+        thumb.dispatchEvent(new KeyboardEvent('keydown', {key: 'ArrowLeft', bubbles: true}));
+        return (await changed) - t0;
+    }"""
+    times = [page.evaluate(timed) for _ in range(10)]
+    assert all(math.isfinite(t) for t in times), times
     server = [ms for s in viewer.sessions.values() for ms in s.update_ms[-10:]]
-    print(f"\nkey press -> readout: median {np.median(times):.1f} ms, max {max(times):.1f} ms; "
+    print(f"\nkey press -> readout in the page: median {np.median(times):.1f} ms, max {max(times):.1f} ms; "
           f"server (apply + closed form + scene): median {np.median(server):.2f} ms")
     assert np.median(times) < 1000
+
+
+def test_plan_button_shows_the_certified_plan_and_its_shape_can_be_used(page, viewer):
+    """Last: the tab then holds the planned shape, which _page_problem does not read."""
+    from harp_nlp.view.app import TARGET
+
+    problem = _page_problem(page)
+    plan = harp_nlp.plan_shape(problem, TARGET * problem.robot.length)
+    page.get_by_role("button", name="plan", exact=True).click()
+    page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent", timeout=60_000)
+    text = page.inner_text("#harp-plan")
+    assert f"payload {plan.payload:.4f} N" in text, text
+    page.get_by_role("button", name="use the planned shape").click()
+    expected = f"{plan.payload:.4f}"
+    assert _shows(page, expected) == expected
+    page.get_by_role("slider").first.wait_for()
+    values = [float(_sliders(page).nth(i).get_attribute("aria-valuenow")) for i in range(3)]
+    assert values == list(plan.problem.tensions)

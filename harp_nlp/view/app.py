@@ -26,6 +26,8 @@ from .design import Control, Design, Readout
 
 _TENDON, _LOAD, _GRAVITY, _WEAK = (60, 60, 60), (220, 20, 60), (70, 110, 220), (255, 0, 0)
 _PLANNED = (230, 120, 200)
+#: Where the target gizmo starts, in snake lengths: within reach, below the straight snake's tip.
+TARGET = np.array([0.9, 0.1, -0.3])
 
 
 class Viewer:
@@ -42,6 +44,10 @@ class Viewer:
         with contextlib.redirect_stdout(io.StringIO()):    # viser's banner: the caller prints the URL
             self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.server.gui.configure_theme(control_width="large", show_logo=False)
+        # no HDR environment map and no shadow pass: the page stays light in software WebGL
+        self.server.scene.configure_environment_map(hdri=None)
+        self.server.scene.configure_default_lights(enabled=True, cast_shadow=False)
+        self.server.scene.add_light_ambient("/ambient", intensity=1.2)
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
 
@@ -116,7 +122,6 @@ class Session:
             self.shape_folder = gui.add_folder("shape")
             self._build_shape()
             with gui.add_folder("plan to a target"):
-                tip = scene.geometry(self.design.problem).tip
                 self.plan_button = gui.add_button("plan")
                 self.plan_button.on_click(lambda _: self._plan())
                 self.adopt_button = gui.add_button("use the planned shape", disabled=True)
@@ -126,7 +131,7 @@ class Session:
             self.save_button.on_click(lambda _: self._save())
             L = self.design.problem.robot.length
             self.target = c.scene.add_transform_controls("/target", scale=0.25 * L, disable_rotations=True,
-                                                         position=tuple(tip + np.array([0.0, 0.0, 0.1 * L])))
+                                                         position=TARGET * L)
             c.scene.add_grid("/grid", width=2 * L, height=2 * L, cell_size=0.01, position=(0.5 * L, 0, -0.3 * L))
             for k, ob in enumerate(self.viewer.obstacles):
                 c.scene.add_icosphere(f"/obstacles/{k}", radius=ob[3], color=(255, 140, 0), opacity=0.35,
@@ -298,13 +303,12 @@ class Session:
         target = tuple(float(x) for x in self.target.position)
         self.plan_html.content = f"<small>planning to {_vec(target)} m…</small>"
         self.plan_button.disabled = True
-        problem = self.design.problem
-        self.worker.submit(self._run_plan, problem, target)
+        design = Design(self.design.problem)                # a copy: the sliders may move meanwhile
+        self.worker.submit(self._run_plan, design, target)
 
-    def _run_plan(self, problem: Problem, target: tuple[float, ...]) -> None:
-        from ..planning import plan_shape
+    def _run_plan(self, design: Design, target: tuple[float, ...]) -> None:
         try:
-            plan = plan_shape(problem, target, obstacles=self.viewer.obstacles)
+            plan = design.plan(target, self.viewer.obstacles)
         except HarpError as e:
             text = f'<div id="harp-plan" style="color:#c00">no plan: {html.escape(str(e))}</div>'
             plan = None

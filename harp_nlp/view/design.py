@@ -226,6 +226,13 @@ class Design:
         self.problem = replace(p, shape=shapes.from_dict(spec, n))
         return True
 
+    def plan(self, target: Any, obstacles: Any = ()) -> Any:
+        """:func:`~harp_nlp.plan_shape` of the current problem to ``target`` (m) around
+        ``obstacles``: a :class:`~harp_nlp.Plan` (payload certified by the closed form).
+        Raises :class:`~harp_nlp.PlanError` when it cannot be planned."""
+        from ..planning import plan_shape
+        return plan_shape(self.problem, tuple(float(x) for x in target), obstacles=obstacles)
+
     def adopt(self, problem: Problem) -> None:
         """Take a planned problem (its shape and tensions) as the design."""
         self.problem = problem
