@@ -82,6 +82,23 @@ def test_saved_yaml_solves_back_to_the_same_payload(tmp_path):
     assert _cli_payload(f) == d.readout().payload
 
 
+def test_tendon_friction_and_state_are_controls_where_the_model_has_them():
+    from dataclasses import fields
+
+    if "tendon_friction" not in {f.name for f in fields(harp_nlp.Robot)}:
+        pytest.skip("this model has no tendon friction (robot.tendon_friction, issue 15)")
+    vs = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    d = Design(vs)
+    keys = {c.key: c for c in d.controls()}
+    assert keys["tendon_state"].options == ("pulled", "released", "worst")
+    d.set("robot.tendon_friction", 0.1)
+    d.set("tendon_state", "worst")
+    expected = replace(vs, robot=replace(vs.robot, tendon_friction=0.1), tendon_state="worst")
+    assert d.readout().payload == solve(expected, method="closed-form").payload
+    with pytest.raises(ProblemError, match="tendon_state"):
+        d.set("tendon_state", "loose")
+
+
 def test_nlp_on_demand_and_plan_to_a_target_agree_with_the_closed_form():
     p = load_problem(STRAIGHT)
     p6 = replace(p, robot=replace(p.robot, links=6), shape=harp_nlp.shapes.straight(6))

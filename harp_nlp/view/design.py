@@ -48,8 +48,8 @@ def _optional_rows() -> None:
     if "tendon_friction" in {f.name for f in fields(Robot)}:
         _ROBOT_SLIDERS += (("tendon_friction", "tendon friction μ_t", 0.0, 1.0, 0.01),)
     if "tendon_state" in {f.name for f in fields(Problem)}:
-        from ..model import problem as _p
-        _PROBLEM_CHOICES += (("tendon_state", "tendon state", tuple(_p.TENDON_STATES)),)
+        from ..model.tendons import TENDON_STATES  # type: ignore[import-not-found]
+        _PROBLEM_CHOICES += (("tendon_state", "tendon state", tuple(TENDON_STATES)),)
 
 
 _optional_rows()
