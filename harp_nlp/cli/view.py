@@ -54,7 +54,12 @@ def _view(args: argparse.Namespace) -> int:
     except OSError as e:
         raise ProblemError(f"cannot listen on {args.host}:{args.port} ({e.strerror or e})",
                            key="--port", file=args.file) from None
+    import signal
     import time
+
+    def _terminate(signum, frame):          # SIGTERM (kill, a service manager) stops it like Ctrl-C
+        raise KeyboardInterrupt
+    signal.signal(signal.SIGTERM, _terminate)
     try:                                   # Ctrl-C from here on stops the server cleanly
         print(f"harp-nlp view: {args.file} at {viewer.url} (Ctrl-C to stop)", flush=True)
         if args.host not in ("127.0.0.1", "localhost", "::1"):

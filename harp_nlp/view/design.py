@@ -177,7 +177,10 @@ class Design:
                     raise ProblemError(f"choose from {', '.join(VIEW_METHODS)}, got {value!r}")
                 self.method = value
             elif key in ("load_direction", "gravity"):
-                v = _numbers(value, 3)
+                try:
+                    v = _numbers(value, 3)
+                except ProblemError as e:             # named as the problem file names it
+                    raise ProblemError(e.message, key={"load_direction": "load.direction"}.get(key, key)) from None
                 self.problem = replace(p, **{key: v})
             elif key.startswith("robot."):
                 robot = replace(p.robot, **{key[len("robot."):]: _number(value)})
