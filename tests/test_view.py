@@ -184,7 +184,7 @@ def browser():
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
     with sync_api.sync_playwright() as pw:
         b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        context = b.new_context(viewport={"width": 1000, "height": 700}, accept_downloads=True)
+        context = b.new_context(viewport={"width": 900, "height": 640}, accept_downloads=True)
         yield context                                    # tabs of one window share the page's cache
         b.close()
 
@@ -268,6 +268,20 @@ def test_page_shows_the_payload_of_solve_closed_form(page, tmp_path):
     assert page.inner_text("#harp-weakest") == str(solve(load_problem(f), method="closed-form").weakest_link)
 
 
+def test_screenshot_example_saves_the_page(page, tmp_path):
+    """examples/11_viewer_screenshot.py (docs/figures/viewer.png), on this module's page."""
+    import importlib.util
+
+    from PIL import Image
+
+    spec = importlib.util.spec_from_file_location("shot", ROOT / "examples" / "11_viewer_screenshot.py")
+    shot = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(shot)
+    out = shot.capture(page, str(tmp_path / "viewer.png"))
+    assert Image.open(out).size == (page.viewport_size["width"], page.viewport_size["height"])
+    assert page.locator(".mantine-Notification-closeButton").count() == 0
+
+
 def test_canvas_is_not_blank(page):
     from PIL import Image
 
@@ -314,10 +328,11 @@ def test_bad_value_gets_an_inline_message_and_the_server_keeps_serving(page):
 
 
 def test_two_tabs_at_once_and_a_closed_tab_frees_its_session(browser, viewer, page):
-    count = len(viewer.sessions)
+    before = set(viewer.sessions)
     other = _open(browser, viewer)
     try:
-        assert len(viewer.sessions) == count + 1
+        new = set(viewer.sessions) - before
+        assert len(new) == 1                                 # the other tab's own session
         mine, start = _page_problem(page), _payload(page)
         fresh = _closed_form(load_problem(STRAIGHT))
         assert _payload(other) == fresh                      # a new tab starts from the file
@@ -331,9 +346,9 @@ def test_two_tabs_at_once_and_a_closed_tab_frees_its_session(browser, viewer, pa
     finally:
         other.close()
     deadline = time.monotonic() + 10
-    while len(viewer.sessions) > count and time.monotonic() < deadline:
+    while new & set(viewer.sessions) and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert len(viewer.sessions) == count
+    assert not new & set(viewer.sessions)
 
 
 def test_update_latency_from_key_press_to_readout(page, viewer):
