@@ -149,6 +149,8 @@ def test_view_refuses_bad_input_in_one_line(capsys, tmp_path):
     assert len(err) == 4 and all(line.startswith("harp-nlp") for line in err)
     with pytest.raises(ProblemError, match="obstacles"):
         harp_nlp.view(load_problem(STRAIGHT), obstacles=[(0, 0, 0)], block=False)
+    with pytest.raises(ProblemError, match="port"):
+        harp_nlp.view(load_problem(STRAIGHT), port=-1, block=False)
 
 
 # -- the server --------------------------------------------------------------------------------

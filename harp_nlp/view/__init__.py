@@ -55,11 +55,14 @@ def view(problem: Problem, port: int = DEFAULT_PORT, host: str = DEFAULT_HOST, o
     MissingDependencyError
         viser is not installed (the ``view`` extra).
     ProblemError
-        ``problem`` is not a Problem, or an obstacle is not four finite numbers with r > 0.
+        ``problem`` is not a Problem, ``port`` not in 0..65535, or an obstacle is not four
+        finite numbers with r > 0.
     """
     if not isinstance(problem, Problem):
         raise ProblemError(f"expected a Problem, got {type(problem).__name__}", key="problem")
     obstacles = [_obstacle(o, k) for k, o in enumerate(obstacles)]
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+        raise ProblemError(f"expected a TCP port 0..65535, got {port!r}", key="port")
     try:
         import viser  # noqa: F401
     except ImportError:

@@ -26,6 +26,8 @@ from .design import Control, Design, Readout
 
 _TENDON, _LOAD, _GRAVITY, _WEAK = (60, 60, 60), (220, 20, 60), (70, 110, 220), (255, 0, 0)
 _PLANNED = (230, 120, 200)
+#: One NLP or plan at a time in the process: the built IPOPT programs are shared by every tab.
+_HEAVY = threading.Lock()
 #: Where the target gizmo starts, in snake lengths: within reach, below the straight snake's tip.
 TARGET = np.array([0.9, 0.1, -0.3])
 
@@ -206,7 +208,8 @@ class Session:
 
     def _nlp(self, gen: int) -> None:
         try:
-            r = self.design.readout("nlp")
+            with _HEAVY:
+                r = self.design.readout("nlp")
         except HarpError as e:
             with self.lock:
                 if gen == self.generation and not self.closed:
@@ -308,7 +311,8 @@ class Session:
 
     def _run_plan(self, design: Design, target: tuple[float, ...]) -> None:
         try:
-            plan = design.plan(target, self.viewer.obstacles)
+            with _HEAVY:
+                plan = design.plan(target, self.viewer.obstacles)
         except HarpError as e:
             text = f'<div id="harp-plan" style="color:#c00">no plan: {html.escape(str(e))}</div>'
             plan = None

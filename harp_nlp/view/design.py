@@ -34,25 +34,25 @@ FORM_DEFAULTS = {"arc": {"bend_deg": 3.0, "direction_deg": 0.0},
                  "s_curve": {"bend_deg": 3.0, "direction_deg": 0.0},
                  "helix": {"bend_deg": 3.0, "twist_deg": 18.0, "direction_deg": 0.0}}
 
-#: Robot fields with a slider: (field, label, minimum, maximum, step). Tendon friction, once the
-#: robot has it, is the row ("tendon_friction", "tendon friction μ_t", 0.0, 1.0, 0.01).
-_ROBOT_SLIDERS = (("friction", "friction μ_f", 0.01, 1.5, 0.01),)
-#: Problem fields with a dropdown: (field, label, options). Tendon state, once problems have it,
-#: is the row ("tendon_state", "tendon state", TENDON_STATES).
-_PROBLEM_CHOICES: tuple[tuple[str, str, tuple[str, ...]], ...] = ()
+def _has(cls: type, name: str) -> bool:
+    return name in {f.name for f in fields(cls)}
 
 
-def _optional_rows() -> None:
-    """Add the tendon-friction slider and tendon-state dropdown where the model has them."""
-    global _ROBOT_SLIDERS, _PROBLEM_CHOICES
-    if "tendon_friction" in {f.name for f in fields(Robot)}:
-        _ROBOT_SLIDERS += (("tendon_friction", "tendon friction μ_t", 0.0, 1.0, 0.01),)
-    if "tendon_state" in {f.name for f in fields(Problem)}:
-        from ..model.tendons import TENDON_STATES  # type: ignore[import-not-found]
-        _PROBLEM_CHOICES += (("tendon_state", "tendon state", tuple(TENDON_STATES)),)
+#: Robot fields with a slider: (field, label, minimum, maximum, step). Tendon friction (issue 15)
+#: is one where the model has it.
+_ROBOT_SLIDERS: tuple[tuple[str, str, float, float, float], ...] = (
+    ("friction", "friction μ_f", 0.01, 1.5, 0.01),
+    *((("tendon_friction", "tendon friction μ_t", 0.0, 1.0, 0.01),) if _has(Robot, "tendon_friction") else ()))
 
 
-_optional_rows()
+def _tendon_states() -> tuple[str, ...]:
+    from ..model.tendons import TENDON_STATES  # type: ignore[import-not-found]
+    return tuple(TENDON_STATES)
+
+
+#: Problem fields with a dropdown: (field, label, options); the tendon state where the model has it.
+_PROBLEM_CHOICES: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    (("tendon_state", "tendon state", _tendon_states()),) if _has(Problem, "tendon_state") else ())
 
 
 @dataclass(frozen=True)
