@@ -382,6 +382,23 @@ def test_update_latency_from_key_press_to_readout(page, viewer):
     assert np.median(times) < 1000
 
 
+def _choose(page, label: str, option: str) -> None:
+    """Pick ``option`` in viser's dropdown (a Mantine Select) of the row ``label``."""
+    page.get_by_role("combobox", name=label, exact=True).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def test_method_nlp_on_demand_replaces_the_readout(page):
+    problem = _page_problem(page)
+    nlp = solve(problem, method="nlp")
+    _choose(page, "method", "nlp")
+    page.wait_for_function("() => document.body.innerText.includes('(NLP (IPOPT))')", timeout=30_000)
+    assert _payload(page) == f"{nlp.payload:.4f}"
+    assert page.inner_text("#harp-weakest") == str(nlp.weakest_link)
+    _choose(page, "method", "closed-form")
+    page.wait_for_function("() => document.body.innerText.includes('(closed form)')")
+
+
 def test_plan_button_shows_the_certified_plan_and_its_shape_can_be_used(page, viewer):
     """Last: the tab then holds the planned shape, which _page_problem does not read."""
     from harp_nlp.view.app import TARGET
