@@ -145,8 +145,9 @@ def test_view_refuses_bad_input_in_one_line(capsys, tmp_path):
     assert main(["view", str(STRAIGHT), "--obstacle", "1,2,3"]) == 2
     assert main(["view", str(STRAIGHT), "--obstacle", "0.1,0,0,-1"]) == 2
     assert main(["view", str(STRAIGHT), "--port", "70000"]) == 2
+    assert main(["view", str(STRAIGHT), "--host", "256.1.1.1", "--port", "0"]) == 2     # refused, not hung
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 4 and all(line.startswith("harp-nlp") for line in err)
+    assert len(err) == 5 and all(line.startswith("harp-nlp") for line in err)
     with pytest.raises(ProblemError, match="obstacles"):
         harp_nlp.view(load_problem(STRAIGHT), obstacles=[(0, 0, 0)], block=False)
     with pytest.raises(ProblemError, match="port"):

@@ -51,9 +51,8 @@ def _view(args: argparse.Namespace) -> int:
     except MissingDependencyError as e:
         print(f"harp-nlp: error: {e}", file=sys.stderr)
         return EXIT_INPUT
-    except OSError as e:
-        raise ProblemError(f"cannot listen on {args.host}:{args.port} ({e.strerror or e})",
-                           key="--port", file=args.file) from None
+    except ProblemError as e:                  # e.g. an address this machine cannot listen on
+        raise ProblemError(e.message, key=f"--{e.key}" if e.key else None, file=args.file) from None
     import signal
     import time
 

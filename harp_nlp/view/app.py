@@ -12,6 +12,7 @@ import html
 import io
 import math
 import re
+import socket
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -39,6 +40,7 @@ class Viewer:
                  obstacles: Sequence[Sequence[float]] = (), file: str = ""):
         import viser
 
+        _check_host(host)
         self.problem, self.file = problem, file
         self.obstacles = [tuple(float(x) for x in o) for o in obstacles]
         self.sessions: dict[int, Session] = {}
@@ -357,6 +359,17 @@ class Session:
             self.closed = True
             self.widgets.clear()
         self.worker.shutdown(wait=False, cancel_futures=True)
+
+
+def _check_host(host: str) -> None:
+    """Refuse an address this machine cannot listen on, before viser tries (it retries 1000
+    ports and then waits forever)."""
+    try:
+        family, kind, _, _, address = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)[0]
+        with socket.socket(family, kind) as s:
+            s.bind(address[:2] if family == socket.AF_INET else address)
+    except (OSError, UnicodeError) as e:
+        raise ProblemError(f"cannot listen on {host!r} ({getattr(e, 'strerror', None) or e})", key="host") from None
 
 
 def _closed(problem: Problem):
