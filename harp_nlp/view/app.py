@@ -92,8 +92,10 @@ class Session:
     def __init__(self, viewer: Viewer, client: Any):
         self.viewer, self.client = viewer, client
         self.design = Design(viewer.problem)
-        first = self.design.readout()
-        self.design.load = round(first.payload or 0.0, 2)
+        try:
+            self.design.load = round(self.design.readout().payload or 0.0, 2)
+        except HarpError:                             # refresh() will show the message
+            self.design.load = 0.0
         self.lock = threading.RLock()
         self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="harp-view")
         self.generation = 0
