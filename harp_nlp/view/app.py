@@ -140,7 +140,7 @@ class Session:
                                                          position=TARGET * L)
             c.scene.add_grid("/grid", width=2 * L, height=2 * L, cell_size=0.01, position=(0.5 * L, 0, -0.3 * L))
             for k, ob in enumerate(self.viewer.obstacles):
-                c.scene.add_icosphere(f"/obstacles/{k}", radius=ob[3], color=(255, 140, 0), opacity=0.35,
+                c.scene.add_icosphere(f"/obstacles/{k}", radius=ob[3], color=(230, 100, 0), opacity=0.5,
                                       position=ob[:3])
             g = np.asarray(self.design.problem.gravity)
             self._gravity(g)
