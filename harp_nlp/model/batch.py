@@ -20,7 +20,7 @@ from .robot import MIN_LENGTH, Robot, coincident_tendons
 #: Robot fields that ``params`` may give per problem, and the trailing shape of each.
 PER_PROBLEM = {"friction": (), "contact_radius": (), "ring_radius": (), "tendon_radius": (),
                "channel_length": (), "link_length": (), "link_mass": (), "tendon_angles_deg": ("K",),
-               "com": (3,)}
+               "com": (3,), "tendon_friction": ()}
 LENGTHS = ("link_length", "tendon_radius", "channel_length", "contact_radius", "ring_radius")
 
 
@@ -38,6 +38,7 @@ class RobotBatch:
     link_mass: np.ndarray
     tendon_angles_deg: np.ndarray     #: (B, K)
     center_of_mass: np.ndarray        #: (B, 3), each link's body frame
+    tendon_friction: np.ndarray       #: (B,), mu_t (docs/model.md §8)
 
     @property
     def tendons(self) -> int:
@@ -58,7 +59,7 @@ class RobotBatch:
 
 
 _ARRAYS = ("link_length", "tendon_radius", "channel_length", "contact_radius", "ring_radius",
-           "friction", "link_mass", "tendon_angles_deg", "center_of_mass")
+           "friction", "link_mass", "tendon_angles_deg", "center_of_mass", "tendon_friction")
 
 
 def robot_batch(robot: Robot, params: Any, B: int) -> RobotBatch:
@@ -78,7 +79,7 @@ def robot_batch(robot: Robot, params: Any, B: int) -> RobotBatch:
             positive(a, key)
         if name in LENGTHS:
             at_least(a, key, MIN_LENGTH, f"must be at least {MIN_LENGTH:g} m, got {{}}")
-        if name == "link_mass":
+        if name in ("link_mass", "tendon_friction"):
             at_least(a, key, 0.0, "must be >= 0, got {}")
         values[name] = a
     get = lambda k: values.get(k, np.full(B, getattr(robot, k)))  # noqa: E731
@@ -101,7 +102,8 @@ def robot_batch(robot: Robot, params: Any, B: int) -> RobotBatch:
     else:                                          # halfway between the rotation centres
         com = np.stack([-L / 2, np.zeros(B), np.zeros(B)], axis=-1)
     return RobotBatch(robot.links, L, get("tendon_radius"), d, get("contact_radius"),
-                      get("ring_radius"), get("friction"), get("link_mass"), angles, com)
+                      get("ring_radius"), get("friction"), get("link_mass"), angles, com,
+                      get("tendon_friction"))
 
 
 # -- array checks (the messages of _checks.number, keyed by the first bad entry) -------------

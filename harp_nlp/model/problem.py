@@ -21,10 +21,11 @@ from ..errors import ProblemError
 from .reader import load_yaml, read_text
 from .robot import Robot
 from .shapes import Shape
+from .tendons import PULLED, check_state
 from .uncertainty import Uncertainty
 from .wrench import JointWrench, joint_wrenches
 
-TOP_KEYS = ("name", "robot", "shape", "tensions", "load", "gravity", "uncertainty")
+TOP_KEYS = ("name", "robot", "shape", "tensions", "load", "gravity", "uncertainty", "tendon_state")
 LOAD_KEYS = ("direction", "point")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 DEFAULT_DIRECTION = (0.0, 0.0, -1.0)
@@ -47,6 +48,8 @@ class Problem:
     gravity: tuple[float, float, float] = DEFAULT_GRAVITY
     name: str = ""
     uncertainty: Uncertainty | None = None
+    #: ``pulled`` (default), ``released`` or ``worst``: the tendons' friction state (docs/model.md §8)
+    tendon_state: str = PULLED
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -79,6 +82,7 @@ class Problem:
         set_("load_point", check.numbers(self.load_point, "load.point", length=3))
         set_("gravity", check.numbers(self.gravity, "gravity", length=3))
         set_("name", check.text(self.name, "name"))
+        check_state(self.tendon_state)
         if self.uncertainty is not None:
             if not isinstance(self.uncertainty, Uncertainty):
                 raise ProblemError("expected an Uncertainty", key="uncertainty")
@@ -87,7 +91,7 @@ class Problem:
     def wrenches(self) -> JointWrench:
         """F0, F1, M0, M1 of every joint (docs/model.md §3)."""
         return joint_wrenches(self.robot, self.shape.phi, self.shape.theta, self.tensions,
-                              self.load_direction, self.gravity, self.load_point)
+                              self.load_direction, self.gravity, self.load_point, self.tendon_state)
 
     def with_tensions(self, tensions: Any) -> "Problem":
         """The same problem with other tendon tensions (one number sets all of them)."""
@@ -107,6 +111,8 @@ class Problem:
         }
         if self.uncertainty is not None:
             out["uncertainty"] = self.uncertainty.to_dict()
+        if self.tendon_state != PULLED:                    # the default: files stay as they were
+            out["tendon_state"] = self.tendon_state
         return out
 
     @classmethod
@@ -124,6 +130,7 @@ class Problem:
                    load_point=load.get("point", (0.0, 0.0, 0.0)),
                    gravity=data.get("gravity", DEFAULT_GRAVITY),
                    name=data.get("name", ""),
+                   tendon_state=data.get("tendon_state", PULLED),
                    uncertainty=Uncertainty.from_dict(data["uncertainty"]) if "uncertainty" in data else None)
 
     def save(self, path: str | os.PathLike) -> Path:

@@ -47,6 +47,7 @@ class Robot:
     com: tuple[float, float, float] | None = None
     tendon_angles_deg: tuple[float, ...] = (-90.0, 30.0, 150.0)   #: a_k, eq. (1)
     max_bend_deg: float | None = None    #: joint limit |phi_i|, deg; None: no limit
+    tendon_friction: float = 0.0         #: mu_t, tendon-channel friction (docs/model.md §8)
     _com: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -59,6 +60,7 @@ class Robot:
                 raise ProblemError(f"must be at least {MIN_LENGTH:g} m, got {getattr(self, name):g}",
                                    key=f"robot.{name}")
         set_("link_mass", check.number(self.link_mass, "robot.link_mass", nonnegative=True))
+        set_("tendon_friction", check.number(self.tendon_friction, "robot.tendon_friction", nonnegative=True))
         if self.channel_length >= self.link_length:
             raise ProblemError(
                 f"must be < link_length ({self.link_length:g} m), got {self.channel_length:g} m:"
@@ -113,6 +115,8 @@ class Robot:
                 continue
             value = getattr(self, f.name)
             if f.name in ("com", "max_bend_deg") and value is None:
+                continue
+            if f.name == "tendon_friction" and value == 0:      # the default: files stay as they were
                 continue
             out[f.name] = list(value) if isinstance(value, tuple) else value
         return out

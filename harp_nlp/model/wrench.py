@@ -17,6 +17,8 @@ import numpy as np
 
 from .kinematics import _real_or_complex, link_frames, tendon_points, to_world
 from .robot import Robot
+from .tendons import PULLED, RELEASED, TENDON_STATES, WORST, tendon_wraps
+from .tendons import segment_tensions as segment_tensions_of
 
 
 #: The wrench scale's floor, relative to the snake's largest unloaded wrench: the model is
@@ -24,6 +26,45 @@ from .robot import Robot
 #: times lambda leaves it unchanged), so no floor in newtons is scale-free. Only an exactly
 #: vanishing unloaded wrench makes a joint homogeneous in the load (:meth:`JointWrench.homogeneous`).
 RELATIVE_FLOOR = 1e-12
+
+
+@dataclass(frozen=True, eq=False)
+class TendonLoads:
+    """The tendons' share of the joint wrenches with tendon friction (docs/model.md §8), arrays
+    over the joints' leading axes (..., n): ``tensions`` T_{k,i} of the segment crossing each
+    joint and ``wraps`` W_{k,i} (rad), (..., n, K); ``state`` one of ``TENDON_STATES``;
+    ``friction`` mu_t per joint (..., n).
+
+    In ``worst`` before the box search (``resolved`` False) ``tensions`` are the box's lower
+    ends (pulled) and ``upper`` its upper ends (released); ``unit_force``/``unit_moment``
+    (..., n, K, 3) are each segment's force and moment about c per newton of tension, and
+    ``rest_force``/``rest_moment`` (..., n, 3) the rest of the unloaded wrench (gravity), so
+    that F0(T) = rest_force + sum_k T_k unit_force_k (and M0 alike) for any segment tensions.
+    """
+
+    tensions: np.ndarray
+    wraps: np.ndarray
+    friction: np.ndarray
+    state: str = PULLED
+    resolved: bool = True
+    upper: np.ndarray | None = None
+    unit_force: np.ndarray | None = None
+    unit_moment: np.ndarray | None = None
+    rest_force: np.ndarray | None = None
+    rest_moment: np.ndarray | None = None
+
+    _CORE = {"tensions": 1, "wraps": 1, "friction": 0, "upper": 1, "unit_force": 2,
+             "unit_moment": 2, "rest_force": 1, "rest_moment": 1}
+
+    def map(self, fn) -> "TendonLoads":
+        """Apply ``fn(array, core)`` to every array (``core``: its per-joint rank)."""
+        new = {k: None if getattr(self, k) is None else fn(getattr(self, k), c) for k, c in self._CORE.items()}
+        return TendonLoads(state=self.state, resolved=self.resolved, **new)
+
+    def wrench_at(self, T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(F0, M0) with segment tensions ``T`` (..., n, K) (needs the unit parts)."""
+        return (self.rest_force + (T[..., None] * self.unit_force).sum(axis=-2),
+                self.rest_moment + (T[..., None] * self.unit_moment).sum(axis=-2))
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,6 +84,9 @@ class JointWrench:
     #: the snake's largest unloaded wrench as a force, max_j max(|F0_j|, |M0_j|/r_o), repeated
     #: for each joint (..., n); None: computed from these joints (see :meth:`scale`)
     reference: np.ndarray | None = None
+    #: the segment tensions and wraps (docs/model.md §8); None: the tensions of the problem,
+    #: unchanged along the tendons (no tendon friction)
+    tendons: TendonLoads | None = None
 
     @property
     def axis(self) -> np.ndarray:
@@ -82,7 +126,19 @@ class JointWrench:
             return self
         own = self.unloaded(contact_radius)
         ref = np.broadcast_to(own.max(axis=-1, keepdims=True), own.shape) if own.ndim else own
-        return JointWrench(self.F0, self.F1, self.M0, self.M1, self.frame, reference=ref)
+        return JointWrench(self.F0, self.F1, self.M0, self.M1, self.frame, reference=ref, tendons=self.tendons)
+
+    def with_segment_tensions(self, T: np.ndarray) -> "JointWrench":
+        """This wrench with the segment tensions ``T`` (..., n, K) in place of its own (a
+        ``worst`` wrench's box search; the scale floor :attr:`reference` is kept)."""
+        t = self.tendons
+        F0, M0 = t.wrench_at(T)
+        loads = TendonLoads(T, t.wraps, t.friction, t.state, True)
+        return JointWrench(F0, self.F1, M0, self.M1, self.frame, self.reference, loads)
+
+    def flat(self) -> "JointWrench":
+        """The first two leading axes (problems, joints) merged into one."""
+        return self._map(lambda a, core: a.reshape((-1,) + a.shape[2:]))
 
     def homogeneous(self) -> np.ndarray:
         """Joints whose unloaded wrench vanishes exactly (F0 = M0 = 0): their contact problem
@@ -93,7 +149,8 @@ class JointWrench:
         """Apply ``fn(array, core)`` to every array; ``core`` is its per-joint rank (0, 1 or 2)."""
         return JointWrench(*(fn(a, 2 if a is self.frame else 1)
                              for a in (self.F0, self.F1, self.M0, self.M1, self.frame)),
-                           reference=None if self.reference is None else fn(self.reference, 0))
+                           reference=None if self.reference is None else fn(self.reference, 0),
+                           tendons=None if self.tendons is None else self.tendons.map(fn))
 
     def __getitem__(self, index) -> "JointWrench":
         """Index the leading (batch and joint) axes: ``w[rows, cols]``, ``w[mask]``."""
@@ -115,8 +172,10 @@ class JointWrench:
 
 def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
                    direction: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
-                   load_point: np.ndarray = (0.0, 0.0, 0.0)) -> JointWrench:
-    """The affine joint wrenches of docs/model.md §3, vectorised over leading batch axes.
+                   load_point: np.ndarray = (0.0, 0.0, 0.0), tendon_state: str = PULLED,
+                   segment_tensions: np.ndarray | None = None) -> JointWrench:
+    """The affine joint wrenches of docs/model.md §3, vectorised over leading batch axes, with
+    the segment tensions T_{k,i} of §8 in place of T_k where ``robot.tendon_friction`` > 0.
 
     Analytic in every input: complex inputs give complex-step derivatives. ``robot`` is a
     :class:`Robot`, or a :class:`~harp_nlp.model.batch.RobotBatch` whose arrays run over the
@@ -124,7 +183,17 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
 
     phi, theta: (..., n) rad; tensions: (..., K) N; direction: (..., 3) unit vector, world;
     gravity: (..., 3) m/s^2; load_point: (..., 3) m in the distal link's frame.
+    tendon_state: ``pulled`` or ``released`` (T_{k,i} = T_k exp(-/+ mu_t W_{k,i})), or ``worst``:
+    the pulled wrench with the box of §8.4 attached (:attr:`TendonLoads.resolved` False), which
+    the solvers search (``harp_nlp.solvers.closed_form.resolve_worst``).
+    segment_tensions: (..., n, K) N, given tensions of the segment crossing each joint (then
+    ``tensions`` and the state only label the result).
+
+    With ``robot.tendon_friction == 0`` and no ``segment_tensions`` this is exactly the
+    frictionless wrench (the same operations), and :attr:`JointWrench.tendons` is None.
     """
+    if tendon_state not in TENDON_STATES:
+        raise ValueError(f"unknown tendon state {tendon_state!r}")
     phi, tensions = _real_or_complex(phi), _real_or_complex(tensions)
     u = _real_or_complex(direction)[..., None, :]                 # (..., 1, 3)
     g = _real_or_complex(gravity)[..., None, :]
@@ -136,7 +205,19 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     a = to_world(rot[..., 1:, :, :], org[..., 1:, :], entry)       # p_{i,k}, (..., n, K, 3)
     b = to_world(rot[..., :-1, :, :], org[..., :-1, :], exit_)     # p'_{i-1,k}
     seg = b - a
-    tau = tensions[..., None, :, None] * seg / np.sqrt((seg * seg).sum(axis=-1, keepdims=True))
+    norm = np.sqrt((seg * seg).sum(axis=-1, keepdims=True))
+    mu = np.asarray(getattr(robot, "tendon_friction", 0.0))
+    loads = None
+    if segment_tensions is None and not (mu != 0).any():
+        tau = tensions[..., None, :, None] * seg / norm          # frictionless: T_k everywhere
+    else:
+        W = tendon_wraps(a, b, rot)
+        state = PULLED if tendon_state == WORST else tendon_state
+        T_seg = (segment_tensions if segment_tensions is not None
+                 else segment_tensions_of(tensions, W, mu, state))
+        tau = T_seg[..., None] * seg / norm
+        per_joint = np.broadcast_to(mu[..., None], W.shape[:-1])
+        loads = TendonLoads(T_seg, W, per_joint, tendon_state)
     tendon_moment = np.cross(a - centre[..., None, :], tau).sum(axis=-2)
 
     # gravity on links j = i..n: reverse cumulative sums of count and of com position
@@ -151,6 +232,14 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     M0 = tendon_moment + np.cross(com_sum - count * centre, weight)
     ro = np.asarray(robot.contact_radius)[..., None]
     own = np.maximum(np.linalg.norm(F0, axis=-1), np.linalg.norm(M0, axis=-1) / ro)   # real also for complex steps
+    if loads is not None and tendon_state == WORST and segment_tensions is None:
+        unit = seg / norm
+        rest_F, rest_M = count * weight, np.cross(com_sum - count * centre, weight)
+        loads = TendonLoads(loads.tensions, loads.wraps, loads.friction, WORST, False,
+                            upper=segment_tensions_of(tensions, loads.wraps, mu, RELEASED),
+                            unit_force=unit, unit_moment=np.cross(a - centre[..., None, :], unit),
+                            rest_force=np.broadcast_to(rest_F, F0.shape), rest_moment=rest_M)
     return JointWrench(F0=F0, F1=F1, M0=M0, M1=np.cross(point - centre, F1), frame=rot[..., :-1, :, :],
-                       reference=np.broadcast_to(own.max(axis=-1, keepdims=True), own.shape))
+                       reference=np.broadcast_to(own.max(axis=-1, keepdims=True), own.shape), tendons=loads)
+
 

@@ -53,6 +53,7 @@ from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
 from ..model.shapes import MAX_ANGLE
+from ..model.tendons import search_box_minimum
 from ..model.wrench import JointWrench, joint_wrenches
 
 def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -385,6 +386,38 @@ def numpy_first_slip(w: JointWrench, robot: "Robot | JointContact", options: Opt
         return np.where(ok0, t * poly.load, 0.0), ok0
 
 
+def resolve_worst(w: JointWrench, robot: "Robot | RobotBatch | JointContact",
+                  options: Options = Options()) -> JointWrench:
+    """``w`` with the ``worst`` state's segment tensions found (docs/model.md §8.5): at every
+    joint, the tensions of its box [pulled, released] with the smallest closed-form payload that
+    :func:`~harp_nlp.model.tendons.search_box_minimum` finds. Every other wrench is returned as
+    it is. The wrench scale's floor (:attr:`JointWrench.reference`) is the pulled wrench's,
+    for every candidate.
+    """
+    t = w.tendons
+    if t is None or t.resolved:
+        return w
+    contact = JointContact.of(robot, w.F0.shape[:-1])
+    w = w.referenced(contact.contact_radius)
+    shape = w.F0.shape[:-1]
+    flat = w._map(lambda a, core: a.reshape((-1,) + a.shape[a.ndim - core:]))
+    cf = JointContact(*(np.reshape(getattr(contact, k), -1) for k in ("friction", "contact_radius", "ring_radius")))
+    ft = flat.tendons
+
+    def payload(T: np.ndarray) -> np.ndarray:          # T (m, c, K) -> (m, c)
+        m, c = T.shape[:2]
+        F0 = ft.rest_force[:, None] + (T[..., None] * ft.unit_force[:, None]).sum(axis=-2)
+        M0 = ft.rest_moment[:, None] + (T[..., None] * ft.unit_moment[:, None]).sum(axis=-2)
+        wide = lambda a: np.broadcast_to(a[:, None], (m, c) + a.shape[1:])   # noqa: E731
+        wc = JointWrench(F0, wide(flat.F1), M0, wide(flat.M1), wide(flat.frame), reference=wide(flat.reference))
+        cc = JointContact(*(wide(getattr(cf, k)) for k in ("friction", "contact_radius", "ring_radius")))
+        return first_slip(wc, cc, options)[0]
+
+    T, _ = search_box_minimum(payload, ft.tensions, ft.upper)
+    out = flat.with_segment_tensions(T)
+    return out._map(lambda a, core: a.reshape(shape + a.shape[a.ndim - core:]))
+
+
 @dataclass(frozen=True, eq=False)
 class JointContact:
     """The contact parameters mu_f, r_o, r_c of every joint (arrays of the joints' shape): what
@@ -424,6 +457,7 @@ class ClosedForm:
         self.options = options
 
     def solve(self, wrench: JointWrench, robot: Robot) -> list[LinkResult]:
+        wrench = resolve_worst(wrench, robot, self.options)
         payload, ok0 = first_slip(wrench, robot, self.options)
         out = {i + 1: LinkResult(link=i + 1, status=UNBOUNDED, solver_status="closed form")
                for i in np.flatnonzero(np.isinf(payload))}

@@ -1,0 +1,165 @@
+"""Tendon friction along the channels: wraps, segment tensions and the worst-case box search
+(docs/model.md §8, the statement of record; the C library ports these functions).
+
+A tendon turns where it leaves a link's channel and where it enters the next one. With a
+tendon-channel friction coefficient mu_t, the segment crossing joint i carries (Euler-Eytelwein)
+
+    T_{k,i} = T_k exp(sigma mu_t W_{k,i})
+
+where W_{k,i} is the total turn of tendon k between the base and that segment
+(:func:`tendon_wraps`) and sigma = -1 for ``pulled`` (last tightened: the default), +1 for
+``released``. In ``worst`` any tension of the box [T_k e^{-mu_t W}, T_k e^{+mu_t W}] is possible
+while the tendon sticks, and the joint's payload is the smallest over the box
+(:func:`search_box_minimum`, a deterministic procedure with a fixed number of evaluations).
+"""
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+
+#: The tendon states of a problem (YAML ``tendon_state``, CLI ``--tendon-state``).
+PULLED, RELEASED, WORST = "pulled", "released", "worst"
+TENDON_STATES = (PULLED, RELEASED, WORST)
+#: sigma of T_{k,i} = T_k exp(sigma mu_t W_{k,i}) for the two states that fix the tensions.
+SIGN = {PULLED: -1.0, RELEASED: 1.0}
+
+#: The worst-case search (docs/model.md §8.5): all 2^K vertices while K <= VERTEX_TENDONS
+#: (else the 2K + 2 "one tendon different" vertices), then WORST_SWEEPS sweeps of a
+#: coordinate-wise golden-section search of WORST_GOLDEN evaluations per tendon.
+VERTEX_TENDONS = 6
+WORST_SWEEPS = 1
+WORST_GOLDEN = 8
+GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0          #: 0.6180339887498949
+
+
+def check_state(state: Any, key: str = "tendon_state") -> str:
+    """``state`` if it is one of :data:`TENDON_STATES`, else a ProblemError naming ``key``."""
+    from ..errors import ProblemError
+    if not isinstance(state, str) or state not in TENDON_STATES:
+        raise ProblemError(f"must be one of {', '.join(TENDON_STATES)}, got {state!r}", key=key)
+    return state
+
+
+def turn_angle(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The angle between vectors u and v (last axis), atan2(|u x v|, u . v), in [0, pi]: accurate
+    near 0, unlike acos. Complex inputs (complex-step derivatives): atan(|u x v| / u . v), plus
+    pi where Re(u . v) < 0 (analytic away from 0 and pi)."""
+    c = np.cross(u, v)
+    cross = np.sqrt((c * c).sum(axis=-1))
+    dot = (u * v).sum(axis=-1)
+    if np.iscomplexobj(cross) or np.iscomplexobj(dot):
+        return np.arctan(cross / dot) + np.pi * (dot.real < 0)
+    return np.arctan2(cross, dot)
+
+
+def tendon_wraps(entry: np.ndarray, exit_: np.ndarray, rotations: np.ndarray) -> np.ndarray:
+    """W_{k,i} (rad), (..., n, K): tendon k's total turn from the base to the segment crossing
+    joint i (docs/model.md §8.2).
+
+    entry: p_{i,k}, world, (..., n, K, 3) for i = 1..n; exit_: p'_{i-1,k}, world, (..., n, K, 3);
+    rotations: the world rotations of links 0..n, (..., n+1, 3, 3).
+
+    The segment crossing joint i runs from link i-1's exit to link i's entry, s_i = entry - exit.
+    It turns by angle(x_{i-1}, s_i) at link i-1's exit and by angle(s_i, x_i) at link i's entry,
+    and W_{k,i} = sum_{j<=i} exit turn_j + sum_{j<=i-1} entry turn_j (no turn before link 0's
+    exit: the base channel is aligned with the actuator).
+    """
+    s = entry - exit_
+    x = rotations[..., :, :, 0][..., :, None, :]            # link axes, (..., n+1, 1, 3)
+    out_turn = turn_angle(x[..., :-1, :, :], s)              # at link i-1's exit
+    in_turn = turn_angle(s, x[..., 1:, :, :])                # at link i's entry
+    return np.cumsum(out_turn + in_turn, axis=-2) - in_turn
+
+
+def segment_tensions(tensions: np.ndarray, wraps: np.ndarray, tendon_friction: Any,
+                     state: str) -> np.ndarray:
+    """T_{k,i} = T_k exp(sigma mu_t W_{k,i}), (..., n, K), for ``pulled`` (sigma = -1) or
+    ``released`` (+1). tensions (..., K) N; wraps (..., n, K) rad; tendon_friction a number or
+    one per problem (the leading axes)."""
+    mu = np.asarray(tendon_friction)[..., None, None]
+    return tensions[..., None, :] * np.exp(SIGN[state] * mu * wraps)
+
+
+def tension_box(tensions: np.ndarray, wraps: np.ndarray, tendon_friction: Any
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """The sticking tendon's box [T_k e^{-mu_t W}, T_k e^{+mu_t W}] at every joint: (lo, hi),
+    (..., n, K) each: the pulled and the released segment tensions."""
+    return (segment_tensions(tensions, wraps, tendon_friction, PULLED),
+            segment_tensions(tensions, wraps, tendon_friction, RELEASED))
+
+
+def box_vertices(K: int) -> np.ndarray:
+    """The vertices the worst-case search evaluates, as 0/1 rows (1: the box's upper end), in
+    their fixed order: every v = 0..2^K-1 with bit k of v for tendon k while K <=
+    :data:`VERTEX_TENDONS`; else all-lower, all-upper, then for k = 0..K-1 tendon k alone
+    upper, then for k = 0..K-1 tendon k alone lower. Row 0 is ``pulled``."""
+    if K <= VERTEX_TENDONS:
+        v = np.arange(2 ** K)
+        return ((v[:, None] >> np.arange(K)) & 1).astype(float)
+    eye = np.eye(K)
+    return np.vstack([np.zeros(K), np.ones(K), eye, 1.0 - eye])
+
+
+def search_evaluations(K: int, sweeps: int = WORST_SWEEPS, golden: int = WORST_GOLDEN) -> int:
+    """Closed-form evaluations of the worst-case search per joint: vertices + sweeps K golden."""
+    return len(box_vertices(K)) + sweeps * K * golden
+
+
+def search_box_minimum(payload: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray,
+                       sweeps: int = WORST_SWEEPS, golden: int = WORST_GOLDEN
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """The smallest payload found over each joint's tension box, and the tensions attaining it
+    (docs/model.md §8.5): deterministic, with exactly :func:`search_evaluations` evaluations per
+    joint and no tolerance.
+
+    ``payload(T)``: T (m, c, K) N -> payloads (m, c) N (inf: unbounded), one candidate tension
+    vector per joint and column; lo, hi: (m, K). Returns (T*, P*), (m, K) and (m,).
+
+    1. Vertices: P at every row of :func:`box_vertices` (one call, c = vertex count); the best is
+       the first with the smallest payload (row 0, pulled, on a tie).
+    2. For each of ``sweeps`` sweeps, for k = 0..K-1: a golden-section search of ``golden``
+       evaluations on T_k in [lo_k, hi_k], the other tensions at the current best. Interior
+       points x1 = b - g (b - a), x2 = a + g (b - a) (g = (sqrt 5 - 1)/2); keep [a, x2] if
+       P(x1) < P(x2) (strict), else [x1, b]; one new point per step. The best point moves to
+       an evaluated point only if its payload is strictly smaller.
+    """
+    m, K = lo.shape
+    corners = box_vertices(K)
+    T_all = np.where(corners[None, :, :] == 1.0, hi[:, None, :], lo[:, None, :])
+    P_all = payload(T_all)
+    first = np.argmin(P_all, axis=1)
+    rows = np.arange(m)
+    best_T, best_P = T_all[rows, first].copy(), P_all[rows, first].copy()
+
+    def at(k: int, x: np.ndarray) -> np.ndarray:
+        T = best_T.copy()
+        T[:, k] = x
+        return payload(T[:, None, :])[:, 0]
+
+    def keep(k: int, x: np.ndarray, p: np.ndarray) -> None:
+        better = p < best_P
+        best_T[better, k] = x[better]
+        best_P[better] = p[better]
+
+    for _ in range(sweeps):
+        for k in range(K):
+            a, b = lo[:, k].copy(), hi[:, k].copy()
+            if not (b > a).any() or golden < 2:
+                continue
+            x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
+            p1, p2 = at(k, x1), at(k, x2)
+            seen = [(x1, p1), (x2, p2)]
+            for _ in range(golden - 2):
+                left = p1 < p2                                # the minimum is in [a, x2]
+                a, b = np.where(left, a, x1), np.where(left, x2, b)
+                x1n = np.where(left, b - GOLDEN * (b - a), x2)
+                x2n = np.where(left, x1, a + GOLDEN * (b - a))
+                new = np.where(left, x1n, x2n)
+                p = at(k, new)
+                x1, x2 = x1n, x2n
+                p1, p2 = np.where(left, p, p2), np.where(left, p1, p)
+                seen.append((new, p))
+            for x, p in seen:                                 # evaluation order: deterministic
+                keep(k, x, p)
+    return best_T, best_P
