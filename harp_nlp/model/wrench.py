@@ -170,6 +170,23 @@ class JointWrench:
         return self._map(lambda a, core: np.expand_dims(a, axis if axis >= 0 else a.ndim - core + axis + 1))
 
 
+def _tendon_ends(robot: Robot, phi: np.ndarray, theta: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Link frames (..., n+1, 3, 3), origins (..., n+1, 3), and the ends of every segment
+    crossing a joint, world: link i's entry p_{i,k} and link i-1's exit p'_{i-1,k}, (..., n, K, 3)."""
+    rot, org = link_frames(phi, theta, robot.link_length)          # (..., n+1, 3, 3), (..., n+1, 3)
+    entry, exit_ = tendon_points(robot)
+    a = to_world(rot[..., 1:, :, :], org[..., 1:, :], entry)       # p_{i,k}, (..., n, K, 3)
+    b = to_world(rot[..., :-1, :, :], org[..., :-1, :], exit_)     # p'_{i-1,k}
+    return rot, org, a, b
+
+
+def wraps_of(robot: Robot, phi: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """W_{k,i} (rad), (..., n, K), of a shape (docs/model.md §8.2), whatever the friction."""
+    rot, _, a, b = _tendon_ends(robot, _real_or_complex(phi), theta)
+    return tendon_wraps(a, b, rot)
+
+
 def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
                    direction: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                    load_point: np.ndarray = (0.0, 0.0, 0.0), tendon_state: str = PULLED,
@@ -197,13 +214,9 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     phi, tensions = _real_or_complex(phi), _real_or_complex(tensions)
     u = _real_or_complex(direction)[..., None, :]                 # (..., 1, 3)
     g = _real_or_complex(gravity)[..., None, :]
-    rot, org = link_frames(phi, theta, robot.link_length)          # (..., n+1, 3, 3), (..., n+1, 3)
+    rot, org, a, b = _tendon_ends(robot, phi, theta)
     n = phi.shape[-1]
     centre = org[..., :-1, :]                                      # c_i = O_{i-1}, (..., n, 3)
-
-    entry, exit_ = tendon_points(robot)
-    a = to_world(rot[..., 1:, :, :], org[..., 1:, :], entry)       # p_{i,k}, (..., n, K, 3)
-    b = to_world(rot[..., :-1, :, :], org[..., :-1, :], exit_)     # p'_{i-1,k}
     seg = b - a
     norm = np.sqrt((seg * seg).sum(axis=-1, keepdims=True))
     mu = np.asarray(getattr(robot, "tendon_friction", 0.0))

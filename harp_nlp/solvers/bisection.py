@@ -17,6 +17,7 @@ from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
 from ..model.wrench import JointWrench
+from .closed_form import resolve_worst
 
 GRID_POINTS = 4000
 GRID_DECADES = 12
@@ -33,6 +34,7 @@ class Bisection:
 
     def solve(self, wrench: JointWrench, robot: Robot) -> list[LinkResult]:
         """Every joint of one snake (wrench arrays (n, 3))."""
+        wrench = resolve_worst(wrench, robot, self.options)
         ro, n = robot.contact_radius, wrench.joints
         scale = wrench.scale(ro)                                     # (n,)
         top = self.options.load_cap * scale

@@ -60,6 +60,7 @@ from ..options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
 from ..model.wrench import JointWrench
+from .closed_form import resolve_worst
 
 if TYPE_CHECKING:                  # casadi is imported where a program is built, not here
     import casadi as ca
@@ -249,6 +250,7 @@ class PayloadNLP:
         """Every joint of one snake (wrench arrays (n, 3)) in one IPOPT call; with
         ``warm_start``, started from that handle's previous solution (see :class:`WarmStart`)."""
         warm_start = check_warm_start(warm_start)
+        wrench = resolve_worst(wrench, robot, self.options)
         results, sc = self._prepare(wrench, robot)
         if sc.joints.size:
             key = (wrench.joints, tuple(int(j) for j in sc.joints))

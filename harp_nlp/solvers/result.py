@@ -35,6 +35,10 @@ class LinkResult:
     solver_status: str | None = None       #: the solver's own word (IPOPT's return status)
     iterations: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
+    #: the tension of each tendon's segment crossing this joint (N; in ``worst``, the tensions
+    #: that attain the minimum) and each tendon's wrap W_{k,i} (deg), docs/model.md §8
+    tendon_tensions: list[float] | None = None
+    wrap_deg: list[float] | None = None
 
     def __post_init__(self) -> None:
         # Python types whatever a solver computed with (numpy scalars are not JSON): the record
@@ -50,6 +54,10 @@ class LinkResult:
             if value is not None:
                 setattr(self, name, str(value))
         self.extra = {str(k): _plain(v) for k, v in self.extra.items()}
+        for name in ("tendon_tensions", "wrap_deg"):
+            value = getattr(self, name)
+            if value is not None:
+                setattr(self, name, [float(x) for x in value])
 
     @property
     def limit(self) -> float:
@@ -67,6 +75,8 @@ class Result:
     method: str
     time_s: float
     name: str = ""
+    tendon_state: str = "pulled"           #: docs/model.md §8
+    tendon_friction: float = 0.0           #: mu_t
 
     def __post_init__(self) -> None:
         self.time_s = float(self.time_s)
@@ -112,6 +122,9 @@ class Result:
         for l in self.links:
             d = asdict(l)
             d.pop("extra")
+            for k in ("tendon_tensions", "wrap_deg"):
+                if d[k] is None:
+                    d.pop(k)
             d.update(l.extra)
             links.append(d)
         return {
@@ -123,6 +136,8 @@ class Result:
             "weakest_link": self.weakest_link,
             "binding": self.binding,
             "time_s": self.time_s,
+            "tendon_state": self.tendon_state,
+            "tendon_friction": self.tendon_friction,
             "links": links,
         }
 

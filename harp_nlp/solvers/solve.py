@@ -18,7 +18,8 @@ from ..options import Options
 from ..model.problem import Problem
 from .result import LinkResult, Result
 from ..model.robot import Robot
-from ..model.wrench import JointWrench, joint_wrenches
+from ..model.wrench import JointWrench, joint_wrenches, wraps_of
+from .closed_form import resolve_worst
 from .nlp import STACK, WarmStart, check_warm_start
 
 
@@ -82,12 +83,36 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
         raise ProblemError(f"applies to method='nlp' only, not {method!r}", key="warm_start")
     s = solver(method, options)
     start = time.perf_counter()
-    wrench = _finite(problem.wrenches())
+    wrench = problem_wrenches(problem, options)
     if handle is None:
         links = s.solve(wrench, problem.robot)
     else:
         links = s.solve(wrench, problem.robot, warm_start=handle)
-    return Result(links=links, method=method, time_s=time.perf_counter() - start, name=problem.name)
+    elapsed = time.perf_counter() - start
+    label_tendons(links, wrench, problem)
+    return Result(links=links, method=method, time_s=elapsed, name=problem.name,
+                  tendon_state=problem.tendon_state, tendon_friction=problem.robot.tendon_friction)
+
+
+def problem_wrenches(problem: Problem, options: Options = Options()) -> JointWrench:
+    """The joint wrenches that every solver solves for ``problem``: §3 with the segment tensions
+    of its tendon state (docs/model.md §8), the ``worst`` state's found by the closed-form box
+    search (§8.5)."""
+    return resolve_worst(_finite(problem.wrenches()), problem.robot, options)
+
+
+def label_tendons(links: list[LinkResult], wrench: JointWrench, problem: Problem) -> None:
+    """Each link's ``tendon_tensions`` (N) and ``wrap_deg`` (docs/model.md §8) from its wrench."""
+    t = wrench.tendons
+    if t is not None:
+        T, W = t.tensions, t.wraps
+    else:                                     # no friction: T_k all along, wraps for the record
+        W = wraps_of(problem.robot, problem.shape.phi, problem.shape.theta)
+        T = np.broadcast_to(np.asarray(problem.tensions, dtype=float), W.shape)
+    Wd = np.degrees(W)
+    for l in links:
+        l.tendon_tensions = [float(x) for x in T[l.link - 1]]
+        l.wrap_deg = [float(x) for x in Wd[l.link - 1]]
 
 
 def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Options = Options(),
@@ -110,7 +135,7 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
     s = solver(method, options)
     start = time.perf_counter()
     links: list[list[LinkResult] | None] = [None] * len(problems)
-    groups = _by_robot(problems)
+    groups = _by_robot(problems, options)
     if method == "nlp":
         every = s.solve_many([(w, robot) for robot, _, w in groups], stack=stack)
         for (robot, members, _), joints in zip(groups, every):
@@ -124,7 +149,12 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
             for j, k in enumerate(members):
                 links[k] = s.solve(w[j * n:(j + 1) * n], robot)
     share = (time.perf_counter() - start) / max(len(problems), 1)
-    return [Result(links=l, method=method, time_s=share, name=p.name) for l, p in zip(links, problems)]
+    for robot, members, w in groups:
+        n = robot.links
+        for j, k in enumerate(members):
+            label_tendons(links[k], w[j * n:(j + 1) * n], problems[k])
+    return [Result(links=l, method=method, time_s=share, name=p.name, tendon_state=p.tendon_state,
+                   tendon_friction=p.robot.tendon_friction) for l, p in zip(links, problems)]
 
 
 def _finite(wrench: JointWrench, where: str = "") -> JointWrench:
@@ -133,25 +163,24 @@ def _finite(wrench: JointWrench, where: str = "") -> JointWrench:
     return wrench
 
 
-def _by_robot(problems: Sequence[Problem]) -> list[tuple[Robot, list[int], JointWrench]]:
+def _by_robot(problems: Sequence[Problem], options: Options = Options()) -> list[tuple[Robot, list[int], JointWrench]]:
     """The problems grouped by robot: (robot, indices, the joint wrenches of all its problems,
     one after the other, arrays (B n, 3)), computed in one vectorised call per robot."""
-    members: dict[Robot, list[int]] = {}
+    members: dict[tuple[Robot, str], list[int]] = {}
     for k, p in enumerate(problems):
-        members.setdefault(p.robot, []).append(k)
+        members.setdefault((p.robot, p.tendon_state), []).append(k)
     groups = []
-    for robot, ks in members.items():
+    for (robot, state), ks in members.items():
         ps = [problems[k] for k in ks]
         stacked = lambda attr: np.array([getattr(p, attr) for p in ps], dtype=float)  # noqa: E731
         w = joint_wrenches(robot, np.array([p.shape.phi for p in ps]), np.array([p.shape.theta for p in ps]),
                            stacked("tensions"), stacked("load_direction"), stacked("gravity"),
-                           stacked("load_point"))
+                           stacked("load_point"), state)
         for j, k in enumerate(ks):
             _finite(w[j], f"problem {k}: ")
         w = w.referenced(robot.contact_radius)          # each snake's own scale floor, kept
-        groups.append((robot, ks, JointWrench(*(a.reshape((-1,) + a.shape[2:]) for a in
-                                                (w.F0, w.F1, w.M0, w.M1, w.frame)),
-                                              reference=w.reference.reshape(-1))))
+        w = resolve_worst(w, robot, options)
+        groups.append((robot, ks, w.flat()))
     return groups
 
 

@@ -28,6 +28,7 @@ from ..options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
 from ..model.wrench import JointWrench
+from .closed_form import resolve_worst
 
 
 def contact_vectors(a: float, b: float, g: float) -> tuple[tuple, tuple]:
@@ -65,6 +66,7 @@ class Sweep:
 
     def solve(self, wrench: JointWrench, robot: Robot) -> list[LinkResult]:
         rng = np.random.default_rng(self.seed)
+        wrench = resolve_worst(wrench, robot, self.options)
         return [self._joint(wrench.joint(i), robot, i + 1, rng) for i in range(wrench.joints)]
 
     def _joint(self, w: JointWrench, robot: Robot, link: int, rng: np.random.Generator) -> LinkResult:
