@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 from collections.abc import Sequence
@@ -56,6 +57,21 @@ def output(*suffixes: str):
 
 
 figure = output(*FIGURES)
+
+
+def add_tendon_state(parser: argparse.ArgumentParser) -> None:
+    """``--tendon-state``: override the problem file's ``tendon_state`` (docs/model.md §8)."""
+    from ..model.tendons import TENDON_STATES
+    parser.add_argument("--tendon-state", choices=TENDON_STATES, default=None,
+                        help="tendon friction state: pulled (last tightened, the file's default), "
+                        "released, or worst (the smallest payload while the tendons stick); "
+                        "matters where robot.tendon_friction > 0")
+
+
+def with_tendon_state(problem: Problem, args: argparse.Namespace) -> Problem:
+    """``problem`` with the ``--tendon-state`` of ``args``, where given."""
+    state = getattr(args, "tendon_state", None)
+    return problem if state is None else dataclasses.replace(problem, tendon_state=state)
 
 
 def with_tensions(problem: Problem, values, file: str, option: str) -> Problem:

@@ -15,7 +15,7 @@ import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import EXIT_FAILED, EXIT_OK, figure, fmt_list, fmt_payload, output
+from .common import add_tendon_state, with_tendon_state, EXIT_FAILED, EXIT_OK, figure, fmt_list, fmt_payload, output
 
 _PLAN_FILE = output(".yaml", ".yml")
 
@@ -41,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", metavar="PLAN.yaml", help="write the planned problem (joints_deg)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", metavar="FIG.png", help="the planned snake, target and obstacles")
+    add_tendon_state(p)
     p.set_defaults(run=_plan)
 
     d = sub.add_parser("deploy", help="payload at every depth of a follow-the-leader deployment",
@@ -55,6 +56,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     out.add_argument("--json", action="store_true")
     out.add_argument("--csv", action="store_true", help="print the table as CSV")
     d.add_argument("--plot", metavar="FIG.png", help="payload against insertion depth")
+    add_tendon_state(d)
     d.set_defaults(run=_deploy)
     for parser in (p, d):
         _one_line_errors(parser)
@@ -141,7 +143,7 @@ def _plan(args: argparse.Namespace) -> int:
             raise ProblemError(f"the radius must be > 0, got {ob[3]:g}", key=f"--obstacle #{k}", file=f)
         obstacles.append(ob)
     out, plot = _output(args.out, "--out", f, _PLAN_FILE), _output(args.plot, "--plot", f)
-    problem = load_problem(f)
+    problem = with_tendon_state(load_problem(f), args)
     try:
         plan = plan_shape(problem, target, tip_axis=axis, tolerance=tol, require_payload=require,
                           tension_min=t_lo, tension_max=t_hi, obstacles=obstacles, max_bend_deg=bend,
@@ -200,7 +202,7 @@ def _deploy(args: argparse.Namespace) -> int:
     if t_hi is not None and t_hi < t_lo:
         raise ProblemError("must be >= --tension-min", key="--tension-max", file=f)
     plot = _output(args.plot, "--plot", f)
-    problem = load_problem(f)
+    problem = with_tendon_state(load_problem(f), args)
     try:
         dep = deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)
     except ProblemError as e:

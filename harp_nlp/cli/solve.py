@@ -11,7 +11,7 @@ from ..model.problem import Problem, load_problem
 from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import sensitivities
-from .common import EXIT_FAILED, EXIT_OK, figure, fmt_list, num, with_tensions
+from .common import add_tendon_state, with_tendon_state, EXIT_FAILED, EXIT_OK, figure, fmt_list, num, with_tensions
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,16 +27,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--sensitivities", action="store_true",
                    help="also d payload / d (tensions, friction, joint angles) at the weakest link")
     s.add_argument("--json", action="store_true", help="print one JSON object")
+    add_tendon_state(s)
     s.set_defaults(run=_solve)
     f = sub.add_parser("plot", help="the snake, its utilisation and per-link payloads")
     f.add_argument("file")
     f.add_argument("--out", type=figure, required=True, metavar="PNG", help="the figure (.png, .pdf or .svg)")
     f.add_argument("--method", choices=list(METHODS), default="nlp")
+    add_tendon_state(f)
     f.set_defaults(run=_plot)
 
 
 def _solve(args: argparse.Namespace) -> int:
-    problem = load_problem(args.file)
+    problem = with_tendon_state(load_problem(args.file), args)
     if args.tensions is not None:
         problem = with_tensions(problem, args.tensions, args.file, "--tensions")
     result = solve(problem, method=args.method)
@@ -53,20 +55,20 @@ def _solve(args: argparse.Namespace) -> int:
     else:
         print(report(result, problem, args.file))
         if args.sensitivities:
-            print(_sensitivity_report(sens, args.method))
+            print(_sensitivity_report(sens, args.method, bool(tendon_clause(problem))))
     return EXIT_FAILED if result.status == FAILED else EXIT_OK
 
 
 def _plot(args: argparse.Namespace) -> int:
     from ..studies import plots
 
-    problem = load_problem(args.file)
+    problem = with_tendon_state(load_problem(args.file), args)
     result = solve(problem, args.method)
     print(plots.snake(problem, result, args.out))
     return EXIT_FAILED if result.status == FAILED else EXIT_OK
 
 
-def _sensitivity_report(s, method: str) -> str:
+def _sensitivity_report(s, method: str, tendons: bool = False) -> str:
     """The derivatives come from the NLP or the closed form (:mod:`..studies.sensitivity`);
     for a payload from bisection or the sweep, the report says that the NLP's are shown."""
     if s is None:
@@ -79,7 +81,17 @@ def _sensitivity_report(s, method: str) -> str:
     return (f"\nsensitivities of link {s.link}'s payload (from the {source}):\n"
             f"  d/dT_k     {fmt_list([round(x, 5) for x in s.d_tensions])} N/N\n"
             f"  d/dmu_f    {s.d_friction:+.4g} N\n"
+            + (f"  d/dmu_t    {s.d_tendon_friction:+.4g} N\n" if tendons and s.d_tendon_friction is not None else "") +
             f"  d/dangles  largest: {joints} N/rad")
+
+
+def tendon_clause(problem: Problem) -> str:
+    """"; tendons pulled, mu_t = 0.1" in a report's header: where a problem has tendon friction or
+    a tendon state other than the default (so frictionless reports read as they always did)."""
+    mu = problem.robot.tendon_friction
+    if mu == 0 and problem.tendon_state == "pulled":
+        return ""
+    return f"; tendons {problem.tendon_state}, mu_t = {mu:g}"
 
 
 def report(result: Result, problem: Problem, file: str = "") -> str:
@@ -92,7 +104,7 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
         printable(problem.name) + (f"  ({printable(file)})" if file else ""),
         f"  robot: {r.links} links, L = {r.link_length * 1e3:g} mm, r_o = {r.contact_radius * 1e3:g} mm,"
         f" mu_f = {r.friction:g}, mu_m = {r.torsion_friction * 1e3:.3g} mm;"
-        f" tensions {fmt_list(problem.tensions)} N; load along [{u}]",
+        f" tensions {fmt_list(problem.tensions)} N; load along [{u}]" + tendon_clause(problem),
     ]
     if result.status == FAILED:
         failed = [l.link for l in result.links if l.status == FAILED]

@@ -13,7 +13,7 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, count, fmt_list, fmt_payload, figure, output, progress, vector,
+from .common import (add_tendon_state, with_tendon_state, EXIT_FAILED, EXIT_OK, count, fmt_list, fmt_payload, figure, output, progress, vector,
                      with_tensions)
 
 
@@ -33,6 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="load direction (repeatable; default: the file's)")
     o.add_argument("--json", action="store_true")
     o.add_argument("--plot", type=figure, metavar="PNG", help="the snake at the optimal tensions")
+    add_tendon_state(o)
     o.set_defaults(run=_optimize)
 
     t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)",
@@ -46,6 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--csv", type=output(".csv"), metavar="FILE", help="write the table as CSV")
     t.add_argument("--json", action="store_true")
     t.add_argument("--plot", type=figure, metavar="PNG")
+    add_tendon_state(t)
     t.set_defaults(run=_tension_sweep)
 
     e = sub.add_parser("envelope", help="payload against load direction")
@@ -60,13 +62,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="also with these tensions (N)")
     e.add_argument("--json", action="store_true")
     e.add_argument("--plot", type=figure, metavar="PNG", help="polar plot (needs --plane)")
+    add_tendon_state(e)
     e.set_defaults(run=_envelope)
 
 
 def _optimize(args: argparse.Namespace) -> int:
     from ..studies.optimize import optimize_tensions
 
-    problem = load_problem(args.file)
+    problem = with_tendon_state(load_problem(args.file), args)
     try:
         opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
                                 args.require_payload, args.direction, args.minimize)
@@ -103,7 +106,7 @@ def _tension_sweep(args: argparse.Namespace) -> int:
     if len(args.files) * len(args.levels) > MAX_LEVELS:
         raise ProblemError(f"{len(args.files)} files x {len(args.levels)} levels is more than "
                            f"{MAX_LEVELS} solves, the limit of one sweep", key="--levels")
-    problems = [load_problem(f) for f in args.files]
+    problems = [with_tendon_state(load_problem(f), args) for f in args.files]
     for f, p in zip(args.files, problems):
         if args.offsets is not None and len(args.offsets) != p.robot.tendons:
             raise ProblemError(f"expected {p.robot.tendons} offsets, got {len(args.offsets)}",
@@ -153,7 +156,7 @@ def _tension_sweep(args: argparse.Namespace) -> int:
 def _envelope(args: argparse.Namespace) -> int:
     from ..studies.envelope import envelope, plane_directions, sphere_directions
 
-    problem = load_problem(args.file)
+    problem = with_tendon_state(load_problem(args.file), args)
     if args.plot and not args.plane:
         raise ProblemError("the polar plot needs --plane", key="--plot", file=args.file)
     if args.plane:

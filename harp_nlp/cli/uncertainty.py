@@ -11,7 +11,7 @@ from ..errors import ProblemError, printable
 from ..limits import MAX_SAMPLES
 from ..model.problem import load_problem
 from ..model.uncertainty import KINDS, PARAMETERS, Spec, Uncertainty
-from .common import EXIT_OK, count, figure, numbers
+from .common import add_tendon_state, with_tendon_state, EXIT_OK, count, figure, numbers
 
 _pair = numbers(2, "A,B")
 
@@ -65,6 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="any parameter, e.g. tensions=interval:-1,1 or joint_angles_deg=normal:0,0.2 (repeatable)")
     u.add_argument("--json", action="store_true")
     u.add_argument("--plot", type=figure, metavar="PNG", help="histogram with quantiles, and weakest links")
+    add_tendon_state(u)
     u.set_defaults(run=_run)
 
 
@@ -95,7 +96,7 @@ def _block(args: argparse.Namespace, problem) -> tuple[Uncertainty, object | Non
 def _run(args: argparse.Namespace) -> int:
     from ..studies.uncertainty import check_box_size, guaranteed_payload, inputs, payload_distribution
 
-    problem = load_problem(args.file)
+    problem = with_tendon_state(load_problem(args.file), args)
     if args.load is not None and not args.load >= 0:
         raise ProblemError(f"must be >= 0, got {args.load:g}", key="--load", file=args.file)
     unc, calib = _block(args, problem)

@@ -35,7 +35,7 @@ from .robot import MIN_LENGTH
 KINDS = ("normal", "uniform", "interval")
 #: Robot fields that may be uncertain (one value per sample), and the least value each may take.
 ROBOT_PARAMETERS = {"friction": 0.0, "contact_radius": MIN_LENGTH, "ring_radius": MIN_LENGTH,
-                    "tendon_radius": MIN_LENGTH, "link_mass": 0.0}
+                    "tendon_radius": MIN_LENGTH, "link_mass": 0.0, "tendon_friction": 0.0}
 #: Every key the block accepts, in the order its inputs are drawn.
 PARAMETERS = (*ROBOT_PARAMETERS, "tensions", "joint_angles_deg")
 #: Largest joint-angle error (deg): beyond it the tolerance is not a tolerance.

@@ -37,6 +37,7 @@ Everything is vectorised over any number of joints and problems.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -53,7 +54,7 @@ from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
 from ..model.shapes import MAX_ANGLE
-from ..model.tendons import search_box_minimum
+from ..model.tendons import PULLED, check_state, search_box_minimum
 from ..model.wrench import JointWrench, joint_wrenches
 
 def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -476,7 +477,8 @@ class ClosedForm:
 def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
                   directions: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                   load_point: np.ndarray = (0.0, 0.0, 0.0), options: Options = Options(),
-                  chunk: int = 256, params: dict[str, Any] | None = None) -> dict[str, np.ndarray]:
+                  chunk: int = 256, params: dict[str, Any] | None = None,
+                  tendon_state: str = PULLED) -> dict[str, np.ndarray]:
     """Closed-form payloads of B problems, with no loop over problems or joints (only over
     chunks of ``chunk`` problems, which bound the memory).
 
@@ -485,8 +487,10 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     fields per problem: a mapping from ``friction``, ``contact_radius``, ``ring_radius``,
     ``tendon_radius``, ``channel_length``, ``link_length``, ``link_mass`` (arrays (B,)),
     ``tendon_angles_deg`` ((B, K)) and ``com`` ((B, 3)) to values; the links and the tendon
-    count stay ``robot``'s. Every input is checked as a problem file is (ProblemError naming
-    the key, e.g. ``params.friction[3]``).
+    count stay ``robot``'s; ``tendon_friction`` ((B,), mu_t) too. Every input is checked as a
+    problem file is (ProblemError naming the key, e.g. ``params.friction[3]``).
+    ``tendon_state``: ``pulled`` (default), ``released`` or ``worst`` (docs/model.md §8); where
+    every mu_t is 0 it changes nothing (the frictionless path, the compiled kernel's).
 
     Returns arrays ``payload`` (B,) N, ``weakest_link`` (B,) 1-based, ``per_link`` (B, n) N and
     ``binding`` (B,) names. Unbounded payloads are ``inf`` (weakest_link 0, binding ""); a
@@ -495,7 +499,11 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     arrays = batch_inputs(robot, phi, theta, tensions, directions, gravity, load_point)
     B, n = arrays[0].shape
     robots = robot_batch(robot, params, B) if params else None
+    tendon_state = check_state(tendon_state, "tendon_state")
     run = _batch_compiled if kernel.available() else _batch_numpy
+    mu = robot.tendon_friction if robots is None else robots.tendon_friction
+    if np.any(np.asarray(mu) != 0):          # the kernel has no capstan yet: numpy wrenches
+        run = functools.partial(_batch_numpy, tendon_state=tendon_state)
     chunk = check.integer(chunk, "chunk", minimum=1)
     per_link, binding = run(robot if robots is None else robots, arrays, options, chunk)
     payload = per_link.min(axis=1)
@@ -504,16 +512,24 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
 
 
 def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
-                 chunk: int) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`payload_batch` in numpy, ``chunk`` problems at a time: per-link payloads, bindings."""
+                 chunk: int, tendon_state: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`payload_batch` in numpy, ``chunk`` problems at a time: per-link payloads, bindings.
+    With a ``tendon_state`` (tendon friction), the wrenches are numpy's, with the segment
+    tensions of docs/model.md §8, and their first slips the compiled kernel's where it is built."""
     B, n = arrays[0].shape
     per_link, binding = np.empty((B, n)), np.full(B, "", dtype=object)
     for s in range(0, B, chunk):
         sl = slice(s, s + chunk)
         r = robot if isinstance(robot, Robot) else robot[sl]
-        w = joint_wrenches(r, *(a[sl] for a in arrays))
-        contact = JointContact.of(r, w.F0.shape[:-1])
-        per_link[sl], _ = numpy_first_slip(w, contact, options)
+        if tendon_state is None:
+            w = joint_wrenches(r, *(a[sl] for a in arrays))
+            contact = JointContact.of(r, w.F0.shape[:-1])
+            per_link[sl], _ = numpy_first_slip(w, contact, options)
+        else:
+            w = joint_wrenches(r, *(a[sl] for a in arrays), tendon_state=tendon_state)
+            contact = JointContact.of(r, w.F0.shape[:-1])
+            w = resolve_worst(w.referenced(contact.contact_radius), contact, options)
+            per_link[sl], _ = first_slip(w, contact, options)
         binding[sl] = _weakest_binding(w, contact, per_link[sl])
     return per_link, binding.astype(str)
 

@@ -86,4 +86,5 @@ def _payloads(problem: Problem, U: np.ndarray) -> dict[str, np.ndarray]:
     B = len(U)
     return payload_batch(problem.robot, np.tile(problem.shape.phi, (B, 1)),
                          np.tile(problem.shape.theta, (B, 1)), np.tile(problem.tensions, (B, 1)),
-                         U, gravity=problem.gravity, load_point=problem.load_point)
+                         U, gravity=problem.gravity, load_point=problem.load_point,
+                         tendon_state=problem.tendon_state)

@@ -35,6 +35,7 @@ from ..model import _checks as check
 from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import Result
+from ..model.tendons import WORST
 from ..model.wrench import joint_wrenches
 
 MAXIMISE, TOTAL, LARGEST = "max payload", "min total tension", "min largest tension"
@@ -90,7 +91,8 @@ def tension_basis(problem: Problem, directions: np.ndarray) -> dict[str, np.ndar
     r, s = problem.robot, problem.shape
     K = r.tendons
     unit = joint_wrenches(r, np.tile(s.phi, (K, 1)), np.tile(s.theta, (K, 1)), np.eye(K),
-                          np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point)
+                          np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point,
+                          problem.tendon_state)     # pulled/released: still linear in T (§8.3)
     grav = joint_wrenches(r, s.phi, s.theta, np.zeros(K), problem.load_direction, problem.gravity,
                           problem.load_point)
     D = len(directions)
@@ -112,6 +114,10 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
     minimised.
     """
     robot, K = problem.robot, problem.robot.tendons
+    if problem.tendon_state == WORST and robot.tendon_friction > 0:
+        raise ProblemError("the tension program holds one tension profile per joint: optimise in "
+                           "'pulled' or 'released' and check the result with solve in 'worst'",
+                           key="tendon_state")
     tension_min = check.number(tension_min, "tension_min", nonnegative=True)
     tension_max, budget, require_payload = (
         None if v is None else check.number(v, k, nonnegative=True)

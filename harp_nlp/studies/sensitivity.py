@@ -31,7 +31,7 @@ from ..model.problem import Problem
 from ..solvers.result import SOLVED
 from ..model.robot import Robot
 from ..solvers.solve import solve
-from ..model.wrench import JointWrench, joint_wrenches
+from ..model.wrench import JointWrench, joint_wrenches, wraps_of
 
 _H = 1e-30                      # complex step
 
@@ -48,25 +48,68 @@ class Sensitivity:
     d_friction: float            #: dP/dmu_f, N
     d_phi: np.ndarray            #: dP/dphi_i, (n,), N/rad
     d_theta: np.ndarray          #: dP/dtheta_i, (n,), N/rad
+    d_tendon_friction: float | None = None   #: dP/dmu_t, N (docs/model.md §8); None: undefined
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form: the same names as the attributes."""
         return {"method": self.method, "link": self.link, "payload": self.payload,
                 "binding": self.binding, "d_tensions": self.d_tensions.tolist(),
-                "d_friction": self.d_friction, "d_phi": self.d_phi.tolist(), "d_theta": self.d_theta.tolist()}
+                "d_friction": self.d_friction, "d_phi": self.d_phi.tolist(), "d_theta": self.d_theta.tolist(),
+                "d_tendon_friction": self.d_tendon_friction}
 
 
-def wrench_jacobian(problem: Problem, joint: int) -> np.ndarray:
-    """dW/d(T_1..T_K, phi_1..phi_n, theta_1..theta_n) of joint ``joint`` (0-based): (K+2n, 15)."""
+class _Friction:
+    """``robot`` with another (complex) tendon friction, for a complex step in mu_t."""
+
+    def __init__(self, robot: Robot, mu: Any):
+        self._robot, self.tendon_friction = robot, mu
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._robot, name)
+
+
+def tension_exponents(problem: Problem, wrench: JointWrench) -> np.ndarray | None:
+    """s_{k,i} with T_{k,i} = T_k exp(s mu_t W_{k,i}) (docs/model.md §8): -1 pulled, +1 released,
+    and in ``worst`` where in its box the search put each tension (log(T*/T) / (mu_t W), 0 where
+    W = 0); None without tendon friction."""
+    t = wrench.tendons
+    mu = problem.robot.tendon_friction
+    if t is None or mu == 0:
+        return None
+    T = np.asarray(problem.tensions, dtype=float)[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.log(t.tensions / T) / (mu * t.wraps)
+    return np.where((t.wraps > 0) & (T > 0), np.clip(s, -1.0, 1.0), 0.0)
+
+
+def wrench_jacobian(problem: Problem, joint: int, wrench: JointWrench | None = None) -> np.ndarray:
+    """dW/d(T_1..T_K, phi_1..phi_n, theta_1..theta_n, mu_t) of joint ``joint`` (0-based):
+    (K+2n+1, 15). With tendon friction the segment tensions T_k exp(s mu_t W_{k,i}(phi, theta))
+    are differentiated at fixed exponents s (:func:`tension_exponents`; in ``worst``, the box
+    search's point: where it lies at a vertex, as that vertex moves with mu_t)."""
     K, n = problem.robot.tendons, problem.robot.links
     P = K + 2 * n
     eye = 1j * _H * np.eye(P)
     T = np.asarray(problem.tensions) + eye[:, :K]
     phi = problem.shape.phi + eye[:, K:K + n]
     theta = problem.shape.theta + eye[:, K + n:]
-    w = joint_wrenches(problem.robot, phi, theta, T, problem.load_direction, problem.gravity,
-                       problem.load_point)
-    return _pieces(w, joint).imag / _H
+    args = (problem.load_direction, problem.gravity, problem.load_point)
+    wrench = problem.wrenches() if wrench is None else wrench
+    s = tension_exponents(problem, wrench)
+    mu = problem.robot.tendon_friction
+    if s is None:
+        w = joint_wrenches(problem.robot, phi, theta, T, *args)
+        s = {"pulled": -1.0, "released": 1.0}.get(problem.tendon_state, np.nan)
+    else:
+        seg = T[:, None, :] * np.exp(s * mu * wraps_of(problem.robot, phi, theta))
+        w = joint_wrenches(problem.robot, phi, theta, T, *args, segment_tensions=seg)
+    # d/dmu_t: a complex step in mu_t at the problem's shape and tensions
+    T0 = np.asarray(problem.tensions, dtype=float)
+    m = mu + 1j * _H
+    W0 = wraps_of(problem.robot, problem.shape.phi, problem.shape.theta)
+    w_mu = joint_wrenches(_Friction(problem.robot, m), problem.shape.phi, problem.shape.theta, T0 + 0j,
+                          *args, segment_tensions=T0 * np.exp(s * m * W0))
+    return np.vstack([_pieces(w, joint).imag / _H, _pieces(w_mu, joint).imag[None] / _H])
 
 
 def sensitivities(problem: Problem, method: str = "nlp", options: Options = Options(),
@@ -82,7 +125,9 @@ def sensitivities(problem: Problem, method: str = "nlp", options: Options = Opti
         why = "unbounded" if link is None else link.status
         raise SolverError(f"no payload sensitivity: the weakest joint's payload is {why}")
     j = link.link - 1
-    w = problem.wrenches().joint(j)
+    from ..solvers.solve import problem_wrenches
+    full = problem_wrenches(problem, options)
+    w = full.joint(j)
     if bool(w.homogeneous()) or not link.payload > 0:
         raise SolverError("no payload sensitivity: the weakest joint holds no load (payload 0"
                           + (", no unloaded wrench)" if bool(w.homogeneous()) else ")"))
@@ -94,10 +139,11 @@ def sensitivities(problem: Problem, method: str = "nlp", options: Options = Opti
                                                      link.F_N)
     else:
         raise ProblemError(f"sensitivities come from 'nlp' or 'closed-form', not '{method}'", key="method")
-    d = wrench_jacobian(problem, j) @ dW
+    d = wrench_jacobian(problem, j, full) @ dW
     K, n = problem.robot.tendons, problem.robot.links
+    dmu_t = float(d[-1])
     return Sensitivity(method, link.link, float(payload), str(link.binding), d[:K], float(dmu),
-                       d[K:K + n], d[K + n:])
+                       d[K:K + n], d[K + n:-1], None if not np.isfinite(dmu_t) else dmu_t)
 
 
 def _pieces(w: JointWrench, joint: int) -> np.ndarray:

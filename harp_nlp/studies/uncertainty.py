@@ -31,6 +31,7 @@ from ..model.problem import Problem
 from ..model.reader import read_text
 from ..model.shapes import Shape
 from ..model.uncertainty import ROBOT_PARAMETERS, Spec, Uncertainty
+from ..model.tendons import WORST
 from ..solvers.closed_form import payload_batch
 
 #: The quantiles reported, in percent (JSON keys "5", "50", "95").
@@ -125,7 +126,8 @@ def evaluate(problem: Problem, ins: list[Input], X: np.ndarray, rows: int | None
     for s in range(0, B, rows):
         r = batch_arguments(problem, ins, X[s:s + rows])
         res = payload_batch(problem.robot, r.pop("phi"), r.pop("theta"), r.pop("tensions"),
-                            problem.load_direction, problem.gravity, problem.load_point, **r)
+                            problem.load_direction, problem.gravity, problem.load_point,
+                            tendon_state=problem.tendon_state, **r)
         for k in out:
             out[k][s:s + rows] = res[k]
     out["binding"] = out["binding"].astype(str)
@@ -426,7 +428,9 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
     free inputs, every vertex; projected L-BFGS-B (scipy) from the ``starts`` best, with
     central-difference gradients batched in one closed-form call; then the face of the box
     that lowers it most is taken while any does. ``friction`` and ``ring_radius`` sit at their
-    lower bounds: the payload never decreases with them (README). The reported payload is the
+    lower bounds: the payload never decreases with them (README). In the ``worst`` tendon state
+    ``tendon_friction`` sits at its upper bound: the tension boxes nest as it grows
+    (docs/model.md §8.3), so the worst payload never increases with it. The reported payload is the
     closed form's at the minimiser.
     """
     starts = check.integer(starts, "starts", minimum=1, maximum=64)
@@ -443,13 +447,18 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
 
     lo = np.array([x.range[0] for x in ins])
     hi = np.array([x.range[1] for x in ins])
-    monotone = [x.name for x in ins if x.group in MONOTONE and hi[ins.index(x)] > lo[ins.index(x)]]
-    free = np.array([(h > l) and x.group not in MONOTONE for x, l, h in zip(ins, lo, hi)])
+    # worst tendon state: the boxes of docs/model.md §8.3 nest as mu_t grows, so the least
+    # payload over a mu_t interval is at its upper end
+    at_hi = np.array([x.group == "tendon_friction" and problem.tendon_state == WORST for x in ins], dtype=bool)
+    monotone = [x.name for x, h, l, up in zip(ins, hi, lo, at_hi) if (x.group in MONOTONE or up) and h > l]
+    free = np.array([(h > l) and x.group not in MONOTONE and not up for x, l, h, up in zip(ins, lo, hi, at_hi)],
+                    dtype=bool)
     d = int(free.sum())
     count = [0]
+    start = np.where(at_hi, hi, lo)
 
     def values(U: np.ndarray) -> np.ndarray:             # unit box of the free inputs -> X
-        X = np.tile(lo, (U.shape[0], 1))
+        X = np.tile(start, (U.shape[0], 1))
         X[:, free] = lo[free] + U * (hi[free] - lo[free])
         return X
 
