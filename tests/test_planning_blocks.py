@@ -32,7 +32,7 @@ def test_kinematics_and_wrenches_match_the_numpy_model(sym, chart):
         R, O = link_frames(phi, theta, robot.link_length)
         x = (phi, theta) if chart == "angles" else blocks.to_vector(phi, theta)
         U, V, Ts, us, gs, ps = (sym.sym(k, m) for k, m in (("u", 20), ("v", 20), ("T", 3), ("d", 3), ("g", 3), ("p", 3)))
-        w = blocks.joint_wrenches(robot, U, V, Ts, us, gs, ps, chart=chart)
+        w = blocks.symbolic_wrenches(robot, U, V, Ts, us, gs, ps, chart=chart)
         Rn, tip = blocks.tip_pose(robot, U, V, ps, chart=chart)
         f = ca.Function("f", [U, V, Ts, us, gs, ps], [w.F0, w.F1, w.M0, w.M1, w.axis, Rn, tip])
         got = [np.asarray(a) for a in f(*x, T, u, g, point)]

@@ -37,6 +37,40 @@ def joint_rotations(phi: np.ndarray, theta: np.ndarray) -> np.ndarray:
     return rot_x(theta) @ rot_y(phi) @ rot_x(-np.asarray(theta))
 
 
+def rotation_entries(cp, sp, ct, st) -> tuple:
+    """The nine entries (row by row) of R_i^{i-1} = Rx(theta) Ry(phi) Rx(-theta), eq. (4),
+    multiplied out, from cos/sin of phi and theta: any arithmetic type (numpy arrays, CasADi
+    symbols)."""
+    return (cp, -sp * st, sp * ct,
+            sp * st, ct * ct + cp * st * st, ct * st * (1 - cp),
+            -sp * ct, ct * st * (1 - cp), st * st + cp * ct * ct)
+
+
+def chain(rotations, link_length, eye, zero, product=np.matmul, axis=lambda R: R[:, 0]
+          ) -> tuple[list, list]:
+    """The chain product of eq. (5), one joint at a time, for any arithmetic type:
+    R_0 = ``eye``, O_0 = ``zero``, R_i = ``product``(R_{i-1}, R_i^{i-1}),
+    O_i = O_{i-1} + L ``axis``(R_i) (the x-axis). ``rotations``: the n relative rotations.
+    Returns the lists R_0..R_n and O_0..O_n. This is the one loop of the package's forward
+    kinematics: :func:`link_origins` (numpy, one snake) and
+    :func:`harp_nlp.planning.blocks.link_frames` (CasADi) run it; :func:`link_frames` is its
+    batched numpy form (a prefix scan), equal to rounding (tests/test_planning_blocks.py)."""
+    R, O = [eye], [zero]
+    for rel in rotations:
+        R.append(product(R[-1], rel))
+        O.append(O[-1] + link_length * axis(R[-1]))
+    return R, O
+
+
+def link_origins(phi: np.ndarray, theta: np.ndarray, link_length: float) -> np.ndarray:
+    """Link origins O_0..O_n (n+1, 3) of one snake by :func:`chain` (faster than the batched
+    :func:`link_frames` for a single snake: one vectorised rotation per joint, then n small
+    products)."""
+    e = rotation_entries(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta))
+    rel = np.stack(e, axis=-1).reshape(np.shape(phi) + (3, 3))
+    return np.array(chain(rel, link_length, np.eye(3), np.zeros(3))[1])
+
+
 def link_frames(phi: np.ndarray, theta: np.ndarray, link_length: float | np.ndarray
                 ) -> tuple[np.ndarray, np.ndarray]:
     """World poses of links 0..n, eq. (5): rotations (..., n+1, 3, 3), origins (..., n+1, 3).

@@ -10,11 +10,11 @@ Importing this package imports casadi (the blocks and the planner build CasADi p
 ``import harp_nlp`` does not: it reaches these names lazily.
 """
 from .blocks import (Program, SymbolicWrench, hold_certificate, hold_constraints, joint_wrenches,
-                     link_frames, tip_pose)
+                     link_frames, smooth_angle, state_wrenches, symbolic_wrenches, tip_pose)
 from .deploy import Deployment, Depth, deployment
 from .plan import Obstacle, Plan, PlanError, plan_shape
 from .validity import ValidityChecker
 
 __all__ = ["Deployment", "Depth", "Obstacle", "Plan", "PlanError", "Program", "SymbolicWrench",
            "ValidityChecker", "deployment", "hold_certificate", "hold_constraints", "joint_wrenches",
-           "link_frames", "plan_shape", "tip_pose"]
+           "link_frames", "plan_shape", "smooth_angle", "state_wrenches", "symbolic_wrenches", "tip_pose"]

@@ -2,7 +2,8 @@
 constraints that make the snake hold a load, on SX or MX symbols (or plain numbers).
 
 - :func:`link_frames`, :func:`tip_pose`: forward kinematics, eqs. (4)-(5) (docs/model.md §2);
-- :func:`joint_wrenches`: the affine joint wrench F0 + F F1, M0 + F M1 of every joint, §3;
+- :func:`symbolic_wrenches`: the affine joint wrench F0 + F F1, M0 + F M1 of every joint, §3,
+  with the tendon friction of §8 (:func:`smooth_angle`); ``joint_wrenches`` is its deprecated name;
 - :func:`hold_constraints`: every joint's contact variables and the equilibrium, friction and
   socket constraints of :func:`harp_nlp.model.constraints.contact_constraints` (the one
   statement of the contact in the package, shared with the payload NLP and the tension
@@ -38,7 +39,7 @@ from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG
 from ..model.contact import ContactState, contact_state
 from ..model.kinematics import tendon_points
 from ..model.robot import Robot
-from ._rotation import rotation_entries
+from ..model.kinematics import chain, rotation_entries
 
 CHARTS = ("angles", "vector")
 DEFAULT_FRACTIONS = (0.0, 0.5, 1.0)
@@ -71,11 +72,8 @@ def link_frames(u, v, link_length: float, chart: str = "angles") -> tuple[list, 
     R_i = R_{i-1} R_i^{i-1}, O_i = O_{i-1} + L R_i e_x. ``u``, ``v``: n joint coordinates each
     (a CasADi vector or a sequence) in ``chart``."""
     n = _length(u)
-    R, O = [ca.DM.eye(3)], [ca.DM.zeros(3, 1)]
-    for i in range(n):
-        R.append(ca.mtimes(R[-1], joint_rotation(u[i], v[i], chart)))
-        O.append(O[-1] + link_length * R[-1][:, 0])
-    return R, O
+    return chain([joint_rotation(u[i], v[i], chart) for i in range(n)], link_length,
+                 ca.DM.eye(3), ca.DM.zeros(3, 1), ca.mtimes)
 
 
 def tip_pose(robot: Robot, u, v, point: Sequence[float] = (0.0, 0.0, 0.0), chart: str = "angles"):
@@ -106,35 +104,75 @@ class SymbolicWrench:
         return self.F0 + load * self.F1, self.M0 + load * self.M1
 
 
-def joint_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
-                   gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0),
-                   chart: str = "angles", frames: tuple[list, list] | None = None) -> SymbolicWrench:
+#: rad: the smoothing of the turn angle in the CasADi blocks (docs/model.md §8.7): the error of
+#: :func:`smooth_angle` is at most SMOOTH_ANGLE / (1 - SMOOTH_ANGLE) < 1e-9 rad per turn.
+SMOOTH_ANGLE = 5e-10
+
+
+def smooth_angle(u, v):
+    """angle(u, v) = atan2(|u x v|, u . v) (docs/model.md §8.1) with finite derivatives
+    everywhere: with unit vectors, |c| (c = u x v) becomes sqrt(|c|^2 + e^2) - e, e =
+    :data:`SMOOTH_ANGLE`, which lies in [|c| - e, |c|]; since the derivative of atan2(y, x) in y
+    is x / (x^2 + y^2), at most 1 / (1 - e) here, the angle is low by at most e / (1 - e)."""
+    u, v = u / ca.norm_2(u), v / ca.norm_2(v)
+    c = ca.cross(u, v)
+    return ca.atan2(ca.sqrt(ca.sumsqr(c) + SMOOTH_ANGLE**2) - SMOOTH_ANGLE, ca.dot(u, v))
+
+
+def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
+                      gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0),
+                      chart: str = "angles", frames: tuple[list, list] | None = None,
+                      tendon_state: str = "pulled", vertex: Sequence[int] | None = None) -> SymbolicWrench:
     """The joint wrenches of docs/model.md §3 (the corrected eqs. 6-11) on CasADi symbols:
     the same quantities as :func:`harp_nlp.joint_wrenches`. Any of the shape, the tensions
     (K), the load direction (a unit vector, not normalised here), gravity and the load point
-    may be symbols or numbers. ``frames``: :func:`link_frames` of the shape, if already built."""
+    may be symbols or numbers. ``frames``: :func:`link_frames` of the shape, if already built.
+
+    With ``robot.tendon_friction`` > 0 the segment crossing joint i carries
+    T_k exp(sigma_k mu_t W_{k,i}) (§8), with the wraps W from :func:`smooth_angle`: sigma = -1
+    for ``pulled``, +1 for ``released``; ``vertex`` (0/1 per tendon, 1: released) picks one
+    vertex of the ``worst`` state's box (:func:`hold_constraints` holds at every vertex)."""
+    from ..model.tendons import SIGN, WORST
     R, O = link_frames(u, v, robot.link_length, chart) if frames is None else frames
     n = len(R) - 1
     T = _column(tensions)
-    if T.shape[0] != robot.tendons:
-        raise ValueError(f"expected {robot.tendons} tensions, got {T.shape[0]}")
+    K = robot.tendons
+    if T.shape[0] != K:
+        raise ValueError(f"expected {K} tensions, got {T.shape[0]}")
+    if vertex is None:
+        if tendon_state == WORST:
+            raise ValueError("the worst state has one wrench per vertex of its box: give vertex=")
+        vertex = [1 if SIGN[tendon_state] > 0 else 0] * K
+    sigma = [1.0 if x else -1.0 for x in vertex]
     d, g, p = _column(direction), _column(gravity), _column(load_point)
     entry, exit_ = tendon_points(robot)
     entry, exit_, com = ca.DM(entry.T), ca.DM(exit_.T), ca.DM(robot.center_of_mass)
     weight = robot.link_mass * g
     tip = O[n] + ca.mtimes(R[n], p)
     coms = [O[j] + ca.mtimes(R[j], com) for j in range(1, n + 1)]
+    ends = [(O[i] + ca.mtimes(R[i], entry), O[i - 1] + ca.mtimes(R[i - 1], exit_)) for i in range(1, n + 1)]
+    mu = robot.tendon_friction
+    scale = [[1.0] * K for _ in range(n)]           # exp(sigma mu W_{k,i}), joint i-1
+    if mu > 0:
+        W = [0.0] * K
+        for i in range(1, n + 1):
+            a, b = ends[i - 1]
+            for k in range(K):
+                s = a[:, k] - b[:, k]
+                W[k] = W[k] + smooth_angle(R[i - 1][:, 0], s)      # the exit turn of link i-1
+                scale[i - 1][k] = ca.exp(sigma[k] * mu * W[k])
+                W[k] = W[k] + smooth_angle(s, R[i][:, 0])          # the entry turn of link i
     F0, M0, M1, axis = [], [], [], []
     com_sum = ca.DM.zeros(3, 1)
     for i in range(n, 0, -1):                       # joint i, distal first (the com sums)
         c = O[i - 1]
         com_sum = com_sum + coms[i - 1]
-        a = O[i] + ca.mtimes(R[i], entry)           # p_{i,k}, 3 x K
-        b = O[i - 1] + ca.mtimes(R[i - 1], exit_)   # p'_{i-1,k}
+        a, b = ends[i - 1]                          # p_{i,k} and p'_{i-1,k}, 3 x K
         force, moment = ca.DM.zeros(3, 1), ca.DM.zeros(3, 1)
-        for k in range(robot.tendons):
+        for k in range(K):
             seg = b[:, k] - a[:, k]
-            tau = T[k] * seg / ca.norm_2(seg)
+            tension = T[k] if mu == 0 else T[k] * scale[i - 1][k]
+            tau = tension * seg / ca.norm_2(seg)
             force = force + tau
             moment = moment + ca.cross(a[:, k] - c, tau)
         count = n - i + 1
@@ -144,6 +182,29 @@ def joint_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
         axis.append(R[i - 1][:, 0])
     cols = lambda xs: ca.horzcat(*xs[::-1])          # noqa: E731 - joints 1..n
     return SymbolicWrench(cols(F0), ca.repmat(d, 1, n), cols(M0), cols(M1), cols(axis))
+
+
+def joint_wrenches(*args, **kwargs) -> SymbolicWrench:
+    """Deprecated name of :func:`symbolic_wrenches` (it shared its name, not its signature,
+    with the numpy :func:`harp_nlp.joint_wrenches`)."""
+    from ..errors import deprecated
+    deprecated("harp_nlp.planning.joint_wrenches", "harp_nlp.planning.symbolic_wrenches")
+    return symbolic_wrenches(*args, **kwargs)
+
+
+def state_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0), gravity=(0.0, 0.0, -9.81),
+                   load_point=(0.0, 0.0, 0.0), chart: str = "angles", frames=None,
+                   tendon_state: str = "pulled") -> list[SymbolicWrench]:
+    """The wrenches a program must hold for ``tendon_state``: one, or in ``worst`` with tendon
+    friction one per vertex of the box (:func:`harp_nlp.model.tendons.box_vertices`; the
+    closed-form certificate then searches the whole box, docs/model.md §8.5)."""
+    from ..model.tendons import WORST, box_vertices
+    if tendon_state != WORST:
+        return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames, tendon_state)]
+    if robot.tendon_friction == 0:
+        return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames)]
+    return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames,
+                              vertex=[int(x) for x in row]) for row in box_vertices(robot.tendons)]
 
 
 # -- programs: casadi.Opti or nlpsol ---------------------------------------------------------
@@ -256,49 +317,57 @@ def hold_constraints(program, robot: Robot, u, v, tensions, load, direction=(0.0
                      gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0), *,
                      fractions: Sequence[float] = DEFAULT_FRACTIONS, chart: str = "angles",
                      force_scale: float | None = None, conservative: float = 0.0,
-                     wrench: SymbolicWrench | None = None) -> Hold:
+                     wrench: "SymbolicWrench | Sequence[SymbolicWrench] | None" = None,
+                     tendon_state: str = "pulled") -> Hold:
     """Add to ``program`` (a :class:`casadi.Opti` or a :class:`Program`) the contact variables
     of every joint at each sample load ``lam * load``, lam in ``fractions``, and the contact
     constraints (force and moment equilibrium, unit normal, Coulomb cone, torsion, socket side:
     :func:`harp_nlp.model.constraints.contact_constraints`) that make the snake hold there.
 
     The shape (``u``, ``v`` in ``chart``), ``tensions`` and ``load`` (N) are symbols of the
-    program or numbers; ``wrench`` may pass :func:`joint_wrenches` already built. Forces are
-    scaled by ``force_scale`` (default: the largest unloaded joint wrench at the initial
-    guess) and moments also by r_o. Friction is ``(1 - conservative)`` times the robot's. The
-    contact variables start at the closed-form contact state of the initial guess (exact where
-    it holds). See the module docstring for what "holds" means between the samples.
+    program or numbers; ``wrench`` may pass :func:`symbolic_wrenches` already built (or a list
+    of them, each held). ``tendon_state`` (with ``robot.tendon_friction`` > 0, docs/model.md §8):
+    the segment tensions of ``pulled`` or ``released``; ``worst`` holds at every vertex of each
+    joint's tension box (:func:`state_wrenches`), and :func:`hold_certificate` searches the box.
+    Forces are scaled by ``force_scale`` (default: the largest unloaded joint wrench at the
+    initial guess) and moments also by r_o. Friction is ``(1 - conservative)`` times the
+    robot's. The contact variables start at the closed-form contact state of the initial guess
+    (exact where it holds). See the module docstring for what "holds" means between the samples.
     """
     if wrench is None:
-        wrench = joint_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart)
-    ro, n = robot.contact_radius, wrench.joints
+        wrenches = state_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart,
+                                  tendon_state=tendon_state)
+    else:
+        wrenches = [wrench] if isinstance(wrench, SymbolicWrench) else list(wrench)
+    ro, n = robot.contact_radius, wrenches[0].joints
     target = _target(program)
-    F0, M0, F1, M1, axis = (target.value(x) for x in (wrench.F0, wrench.M0, wrench.F1, wrench.M1,
-                                                        wrench.axis))
+    values = [tuple(target.value(x) for x in (w.F0, w.M0, w.F1, w.M1, w.axis)) for w in wrenches]
     load0 = float(np.asarray(target.value(load)).ravel()[0]) if not np.isscalar(load) else float(load)
     if force_scale is None:
-        ok = F0 is not None and np.all(np.isfinite(F0))
-        force_scale = float(max(np.linalg.norm(F0, axis=0).max(), np.linalg.norm(M0, axis=0).max() / ro,
-                                1e-6)) if ok else 1.0
+        ok = all(x[0] is not None and np.all(np.isfinite(x[0])) for x in values)
+        force_scale = float(max(max(np.linalg.norm(x[0], axis=0).max(), np.linalg.norm(x[1], axis=0).max() / ro)
+                                for x in values) if ok else 1.0)
+        force_scale = max(force_scale, 1e-6) if ok else 1.0
     S = float(force_scale)
     mu_f = (1 - conservative) * robot.friction
     mu_m = (1 - conservative) * robot.torsion_friction / ro
     hold = Hold(list(map(float, fractions)), [], S, ro)
     for lam in hold.fractions:
-        C = target.variable(8, n, CONTACT_LB, CONTACT_UB)
-        g = []
-        for i in range(n):
-            Fi = wrench.F0[:, i] + lam * load * wrench.F1[:, i]
-            Mi = wrench.M0[:, i] + lam * load * wrench.M1[:, i]
-            g.append(contact_constraints(C[:, i], Fi / S, Mi / (S * ro), mu_f, mu_m, wrench.axis[:, i]))
-        g = ca.vertcat(*g)
-        target.constrain(g, np.tile(CONTACT_LBG, n), np.tile(CONTACT_UBG, n))
-        if F0 is not None:
-            guess = contact_guess(F0.T, F1.T, M0.T, M1.T, axis.T, lam * load0, S, ro)
-            if np.all(np.isfinite(guess)):
-                target.initial(C, guess)
-        hold.contacts.append(C)
-        hold.constraints.append(g)
+        for w, (F0, M0, F1, M1, axis) in zip(wrenches, values):
+            C = target.variable(8, n, CONTACT_LB, CONTACT_UB)
+            g = []
+            for i in range(n):
+                Fi = w.F0[:, i] + lam * load * w.F1[:, i]
+                Mi = w.M0[:, i] + lam * load * w.M1[:, i]
+                g.append(contact_constraints(C[:, i], Fi / S, Mi / (S * ro), mu_f, mu_m, w.axis[:, i]))
+            g = ca.vertcat(*g)
+            target.constrain(g, np.tile(CONTACT_LBG, n), np.tile(CONTACT_UBG, n))
+            if F0 is not None:
+                guess = contact_guess(F0.T, F1.T, M0.T, M1.T, axis.T, lam * load0, S, ro)
+                if np.all(np.isfinite(guess)):
+                    target.initial(C, guess)
+            hold.contacts.append(C)
+            hold.constraints.append(g)
     return hold
 
 

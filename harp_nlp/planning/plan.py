@@ -60,6 +60,7 @@ from ..errors import HarpError, ProblemError
 from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS
 from ..model.kinematics import link_frames as np_link_frames
 from ..model.problem import Problem
+from ..model.tendons import PULLED, WORST, box_vertices
 from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
 from ..solvers.solve import solve
@@ -73,6 +74,10 @@ DEFAULT_MAX_BEND_DEG = 15.0  #: joint limit when the robot has none (see plan_sh
 #: states hold exactly), and the default 0.1 lets the first steps trade feasibility for load
 IPOPT = {"ipopt.tol": 1e-10, "ipopt.mu_init": 1e-2}
 MAX_ITER = 80               #: IPOPT iterations per solve of the payload program
+#: ... with tendon friction (docs/model.md §8): the segment tensions couple every joint's wrench
+#: to the bends before it, and from a straight start IPOPT needs more (measured: 10 links,
+#: mu_t = 0.1, the straight guess converges in 400, not in 80)
+MAX_ITER_FRICTION = 400
 MAX_ROUNDS = 6              #: certification rounds per guess
 CONSERVATIVE = 1e-7         #: relative friction reduction in the program
 CLEARANCE_SLACK = 1e-7      #: m, extra clearance the program keeps beyond the exact one
@@ -233,7 +238,7 @@ class _Spec:
 
     def key(self) -> tuple:
         return (self.problem.robot, self.axis is not None, len(self.obstacles), self.free_tensions,
-                self.require is None, self.deployable)
+                self.require is None, self.deployable, self.problem.tendon_state)
 
     def reachable(self) -> None:
         robot = self.problem.robot
@@ -284,7 +289,8 @@ class _Planner:
     _instances: dict[tuple, "_Planner"] = {}
 
     def __init__(self, key: tuple, options: Options):
-        self.robot, self.has_axis, self.n_obstacles, self.free, self.maximise, self.deployable = key
+        (self.robot, self.has_axis, self.n_obstacles, self.free, self.maximise, self.deployable,
+         self.tendon_state) = key
         self.options = options
         self._ik: ca.Function | None = None
         self._nlp: dict[int, tuple[ca.Function, dict]] = {}
@@ -359,20 +365,23 @@ class _Planner:
             else:
                 F = prog.parameter(1, name="F")
             u, g = prog.parameter(3, name="direction"), prog.parameter(3, name="gravity")
-            w = B.joint_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames)
+            w = B.state_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames,
+                                 tendon_state=self.tendon_state)
             hold = B.hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
                                       force_scale=1.0, conservative=CONSERVATIVE,
-                                      wrench=_scaled(w, S))
+                                      wrench=[_scaled(x, S) for x in w])
             if self.deployable:                       # every shallower depth holds itself
                 R, O = frames
                 for k in range(1, n):
-                    wk = B.joint_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
-                                          "vector", frames=(R[:k + 1], O[:k + 1]))
+                    wk = B.state_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
+                                          "vector", frames=(R[:k + 1], O[:k + 1]), tendon_state=self.tendon_state)
                     B.hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
-                                       force_scale=1.0, conservative=CONSERVATIVE, wrench=_scaled(wk, S))
+                                       force_scale=1.0, conservative=CONSERVATIVE,
+                                       wrench=[_scaled(x, S) for x in wk])
             objective = -f if self.maximise else ca.sum1(t)
             solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective),
-                               {**self.options.ipopt(), **IPOPT, "ipopt.max_iter": MAX_ITER})
+                               {**self.options.ipopt(), **IPOPT,
+                                "ipopt.max_iter": MAX_ITER if r.tendon_friction == 0 else MAX_ITER_FRICTION})
             par.update(S=S, T=T if not self.free else t, Fs=Fs, F=F if not self.maximise else f,
                        u=u, g=g, q=q, contacts=hold.contacts)
             self._nlp[fractions] = (solver, prog, par)
@@ -513,19 +522,20 @@ class _Planner:
             x0[k] = load / Fs
             k += 1
         phi, theta = B.to_angles(q[:n], q[n:])
-        w = np_joint_wrenches(r, phi, theta, T, spec.problem.load_direction, spec.problem.gravity,
-                              spec.problem.load_point)
+        ws = _numeric_state_wrenches(r, phi, theta, T, spec.problem)
         for lam in fractions:
-            c = B.contact_guess(w.F0, w.F1, w.M0, w.M1, w.axis, lam * load, S, r.contact_radius)
-            x0[k:k + 8 * n] = np.nan_to_num(c).ravel(order="F")
-            k += 8 * n
+            for w in ws:
+                c = B.contact_guess(w.F0, w.F1, w.M0, w.M1, w.axis, lam * load, S, r.contact_radius)
+                x0[k:k + 8 * n] = np.nan_to_num(c).ravel(order="F")
+                k += 8 * n
         if spec.deployable:
             planned = _problem_at(spec.problem, q, T)
             for depth in range(1, n):
-                wk = depth_problem(planned, depth).wrenches()
-                c = B.contact_guess(wk.F0, wk.F1, wk.M0, wk.M1, wk.axis, 0.0, S, r.contact_radius)
-                x0[k:k + 8 * depth] = np.nan_to_num(c).ravel(order="F")
-                k += 8 * depth
+                d = depth_problem(planned, depth)
+                for wk in _numeric_state_wrenches(d.robot, d.shape.phi, d.shape.theta, T, d):
+                    c = B.contact_guess(wk.F0, wk.F1, wk.M0, wk.M1, wk.axis, 0.0, S, r.contact_radius)
+                    x0[k:k + 8 * depth] = np.nan_to_num(c).ravel(order="F")
+                    k += 8 * depth
         return x0
 
     def _errors(self, spec: _Spec, q: np.ndarray) -> tuple[float, float | None]:
@@ -558,6 +568,18 @@ def _deploys(planned: Problem) -> bool:
 
     return all(bool(holds(depth_problem(planned, k).wrenches(), planned.robot, 0.0).all())
                for k in range(1, planned.robot.links))
+
+
+def _numeric_state_wrenches(r, phi, theta, T, problem: Problem) -> list:
+    """The numpy wrenches of :func:`blocks.state_wrenches`, in its order (the contact guesses)."""
+    args = (problem.load_direction, problem.gravity, problem.load_point)
+    state = problem.tendon_state
+    if state != WORST or r.tendon_friction == 0:
+        return [np_joint_wrenches(r, phi, theta, T, *args, tendon_state=PULLED if state == WORST else state)]
+    w = np_joint_wrenches(r, phi, theta, T, *args, tendon_state=WORST)
+    lo, hi = w.tendons.tensions, w.tendons.upper
+    return [np_joint_wrenches(r, phi, theta, T, *args, segment_tensions=np.where(v == 1, hi, lo))
+            for v in box_vertices(r.tendons)]
 
 
 def _scaled(w: B.SymbolicWrench, S) -> B.SymbolicWrench:

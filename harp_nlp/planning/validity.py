@@ -20,21 +20,12 @@ import numpy as np
 from ..model.problem import Problem
 from ..options import Options
 from ..solvers.closed_form import payload_batch
-from ._rotation import rotation_entries
+from ..model.kinematics import link_origins
 
 
 def chain_origins(phi: np.ndarray, theta: np.ndarray, link_length: float) -> np.ndarray:
-    """Link origins O_0..O_n (n+1, 3) of one snake, eqs. (4)-(5): the same as
-    :func:`harp_nlp.model.kinematics.link_frames`, faster for a single snake (one vectorised
-    rotation per joint, then a loop of n small products instead of batched scans)."""
-    e = rotation_entries(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta))
-    rel = np.stack(e, axis=-1).reshape(phi.shape + (3, 3))
-    R = np.eye(3)
-    steps = np.zeros((phi.size + 1, 3))
-    for i in range(phi.size):
-        R = R @ rel[i]
-        steps[i + 1] = R[:, 0]
-    return np.cumsum(link_length * steps, axis=0)
+    """Link origins O_0..O_n (n+1, 3) of one snake: :func:`harp_nlp.model.kinematics.link_origins`."""
+    return link_origins(phi, theta, link_length)
 
 
 def segment_clearance(origins: np.ndarray, obstacles: np.ndarray, contact_radius: float) -> np.ndarray:
@@ -79,7 +70,7 @@ class ValidityChecker:
     def payload(self, phi: np.ndarray, theta: np.ndarray) -> float:
         """The closed-form payload (N; inf if unbounded) of one shape."""
         out = payload_batch(self.problem.robot, np.asarray(phi, float)[None], np.asarray(theta, float)[None],
-                            **self._args)
+                            tendon_state=self.problem.tendon_state, **self._args)
         return float(out["payload"][0])
 
     def collision_free(self, phi: np.ndarray, theta: np.ndarray) -> bool:
