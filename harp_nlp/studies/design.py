@@ -70,7 +70,7 @@ class Axis:
     def pick(self, index: np.ndarray) -> Any:
         """The values at ``index`` (no array of all the steps is ever built)."""
         if self.values is not None:
-            if self.kind == "shape":
+            if self.kind in ("shape", "state"):
                 return [self.values[i] for i in index]
             return np.asarray(self.values, dtype=float)[index]
         lo, hi = self.range
@@ -83,6 +83,8 @@ class Axis:
         """The column's type: "number", "integer", "vector" or "shape"."""
         if self.key == "shape":
             return "shape"
+        if self.key == "tendon_state":
+            return "state"
         if self.key in VECTOR_KEYS:
             return "vector"
         return "integer" if self.key.endswith(".split") else "number"
@@ -167,10 +169,24 @@ class Study:
         """The rows of scenarios ``start .. stop-1``: a column per varied key, then payload (N,
         inf unbounded), weakest_link (1-based, 0 unbounded) and binding, by the batch closed form."""
         vals = self.values(start, stop)
-        args = batch_arguments(self.problem, vals, stop - start)
-        res = payload_batch(self.problem.robot, **args)
-        return {**vals, "payload": res["payload"], "weakest_link": res["weakest_link"].astype(np.int64),
-                "binding": res["binding"]}
+        B = stop - start
+        args = batch_arguments(self.problem, vals, B)
+        states = np.asarray(vals.get("tendon_state", [self.problem.tendon_state] * B), dtype=object)
+        payload, weakest, binding = np.empty(B), np.empty(B, dtype=np.int64), np.empty(B, dtype=object)
+        for state in dict.fromkeys(states.tolist()):        # one batch per tendon state, in order
+            rows = np.flatnonzero(states == state)
+            sub = args if rows.size == B else _rows(args, rows)
+            res = payload_batch(self.problem.robot, **sub, tendon_state=state)
+            payload[rows], weakest[rows], binding[rows] = res["payload"], res["weakest_link"], res["binding"]
+        return {**vals, "payload": payload, "weakest_link": weakest, "binding": binding.astype(str)}
+
+
+def _rows(args: dict[str, Any], rows: np.ndarray) -> dict[str, Any]:
+    """payload_batch's arguments for the scenarios ``rows`` only."""
+    out = {k: np.asarray(v)[rows] for k, v in args.items() if k != "params"}
+    if "params" in args:
+        out["params"] = {k: np.asarray(v)[rows] for k, v in args["params"].items()}
+    return out
 
 
 def compute_chunk(study: Study, index: int, chunk: int) -> dict[str, Any]:
@@ -234,7 +250,8 @@ def _scenario(base: Problem, vals: Mapping[str, Any]) -> Problem:
     robot = replace(base.robot, **{k: float(v[0]) for k, v in a.get("params", {}).items()})
     return Problem(robot=robot, shape=shapes.Shape.from_radians(a["phi"][0], a["theta"][0]),
                    tensions=tuple(a["tensions"][0]), load_direction=tuple(a["directions"][0]),
-                   load_point=tuple(a["load_point"][0]), gravity=tuple(a["gravity"][0]), name=base.name)
+                   load_point=tuple(a["load_point"][0]), gravity=tuple(a["gravity"][0]), name=base.name,
+                   tendon_state=vals.get("tendon_state", base.tendon_state))
 
 
 # -- the study file ----------------------------------------------------------------------
@@ -307,7 +324,7 @@ def _axis(key: str, value: Any, base: Problem) -> Axis:
     """One ``vary`` entry, checked against the base problem (keys ``vary.KEY``)."""
     where = f"vary.{key}"
     K = base.robot.tendons
-    known = (*ROBOT_KEYS, "tensions", *(f"T{k + 1}" for k in range(K)), "shape",
+    known = (*ROBOT_KEYS, "tensions", *(f"T{k + 1}" for k in range(K)), "shape", "tendon_state",
              *(f"shape.{f}.{a}" for f, args in SHAPE_ARGS.items() for a in args), *VECTOR_KEYS)
     if key not in known:
         import difflib
@@ -330,6 +347,11 @@ def _axis(key: str, value: Any, base: Problem) -> Axis:
             except ProblemError as e:
                 raise ProblemError(e.message, key=e.key if e.key.startswith(where) else f"{where}[{i}]") from None
         return Axis(key, tuple(value))
+    if key == "tendon_state":
+        from ..model.tendons import TENDON_STATES, check_state
+        if not isinstance(value, list) or not value:
+            raise ProblemError(f"expected a list of tendon states ({', '.join(TENDON_STATES)})", key=where)
+        return Axis(key, tuple(check_state(x, f"{where}[{i}]") for i, x in enumerate(value)))
     if key.startswith("shape."):
         form = key.split(".")[1]
         if form not in base.shape.spec:
