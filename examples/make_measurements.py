@@ -32,3 +32,25 @@ for file, offsets in CASES:
                          f"{max(exact + rng.normal(0, NOISE), 0):.3f}")
 (HERE / "measurements.csv").write_text("\n".join(lines) + "\n")
 print(f"wrote {len(lines) - 1} synthetic experiments to examples/measurements.csv")
+
+# -- examples/measurements_tendon_friction.csv: the same procedure with tendon friction --------
+# SYNTHETIC too: every shipped shape (straight and bent) at 5..35 N, three repeats, made by the
+# closed form with mu_f = 0.55 AND a tendon friction mu_t = 0.08 in the pulled state (the weights
+# hung after the tendons were tightened), Gaussian noise of 0.05 N (seed 2). The straight rows fix
+# mu_f alone (their tendons do not wrap); the bent rows separate mu_t from it:
+#     harp-nlp calibrate examples/measurements_tendon_friction.csv --tendon-friction
+TRUE_TENDON_FRICTION, SEED_TENDON = 0.08, 2
+rng = np.random.default_rng(SEED_TENDON)
+lines = ["problem,T1,T2,T3,measured_payload"]
+for file, offsets in CASES:
+    p = harp_nlp.load_problem(HERE.parent / "problems" / file)
+    p = dataclasses.replace(p, robot=dataclasses.replace(p.robot, friction=TRUE_FRICTION,
+                                                         tendon_friction=TRUE_TENDON_FRICTION))
+    for level in (5, 10, 15, 20, 25, 30, 35) if offsets == (0, 0, 0) else (5, 10, 15, 20, 25, 30):
+        T = [level + o for o in offsets]
+        exact = harp_nlp.solve(p.with_tensions(T), "closed-form").payload
+        for _ in range(3):
+            lines.append(f"../problems/{file},{T[0]:g},{T[1]:g},{T[2]:g},"
+                         f"{max(exact + rng.normal(0, NOISE), 0):.3f}")
+(HERE / "measurements_tendon_friction.csv").write_text("\n".join(lines) + "\n")
+print(f"wrote {len(lines) - 1} synthetic experiments to examples/measurements_tendon_friction.csv")

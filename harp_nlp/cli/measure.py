@@ -21,6 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     c = sub.add_parser("calibrate", help="fit the friction coefficient to measured payloads")
     c.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
     c.add_argument("--ring-radius", action="store_true", help="fit r_c too")
+    c.add_argument("--tendon-friction", action="store_true",
+                   help="fit the tendon-channel friction mu_t too (needs bent shapes; docs/model.md §8)")
     c.add_argument("--json", action="store_true")
     c.set_defaults(run=_calibrate)
 
@@ -50,7 +52,7 @@ def _calibrate(args: argparse.Namespace) -> int:
     from ..studies import validation
 
     ms = validation.read_measurements(args.data)
-    c = validation.calibrate(ms, ring_radius=args.ring_radius)
+    c = validation.calibrate(ms, ring_radius=args.ring_radius, tendon_friction=args.tendon_friction)
     if args.json:
         print(json.dumps({"file": args.data, **c.to_dict()}, allow_nan=False))
         return EXIT_OK
@@ -58,6 +60,9 @@ def _calibrate(args: argparse.Namespace) -> int:
     print(f"  friction     mu_f = {c.friction:.4f} ± {c.friction_std:.4f} (1 sigma)")
     if c.ring_radius is not None:
         print(f"  ring radius  r_c  = {c.ring_radius * 1e3:.3f} ± {c.ring_radius_std * 1e3:.3f} mm")
+    if c.tendon_friction is not None:
+        print(f"  tendons      mu_t = {c.tendon_friction:.4f} ± {c.tendon_friction_std:.4f} (1 sigma),"
+              f" correlation with mu_f {c.correlation:+.3f}")
     res = np.array(c.residuals)
     print(f"  residuals    rms {c.rms:.4f} N, max |.| {np.abs(res).max():.4f} N, mean {res.mean():+.4f} N"
           f" ({c.evaluations} model evaluations)")

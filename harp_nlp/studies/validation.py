@@ -164,16 +164,28 @@ class Calibration:
     rms: float
     experiments: int
     evaluations: int
+    #: mu_t (docs/model.md §8), its 1-sigma error and the correlation of the mu_f and mu_t
+    #: estimates, where fitted (``tendon_friction=True``)
+    tendon_friction: float | None = None
+    tendon_friction_std: float | None = None
+    correlation: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return dict(vars(self))
+        d = dict(vars(self))
+        if self.tendon_friction is None:              # not fitted: the keys of before
+            for k in ("tendon_friction", "tendon_friction_std", "correlation"):
+                d.pop(k)
+        return d
 
 
 def calibrate(measurements: list[Measurement], ring_radius: bool = False, method: str = "closed-form",
-              start: tuple[float, float] | None = None) -> Calibration:
-    """Fit mu_f (and r_c with ``ring_radius``) minimising sum (predicted - measured)^2.
+              start: tuple[float, float] | None = None, tendon_friction: bool = False) -> Calibration:
+    """Fit mu_f (and r_c with ``ring_radius``, and the tendon friction mu_t with
+    ``tendon_friction``, docs/model.md §8) minimising sum (predicted - measured)^2.
 
-    Uncertainty from the fit's Jacobian: cov = s^2 (J^T J)^-1, s^2 = SSR / (m - p).
+    Uncertainty from the fit's Jacobian: cov = s^2 (J^T J)^-1, s^2 = SSR / (m - p). A straight
+    snake has no wrap (W = 0), so its payload does not depend on mu_t: straight experiments fix
+    mu_f alone, and bent ones separate the two (a fit of straight rows only is refused, saying so).
     """
     from scipy.optimize import least_squares
 
@@ -181,11 +193,18 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
     r0 = measurements[0].problem.robot
     x0 = np.array(start if start is not None else (r0.friction, r0.ring_radius))[: 2 if ring_radius else 1]
     scale = np.array([1.0, 1e-3])[: x0.size]                         # mu_f, r_c in mm
+    names = ["friction", "ring_radius"][: x0.size]
+    if tendon_friction:                                              # mu_t last
+        x0 = np.r_[x0, r0.tendon_friction if r0.tendon_friction > 0 else 0.05]
+        scale = np.r_[scale, 1.0]
+        names.append("tendon_friction")
 
     def fields(x: np.ndarray) -> dict[str, float]:
         d = {"friction": float(x[0])}
         if ring_radius:
             d["ring_radius"] = float(x[1]) * 1e-3
+        if tendon_friction:
+            d["tendon_friction"] = float(x[-1])
         return d
 
     count = [0]
@@ -194,14 +213,16 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
         count[0] += 1
         return predict(measurements, method, **fields(x)) - measured
 
-    lower = [1e-3, 1e-3][: x0.size]
+    lower = [1e-3, 1e-3][: 2 if ring_radius else 1] + ([0.0] if tendon_friction else [])
+    if tendon_friction and all(not np.any(m.problem.shape.phi) for m in measurements):
+        raise SolverError("the data cannot separate tendon friction from mu_f: every experiment is a "
+                          "straight snake, whose tendons do not wrap (W = 0); add bent shapes")
     sol = least_squares(residual, x0 / scale, bounds=(lower, np.inf), x_scale="jac", diff_step=1e-6)
     m, p = len(measured), x0.size
     if m <= p:
         raise SolverError(f"{m} experiments cannot determine {p} parameter(s)")
     s2 = float(sol.fun @ sol.fun) / (m - p)
     J = sol.jac
-    names = ["friction", "ring_radius"]
     for k in range(p):
         if np.linalg.norm(J[:, k]) <= 1e-9 * max(np.abs(J).max(), 1e-300):
             why = " (torsion never binds in these experiments)" if names[k] == "ring_radius" else ""
@@ -212,8 +233,11 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
         raise SolverError("the fit's Jacobian is singular: the data do not determine the parameters") from None
     std = np.sqrt(np.diag(cov)) * scale
     est = sol.x * scale
+    corr = float(cov[0, -1] / np.sqrt(cov[0, 0] * cov[-1, -1])) if tendon_friction else None
     return Calibration(friction=float(est[0]), friction_std=float(std[0]),
                        ring_radius=float(est[1]) if ring_radius else None,
                        ring_radius_std=float(std[1]) if ring_radius else None,
                        residuals=sol.fun.tolist(), rms=float(np.sqrt(np.mean(sol.fun**2))),
-                       experiments=m, evaluations=count[0])
+                       experiments=m, evaluations=count[0],
+                       tendon_friction=float(est[-1]) if tendon_friction else None,
+                       tendon_friction_std=float(std[-1]) if tendon_friction else None, correlation=corr)
