@@ -133,12 +133,13 @@ def test_worst_below_pulled_released_and_a_dense_grid(name, mu):
 
 
 # -- limits ------------------------------------------------------------------------------------
-def test_straight_is_unchanged(shipped):
-    if np.any(shipped.shape.phi != 0):
-        pytest.skip("bent")
-    base = solve(shipped, "closed-form")
+@pytest.mark.parametrize("name", ["straight", "straight_table2"])
+def test_straight_is_unchanged(name):
+    straight = load_problem(ROOT / "problems" / f"{name}.yaml")
+    assert not np.any(straight.shape.phi)
+    base = solve(straight, "closed-form")
     for s in capstan.TENDON_STATES:
-        r = solve(with_friction(shipped, 0.3, s), "closed-form")
+        r = solve(with_friction(straight, 0.3, s), "closed-form")
         assert r.payload == base.payload
         assert all(max(l.wrap_deg) == 0 for l in r.links)
 
@@ -180,3 +181,161 @@ def test_worst_against_a_grid_on_random_scenarios():
             grid_min = first_slip(JointWrench(F0, rep(w.F1), M0, rep(w.M1), rep(w.frame),
                                               reference=rep(w.reference)), r)[0].min()
             assert res.links[i].limit <= grid_min * (1 + 1e-9) + 1e-12
+
+
+# -- every solver and layer ------------------------------------------------------------------
+def _random_problems(count: int, seed: int, n: int = 6) -> list[harp_nlp.Problem]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for b in range(count):
+        r = Robot(links=n, tendon_friction=float(rng.uniform(0.02, 0.2)))
+        shape = harp_nlp.Shape.from_radians(rng.uniform(-0.15, 0.15, n), rng.uniform(-np.pi, np.pi, n))
+        out.append(harp_nlp.Problem(robot=r, shape=shape, tensions=tuple(rng.uniform(10, 35, 3)),
+                                    tendon_state=capstan.TENDON_STATES[b % 3]))
+    return out
+
+
+def test_nlp_and_bisection_agree_with_the_closed_form_with_friction():
+    problems = _random_problems(9, 3)
+    exact = harp_nlp.solve_many(problems, "closed-form")
+    for p, e, nlp in zip(problems, exact, harp_nlp.solve_many(problems, "nlp")):
+        assert nlp.payload == pytest.approx(e.payload, rel=1e-7, abs=1e-9)
+        assert [l.tendon_tensions for l in nlp.links] == [l.tendon_tensions for l in e.links]
+    for p, e in list(zip(problems, exact))[:3]:
+        assert solve(p, "bisection").payload == pytest.approx(e.payload, rel=1e-9)
+        assert solve(p, "closed-form").payload == e.payload          # solve_many = solve
+
+
+def test_payload_batch_with_per_problem_tendon_friction():
+    p = load_problem(ROOT / "problems" / "horizontal_s.yaml")
+    mus = np.array([0.0, 0.05, 0.1, 0.3])
+    B = len(mus)
+    for state in capstan.TENDON_STATES:
+        out = harp_nlp.payload_batch(p.robot, np.tile(p.shape.phi, (B, 1)), np.tile(p.shape.theta, (B, 1)),
+                                     p.tensions, p.load_direction, params={"tendon_friction": mus},
+                                     tendon_state=state)
+        for b, mu in enumerate(mus):
+            r = solve(with_friction(p, mu, state), "closed-form")
+            assert out["payload"][b] == pytest.approx(r.payload, rel=1e-12)
+            assert out["weakest_link"][b] == r.weakest_link and out["binding"][b] == r.binding
+    with pytest.raises(harp_nlp.ProblemError, match=r"params.tendon_friction\[1\]"):
+        harp_nlp.payload_batch(p.robot, np.tile(p.shape.phi, (2, 1)), np.tile(p.shape.theta, (2, 1)),
+                               p.tensions, p.load_direction, params={"tendon_friction": [0.1, -1]})
+
+
+def test_sensitivity_to_tendon_friction_matches_a_difference_quotient():
+    p = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    for state in ("pulled", "released", "worst"):
+        q = with_friction(p, 0.1, state)
+        s = harp_nlp.sensitivities(q, "closed-form")
+        h = 1e-6
+        up, dn = (solve(with_friction(p, 0.1 + d, state), "closed-form").payload for d in (h, -h))
+        assert s.d_tendon_friction == pytest.approx((up - dn) / (2 * h), rel=1e-5)
+
+
+# -- planning --------------------------------------------------------------------------------
+def test_smooth_angle_error_and_finite_derivatives():
+    import casadi as ca
+    from harp_nlp.planning import smooth_angle
+    rng = np.random.default_rng(0)
+    x, y = ca.SX.sym("x", 3), ca.SX.sym("y", 3)
+    f = ca.Function("f", [x, y], [smooth_angle(x, y), ca.jacobian(smooth_angle(x, y), x)])
+    for scale in (0.0, 1e-12, 1e-8, 1e-4, 1e-1, 1.0, 3.0):
+        u = rng.normal(size=3)
+        v = u + scale * rng.normal(size=3) if scale < 3 else -u + 1e-3 * rng.normal(size=3)
+        a, J = f(u, v)
+        exact = capstan.turn_angle(u, v)
+        assert abs(float(a) - exact) <= 1e-9                # the bound of docs/model.md §8.7
+        assert np.all(np.isfinite(np.array(J)))
+
+
+def test_symbolic_wrenches_match_numpy_with_friction():
+    from harp_nlp.planning import symbolic_wrenches
+    p = with_friction(load_problem(ROOT / "problems" / "nonplanar.yaml"), 0.12, "released")
+    w = p.wrenches()
+    s = symbolic_wrenches(p.robot, p.shape.phi, p.shape.theta, p.tensions, p.load_direction, p.gravity,
+                          p.load_point, tendon_state="released")
+    assert np.allclose(np.array(s.F0).T, w.F0, rtol=0, atol=1e-9)    # smoothing: < 1e-9 rad per turn
+    assert np.allclose(np.array(s.M0).T, w.M0, rtol=0, atol=1e-11)
+    with pytest.deprecated_call():
+        harp_nlp.planning.joint_wrenches(p.robot, p.shape.phi, p.shape.theta, p.tensions)
+
+
+def test_plan_with_tendon_friction_converges_from_the_straight_guess():
+    p = load_problem(ROOT / "problems" / "straight.yaml")
+    q = replace(p, robot=replace(p.robot, links=8, tendon_friction=0.1), shape=None)
+    plan = harp_nlp.plan_shape(q, (0.06, 0.0, -0.025))
+    straight = next(g for g in plan.guesses if g["name"] == "straight")
+    assert straight["status"] == "Solve_Succeeded"
+    assert plan.payload == solve(plan.problem, "closed-form").payload        # certified
+    frictionless = harp_nlp.plan_shape(replace(q, robot=replace(q.robot, tendon_friction=0.0)), (0.06, 0.0, -0.025))
+    assert plan.payload < frictionless.payload                               # pulled loses tension
+
+
+def test_validity_checker_and_deploy_use_the_state():
+    p = with_friction(load_problem(ROOT / "problems" / "vertical_s.yaml"), 0.1, "worst")
+    worst = solve(p, "closed-form").payload
+    check = harp_nlp.ValidityChecker(p, 0.0)
+    assert check.payload(p.shape.phi, p.shape.theta) == pytest.approx(worst, rel=1e-12)
+    dep = harp_nlp.deployment(p)
+    assert dep.depths[-1].payload == pytest.approx(worst, rel=1e-12)
+
+
+def test_guaranteed_payload_over_a_tendon_friction_interval_is_at_its_upper_end():
+    from harp_nlp.model.uncertainty import Uncertainty
+    p = with_friction(load_problem(ROOT / "problems" / "horizontal_s.yaml"), 0.05, "worst")
+    unc = Uncertainty.from_dict({"tendon_friction": {"uniform": [0.02, 0.15]}})
+    g = harp_nlp.guaranteed_payload(replace(p, uncertainty=unc))
+    assert g.parameters["tendon_friction"] == 0.15
+    grid = [solve(with_friction(p, mu, "worst"), "closed-form").payload for mu in np.linspace(0.02, 0.15, 6)]
+    assert g.payload <= min(grid) * (1 + 1e-12)
+
+
+# -- calibration -----------------------------------------------------------------------------
+def test_calibration_recovers_both_frictions_within_its_errors():
+    from harp_nlp.studies.validation import Measurement, calibrate
+    rng = np.random.default_rng(7)
+    rows = []
+    for name in ("straight", "vertical_s", "horizontal_s", "nonplanar"):
+        p = load_problem(ROOT / "problems" / f"{name}.yaml")
+        true = replace(p, robot=replace(p.robot, friction=0.5, tendon_friction=0.1))
+        for T in (10.0, 20.0, 30.0):
+            exact = solve(true.with_tensions(T), "closed-form").payload
+            rows.append(Measurement(name, p.with_tensions(T), exact + rng.normal(0, 0.02), len(rows) + 2))
+    c = calibrate(rows, tendon_friction=True)
+    assert abs(c.friction - 0.5) <= 3 * c.friction_std
+    assert abs(c.tendon_friction - 0.1) <= 3 * c.tendon_friction_std
+    assert c.tendon_friction_std < 0.02 and -1 < c.correlation < 1
+    with pytest.raises(harp_nlp.SolverError, match="cannot separate"):
+        calibrate([m for m in rows if m.configuration == "straight"], tendon_friction=True)
+
+
+# -- the command line ------------------------------------------------------------------------
+def test_cli_tendon_state_and_zero_friction(tmp_path, capsys):
+    import json
+    from harp_nlp.cli.main import main
+    src = (ROOT / "problems" / "vertical_s.yaml").read_text()
+    zero = tmp_path / "zero.yaml"
+    zero.write_text(src.replace("robot: {}", "robot: {tendon_friction: 0}"))
+    fric = tmp_path / "fric.yaml"
+    fric.write_text(src.replace("robot: {}", "robot: {tendon_friction: 0.1}"))
+
+    def run(*argv):
+        assert main(list(argv)) == 0
+        return capsys.readouterr().out
+
+    drop = lambda d: {k: v for k, v in d.items() if k not in ("time_s", "file", "problem")}  # noqa: E731
+    base = drop(json.loads(run("solve", str(ROOT / "problems" / "vertical_s.yaml"), "--method", "closed-form", "--json")))
+    for state in capstan.TENDON_STATES:
+        out = drop(json.loads(run("solve", str(zero), "--method", "closed-form", "--json", "--tendon-state", state)))
+        assert {**out, "tendon_state": "pulled"} == base                  # mu_t = 0: no state matters
+    d = json.loads(run("solve", str(fric), "--method", "closed-form", "--json", "--tendon-state", "worst"))
+    assert d["tendon_state"] == "worst" and d["tendon_friction"] == 0.1
+    assert len(d["links"][0]["tendon_tensions"]) == 3 and d["links"][-1]["wrap_deg"][0] > 300
+    text = run("solve", str(fric), "--method", "closed-form", "--tendon-state", "released")
+    assert "tendons released, mu_t = 0.1" in text.splitlines()[1]
+    assert "mu_t" not in run("solve", str(zero), "--method", "closed-form")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(src + "tendon_state: sticky\n")
+    assert main(["solve", str(bad)]) == 2
+    assert "tendon_state: must be one of" in capsys.readouterr().err

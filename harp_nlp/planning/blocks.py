@@ -104,19 +104,25 @@ class SymbolicWrench:
         return self.F0 + load * self.F1, self.M0 + load * self.M1
 
 
-#: rad: the smoothing of the turn angle in the CasADi blocks (docs/model.md §8.7): the error of
-#: :func:`smooth_angle` is at most SMOOTH_ANGLE / (1 - SMOOTH_ANGLE) < 1e-9 rad per turn.
-SMOOTH_ANGLE = 5e-10
+#: The smoothing of the turn angle in the CasADi blocks (docs/model.md §8.7), in units of
+#: |u x v| for unit vectors: :func:`smooth_angle` is low by at most 0.3003 SMOOTH_ANGLE < 1e-9 rad
+#: per turn, and by about SMOOTH_ANGLE^2 / (2 sin(angle)) away from a straight turn.
+SMOOTH_ANGLE = 3e-9
 
 
 def smooth_angle(u, v):
     """angle(u, v) = atan2(|u x v|, u . v) (docs/model.md §8.1) with finite derivatives
-    everywhere: with unit vectors, |c| (c = u x v) becomes sqrt(|c|^2 + e^2) - e, e =
-    :data:`SMOOTH_ANGLE`, which lies in [|c| - e, |c|]; since the derivative of atan2(y, x) in y
-    is x / (x^2 + y^2), at most 1 / (1 - e) here, the angle is low by at most e / (1 - e)."""
+    everywhere (the exact angle has a kink where u and v are parallel).
+
+    With unit vectors and y = |u x v|, y is replaced by y^2 / sqrt(y^2 + e^2), e =
+    :data:`SMOOTH_ANGLE`: a smooth function of u x v, equal to y at 0, and below y by at most
+    max_t (t - t^2 / sqrt(t^2 + 1)) e = 0.30028 e (at y = 0.786 e). The derivative of atan2(y, x)
+    in y is x / (x^2 + y^2), at most 1 / (1 - 1e-9) in magnitude here, so the angle is low by at
+    most 0.3003 e = 9.01e-10 rad per turn."""
     u, v = u / ca.norm_2(u), v / ca.norm_2(v)
     c = ca.cross(u, v)
-    return ca.atan2(ca.sqrt(ca.sumsqr(c) + SMOOTH_ANGLE**2) - SMOOTH_ANGLE, ca.dot(u, v))
+    yy = ca.sumsqr(c)
+    return ca.atan2(yy / ca.sqrt(yy + SMOOTH_ANGLE**2), ca.dot(u, v))
 
 
 def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
