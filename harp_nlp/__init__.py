@@ -24,6 +24,7 @@ from .model.robot import Robot
 from .model.shapes import Shape
 from .solvers.solve import METHODS, solve, solve_many, solver
 from .model.wrench import JointWrench, joint_wrenches
+from .model.tendons import PULLED, RELEASED, TENDON_STATES, WORST
 
 __version__ = "0.1.0"
 
@@ -41,7 +42,7 @@ _LAZY = {
 
 __all__ = [
     "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
-    "STATUSES", "TORSION_SLIP", "UNBOUNDED",
+    "STATUSES", "TORSION_SLIP", "UNBOUNDED", "PULLED", "RELEASED", "WORST", "TENDON_STATES",
     "ContactState", "HarpError", "JointWrench", "LinkResult", "MissingDependencyError", "Options",
     "Problem", "ProblemError", "Result", "Robot", "Sensitivity", "Shape", "SolverError",
     "TensionOptimum", "WarmStart",

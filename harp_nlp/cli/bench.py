@@ -41,6 +41,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="time `python -c 'import harp_nlp'` and `harp-nlp solve FILE --method closed-form`"
                         " in N fresh processes each (10; 0 skips; at most 100); FILE is straight.yaml"
                         " if given, else the first file")
+    b.add_argument("--tendon-friction", type=float, default=0.1, metavar="MU",
+                   help="the cost of tendon friction at mu_t = MU: closed form with mu_t > 0 against"
+                        " mu_t = 0, and worst against pulled, as ratios (0.1; 0 skips)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(run=_bench)
 
@@ -65,6 +68,11 @@ def _bench(args: argparse.Namespace) -> int:
         report_["memory"] = bench.bench_memory(args.memory)
     if args.many:
         report_["many"] = bench.bench_many(problems, args.many, args.stacks, args.many_repeat, progress)
+    if args.tendon_friction:
+        if not args.tendon_friction > 0:
+            raise ProblemError(f"must be > 0 (0 skips), got {args.tendon_friction:g}", key="--tendon-friction")
+        progress(f"tendon friction {args.tendon_friction:g}")
+        report_["tendon_friction"] = bench.bench_tendon_friction(problems, args.tendon_friction)
     if args.startup:
         progress(f"start-up, {args.startup} runs")
         straight = [f for f in files if os.path.basename(f) == "straight.yaml"]

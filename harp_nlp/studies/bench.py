@@ -150,6 +150,38 @@ def bench_batch(snakes: int = 1000, seed: int = 0, robot: Robot = Robot(), repea
             "single_snake": bench_single(robot=robot)}
 
 
+def bench_tendon_friction(problems: Sequence[Problem], mu: float = 0.1, snakes: int = 200, seed: int = 0,
+                          repeat: int = 5, robot: Robot = Robot()) -> dict[str, Any]:
+    """The cost of tendon friction (docs/model.md §8) on the closed form, as ratios measured in
+    this run (best of ``repeat``): the batch of ``snakes`` random snakes with mu_t = ``mu``
+    against mu_t = 0 (pulled) and worst against pulled; per shipped problem, the closed-form solve
+    likewise, and the worst search's closed-form evaluations per joint."""
+    from dataclasses import replace
+
+    from ..model.tendons import search_evaluations
+
+    phi, theta, T, u = _random_snakes(snakes, seed, robot)
+    mus = {"tendon_friction": np.full(snakes, mu)}
+    best = lambda f: min(_timed(f)[0] for _ in range(repeat))  # noqa: E731
+    run = lambda **kw: payload_batch(robot, phi, theta, T, u, **kw)  # noqa: E731
+    run(), run(params=mus), run(params=mus, tendon_state="worst")             # warm the code paths
+    t0, t1 = best(run), best(lambda: run(params=mus))
+    tw = best(lambda: run(params=mus, tendon_state="worst"))
+    rows = []
+    for p in problems:
+        q = replace(p, robot=replace(p.robot, tendon_friction=mu))
+        solver = ClosedForm()
+        times = {state: best(lambda s=state: _result(replace(q, tendon_state=s) if s else p, solver))
+                 for state in ("", "pulled", "worst")}
+        rows.append({"problem": p.name, "frictionless_ms": times[""] * 1e3,
+                     "friction_vs_frictionless": times["pulled"] / times[""],
+                     "worst_vs_pulled": times["worst"] / times["pulled"]})
+    return {"tendon_friction": mu, "snakes": snakes, "links": robot.links, "path": kernel.PATH,
+            "batch_frictionless_s": t0, "batch_friction_vs_frictionless": t1 / t0,
+            "batch_worst_vs_pulled": tw / t1, "evaluations_per_joint": search_evaluations(robot.tendons),
+            "problems": rows}
+
+
 def bench_memory(snakes: int, seed: int = 0, robot: Robot = Robot()) -> dict[str, Any]:
     """Peak memory traced while :func:`payload_batch` solves ``snakes`` random snakes."""
     args = _random_snakes(snakes, seed, robot)
@@ -356,6 +388,16 @@ def table(report: dict[str, Any]) -> str:
         one = b["single_snake"]
         lines.append(f"one {one['links']}-link snake through payload_batch: median {one['median_s'] * 1e6:.0f} us,"
                      f" min {one['min_s'] * 1e6:.0f} us over {one['calls']} calls")
+    if report.get("tendon_friction"):
+        tf = report["tendon_friction"]
+        lines += ["", f"tendon friction mu_t = {tf['tendon_friction']:g} (closed form, ratios in this run;"
+                  f" the worst search: {tf['evaluations_per_joint']} closed-form evaluations per joint):",
+                  f"  batch of {tf['snakes']} random {tf['links']}-link snakes: mu_t > 0 / mu_t = 0"
+                  f" {tf['batch_friction_vs_frictionless']:.2f}x, worst / pulled {tf['batch_worst_vs_pulled']:.1f}x"
+                  f" (mu_t = 0: {tf['batch_frictionless_s'] * 1e3:.1f} ms, {tf['path']})"]
+        for r in tf["problems"]:
+            lines.append(f"  {r['problem']:<34.34} mu_t > 0 / mu_t = 0 {r['friction_vs_frictionless']:.2f}x,"
+                         f" worst / pulled {r['worst_vs_pulled']:.1f}x (mu_t = 0: {r['frictionless_ms']:.2f} ms)")
     if report.get("memory"):
         mem = report["memory"]
         lines.append(f"closed-form memory: {mem['snakes']:,} snakes, peak {mem['peak_bytes'] / 2**20:.0f} MiB"
