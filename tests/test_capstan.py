@@ -257,6 +257,8 @@ def test_symbolic_wrenches_match_numpy_with_friction():
                           p.load_point, tendon_state="released")
     assert np.allclose(np.array(s.F0).T, w.F0, rtol=0, atol=1e-9)    # smoothing: < 1e-9 rad per turn
     assert np.allclose(np.array(s.M0).T, w.M0, rtol=0, atol=1e-11)
+    import harp_nlp.planning.blocks as blocks
+    blocks._WARNED_JOINT_WRENCHES = False
     with pytest.deprecated_call():
         harp_nlp.planning.joint_wrenches(p.robot, p.shape.phi, p.shape.theta, p.tensions)
 
@@ -354,3 +356,17 @@ def test_the_guide_example_prints_what_the_guide_shows(capsys):
     finally:
         os.chdir(cwd)
     assert capsys.readouterr().out.splitlines() == [line[4:] for line in shown.splitlines()]
+
+
+def test_kernel_first_slips_agree_with_numpy_with_friction():
+    """The compiled first slip (where built) on friction wrenches = the numpy statement of
+    record, in every state."""
+    from harp_nlp.solvers import kernel
+    from harp_nlp.solvers.closed_form import JointContact, numpy_first_slip
+    if not kernel.available():
+        pytest.skip("no compiled kernel")
+    for p in _random_problems(6, 11, n=10):
+        w = resolve_worst(p.wrenches(), p.robot)
+        c = JointContact.of(p.robot, w.F0.shape[:-1])
+        a, b = first_slip(w, p.robot)[0], numpy_first_slip(w.referenced(p.robot.contact_radius), c)[0]
+        assert np.allclose(a, b, rtol=1e-9, atol=1e-12)

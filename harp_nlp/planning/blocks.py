@@ -193,9 +193,16 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
 def joint_wrenches(*args, **kwargs) -> SymbolicWrench:
     """Deprecated name of :func:`symbolic_wrenches` (it shared its name, not its signature,
     with the numpy :func:`harp_nlp.joint_wrenches`)."""
-    from ..errors import deprecated
-    deprecated("harp_nlp.planning.joint_wrenches", "harp_nlp.planning.symbolic_wrenches")
+    global _WARNED_JOINT_WRENCHES
+    if not _WARNED_JOINT_WRENCHES:                  # once per process
+        import warnings
+        _WARNED_JOINT_WRENCHES = True
+        warnings.warn("harp_nlp.planning.joint_wrenches is deprecated, use harp_nlp.planning.symbolic_wrenches"
+                      " instead", DeprecationWarning, stacklevel=2)
     return symbolic_wrenches(*args, **kwargs)
+
+
+_WARNED_JOINT_WRENCHES = False
 
 
 def state_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0), gravity=(0.0, 0.0, -9.81),
