@@ -40,7 +40,8 @@ def _finish(fig, ax, path: str | os.PathLike, legend: bool = True) -> str:
 
 def utilisation(problem: Problem, load: float) -> np.ndarray:
     """max(F_f / (mu_f F_N), |M_t| / (mu_m F_N)) of every joint at ``load`` (1 = slipping)."""
-    w, r = problem.wrenches(), problem.robot
+    from ..solvers.solve import problem_wrenches
+    w, r = problem_wrenches(problem), problem.robot          # the tendon state's wrenches (§8)
     F, M = w.at(load)
     s = contact_state(F, M, r.contact_radius, w.axis)
     with np.errstate(divide="ignore", invalid="ignore"):
