@@ -370,3 +370,15 @@ def test_kernel_first_slips_agree_with_numpy_with_friction():
         c = JointContact.of(p.robot, w.F0.shape[:-1])
         a, b = first_slip(w, p.robot)[0], numpy_first_slip(w.referenced(p.robot.contact_radius), c)[0]
         assert np.allclose(a, b, rtol=1e-9, atol=1e-12)
+
+
+def test_optimize_tensions_in_the_worst_state_is_certified():
+    p = with_friction(load_problem(ROOT / "problems" / "vertical_s.yaml"), 0.05, "worst")
+    best = harp_nlp.optimize_tensions(p, 2.0, 35.0)
+    assert best.success and best.extra["rounds"] == 1
+    worst = solve(p.with_tensions(best.tensions), "closed-form").payload
+    assert best.payload == worst and worst == pytest.approx(best.nlp_payload, rel=1e-6)
+    pulled = harp_nlp.optimize_tensions(with_friction(p, 0.05, "pulled"), 2.0, 35.0)
+    assert best.payload <= pulled.payload * (1 + 1e-9)          # the worst case holds less
+    need = harp_nlp.optimize_tensions(p, 0.0, require_payload=0.5)
+    assert solve(p.with_tensions(need.tensions), "closed-form").payload >= 0.5 * (1 - 1e-6)

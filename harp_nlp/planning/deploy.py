@@ -27,7 +27,6 @@ from ..errors import ProblemError
 from ..model import shapes
 from ..model.problem import Problem
 from ..options import Options
-from ..model.tendons import WORST
 from ..solvers.solve import solve
 from ._cache import keep_room
 
@@ -110,10 +109,6 @@ def deployment(problem: Problem, require_payload: float | None = None, tension_m
         if tension_max < tension_min:
             raise ProblemError(f"must be >= tension_min ({tension_min:g} N), got {tension_max:g}",
                                key="tension_max")
-    if require_payload is not None and problem.tendon_state == WORST and problem.robot.tendon_friction > 0:
-        raise ProblemError("the tension program holds one tension profile per joint: deploy with a "
-                           "requirement in 'pulled' or 'released' (without one, 'worst' is solved)",
-                           key="tendon_state")
     depths = []
     sequence = None if require_payload is None else _TensionSequence.shared(problem.robot, options)
     if sequence is not None:

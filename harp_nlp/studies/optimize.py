@@ -35,7 +35,7 @@ from ..model import _checks as check
 from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import Result
-from ..model.tendons import WORST
+from ..model.tendons import WORST, box_vertices
 from ..model.wrench import joint_wrenches
 
 MAXIMISE, TOTAL, LARGEST = "max payload", "min total tension", "min largest tension"
@@ -98,8 +98,21 @@ def tension_basis(problem: Problem, directions: np.ndarray) -> dict[str, np.ndar
     D = len(directions)
     load = joint_wrenches(r, np.tile(s.phi, (D, 1)), np.tile(s.theta, (D, 1)), np.zeros((D, K)),
                           directions, np.zeros(3), problem.load_point)
+    cases = [(unit.F0, unit.M0)]
+    if problem.tendon_state == WORST and r.tendon_friction > 0:
+        # every vertex of each joint's box (docs/model.md §8.5): tendon k at T_k e^{-/+ mu_t W}
+        # (still linear in T); the certificate searches the whole box
+        W = unit.tendons.wraps[0]                                          # (n, K), any row
+        cases = []
+        for v in box_vertices(K):
+            factor = np.exp(np.where(v == 1, 1.0, -1.0) * r.tendon_friction * W)       # (n, K)
+            seg = np.eye(K)[:, None, :] * factor[None]                                  # (K, n, K)
+            w = joint_wrenches(r, np.tile(s.phi, (K, 1)), np.tile(s.theta, (K, 1)), np.eye(K),
+                               np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point,
+                               segment_tensions=seg)
+            cases.append((w.F0, w.M0))
     return {"A_F": unit.F0, "A_M": unit.M0, "G_F": grav.F0, "G_M": grav.M0,
-            "F1": load.F1, "M1": load.M1, "axis": grav.axis}
+            "F1": load.F1, "M1": load.M1, "axis": grav.axis, "cases": cases}
 
 
 def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: float | None = None,
@@ -114,10 +127,6 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
     minimised.
     """
     robot, K = problem.robot, problem.robot.tendons
-    if problem.tendon_state == WORST and robot.tendon_friction > 0:
-        raise ProblemError("the tension program holds one tension profile per joint: optimise in "
-                           "'pulled' or 'released' and check the result with solve in 'worst'",
-                           key="tendon_state")
     tension_min = check.number(tension_min, "tension_min", nonnegative=True)
     tension_max, budget, require_payload = (
         None if v is None else check.number(v, k, nonnegative=True)
@@ -192,26 +201,27 @@ def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarra
     """Build and solve the tension program holding every joint at loads lambda F, lambda in
     ``fractions``, in every direction. x = [T (K), F, (t), contacts]."""
     K, n = basis["A_F"].shape[0], basis["A_F"].shape[1]
-    D, L = basis["F1"].shape[0], len(fractions)
+    D, L, V = basis["F1"].shape[0], len(fractions), len(basis["cases"])
     ro = robot.contact_radius
     maximise = F_req is None
     T, F = ca.SX.sym("T", K), ca.SX.sym("F")
-    C = ca.SX.sym("C", 8, L * D * n)
+    C = ca.SX.sym("C", 8, V * L * D * n)
     # a slightly conservative program (friction * (1 - 1e-7)), so that an optimum on a
     # constraint keeps strict slack in the true model and passes the certification
     mu_f, mu_m = (1 - CONSERVATIVE) * robot.friction, (1 - CONSERVATIVE) * robot.torsion_friction / ro
     g = []
-    for i in range(n):
-        F0 = ca.mtimes(ca.DM(basis["A_F"][:, i, :].T), T) + basis["G_F"][i] / S
-        M0 = (ca.mtimes(ca.DM(basis["A_M"][:, i, :].T), T) + basis["G_M"][i] / S) / ro
-        axis = ca.DM(basis["axis"][i])
-        for d in range(D):
-            for j, lam in enumerate(fractions):
-                c = C[:, (j * D + d) * n + i]
-                g.append(contact_constraints(c, F0 + lam * F * ca.DM(basis["F1"][d, i]),
-                                             M0 + lam * F * ca.DM(basis["M1"][d, i]) / ro,
-                                             mu_f, mu_m, axis))
-    lbg, ubg = [np.tile(CONTACT_LBG, L * D * n)], [np.tile(CONTACT_UBG, L * D * n)]
+    for v, (A_F, A_M) in enumerate(basis["cases"]):     # one case, or the worst box's vertices
+        for i in range(n):
+            F0 = ca.mtimes(ca.DM(A_F[:, i, :].T), T) + basis["G_F"][i] / S
+            M0 = (ca.mtimes(ca.DM(A_M[:, i, :].T), T) + basis["G_M"][i] / S) / ro
+            axis = ca.DM(basis["axis"][i])
+            for d in range(D):
+                for j, lam in enumerate(fractions):
+                    c = C[:, ((v * L + j) * D + d) * n + i]
+                    g.append(contact_constraints(c, F0 + lam * F * ca.DM(basis["F1"][d, i]),
+                                                 M0 + lam * F * ca.DM(basis["M1"][d, i]) / ro,
+                                                 mu_f, mu_m, axis))
+    lbg, ubg = [np.tile(CONTACT_LBG, V * L * D * n)], [np.tile(CONTACT_UBG, V * L * D * n)]
     if budget is not None:
         g.append(ca.sum1(T))
         lbg.append([-np.inf]), ubg.append([budget / S])
@@ -231,7 +241,7 @@ def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarra
         g.append(t - T)
         lbg.append(np.zeros(K)), ubg.append(np.full(K, np.inf))
         lbx.append([0.0]), ubx.append([np.inf]), x0.append([T0.max() / S])
-    lbx.append(np.tile(CONTACT_LB, L * D * n)), ubx.append(np.tile(CONTACT_UB, L * D * n))
+    lbx.append(np.tile(CONTACT_LB, V * L * D * n)), ubx.append(np.tile(CONTACT_UB, V * L * D * n))
     x0.append(_contact_guess(basis, T0, [lam * F_fix * S for lam in fractions], robot, S))
     solver = ca.nlpsol("harp_tensions", "ipopt", {"x": ca.vertcat(*x), "f": objective,
                                                   "g": ca.vertcat(*g)}, options.ipopt())
@@ -249,13 +259,16 @@ def certify(problem: Problem, tensions: Any, direction: Any, options: Options = 
 
 def _contact_guess(basis: dict, T: np.ndarray, loads: list[float], robot, S: float) -> np.ndarray:
     """Closed-form contact states at the initial tensions and the sample loads, scaled, in the
-    program's order (sample, direction, joint)."""
+    program's order (case, sample, direction, joint)."""
     ro = robot.contact_radius
-    F0 = np.einsum("k,kni->ni", T, basis["A_F"]) + basis["G_F"]
-    M0 = np.einsum("k,kni->ni", T, basis["A_M"]) + basis["G_M"]
-    f = np.asarray(loads)[:, None, None, None]
-    Fw, Mw = F0 + f * basis["F1"][None], M0 + f * basis["M1"][None]          # (L, D, n, 3)
-    st = contact_state(Fw, Mw, ro, basis["axis"])
-    c = np.concatenate([st.normal, st.friction / S, (st.normal_force / S)[..., None],
-                        (st.torsion / (S * ro))[..., None]], axis=-1)         # (L, D, n, 8)
-    return c.reshape(-1)
+    out = []
+    for A_F, A_M in basis.get("cases", [(basis["A_F"], basis["A_M"])]):
+        F0 = np.einsum("k,kni->ni", T, A_F) + basis["G_F"]
+        M0 = np.einsum("k,kni->ni", T, A_M) + basis["G_M"]
+        f = np.asarray(loads)[:, None, None, None]
+        Fw, Mw = F0 + f * basis["F1"][None], M0 + f * basis["M1"][None]          # (L, D, n, 3)
+        st = contact_state(Fw, Mw, ro, basis["axis"])
+        c = np.concatenate([st.normal, st.friction / S, (st.normal_force / S)[..., None],
+                            (st.torsion / (S * ro))[..., None]], axis=-1)         # (L, D, n, 8)
+        out.append(c.reshape(-1))
+    return np.concatenate(out)
