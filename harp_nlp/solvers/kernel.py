@@ -16,6 +16,11 @@ from typing import Any
 
 import numpy as np
 
+#: The C sources the module is built from (setup.py hashes the same files in this order).
+SOURCES = (Path(__file__).with_name("_kernel.c"), Path(__file__).parents[1] / "c" / "harp_payload.c",
+           Path(__file__).parents[1] / "c" / "harp_payload.h")
+
+
 def _load() -> tuple[Any, str]:
     """The compiled module and why it is not used ("" when it is)."""
     if os.environ.get("HARP_NLP_KERNEL", "1") == "0":
@@ -24,9 +29,12 @@ def _load() -> tuple[Any, str]:
         from . import _kernel
     except ImportError:                     # no compiler at install time: numpy only
         return None, "not built (no C compiler at install time?)"
-    source = Path(__file__).with_name("_kernel.c")
-    if source.exists() and getattr(_kernel, "SOURCE_SHA256", None) != hashlib.sha256(source.read_bytes()).hexdigest():
-        return None, "built from other sources than _kernel.c: reinstall"
+    if SOURCES[0].exists():                     # a checkout (or an editable install): the same sources?
+        digest = hashlib.sha256()
+        for path in SOURCES:
+            digest.update(path.read_bytes() if path.exists() else b"")
+        if getattr(_kernel, "SOURCE_SHA256", None) != digest.hexdigest():
+            return None, "built from other sources than _kernel.c and harp_nlp/c: reinstall"
     return _kernel, ""
 
 
@@ -35,6 +43,9 @@ _lib, WHY_NOT = _load()
 PATH = "numpy" if _lib is None else "compiled"
 FLAG_NUMPY, FLAG_HOLDS = 1, 2
 NWRENCH = 22
+ROBOT_FIXED = 11
+#: tendon_state codes of the C library (HARP_PULLED, HARP_RELEASED, HARP_WORST)
+STATE_CODES = {"pulled": 0, "released": 1, "worst": 2}
 
 
 def available() -> bool:
@@ -73,22 +84,34 @@ def polynomials(w: Any, contact: Any, load_cap: float) -> np.ndarray:
 
 
 def robot_rows(robot: Any) -> np.ndarray:
-    """The kernel's robot rows, (1 or B, 10 + 2K): L, r, d, r_o, r_c, mu_f, mass, com, cos a_k,
-    sin a_k, from a :class:`Robot` or a :class:`RobotBatch`."""
+    """The kernel's robot rows, (1 or B, 11 + 2K): L, r, d, r_o, r_c, mu_f, mass, com, mu_t,
+    cos a_k, sin a_k, from a :class:`Robot` or a :class:`RobotBatch`."""
     a = np.atleast_2d(robot.tendon_angles)
     cols = [np.atleast_1d(np.asarray(getattr(robot, k), dtype=float)) for k in
             ("link_length", "tendon_radius", "channel_length", "contact_radius", "ring_radius",
              "friction", "link_mass")]
+    mut = np.atleast_1d(np.asarray(getattr(robot, "tendon_friction", 0.0), dtype=float))
     com = np.atleast_2d(robot.center_of_mass)
-    rows = max(len(cols[0]), len(a), len(com))
+    rows = max(len(cols[0]), len(a), len(com), len(mut))
     return _c(np.concatenate([np.broadcast_to(c[:, None], (rows, 1)) for c in cols]
-                             + [np.broadcast_to(com, (rows, 3)), np.broadcast_to(np.cos(a), (rows, a.shape[1])),
+                             + [np.broadcast_to(com, (rows, 3)), np.broadcast_to(mut[:, None], (rows, 1)),
+                                np.broadcast_to(np.cos(a), (rows, a.shape[1])),
                                 np.broadcast_to(np.sin(a), (rows, a.shape[1]))], axis=1))
 
 
+def context(robot: Any, tensions: Any, direction: Any, gravity: Any, load_point: Any, load_cap: float,
+            state: str = "pulled", max_bend: float = np.inf) -> bytes:
+    """One snake's fixed inputs packed for :func:`one` (already checked: a :class:`Robot`,
+    tensions (K,) >= 0, a unit direction, gravity and load point (3,), the joint limit in rad)."""
+    row = robot_rows(robot)[0]
+    K = robot.tendons
+    head = [robot.links, K, STATE_CODES[state], load_cap, max_bend, *direction, *gravity, *load_point]
+    return np.concatenate([np.asarray(head, float), np.asarray(tensions, float).reshape(K), row]).tobytes()
+
+
 def snakes(rows: np.ndarray, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray, u: np.ndarray,
-           gravity: np.ndarray, load_point: np.ndarray, load_cap: float, wrenches: bool = False
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+           gravity: np.ndarray, load_point: np.ndarray, load_cap: float, wrenches: bool = False,
+           state: str = "pulled") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Kinematics, wrenches and payloads of B snakes (arrays as :func:`payload_batch` checked
     them; ``rows`` from :func:`robot_rows`): per-link payloads (B, n) (NaN where flagged),
     flags (B, n), the binding code of each snake's weakest link (B,) (-1: none, or a flagged
@@ -100,6 +123,6 @@ def snakes(rows: np.ndarray, phi: np.ndarray, theta: np.ndarray, tensions: np.nd
     payload, flags = np.empty((B, n)), np.empty((B, n), dtype=np.uint8)
     binding = np.empty(B, dtype=np.int8)
     wrench = np.empty((B, n, NWRENCH)) if wrenches else None
-    _lib.snakes(B, n, K, rows.shape[0], float(load_cap), _c(phi), _c(theta), _c(tensions), _c(u),
-                _c(gravity), _c(load_point), rows, payload, flags, binding, wrench)
+    _lib.snakes(B, n, K, rows.shape[0], float(load_cap), STATE_CODES[state], _c(phi), _c(theta), _c(tensions),
+                _c(u), _c(gravity), _c(load_point), rows, payload, flags, binding, wrench, None)
     return payload, flags, binding, wrench

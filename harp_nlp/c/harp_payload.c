@@ -1,0 +1,923 @@
+/* harp_payload.c: the closed-form payload of a HARP snake robot (see harp_payload.h).
+ *
+ * C99 and libm only. The same mathematics as harp_nlp/solvers/closed_form.py (the numpy code,
+ * the statement of record), harp_nlp/model/wrench.py and kinematics.py, one joint at a time:
+ *
+ *   kinematics and joint wrench (eqs. 1-11, docs/model.md §2-3)    snake_core
+ *   segment tensions with tendon friction (docs/model.md §8)       snake_core, turn_angle
+ *   scale-free units f_s, f_L and the margin polynomials             build_poly
+ *   force-slip quartic by Ferrari's method in real arithmetic, polished by Newton steps;
+ *   where Ferrari is not to be trusted (a degenerate quartic: widely spread roots, a
+ *   biquadratic, an unconverged polish) the quartic's real roots on [0, cap] are bracketed
+ *   between the roots of its derivatives and polished instead       force_candidates
+ *   torsion and F.M quadratics, the smallest transmitted force        joint_payload
+ *   the exact interval test                                           first_failure
+ *   contact at the socket's rim: the octic's real roots, bracketed    rim_poly, real_roots
+ *   a narrow first failing interval or an unconfirmed rim crossing:
+ *   bisected on the exact test                                        bisect_exact
+ *   the binding constraint at the payload                             binding_at
+ *
+ * harp_nlp/solvers/_kernel.c #includes this file (one C implementation); tests/test_clib.py
+ * pins it to the numpy code per link.
+ */
+#include "harp_payload.h"
+
+#include <math.h>
+#include <string.h>
+
+#define FLAG_NUMPY 1        /* not computed: an intermediate was not finite */
+#define FLAG_HOLDS 2        /* the joint holds unloaded */
+#define RELATIVE_FLOOR 1e-12
+#define BINDING_TOL 1e-6
+#define NPOLY 33            /* doubles per joint written by the kernel's polynomials() */
+#define NWRENCH 22          /* F0 F1 M0 M1 (3 each), frame (9, row-major), reference */
+#define ROBOT_FIXED 11      /* robot row: L, r, d, ro, rc, mu, mass, com[3], mu_t, cos a[K], sin a[K] */
+#define WORK_PER_LINK 21    /* workspace doubles per link (+1): R 9, O 3, S 3, F0 3, M0 3 */
+
+enum { FORCE_SLIP = 0, TORSION_SLIP = 1, LIFT_OFF = 2, NO_BINDING = -1 };
+
+#define M_PI_HARP 3.14159265358979323846
+
+/* np.maximum: NaN propagates (C's fmax drops it, and is a library call without -ffast-math) */
+static inline double maxp(double a, double b) { return (a > b || a != a) ? a : b; }
+static inline double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static inline double norm3(const double *a) { return sqrt(dot3(a, a)); }
+static inline void cross3(const double *a, const double *b, double *o)
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* -- one joint's data ------------------------------------------------------------------ */
+typedef struct {
+    const double *F0, *F1, *M0, *M1, *e;   /* e: socket axis, x of link i-1's frame */
+    double reference, mu, ro, rc;
+} Joint;
+
+typedef struct {
+    double scale, load, cap, lever;        /* f_s, f_L (N per unit t), load cap in t, f_s / f_L */
+    double FF[3], MM[3], FM[3], force[5], tpos[3], tneg[3], Fe[2], Me[2], X[3], near[3];
+    double mu, kappa, F0F1, F1F1;
+} Poly;
+
+static inline void quad(const double *a0, const double *a1, const double *b0, const double *b1, double *o)
+{
+    o[0] = dot3(a0, b0);
+    o[1] = dot3(a0, b1) + dot3(a1, b0);
+    o[2] = dot3(a1, b1);
+}
+
+static inline void pmul2(const double *a, const double *b, double *o)   /* (2) x (2) -> (3) */
+{
+    o[0] = a[0] * b[0];
+    o[1] = a[0] * b[1] + a[1] * b[0];
+    o[2] = a[1] * b[1];
+}
+
+static inline void pmul3(const double *a, const double *b, double *o)   /* (3) x (3) -> (5) */
+{
+    o[0] = a[0] * b[0];
+    o[1] = a[0] * b[1] + a[1] * b[0];
+    o[2] = a[0] * b[2] + a[1] * b[1] + a[2] * b[0];
+    o[3] = a[1] * b[2] + a[2] * b[1];
+    o[4] = a[2] * b[2];
+}
+
+static inline double pval(const double *c, int n, double t)   /* Horner, ascending, n coefficients */
+{
+    double out = 0.0;
+    for (int k = n - 1; k >= 0; k--) out = out * t + c[k];
+    return out;
+}
+
+static inline double force_poly(double mu, double FF, double MM, double FM)
+{
+    double m2 = mu * mu;
+    return m2 * (FF * FF) - (1 + m2) * (MM * FF) + (1 + m2) * (1 + m2) * (FM * FM);
+}
+
+static void build_poly(const Joint *j, double load_cap, Poly *P)
+{
+    double ro = j->ro;
+    double own = maxp(norm3(j->F0), norm3(j->M0) / ro);
+    double f = maxp(own, RELATIVE_FLOOR * j->reference);
+    if (!(f > 0)) f = 1.0;
+    double lever = maxp(norm3(j->F1), norm3(j->M1) / ro);
+    P->scale = f;
+    P->lever = lever;
+    P->load = f / lever;
+    P->cap = load_cap * lever;
+    double g = 1.0 / lever, fro = f * ro;
+    double F0[3], F1[3], M0[3], M1[3], c[3];
+    for (int k = 0; k < 3; k++) {
+        F0[k] = j->F0[k] / f;
+        F1[k] = j->F1[k] * g;
+        M0[k] = j->M0[k] / fro;
+        M1[k] = j->M1[k] * g / ro;
+    }
+    quad(F0, F1, F0, F1, P->FF);
+    quad(M0, M1, M0, M1, P->MM);
+    quad(F0, F1, M0, M1, P->FM);
+    double mu = j->mu, mum = (j->mu * j->rc) / ro, m2 = mu * mu;
+    P->mu = mu;
+    double a[5], b[5], d[5];
+    pmul3(P->FF, P->FF, a);
+    pmul3(P->MM, P->FF, b);
+    pmul3(P->FM, P->FM, d);
+    for (int k = 0; k < 5; k++) P->force[k] = m2 * a[k] - (1 + m2) * b[k] + (1 + m2) * (1 + m2) * d[k];
+    P->kappa = mum - 1.0 / mum;
+    for (int k = 0; k < 3; k++) {
+        P->tpos[k] = P->FF[k] - P->MM[k] + P->kappa * P->FM[k];
+        P->tneg[k] = P->FF[k] - P->MM[k] - P->kappa * P->FM[k];
+    }
+    P->F0F1 = dot3(F0, F1);
+    P->F1F1 = dot3(F1, F1);
+    const double *e = j->e;
+    P->Fe[0] = dot3(F0, e); P->Fe[1] = dot3(F1, e);
+    P->Me[0] = dot3(M0, e); P->Me[1] = dot3(M1, e);
+    double c1[3], c2[3];
+    cross3(M0, F0, c); P->X[0] = dot3(c, e);
+    cross3(M0, F1, c1); cross3(M1, F0, c2);
+    for (int k = 0; k < 3; k++) c[k] = c1[k] + c2[k];
+    P->X[1] = dot3(c, e);
+    cross3(M1, F1, c); P->X[2] = dot3(c, e);
+    double fe2[3];
+    pmul2(P->Fe, P->Fe, fe2);
+    for (int k = 0; k < 3; k++) P->near[k] = m2 * P->FF[k] - (1 + m2) * fe2[k];
+}
+
+/* F_N^2 without cancellation (contact.normal_force_squared); D its discriminant's root */
+static inline double normal_force_squared(double FF, double MM, double FM, double ro2, double *Dout)
+{
+    double b = MM - ro2 * FF;
+    double D = sqrt(b * b + 4 * ro2 * (FM * FM));
+    if (Dout) *Dout = D;
+    if (b >= 0) return D > 0 ? 2 * (FM * FM) / (b + D) : 0.0;
+    return (D - b) / (2 * ro2);
+}
+
+static inline double clip(double x, double lo, double hi)    /* np.clip: NaN stays NaN */
+{
+    x = x < lo ? lo : x;
+    return x > hi ? hi : x;
+}
+
+/* Polynomials.holds at one scaled load t */
+static int poly_holds(const Poly *P, double t)
+{
+    double FF = pval(P->FF, 3, t), MM = pval(P->MM, 3, t), FM = pval(P->FM, 3, t);
+    double Fe = pval(P->Fe, 2, t), Me = pval(P->Me, 2, t), X = pval(P->X, 3, t);
+    double v = clip(normal_force_squared(FF, MM, FM, 1.0, NULL), 0.0, FF);
+    int force = force_poly(P->mu, FF, MM, FM) >= 0;
+    int torsion = FF - MM + P->kappa * fabs(FM) >= 0;
+    int lift = -v * Fe - sqrt(v) * X - FM * Me > 0;
+    return force && torsion && lift && v > 0;
+}
+
+/* -- the contact state and its margins (contact.contact_state, slip_margins) ---------- */
+typedef struct { double FN, Ff, Mt, n[3]; } State;
+
+static void contact_state(const double *F, const double *M, double ro, const double *axis, State *s)
+{
+    double FF = dot3(F, F), MM = dot3(M, M), FM = dot3(F, M), FxM[3], D;
+    cross3(F, M, FxM);
+    double v = normal_force_squared(FF, MM, FM, ro * ro, &D);
+    double w = (D + MM + ro * ro * FF > 0) ? 2 * dot3(FxM, FxM) / (MM + ro * ro * FF + D) : 0.0;
+    double FN = sqrt(clip(v, 0.0, FF)), Ff = sqrt(clip(w, 0.0, FF));
+    double Mt = FN > 0 ? FM / FN : sqrt(maxp(MM - ro * ro * (Ff * Ff), 0.0));
+    double sN = -FN, c = -Mt, MxF[3], n[3];
+    cross3(M, F, MxF);
+    double den = ro * FF + c * c / ro;
+    for (int k = 0; k < 3; k++) {
+        double num = (ro * sN) * F[k] - MxF[k] + (c / ro) * M[k];
+        n[k] = den > 0 ? num / den : axis[k];
+    }
+    double nn = norm3(n);
+    for (int k = 0; k < 3; k++) s->n[k] = n[k] / nn;
+    s->FN = FN; s->Ff = Ff; s->Mt = Mt;
+}
+
+static void margins(const Joint *j, double load, double *force, double *torsion, double *lift, double *FN)
+{
+    double F[3], M[3];
+    State s;
+    for (int k = 0; k < 3; k++) {
+        F[k] = j->F0[k] + load * j->F1[k];
+        M[k] = j->M0[k] + load * j->M1[k];
+    }
+    contact_state(F, M, j->ro, j->e, &s);
+    *force = j->mu * s.FN - s.Ff;
+    *torsion = j->mu * s.FN - fabs(s.Mt) / j->rc;
+    *lift = dot3(s.n, j->e);
+    if (FN) *FN = s.FN;
+}
+
+static int holds_at(const Joint *j, double load)
+{
+    double f, t, l;
+    margins(j, load, &f, &t, &l, NULL);
+    return f >= 0 && t >= 0 && l > 0;
+}
+
+static int binding_at(const Joint *j, double load, double scale)
+{
+    double f, t, l, FN;
+    margins(j, load, &f, &t, &l, &FN);
+    if (FN <= BINDING_TOL * scale || l <= BINDING_TOL) return LIFT_OFF;
+    return f <= t ? FORCE_SLIP : TORSION_SLIP;
+}
+
+/* -- roots -------------------------------------------------------------------------------- */
+/* _quadratic_roots: real roots of c0 + c1 t + c2 t^2, NaN where none */
+static void quadratic_roots(const double *c, double *r)
+{
+    double c0 = c[0], c1 = c[1], c2 = c[2];
+    double disc = c1 * c1 - 4 * c0 * c2;
+    int linear = fabs(c2) <= 1e-14 * (fabs(c0) + fabs(c1));
+    if (linear) {
+        r[0] = -c0 / c1;
+        r[1] = NAN;
+        return;
+    }
+    if (!(disc >= 0)) {
+        r[0] = r[1] = NAN;
+        return;
+    }
+    double q = -0.5 * (c1 + copysign(sqrt(disc), c1));
+    r[0] = q / c2;
+    r[1] = c0 / q;
+}
+
+/* The largest real root of m^3 + A m^2 + B m + C (Cardano / trigonometric), polished */
+static double cubic_largest(double A, double B, double C)
+{
+    double P = B - A * A / 3, Q = 2 * A * A * A / 27 - A * B / 3 + C;
+    double disc = Q * Q / 4 + P * P * P / 27, m;
+    if (disc > 0) {
+        double h = -Q / 2, u3 = h + copysign(sqrt(disc), h), u = cbrt(u3);
+        m = (u != 0 ? u - P / (3 * u) : 0.0) - A / 3;
+    } else if (P < 0) {
+        double rr = sqrt(-P / 3), arg = clip((-Q / 2) / (rr * rr * rr), -1.0, 1.0);
+        m = 2 * rr * cos(acos(arg) / 3) - A / 3;
+    } else {
+        m = -A / 3;
+    }
+    for (int k = 0; k < 2; k++) {
+        double f = ((m + A) * m + B) * m + C, df = (3 * m + 2 * A) * m + B;
+        if (df != 0) {
+            double step = f / df;
+            if (fabs(step) < 0.1 * (1 + fabs(m))) m -= step;
+        }
+    }
+    return m;
+}
+
+/* _quartic_roots by Ferrari's method in real arithmetic: 4 roots, NaN where complex (a complex
+ * pair with |Im| <= 1e-4 (1 + |Re|) counts as real, as in the numpy code). Returns 0, or 1
+ * where the numpy code must decide (degenerate quartic, biquadratic, not finite). */
+static int quartic_roots(const double *c_in, double *z)
+{
+    double scale = 0, c[5];
+    for (int k = 0; k < 5; k++) scale = maxp(scale, fabs(c_in[k]));
+    if (!(scale > 0) || !isfinite(scale)) return 1;
+    for (int k = 0; k < 5; k++) c[k] = c_in[k] / scale;
+    if (!(fabs(c[4]) >= 1e-2) || !(fabs(c[0]) >= 1e-8)) return 1;   /* widely spread roots */
+    double a = c[3] / c[4], b = c[2] / c[4], cc = c[1] / c[4], d = c[0] / c[4];
+    double p = b - 3 * a * a / 8, q = cc - a * b / 2 + a * a * a / 8;
+    double r = d - a * cc / 4 + a * a * b / 16 - 3 * a * a * a * a / 256;
+    double m = cubic_largest(p, p * p / 4 - r, -(q * q) / 8);
+    if (!(m > 0)) return 1;
+    double s = sqrt(2 * m);
+    if (!(s >= 1e-12)) return 1;                               /* biquadratic */
+    double D[2] = {-2 * p - 2 * m - 2 * q / s, -2 * p - 2 * m + 2 * q / s}, sign[2] = {1, -1};
+    for (int h = 0; h < 2; h++) {
+        double centre = sign[h] * s / 2 - a / 4;
+        if (D[h] >= 0) {
+            double w = sqrt(D[h]) / 2;
+            z[2 * h] = centre + w;
+            z[2 * h + 1] = centre - w;
+        } else {
+            double im = sqrt(-D[h]) / 2;
+            z[2 * h] = z[2 * h + 1] = (im <= 1e-4 * (1.0 + fabs(centre))) ? centre : NAN;
+        }
+    }
+    for (int k = 0; k < 4; k++)
+        if (isinf(z[k])) return 1;
+    return 0;
+}
+
+/* _newton: 3 Newton steps on the force quartic, its value from the quadratics; *slow is set
+ * where the next step would exceed CONVERGED of the root (Polynomials.force_roots) */
+#define CONVERGED 1e-9
+static void polish(const Poly *P, double *t, int *slow)     /* the 4 roots t in lockstep */
+{
+    const double *c = P->force;
+    double dc[4] = {c[1], 2 * c[2], 3 * c[3], 4 * c[4]};
+    for (int k = 0; k <= 3; k++) {
+        for (int r = 0; r < 4; r++) {
+            double x = t[r];
+            if (x != x) continue;                         /* no root: stays NaN */
+            double f = force_poly(P->mu, pval(P->FF, 3, x), pval(P->MM, 3, x), pval(P->FM, 3, x));
+            double df = pval(dc, 4, x), step = df != 0 ? f / df : 0.0;
+            if (k == 3) {
+                if (fabs(step) > CONVERGED * fabs(x)) *slow = 1;
+            } else if (fabs(step) < 0.1 * (1 + fabs(x))) {
+                t[r] = x - step;
+            }
+        }
+    }
+}
+
+static int may_reach_rim(const Poly *P, double t)
+{
+    const double *c = P->near;
+    if (!isfinite(t)) t = 0.0;
+    double vertex = c[2] < 0 ? clip(-c[1] / (2 * c[2]), 0.0, t) : 0.0;
+    double a = pval(c, 3, 0.0), b = pval(c, 3, t), v = pval(c, 3, vertex);
+    if (isnan(a) || isnan(b) || isnan(v)) return 1;
+    return maxp(a, maxp(b, v)) >= 0;
+}
+
+/* -- contact at the socket's rim: the octic R (Polynomials.rim) ------------------------------ */
+static void pmul(const double *a, int na, const double *b, int nb, double *o)   /* na, nb: lengths */
+{
+    for (int k = 0; k < na + nb - 1; k++) o[k] = 0.0;
+    for (int k = 0; k < na; k++)
+        for (int i = 0; i < nb; i++) o[k + i] += a[k] * b[i];
+}
+
+static void rim_poly(const Poly *P, double *R)        /* R, 9 coefficients, as numpy's _rim */
+{
+    double FeFe[3], MeMe[3], S[3], XX[5], MmF[3], t4a[5], FeFM[4], t4b[5], B[5], FMFM[5], SS[5], MS[5];
+    double a8[9], b8[9], c8[9];
+    pmul(P->Fe, 2, P->Fe, 2, FeFe);
+    pmul(P->Me, 2, P->Me, 2, MeMe);
+    for (int k = 0; k < 3; k++) { S[k] = FeFe[k] + MeMe[k]; MmF[k] = P->MM[k] - P->FF[k]; }
+    pmul(P->X, 3, P->X, 3, XX);
+    pmul(FeFe, 3, MmF, 3, t4a);
+    pmul(P->Fe, 2, P->FM, 3, FeFM);
+    pmul(FeFM, 4, P->Me, 2, t4b);
+    for (int k = 0; k < 5; k++) B[k] = XX[k] + t4a[k] - 2 * t4b[k];
+    pmul(P->FM, 3, P->FM, 3, FMFM);
+    pmul(S, 3, S, 3, SS);
+    pmul(FMFM, 5, SS, 5, a8);
+    pmul(MmF, 3, S, 3, MS);
+    pmul(MS, 5, B, 5, b8);
+    pmul(B, 5, B, 5, c8);
+    for (int k = 0; k < 9; k++) R[k] = a8[k] + b8[k] - c8[k];
+}
+
+static double rim_value(const Poly *P, double t)       /* R at t from its pieces (Polynomials.rim(t)) */
+{
+    double FF = pval(P->FF, 3, t), MM = pval(P->MM, 3, t), FM = pval(P->FM, 3, t);
+    double Fe = pval(P->Fe, 2, t), Me = pval(P->Me, 2, t), X = pval(P->X, 3, t);
+    double S = Fe * Fe + Me * Me, B = X * X + (Fe * Fe) * (MM - FF) - 2 * ((Fe * FM) * Me);
+    return (FM * FM) * (S * S) + ((MM - FF) * S) * B - B * B;
+}
+
+/* A root of c (n coefficients) in [a, b] where f(a), f(b) have opposite signs: Illinois. */
+static double bracketed(const double *c, int n, double a, double b, double fa, double fb)
+{
+    int side = 0;
+    for (int it = 0; it < 200 && b - a > 4e-16 * (fabs(a) > fabs(b) ? fabs(a) : fabs(b)); it++) {
+        double x = (a * fb - b * fa) / (fb - fa);
+        if (!(x > a && x < b)) x = 0.5 * (a + b);
+        double fx = pval(c, n, x);
+        if (fx == 0) return x;
+        if ((fx > 0) == (fa > 0)) {
+            a = x; fa = fx;
+            if (side == -1) fb *= 0.5;
+            side = -1;
+        } else {
+            b = x; fb = fx;
+            if (side == 1) fa *= 0.5;
+            side = 1;
+        }
+    }
+    return 0.5 * (a + b);
+}
+
+/* Every real root of c (degree d <= 8, ascending) in [a, b], sorted, into out; the roots of
+ * its derivative (the critical points) separate them, found the same way, recursively. */
+static int real_roots(const double *c, int d, double a, double b, double *out, double *crit, int *ncrit)
+{
+    double dc[8], cr[8], inner[8];
+    int m = 0, count = 0, dummy;
+    while (d > 0 && c[d] == 0) d--;
+    if (d == 0) { *ncrit = 0; return 0; }
+    for (int k = 1; k <= d; k++) dc[k - 1] = k * c[k];
+    if (d > 1) m = real_roots(dc, d - 1, a, b, cr, inner, &dummy);
+    double lo = a, flo = pval(c, d + 1, a);
+    for (int i = 0; i <= m; i++) {
+        double hi = i < m ? cr[i] : b, fhi = pval(c, d + 1, hi);
+        if (flo == 0) { if (count == 0 || out[count - 1] != lo) out[count++] = lo; }
+        else if ((flo < 0) != (fhi < 0) && fhi != 0) out[count++] = bracketed(c, d + 1, lo, hi, flo, fhi);
+        lo = hi; flo = fhi;
+    }
+    if (flo == 0 && (count == 0 || out[count - 1] != lo)) out[count++] = lo;
+    for (int i = 0; i < m; i++) crit[i] = cr[i];
+    *ncrit = m;
+    return count;
+}
+
+/* Newton steps on R with its value from the pieces (_polish(R, roots, sub.rim)) */
+static double polish_rim(const Poly *P, const double *R, double t)
+{
+    double dR[8];
+    for (int k = 1; k < 9; k++) dR[k - 1] = k * R[k];
+    for (int k = 0; k < 3; k++) {
+        double f = rim_value(P, t), df = pval(dR, 8, t), step = df != 0 ? f / df : 0.0;
+        if (fabs(step) < 0.1 * (1 + fabs(t))) t -= step;
+    }
+    return t;
+}
+
+static inline double sgn(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : (x == 0 ? 0.0 : NAN)); }
+
+/* _sign_change: r moved to the nearest sign change of R's pieces within 1e-2 of it */
+static double sign_change(const Poly *P, double r)
+{
+    if (!(r > 0) || !isfinite(r)) return r;
+    double f0 = sgn(rim_value(P, r)), inner = 0.0, step = 1e-13, a = r, b = r;
+    if (f0 == 0 || f0 != f0) return r;
+    int found = 0;
+    while (!found && step <= 1e-2) {
+        for (int side = -1; side <= 1 && !found; side += 2) {
+            double x = r * (1 + side * step);
+            if (sgn(rim_value(P, x)) != f0) {
+                double y = r * (1 + side * inner);
+                a = x < y ? x : y;
+                b = x < y ? y : x;
+                found = 1;
+            }
+        }
+        inner = step;
+        step *= 2;
+    }
+    if (!found || !(a < b)) return r;
+    double fa = sgn(rim_value(P, a));
+    for (int k = 0; k < 60; k++) {
+        double m = 0.5 * (a + b);
+        if (sgn(rim_value(P, m)) == fa) a = m; else b = m;
+    }
+    return a;
+}
+
+static void sort(double *c, int n)                     /* insertion sort */
+{
+    for (int k = 1; k < n; k++) {
+        double x = c[k];
+        int i = k - 1;
+        while (i >= 0 && c[i] > x) { c[i + 1] = c[i]; i--; }
+        c[i + 1] = x;
+    }
+}
+
+/* _first_failure: [t, hi] of the first failing interval between sorted candidates */
+static void first_failure(const Poly *P, const double *cand, int n, double *t, double *hi)
+{
+    double lo = 0.0;
+    *t = *hi = INFINITY;
+    for (int k = 0; k < n; k++) {
+        if (lo < cand[k] && !poly_holds(P, 0.5 * (lo + cand[k]))) {
+            *t = lo;
+            *hi = cand[k];
+            return;
+        }
+        lo = cand[k];
+    }
+}
+
+/* -- the hard joints, decided here ---------------------------------------------------------- */
+/* The real roots of P_f on (0, cap], bracketed between the real roots of its derivatives
+ * (real_roots) on the expanded coefficients, then polished by Newton steps on P_f from its
+ * quadratics (as _polish does to the companion matrix's eigenvalues); the derivative's roots
+ * in (0, cap] (near-double roots, which may or may not cross) are added as extra candidates.
+ * Returns the number written to out (at most 7). */
+static int force_candidates(const Poly *P, double cap, double *out)
+{
+    double roots[8], crit[8], dc[4] = {P->force[1], 2 * P->force[2], 3 * P->force[3], 4 * P->force[4]};
+    int ncrit, m = real_roots(P->force, 4, 0.0, cap, roots, crit, &ncrit), n = 0;
+    for (int k = 0; k < m; k++) {
+        double x = roots[k];
+        for (int s = 0; s < 3; s++) {
+            double f = force_poly(P->mu, pval(P->FF, 3, x), pval(P->MM, 3, x), pval(P->FM, 3, x));
+            double df = pval(dc, 4, x), step = df != 0 ? f / df : 0.0;
+            if (fabs(step) < 0.1 * (1 + fabs(x))) x -= step;
+        }
+        out[n++] = x;
+    }
+    for (int k = 0; k < ncrit; k++) out[n++] = crit[k];
+    return n;
+}
+
+/* The last load (scaled) in [a, b] at which the joint holds by the exact test, bisected 60
+ * times (numpy_first_slip's narrow-interval bisection): a holds, b need not. */
+static double bisect_exact(const Joint *j, double load, double a, double b)
+{
+    for (int k = 0; k < 60; k++) {
+        double c = 0.5 * (a + b);
+        if (holds_at(j, c * load)) a = c; else b = c;
+    }
+    return a;
+}
+
+/* -- one joint: payload (N), flags ---------------------------------------------------------- */
+static int joint_payload(const Joint *j, double load_cap, double *payload, double *fs)
+{
+    Poly P;
+    build_poly(j, load_cap, &P);
+    *fs = P.scale;
+    if (!holds_at(j, 0.0)) {                               /* slips unloaded: payload 0 */
+        *payload = 0.0;
+        return isfinite(P.scale) ? 0 : FLAG_NUMPY;
+    }
+    if (!isfinite(P.load) || !isfinite(P.cap) || !isfinite(P.scale)) return FLAG_NUMPY;
+    double cand[48], cap = P.cap, old[5], scale = 1.0;
+    int nc = 0;
+    for (int k = 0; k < 5; k++, scale *= P.lever) old[k] = P.force[k] * scale;   /* in t / lever */
+    int slow = quartic_roots(old, cand);
+    if (!slow) {
+        for (int k = 0; k < 4; k++) cand[k] *= P.lever;
+        polish(&P, cand, &slow);
+        nc = 4;
+    }
+    if (slow) nc = force_candidates(&P, cap, cand);        /* Ferrari not to be trusted here */
+    quadratic_roots(P.tpos, cand + nc);
+    quadratic_roots(P.tneg, cand + nc + 2);
+    quadratic_roots(P.FM, cand + nc + 4);
+    cand[nc + 6] = -P.F0F1 / P.F1F1;
+    cand[nc + 7] = cap;
+    nc += 8;
+    for (int k = 0; k < nc; k++) {
+        double x = cand[k];
+        cand[k] = (x > 0 && x <= cap) ? x : cap;
+    }
+    sort(cand, nc);
+    double t, hi;
+    first_failure(&P, cand, nc, &t, &hi);
+    double reach = hi < cap ? hi : cap;
+    if (may_reach_rim(&P, reach)) {                        /* add the rim crossings up to there */
+        double R[9], crit[8], hi_rim;
+        int ncrit, n = nc;
+        rim_poly(&P, R);
+        for (int k = 0; k < 9; k++)
+            if (!isfinite(R[k])) return FLAG_NUMPY;
+        int m = real_roots(R, 8, 0.0, reach, cand + nc, crit, &ncrit);
+        for (int k = 0; k < m; k++) {
+            double x = sign_change(&P, polish_rim(&P, R, cand[nc + k]));
+            cand[n++] = (x > 0 && x <= cap) ? x : cap;
+        }
+        for (int k = 0; k < ncrit; k++) {                  /* touching roots: harmless extras */
+            double x = sign_change(&P, crit[k]);
+            if (x > 0 && x <= cap) cand[n++] = x;
+        }
+        sort(cand, n);
+        first_failure(&P, cand, n, &t, &hi_rim);
+        /* the octic can lose most digits (a nearly axial pull): where the exact test does not
+         * hold just below the crossing and fail just above it, bisect the exact test between
+         * the last candidate below that holds and the crossing's failing interval */
+        if (isfinite(t) && !(holds_at(j, t * (1 - 1e-9) * P.load) && !holds_at(j, t * (1 + 1e-9) * P.load))) {
+            double lo = 0.0;
+            for (int k = 0; k < n && cand[k] < t; k++)
+                if (holds_at(j, cand[k] * (1 - 1e-9) * P.load)) lo = cand[k] * (1 - 1e-9);
+            t = bisect_exact(j, P.load, lo, hi_rim);
+        }
+    }
+    if (isfinite(t) && hi - t <= 1e-6 * maxp(t, 1e-3)) t = bisect_exact(j, P.load, t, 0.5 * (t + hi));
+    *payload = t * P.load;
+    return FLAG_HOLDS;
+}
+/* -- tendon friction (docs/model.md §8, harp_nlp/model/tendons.py) --------------------------- */
+/* the angle between u and v, atan2(|u x v|, u . v), in [0, pi] (tendons.turn_angle) */
+static inline double turn_angle(const double *u, const double *v)
+{
+    double c[3];
+    cross3(u, v, c);
+    return atan2(norm3(c), dot3(u, v));
+}
+
+/* -- kinematics and wrenches of one snake, and its payload (kinematics.link_frames,
+ *    wrench.joint_wrenches, closed_form.payload_batch) ------------------------------------- */
+typedef struct {
+    const double *rob;              /* robot row, ROBOT_FIXED + 2K */
+    int n, K, state;
+    double load_cap;
+} Snake;
+
+typedef struct {
+    double *per_link;               /* n payloads (N); NaN where flagged */
+    unsigned char *flags;           /* n, or NULL */
+    double *tensions;               /* n x K segment tensions, or NULL */
+    double *wrench;                 /* n x NWRENCH, or NULL */
+    int weakest;                    /* 0-based, -1: unbounded or flagged */
+    int binding;                    /* FORCE_SLIP.. at the weakest joint's payload, NO_BINDING */
+    int holds;                      /* the weakest joint holds unloaded */
+    int flagged;                    /* some joint not computed (FLAG_NUMPY) */
+} Out;
+
+static inline void joint_at(const Snake *s, const double *R, const double *O, const double *P,
+                            const double *u, const double *F0, const double *M0, int i, double ref,
+                            Joint *j, double *e, double *M1)
+{
+    const double *Rp = R + 9 * i, *c = O + 3 * i;          /* link i-1 = the joint i+1 (1-based) */
+    double lever[3];
+    for (int a = 0; a < 3; a++) {
+        e[a] = Rp[3 * a];
+        lever[a] = P[a] - c[a];
+    }
+    cross3(lever, u, M1);
+    j->F0 = F0; j->F1 = u; j->M0 = M0; j->M1 = M1; j->e = e;
+    j->reference = ref; j->ro = s->rob[3]; j->rc = s->rob[4]; j->mu = s->rob[5];
+}
+
+/* The snake's payloads; work: WORK_PER_LINK (n + 1) doubles. phi, theta: n; T: K; u: unit. */
+static void snake_core(const Snake *s, const double *phi, const double *theta, const double *T,
+                       const double *u, const double *g, const double *point, double *work, Out *out)
+{
+    const int n = s->n, K = s->K;
+    const double *rob = s->rob;
+    double L = rob[0], r = rob[1], d = rob[2], ro = rob[3], mass = rob[6], mut = rob[10];
+    const double *com = rob + 7, *ca = rob + ROBOT_FIXED, *sa = rob + ROBOT_FIXED + K;
+    double *R = work, *O = work + 9 * (n + 1), *S = work + 12 * (n + 1), *F0s = work + 15 * (n + 1),
+           *M0s = work + 18 * (n + 1);
+    memset(R, 0, 9 * sizeof(double));
+    R[0] = R[4] = R[8] = 1.0;
+    O[0] = O[1] = O[2] = 0.0;
+    for (int i = 1; i <= n; i++) {                          /* R_i = R_{i-1} Rx(th) Ry(ph) Rx(-th) */
+        double cp = cos(phi[i - 1]), sp = sin(phi[i - 1]), c = cos(theta[i - 1]), sn = sin(theta[i - 1]);
+        double rel[9] = {cp, -sn * sp, c * sp,
+                         sn * sp, c * c + sn * sn * cp, c * sn * (1 - cp),
+                         -c * sp, c * sn * (1 - cp), sn * sn + c * c * cp};
+        const double *A = R + 9 * (i - 1);
+        double *Ri = R + 9 * i;
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++)
+                Ri[3 * a + b] = A[3 * a] * rel[b] + A[3 * a + 1] * rel[3 + b] + A[3 * a + 2] * rel[6 + b];
+        for (int a = 0; a < 3; a++) O[3 * i + a] = O[3 * (i - 1) + a] + L * Ri[3 * a];
+    }
+    double P[3], weight[3];
+    const double *Rn = R + 9 * n;
+    for (int a = 0; a < 3; a++) {
+        P[a] = O[3 * n + a] + (Rn[3 * a] * point[0] + Rn[3 * a + 1] * point[1] + Rn[3 * a + 2] * point[2]);
+        weight[a] = mass * g[a];
+    }
+    /* S[i] = sum_{j >= i} com_j, com_j = O_j + R_j com (links j = 1..n) */
+    double acc[3] = {0, 0, 0};
+    for (int j = n; j >= 1; j--) {
+        const double *Rj = R + 9 * j;
+        for (int a = 0; a < 3; a++) {
+            acc[a] += O[3 * j + a] + (Rj[3 * a] * com[0] + Rj[3 * a + 1] * com[1] + Rj[3 * a + 2] * com[2]);
+            S[3 * j + a] = acc[a];
+        }
+    }
+    double ref = 0.0, wrap[HARP_MAX_TENDONS];
+    double sigma = s->state == HARP_RELEASED ? 1.0 : -1.0;  /* HARP_WORST: the pulled wrench first */
+    int friction = mut != 0.0;
+    for (int k = 0; k < K; k++) wrap[k] = 0.0;
+    for (int i = 1; i <= n; i++) {
+        const double *Ri = R + 9 * i, *Rp = R + 9 * (i - 1), *Oi = O + 3 * i, *c = O + 3 * (i - 1);
+        double *F0 = F0s + 3 * (i - 1), *M0 = M0s + 3 * (i - 1);
+        double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
+        for (int k = 0; k < K; k++) {
+            double p1 = r * ca[k], p2 = r * sa[k], A[3], Bx[3], seg[3], tau[3], arm[3], mo[3], Tk = T[k];
+            for (int a = 0; a < 3; a++) {
+                A[a] = Oi[a] + (Ri[3 * a] * 0.0 + Ri[3 * a + 1] * p1 + Ri[3 * a + 2] * p2);
+                Bx[a] = c[a] + (Rp[3 * a] * d + Rp[3 * a + 1] * p1 + Rp[3 * a + 2] * p2);
+                seg[a] = Bx[a] - A[a];
+            }
+            if (friction) {                                 /* W_{k,i}: turns from the base */
+                double sgm[3] = {-seg[0], -seg[1], -seg[2]}, xp[3] = {Rp[0], Rp[3], Rp[6]},
+                       xi[3] = {Ri[0], Ri[3], Ri[6]};
+                double out_turn = turn_angle(xp, sgm), in_turn = turn_angle(sgm, xi);
+                wrap[k] += out_turn + in_turn;
+                Tk = T[k] * exp(sigma * mut * (wrap[k] - in_turn));
+            }
+            if (out->tensions) out->tensions[(i - 1) * K + k] = Tk;
+            double len = norm3(seg);
+            for (int a = 0; a < 3; a++) {
+                tau[a] = Tk * seg[a] / len;
+                arm[a] = A[a] - c[a];
+                F[a] += tau[a];
+            }
+            cross3(arm, tau, mo);
+            for (int a = 0; a < 3; a++) M[a] += mo[a];
+        }
+        double count = (double)(n - i + 1), arm[3], mo[3];
+        for (int a = 0; a < 3; a++) {
+            F0[a] = F[a] + count * weight[a];
+            arm[a] = S[3 * i + a] - count * c[a];
+        }
+        cross3(arm, weight, mo);
+        for (int a = 0; a < 3; a++) M0[a] = M[a] + mo[a];
+        ref = maxp(ref, maxp(norm3(F0), norm3(M0) / ro));
+    }
+    double best = INFINITY, weakest_fs = 1.0;
+    int weakest = -1, flagged = 0, holds = 1;
+    for (int i = 0; i < n; i++) {
+        Joint j;
+        double e[3], M1[3], fs, pay = NAN;
+        joint_at(s, R, O, P, u, F0s + 3 * i, M0s + 3 * i, i, ref, &j, e, M1);
+        int fl = joint_payload(&j, s->load_cap, &pay, &fs);
+        if (out->wrench) {
+            double *w = out->wrench + NWRENCH * i;
+            memcpy(w, j.F0, 3 * sizeof(double));
+            memcpy(w + 3, u, 3 * sizeof(double));
+            memcpy(w + 6, j.M0, 3 * sizeof(double));
+            memcpy(w + 9, M1, 3 * sizeof(double));
+            memcpy(w + 12, R + 9 * i, 9 * sizeof(double));
+            w[21] = ref;
+        }
+        if (out->flags) out->flags[i] = (unsigned char)fl;
+        if (fl & FLAG_NUMPY) { flagged = 1; pay = NAN; }
+        else if (pay < best) { best = pay; weakest = i; weakest_fs = fs; holds = (fl & FLAG_HOLDS) != 0; }
+        out->per_link[i] = pay;
+    }
+    out->flagged = flagged;
+    out->weakest = flagged ? -1 : weakest;
+    out->holds = holds;
+    out->binding = NO_BINDING;
+    if (!flagged && weakest >= 0 && isfinite(best)) {
+        Joint j;
+        double e[3], M1[3];
+        joint_at(s, R, O, P, u, F0s + 3 * weakest, M0s + 3 * weakest, weakest, ref, &j, e, M1);
+        out->binding = binding_at(&j, best, weakest_fs);
+    }
+}
+
+/* -- the public API --------------------------------------------------------------------------- */
+void harp_robot_default(harp_robot *robot, int links, int tendons)
+{
+    if (!robot) return;
+    memset(robot, 0, sizeof *robot);
+    robot->links = links;
+    robot->tendons = tendons;
+    robot->link_length = 8.5e-3;
+    robot->tendon_radius = 4.95e-3;
+    robot->channel_length = 6.0e-3;
+    robot->contact_radius = 6.35e-3;
+    robot->ring_radius = 5.0e-3;
+    robot->friction = 0.58;
+    robot->link_mass = 1.0e-3;
+    robot->tendon_friction = 0.0;
+    robot->com[0] = -robot->link_length / 2;
+    robot->max_bend = INFINITY;
+    int K = tendons > 0 && tendons <= HARP_MAX_TENDONS ? tendons : 0;
+    for (int k = 0; k < K; k++)                       /* -90 deg + k 360/K: (-90, 30, 150) for 3 */
+        robot->tendon_angles[k] = (-90.0 + k * 360.0 / K) * (M_PI_HARP / 180.0);
+}
+
+void harp_load_default(harp_load *load)
+{
+    if (!load) return;
+    memset(load, 0, sizeof *load);
+    load->direction[2] = -1.0;
+    load->gravity[2] = -9.81;
+    load->tendon_state = HARP_PULLED;
+    load->load_cap = 1e3;
+}
+
+static const char *const messages[] = {
+    "ok",
+    "a NULL argument (robot, load, phi, theta, tensions or out)",
+    "robot.links: must be a whole number in [1, 1000]",
+    "robot.tendons: must be a whole number in [3, 64]",
+    "robot.link_length: must be finite, >= 1e-9 m and <= 1e12 m",
+    "robot.tendon_radius: must be finite, >= 1e-9 m and <= 1e12 m",
+    "robot.channel_length: must be finite, >= 1e-9 m and <= 1e12 m",
+    "robot.contact_radius: must be finite, >= 1e-9 m and <= 1e12 m",
+    "robot.ring_radius: must be finite, >= 1e-9 m and <= 1e12 m",
+    "robot.channel_length: must be < link_length: the free tendon segment between links would have no length",
+    "robot.friction: must be finite, > 0 and <= 1e12",
+    "robot.link_mass: must be finite, >= 0 and <= 1e12",
+    "robot.tendon_friction: must be finite, >= 0 and <= 1e12",
+    "robot.com: must be finite, each <= 1e12 m",
+    "robot.tendon_angles: must be finite, each <= 1e12 deg",
+    "robot.tendon_angles: two tendons at the same angle",
+    "load.direction: must be finite, each <= 1e12",
+    "load.direction: must not be the zero vector",
+    "load.point: must be finite, each <= 1e12 m",
+    "load.gravity: must be finite, each <= 1e12 m/s^2",
+    "load.tendon_state: must be HARP_PULLED, HARP_RELEASED or HARP_WORST",
+    "load.load_cap: must be finite and > 0",
+    "phi: must be finite, each within 1e6 rad",
+    "theta: must be finite, each within 1e6 rad",
+    "phi: a joint bends beyond robot.max_bend",
+    "tensions: must be finite, >= 0 and <= 1e12 N",
+    "robot.max_bend: must be > 0 (INFINITY: no limit)",
+    "internal: an intermediate was not finite",
+};
+
+const char *harp_strerror(int code)
+{
+    int k = -code;
+    if (k < 0 || k >= (int)(sizeof messages / sizeof messages[0])) return "unknown harp_payload code";
+    return messages[k];
+}
+
+static inline int bounded(double x) { return fabs(x) <= HARP_MAX_MAGNITUDE; }   /* NaN: 0 */
+
+static int length_ok(double x) { return x >= HARP_MIN_LENGTH && x <= HARP_MAX_MAGNITUDE; }
+
+int harp_check(const harp_robot *rb, const harp_load *ld)
+{
+    if (!rb || !ld) return HARP_ENULL;
+    if (!(rb->links >= 1 && rb->links <= HARP_MAX_LINKS)) return HARP_ELINKS;
+    if (!(rb->tendons >= 3 && rb->tendons <= HARP_MAX_TENDONS)) return HARP_ETENDONS;
+    if (!length_ok(rb->link_length)) return HARP_ELINK_LENGTH;
+    if (!length_ok(rb->tendon_radius)) return HARP_ETENDON_RADIUS;
+    if (!length_ok(rb->channel_length)) return HARP_ECHANNEL_LENGTH;
+    if (!length_ok(rb->contact_radius)) return HARP_ECONTACT_RADIUS;
+    if (!length_ok(rb->ring_radius)) return HARP_ERING_RADIUS;
+    if (!(rb->channel_length < rb->link_length)) return HARP_ECHANNEL_TOO_LONG;
+    if (!(rb->friction > 0 && rb->friction <= HARP_MAX_MAGNITUDE)) return HARP_EFRICTION;
+    if (!(rb->link_mass >= 0 && rb->link_mass <= HARP_MAX_MAGNITUDE)) return HARP_ELINK_MASS;
+    if (!(rb->tendon_friction >= 0 && rb->tendon_friction <= HARP_MAX_MAGNITUDE)) return HARP_ETENDON_FRICTION;
+    for (int a = 0; a < 3; a++)
+        if (!bounded(rb->com[a])) return HARP_ECOM;
+    if (!(rb->max_bend > 0)) return HARP_EMAX_BEND;                 /* INFINITY passes */
+    double deg[HARP_MAX_TENDONS];
+    int K = rb->tendons;
+    for (int k = 0; k < K; k++) {                /* as coincident_tendons: sorted mod 360 deg */
+        double x = rb->tendon_angles[k] * (180.0 / M_PI_HARP);
+        if (!bounded(x)) return HARP_ETENDON_ANGLES;
+        x = fmod(x, 360.0);
+        if (x < 0) x += 360.0;
+        if (x >= 360.0) x -= 360.0;
+        deg[k] = x;
+    }
+    sort(deg, K);
+    for (int k = 1; k < K; k++)
+        if (deg[k] - deg[k - 1] < 1e-9) return HARP_ECOINCIDENT;
+    for (int a = 0; a < 3; a++) {
+        if (!bounded(ld->direction[a])) return HARP_EDIRECTION;
+        if (!bounded(ld->point[a])) return HARP_EPOINT;
+        if (!bounded(ld->gravity[a])) return HARP_EGRAVITY;
+    }
+    if (!(norm3(ld->direction) > 1e-12)) return HARP_EZERO_DIRECTION;
+    if (ld->tendon_state != HARP_PULLED && ld->tendon_state != HARP_RELEASED && ld->tendon_state != HARP_WORST)
+        return HARP_ETENDON_STATE;
+    if (!(ld->load_cap > 0 && ld->load_cap < INFINITY)) return HARP_ELOAD_CAP;
+    return HARP_OK;
+}
+
+/* phi, theta, tensions of one snake (0 or a negative code) */
+static int check_shape(int n, int K, double max_bend, const double *phi, const double *theta, const double *T)
+{
+    for (int i = 0; i < n; i++) {
+        if (!(fabs(phi[i]) <= HARP_MAX_ANGLE)) return HARP_EPHI;
+        if (!(fabs(theta[i]) <= HARP_MAX_ANGLE)) return HARP_ETHETA;
+    }
+    if (max_bend < INFINITY)                      /* as payload_batch: to 1e-12 relative */
+        for (int i = 0; i < n; i++)
+            if (fabs(phi[i]) > max_bend * (1 + 1e-12)) return HARP_EBEND;
+    for (int k = 0; k < K; k++)
+        if (!(T[k] >= 0 && T[k] <= HARP_MAX_MAGNITUDE)) return HARP_ETENSIONS;
+    return HARP_OK;
+}
+
+/* the robot row of snake_core (ROBOT_FIXED + 2K doubles) */
+static void robot_row(const harp_robot *rb, double *row)
+{
+    const int K = rb->tendons;
+    double head[ROBOT_FIXED] = {rb->link_length, rb->tendon_radius, rb->channel_length, rb->contact_radius,
+                                rb->ring_radius, rb->friction, rb->link_mass, rb->com[0], rb->com[1],
+                                rb->com[2], rb->tendon_friction};
+    memcpy(row, head, sizeof head);
+    for (int k = 0; k < K; k++) {
+        row[ROBOT_FIXED + k] = cos(rb->tendon_angles[k]);
+        row[ROBOT_FIXED + K + k] = sin(rb->tendon_angles[k]);
+    }
+}
+
+static int public_binding(const Out *o, double payload)
+{
+    if (!isfinite(payload)) return HARP_UNBOUNDED;
+    if (payload == 0 && !o->holds) return HARP_SLIPS_UNLOADED;
+    return o->binding;
+}
+
+int harp_payload(const harp_robot *robot, const harp_load *load, const double *phi, const double *theta,
+                 const double *tensions, harp_result *out)
+{
+    if (!phi || !theta || !tensions || !out) return HARP_ENULL;
+    int rc = harp_check(robot, load);
+    if (rc) return rc;
+    const int n = robot->links, K = robot->tendons;
+    rc = check_shape(n, K, robot->max_bend, phi, theta, tensions);
+    if (rc) return rc;
+    double row[ROBOT_FIXED + 2 * HARP_MAX_TENDONS], u[3], nu = norm3(load->direction);
+    double work[WORK_PER_LINK * (HARP_MAX_LINKS + 1)], per[HARP_MAX_LINKS];
+    for (int a = 0; a < 3; a++) u[a] = load->direction[a] / nu;
+    robot_row(robot, row);
+    Snake s = {row, n, K, load->tendon_state, load->load_cap};
+    Out o = {out->per_link ? out->per_link : per, NULL, out->tendon_tensions, NULL, -1, NO_BINDING, 1, 0};
+    snake_core(&s, phi, theta, tensions, u, load->gravity, load->point, work, &o);
+    if (o.flagged) return HARP_ENUMERIC;
+    double best = o.weakest >= 0 ? o.per_link[o.weakest] : INFINITY;
+    out->payload = best;
+    out->weakest_link = isfinite(best) ? o.weakest + 1 : 0;
+    out->binding = public_binding(&o, best);
+    return HARP_OK;
+}
