@@ -50,7 +50,27 @@ __all__ = [
     "Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker", "deployment", "hold_certificate",
     "hold_constraints", "plan_shape",
     "guaranteed_payload", "payload_distribution", "run_study",
+    "c_include",
 ]
+
+
+def c_include() -> str:
+    """The installed folder of the C library ``harp_payload.h`` / ``harp_payload.c`` (the closed
+    form in C99 with libm only, docs/guide/c-library.md), for ``cc -I``.
+
+    Returns
+    -------
+    str
+        An absolute path; both files are in it.
+
+    Examples
+    --------
+    >>> import os, harp_nlp
+    >>> sorted(f for f in os.listdir(harp_nlp.c_include()) if f.startswith("harp_payload"))
+    ['harp_payload.c', 'harp_payload.h']
+    """
+    import os
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "c")
 
 
 def __getattr__(name: str) -> Any:
