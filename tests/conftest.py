@@ -1,10 +1,22 @@
+import os
+import sys
 from pathlib import Path
 
 import pytest
 
-import harp_nlp
-
 ROOT = Path(__file__).resolve().parents[1]
+
+# The tests run against the *installed* harp_nlp (`pip install .` leaves no compiled kernel in
+# the checkout, docs/guide/c-library.md): `python -m pytest` puts the checkout first on
+# sys.path, so it is taken off again before harp_nlp is imported (an editable install still
+# maps harp_nlp to the checkout), and child interpreters started in the checkout (cwd=ROOT)
+# do not put it back (PYTHONSAFEPATH, Python >= 3.11: as `python -P`).
+sys.path[:] = [p for p in sys.path if Path(p or os.curdir).resolve() != ROOT]
+os.environ["PYTHONSAFEPATH"] = "1"
+try:
+    import harp_nlp
+except ImportError as e:                                   # pragma: no cover
+    raise SystemExit(f"the tests need harp_nlp installed (pip install '.[test]', or -e): {e}") from None
 PROBLEM_FILES = sorted((ROOT / "problems").glob("*.yaml"))
 
 

@@ -1,10 +1,13 @@
 """A fast validity check of one snake, for sampling-based planners (OMPL's state validity
 checker): the snake holds the required load, and no link touches an obstacle.
 
-The load test is the exact closed-form payload (docs/model.md §4-5) through
-:func:`harp_nlp.payload_batch` on one snake: the compiled kernel behind it, where present, is
-what makes this a hot loop. The obstacle test is exact: a link is the capsule of radius r_o
-about the segment O_{i-1} O_i, an obstacle a sphere; it runs first, since it is the cheaper.
+The load test is the exact closed-form payload (docs/model.md §4-5). The problem is checked
+once, when the checker is built, and packed for the C library (harp_nlp/c/harp_payload.c,
+through the compiled kernel); each call then goes straight to C, which checks the shape
+(finite, within the joint limit), so a check costs little more than the C library's own time
+(``harp-nlp bench``). Without the compiled kernel it is :func:`harp_nlp.payload_batch` on one
+snake (the numpy closed form). The obstacle test is exact: a link is the capsule of radius
+r_o about the segment O_{i-1} O_i, an obstacle a sphere; it runs first, since it is the cheaper.
 
 ``margin`` (relative, on the payload) and ``clearance`` (m, on the distance) make the check
 stricter than the requirement. A sampling planner checks motions at a finite resolution, and
@@ -19,8 +22,12 @@ import numpy as np
 
 from ..model.problem import Problem
 from ..options import Options
+from ..solvers import kernel
 from ..solvers.closed_form import payload_batch
 from ._rotation import rotation_entries
+
+
+_BEYOND_LIMIT = -24     #: HARP_EBEND (harp_payload.h)
 
 
 def chain_origins(phi: np.ndarray, theta: np.ndarray, link_length: float) -> np.ndarray:
@@ -55,7 +62,8 @@ class ValidityChecker:
     the shape (phi, theta) (rad, n each), holds ``require_payload`` newtons and keeps every
     link at least ``clearance`` m from every obstacle (x, y, z, R). ``margin`` asks for
     ``(1 + margin) * require_payload``. :meth:`vector` takes the ``"vector"`` chart
-    (a, b) = phi (cos theta, sin theta) instead. ``calls`` counts the checks."""
+    (a, b) = phi (cos theta, sin theta) instead; :meth:`batch` checks many shapes in one call.
+    ``calls`` counts the checks."""
 
     problem: Problem
     require_payload: float
@@ -75,12 +83,75 @@ class ValidityChecker:
         self._args = dict(tensions=np.asarray(p.tensions, float)[None], directions=np.asarray(p.load_direction)[None],
                           gravity=np.asarray(p.gravity), load_point=np.asarray(p.load_point),
                           options=self.options)
+        state = getattr(p, "tendon_state", "pulled")
+        u = np.asarray(p.load_direction, float)
+        # the C path: the problem packed once (Problem has checked it), with the joint limit
+        # (beyond it, C answers HARP_EBEND: not valid)
+        self._ctx = (kernel.context(p.robot, p.tensions, u / np.linalg.norm(u), p.gravity, p.load_point,
+                                    self.options.load_cap, state, self._limit)
+                     if kernel.available() else None)
+        self._n = p.robot.links
 
     def payload(self, phi: np.ndarray, theta: np.ndarray) -> float:
         """The closed-form payload (N; inf if unbounded) of one shape."""
+        if self._ctx is not None:
+            out = self._one(phi, theta)
+            if out.__class__ is not int:
+                return out
+        return self._general(phi, theta)
+
+    def _one(self, phi: Any, theta: Any) -> float | int:
+        """The payload through the C library, or C's negative code where it refuses the shape
+        (``HARP_EBEND``: beyond the joint limit; others: the general path names the fault)."""
+        if phi.__class__ is not np.ndarray or phi.dtype != float:
+            phi = np.asarray(phi, dtype=float)
+        if theta.__class__ is not np.ndarray or theta.dtype != float:
+            theta = np.asarray(theta, dtype=float)
+        try:
+            out = kernel._lib.one(self._ctx, phi, theta)
+        except (BufferError, ValueError):            # not n contiguous numbers
+            phi, theta = np.ascontiguousarray(phi, float), np.ascontiguousarray(theta, float)
+            if phi.size != self._n or theta.size != self._n:
+                return -1
+            out = kernel._lib.one(self._ctx, phi, theta)
+        return out if out.__class__ is int else out[0]
+
+    def _general(self, phi: Any, theta: Any) -> float:
         out = payload_batch(self.problem.robot, np.asarray(phi, float)[None], np.asarray(theta, float)[None],
                             **self._args)
         return float(out["payload"][0])
+
+    def batch(self, phis: Any, thetas: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Check B shapes in one call (a planner's motion, say): ``phis``, ``thetas`` (B, n) rad.
+
+        Returns
+        -------
+        valid : ndarray of bool, (B,)
+            What :meth:`__call__` returns for each shape.
+        payload : ndarray, (B,)
+            Each shape's closed-form payload, N (inf: unbounded); NaN where the shape is beyond
+            the joint limit or touches an obstacle (not computed).
+
+        Raises
+        ------
+        ProblemError
+            A shape that is not finite, or of the wrong size (naming ``phi[b]``).
+        """
+        p = self.problem
+        n = p.robot.links
+        phis = np.asarray(phis, dtype=float).reshape(-1, n) if np.size(phis) else np.zeros((0, n))
+        thetas = np.broadcast_to(np.asarray(thetas, dtype=float), phis.shape)
+        self.calls += len(phis)
+        ok = ~(np.abs(phis).max(axis=1, initial=0.0) > self._limit)
+        if self._obstacles.size and ok.any():
+            for b in np.flatnonzero(ok):
+                ok[b] = self.collision_free(phis[b], thetas[b])
+        payload = np.full(len(phis), np.nan)
+        rows = np.flatnonzero(ok)
+        if rows.size:
+            payload[rows] = payload_batch(p.robot, phis[rows], thetas[rows], options=self.options,
+                                          **{k: v for k, v in self._args.items() if k != "options"})["payload"]
+        return ok & (payload >= self._need), payload
 
     def collision_free(self, phi: np.ndarray, theta: np.ndarray) -> bool:
         if not self._obstacles.size:
@@ -91,6 +162,14 @@ class ValidityChecker:
 
     def __call__(self, phi: np.ndarray, theta: np.ndarray) -> bool:
         self.calls += 1
+        if self._ctx is not None:                                # the hot loop: straight to C
+            if self._obstacles.size and not self.collision_free(phi, theta):
+                return False
+            payload = self._one(phi, theta)
+            if payload.__class__ is not int:
+                return payload >= self._need
+            if payload == _BEYOND_LIMIT:
+                return False
         if np.abs(phi).max(initial=0.0) > self._limit:
             return False
         return self.collision_free(phi, theta) and self.payload(phi, theta) >= self._need

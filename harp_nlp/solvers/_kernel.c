@@ -164,6 +164,85 @@ done:
     return result;
 }
 
+static const char payload1_doc[] =
+    "payload1(row, n, K, state, load_cap, max_bend, phi, theta, T, u, g, point, per_link)\n"
+    "-> (payload, weakest_link, binding) or a negative harp_payload code: one snake with every\n"
+    "array input checked here (phi, theta n doubles; T K; u, g, point 3; u is normalised here).";
+
+static int doubles(PyObject *o, Py_buffer *b, Py_ssize_t n, int writable)
+{
+    if (PyObject_GetBuffer(o, b, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) < 0)
+        return -1;
+    const char *f = b->format ? b->format : "B";
+    if (f[0] == '<' || f[0] == '=' || f[0] == '@') f++;
+    if (strcmp(f, "d") != 0 || b->len != n * (Py_ssize_t)sizeof(double)) {
+        PyBuffer_Release(b);
+        return 1;                                         /* not this shape: the caller's slow path */
+    }
+    return 0;
+}
+
+static PyObject *payload1(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *orow, *o[7];
+    int n, K, state;
+    double load_cap, max_bend;
+    if (!PyArg_ParseTuple(args, "OiiiddOOOOOOO", &orow, &n, &K, &state, &load_cap, &max_bend, &o[0], &o[1],
+                          &o[2], &o[3], &o[4], &o[5], &o[6]))
+        return NULL;
+    if (n < 1 || n > HARP_MAX_LINKS || K < 1 || K > HARP_MAX_TENDONS) {
+        PyErr_SetString(PyExc_ValueError, "_kernel.payload1: bad sizes");
+        return NULL;
+    }
+    Py_buffer b[8];
+    Py_ssize_t sizes[8] = {ROBOT_FIXED + 2 * K, n, n, K, 3, 3, 3, n};
+    PyObject *objs[8] = {orow, o[0], o[1], o[2], o[3], o[4], o[5], o[6]};
+    int got = 0, rc = 0;
+    for (; got < 8; got++) {
+        rc = doubles(objs[got], &b[got], sizes[got], got == 7);
+        if (rc) break;
+    }
+    PyObject *result = NULL;
+    if (rc < 0) {                                         /* no buffer: the caller's slow path */
+        PyErr_Clear();
+        result = PyLong_FromLong(HARP_ENULL);
+    } else if (rc > 0) {
+        result = PyLong_FromLong(HARP_ENULL);
+    } else {
+        const double *phi = b[1].buf, *theta = b[2].buf, *T = b[3].buf, *dir = b[4].buf, *g = b[5].buf,
+                     *pt = b[6].buf;
+        double *per = b[7].buf, u[3];
+        int code = check_shape(n, K, max_bend, phi, theta, T);
+        for (int a = 0; a < 3 && !code; a++) {
+            if (!bounded(dir[a])) code = HARP_EDIRECTION;
+            else if (!bounded(pt[a])) code = HARP_EPOINT;
+            else if (!bounded(g[a])) code = HARP_EGRAVITY;
+        }
+        double nu = norm3(dir);
+        if (!code && !(nu > 1e-12)) code = HARP_EZERO_DIRECTION;
+        if (code) result = PyLong_FromLong(code);
+        else {
+            for (int a = 0; a < 3; a++) u[a] = dir[a] / nu;
+            double small[WORK_PER_LINK * 65], *work = n > 64 ? PyMem_Malloc(sizeof(double) * WORK_PER_LINK * (size_t)(n + 1)) : small;
+            if (!work) result = PyErr_NoMemory();
+            else {
+                Snake sn = {b[0].buf, n, K, state, load_cap};
+                Out out = {per, NULL, NULL, NULL, -1, NO_BINDING, 1, 0};
+                snake_core(&sn, phi, theta, T, u, g, pt, work, &out);
+                if (work != small) PyMem_Free(work);
+                if (out.flagged) result = PyLong_FromLong(HARP_ENUMERIC);
+                else {
+                    double best = out.weakest >= 0 ? per[out.weakest] : INFINITY;
+                    result = Py_BuildValue("dii", best, isfinite(best) ? out.weakest + 1 : 0, out.binding);
+                }
+            }
+        }
+    }
+    for (int k = 0; k < got; k++) PyBuffer_Release(&b[k]);
+    return result;
+}
+
 static const char strerror_doc[] = "strerror(code) -> harp_strerror(code)";
 
 static PyObject *py_strerror(PyObject *self, PyObject *arg)
@@ -302,6 +381,7 @@ static PyMethodDef methods[] = {
     {"rates", rates, METH_VARARGS, rates_doc},
     {"snakes", snakes, METH_VARARGS, snakes_doc},
     {"one", one, METH_VARARGS, one_doc},
+    {"payload1", payload1, METH_VARARGS, payload1_doc},
     {"strerror", py_strerror, METH_O, strerror_doc},
     {"joints", joints, METH_VARARGS, joints_doc},
     {"polynomials", polynomials, METH_VARARGS, polynomials_doc},

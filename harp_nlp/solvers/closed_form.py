@@ -458,6 +458,10 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     ``binding`` (B,) names. Unbounded payloads are ``inf`` (weakest_link 0, binding ""); a
     joint that slips unloaded has payload 0.
     """
+    if params is None and chunk == 256 and robot.__class__ is Robot and kernel.available():
+        one = _one_snake(robot, phi, theta, tensions, directions, gravity, load_point, options)
+        if one is not None:                          # one snake, checked in C: no overhead
+            return one
     arrays = batch_inputs(robot, phi, theta, tensions, directions, gravity, load_point)
     B, n = arrays[0].shape
     robots = robot_batch(robot, params, B) if params else None
@@ -467,6 +471,28 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     payload = per_link.min(axis=1)
     weakest_link = np.where(np.isfinite(payload), np.argmin(per_link, axis=1) + 1, 0)
     return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link, "binding": binding}
+
+
+_DEFAULT = {(0.0, 0.0, -9.81): np.array([0.0, 0.0, -9.81]), (0.0, 0.0, 0.0): np.zeros(3)}
+
+
+def _one_snake(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: Any, gravity: Any,
+               load_point: Any, options: Options) -> dict[str, np.ndarray] | None:
+    """:func:`payload_batch` of one snake through the C library, which checks every array
+    (None where the inputs are not one snake's, or fail a check: the general path says why)."""
+    f = lambda a: a if a.__class__ is np.ndarray and a.dtype == float else (  # noqa: E731
+        _DEFAULT[a] if a.__class__ is tuple and a in _DEFAULT else np.asarray(a, dtype=float))
+    try:
+        out = kernel.one_snake(robot, f(phi), f(theta), f(tensions), f(directions), f(gravity), f(load_point),
+                               options.load_cap, max_bend=np.inf if robot.max_bend_deg is None
+                               else np.deg2rad(robot.max_bend_deg))
+    except (TypeError, ValueError):
+        return None
+    if out is None:
+        return None
+    payload, weakest, binding, per = out
+    return {"payload": np.array([payload]), "weakest_link": np.array([weakest]), "per_link": per[None],
+            "binding": np.array([binding])}
 
 
 def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,

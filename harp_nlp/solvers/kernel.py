@@ -126,3 +126,38 @@ def snakes(rows: np.ndarray, phi: np.ndarray, theta: np.ndarray, tensions: np.nd
     _lib.snakes(B, n, K, rows.shape[0], float(load_cap), STATE_CODES[state], _c(phi), _c(theta), _c(tensions),
                 _c(u), _c(gravity), _c(load_point), rows, payload, flags, binding, wrench, None)
     return payload, flags, binding, wrench
+
+
+#: the robot rows of recently used robots, by identity (a hash of a Robot costs more than the
+#: one-snake call it serves): id -> (robot, row)
+_ROWS: dict[int, tuple[Any, np.ndarray]] = {}
+
+
+def shared_row(robot: Any) -> np.ndarray:
+    """:func:`robot_rows` of one :class:`Robot` (1, 11 + 2K), cached by identity (robots are frozen)."""
+    hit = _ROWS.get(id(robot))
+    if hit is not None and hit[0] is robot:
+        return hit[1]
+    row = robot_rows(robot)
+    if len(_ROWS) >= 16:
+        _ROWS.pop(next(iter(_ROWS)))
+    _ROWS[id(robot)] = (robot, row)
+    return row
+
+
+_BINDING_NAMES = ("", "force slip", "torsion slip", "lift-off")
+
+
+def one_snake(robot: Any, phi: Any, theta: Any, tensions: Any, direction: Any, gravity: Any,
+              load_point: Any, load_cap: float, state: str = "pulled", max_bend: float = np.inf
+              ) -> tuple[float, int, str, np.ndarray] | None:
+    """One snake of a :class:`Robot` straight through the C library, every array checked in C:
+    (payload, weakest_link, binding name, per_link (n,)), or None where an input is not n / K /
+    3 float64s or fails a check (then :func:`payload_batch`'s own checks say why)."""
+    n, K = robot.links, robot.tendons
+    per = np.empty(n)
+    out = _lib.payload1(shared_row(robot), n, K, STATE_CODES[state], load_cap, max_bend, phi, theta,
+                        tensions, direction, gravity, load_point, per)
+    if out.__class__ is int:
+        return None
+    return out[0], out[1], _BINDING_NAMES[out[2] + 1], per
