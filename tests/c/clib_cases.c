@@ -1,0 +1,137 @@
+/* Test driver of the C library (tests/test_clib.py builds it with -std=c99 -Wall -Wextra -Werror,
+ * and again with -fsanitize=address,undefined).
+ *
+ * stdin: a count of cases, then per case (whitespace-separated, C99 strtod numbers: nan, inf)
+ *   links tendons tendon_state load_cap max_bend
+ *   link_length tendon_radius channel_length contact_radius ring_radius friction link_mass
+ *   tendon_friction com0 com1 com2
+ *   m a_1..a_m                      (tendon angles, rad; m <= HARP_MAX_TENDONS)
+ *   direction[3] point[3] gravity[3]
+ *   m phi_1..phi_m   m theta_1..theta_m   m T_1..T_m
+ *   want_tensions (0 or 1)
+ * Each array is allocated with exactly its m entries, so a read beyond them is the sanitizer's.
+ * stdout per case: rc payload weakest_link binding per_link[links] [tensions[links x tendons]]
+ * (only rc where rc < 0), %.17g. Before the cases: the API's own hostile calls (NULL
+ * arguments, every code's message), then "selftest ok".
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "harp_payload.h"
+
+static double next(void)
+{
+    char tok[64];
+    if (scanf("%63s", tok) != 1) {
+        fprintf(stderr, "clib_cases: truncated input\n");
+        exit(3);
+    }
+    return strtod(tok, NULL);
+}
+
+static double *array(int *m)
+{
+    *m = (int)next();
+    double *a = malloc(sizeof(double) * (size_t)(*m > 0 ? *m : 1));
+    if (!a) exit(4);
+    for (int k = 0; k < *m; k++) a[k] = next();
+    return a;
+}
+
+static int selftest(void)
+{
+    harp_robot r;
+    harp_load l;
+    harp_robot_default(&r, 4, 3);
+    harp_load_default(&l);
+    double phi[4] = {0.01, 0.02, 0.03, 0.04}, theta[4] = {0, 0, 0, 0}, T[3] = {20, 20, 20};
+    harp_result out;
+    memset(&out, 0, sizeof out);
+    if (harp_payload(NULL, &l, phi, theta, T, &out) != HARP_ENULL) return 1;
+    if (harp_payload(&r, NULL, phi, theta, T, &out) != HARP_ENULL) return 2;
+    if (harp_payload(&r, &l, NULL, theta, T, &out) != HARP_ENULL) return 3;
+    if (harp_payload(&r, &l, phi, NULL, T, &out) != HARP_ENULL) return 4;
+    if (harp_payload(&r, &l, phi, theta, NULL, &out) != HARP_ENULL) return 5;
+    if (harp_payload(&r, &l, phi, theta, T, NULL) != HARP_ENULL) return 6;
+    if (harp_check(NULL, &l) != HARP_ENULL) return 7;
+    harp_robot_default(NULL, 4, 3);                /* ignored, no crash */
+    harp_load_default(NULL);
+    for (int c = -40; c <= 5; c++)
+        if (harp_strerror(c) == NULL || harp_strerror(c)[0] == 0) return 8;
+    if (strstr(harp_strerror(HARP_ECHANNEL_TOO_LONG), "channel_length") == NULL) return 9;
+    /* out is left as it was on a refusal */
+    out.payload = 42.0;
+    r.friction = NAN;
+    if (harp_payload(&r, &l, phi, theta, T, &out) != HARP_EFRICTION || out.payload != 42.0) return 10;
+    /* per_link NULL is allowed */
+    harp_robot_default(&r, 4, 3);
+    out.per_link = NULL;
+    out.tendon_tensions = NULL;
+    if (harp_payload(&r, &l, phi, theta, T, &out) != 0 || !(out.payload > 0)) return 11;
+    return 0;
+}
+
+int main(void)
+{
+    int bad = selftest();
+    if (bad) {
+        printf("selftest failed %d\n", bad);
+        return 1;
+    }
+    printf("selftest ok\n");
+    int cases = (int)next();
+    for (int c = 0; c < cases; c++) {
+        harp_robot r;
+        harp_load l;
+        memset(&r, 0, sizeof r);
+        memset(&l, 0, sizeof l);
+        r.links = (int)next();
+        r.tendons = (int)next();
+        l.tendon_state = (int)next();
+        l.load_cap = next();
+        r.max_bend = next();
+        r.link_length = next();
+        r.tendon_radius = next();
+        r.channel_length = next();
+        r.contact_radius = next();
+        r.ring_radius = next();
+        r.friction = next();
+        r.link_mass = next();
+        r.tendon_friction = next();
+        for (int a = 0; a < 3; a++) r.com[a] = next();
+        int m;
+        double *angles = array(&m);
+        for (int k = 0; k < m && k < HARP_MAX_TENDONS; k++) r.tendon_angles[k] = angles[k];
+        free(angles);
+        for (int a = 0; a < 3; a++) l.direction[a] = next();
+        for (int a = 0; a < 3; a++) l.point[a] = next();
+        for (int a = 0; a < 3; a++) l.gravity[a] = next();
+        int np_, nt, nT;
+        double *phi = array(&np_), *theta = array(&nt), *T = array(&nT);
+        int want = (int)next();
+        int n = r.links > 0 && r.links <= HARP_MAX_LINKS ? r.links : 1, K = r.tendons > 0 ? r.tendons : 1;
+        if (K > HARP_MAX_TENDONS) K = 1;
+        double *per = malloc(sizeof(double) * (size_t)n), *tt = want ? malloc(sizeof(double) * (size_t)n * K) : NULL;
+        harp_result out;
+        memset(&out, 0, sizeof out);
+        out.per_link = per;
+        out.tendon_tensions = tt;
+        int rc = harp_payload(&r, &l, phi, theta, T, &out);
+        if (rc < 0) printf("%d\n", rc);
+        else {
+            printf("%d %.17g %d %d", rc, out.payload, out.weakest_link, out.binding);
+            for (int i = 0; i < r.links; i++) printf(" %.17g", per[i]);
+            if (want)
+                for (int i = 0; i < r.links * r.tendons; i++) printf(" %.17g", tt[i]);
+            printf("\n");
+        }
+        free(phi);
+        free(theta);
+        free(T);
+        free(per);
+        free(tt);
+    }
+    return 0;
+}

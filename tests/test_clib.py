@@ -1,0 +1,402 @@
+"""The C library harp_nlp/c/harp_payload.{h,c} (docs/guide/c-library.md) against the numpy
+closed form, built as a C user builds it; its refusals against Python's; the Python fast path;
+the OMPL C++ example; the checkout after ``pip install .``.
+
+The C programs are compiled here (tests/c/clib_cases.c, with -std=c99 -Wall -Wextra -Werror,
+and again with -fsanitize=address,undefined); where there is no C compiler, or no sanitizer
+runtime, or no cmake/OMPL for the C++ example, those tests skip and say why.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import harp_nlp
+from harp_nlp import Options, ProblemError, Robot, payload_batch
+from harp_nlp.model.contact import BINDINGS, holds
+from harp_nlp.model.wrench import joint_wrenches
+from harp_nlp.solvers import kernel
+
+from conftest import ROOT
+
+HERE = Path(__file__).resolve().parent
+CC = os.environ.get("CC", "cc")
+WARN = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
+CODES = {name: i for i, name in enumerate(BINDINGS)} | {"slips unloaded": 3, "": 4}
+
+
+def _compile(out: Path, *flags: str) -> subprocess.CompletedProcess:
+    inc = harp_nlp.c_include()
+    return subprocess.run([CC, *WARN, *flags, f"-I{inc}", str(HERE / "c" / "clib_cases.c"),
+                           os.path.join(inc, "harp_payload.c"), "-lm", "-o", str(out)],
+                          capture_output=True, text=True, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def programs(tmp_path_factory):
+    """The test driver built plain (-O2) and with the sanitizers, or the reason each is not."""
+    if shutil.which(CC.split()[0]) is None:
+        pytest.skip(f"no C compiler ({CC}): the C library's tests need one")
+    d = tmp_path_factory.mktemp("clib")
+    plain = _compile(d / "cases", "-O2")
+    assert plain.returncode == 0, plain.stderr           # warnings are errors: none allowed
+    asan = _compile(d / "cases_asan", "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+                    "-fno-omit-frame-pointer")
+    return {"plain": d / "cases",
+            "asan": d / "cases_asan" if asan.returncode == 0 else None,
+            "asan_why": asan.stderr.strip().splitlines()[-1] if asan.returncode else ""}
+
+
+def _run(program: Path, text: str) -> list[list[float]]:
+    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0", UBSAN_OPTIONS="print_stacktrace=1")
+    out = subprocess.run([str(program)], input=text, capture_output=True, text=True, timeout=120, env=env)
+    assert out.returncode == 0, out.stderr[-3000:]
+    lines = out.stdout.splitlines()
+    assert lines[0] == "selftest ok", lines[0]
+    return [[float(x) for x in line.split()] for line in lines[1:]]
+
+
+# -- cases -----------------------------------------------------------------------------------
+def _case(robot: Robot, phi, theta, T, u, g, point, state: int = 0, load_cap: float = 1e3,
+          max_bend: float = np.inf, tendon_friction: float = 0.0, want_tensions: int = 0) -> str:
+    """One case of tests/c/clib_cases.c's input."""
+    com = robot.center_of_mass
+    nums = [robot.links, robot.tendons, state, load_cap, max_bend, robot.link_length, robot.tendon_radius,
+            robot.channel_length, robot.contact_radius, robot.ring_radius, robot.friction, robot.link_mass,
+            tendon_friction, *com, len(robot.tendon_angles), *robot.tendon_angles, *u, *point, *g,
+            len(phi), *phi, len(theta), *theta, len(T), *T, want_tensions]
+    return " ".join(repr(float(x)) for x in nums)
+
+
+def _scenarios(rng, count: int) -> list[dict]:
+    """Random robots (3-6 tendons, 1-25 links) and problems of five kinds: scenario-like; axial
+    loads (unbounded, or pulled to lift-off); heavy links on slack tendons (slipping unloaded);
+    bends up to 30 deg with far load points (the rim); scaled forces, lengths and levers."""
+    out = []
+    for c in range(count):
+        kind, K, n = c % 5, 3 + c % 4, int(rng.integers(1, 26))
+        L = rng.uniform(6e-3, 12e-3)
+        length = 10.0 ** rng.integers(-3, 4) if kind == 4 else 1.0
+        force = 10.0 ** rng.integers(-6, 7) if kind == 4 else 1.0
+        angles = np.arange(K) * 360.0 / K - 90.0 + rng.uniform(-15, 15, K)
+        robot = Robot(links=n, link_length=L * length, tendon_radius=rng.uniform(3e-3, 6e-3) * length,
+                      channel_length=L * rng.uniform(0.3, 0.8) * length,
+                      contact_radius=rng.uniform(4e-3, 8e-3) * length, ring_radius=rng.uniform(3e-3, 6e-3) * length,
+                      friction=rng.uniform(0.2, 1.0), link_mass=rng.uniform(0, 3e-3) * force,
+                      com=tuple(np.r_[-L * rng.uniform(0.2, 0.8), rng.uniform(-1e-3, 1e-3, 2)] * length),
+                      tendon_angles_deg=tuple(angles))
+        bend = {3: 30.0, 1: 1.0}.get(kind, 8.0)
+        phi = np.deg2rad(rng.uniform(-1, 1, n) * bend)
+        theta = rng.uniform(-np.pi, np.pi, n)
+        T = rng.uniform(5, 40, K) * force
+        u = rng.normal(size=3)
+        g = 9.81 * rng.normal(size=3)
+        point = rng.uniform(-5e-3, 5e-3, 3) * length
+        if kind == 1:
+            u, g = np.r_[rng.choice([-1.0, 1.0]), rng.normal(0, 1e-3, 2)], np.zeros(3)
+        if kind == 2:
+            T = rng.uniform(0.2, 2.0, K)
+            robot = replace(robot, link_mass=rng.uniform(5e-3, 2e-2))
+        if kind == 3:
+            point = point * 10.0
+        if kind == 4 and rng.random() < 0.5:
+            point = point + np.array([1e3, 0, 0])
+        out.append(dict(robot=robot, phi=phi, theta=theta, T=T, u=u, g=g, point=point))
+    return out
+
+
+def _numpy(monkeypatch, s: dict) -> dict:
+    """payload_batch by the numpy closed form alone (the statement of record)."""
+    with monkeypatch.context() as m:
+        m.setattr(kernel, "_lib", None)
+        return payload_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"], gravity=s["g"],
+                             load_point=s["point"])
+
+
+def _exact(s: dict, link: int, load: float) -> bool:
+    """Whether ``load`` passes the exact test at joint ``link`` (0-based): the joint holds just
+    below it and fails just above (docs/model.md §4, contact.holds)."""
+    u = s["u"] / np.linalg.norm(s["u"])
+    w = joint_wrenches(s["robot"], s["phi"][None], s["theta"][None], s["T"][None], u[None], s["g"][None],
+                       s["point"][None])[0:1, link]
+    x = np.array([load * (1 - 1e-9), load * (1 + 1e-9)])
+    h = holds(w.expand(0), s["robot"], x[:, None])[:, 0]
+    return bool(h[0] and not h[1])
+
+
+def _agree(monkeypatch, scenarios, rows) -> dict:
+    """Per link: the C library's payloads equal the numpy closed form's to 1e-10 (relative),
+    with the same unbounded and zero joints, weakest link and binding. Where a joint differs,
+    the C payload must pass the exact test and the numpy one fail it (numpy's rim octic in
+    expanded form can lose the crossing: the C library bisects the exact test there)."""
+    stats = {"links": 0, "inf": 0, "zero": 0, "finite": 0, "numpy_wrong": 0, "max_rel": 0.0}
+    for s, row in zip(scenarios, rows):
+        ref = _numpy(monkeypatch, s)
+        n = s["robot"].links
+        assert row[0] == 0, row
+        per, want = np.array(row[4:4 + n]), ref["per_link"][0]
+        stats["links"] += n
+        for i in range(n):
+            a, b = per[i], want[i]
+            if (np.isinf(a) and np.isinf(b)) or (a == 0 and b == 0):
+                stats["inf" if np.isinf(a) else "zero"] += 1
+                continue
+            rel = abs(a - b) / abs(b) if np.isfinite(b) and b != 0 else np.inf
+            if rel <= 1e-10:
+                stats["finite"] += 1
+                stats["max_rel"] = max(stats["max_rel"], rel)
+                continue
+            assert np.isfinite(a) and a > 0 and _exact(s, i, a), (s, i, a, b)
+            assert not (np.isfinite(b) and b > 0 and _exact(s, i, b)), (s, i, a, b)
+            stats["numpy_wrong"] += 1
+        if stats["numpy_wrong"] == 0 or np.array_equal(per, want):
+            assert row[1] == ref["payload"][0] or abs(row[1] - ref["payload"][0]) <= 1e-10 * ref["payload"][0]
+            assert int(row[2]) == ref["weakest_link"][0]
+            code = CODES[ref["binding"][0]]
+            if ref["payload"][0] == 0 and int(row[3]) == 3:        # slips unloaded: numpy says 0 N
+                code = 3
+            assert int(row[3]) == code, (row[:4], ref["binding"][0])
+    return stats
+
+
+def test_c_library_agrees_with_the_numpy_closed_form_per_link(programs, monkeypatch):
+    rng = np.random.default_rng(161)
+    scenarios = _scenarios(rng, 400)
+    text = f"{len(scenarios)}\n" + "\n".join(_case(s["robot"], s["phi"], s["theta"], s["T"], s["u"], s["g"],
+                                                   s["point"]) for s in scenarios)
+    rows = _run(programs["plain"], text)
+    stats = _agree(monkeypatch, scenarios, rows)
+    # every kind of joint is there, and numpy is rarely the one that is off
+    assert stats["inf"] > 100 and stats["zero"] > 100 and stats["finite"] > 2000, stats
+    assert stats["numpy_wrong"] <= 2e-3 * stats["links"], stats
+    print("agreement:", stats)
+    # the kernel in this Python is the same C: the same numbers
+    for s, row in list(zip(scenarios, rows))[:50]:
+        got = payload_batch(s["robot"], s["phi"], s["theta"], s["T"], s["u"], gravity=s["g"], load_point=s["point"])
+        np.testing.assert_allclose(got["per_link"][0], row[4:4 + s["robot"].links], rtol=1e-13)
+    if programs["asan"] is None:
+        pytest.skip(f"no sanitizer runtime: {programs['asan_why']}")
+    again = _run(programs["asan"], text)                    # the same cases under ASan + UBSan
+    for a, b in zip(rows, again):
+        np.testing.assert_allclose(b, a, rtol=1e-12, atol=0)
+
+
+# -- refusals: every input Python refuses, C refuses -----------------------------------------
+def _base():
+    robot = Robot(links=4)
+    return dict(robot=robot, phi=np.full(4, 0.02), theta=np.zeros(4), T=np.full(3, 20.0), u=np.array([0, 0, -1.0]),
+                g=np.array([0, 0, -9.81]), point=np.zeros(3))
+
+
+def _with(field, value):
+    """A case with one robot field replaced, bypassing Robot's own checks (C must do them)."""
+    s = _base()
+    r = s["robot"]
+    fields = dict(links=r.links, K=r.tendons, link_length=r.link_length, tendon_radius=r.tendon_radius,
+                  channel_length=r.channel_length, contact_radius=r.contact_radius, ring_radius=r.ring_radius,
+                  friction=r.friction, link_mass=r.link_mass, com=list(r.center_of_mass),
+                  angles=list(r.tendon_angles))
+    fields[field] = value
+    return s, fields
+
+
+def _raw_case(s, f, state=0, load_cap=1e3, max_bend=np.inf, tendon_friction=0.0) -> str:
+    n = f["links"] if 0 <= f["links"] <= 1001 else 0
+    phi, theta = (list(s["phi"]) * 400)[:n], (list(s["theta"]) * 400)[:n]
+    nums = [f["links"], f["K"], state, load_cap, max_bend, f["link_length"], f["tendon_radius"],
+            f["channel_length"], f["contact_radius"], f["ring_radius"], f["friction"], f["link_mass"],
+            tendon_friction, *f["com"], len(f["angles"]), *f["angles"], *s["u"], *s["point"], *s["g"],
+            n, *phi, n, *theta, len(s["T"]), *s["T"], 0]
+    return " ".join(repr(float(x)) for x in nums)
+
+
+NAN, INF = float("nan"), float("inf")
+ROBOT_FAULTS = [  # (C field, value, Python Robot keyword and value, expected code)
+    ("links", 0, ("links", 0), -2), ("links", 1001, ("links", 1001), -2), ("links", -3, ("links", -3), -2),
+    ("link_length", NAN, ("link_length", NAN), -4), ("link_length", 1e-10, ("link_length", 1e-10), -4),
+    ("link_length", 2e12, ("link_length", 2e12), -4), ("tendon_radius", -1e-3, ("tendon_radius", -1e-3), -5),
+    ("tendon_radius", INF, ("tendon_radius", INF), -5), ("channel_length", 0.0, ("channel_length", 0.0), -6),
+    ("contact_radius", NAN, ("contact_radius", NAN), -7), ("ring_radius", 0.0, ("ring_radius", 0.0), -8),
+    ("channel_length", 8.5e-3, ("channel_length", 8.5e-3), -9), ("channel_length", 9e-3, ("channel_length", 9e-3), -9),
+    ("friction", 0.0, ("friction", 0.0), -10), ("friction", -0.5, ("friction", -0.5), -10),
+    ("friction", NAN, ("friction", NAN), -10), ("link_mass", -1e-3, ("link_mass", -1e-3), -11),
+    ("link_mass", INF, ("link_mass", INF), -11), ("com", [0, NAN, 0], ("com", (0, NAN, 0)), -13),
+    ("com", [0, 0, 2e12], ("com", (0, 0, 2e12)), -13),
+    ("angles", [0.0, NAN, 1.0], ("tendon_angles_deg", (0, NAN, 60)), -14),
+    ("angles", [0.0, 1.0, 0.0], ("tendon_angles_deg", (0, 60, 0)), -15),
+    ("angles", [0.0, 1.0, 2 * np.pi], ("tendon_angles_deg", (0, 60, 360)), -15),
+]
+
+
+def test_c_refuses_every_robot_python_refuses(programs):
+    cases, want = [], []
+    for field, value, (key, pyvalue), code in ROBOT_FAULTS:
+        with pytest.raises(ProblemError):
+            Robot(**({"links": 4} | {key: pyvalue}))
+        s, f = _with(field, value)
+        cases.append(_raw_case(s, f))
+        want.append(code)
+    for K, code in ((2, -3), (65, -3)):                       # fewer than 3, more than 64 tendons
+        with pytest.raises(ProblemError):
+            Robot(links=4, tendon_angles_deg=tuple(np.arange(K) * 360.0 / K))
+        s, f = _with("K", K)
+        f["angles"] = list(np.arange(min(K, 64)) * 2 * np.pi / K)
+        cases.append(_raw_case(s, f))
+        want.append(code)
+    for program in (programs["plain"], programs["asan"]):
+        if program is None:
+            continue
+        got = [int(r[0]) for r in _run(program, f"{len(cases)}\n" + "\n".join(cases))]
+        assert got == want
+
+
+LOAD_FAULTS = [  # (what to change in the case, payload_batch keyword and value, expected code)
+    ("u", [0, NAN, 1], "directions", -16), ("u", [0, 0, INF], "directions", -16),
+    ("u", [0, 0, 0], "directions", -17), ("u", [1e-13, 0, 0], "directions", -17),
+    ("point", [NAN, 0, 0], "load_point", -18), ("point", [0, 0, 2e12], "load_point", -18),
+    ("g", [0, -INF, 0], "gravity", -19),
+    ("phi", [0.1, NAN, 0, 0], "phi", -22), ("phi", [0.1, 0, 2e6, 0], "phi", -22),
+    ("theta", [0, 0, 0, INF], "theta", -23), ("T", [20, -1, 20], "tensions", -25),
+    ("T", [20, NAN, 20], "tensions", -25), ("T", [20, 2e12, 20], "tensions", -25),
+]
+
+
+def test_c_refuses_every_load_and_shape_python_refuses(programs):
+    cases, want = [], []
+    for what, value, key, code in LOAD_FAULTS:
+        s = _base()
+        s[what] = np.asarray(value, float)
+        args = dict(phi=s["phi"][None], theta=s["theta"][None], tensions=s["T"], directions=s["u"],
+                    gravity=s["g"], load_point=s["point"])
+        with pytest.raises(ProblemError) as e:
+            payload_batch(s["robot"], **args)
+        assert e.value.key.startswith(key)
+        _, f = _with("links", 4)
+        cases.append(_raw_case(s, f))
+        want.append(code)
+    s, f = _with("links", 4)
+    for kw, code in (({"state": 3}, -20), ({"state": -1}, -20), ({"load_cap": 0.0}, -21),
+                     ({"load_cap": INF}, -21), ({"load_cap": NAN}, -21), ({"max_bend": 0.0}, -26),
+                     ({"max_bend": 0.01}, -24), ({"tendon_friction": -0.1}, -12), ({"tendon_friction": NAN}, -12)):
+        cases.append(_raw_case(s, f, **kw))
+        want.append(code)
+    for bad in (0.0, INF, NAN):                                 # as Options refuses them
+        with pytest.raises(ProblemError):
+            Options(load_cap=bad)
+    with pytest.raises(ProblemError):                             # and the joint limit
+        Robot(links=4, max_bend_deg=0.0)
+    with pytest.raises(ProblemError, match="beyond robot.max_bend_deg"):
+        payload_batch(Robot(links=4, max_bend_deg=np.degrees(0.01)), s["phi"][None], s["theta"][None], s["T"], s["u"])
+    for program in (programs["plain"], programs["asan"]):
+        if program is None:
+            continue
+        got = [int(r[0]) for r in _run(program, f"{len(cases)}\n" + "\n".join(cases))]
+        assert got == want
+
+
+def test_every_code_has_a_message_naming_its_field():
+    if not kernel.available():
+        pytest.skip("the compiled kernel is not built")
+    fields = {-2: "robot.links", -3: "robot.tendons", -9: "channel_length", -10: "robot.friction",
+              -15: "tendon_angles", -17: "zero vector", -20: "tendon_state", -22: "phi", -24: "max_bend",
+              -25: "tensions"}
+    for code, word in fields.items():
+        assert word in kernel._lib.strerror(code)
+    assert all(kernel._lib.strerror(c) for c in range(-40, 3))
+
+
+# -- the Python fast path ------------------------------------------------------------------------
+def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(monkeypatch):
+    if not kernel.available():
+        pytest.skip("the compiled kernel is not built")
+    p = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
+    rng = np.random.default_rng(162)
+    phis, thetas = np.deg2rad(rng.uniform(-8, 8, (300, 20))), rng.uniform(-np.pi, np.pi, (300, 20))
+    checker = harp_nlp.ValidityChecker(p, 1.0, max_bend_deg=7.0)
+    valid, payload = checker.batch(phis, thetas)
+    with monkeypatch.context() as m:                              # the numpy closed form alone
+        m.setattr(kernel, "_lib", None)
+        slow = harp_nlp.ValidityChecker(p, 1.0, max_bend_deg=7.0)
+        ref_valid = [slow(a, b) for a, b in zip(phis, thetas)]
+        ref = [slow.payload(a, b) for a, b in zip(phis, thetas)]
+    beyond = np.abs(phis).max(axis=1) > np.deg2rad(7.0)
+    assert beyond.any() and (~beyond).any() and 0 < np.mean(ref_valid) < 1
+    assert list(valid) == ref_valid == [checker(a, b) for a, b in zip(phis, thetas)]
+    np.testing.assert_allclose(payload[~beyond], np.array(ref)[~beyond], rtol=1e-10)
+    assert np.isnan(payload[beyond]).all()
+    np.testing.assert_allclose([checker.payload(a, b) for a, b in zip(phis, thetas)], ref, rtol=1e-10)
+    assert checker.calls == 600
+    # one snake through payload_batch: the same dict as the general path's
+    for k in range(5):
+        fast = payload_batch(p.robot, phis[k], thetas[k], p.tensions, p.load_direction)
+        general = payload_batch(p.robot, phis[k:k + 2], thetas[k:k + 2], p.tensions, p.load_direction)
+        np.testing.assert_allclose(fast["per_link"][0], general["per_link"][0], rtol=1e-14)
+        assert fast["weakest_link"][0] == general["weakest_link"][0] and fast["binding"][0] == general["binding"][0]
+    # bad shapes still get the general path's ProblemError, naming the key
+    bad = phis[0].copy()
+    bad[3] = np.nan
+    with pytest.raises(ProblemError) as e:
+        payload_batch(p.robot, bad, thetas[0], p.tensions, p.load_direction)
+    assert e.value.key == "phi[0][3]"
+    with pytest.raises(ProblemError) as e:
+        harp_nlp.ValidityChecker(p, 1.0)(bad, thetas[0])
+    assert e.value.key == "phi[0][3]"
+    with pytest.raises(ProblemError) as e:
+        payload_batch(p.robot, phis[0], thetas[0], p.tensions, (0, 0, 0))
+    assert e.value.key == "directions[0]"
+    assert harp_nlp.ValidityChecker(p, 1.0).vector(list(phis[0]), [0.0] * 20) in (True, False)   # lists work
+
+
+# -- the repository after pip install ---------------------------------------------------------------
+BINARY = (".whl", ".zip", ".tar", ".gz", ".tgz", ".bz2", ".xz", ".7z", ".so", ".o", ".a", ".dll", ".dylib",
+          ".exe", ".pyc", ".pyd", ".egg")
+
+
+def test_no_archives_or_binaries_are_tracked():
+    if shutil.which("git") is None or not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout")
+    files = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    assert [f for f in files if f.endswith(BINARY)] == []
+
+
+def test_pip_install_leaves_a_clone_clean(tmp_path):
+    if shutil.which("git") is None or not (ROOT / ".git").exists():
+        pytest.skip("not a git checkout")
+    pip = subprocess.run([sys.executable, "-m", "pip", "--version"], capture_output=True)
+    if pip.returncode != 0:
+        pytest.skip("no pip in this Python")
+    src = tmp_path / "src"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(src)], check=True, timeout=60)
+    env = dict(os.environ, HARP_NLP_BUILD_DIR=str(tmp_path / "build"))
+    out = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
+                          "--no-compile", "--target", str(tmp_path / "site"), str(src)],
+                         capture_output=True, text=True, timeout=300, env=env)
+    if out.returncode != 0 and "bdist_wheel" in out.stderr:
+        pytest.skip("no `wheel` package for --no-build-isolation")
+    assert out.returncode == 0, out.stderr[-2000:]
+    status = subprocess.run(["git", "status", "--porcelain", "--ignored"], cwd=src, capture_output=True,
+                            text=True, check=True).stdout
+    assert status == ""
+    site = tmp_path / "site" / "harp_nlp"
+    assert (site / "c" / "harp_payload.h").is_file() and (site / "c" / "harp_payload.c").is_file()
+    assert list((site / "solvers").glob("_kernel*.so")) or shutil.which(CC.split()[0]) is None
+
+
+def test_the_tests_import_the_installed_package():
+    from importlib import metadata
+    import json
+    where = Path(harp_nlp.__file__).resolve().parent
+    try:
+        url = json.loads(metadata.distribution("harp-nlp").read_text("direct_url.json") or "{}")
+    except metadata.PackageNotFoundError:
+        pytest.fail("harp-nlp is not installed: the tests run against the installed package")
+    editable = url.get("dir_info", {}).get("editable", False)
+    assert editable or ROOT not in where.parents, where
+    assert Path(harp_nlp.c_include()).resolve() == where / "c"
