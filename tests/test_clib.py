@@ -400,3 +400,62 @@ def test_the_tests_import_the_installed_package():
     editable = url.get("dir_info", {}).get("editable", False)
     assert editable or ROOT not in where.parents, where
     assert Path(harp_nlp.c_include()).resolve() == where / "c"
+
+
+# -- the OMPL C++ example ---------------------------------------------------------------------------
+def _ompl_cpp_build(cache_dir: Path) -> Path:
+    """examples/ompl_cpp built with cmake in ``cache_dir`` (kept between runs: a rebuild is make's
+    "up to date"), or a skip naming what is missing."""
+    missing = [t for t in ("cmake", "c++") if shutil.which(t) is None]
+    if missing:
+        pytest.skip(f"the OMPL C++ example needs {' and '.join(missing)} (.ci/run installs them)")
+    if not any(Path(p).is_file() for p in ("/usr/share/ompl/cmake/omplConfig.cmake",
+                                           "/usr/lib/x86_64-linux-gnu/cmake/ompl/omplConfig.cmake",
+                                           "/usr/local/share/ompl/cmake/omplConfig.cmake")):
+        pytest.skip("the OMPL C++ example needs OMPL's headers and CMake files (Debian: libompl-dev)")
+    configure = subprocess.run(["cmake", "-S", str(ROOT / "examples" / "ompl_cpp"), "-B", str(cache_dir),
+                                f"-DHARP_C_INCLUDE={harp_nlp.c_include()}", "-DCMAKE_BUILD_TYPE=Release"],
+                               capture_output=True, text=True, timeout=300)
+    assert configure.returncode == 0, configure.stdout[-2000:] + configure.stderr[-2000:]
+    build = subprocess.run(["cmake", "--build", str(cache_dir), "-j2"], capture_output=True, text=True, timeout=600)
+    assert build.returncode == 0, build.stdout[-3000:] + build.stderr[-3000:]
+    return cache_dir / "harp_ompl"
+
+
+def test_ompl_cpp_example_plans_a_path_every_state_of_which_python_confirms(request, tmp_path, monkeypatch):
+    from harp_nlp.planning import blocks
+    from harp_nlp.planning.validity import chain_origins, segment_clearance
+
+    program = _ompl_cpp_build(Path(request.config.cache.mkdir("harp_ompl_cpp")))
+    spec = __import__("importlib.util").util.spec_from_file_location(
+        "write_problem", ROOT / "examples" / "ompl_cpp" / "write_problem.py")
+    writer = __import__("importlib.util").util.module_from_spec(spec)
+    spec.loader.exec_module(writer)
+    ex = writer.python_example()
+    problem, plan, obstacles = ex.scenario()
+    limit = 15.0
+    text = writer.problem_text(problem, plan.problem.shape.phi, plan.problem.shape.theta, obstacles, ex.LOAD,
+                               ex.MARGIN, ex.CLEARANCE, limit, time=10.0, range_=ex.RANGE, resolution=ex.RESOLUTION)
+    (tmp_path / "problem.txt").write_text(text)
+    out = subprocess.run([str(program), str(tmp_path / "problem.txt")], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stdout[-2000:] + out.stderr[-2000:]
+    lines = out.stdout.splitlines()
+    assert lines[0].startswith("# RRT-Connect: Exact solution") and lines[1].startswith("path ")
+    rows = np.array([[float(x) for x in line.split()] for line in lines[2:]])
+    n = problem.robot.links
+    assert rows.shape == (int(lines[1].split()[1]), 1 + 2 * n) and len(rows) >= 2
+    path = rows[:, 1:]
+    goal = np.r_[blocks.to_vector(plan.problem.shape.phi, plan.problem.shape.theta)]
+    np.testing.assert_allclose(path[0], 0.0, atol=0)
+    np.testing.assert_allclose(path[-1], goal, rtol=0, atol=1e-12)
+    need = (1 + ex.MARGIN) * ex.LOAD
+    monkeypatch.setattr(kernel, "_lib", None)                     # the numpy closed form re-checks
+    for row in rows:
+        a, b = row[1:1 + n], row[1 + n:]
+        phi, theta = np.hypot(a, b), np.arctan2(b, a)
+        assert phi.max() <= np.deg2rad(limit) * (1 + 1e-12)
+        ref = payload_batch(problem.robot, phi, theta, problem.tensions, problem.load_direction,
+                            gravity=problem.gravity, load_point=problem.load_point)["payload"][0]
+        assert ref == pytest.approx(row[0], rel=1e-10) and ref >= need
+        O = chain_origins(phi, theta, problem.robot.link_length)
+        assert segment_clearance(O, np.asarray(obstacles), problem.robot.contact_radius).min() >= ex.CLEARANCE

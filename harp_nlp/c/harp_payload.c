@@ -632,6 +632,20 @@ static inline void joint_at(const Snake *s, const double *R, const double *O, co
     j->reference = ref; j->ro = s->rob[3]; j->rc = s->rob[4]; j->mu = s->rob[5];
 }
 
+/* link i's frame from link i-1's (A, Op), eqs. (4)-(5): R_i = R_{i-1} Rx(th) Ry(ph) Rx(-th),
+ * O_i = O_{i-1} + L R_i x (kinematics.link_frames) */
+static void next_frame(const double *A, const double *Op, double L, double phi, double theta, double *Ri, double *Oi)
+{
+    double cp = cos(phi), sp = sin(phi), c = cos(theta), sn = sin(theta);
+    double rel[9] = {cp, -sn * sp, c * sp,
+                     sn * sp, c * c + sn * sn * cp, c * sn * (1 - cp),
+                     -c * sp, c * sn * (1 - cp), sn * sn + c * c * cp};
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++)
+            Ri[3 * a + b] = A[3 * a] * rel[b] + A[3 * a + 1] * rel[3 + b] + A[3 * a + 2] * rel[6 + b];
+    for (int a = 0; a < 3; a++) Oi[a] = Op[a] + L * Ri[3 * a];
+}
+
 /* The snake's payloads; work: WORK_PER_LINK (n + 1) doubles. phi, theta: n; T: K; u: unit. */
 static void snake_core(const Snake *s, const double *phi, const double *theta, const double *T,
                        const double *u, const double *g, const double *point, double *work, Out *out)
@@ -645,18 +659,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     memset(R, 0, 9 * sizeof(double));
     R[0] = R[4] = R[8] = 1.0;
     O[0] = O[1] = O[2] = 0.0;
-    for (int i = 1; i <= n; i++) {                          /* R_i = R_{i-1} Rx(th) Ry(ph) Rx(-th) */
-        double cp = cos(phi[i - 1]), sp = sin(phi[i - 1]), c = cos(theta[i - 1]), sn = sin(theta[i - 1]);
-        double rel[9] = {cp, -sn * sp, c * sp,
-                         sn * sp, c * c + sn * sn * cp, c * sn * (1 - cp),
-                         -c * sp, c * sn * (1 - cp), sn * sn + c * c * cp};
-        const double *A = R + 9 * (i - 1);
-        double *Ri = R + 9 * i;
-        for (int a = 0; a < 3; a++)
-            for (int b = 0; b < 3; b++)
-                Ri[3 * a + b] = A[3 * a] * rel[b] + A[3 * a + 1] * rel[3 + b] + A[3 * a + 2] * rel[6 + b];
-        for (int a = 0; a < 3; a++) O[3 * i + a] = O[3 * (i - 1) + a] + L * Ri[3 * a];
-    }
+    for (int i = 1; i <= n; i++) next_frame(R + 9 * (i - 1), O + 3 * (i - 1), L, phi[i - 1], theta[i - 1], R + 9 * i, O + 3 * i);
     double P[3], weight[3];
     const double *Rn = R + 9 * n;
     for (int a = 0; a < 3; a++) {
@@ -919,5 +922,20 @@ int harp_payload(const harp_robot *robot, const harp_load *load, const double *p
     out->payload = best;
     out->weakest_link = isfinite(best) ? o.weakest + 1 : 0;
     out->binding = public_binding(&o, best);
+    return HARP_OK;
+}
+
+int harp_link_origins(const harp_robot *robot, const double *phi, const double *theta, double *origins)
+{
+    if (!robot || !phi || !theta || !origins) return HARP_ENULL;
+    if (!(robot->links >= 1 && robot->links <= HARP_MAX_LINKS)) return HARP_ELINKS;
+    if (!length_ok(robot->link_length)) return HARP_ELINK_LENGTH;
+    int rc = check_shape(robot->links, 0, INFINITY, phi, theta, NULL);
+    if (rc) return rc;
+    double R[2][9] = {{1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    origins[0] = origins[1] = origins[2] = 0.0;
+    for (int i = 1; i <= robot->links; i++)
+        next_frame(R[(i - 1) & 1], origins + 3 * (i - 1), robot->link_length, phi[i - 1], theta[i - 1], R[i & 1],
+                   origins + 3 * i);
     return HARP_OK;
 }

@@ -132,6 +132,10 @@ const char *harp_strerror(int code);
 /* The robot and load checks of harp_payload alone (0 or a negative code). */
 int harp_check(const harp_robot *robot, const harp_load *load);
 
+/* The link origins O_0..O_n of the shape (eqs. 4-5), 3 (links + 1) doubles, world frame, m (for
+ * a planner's collision checks). Reads robot->links and ->link_length only; 0 or a code. */
+int harp_link_origins(const harp_robot *robot, const double *phi, const double *theta, double *origins);
+
 #ifdef __cplusplus
 }
 #endif
