@@ -188,6 +188,53 @@ def test_c_library_agrees_with_the_numpy_closed_form_per_link(programs, monkeypa
         np.testing.assert_allclose(b, a, rtol=1e-12, atol=0)
 
 
+# -- tendon friction (docs/model.md §8): pinned to harp_nlp.model.tendons --------------------------
+STATES = ("pulled", "released", "worst")
+
+
+def test_c_library_tendon_friction_agrees_with_the_numpy_capstan_model(programs, monkeypatch):
+    from harp_nlp.solvers.closed_form import JointContact, first_slip, resolve_worst
+
+    rng = np.random.default_rng(163)
+    scenarios = [s for s in _scenarios(rng, 150) if s["robot"].links <= 10][:60]
+    for c, s in enumerate(scenarios):
+        s["robot"] = replace(s["robot"], tendon_friction=float(rng.uniform(0.02, 0.3)))
+        s["state"] = STATES[c % 3]
+    text = f"{len(scenarios)}\n" + "\n".join(
+        _case(s["robot"], s["phi"], s["theta"], s["T"], s["u"], s["g"], s["point"], state=STATES.index(s["state"]),
+              tendon_friction=s["robot"].tendon_friction, want_tensions=1) for s in scenarios)
+    rows = _run(programs["plain"], text)
+    same_T = differs = 0
+    for s, row in zip(scenarios, rows):
+        assert row[0] == 0
+        r, n, K = s["robot"], s["robot"].links, s["robot"].tendons
+        with monkeypatch.context() as m:
+            m.setattr(kernel, "_lib", None)
+            u = s["u"] / np.linalg.norm(s["u"])
+            w = joint_wrenches(r, s["phi"][None], s["theta"][None], s["T"][None], u[None], s["g"][None],
+                               s["point"][None], tendon_state=s["state"])
+            contact = JointContact.of(r, w.F0.shape[:-1])
+            w = resolve_worst(w.referenced(contact.contact_radius), contact)
+            want = first_slip(w, contact)[0][0]            # the numpy code: kernel off
+        per = np.array(row[4:4 + n])
+        assert np.array_equal(np.isinf(per), np.isinf(want)) and np.array_equal(per == 0, want == 0), s["state"]
+        ok = np.isfinite(want) & (want != 0)
+        np.testing.assert_allclose(per[ok], want[ok], rtol=1e-10)
+        tensions = np.array(row[4 + n:]).reshape(n, K)
+        if np.allclose(tensions, w.tendons.tensions[0], rtol=1e-12, atol=0):
+            same_T += 1
+        else:                                   # a tie between box points: the same payload
+            differs += 1
+            assert s["state"] == "worst"
+        weakest = int(np.argmin(want)) + 1 if np.isfinite(want.min()) else 0
+        assert int(row[2]) == weakest or abs(want[int(row[2]) - 1] - want.min()) <= 1e-10 * want.min()
+    assert same_T >= 0.95 * len(scenarios), (same_T, differs)
+    # friction matters: the same scenarios without it give other payloads
+    plain = [_numpy(monkeypatch, dict(s, robot=replace(s["robot"], tendon_friction=0.0))) for s in scenarios[:20]]
+    assert any(not np.allclose(p["per_link"][0], row[4:4 + s["robot"].links], rtol=1e-6)
+               for p, row, s in zip(plain, rows, scenarios) if np.isfinite(p["per_link"][0]).any())
+
+
 # -- refusals: every input Python refuses, C refuses -----------------------------------------
 def _base():
     robot = Robot(links=4)

@@ -646,6 +646,175 @@ static void next_frame(const double *A, const double *Op, double L, double phi, 
     for (int a = 0; a < 3; a++) Oi[a] = Op[a] + L * Ri[3 * a];
 }
 
+/* tendon k's segment across joint i: its entry into link i, A = p_{i,k} (eq. 1), and
+ * seg = p'_{i-1,k} - A toward link i-1's channel exit (eq. 2); Ri, Oi link i's pose, Rp, c
+ * link i-1's (wrench.joint_wrenches) */
+static inline void tendon_segment(const double *Ri, const double *Rp, const double *Oi, const double *c, double r,
+                                  double d, double ca, double sa, double *A, double *seg)
+{
+    double p1 = r * ca, p2 = r * sa;
+    for (int a = 0; a < 3; a++) {
+        A[a] = Oi[a] + (Ri[3 * a] * 0.0 + Ri[3 * a + 1] * p1 + Ri[3 * a + 2] * p2);
+        seg[a] = c[a] + (Rp[3 * a] * d + Rp[3 * a + 1] * p1 + Rp[3 * a + 2] * p2) - A[a];
+    }
+}
+
+/* the segment's exit turn at link i-1 and entry turn at link i (docs/model.md §8.1,
+ * tendons.tendon_wraps): s = -seg runs from exit to entry */
+static inline void turns(const double *Ri, const double *Rp, const double *seg, double *out_turn, double *in_turn)
+{
+    double sgm[3] = {-seg[0], -seg[1], -seg[2]}, xp[3] = {Rp[0], Rp[3], Rp[6]}, xi[3] = {Ri[0], Ri[3], Ri[6]};
+    *out_turn = turn_angle(xp, sgm);
+    *in_turn = turn_angle(sgm, xi);
+}
+
+/* joint i's (0-based) wrench parts per newton of each segment tension (tendons.TendonLoads):
+ * F0(T) = GF + sum_k T_k f_k, M0(T) = GM + sum_k T_k m_k; the wraps W_{k,i+1} updated in wrap */
+static void unit_wrench(const Snake *s, const double *R, const double *O, const double *S, const double *weight,
+                        int i, double *wrap, double *f, double *m, double *GF, double *GM, double *W)
+{
+    const int n = s->n, K = s->K;
+    const double *rob = s->rob, *ca = rob + ROBOT_FIXED, *sa = rob + ROBOT_FIXED + K;
+    const double *Ri = R + 9 * (i + 1), *Rp = R + 9 * i, *Oi = O + 3 * (i + 1), *c = O + 3 * i;
+    for (int k = 0; k < K; k++) {
+        double A[3], seg[3], arm[3], out_turn, in_turn;
+        tendon_segment(Ri, Rp, Oi, c, rob[1], rob[2], ca[k], sa[k], A, seg);
+        if (wrap) {
+            turns(Ri, Rp, seg, &out_turn, &in_turn);
+            wrap[k] += out_turn + in_turn;
+            W[k] = wrap[k] - in_turn;
+        }
+        double len = norm3(seg);
+        for (int a = 0; a < 3; a++) {
+            f[3 * k + a] = seg[a] / len;
+            arm[a] = A[a] - c[a];
+        }
+        cross3(arm, f + 3 * k, m + 3 * k);
+    }
+    double count = (double)(n - i), arm[3];
+    for (int a = 0; a < 3; a++) {
+        GF[a] = count * weight[a];
+        arm[a] = S[3 * (i + 1) + a] - count * c[a];
+    }
+    cross3(arm, weight, GM);
+}
+
+static void wrench_at_tensions(int K, const double *f, const double *m, const double *GF, const double *GM,
+                               const double *T, double *F0, double *M0)
+{
+    for (int a = 0; a < 3; a++) {
+        double F = 0.0, M = 0.0;
+        for (int k = 0; k < K; k++) {
+            F += T[k] * f[3 * k + a];
+            M += T[k] * m[3 * k + a];
+        }
+        F0[a] = GF[a] + F;
+        M0[a] = GM[a] + M;
+    }
+}
+
+/* the wrench (F0, M0) of joint i at segment tensions T */
+static void worst_wrench(const Snake *s, const double *R, const double *O, const double *S, const double *weight,
+                         const double *T, int i, double *F0, double *M0)
+{
+    double f[3 * HARP_MAX_TENDONS], m[3 * HARP_MAX_TENDONS], GF[3], GM[3];
+    unit_wrench(s, R, O, S, weight, i, NULL, f, m, GF, GM, NULL);
+    wrench_at_tensions(s->K, f, m, GF, GM, T, F0, M0);
+}
+
+#define WORST_VERTEX_TENDONS 6     /* tendons.VERTEX_TENDONS */
+#define WORST_SWEEPS 1
+#define WORST_GOLDEN 8
+#define GOLDEN 0.6180339887498949
+
+typedef struct {                    /* one joint's closed form as a function of its tensions */
+    const Snake *s;
+    Joint *j;                       /* F1, M1, axis, reference, contact; F0, M0 set per call */
+    const double *f, *m, *GF, *GM;
+    int flags;                      /* FLAG_NUMPY where an evaluation was not finite */
+} Box;
+
+static double box_payload(Box *b, const double *T, double *fs, int *holds)
+{
+    double F0[3], M0[3], pay = NAN;
+    wrench_at_tensions(b->s->K, b->f, b->m, b->GF, b->GM, T, F0, M0);
+    b->j->F0 = F0;
+    b->j->M0 = M0;
+    int fl = joint_payload(b->j, b->s->load_cap, &pay, fs);
+    b->j->F0 = b->j->M0 = NULL;
+    b->flags |= fl & FLAG_NUMPY;
+    *holds = (fl & FLAG_HOLDS) != 0;
+    return pay;
+}
+
+/* HARP_WORST at joint i (docs/model.md §8.5, tendons.search_box_minimum, ported exactly): the
+ * smallest payload found over the box [T e^{-mu_t W}, T e^{+mu_t W}] and the tensions T* that
+ * attain it; 2^K (K <= 6; else 2K + 2) vertices, then one sweep of golden sections of 8
+ * evaluations per tendon. Returns joint_payload's flags at T*. */
+static int worst_joint(const Snake *s, const double *R, const double *O, const double *S, const double *weight,
+                       const double *T, double *wrap, int i, Joint *j, double *pay, double *fs, double *Tbest)
+{
+    const int K = s->K;
+    double f[3 * HARP_MAX_TENDONS], m[3 * HARP_MAX_TENDONS], GF[3], GM[3], W[HARP_MAX_TENDONS];
+    double lo[HARP_MAX_TENDONS], hi[HARP_MAX_TENDONS], Tc[HARP_MAX_TENDONS], mut = s->rob[10];
+    unit_wrench(s, R, O, S, weight, i, wrap, f, m, GF, GM, W);
+    for (int k = 0; k < K; k++) {
+        lo[k] = T[k] * exp(-1.0 * mut * W[k]);
+        hi[k] = T[k] * exp(1.0 * mut * W[k]);
+    }
+    Box b = {s, j, f, m, GF, GM, 0};
+    double best = NAN, best_fs = 1.0, cfs;
+    int best_holds = 1, h;
+    int count = K <= WORST_VERTEX_TENDONS ? 1 << K : 2 * K + 2;
+    for (int v = 0; v < count; v++) {                 /* 1. the vertices, in their fixed order */
+        for (int k = 0; k < K; k++) {
+            int up;
+            if (K <= WORST_VERTEX_TENDONS) up = (v >> k) & 1;
+            else if (v < 2) up = v;
+            else if (v < 2 + K) up = k == v - 2;
+            else up = k != v - 2 - K;
+            Tc[k] = up ? hi[k] : lo[k];
+        }
+        double p = box_payload(&b, Tc, &cfs, &h);
+        if (v == 0 || p < best) {                       /* the first smallest */
+            best = p; best_fs = cfs; best_holds = h;
+            memcpy(Tbest, Tc, sizeof(double) * (size_t)K);
+        }
+    }
+    for (int sweep = 0; sweep < WORST_SWEEPS; sweep++) {   /* 2. coordinate-wise golden sections */
+        for (int k = 0; k < K; k++) {
+            double a = lo[k], bb = hi[k];
+            if (!(bb > a)) continue;
+            double xs[WORST_GOLDEN], ps[WORST_GOLDEN], fss[WORST_GOLDEN];
+            int hs[WORST_GOLDEN], seen = 0;
+            memcpy(Tc, Tbest, sizeof(double) * (size_t)K);
+            double x1 = bb - GOLDEN * (bb - a), x2 = a + GOLDEN * (bb - a), p1, p2;
+            Tc[k] = x1; p1 = box_payload(&b, Tc, &fss[seen], &hs[seen]); xs[seen] = x1; ps[seen++] = p1;
+            Tc[k] = x2; p2 = box_payload(&b, Tc, &fss[seen], &hs[seen]); xs[seen] = x2; ps[seen++] = p2;
+            for (int g = 0; g < WORST_GOLDEN - 2; g++) {
+                if (p1 < p2) {                          /* the minimum is in [a, x2] */
+                    bb = x2; x2 = x1; p2 = p1;
+                    x1 = bb - GOLDEN * (bb - a);
+                    Tc[k] = x1; p1 = box_payload(&b, Tc, &fss[seen], &hs[seen]); xs[seen] = x1; ps[seen++] = p1;
+                } else {                                /* in [x1, b] */
+                    a = x1; x1 = x2; p1 = p2;
+                    x2 = a + GOLDEN * (bb - a);
+                    Tc[k] = x2; p2 = box_payload(&b, Tc, &fss[seen], &hs[seen]); xs[seen] = x2; ps[seen++] = p2;
+                }
+            }
+            for (int q = 0; q < seen; q++)              /* in evaluation order, strictly better */
+                if (ps[q] < best) {
+                    best = ps[q]; best_fs = fss[q]; best_holds = hs[q];
+                    Tbest[k] = xs[q];
+                }
+        }
+    }
+    *pay = best;
+    *fs = best_fs;
+    if (b.flags) return FLAG_NUMPY;
+    return best_holds ? FLAG_HOLDS : 0;
+}
+
 /* The snake's payloads; work: WORK_PER_LINK (n + 1) doubles. phi, theta: n; T: K; u: unit. */
 static void snake_core(const Snake *s, const double *phi, const double *theta, const double *T,
                        const double *u, const double *g, const double *point, double *work, Out *out)
@@ -676,28 +845,23 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         }
     }
     double ref = 0.0, wrap[HARP_MAX_TENDONS];
+    int friction = mut != 0.0, worst = friction && s->state == HARP_WORST;
     double sigma = s->state == HARP_RELEASED ? 1.0 : -1.0;  /* HARP_WORST: the pulled wrench first */
-    int friction = mut != 0.0;
     for (int k = 0; k < K; k++) wrap[k] = 0.0;
     for (int i = 1; i <= n; i++) {
         const double *Ri = R + 9 * i, *Rp = R + 9 * (i - 1), *Oi = O + 3 * i, *c = O + 3 * (i - 1);
         double *F0 = F0s + 3 * (i - 1), *M0 = M0s + 3 * (i - 1);
         double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
         for (int k = 0; k < K; k++) {
-            double p1 = r * ca[k], p2 = r * sa[k], A[3], Bx[3], seg[3], tau[3], arm[3], mo[3], Tk = T[k];
-            for (int a = 0; a < 3; a++) {
-                A[a] = Oi[a] + (Ri[3 * a] * 0.0 + Ri[3 * a + 1] * p1 + Ri[3 * a + 2] * p2);
-                Bx[a] = c[a] + (Rp[3 * a] * d + Rp[3 * a + 1] * p1 + Rp[3 * a + 2] * p2);
-                seg[a] = Bx[a] - A[a];
-            }
+            double A[3], seg[3], tau[3], arm[3], mo[3], Tk = T[k];
+            tendon_segment(Ri, Rp, Oi, c, r, d, ca[k], sa[k], A, seg);
             if (friction) {                                 /* W_{k,i}: turns from the base */
-                double sgm[3] = {-seg[0], -seg[1], -seg[2]}, xp[3] = {Rp[0], Rp[3], Rp[6]},
-                       xi[3] = {Ri[0], Ri[3], Ri[6]};
-                double out_turn = turn_angle(xp, sgm), in_turn = turn_angle(sgm, xi);
+                double out_turn, in_turn;
+                turns(Ri, Rp, seg, &out_turn, &in_turn);
                 wrap[k] += out_turn + in_turn;
                 Tk = T[k] * exp(sigma * mut * (wrap[k] - in_turn));
             }
-            if (out->tensions) out->tensions[(i - 1) * K + k] = Tk;
+            if (out->tensions && !worst) out->tensions[(i - 1) * K + k] = Tk;
             double len = norm3(seg);
             for (int a = 0; a < 3; a++) {
                 tau[a] = Tk * seg[a] / len;
@@ -716,13 +880,20 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         for (int a = 0; a < 3; a++) M0[a] = M[a] + mo[a];
         ref = maxp(ref, maxp(norm3(F0), norm3(M0) / ro));
     }
-    double best = INFINITY, weakest_fs = 1.0;
+    double best = INFINITY, weakest_fs = 1.0, Tstar[HARP_MAX_TENDONS], Tweak[HARP_MAX_TENDONS];
     int weakest = -1, flagged = 0, holds = 1;
+    for (int k = 0; k < K; k++) wrap[k] = 0.0;
     for (int i = 0; i < n; i++) {
         Joint j;
         double e[3], M1[3], fs, pay = NAN;
         joint_at(s, R, O, P, u, F0s + 3 * i, M0s + 3 * i, i, ref, &j, e, M1);
-        int fl = joint_payload(&j, s->load_cap, &pay, &fs);
+        int fl;
+        if (worst) {                                     /* the box search; F0, M0 at T* */
+            fl = worst_joint(s, R, O, S, weight, T, wrap, i, &j, &pay, &fs, Tstar);
+            if (out->tensions) memcpy(out->tensions + (size_t)i * K, Tstar, sizeof(double) * (size_t)K);
+        } else {
+            fl = joint_payload(&j, s->load_cap, &pay, &fs);
+        }
         if (out->wrench) {
             double *w = out->wrench + NWRENCH * i;
             memcpy(w, j.F0, 3 * sizeof(double));
@@ -734,7 +905,10 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         }
         if (out->flags) out->flags[i] = (unsigned char)fl;
         if (fl & FLAG_NUMPY) { flagged = 1; pay = NAN; }
-        else if (pay < best) { best = pay; weakest = i; weakest_fs = fs; holds = (fl & FLAG_HOLDS) != 0; }
+        else if (pay < best) {
+            best = pay; weakest = i; weakest_fs = fs; holds = (fl & FLAG_HOLDS) != 0;
+            if (worst) memcpy(Tweak, Tstar, sizeof(double) * (size_t)K);
+        }
         out->per_link[i] = pay;
     }
     out->flagged = flagged;
@@ -744,7 +918,13 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     if (!flagged && weakest >= 0 && isfinite(best)) {
         Joint j;
         double e[3], M1[3];
+        double F0w[3], M0w[3];
         joint_at(s, R, O, P, u, F0s + 3 * weakest, M0s + 3 * weakest, weakest, ref, &j, e, M1);
+        if (worst) {                                     /* the wrench at the weakest joint's T* */
+            worst_wrench(s, R, O, S, weight, Tweak, weakest, F0w, M0w);
+            j.F0 = F0w;
+            j.M0 = M0w;
+        }
         out->binding = binding_at(&j, best, weakest_fs);
     }
 }

@@ -496,18 +496,17 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     ``binding`` (B,) names. Unbounded payloads are ``inf`` (weakest_link 0, binding ""); a
     joint that slips unloaded has payload 0.
     """
-    if params is None and chunk == 256 and robot.__class__ is Robot and kernel.available():
-        one = _one_snake(robot, phi, theta, tensions, directions, gravity, load_point, options)
+    if (params is None and chunk == 256 and robot.__class__ is Robot and kernel.available()
+            and tendon_state in kernel.STATE_CODES):
+        one = _one_snake(robot, phi, theta, tensions, directions, gravity, load_point, options, tendon_state)
         if one is not None:                          # one snake, checked in C: no overhead
             return one
     arrays = batch_inputs(robot, phi, theta, tensions, directions, gravity, load_point)
     B, n = arrays[0].shape
     robots = robot_batch(robot, params, B) if params else None
     tendon_state = check_state(tendon_state, "tendon_state")
-    run = _batch_compiled if kernel.available() else _batch_numpy
-    mu = robot.tendon_friction if robots is None else robots.tendon_friction
-    if np.any(np.asarray(mu) != 0):          # the kernel has no capstan yet: numpy wrenches
-        run = functools.partial(_batch_numpy, tendon_state=tendon_state)
+    # the C library does the segment tensions and the worst state's box search itself
+    run = functools.partial(_batch_compiled if kernel.available() else _batch_numpy, tendon_state=tendon_state)
     chunk = check.integer(chunk, "chunk", minimum=1)
     per_link, binding = run(robot if robots is None else robots, arrays, options, chunk)
     payload = per_link.min(axis=1)
@@ -519,14 +518,14 @@ _DEFAULT = {(0.0, 0.0, -9.81): np.array([0.0, 0.0, -9.81]), (0.0, 0.0, 0.0): np.
 
 
 def _one_snake(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: Any, gravity: Any,
-               load_point: Any, options: Options) -> dict[str, np.ndarray] | None:
+               load_point: Any, options: Options, tendon_state: str = PULLED) -> dict[str, np.ndarray] | None:
     """:func:`payload_batch` of one snake through the C library, which checks every array
     (None where the inputs are not one snake's, or fail a check: the general path says why)."""
     f = lambda a: a if a.__class__ is np.ndarray and a.dtype == float else (  # noqa: E731
         _DEFAULT[a] if a.__class__ is tuple and a in _DEFAULT else np.asarray(a, dtype=float))
     try:
         out = kernel.one_snake(robot, f(phi), f(theta), f(tensions), f(directions), f(gravity), f(load_point),
-                               options.load_cap, max_bend=np.inf if robot.max_bend_deg is None
+                               options.load_cap, tendon_state, max_bend=np.inf if robot.max_bend_deg is None
                                else np.deg2rad(robot.max_bend_deg))
     except (TypeError, ValueError):
         return None
@@ -561,10 +560,11 @@ def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], op
 
 
 def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
-                    chunk: int) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`payload_batch` through the compiled kernel, ``chunk`` problems per call. The
-    kernel flags hard joints; their snakes are gathered and done by the numpy code at the end
-    (payloads and bindings), on the kernel's wrenches."""
+                    chunk: int, tendon_state: str = PULLED) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`payload_batch` through the compiled kernel (the C library), ``chunk`` problems per
+    call, segment tensions and the worst state's box search included. A joint the library does
+    not finish (an intermediate not finite: checked input does not get there) is flagged; those
+    snakes are done again by the numpy code at the end (payloads and bindings)."""
     B, n = arrays[0].shape
     per_link, code = np.empty((B, n)), np.empty(B, dtype=np.int8)
     hard = np.zeros((B, n), dtype=bool)
@@ -572,11 +572,17 @@ def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...],
     for s in range(0, B, chunk):
         sl = slice(s, s + chunk)
         rows = shared if shared is not None else kernel.robot_rows(robot[sl])
-        per_link[sl], flags, code[sl], _ = kernel.snakes(rows, *(a[sl] for a in arrays), options.load_cap)
+        per_link[sl], flags, code[sl], _ = kernel.snakes(rows, *(a[sl] for a in arrays), options.load_cap,
+                                                         state=tendon_state)
         hard[sl] = (flags & kernel.FLAG_NUMPY) != 0
     binding = np.asarray(("",) + BINDINGS)[code.astype(np.intp) + 1]
     rows = np.flatnonzero(hard.any(axis=1))
-    if rows.size:                                  # their wrenches, from the kernel again
+    mu = np.asarray(getattr(robot, "tendon_friction", 0.0))
+    if rows.size and (mu != 0).any():              # the numpy code, with its segment tensions
+        sub = robot if isinstance(robot, Robot) else robot[rows]
+        per_link[rows], binding[rows] = _batch_numpy(sub, tuple(a[rows] for a in arrays), options, chunk,
+                                                     tendon_state)
+    elif rows.size:                                # their wrenches, from the kernel again
         robot_rows = shared if shared is not None else kernel.robot_rows(robot[rows])
         W = kernel.snakes(robot_rows, *(a[rows] for a in arrays), options.load_cap, wrenches=True)[3]
         hard = hard[rows]
