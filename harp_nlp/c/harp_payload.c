@@ -308,24 +308,30 @@ static int quartic_roots(const double *c_in, double *z)
 }
 
 /* _newton: 3 Newton steps on the force quartic, its value from the quadratics; *slow is set
- * where the next step would exceed CONVERGED of the root (Polynomials.force_roots) */
+ * where the next step would exceed CONVERGED of the root (Polynomials.force_roots). Two
+ * shortcuts that change no candidate: a root that has converged (a step below 1e-14 of it)
+ * takes no more steps (they would move it by rounding only), and a root that no 3 steps can
+ * bring into (0, cap] (each moves it by less than 0.1 (1 + |t|)) is dropped (NaN) unpolished. */
 #define CONVERGED 1e-9
-static void polish(const Poly *P, double *t, int *slow)     /* the 4 roots t in lockstep */
+static void polish(const Poly *P, double *t, double cap, int *slow)
 {
     const double *c = P->force;
     double dc[4] = {c[1], 2 * c[2], 3 * c[3], 4 * c[4]};
-    for (int k = 0; k <= 3; k++) {
-        for (int r = 0; r < 4; r++) {
-            double x = t[r];
-            if (x != x) continue;                         /* no root: stays NaN */
+    for (int r = 0; r < 4; r++) {
+        double x = t[r];
+        if (x != x) continue;                             /* no root: stays NaN */
+        if (x < -1.0 || x > 1.5 * cap + 1.0) { t[r] = NAN; continue; }
+        for (int k = 0; k <= 3; k++) {
             double f = force_poly(P->mu, pval(P->FF, 3, x), pval(P->MM, 3, x), pval(P->FM, 3, x));
             double df = pval(dc, 4, x), step = df != 0 ? f / df : 0.0;
             if (k == 3) {
                 if (fabs(step) > CONVERGED * fabs(x)) *slow = 1;
             } else if (fabs(step) < 0.1 * (1 + fabs(x))) {
-                t[r] = x - step;
+                x -= step;
+                if (fabs(step) <= 1e-14 * fabs(x)) break;  /* converged */
             }
         }
+        t[r] = x;
     }
 }
 
@@ -540,7 +546,7 @@ static int joint_payload(const Joint *j, double load_cap, double *payload, doubl
     int slow = quartic_roots(old, cand);
     if (!slow) {
         for (int k = 0; k < 4; k++) cand[k] *= P.lever;
-        polish(&P, cand, &slow);
+        polish(&P, cand, P.cap, &slow);
         nc = 4;
     }
     if (slow) nc = force_candidates(&P, cap, cand);        /* Ferrari not to be trusted here */
@@ -550,10 +556,13 @@ static int joint_payload(const Joint *j, double load_cap, double *payload, doubl
     cand[nc + 6] = -P.F0F1 / P.F1F1;
     cand[nc + 7] = cap;
     nc += 8;
+    int m0 = 0;                                            /* those in (0, cap), then cap once */
     for (int k = 0; k < nc; k++) {
         double x = cand[k];
-        cand[k] = (x > 0 && x <= cap) ? x : cap;
+        if (x > 0 && x < cap) cand[m0++] = x;
     }
+    cand[m0++] = cap;
+    nc = m0;
     sort(cand, nc);
     double t, hi;
     first_failure(&P, cand, nc, &t, &hi);
@@ -847,14 +856,28 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     double ref = 0.0, wrap[HARP_MAX_TENDONS];
     int friction = mut != 0.0, worst = friction && s->state == HARP_WORST;
     double sigma = s->state == HARP_RELEASED ? 1.0 : -1.0;  /* HARP_WORST: the pulled wrench first */
-    for (int k = 0; k < K; k++) wrap[k] = 0.0;
+    /* each link's channel points, once: entry p_{j,k} = O_j + R_j (0, r cos a_k, r sin a_k) and
+     * exit p'_{j,k} = p_{j,k} + d x_j (eqs. 1-2); exit[k] holds link i-1's */
+    double p1[HARP_MAX_TENDONS], p2[HARP_MAX_TENDONS], exit_[HARP_MAX_TENDONS][3];
+    for (int k = 0; k < K; k++) {
+        wrap[k] = 0.0;
+        p1[k] = r * ca[k];
+        p2[k] = r * sa[k];
+        exit_[k][0] = d;                                   /* link 0: the world frame */
+        exit_[k][1] = p1[k];
+        exit_[k][2] = p2[k];
+    }
     for (int i = 1; i <= n; i++) {
         const double *Ri = R + 9 * i, *Rp = R + 9 * (i - 1), *Oi = O + 3 * i, *c = O + 3 * (i - 1);
         double *F0 = F0s + 3 * (i - 1), *M0 = M0s + 3 * (i - 1);
         double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
         for (int k = 0; k < K; k++) {
             double A[3], seg[3], tau[3], arm[3], mo[3], Tk = T[k];
-            tendon_segment(Ri, Rp, Oi, c, r, d, ca[k], sa[k], A, seg);
+            for (int a = 0; a < 3; a++) {
+                A[a] = Oi[a] + (Ri[3 * a + 1] * p1[k] + Ri[3 * a + 2] * p2[k]);
+                seg[a] = exit_[k][a] - A[a];
+                exit_[k][a] = A[a] + d * Ri[3 * a];
+            }
             if (friction) {                                 /* W_{k,i}: turns from the base */
                 double out_turn, in_turn;
                 turns(Ri, Rp, seg, &out_turn, &in_turn);
