@@ -506,3 +506,22 @@ def test_ompl_cpp_example_plans_a_path_every_state_of_which_python_confirms(requ
         assert ref == pytest.approx(row[0], rel=1e-10) and ref >= need
         O = chain_origins(phi, theta, problem.robot.link_length)
         assert segment_clearance(O, np.asarray(obstacles), problem.robot.contact_radius).min() >= ex.CLEARANCE
+
+
+def test_bench_reports_the_c_library_python_checks_and_their_ratios():
+    from harp_nlp.studies import bench
+
+    if not kernel.available():
+        pytest.skip("the compiled kernel is not built")
+    b = bench.bench_batch(snakes=30, repeat=2)
+    c = b["c_library"]
+    assert 0 < c["c_per_snake_s"] and 0 < c["checker_per_call_s"] and 0 < c["payload_batch_one_s"]
+    assert c["checker_vs_c"] == pytest.approx(c["checker_per_call_s"] / c["c_per_snake_s"])
+    assert c["payload_batch_vs_c"] == pytest.approx(c["payload_batch_one_s"] / c["c_per_snake_s"])
+    assert c["batch_share_s"] == pytest.approx(20 / b["joint_payloads_per_s"])
+    assert c["c_vs_batch_share"] == pytest.approx(c["c_per_snake_s"] / c["batch_share_s"])
+    if b["avx2_bound_joints_per_s"] is not None:                # 4 doubles per AVX2 instruction
+        assert b["avx2_bound_joints_per_s"] == pytest.approx(4 * b["scalar_bound"]["joints_per_s"])
+        assert b["fraction_of_avx2_bound"] == pytest.approx(b["fraction_of_bound"] / 4)
+    text = bench.table({"machine": bench.machine(), "problems": [], "batch": b})
+    assert "the C library (harp_payload, from C)" in text and "x C (targets <= 3)" in text

@@ -15,6 +15,14 @@
 #include <Python.h>
 #include "harp_payload.c"
 
+#include <time.h>
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 /* -- Python glue ------------------------------------------------------------------------------ */
 typedef struct { Py_buffer view; int held; } Buf;
 
@@ -243,6 +251,79 @@ static PyObject *payload1(PyObject *self, PyObject *args)
     return result;
 }
 
+static const char time_payload_doc[] =
+    "time_payload(robot, angles, B, phi, theta, T, u, repeat) -> (best seconds for the B snakes, payload sum)\n"
+    "The C library's own time: harp_payload (the public API, its checks included) on B snakes in turn,\n"
+    "best of `repeat` rounds. robot: (links, L, r, d, ro, rc, mu, mass, mu_t, com x, y, z); angles: K rad.";
+
+static PyObject *time_payload(PyObject *self, PyObject *args)
+{
+    (void)self;
+    PyObject *orob, *oang, *o[4];
+    Py_ssize_t B;
+    int repeat;
+    if (!PyArg_ParseTuple(args, "OOnOOOOi", &orob, &oang, &B, &o[0], &o[1], &o[2], &o[3], &repeat)) return NULL;
+    harp_robot r;
+    harp_load l;
+    double v[12];
+    if (!PyArg_ParseTuple(orob, "dddddddddddd", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8],
+                          &v[9], &v[10], &v[11]))
+        return NULL;
+    Py_ssize_t K = PySequence_Size(oang);
+    if (K < 3 || K > HARP_MAX_TENDONS || B < 1 || repeat < 1) {
+        PyErr_SetString(PyExc_ValueError, "_kernel.time_payload: bad sizes");
+        return NULL;
+    }
+    harp_robot_default(&r, (int)v[0], (int)K);
+    r.link_length = v[1]; r.tendon_radius = v[2]; r.channel_length = v[3]; r.contact_radius = v[4];
+    r.ring_radius = v[5]; r.friction = v[6]; r.link_mass = v[7]; r.tendon_friction = v[8];
+    r.com[0] = v[9]; r.com[1] = v[10]; r.com[2] = v[11];
+    for (Py_ssize_t k = 0; k < K; k++) {
+        PyObject *x = PySequence_GetItem(oang, k);
+        r.tendon_angles[k] = x ? PyFloat_AsDouble(x) : NAN;
+        Py_XDECREF(x);
+    }
+    if (PyErr_Occurred()) return NULL;
+    harp_load_default(&l);
+    int n = r.links;
+    if (n < 1 || n > HARP_MAX_LINKS) {
+        PyErr_SetString(PyExc_ValueError, "_kernel.time_payload: bad links");
+        return NULL;
+    }
+    Buf b[4];
+    memset(b, 0, sizeof b);
+    Py_ssize_t sizes[4] = {B * n, B * n, B * K, B * 3};
+    const char *names[4] = {"phi", "theta", "T", "u"};
+    for (int k = 0; k < 4; k++)
+        if (get(o[k], &b[k], sizes[k], "d", 0, names[k]) < 0) { release(b, 4); return NULL; }
+    double *per = PyMem_Malloc(sizeof(double) * (size_t)n), best = INFINITY, sum = 0.0;
+    int rc = 0;
+    if (!per) { release(b, 4); return PyErr_NoMemory(); }
+    Py_BEGIN_ALLOW_THREADS
+    for (int it = 0; it < repeat && rc == 0; it++) {
+        double t0 = now();
+        sum = 0.0;
+        for (Py_ssize_t s = 0; s < B && rc == 0; s++) {
+            harp_result out;
+            out.per_link = per;
+            out.tendon_tensions = NULL;
+            memcpy(l.direction, D(b[3]) + 3 * s, 3 * sizeof(double));
+            rc = harp_payload(&r, &l, D(b[0]) + s * n, D(b[1]) + s * n, D(b[2]) + s * K, &out);
+            sum += out.payload;
+        }
+        double dt = now() - t0;
+        if (dt < best) best = dt;
+    }
+    Py_END_ALLOW_THREADS
+    PyMem_Free(per);
+    release(b, 4);
+    if (rc) {
+        PyErr_Format(PyExc_ValueError, "_kernel.time_payload: %s", harp_strerror(rc));
+        return NULL;
+    }
+    return Py_BuildValue("dd", best, sum);
+}
+
 static const char strerror_doc[] = "strerror(code) -> harp_strerror(code)";
 
 static PyObject *py_strerror(PyObject *self, PyObject *arg)
@@ -328,13 +409,6 @@ static PyObject *polynomials(PyObject *self, PyObject *args)
 }
 
 /* -- the core's scalar rates, for the benchmark's bound (README "Performance") ------------- */
-#include <time.h>
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 static const char rates_doc[] =
     "rates(n) -> (flops, sqrts, divisions, sincos pairs) per second, scalar, on this core:\n"
@@ -382,6 +456,7 @@ static PyMethodDef methods[] = {
     {"snakes", snakes, METH_VARARGS, snakes_doc},
     {"one", one, METH_VARARGS, one_doc},
     {"payload1", payload1, METH_VARARGS, payload1_doc},
+    {"time_payload", time_payload, METH_VARARGS, time_payload_doc},
     {"strerror", py_strerror, METH_O, strerror_doc},
     {"joints", joints, METH_VARARGS, joints_doc},
     {"polynomials", polynomials, METH_VARARGS, polynomials_doc},

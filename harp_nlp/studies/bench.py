@@ -35,6 +35,7 @@ from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import Result
 from ..model.robot import Robot
+from ..model.shapes import Shape
 from ..solvers.solve import solve, solve_many
 from ..solvers.sweep import Sweep
 
@@ -135,19 +136,75 @@ def bench_single(calls: int = 1000, seed: int = 1, robot: Robot = Robot()) -> di
     return {"calls": calls, "links": robot.links, "median_s": statistics.median(times), "min_s": min(times)}
 
 
+def _has_avx2() -> bool:
+    try:
+        with open("/proc/cpuinfo") as f:
+            return any(l.startswith("flags") and " avx2" in l for l in f)
+    except OSError:
+        return False
+
+
+def bench_c(snakes: int = 1000, seed: int = 0, robot: Robot = Robot(), repeat: int = 10) -> dict[str, Any] | None:
+    """The C library's own time per snake, the Python checks per call and their ratios, on the
+    same ``snakes`` random snakes in one run (best of ``repeat`` rounds each, every round all
+    the snakes in turn): ``harp_payload`` from C (its checks included, no Python), one
+    :class:`ValidityChecker` call and one one-snake :func:`payload_batch`. None without the
+    compiled kernel (the C library's Python wrapper)."""
+    if not kernel.available():
+        return None
+    from ..planning.validity import ValidityChecker
+
+    phi, theta, T, u = (np.ascontiguousarray(a) for a in _random_snakes(snakes, seed, robot))
+    u = np.ascontiguousarray(u / np.linalg.norm(u, axis=1, keepdims=True))
+    fields = (robot.links, robot.link_length, robot.tendon_radius, robot.channel_length, robot.contact_radius,
+              robot.ring_radius, robot.friction, robot.link_mass, getattr(robot, "tendon_friction", 0.0),
+              *map(float, robot.center_of_mass))
+    c_s = kernel._lib.time_payload(fields, [float(a) for a in robot.tendon_angles], snakes, phi, theta, T, u,
+                                   repeat)[0] / snakes
+    problems = [Problem(robot=robot, shape=Shape(phi[0], theta[0], {}), tensions=tuple(T[0]),
+                        load_direction=tuple(u[0]))]
+    checker = ValidityChecker(problems[0], 0.0)
+    rounds = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        for k in range(snakes):
+            checker(phi[k], theta[k])
+        rounds.append((time.perf_counter() - t) / snakes)
+    check_s = min(rounds)
+    rounds = []
+    for _ in range(max(1, repeat // 2)):
+        t = time.perf_counter()
+        for k in range(snakes):
+            payload_batch(robot, phi[k], theta[k], T[k], u[k])
+        rounds.append((time.perf_counter() - t) / snakes)
+    one_s = min(rounds)
+    return {"snakes": snakes, "links": robot.links, "repeat": repeat, "c_per_snake_s": c_s,
+            "checker_per_call_s": check_s, "payload_batch_one_s": one_s,
+            "checker_vs_c": check_s / c_s, "payload_batch_vs_c": one_s / c_s}
+
+
 def bench_batch(snakes: int = 1000, seed: int = 0, robot: Robot = Robot(), repeat: int = 20) -> dict[str, Any]:
     """Closed-form throughput over random 20-link snakes (best of ``repeat`` runs), as a fraction
-    of :func:`scalar_bound`, and :func:`bench_single`; ``path`` says which closed form ran."""
+    of :func:`scalar_bound` and of the AVX2 bound (4 doubles per instruction: 4 x the scalar
+    bound, where the CPU has AVX2), :func:`bench_single`, and :func:`bench_c` with the C per-snake
+    time against the snake's share of the batch (n joints at the batch's rate); ``path`` says
+    which closed form ran."""
     phi, theta, T, u = _random_snakes(snakes, seed, robot)
     payload_batch(robot, phi[:10], theta[:10], T[:10], u[:10])          # warm the code paths
     times = [_timed(lambda: payload_batch(robot, phi, theta, T, u))[0] for _ in range(repeat)]
     best = min(times)
     rate = snakes * robot.links / best
     bound = scalar_bound()
+    avx2 = None if bound is None or not _has_avx2() else 4.0 * bound["joints_per_s"]
+    c = bench_c(snakes, seed, robot)
+    if c is not None:
+        c["batch_share_s"] = robot.links / rate
+        c["c_vs_batch_share"] = c["c_per_snake_s"] / c["batch_share_s"]
     return {"snakes": snakes, "links": robot.links, "path": kernel.PATH, "repeat": repeat, "best_s": best,
             "median_s": statistics.median(times), "joint_payloads_per_s": rate, "scalar_bound": bound,
             "fraction_of_bound": None if bound is None else rate / bound["joints_per_s"],
-            "single_snake": bench_single(robot=robot)}
+            "avx2_bound_joints_per_s": avx2, "fraction_of_avx2_bound": None if avx2 is None else rate / avx2,
+            "single_snake": bench_single(robot=robot), "c_library": c}
 
 
 def bench_memory(snakes: int, seed: int = 0, robot: Robot = Robot()) -> dict[str, Any]:
@@ -353,9 +410,20 @@ def table(report: dict[str, Any]) -> str:
                          f" joints/s ({w['flops']} flops at {bound['flops_per_s'] / 1e9:.1f} Gflop/s, {w['sqrt']} sqrt"
                          f" at {bound['sqrt_per_s'] / 1e6:.0f} M/s and {w['div']} div at {bound['div_per_s'] / 1e6:.0f} M/s"
                          f" overlapped, + {w['sincos']} sin/cos pairs at {bound['sincos_per_s'] / 1e6:.0f} M/s)")
+            if b.get("avx2_bound_joints_per_s"):
+                lines.append(f"  = {b['fraction_of_avx2_bound']:.0%} of the AVX2 bound (4 doubles per instruction),"
+                             f" {b['avx2_bound_joints_per_s']:,.0f} joints/s")
         one = b["single_snake"]
         lines.append(f"one {one['links']}-link snake through payload_batch: median {one['median_s'] * 1e6:.0f} us,"
                      f" min {one['min_s'] * 1e6:.0f} us over {one['calls']} calls")
+        c = b.get("c_library")
+        if c:
+            lines += [f"the C library (harp_payload, from C), {c['snakes']} snakes in turn, best of {c['repeat']}:"
+                      f" {c['c_per_snake_s'] * 1e6:.2f} us per snake = {c['c_vs_batch_share']:.2f} x its share of"
+                      f" the batch ({c['batch_share_s'] * 1e6:.2f} us for {c['links']} joints; target <= 1.5)",
+                      f"  ValidityChecker call {c['checker_per_call_s'] * 1e6:.2f} us = {c['checker_vs_c']:.2f} x C;"
+                      f" one-snake payload_batch {c['payload_batch_one_s'] * 1e6:.2f} us ="
+                      f" {c['payload_batch_vs_c']:.2f} x C (targets <= 3)"]
     if report.get("memory"):
         mem = report["memory"]
         lines.append(f"closed-form memory: {mem['snakes']:,} snakes, peak {mem['peak_bytes'] / 2**20:.0f} MiB"
