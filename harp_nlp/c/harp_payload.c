@@ -863,9 +863,9 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         wrap[k] = 0.0;
         p1[k] = r * ca[k];
         p2[k] = r * sa[k];
-        exit_[k][0] = d;                                   /* link 0: the world frame */
-        exit_[k][1] = p1[k];
-        exit_[k][2] = p2[k];
+        exit_[k][0] = 0.0 + (1.0 * d + 0.0 * p1[k] + 0.0 * p2[k]);   /* link 0: the world frame */
+        exit_[k][1] = 0.0 + (0.0 * d + 1.0 * p1[k] + 0.0 * p2[k]);
+        exit_[k][2] = 0.0 + (0.0 * d + 0.0 * p1[k] + 1.0 * p2[k]);
     }
     for (int i = 1; i <= n; i++) {
         const double *Ri = R + 9 * i, *Rp = R + 9 * (i - 1), *Oi = O + 3 * i, *c = O + 3 * (i - 1);
@@ -873,10 +873,11 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
         for (int k = 0; k < K; k++) {
             double A[3], seg[3], tau[3], arm[3], mo[3], Tk = T[k];
-            for (int a = 0; a < 3; a++) {
-                A[a] = Oi[a] + (Ri[3 * a + 1] * p1[k] + Ri[3 * a + 2] * p2[k]);
+            for (int a = 0; a < 3; a++) {                 /* as to_world sums R p: in this order */
+                double y = Ri[3 * a + 1] * p1[k], z = Ri[3 * a + 2] * p2[k];
+                A[a] = Oi[a] + (Ri[3 * a] * 0.0 + y + z);
                 seg[a] = exit_[k][a] - A[a];
-                exit_[k][a] = A[a] + d * Ri[3 * a];
+                exit_[k][a] = Oi[a] + (Ri[3 * a] * d + y + z);
             }
             if (friction) {                                 /* W_{k,i}: turns from the base */
                 double out_turn, in_turn;
