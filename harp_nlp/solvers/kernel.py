@@ -1,11 +1,15 @@
 """The compiled closed-form kernel (``_kernel.c``), when it was built, and its calls.
 
-The kernel does the common joints of :func:`closed_form.first_slip` and
-:func:`closed_form.payload_batch` (kinematics and wrenches included for the batch) and flags
-the rare hard ones (degenerate quartic, possible rim contact, narrow interval) for the numpy
-code, which stays the one fallback and the statement of record. ``pip install`` builds it
-where a C compiler is present; without one, or with ``HARP_NLP_KERNEL=0`` in the
-environment, :data:`PATH` is ``"numpy"`` and every answer comes from the numpy code.
+The kernel is a thin CPython wrapper over the C library harp_nlp/c/harp_payload.c (one C
+implementation of the closed form, docs/guide/c-library.md): it does the joints of
+:func:`closed_form.first_slip` and whole snakes for :func:`closed_form.payload_batch`
+(kinematics, wrenches with the segment tensions of tendon friction, the worst state's box
+search) and one snake straight from :class:`~harp_nlp.planning.ValidityChecker`. The library
+decides every joint itself; a joint with an intermediate that is not finite (which checked
+input does not reach) is flagged for the numpy code, which stays the fallback and the
+statement of record. ``pip install`` builds it where a C compiler is present; without one, or
+with ``HARP_NLP_KERNEL=0`` in the environment, :data:`PATH` is ``"numpy"`` and every answer
+comes from the numpy code.
 """
 from __future__ import annotations
 
