@@ -188,6 +188,26 @@ def test_c_library_agrees_with_the_numpy_closed_form_per_link(programs, monkeypa
         np.testing.assert_allclose(b, a, rtol=1e-12, atol=0)
 
 
+def test_c_library_finds_the_rim_crossing_that_numpy_loses(programs, monkeypatch):
+    """Snake 4161 of tests/test_kernel.py's random batch (seed 3): at joint 14 a nearly axial pull
+    reaches the socket's rim, and the octic in expanded form loses the crossing. The numpy code
+    answers 56.91 N, where the joint holds on both sides; the C library bisects the exact test
+    and finds the load at which it holds just below and fails just above (the previous kernel
+    handed this joint to numpy)."""
+    from test_kernel import _random_batch
+
+    base, p, (phi, theta, T, u, g, point) = _random_batch(np.random.default_rng(3), 5000)
+    b = 4161
+    robot = Robot(links=20, **{k: float(p[k][b]) for k in ("link_length", "tendon_radius", "channel_length",
+                                                          "contact_radius", "ring_radius", "friction", "link_mass")},
+                  com=tuple(p["com"][b]), tendon_angles_deg=tuple(p["tendon_angles_deg"][b]))
+    s = dict(robot=robot, phi=phi[b], theta=theta[b], T=T[b], u=u[b], g=g[b], point=point[b])
+    row = _run(programs["plain"], "1\n" + _case(robot, phi[b], theta[b], T[b], u[b], g[b], point[b]))[0]
+    c, ref = row[4 + 13], _numpy(monkeypatch, s)["per_link"][0][13]
+    assert _exact(s, 13, c) and not _exact(s, 13, ref)
+    assert c == pytest.approx(57.0483, rel=1e-5) and ref == pytest.approx(56.9125, rel=1e-5)
+
+
 # -- tendon friction (docs/model.md §8): pinned to harp_nlp.model.tendons --------------------------
 STATES = ("pulled", "released", "worst")
 
