@@ -224,6 +224,9 @@ def test_c_library_tendon_friction_agrees_with_the_numpy_capstan_model(programs,
         _case(s["robot"], s["phi"], s["theta"], s["T"], s["u"], s["g"], s["point"], state=STATES.index(s["state"]),
               tendon_friction=s["robot"].tendon_friction, want_tensions=1) for s in scenarios)
     rows = _run(programs["plain"], text)
+    if programs["asan"] is not None:                           # and under the sanitizers
+        for a, b in zip(rows, _run(programs["asan"], text)):
+            np.testing.assert_allclose(b, a, rtol=1e-12, atol=0)
     same_T = differs = 0
     for s, row in zip(scenarios, rows):
         assert row[0] == 0
@@ -419,6 +422,25 @@ def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(mon
         payload_batch(p.robot, phis[0], thetas[0], p.tensions, (0, 0, 0))
     assert e.value.key == "directions[0]"
     assert harp_nlp.ValidityChecker(p, 1.0).vector(list(phis[0]), [0.0] * 20) in (True, False)   # lists work
+
+
+def test_the_library_is_thread_safe(monkeypatch):
+    """Threads running the C library at once (the kernel releases the GIL) get what one thread
+    gets: no shared state."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    if not kernel.available():
+        pytest.skip("the compiled kernel is not built")
+    rng = np.random.default_rng(164)
+    robot = replace(Robot(), tendon_friction=0.1)
+    jobs = [(np.deg2rad(rng.uniform(-10, 10, (400, 20))), rng.uniform(-np.pi, np.pi, (400, 20)), state)
+            for state in STATES * 2]
+    run = lambda j: payload_batch(robot, j[0], j[1], (20, 25, 30), (0, 0.3, -1), tendon_state=j[2])["per_link"]  # noqa: E731
+    alone = [run(j) for j in jobs]
+    with ThreadPoolExecutor(4) as pool:
+        together = list(pool.map(run, jobs))
+    for a, b in zip(alone, together):
+        assert np.array_equal(a, b)
 
 
 # -- the repository after pip install ---------------------------------------------------------------
