@@ -24,24 +24,15 @@ from ..model.problem import Problem
 from ..options import Options
 from ..solvers import kernel
 from ..solvers.closed_form import payload_batch
-from ._rotation import rotation_entries
+from ..model.kinematics import link_origins
 
 
 _BEYOND_LIMIT = -24     #: HARP_EBEND (harp_payload.h)
 
 
 def chain_origins(phi: np.ndarray, theta: np.ndarray, link_length: float) -> np.ndarray:
-    """Link origins O_0..O_n (n+1, 3) of one snake, eqs. (4)-(5): the same as
-    :func:`harp_nlp.model.kinematics.link_frames`, faster for a single snake (one vectorised
-    rotation per joint, then a loop of n small products instead of batched scans)."""
-    e = rotation_entries(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta))
-    rel = np.stack(e, axis=-1).reshape(phi.shape + (3, 3))
-    R = np.eye(3)
-    steps = np.zeros((phi.size + 1, 3))
-    for i in range(phi.size):
-        R = R @ rel[i]
-        steps[i + 1] = R[:, 0]
-    return np.cumsum(link_length * steps, axis=0)
+    """Link origins O_0..O_n (n+1, 3) of one snake: :func:`harp_nlp.model.kinematics.link_origins`."""
+    return link_origins(phi, theta, link_length)
 
 
 def segment_clearance(origins: np.ndarray, obstacles: np.ndarray, contact_radius: float) -> np.ndarray:
@@ -118,7 +109,7 @@ class ValidityChecker:
 
     def _general(self, phi: Any, theta: Any) -> float:
         out = payload_batch(self.problem.robot, np.asarray(phi, float)[None], np.asarray(theta, float)[None],
-                            **self._args)
+                            tendon_state=self.problem.tendon_state, **self._args)
         return float(out["payload"][0])
 
     def batch(self, phis: Any, thetas: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -149,8 +140,8 @@ class ValidityChecker:
         payload = np.full(len(phis), np.nan)
         rows = np.flatnonzero(ok)
         if rows.size:
-            payload[rows] = payload_batch(p.robot, phis[rows], thetas[rows], options=self.options,
-                                          **{k: v for k, v in self._args.items() if k != "options"})["payload"]
+            payload[rows] = payload_batch(p.robot, phis[rows], thetas[rows], tendon_state=p.tendon_state,
+                                          **self._args)["payload"]
         return ok & (payload >= self._need), payload
 
     def collision_free(self, phi: np.ndarray, theta: np.ndarray) -> bool:
