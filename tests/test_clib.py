@@ -464,11 +464,12 @@ def test_pip_install_leaves_a_clone_clean(tmp_path):
     src = tmp_path / "src"
     subprocess.run(["git", "clone", "-q", str(ROOT), str(src)], check=True, timeout=60)
     env = dict(os.environ, HARP_NLP_BUILD_DIR=str(tmp_path / "build"))
-    out = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
-                          "--no-compile", "--target", str(tmp_path / "site"), str(src)],
-                         capture_output=True, text=True, timeout=300, env=env)
-    if out.returncode != 0 and "bdist_wheel" in out.stderr:
-        pytest.skip("no `wheel` package for --no-build-isolation")
+    pip = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-compile", "--target",
+           str(tmp_path / "site"), str(src)]
+    out = subprocess.run(pip[:5] + ["--no-build-isolation"] + pip[5:], capture_output=True, text=True,
+                         timeout=300, env=env)
+    if out.returncode != 0 and "bdist_wheel" in out.stderr:       # no `wheel` here: pip's own way
+        out = subprocess.run(pip, capture_output=True, text=True, timeout=600, env=env)
     assert out.returncode == 0, out.stderr[-2000:]
     status = subprocess.run(["git", "status", "--porcelain", "--ignored"], cwd=src, capture_output=True,
                             text=True, check=True).stdout
@@ -487,7 +488,7 @@ def test_the_tests_import_the_installed_package():
     except metadata.PackageNotFoundError:
         pytest.fail("harp-nlp is not installed: the tests run against the installed package")
     editable = url.get("dir_info", {}).get("editable", False)
-    assert editable or ROOT not in where.parents, where
+    assert editable or where != ROOT / "harp_nlp", where             # (a venv may live in the checkout)
     assert Path(harp_nlp.c_include()).resolve() == where / "c"
 
 
