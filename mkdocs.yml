@@ -65,8 +65,11 @@ nav:
       - Payload under uncertainty: guide/uncertainty.md
       - Design studies on Dask: guide/studies-dask.md
       - Measurements and calibration: guide/calibration.md
+      - Tendon friction: guide/tendon-friction.md
       - Problem files: guide/problem-files.md
       - Python API tour: guide/python-api.md
+      - From C and C++: guide/c-library.md
+      - The viewer: guide/viewer.md
   - The model: model.md
   - The paper reproduced: paper.md
   - Reference:

@@ -24,6 +24,7 @@ from .model.robot import Robot
 from .model.shapes import Shape
 from .solvers.solve import METHODS, solve, solve_many, solver
 from .model.wrench import JointWrench, joint_wrenches
+from .model.tendons import PULLED, RELEASED, TENDON_STATES, WORST
 
 __version__ = "0.1.0"
 
@@ -37,11 +38,12 @@ _LAZY = {
                                       "deployment", "hold_certificate", "hold_constraints", "plan_shape")},
     "payload_distribution": ".studies.uncertainty", "guaranteed_payload": ".studies.uncertainty",
     "run_study": ".studies.study",
+    "view": ".view",
 }
 
 __all__ = [
     "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
-    "STATUSES", "TORSION_SLIP", "UNBOUNDED",
+    "STATUSES", "TORSION_SLIP", "UNBOUNDED", "PULLED", "RELEASED", "WORST", "TENDON_STATES",
     "ContactState", "HarpError", "JointWrench", "LinkResult", "MissingDependencyError", "Options",
     "Problem", "ProblemError", "Result", "Robot", "Sensitivity", "Shape", "SolverError",
     "TensionOptimum", "WarmStart",
@@ -49,8 +51,28 @@ __all__ = [
     "payload_batch", "sensitivities", "shapes", "solve", "solve_many", "solver", "tension_sweep",
     "Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker", "deployment", "hold_certificate",
     "hold_constraints", "plan_shape",
-    "guaranteed_payload", "payload_distribution", "run_study",
+    "guaranteed_payload", "payload_distribution", "run_study", "view",
+    "c_include",
 ]
+
+
+def c_include() -> str:
+    """The installed folder of the C library ``harp_payload.h`` / ``harp_payload.c`` (the closed
+    form in C99 with libm only, docs/guide/c-library.md), for ``cc -I``.
+
+    Returns
+    -------
+    str
+        An absolute path; both files are in it.
+
+    Examples
+    --------
+    >>> import os, harp_nlp
+    >>> sorted(f for f in os.listdir(harp_nlp.c_include()) if f.startswith("harp_payload"))
+    ['harp_payload.c', 'harp_payload.h']
+    """
+    import os
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "c")
 
 
 def __getattr__(name: str) -> Any:

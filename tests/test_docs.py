@@ -143,7 +143,7 @@ def test_every_public_docstring_is_numpy_style_with_an_example():
         sections = set(re.findall(r"^(\w+)\n-{3,}$", doc, re.M))
         want = {"Examples"}
         if inspect.isroutine(obj):
-            want |= {"Parameters", "Returns"}
+            want |= {"Returns"} | ({"Parameters"} if inspect.signature(obj).parameters else set())
         if inspect.isclass(obj) and not issubclass(obj, Exception) and not sections & {"Parameters", "Attributes"}:
             want.add("Parameters or Attributes")
         if not want <= sections:
@@ -436,14 +436,15 @@ SMALL = {
     "02_reproduce_paper": ["--markdown"],
     "03_random_scenarios": ["5", "0"],
     "05_plan_vs_random": ["--shapes", "20", "--targets", "1"],
-    "06_make_measurements": ["--out", "OUT/measurements.csv"],
+    "06_make_measurements": ["--out", "OUT"],
     "07_make_figures": ["--out", "OUT", "--only", "snake_straight"],
     "08_make_planning_figures": ["--out", "OUT", "--only", "deploy_vertical_s"],
     "09_bench_planning": ["--repeat", "1", "--checks", "100", "--targets", "0"],
     "10_bench_uncertainty": ["--monte-carlo", "--repeat", "1"],
+    "12_tendon_friction_figure": ["OUT/tendon_friction.png"],
 }
 #: Examples that another test runs, and which test.
-ELSEWHERE = {"04_ompl_planner": "tests/test_planning_ompl.py"}
+ELSEWHERE = {"04_ompl_planner": "tests/test_planning_ompl.py", "11_viewer_screenshot": "tests/test_view.py"}
 
 
 def test_every_example_is_numbered_documented_and_run():
@@ -478,9 +479,12 @@ def test_example_runs(stem, scratch, capsys, monkeypatch):
         rows = [line for line in run.stdout.splitlines() if line.startswith("|")]
         assert rows and all(row in paper for row in rows), [r for r in rows if r not in paper][:3]
     if stem == "06_make_measurements":        # the shipped example data are what it makes
-        assert (scratch / "measurements.csv").read_text() == (ROOT / "examples" / "measurements.csv").read_text()
+        for name in ("measurements.csv", "measurements_tendon_friction.csv"):
+            assert (scratch / name).read_text() == (ROOT / "examples" / name).read_text(), name
     if stem == "07_make_figures":
         assert (scratch / "snake_straight.png").stat().st_size > 10_000
+    if stem == "12_tendon_friction_figure":
+        assert (scratch / "tendon_friction.png").stat().st_size > 10_000
     if stem == "08_make_planning_figures":
         assert (scratch / "deploy_vertical_s.png").stat().st_size > 10_000
 
@@ -497,7 +501,7 @@ def test_each_examples_figures_are_on_its_page():
 def test_the_readme_is_a_front_door():
     readme = (ROOT / "README.md").read_text()
     assert len(readme.splitlines()) <= 200
-    command = re.search(r"^(python3 -m venv .*pytest -q)$", readme, re.M).group(1)
+    command = re.search(r"^(python3 -m venv .*pytest -q)$", readme, re.M).group(1)   # the last such line
     ci = " ".join((ROOT / ".ci" / "run").read_text().split())
     steps = [" ".join(step.split()) for step in command.split("&&")]
     assert all(step in ci for step in steps), ".ci/run runs the README's test command"

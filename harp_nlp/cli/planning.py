@@ -15,7 +15,7 @@ import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import EXIT_FAILED, EXIT_OK, figure, fmt_list, fmt_payload, output
+from .common import add_tendon_state, with_tendon_state, EXIT_FAILED, EXIT_OK, figure, fmt_list, fmt_payload, output
 
 _PLAN_FILE = output(".yaml", ".yml")
 
@@ -41,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", metavar="PLAN.yaml", help="write the planned problem (joints_deg)")
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", metavar="FIG.png", help="the planned snake, target and obstacles")
+    add_tendon_state(p)
     p.set_defaults(run=_plan)
 
     d = sub.add_parser("deploy", help="payload at every depth of a follow-the-leader deployment",
@@ -55,6 +56,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     out.add_argument("--json", action="store_true")
     out.add_argument("--csv", action="store_true", help="print the table as CSV")
     d.add_argument("--plot", metavar="FIG.png", help="payload against insertion depth")
+    add_tendon_state(d)
     d.set_defaults(run=_deploy)
     for parser in (p, d):
         _one_line_errors(parser)
@@ -110,7 +112,9 @@ def _api_error(e: ProblemError, file: str) -> ProblemError:
               "tension_max": "--tension-max", "max_bend_deg": "--max-bend"}
     key = e.key or ""
     head = key.split("[")[0].split(".")[0]
-    if head == "obstacles":
+    if key == "obstacles":                      # all of them (their count)
+        key = "--obstacle"
+    elif head == "obstacles":
         key = "--obstacle #" + key[len("obstacles"):].split(".")[0].strip("[]").split("][")[0]
     else:
         key = option.get(head, key)
@@ -141,7 +145,7 @@ def _plan(args: argparse.Namespace) -> int:
             raise ProblemError(f"the radius must be > 0, got {ob[3]:g}", key=f"--obstacle #{k}", file=f)
         obstacles.append(ob)
     out, plot = _output(args.out, "--out", f, _PLAN_FILE), _output(args.plot, "--plot", f)
-    problem = load_problem(f)
+    problem = with_tendon_state(load_problem(f), args)
     try:
         plan = plan_shape(problem, target, tip_axis=axis, tolerance=tol, require_payload=require,
                           tension_min=t_lo, tension_max=t_hi, obstacles=obstacles, max_bend_deg=bend,
@@ -200,7 +204,7 @@ def _deploy(args: argparse.Namespace) -> int:
     if t_hi is not None and t_hi < t_lo:
         raise ProblemError("must be >= --tension-min", key="--tension-max", file=f)
     plot = _output(args.plot, "--plot", f)
-    problem = load_problem(f)
+    problem = with_tendon_state(load_problem(f), args)
     try:
         dep = deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)
     except ProblemError as e:
@@ -227,6 +231,9 @@ def _deploy(args: argparse.Namespace) -> int:
     if not dep.feasible:
         bad = [d.depth for d in dep.depths if d.tensions is None or d.status == "failed"]
         what = "hold the shape" if require is None else f"hold {require:g} N"
+        if "refused" in dep.extra:
+            print(f"harp-nlp: error: {dep.extra['refused']}", file=sys.stderr)
+            return EXIT_FAILED
         print(f"harp-nlp: error: no tensions in [{t_lo:g}, {'inf' if t_hi is None else f'{t_hi:g}'}] N "
               f"{what} at depth(s) {fmt_list(bad)}", file=sys.stderr)
         return EXIT_FAILED
@@ -254,7 +261,8 @@ def deploy_report(dep, file: str) -> str:
     lines.append(head)
     for d in dep.depths:
         pay = "unbounded" if d.payload is None else f"{d.payload:10.4f}"
-        row = f" {d.depth:5d}  {pay:>10}  {d.weakest_link or '-':>7}  {d.binding or '-':<12}"
+        binding = "slips unloaded" if d.status == "slips unloaded" else d.binding or "-"
+        row = f" {d.depth:5d}  {pay:>10}  {d.weakest_link or '-':>7}  {binding:<12}"
         if req is not None:
             if d.tensions is None:
                 row += f"  none ({d.solver_status})"

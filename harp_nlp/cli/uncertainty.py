@@ -11,7 +11,7 @@ from ..errors import ProblemError, printable
 from ..limits import MAX_SAMPLES
 from ..model.problem import load_problem
 from ..model.uncertainty import KINDS, PARAMETERS, Spec, Uncertainty
-from .common import EXIT_OK, count, figure, numbers
+from .common import add_tendon_state, with_tendon_state, EXIT_OK, count, figure, numbers
 
 _pair = numbers(2, "A,B")
 
@@ -65,6 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="any parameter, e.g. tensions=interval:-1,1 or joint_angles_deg=normal:0,0.2 (repeatable)")
     u.add_argument("--json", action="store_true")
     u.add_argument("--plot", type=figure, metavar="PNG", help="histogram with quantiles, and weakest links")
+    add_tendon_state(u)
     u.set_defaults(run=_run)
 
 
@@ -95,7 +96,7 @@ def _block(args: argparse.Namespace, problem) -> tuple[Uncertainty, object | Non
 def _run(args: argparse.Namespace) -> int:
     from ..studies.uncertainty import check_box_size, guaranteed_payload, inputs, payload_distribution
 
-    problem = load_problem(args.file)
+    problem = with_tendon_state(load_problem(args.file), args)
     if args.load is not None and not args.load >= 0:
         raise ProblemError(f"must be >= 0, got {args.load:g}", key="--load", file=args.file)
     unc, calib = _block(args, problem)
@@ -177,8 +178,12 @@ def report(problem, file: str, dist, guaranteed, calib, why: str = "") -> str:
         at = ", ".join(f"{k} = {guaranteed.parameters[k]:.6g} ({v})" for k, v in faces[:6])
         if len(faces) > 6:
             at += f" and {len(faces) - 6} more inputs on a face (--json lists them)"
-        lines.append(f"  guaranteed    {_n(guaranteed.payload)} over the box (weakest link "
-                     f"{guaranteed.weakest_link}, {guaranteed.binding}), at {at or 'an interior point'}")
+        where = at or ("an interior point" if guaranteed.parameters else "the file's values (nothing uncertain)")
+        if guaranteed.payload is None:
+            lines.append(f"  guaranteed    unbounded over the box (no joint slips up to the load cap), at {where}")
+        else:
+            lines.append(f"  guaranteed    {_n(guaranteed.payload)} over the box (weakest link "
+                         f"{guaranteed.weakest_link}, {guaranteed.binding}), at {where}")
     else:
         lines.append(f"  guaranteed    - ({why})")
     return "\n".join(lines)

@@ -90,6 +90,8 @@ KEYS: tuple[Key, ...] = (
         f"3 .. {MAX_TENDONS} tendons, no two at one angle", "a_k, the tendons' angles about the axis, eq. (1)"),
     Key("robot.max_bend_deg", "number", None, "deg", "> 0",
         "the joint limit |phi_i|; shapes beyond it are refused; none: no limit"),
+    Key("robot.tendon_friction", "number", 0.0, "", ">= 0",
+        "mu_t, friction of the tendons in their channels (docs/model.md §8); 0: none"),
     Key("shape", "mapping", REQUIRED, "", "exactly one form", "the joint angles, in one of the forms below"),
     Key("shape.straight", "true", None, "", "", "every joint straight"),
     Key("shape.arc", "mapping", None, "", "", "the same (phi, theta) at every joint"),
@@ -119,10 +121,14 @@ KEYS: tuple[Key, ...] = (
     Key("uncertainty.ring_radius", _SPEC, None, "m", ">= 1 nm", "r_c, one value per sample"),
     Key("uncertainty.tendon_radius", _SPEC, None, "m", ">= 1 nm", "r, one value per sample"),
     Key("uncertainty.link_mass", _SPEC, None, "kg", ">= 0", "m, one value per sample"),
+    Key("uncertainty.tendon_friction", _SPEC, None, "", ">= 0", "mu_t, one value per sample"),
     Key("uncertainty.tensions", _SPEC + " (+ relative: true), or a list of K of them (null: exact)",
         None, "N", "tensions stay >= 0", "an error added to each tension (relative: a fraction of it)"),
     Key("uncertainty.joint_angles_deg", _SPEC, None, "deg", "|error| <= 90",
         "a per-joint error about the joint's y and z axes (the mold's tolerance)"),
+    Key("tendon_state", "text", "pulled", "", "pulled | released | worst",
+        "the tendons' friction state: pulled (last tightened), released (last slackened), or "
+        "worst (the least payload over every tension the sticking tendons can hold; docs/model.md §8)"),
 )
 
 _BY_PATH = {k.path: k for k in KEYS}

@@ -57,9 +57,10 @@ import casadi as ca
 import numpy as np
 
 from ..errors import HarpError, ProblemError
-from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS
+from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 from ..model.kinematics import link_frames as np_link_frames
 from ..model.problem import Problem
+from ..model.tendons import PULLED, WORST, box_vertices
 from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
 from ..solvers.solve import solve
@@ -73,6 +74,10 @@ DEFAULT_MAX_BEND_DEG = 15.0  #: joint limit when the robot has none (see plan_sh
 #: states hold exactly), and the default 0.1 lets the first steps trade feasibility for load
 IPOPT = {"ipopt.tol": 1e-10, "ipopt.mu_init": 1e-2}
 MAX_ITER = 80               #: IPOPT iterations per solve of the payload program
+#: ... with tendon friction (docs/model.md §8): the segment tensions couple every joint's wrench
+#: to the bends before it, and from a straight start IPOPT needs more (measured: 10 links,
+#: mu_t = 0.1, the straight guess converges in 400, not in 80)
+MAX_ITER_FRICTION = 400
 MAX_ROUNDS = 6              #: certification rounds per guess
 CONSERVATIVE = 1e-7         #: relative friction reduction in the program
 CLEARANCE_SLACK = 1e-7      #: m, extra clearance the program keeps beyond the exact one
@@ -307,6 +312,11 @@ class _Spec:
         if require is None and t_lo is not None and t_hi is None:
             raise ProblemError("maximising the payload over tensions needs tension_max",
                                key="tension_min")
+        obstacles = list(obstacles)
+        if len(obstacles) > min(MAX_PLAN_OBSTACLES, MAX_PLAN_OBSTACLE_LINKS_SQUARED // robot.links**2):
+            raise ProblemError(f"plans around at most {MAX_PLAN_OBSTACLES} obstacles, and obstacles x "
+                               f"links^2 <= {MAX_PLAN_OBSTACLE_LINKS_SQUARED} (the limit of one program); got "
+                               f"{len(obstacles)} obstacles for {robot.links} links", key="obstacles")
         obs = []
         for k, ob in enumerate(obstacles):
             row = ob.as_row() if isinstance(ob, Obstacle) else ob
@@ -328,7 +338,7 @@ class _Spec:
 
     def key(self) -> tuple:
         return (self.problem.robot, self.axis is not None, len(self.obstacles), self.free_tensions,
-                self.require is None, self.deployable)
+                self.require is None, self.deployable, self.problem.tendon_state)
 
     def reachable(self) -> None:
         robot = self.problem.robot
@@ -379,8 +389,12 @@ class _Planner:
     _instances: dict[tuple, "_Planner"] = {}
 
     def __init__(self, key: tuple, options: Options):
-        self.robot, self.has_axis, self.n_obstacles, self.free, self.maximise, self.deployable = key
+        (self.robot, self.has_axis, self.n_obstacles, self.free, self.maximise, self.deployable,
+         self.tendon_state) = key
         self.options = options
+        # 3 tip equations (and 2 for the axis) need as many joint angles (2 per link), or IPOPT
+        # refuses the program as overconstrained
+        self.tip_inequality = 2 * self.robot.links < 3 + (2 if self.has_axis else 0)
         self._ik: ca.Function | None = None
         self._nlp: dict[int, tuple[ca.Function, dict]] = {}
 
@@ -400,7 +414,13 @@ class _Planner:
         frames = B.link_frames(a, b, r.link_length, "vector")
         R, O = frames
         tip = O[-1] + ca.mtimes(R[-1], point)
-        prog.subject_to((tip - target) / r.link_length)
+        extra = {}
+        if self.tip_inequality:        # fewer joint angles than tip equations (1 or 2 links):
+            tol = prog.parameter(1, name="tip_tolerance")     # the tip within the tolerance
+            prog.subject_to(ca.sumsqr(tip - target) / r.link_length**2 - tol**2, -np.inf, 0.0)
+            extra["tip_tolerance"] = tol
+        else:
+            prog.subject_to((tip - target) / r.link_length)
         if self.has_axis:
             basis = prog.parameter(3, 3, name="axis_basis")     # columns e1, e2, d
             x = R[-1][:, 0]
@@ -414,7 +434,7 @@ class _Planner:
             rows = [ca.sumsqr(p - obs[0:3, k]) - obs[3, k] ** 2 for k in range(self.n_obstacles)
                     for p in pts[1:]]
             prog.subject_to(ca.vertcat(*rows) / r.link_length**2, 0.0, np.inf)
-        return frames, {"target": target, "point": point, "limit": limit,
+        return frames, {"target": target, "point": point, "limit": limit, **extra,
                         **({"basis": basis} if self.has_axis else {}),
                         **({"obstacles": obs} if self.n_obstacles else {})}
 
@@ -454,20 +474,23 @@ class _Planner:
             else:
                 F = prog.parameter(1, name="F")
             u, g = prog.parameter(3, name="direction"), prog.parameter(3, name="gravity")
-            w = B.joint_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames)
+            w = B.state_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames,
+                                 tendon_state=self.tendon_state)
             hold = B.hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
                                       force_scale=1.0, conservative=CONSERVATIVE,
-                                      wrench=_scaled(w, S))
+                                      wrench=[_scaled(x, S) for x in w])
             if self.deployable:                       # every shallower depth holds itself
                 R, O = frames
                 for k in range(1, n):
-                    wk = B.joint_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
-                                          "vector", frames=(R[:k + 1], O[:k + 1]))
+                    wk = B.state_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
+                                          "vector", frames=(R[:k + 1], O[:k + 1]), tendon_state=self.tendon_state)
                     B.hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
-                                       force_scale=1.0, conservative=CONSERVATIVE, wrench=_scaled(wk, S))
+                                       force_scale=1.0, conservative=CONSERVATIVE,
+                                       wrench=[_scaled(x, S) for x in wk])
             objective = -f if self.maximise else ca.sum1(t)
             solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective),
-                               {**self.options.ipopt(), **IPOPT, "ipopt.max_iter": MAX_ITER})
+                               {**self.options.ipopt(), **IPOPT,
+                                "ipopt.max_iter": MAX_ITER if r.tendon_friction == 0 else MAX_ITER_FRICTION})
             par.update(S=S, T=T if not self.free else t, Fs=Fs, F=F if not self.maximise else f,
                        u=u, g=g, q=q, contacts=hold.contacts)
             self._nlp[fractions] = (solver, prog, par)
@@ -506,6 +529,8 @@ class _Planner:
     def _geometry_values(self, spec: _Spec) -> dict[str, Any]:
         v = {"target": spec.target, "point": np.asarray(spec.problem.load_point),
              "limit": spec.max_bend}
+        if self.tip_inequality:
+            v["tip_tolerance"] = 0.5 * spec.tolerance / self.robot.link_length
         if self.has_axis:
             d = spec.axis
             e1 = np.cross(d, [1.0, 0, 0] if abs(d[0]) < 0.9 else [0, 1.0, 0])
@@ -608,19 +633,20 @@ class _Planner:
             x0[k] = load / Fs
             k += 1
         phi, theta = B.to_angles(q[:n], q[n:])
-        w = np_joint_wrenches(r, phi, theta, T, spec.problem.load_direction, spec.problem.gravity,
-                              spec.problem.load_point)
+        ws = _numeric_state_wrenches(r, phi, theta, T, spec.problem)
         for lam in fractions:
-            c = B.contact_guess(w.F0, w.F1, w.M0, w.M1, w.axis, lam * load, S, r.contact_radius)
-            x0[k:k + 8 * n] = np.nan_to_num(c).ravel(order="F")
-            k += 8 * n
+            for w in ws:
+                c = B.contact_guess(w.F0, w.F1, w.M0, w.M1, w.axis, lam * load, S, r.contact_radius)
+                x0[k:k + 8 * n] = np.nan_to_num(c).ravel(order="F")
+                k += 8 * n
         if spec.deployable:
             planned = _problem_at(spec.problem, q, T)
             for depth in range(1, n):
-                wk = depth_problem(planned, depth).wrenches()
-                c = B.contact_guess(wk.F0, wk.F1, wk.M0, wk.M1, wk.axis, 0.0, S, r.contact_radius)
-                x0[k:k + 8 * depth] = np.nan_to_num(c).ravel(order="F")
-                k += 8 * depth
+                d = depth_problem(planned, depth)
+                for wk in _numeric_state_wrenches(d.robot, d.shape.phi, d.shape.theta, T, d):
+                    c = B.contact_guess(wk.F0, wk.F1, wk.M0, wk.M1, wk.axis, 0.0, S, r.contact_radius)
+                    x0[k:k + 8 * depth] = np.nan_to_num(c).ravel(order="F")
+                    k += 8 * depth
         return x0
 
     def _errors(self, spec: _Spec, q: np.ndarray) -> tuple[float, float | None]:
@@ -653,6 +679,18 @@ def _deploys(planned: Problem) -> bool:
 
     return all(bool(holds(depth_problem(planned, k).wrenches(), planned.robot, 0.0).all())
                for k in range(1, planned.robot.links))
+
+
+def _numeric_state_wrenches(r, phi, theta, T, problem: Problem) -> list:
+    """The numpy wrenches of :func:`blocks.state_wrenches`, in its order (the contact guesses)."""
+    args = (problem.load_direction, problem.gravity, problem.load_point)
+    state = problem.tendon_state
+    if state != WORST or r.tendon_friction == 0:
+        return [np_joint_wrenches(r, phi, theta, T, *args, tendon_state=PULLED if state == WORST else state)]
+    w = np_joint_wrenches(r, phi, theta, T, *args, tendon_state=WORST)
+    lo, hi = w.tendons.tensions, w.tendons.upper
+    return [np_joint_wrenches(r, phi, theta, T, *args, segment_tensions=np.where(v == 1, hi, lo))
+            for v in box_vertices(r.tendons)]
 
 
 def _scaled(w: B.SymbolicWrench, S) -> B.SymbolicWrench:

@@ -37,6 +37,7 @@ Everything is vectorised over any number of joints and problems.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -53,6 +54,7 @@ from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
 from ..model.shapes import MAX_ANGLE
+from ..model.tendons import PULLED, check_state, search_box_minimum
 from ..model.wrench import JointWrench, joint_wrenches
 
 def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -385,6 +387,38 @@ def numpy_first_slip(w: JointWrench, robot: "Robot | JointContact", options: Opt
         return np.where(ok0, t * poly.load, 0.0), ok0
 
 
+def resolve_worst(w: JointWrench, robot: "Robot | RobotBatch | JointContact",
+                  options: Options = Options()) -> JointWrench:
+    """``w`` with the ``worst`` state's segment tensions found (docs/model.md §8.5): at every
+    joint, the tensions of its box [pulled, released] with the smallest closed-form payload that
+    :func:`~harp_nlp.model.tendons.search_box_minimum` finds. Every other wrench is returned as
+    it is. The wrench scale's floor (:attr:`JointWrench.reference`) is the pulled wrench's,
+    for every candidate.
+    """
+    t = w.tendons
+    if t is None or t.resolved:
+        return w
+    contact = JointContact.of(robot, w.F0.shape[:-1])
+    w = w.referenced(contact.contact_radius)
+    shape = w.F0.shape[:-1]
+    flat = w._map(lambda a, core: a.reshape((-1,) + a.shape[a.ndim - core:]))
+    cf = JointContact(*(np.reshape(getattr(contact, k), -1) for k in ("friction", "contact_radius", "ring_radius")))
+    ft = flat.tendons
+
+    def payload(T: np.ndarray) -> np.ndarray:          # T (m, c, K) -> (m, c)
+        m, c = T.shape[:2]
+        F0 = ft.rest_force[:, None] + (T[..., None] * ft.unit_force[:, None]).sum(axis=-2)
+        M0 = ft.rest_moment[:, None] + (T[..., None] * ft.unit_moment[:, None]).sum(axis=-2)
+        wide = lambda a: np.broadcast_to(a[:, None], (m, c) + a.shape[1:])   # noqa: E731
+        wc = JointWrench(F0, wide(flat.F1), M0, wide(flat.M1), wide(flat.frame), reference=wide(flat.reference))
+        cc = JointContact(*(wide(getattr(cf, k)) for k in ("friction", "contact_radius", "ring_radius")))
+        return first_slip(wc, cc, options)[0]
+
+    T, _ = search_box_minimum(payload, ft.tensions, ft.upper)
+    out = flat.with_segment_tensions(T)
+    return out._map(lambda a, core: a.reshape(shape + a.shape[a.ndim - core:]))
+
+
 @dataclass(frozen=True, eq=False)
 class JointContact:
     """The contact parameters mu_f, r_o, r_c of every joint (arrays of the joints' shape): what
@@ -424,6 +458,7 @@ class ClosedForm:
         self.options = options
 
     def solve(self, wrench: JointWrench, robot: Robot) -> list[LinkResult]:
+        wrench = resolve_worst(wrench, robot, self.options)
         payload, ok0 = first_slip(wrench, robot, self.options)
         out = {i + 1: LinkResult(link=i + 1, status=UNBOUNDED, solver_status="closed form")
                for i in np.flatnonzero(np.isinf(payload))}
@@ -442,7 +477,8 @@ class ClosedForm:
 def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
                   directions: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                   load_point: np.ndarray = (0.0, 0.0, 0.0), options: Options = Options(),
-                  chunk: int = 256, params: dict[str, Any] | None = None) -> dict[str, np.ndarray]:
+                  chunk: int = 256, params: dict[str, Any] | None = None,
+                  tendon_state: str = PULLED) -> dict[str, np.ndarray]:
     """Closed-form payloads of B problems at once, with no loop over problems or joints (only over
     chunks of ``chunk`` problems, which bound the memory). The compiled kernel runs it where it
     is built (``harp_nlp.solvers.kernel.PATH``), the numpy code otherwise, with the same answers.
@@ -467,6 +503,10 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
         Robot fields per problem: ``friction``, ``contact_radius``, ``ring_radius``,
         ``tendon_radius``, ``channel_length``, ``link_length``, ``link_mass`` (arrays (B,)),
         ``tendon_angles_deg`` ((B, K)) and ``com`` ((B, 3)).
+        ``tendon_friction`` ((B,), mu_t) too.
+    tendon_state : {"pulled", "released", "worst"}
+        The tendons' friction state (docs/model.md §8); where every mu_t is 0 it changes nothing
+        (the frictionless path, the compiled kernel's).
 
     Returns
     -------
@@ -492,10 +532,17 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     >>> out["payload"].round(4).tolist(), out["weakest_link"].tolist()
     ([1.87, 2.1516], [1, 1])
     """
+    if (params is None and chunk == 256 and robot.__class__ is Robot and kernel.available()
+            and tendon_state in kernel.STATE_CODES):
+        one = _one_snake(robot, phi, theta, tensions, directions, gravity, load_point, options, tendon_state)
+        if one is not None:                          # one snake, checked in C: no overhead
+            return one
     arrays = batch_inputs(robot, phi, theta, tensions, directions, gravity, load_point)
     B, n = arrays[0].shape
     robots = robot_batch(robot, params, B) if params else None
-    run = _batch_compiled if kernel.available() else _batch_numpy
+    tendon_state = check_state(tendon_state, "tendon_state")
+    # the C library does the segment tensions and the worst state's box search itself
+    run = functools.partial(_batch_compiled if kernel.available() else _batch_numpy, tendon_state=tendon_state)
     chunk = check.integer(chunk, "chunk", minimum=1)
     per_link, binding = run(robot if robots is None else robots, arrays, options, chunk)
     payload = per_link.min(axis=1)
@@ -503,26 +550,57 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link, "binding": binding}
 
 
+_DEFAULT = {(0.0, 0.0, -9.81): np.array([0.0, 0.0, -9.81]), (0.0, 0.0, 0.0): np.zeros(3)}
+
+
+def _one_snake(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: Any, gravity: Any,
+               load_point: Any, options: Options, tendon_state: str = PULLED) -> dict[str, np.ndarray] | None:
+    """:func:`payload_batch` of one snake through the C library, which checks every array
+    (None where the inputs are not one snake's, or fail a check: the general path says why)."""
+    f = lambda a: a if a.__class__ is np.ndarray and a.dtype == float else (  # noqa: E731
+        _DEFAULT[a] if a.__class__ is tuple and a in _DEFAULT else np.asarray(a, dtype=float))
+    try:
+        out = kernel.one_snake(robot, f(phi), f(theta), f(tensions), f(directions), f(gravity), f(load_point),
+                               options.load_cap, tendon_state, max_bend=np.inf if robot.max_bend_deg is None
+                               else np.deg2rad(robot.max_bend_deg))
+    except (TypeError, ValueError):
+        return None
+    if out is None:
+        return None
+    payload, weakest, binding, per = out
+    return {"payload": np.array([payload]), "weakest_link": np.array([weakest]), "per_link": per[None],
+            "binding": np.array([binding])}
+
+
 def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
-                 chunk: int) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`payload_batch` in numpy, ``chunk`` problems at a time: per-link payloads, bindings."""
+                 chunk: int, tendon_state: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`payload_batch` in numpy, ``chunk`` problems at a time: per-link payloads, bindings.
+    With a ``tendon_state`` (tendon friction), the wrenches are numpy's, with the segment
+    tensions of docs/model.md §8, and their first slips the compiled kernel's where it is built."""
     B, n = arrays[0].shape
     per_link, binding = np.empty((B, n)), np.full(B, "", dtype=object)
     for s in range(0, B, chunk):
         sl = slice(s, s + chunk)
         r = robot if isinstance(robot, Robot) else robot[sl]
-        w = joint_wrenches(r, *(a[sl] for a in arrays))
-        contact = JointContact.of(r, w.F0.shape[:-1])
-        per_link[sl], _ = numpy_first_slip(w, contact, options)
+        if tendon_state is None:
+            w = joint_wrenches(r, *(a[sl] for a in arrays))
+            contact = JointContact.of(r, w.F0.shape[:-1])
+            per_link[sl], _ = numpy_first_slip(w, contact, options)
+        else:
+            w = joint_wrenches(r, *(a[sl] for a in arrays), tendon_state=tendon_state)
+            contact = JointContact.of(r, w.F0.shape[:-1])
+            w = resolve_worst(w.referenced(contact.contact_radius), contact, options)
+            per_link[sl], _ = first_slip(w, contact, options)
         binding[sl] = _weakest_binding(w, contact, per_link[sl])
     return per_link, binding.astype(str)
 
 
 def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
-                    chunk: int) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`payload_batch` through the compiled kernel, ``chunk`` problems per call. The
-    kernel flags hard joints; their snakes are gathered and done by the numpy code at the end
-    (payloads and bindings), on the kernel's wrenches."""
+                    chunk: int, tendon_state: str = PULLED) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`payload_batch` through the compiled kernel (the C library), ``chunk`` problems per
+    call, segment tensions and the worst state's box search included. A joint the library does
+    not finish (an intermediate not finite: checked input does not get there) is flagged; those
+    snakes are done again by the numpy code at the end (payloads and bindings)."""
     B, n = arrays[0].shape
     per_link, code = np.empty((B, n)), np.empty(B, dtype=np.int8)
     hard = np.zeros((B, n), dtype=bool)
@@ -530,11 +608,17 @@ def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...],
     for s in range(0, B, chunk):
         sl = slice(s, s + chunk)
         rows = shared if shared is not None else kernel.robot_rows(robot[sl])
-        per_link[sl], flags, code[sl], _ = kernel.snakes(rows, *(a[sl] for a in arrays), options.load_cap)
+        per_link[sl], flags, code[sl], _ = kernel.snakes(rows, *(a[sl] for a in arrays), options.load_cap,
+                                                         state=tendon_state)
         hard[sl] = (flags & kernel.FLAG_NUMPY) != 0
     binding = np.asarray(("",) + BINDINGS)[code.astype(np.intp) + 1]
     rows = np.flatnonzero(hard.any(axis=1))
-    if rows.size:                                  # their wrenches, from the kernel again
+    mu = np.asarray(getattr(robot, "tendon_friction", 0.0))
+    if rows.size and (mu != 0).any():              # the numpy code, with its segment tensions
+        sub = robot if isinstance(robot, Robot) else robot[rows]
+        per_link[rows], binding[rows] = _batch_numpy(sub, tuple(a[rows] for a in arrays), options, chunk,
+                                                     tendon_state)
+    elif rows.size:                                # their wrenches, from the kernel again
         robot_rows = shared if shared is not None else kernel.robot_rows(robot[rows])
         W = kernel.snakes(robot_rows, *(a[rows] for a in arrays), options.load_cap, wrenches=True)[3]
         hard = hard[rows]

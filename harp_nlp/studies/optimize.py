@@ -18,6 +18,13 @@ at the optimal tensions in every direction. Where it falls short of the program'
 load just past that first slip is added as a sample and the program solved again (constraint
 generation, at most ``MAX_ROUNDS`` times). The certified payload is what is reported;
 ``nlp_payload`` is the program's own value.
+
+With ``require_payload`` F, the program aims at F (1 + ``AIM``), a small relative margin over
+the solver's tolerances, and a success is a closed-form payload >= F in every direction. Where
+the rounds still leave it short, the tensions are raised along themselves (T -> c T, c > 1, up to
+``tension_max`` and ``budget``) until the closed form certifies F; otherwise the answer is a
+failure that says how short it is. A requirement above :func:`payload_bound` (what any tensions
+within the bounds can hold) is refused before the program is built.
 """
 from __future__ import annotations
 
@@ -35,6 +42,7 @@ from ..model import _checks as check
 from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import Result
+from ..model.tendons import WORST, box_vertices
 from ..model.wrench import joint_wrenches
 
 MAXIMISE, TOTAL, LARGEST = "max payload", "min total tension", "min largest tension"
@@ -42,6 +50,10 @@ MAX_ROUNDS = 8
 #: load directions of one tension program (each multiplies its size)
 MAX_DIRECTIONS_OPTIMIZE = 20
 CONSERVATIVE = 1e-7
+#: relative margin of the load a ``require_payload`` program aims at (above the requirement)
+AIM = 1e-6
+#: raises of the tensions along themselves when a certified payload falls just short
+MAX_RAISES = 20
 
 
 @dataclass
@@ -95,15 +107,30 @@ class TensionOptimum:
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def required(self) -> float | None:
+        """N, the payload to hold (None: the payload was maximised)."""
+        return self.extra.get("require_payload")
+
+    @property
     def success(self) -> bool:
-        return self.tensions is not None
+        """Tensions found and, with a requirement, certified to hold it (closed-form payload
+        >= the requirement in every direction)."""
+        if self.tensions is None:
+            return False
+        return self.required is None or self.payload is None or self.payload >= self.required
 
     @property
     def reason(self) -> str:
         """What the outcome means, in words (for a failure: why there are no tensions)."""
         if self.success:
             return "solved"
-        what = "hold the shape" if self.objective == MAXIMISE else "hold the required payload"
+        if "refused" in self.extra:
+            return self.extra["refused"]
+        if self.tensions is not None:
+            return (f"the best tensions found hold {self.payload:.9g} N (closed form), short of the "
+                    f"required {self.required:g} N ({self.solver_status}); not certified")
+        what = ("hold the shape" if self.objective == MAXIMISE else
+                "hold the required payload" + ("" if self.required is None else f" ({self.required:g} N)"))
         if self.solver_status == "Infeasible_Problem_Detected":
             return (f"no tensions within the bounds {what}: IPOPT detected the tension program "
                     f"infeasible ({self.solver_status})")
@@ -123,14 +150,28 @@ def tension_basis(problem: Problem, directions: np.ndarray) -> dict[str, np.ndar
     r, s = problem.robot, problem.shape
     K = r.tendons
     unit = joint_wrenches(r, np.tile(s.phi, (K, 1)), np.tile(s.theta, (K, 1)), np.eye(K),
-                          np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point)
+                          np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point,
+                          problem.tendon_state)     # pulled/released: still linear in T (§8.3)
     grav = joint_wrenches(r, s.phi, s.theta, np.zeros(K), problem.load_direction, problem.gravity,
                           problem.load_point)
     D = len(directions)
     load = joint_wrenches(r, np.tile(s.phi, (D, 1)), np.tile(s.theta, (D, 1)), np.zeros((D, K)),
                           directions, np.zeros(3), problem.load_point)
+    cases = [(unit.F0, unit.M0)]
+    if problem.tendon_state == WORST and r.tendon_friction > 0:
+        # every vertex of each joint's box (docs/model.md §8.5): tendon k at T_k e^{-/+ mu_t W}
+        # (still linear in T); the certificate searches the whole box
+        W = unit.tendons.wraps[0]                                          # (n, K), any row
+        cases = []
+        for v in box_vertices(K):
+            factor = np.exp(np.where(v == 1, 1.0, -1.0) * r.tendon_friction * W)       # (n, K)
+            seg = np.eye(K)[:, None, :] * factor[None]                                  # (K, n, K)
+            w = joint_wrenches(r, np.tile(s.phi, (K, 1)), np.tile(s.theta, (K, 1)), np.eye(K),
+                               np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point,
+                               segment_tensions=seg)
+            cases.append((w.F0, w.M0))
     return {"A_F": unit.F0, "A_M": unit.M0, "G_F": grav.F0, "G_M": grav.M0,
-            "F1": load.F1, "M1": load.M1, "axis": grav.axis}
+            "F1": load.F1, "M1": load.M1, "axis": grav.axis, "cases": cases}
 
 
 def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: float | None = None,
@@ -213,13 +254,30 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
     if budget is not None and T0.sum() > budget:
         T0 *= budget / T0.sum()
     F_req = None if maximise else float(require_payload)
+    if F_req is not None:
+        bound = payload_bound(problem, U, hi, budget)
+        if bound < F_req:
+            why = (f"no tensions in [{tension_min:g}, {hi:g}] N"
+                   + ("" if budget is None else f" with total <= {budget:g} N")
+                   + f" hold {F_req:g} N: {bound:.6g} N is the most that any can hold (payload_bound)")
+            return TensionOptimum(objective=objective_name, tensions=None, payload=None, nlp_payload=None,
+                                  directions=U.tolist(), payloads=[None] * D, weakest_links=[None] * D,
+                                  active=[], solver_status="not attempted", iterations=0,
+                                  extra={"rounds": 0, "require_payload": F_req, "refused": why,
+                                         "payload_bound": bound})
+        # the least tension grows with the load: scale the program to the tensions it needs
+        S = _tension_scale(problem, U, F_req, options)
+        if T0.sum() > 0:
+            T0 = np.clip(T0 * S / T0.sum(), tension_min, hi)
     fractions = [0.0, 0.5, 1.0]
+    aim = None if maximise else F_req * (1 + AIM)
     for round_ in range(MAX_ROUNDS):
-        sol, stats = _program(basis, robot, S, fractions, T0, tension_min, hi, budget, F_req,
+        sol, stats = _program(basis, robot, S, fractions, T0, tension_min, hi, budget, aim,
                               minimize, options)
         common = dict(objective=objective_name, directions=U.tolist(), iterations=int(stats["iter_count"]),
                       solver_status=stats["return_status"], extra={"rounds": round_ + 1,
-                                                                    "fractions": list(fractions)})
+                                                                    "fractions": list(fractions),
+                                                                    "require_payload": F_req})
         if not stats["success"]:
             return TensionOptimum(tensions=None, payload=None, nlp_payload=None, payloads=[None] * D,
                                   weakest_links=[None] * D, active=[], **common)
@@ -229,14 +287,27 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
         unbounded = maximise and xs[K] >= options.load_cap * (1 - 1e-9)
         results = [certify(problem, Topt, u, options) for u in U]
         per = [r.payload for r in results]
-        short = [p for p in per if p is not None and p < load * (1 - 1e-6) - 1e-9]
+        floor = load * (1 - 1e-6) - 1e-9 if maximise else F_req
+        short = [p for p in per if p is not None and p < floor]
         if unbounded or not short:
             break
+        if not maximise and min(short) >= F_req * (1 - 1e-4):     # a rounding short: raise T
+            Traised, raised = _raise(problem, Topt, U, F_req, hi, budget, options)
+            if all(r.payload is None or r.payload >= F_req for r in raised):
+                Topt, results, per = Traised, raised, [r.payload for r in raised]
+                common["extra"]["raised"] = True
+                break
         # hold just past the first slip too, and solve again
         fractions = sorted(set(fractions) | {min(1.0, (p + 1e-3 * (load - p)) / load) for p in short})
         T0 = Topt
     else:
-        common["solver_status"] += f"; not certified after {MAX_ROUNDS} rounds"
+        if not maximise:                      # just short: raise the tensions along themselves
+            Topt, results = _raise(problem, Topt, U, F_req, hi, budget, options)
+            per = [r.payload for r in results]
+        if maximise or any(p is not None and p < F_req for p in per):
+            common["solver_status"] += f"; not certified after {MAX_ROUNDS} rounds"
+        else:
+            common["extra"]["raised"] = True
     bounded = [p for p in per if p is not None]
     tol = 1e-6 * S
     active = [f"T{k + 1} = T_min" for k in range(K) if Topt[k] <= tension_min + tol]
@@ -249,32 +320,116 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
                           total_tension=float(Topt.sum()), **common)
 
 
+def payload_bound(problem: Problem, directions: Any = None, tension_max: float = np.inf,
+                  budget: float | None = None) -> float:
+    """N, an upper bound on the payload that any tensions T_k <= ``tension_max`` (with
+    sum T_k <= ``budget``) hold in every one of ``directions`` (default: the problem's).
+
+    A joint that holds has |M_i| = |r_o n x f_t + M_t n| <= c |F_i|, c = sqrt(r_o^2 mu_f^2 +
+    mu_m^2) (eqs. 14-16: F_f <= mu_f F_N, |M_t| <= mu_m F_N, F_N <= |F_i|). With the affine
+    wrench (docs/model.md §3) F_i = F0_i + F u, M_i = M0_i + F M1_i this needs
+    F (|M1_i| - c) <= c |F0_i| + |M0_i|, and |F0_i|, |M0_i| are at most the unit-tension
+    wrenches' norms times the tensions, plus gravity's. Cheap: one wrench evaluation per tendon.
+
+    Parameters
+    ----------
+    problem : Problem
+        The robot, shape, load point and gravity (its own tensions are not used).
+    directions : array_like, optional
+        Load directions (D, 3); default the problem's.
+    tension_max : float
+        N, the largest tension of any tendon (inf: unbounded).
+    budget : float, optional
+        N, the largest total tension.
+
+    Returns
+    -------
+    float
+        N; inf where the tensions are unbounded or no joint's lever arm exceeds c.
+
+    Examples
+    --------
+    A requirement above ``payload_bound(problem, tension_max=35)`` cannot be held by any
+    tensions up to 35 N (vertical_s.yaml: 6.5 N fully deployed, against 2.6 N at 35 N each).
+    """
+    U = np.atleast_2d(problem.load_direction if directions is None else directions).astype(float)
+    U = U / np.linalg.norm(U, axis=1, keepdims=True)
+    r = problem.robot
+    b = tension_basis(problem, U)
+    c = float(np.hypot(r.contact_radius * r.friction, r.torsion_friction))
+    per_t = c * np.linalg.norm(b["A_F"], axis=2) + np.linalg.norm(b["A_M"], axis=2)   # (K, n)
+    if budget is not None:
+        tendons = np.minimum(per_t.max(axis=0) * budget,
+                             per_t.sum(axis=0) * tension_max if np.isfinite(tension_max) else np.inf)
+    elif np.isfinite(tension_max):
+        tendons = per_t.sum(axis=0) * tension_max
+    else:
+        return float("inf")
+    held = tendons + c * np.linalg.norm(b["G_F"], axis=1) + np.linalg.norm(b["G_M"], axis=1)  # (n,)
+    arm = np.linalg.norm(b["M1"], axis=2) - c * np.linalg.norm(b["F1"], axis=2)              # (D, n)
+    with np.errstate(divide="ignore"):
+        F = np.where(arm > 0, held[None] / np.where(arm > 0, arm, 1.0), np.inf)
+    return float(F.min())
+
+
+def _tension_scale(problem: Problem, U: np.ndarray, F_req: float, options: Options) -> float:
+    """N, about the total tension that holds ``F_req``: the problem's tensions scaled by the
+    requirement over their payload (homogeneity, docs/model.md §3), for the program's scale."""
+    T = np.asarray(problem.tensions, float)
+    if T.sum() <= 0:
+        return 1.0
+    pays = [certify(problem, T, u, options).payload for u in U]
+    bounded = [p for p in pays if p is not None and p > 0]
+    if not bounded or F_req <= 0:
+        return float(T.sum())
+    return float(T.sum() * F_req / min(bounded))
+
+
+def _raise(problem: Problem, T: np.ndarray, U: np.ndarray, F_req: float, hi: float,
+           budget: float | None, options: Options) -> tuple[np.ndarray, list[Result]]:
+    """Tensions c T (c >= 1, within ``hi`` and ``budget``) whose closed-form payload holds
+    ``F_req`` in every direction, raising c by the shortfall at most ``MAX_RAISES`` times."""
+    results = [certify(problem, T, u, options) for u in U]
+    for _ in range(MAX_RAISES):
+        pays = [r.payload for r in results]
+        low = min((p for p in pays if p is not None), default=None)
+        if low is None or low >= F_req or low <= 0 or T.sum() <= 0:
+            return T, results
+        T2 = np.minimum(T * (F_req / low) * (1 + 1e-9), hi)
+        if (budget is not None and T2.sum() > budget) or np.array_equal(T2, T):
+            return T, results
+        T = T2
+        results = [certify(problem, T, u, options) for u in U]
+    return T, results
+
+
 def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarray, lo: float,
              hi: float, budget: float | None, F_req: float | None, minimize: str,
              options: Options) -> tuple[dict, dict]:
     """Build and solve the tension program holding every joint at loads lambda F, lambda in
     ``fractions``, in every direction. x = [T (K), F, (t), contacts]."""
     K, n = basis["A_F"].shape[0], basis["A_F"].shape[1]
-    D, L = basis["F1"].shape[0], len(fractions)
+    D, L, V = basis["F1"].shape[0], len(fractions), len(basis["cases"])
     ro = robot.contact_radius
     maximise = F_req is None
     T, F = ca.SX.sym("T", K), ca.SX.sym("F")
-    C = ca.SX.sym("C", 8, L * D * n)
+    C = ca.SX.sym("C", 8, V * L * D * n)
     # a slightly conservative program (friction * (1 - 1e-7)), so that an optimum on a
     # constraint keeps strict slack in the true model and passes the certification
     mu_f, mu_m = (1 - CONSERVATIVE) * robot.friction, (1 - CONSERVATIVE) * robot.torsion_friction / ro
     g = []
-    for i in range(n):
-        F0 = ca.mtimes(ca.DM(basis["A_F"][:, i, :].T), T) + basis["G_F"][i] / S
-        M0 = (ca.mtimes(ca.DM(basis["A_M"][:, i, :].T), T) + basis["G_M"][i] / S) / ro
-        axis = ca.DM(basis["axis"][i])
-        for d in range(D):
-            for j, lam in enumerate(fractions):
-                c = C[:, (j * D + d) * n + i]
-                g.append(contact_constraints(c, F0 + lam * F * ca.DM(basis["F1"][d, i]),
-                                             M0 + lam * F * ca.DM(basis["M1"][d, i]) / ro,
-                                             mu_f, mu_m, axis))
-    lbg, ubg = [np.tile(CONTACT_LBG, L * D * n)], [np.tile(CONTACT_UBG, L * D * n)]
+    for v, (A_F, A_M) in enumerate(basis["cases"]):     # one case, or the worst box's vertices
+        for i in range(n):
+            F0 = ca.mtimes(ca.DM(A_F[:, i, :].T), T) + basis["G_F"][i] / S
+            M0 = (ca.mtimes(ca.DM(A_M[:, i, :].T), T) + basis["G_M"][i] / S) / ro
+            axis = ca.DM(basis["axis"][i])
+            for d in range(D):
+                for j, lam in enumerate(fractions):
+                    c = C[:, ((v * L + j) * D + d) * n + i]
+                    g.append(contact_constraints(c, F0 + lam * F * ca.DM(basis["F1"][d, i]),
+                                                 M0 + lam * F * ca.DM(basis["M1"][d, i]) / ro,
+                                                 mu_f, mu_m, axis))
+    lbg, ubg = [np.tile(CONTACT_LBG, V * L * D * n)], [np.tile(CONTACT_UBG, V * L * D * n)]
     if budget is not None:
         g.append(ca.sum1(T))
         lbg.append([-np.inf]), ubg.append([budget / S])
@@ -294,7 +449,7 @@ def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarra
         g.append(t - T)
         lbg.append(np.zeros(K)), ubg.append(np.full(K, np.inf))
         lbx.append([0.0]), ubx.append([np.inf]), x0.append([T0.max() / S])
-    lbx.append(np.tile(CONTACT_LB, L * D * n)), ubx.append(np.tile(CONTACT_UB, L * D * n))
+    lbx.append(np.tile(CONTACT_LB, V * L * D * n)), ubx.append(np.tile(CONTACT_UB, V * L * D * n))
     x0.append(_contact_guess(basis, T0, [lam * F_fix * S for lam in fractions], robot, S))
     solver = ca.nlpsol("harp_tensions", "ipopt", {"x": ca.vertcat(*x), "f": objective,
                                                   "g": ca.vertcat(*g)}, options.ipopt())
@@ -312,13 +467,16 @@ def certify(problem: Problem, tensions: Any, direction: Any, options: Options = 
 
 def _contact_guess(basis: dict, T: np.ndarray, loads: list[float], robot, S: float) -> np.ndarray:
     """Closed-form contact states at the initial tensions and the sample loads, scaled, in the
-    program's order (sample, direction, joint)."""
+    program's order (case, sample, direction, joint)."""
     ro = robot.contact_radius
-    F0 = np.einsum("k,kni->ni", T, basis["A_F"]) + basis["G_F"]
-    M0 = np.einsum("k,kni->ni", T, basis["A_M"]) + basis["G_M"]
-    f = np.asarray(loads)[:, None, None, None]
-    Fw, Mw = F0 + f * basis["F1"][None], M0 + f * basis["M1"][None]          # (L, D, n, 3)
-    st = contact_state(Fw, Mw, ro, basis["axis"])
-    c = np.concatenate([st.normal, st.friction / S, (st.normal_force / S)[..., None],
-                        (st.torsion / (S * ro))[..., None]], axis=-1)         # (L, D, n, 8)
-    return c.reshape(-1)
+    out = []
+    for A_F, A_M in basis.get("cases", [(basis["A_F"], basis["A_M"])]):
+        F0 = np.einsum("k,kni->ni", T, A_F) + basis["G_F"]
+        M0 = np.einsum("k,kni->ni", T, A_M) + basis["G_M"]
+        f = np.asarray(loads)[:, None, None, None]
+        Fw, Mw = F0 + f * basis["F1"][None], M0 + f * basis["M1"][None]          # (L, D, n, 3)
+        st = contact_state(Fw, Mw, ro, basis["axis"])
+        c = np.concatenate([st.normal, st.friction / S, (st.normal_force / S)[..., None],
+                            (st.torsion / (S * ro))[..., None]], axis=-1)         # (L, D, n, 8)
+        out.append(c.reshape(-1))
+    return np.concatenate(out)

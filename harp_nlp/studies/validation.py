@@ -164,28 +164,103 @@ class Calibration:
     rms: float
     experiments: int
     evaluations: int
+    #: mu_t (docs/model.md §8), its 1-sigma error and the correlation of the mu_f and mu_t
+    #: estimates, where fitted (``tendon_friction=True``)
+    tendon_friction: float | None = None
+    tendon_friction_std: float | None = None
+    correlation: float | None = None
+
+    contact_radius: float | None = None   #: r_o of the robot, m (the ring radius's upper bound)
+
+    @property
+    def trouble(self) -> list[str]:
+        """Why the fit is not physical or not determined (empty: it is usable)."""
+        out = []
+        lo, hi = FRICTION_RANGE
+        if not lo < self.friction <= hi:
+            out.append(f"mu_f = {self.friction:.6g} is outside the physical range ({lo:g}, {hi:g}]")
+        if not self.friction_std <= self.friction:
+            out.append(f"the standard error of mu_f ({self.friction_std:.3g}) exceeds its value "
+                       f"({self.friction:.6g}): the data do not determine it")
+        if self.ring_radius is not None:
+            top = self.contact_radius if self.contact_radius is not None else np.inf
+            if not RING_RADIUS_FLOOR < self.ring_radius <= top:
+                out.append(f"r_c = {self.ring_radius * 1e3:.6g} mm is outside the physical range (0, r_o = "
+                           f"{top * 1e3:g} mm]")
+            if not self.ring_radius_std <= self.ring_radius:
+                out.append(f"the standard error of r_c ({self.ring_radius_std * 1e3:.3g} mm) exceeds its value "
+                           f"({self.ring_radius * 1e3:.6g} mm): the data do not determine it")
+        if self.tendon_friction is not None:         # a mu_t within its error of 0 is an answer: none
+            lo, hi = TENDON_FRICTION_RANGE
+            if not lo <= self.tendon_friction <= hi:
+                out.append(f"mu_t = {self.tendon_friction:.6g} is outside the physical range [{lo:g}, {hi:g}]")
+        return out
 
     def to_dict(self) -> dict[str, Any]:
-        return dict(vars(self))
+        d = dict(vars(self))
+        d.pop("contact_radius")
+        if self.tendon_friction is None:              # not fitted: the keys of before
+            for k in ("tendon_friction", "tendon_friction_std", "correlation"):
+                d.pop(k)
+        return d
+
+
+#: The physical range of a fitted friction coefficient, (lo, hi]: at the fit's lower bound the
+#: data push mu_f to 0, and no dry friction of link materials comes near 2.
+FRICTION_RANGE = (1e-3, 2.0)
+#: The fit's lower bound of r_c, m (at it, the data push the contact ring to nothing).
+RING_RADIUS_FLOOR = 1e-6
+#: The physical range of a fitted tendon friction mu_t, [lo, hi] (docs/model.md §8): a tendon
+#: in a polymer or steel channel is far below 1.
+TENDON_FRICTION_RANGE = (0.0, 1.0)
 
 
 def calibrate(measurements: list[Measurement], ring_radius: bool = False, method: str = "closed-form",
-              start: tuple[float, float] | None = None) -> Calibration:
-    """Fit mu_f (and r_c with ``ring_radius``) minimising sum (predicted - measured)^2.
+              start: tuple[float, float] | None = None, tendon_friction: bool = False) -> Calibration:
+    """Fit mu_f (and r_c with ``ring_radius``, and the tendon friction mu_t with
+    ``tendon_friction``, docs/model.md §8) minimising sum (predicted - measured)^2.
 
-    Uncertainty from the fit's Jacobian: cov = s^2 (J^T J)^-1, s^2 = SSR / (m - p).
+    Uncertainty from the fit's Jacobian: cov = s^2 (J^T J)^-1, s^2 = SSR / (m - p). The fit is
+    returned whatever it is; :attr:`Calibration.trouble` says why it is not to be used (outside
+    :data:`FRICTION_RANGE`, the ring radius outside (0, r_o], mu_t outside
+    :data:`TENDON_FRICTION_RANGE`, or a standard error above its value). A straight snake has no
+    wrap (W = 0), so its payload does not depend on mu_t: straight experiments fix mu_f alone,
+    and bent ones separate the two (a fit of straight rows only is refused, saying so).
+
+    Raises
+    ------
+    ProblemError
+        Fewer experiments than parameters + 1 (key ``measured_payload``): bad input.
+    SolverError
+        The data do not determine a parameter (a singular Jacobian), or only straight snakes
+        with ``tendon_friction``.
     """
     from scipy.optimize import least_squares
 
+    p = 2 if ring_radius else 1
+    if len(measurements) <= p:
+        raise ProblemError(f"{len(measurements)} experiment(s) cannot determine {p} parameter(s) with an "
+                           f"uncertainty: give at least {p + 1} rows", key="measured_payload")
+    p = 1 + bool(ring_radius) + bool(tendon_friction)
+    if len(measurements) <= p:
+        raise ProblemError(f"{len(measurements)} experiment(s) cannot determine {p} parameter(s) with an "
+                           f"uncertainty: give at least {p + 1} rows", key="measured_payload")
     measured = np.array([m.measured for m in measurements])
     r0 = measurements[0].problem.robot
     x0 = np.array(start if start is not None else (r0.friction, r0.ring_radius))[: 2 if ring_radius else 1]
     scale = np.array([1.0, 1e-3])[: x0.size]                         # mu_f, r_c in mm
+    names = ["friction", "ring_radius"][: x0.size]
+    if tendon_friction:                                              # mu_t last
+        x0 = np.r_[x0, r0.tendon_friction if r0.tendon_friction > 0 else 0.05]
+        scale = np.r_[scale, 1.0]
+        names.append("tendon_friction")
 
     def fields(x: np.ndarray) -> dict[str, float]:
         d = {"friction": float(x[0])}
         if ring_radius:
             d["ring_radius"] = float(x[1]) * 1e-3
+        if tendon_friction:
+            d["tendon_friction"] = float(x[-1])
         return d
 
     count = [0]
@@ -194,14 +269,14 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
         count[0] += 1
         return predict(measurements, method, **fields(x)) - measured
 
-    lower = [1e-3, 1e-3][: x0.size]
+    lower = [1e-3, 1e-3][: 2 if ring_radius else 1] + ([0.0] if tendon_friction else [])
+    if tendon_friction and all(not np.any(m.problem.shape.phi) for m in measurements):
+        raise SolverError("the data cannot separate tendon friction from mu_f: every experiment is a "
+                          "straight snake, whose tendons do not wrap (W = 0); add bent shapes")
     sol = least_squares(residual, x0 / scale, bounds=(lower, np.inf), x_scale="jac", diff_step=1e-6)
-    m, p = len(measured), x0.size
-    if m <= p:
-        raise SolverError(f"{m} experiments cannot determine {p} parameter(s)")
+    m = len(measured)
     s2 = float(sol.fun @ sol.fun) / (m - p)
     J = sol.jac
-    names = ["friction", "ring_radius"]
     for k in range(p):
         if np.linalg.norm(J[:, k]) <= 1e-9 * max(np.abs(J).max(), 1e-300):
             why = " (torsion never binds in these experiments)" if names[k] == "ring_radius" else ""
@@ -212,8 +287,11 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
         raise SolverError("the fit's Jacobian is singular: the data do not determine the parameters") from None
     std = np.sqrt(np.diag(cov)) * scale
     est = sol.x * scale
+    corr = float(cov[0, -1] / np.sqrt(cov[0, 0] * cov[-1, -1])) if tendon_friction else None
     return Calibration(friction=float(est[0]), friction_std=float(std[0]),
                        ring_radius=float(est[1]) if ring_radius else None,
                        ring_radius_std=float(std[1]) if ring_radius else None,
                        residuals=sol.fun.tolist(), rms=float(np.sqrt(np.mean(sol.fun**2))),
-                       experiments=m, evaluations=count[0])
+                       experiments=m, evaluations=count[0], contact_radius=r0.contact_radius,
+                       tendon_friction=float(est[-1]) if tendon_friction else None,
+                       tendon_friction_std=float(std[-1]) if tendon_friction else None, correlation=corr)
