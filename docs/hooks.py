@@ -222,6 +222,17 @@ GROUPS = (("model", "The model"), ("solvers", "Solving"), ("studies", "Studies")
           ("planning", "Planning"), ("", "Errors, options and the rest"))
 
 
+def public(name: str) -> Any:
+    """``harp_nlp.<name>``; a callable module (``harp_nlp.view``, once its subpackage is imported)
+    stands for the function of the same name it holds."""
+    import harp_nlp
+
+    obj = getattr(harp_nlp, name)
+    if inspect.ismodule(obj) and callable(obj) and callable(getattr(obj, name, None)):
+        return getattr(obj, name)
+    return obj
+
+
 def public_names() -> list[str]:
     import harp_nlp
 
@@ -234,9 +245,7 @@ def _is_documented_object(obj: Any) -> bool:
 
 def api_path(name: str) -> str:
     """The dotted path where ``harp_nlp.<name>`` is defined (what mkdocstrings renders)."""
-    import harp_nlp
-
-    obj = getattr(harp_nlp, name)
+    obj = public(name)
     if inspect.ismodule(obj):
         return obj.__name__
     return f"{obj.__module__}.{obj.__qualname__}"
@@ -292,7 +301,7 @@ def api_reference() -> str:
     groups: dict[str, list[str]] = {g: [] for g, _ in GROUPS}
     constants = []
     for name in public_names():
-        obj = getattr(harp_nlp, name)
+        obj = public(name)
         if not _is_documented_object(obj):
             constants.append(name)
             continue

@@ -119,7 +119,7 @@ def test_every_public_name_has_a_docstring_and_is_on_the_api_page(site):
     page = site / "reference" / "api" / "index.html"
     ids, text = _parse(page).ids, html.unescape(_text(page))
     for name in harp_nlp.__all__:
-        obj = getattr(harp_nlp, name)
+        obj = hooks.public(name)
         if inspect.isclass(obj) or inspect.isroutine(obj) or inspect.ismodule(obj):
             assert (inspect.getdoc(obj) or "").strip(), f"harp_nlp.{name} has no docstring"
             assert hooks.api_path(name) in ids, f"harp_nlp.{name} is not on the API page"
@@ -130,7 +130,7 @@ def test_every_public_name_has_a_docstring_and_is_on_the_api_page(site):
 
 def _public_objects():
     for name in harp_nlp.__all__:
-        obj = getattr(harp_nlp, name)
+        obj = hooks.public(name)
         if inspect.isclass(obj) or inspect.isroutine(obj) or inspect.ismodule(obj):
             yield name, obj
 

@@ -1,6 +1,6 @@
 // harp_ompl: OMPL's RRT-Connect plans a HARP's change of shape while it holds a load, with the
 // C library harp_payload (harp_nlp's closed form) as the state validity checker. The C++ twin of
-// examples/ompl_planner.py (its docstring explains the choices: the "vector" chart
+// examples/04_ompl_planner.py (its docstring explains the choices: the "vector" chart
 // (a_i, b_i) = phi_i (cos theta_i, sin theta_i), the straight start, the planned goal, the margins).
 //
 //   harp_ompl PROBLEM.txt      (python examples/ompl_cpp/write_problem.py writes one)

@@ -1,4 +1,4 @@
-"""Write the problem of examples/ompl_planner.py for the C++ planner (harp_ompl PROBLEM.txt):
+"""Write the problem of examples/04_ompl_planner.py for the C++ planner (harp_ompl PROBLEM.txt):
 the straight snake of problems/straight.yaml, the tool it carries, the obstacle, the margins and
 the goal shape that ``harp_nlp.plan_shape`` plans for the target.
 
@@ -16,8 +16,8 @@ HERE = Path(__file__).resolve().parent
 
 
 def python_example():
-    """examples/ompl_planner.py as a module (its scenario and constants)."""
-    spec = importlib.util.spec_from_file_location("ompl_planner", HERE.parent / "ompl_planner.py")
+    """examples/04_ompl_planner.py as a module (its scenario and constants)."""
+    spec = importlib.util.spec_from_file_location("ompl_planner", HERE.parent / "04_ompl_planner.py")
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
