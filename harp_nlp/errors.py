@@ -40,3 +40,17 @@ class SolverError(HarpError, RuntimeError):
 
 class MissingDependencyError(HarpError, RuntimeError):
     """An optional dependency (matplotlib for plots) is not installed."""
+
+
+_WARNED: set[str] = set()
+
+
+def deprecated(old: str, new: str, stacklevel: int = 3) -> None:
+    """Warn once per process (:class:`DeprecationWarning`) that ``old`` is replaced by ``new``
+    (the list: docs/reference/deprecated.md, ``harp_nlp.deprecations``)."""
+    import warnings
+
+    if old in _WARNED:
+        return
+    _WARNED.add(old)
+    warnings.warn(f"{old} is deprecated, use {new} instead", DeprecationWarning, stacklevel=stacklevel)

@@ -3,14 +3,13 @@ from __future__ import annotations
 
 import argparse
 import glob
-import json
 import os
 import sys
 
 from ..errors import ProblemError
 from ..model.problem import load_problem
 from ..studies.bench import METHODS as BENCH_METHODS
-from .common import EXIT_OK, count
+from .common import EXIT_OK, add_vector, choice, count, print_json
 
 #: --batch and --memory: random 20-link snakes (about 0.7 GB of inputs and results at the limit)
 MAX_BENCH_SNAKES = 1_000_000
@@ -25,7 +24,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--repeat", type=count(1, 100_000), default=20,
                    help="warm calls per fast method (20)")
     b.add_argument("--sweep-repeat", type=count(1, 100), default=2, help="warm calls of the sweep (2)")
-    b.add_argument("--methods", nargs="+", choices=list(BENCH_METHODS), default=list(BENCH_METHODS))
+    add_vector(b, "--methods", item=choice(list(BENCH_METHODS)), default=list(BENCH_METHODS), metavar="M,M",
+               help=f"the methods to time ({','.join(BENCH_METHODS)})")
     b.add_argument("--batch", type=count(0, MAX_BENCH_SNAKES), default=1000, metavar="B",
                    help="closed-form throughput on B random snakes (1000; 0 skips)")
     b.add_argument("--memory", type=count(0, MAX_BENCH_SNAKES), default=0, metavar="B",
@@ -33,8 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--many", type=count(0, 2000), default=60, metavar="B",
                    help="batched NLP (solve_many) per snake on B snakes: the problems at 0.8-1.2 x their"
                         " tensions (60; 0 skips; at most 2000)")
-    b.add_argument("--stacks", type=count(1, 50), nargs="+", default=[1, 2, 5, 10, 20], metavar="K",
-                   help="snakes per IPOPT call to measure with --many (1 2 5 10 20; each 1..50)")
+    add_vector(b, "--stacks", item=count(1, 50), default=[1, 2, 5, 10, 20], metavar="K,K",
+               help="snakes per IPOPT call to measure with --many (1,2,5,10,20; each 1..50)")
     b.add_argument("--many-repeat", type=count(1, 100), default=5, metavar="N",
                    help="rounds of the batched NLP (5)")
     b.add_argument("--startup", type=count(0, 100), default=10, metavar="N",
@@ -72,5 +72,10 @@ def _bench(args: argparse.Namespace) -> int:
     report_["targets"] = bench.targets(report_)
     if tty:
         print("\r\033[K", end="", file=sys.stderr)
-    print(json.dumps(report_, allow_nan=False) if args.json else bench.table(report_))
+    if args.json:
+        one = len(problems) == 1
+        print_json("bench", {"files": list(files), **report_}, name=problems[0].name if one else None,
+                   file=files[0] if one else None)
+    else:
+        print(bench.table(report_))
     return EXIT_OK

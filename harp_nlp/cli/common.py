@@ -2,8 +2,10 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -37,20 +39,31 @@ def count(minimum: int, maximum: int | None = None):
 
 def output(*suffixes: str):
     """An argparse type: a file to write, checked before any work is done: not a directory, in
-    a directory that exists and is writable, with one of ``suffixes`` (case-insensitive)."""
+    a directory that exists and is writable, with one of ``suffixes`` (case-insensitive), and
+    openable for writing (a file that did not exist is removed again). ``-`` (stdout) is
+    accepted where ``"-"`` is among ``suffixes``."""
     def parse(text: str) -> str:
+        if text == "-" and "-" in suffixes:
+            return text
         path = Path(text)
         shown = printable(repr(text))
         if not text or path.is_dir():
             raise argparse.ArgumentTypeError(f"cannot write {shown}: it is a directory, give a file name")
         if path.suffix.lower() not in suffixes:
             raise argparse.ArgumentTypeError(f"cannot write {shown}: expected a file ending in "
-                                             f"{' or '.join(suffixes)}")
+                                             f"{' or '.join(x for x in suffixes if x != '-')}")
         parent = path.parent
         if not parent.is_dir():
             raise argparse.ArgumentTypeError(f"cannot write {shown}: no directory {printable(repr(str(parent)))}")
         if not os.access(parent, os.W_OK):
             raise argparse.ArgumentTypeError(f"cannot write {shown}: the directory is not writable")
+        existed = path.exists()
+        try:                        # the only sure test (root passes os.access, /proc refuses files)
+            os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND))
+        except OSError as e:
+            raise argparse.ArgumentTypeError(f"cannot write {shown}: {e.strerror or e}") from None
+        if not existed:
+            path.unlink(missing_ok=True)
         return text
     return parse
 
@@ -115,3 +128,204 @@ def num(x: float | None, fmt: str) -> str:
 
 def fmt_list(xs: Sequence[float]) -> str:
     return "[" + ", ".join(f"{x:g}" for x in xs) + "]"
+
+
+def plural(n: int, word: str, many: str | None = None) -> str:
+    """``1 chunk``, ``2 chunks`` (``many``: an irregular plural)."""
+    return f"{n} {word if n == 1 else (many or word + 's')}"
+
+
+# -- option errors: ``harp-nlp CMD: error: --OPTION: ...``, exit 2 ---------------------------
+class OptionError(ProblemError):
+    """A bad command-line option. :func:`.main.main` prints it as
+    ``harp-nlp CMD: error: --OPTION: message`` (exit 2): the option is to blame, not a file.
+    Every :class:`~harp_nlp.errors.ProblemError` whose key is an option (``--...``) is shown so."""
+
+    def __init__(self, message: str, option: str):
+        super().__init__(message, key=option)
+
+
+def is_option_error(e: ProblemError) -> bool:
+    return bool(e.key) and e.key.startswith("-")
+
+
+def parse_numbers(text: str, option: str, length: int, what: str) -> list[float]:
+    """``length`` comma-separated finite numbers from an option's text (``what`` names them)."""
+    try:
+        v = [float(x) for x in text.split(",")]
+    except ValueError:
+        v = []
+    if len(v) != length or not all(np.isfinite(v)) or max(map(abs, v)) > MAX_MAGNITUDE:
+        raise OptionError(f"expected {what}, got {printable(repr(text))}", option)
+    return v
+
+
+def parse_number(text: str | float | None, option: str, positive: bool = False) -> float | None:
+    """A finite number >= 0 (> 0 with ``positive``) from an option's text; None stays None."""
+    if text is None:
+        return None
+    try:
+        x = float(text)
+    except ValueError:
+        x = float("nan")
+    if not np.isfinite(x) or x < 0 or (positive and x == 0) or x > MAX_MAGNITUDE:
+        top = f" and <= {MAX_MAGNITUDE:g}" if np.isfinite(x) and x > MAX_MAGNITUDE else ""
+        raise OptionError(f"expected a finite number {'>' if positive else '>='} 0{top}, "
+                          f"got {printable(repr(str(text)))}", option)
+    return x
+
+
+def nonnegative(text: str) -> float:
+    """An argparse type: a finite number >= 0 (``nan``, ``inf`` and negatives refused)."""
+    try:
+        return parse_number(text, "")
+    except OptionError as e:
+        raise argparse.ArgumentTypeError(e.message) from None
+
+
+def checked_output(text: str | None, option: str, kind=None) -> str | None:
+    """An output path checked by :func:`output`'s rules before any work (``kind``: an
+    :func:`output` type, default a figure); a bad one is an :class:`OptionError`."""
+    if text is None:
+        return None
+    try:
+        return (kind or figure)(text)
+    except argparse.ArgumentTypeError as e:
+        raise OptionError(str(e), option) from None
+
+
+# -- vector options: ``--tensions 30,35,35`` (or ``30 35 35``) -------------------------------
+class _Vector(argparse.Action):
+    """``nargs="+"`` whose tokens may each hold comma-separated values: ``30,35,35``,
+    ``30 35 35`` and ``30,35 35`` all give ``[30, 35, 35]``. ``item`` converts one value (an
+    argparse type: ``float`` by default, checked finite and within the magnitude limit)."""
+
+    def __init__(self, option_strings, dest, item=None, **kw):
+        kw.setdefault("nargs", "+")
+        super().__init__(option_strings, dest, **kw)
+        self.item = item
+
+    def convert(self, values) -> list:
+        tokens = [t for v in ([values] if isinstance(values, str) else values) for t in v.split(",")]
+        out = []
+        for t in tokens:
+            if self.item is None:
+                try:
+                    x = float(t)
+                except ValueError:
+                    x = float("nan")
+                if not np.isfinite(x) or abs(x) > MAX_MAGNITUDE:
+                    raise argparse.ArgumentError(self, f"expected finite numbers (a,b,c or a b c), "
+                                                       f"got {printable(repr(t))}")
+                out.append(x)
+            else:
+                try:
+                    out.append(self.item(t))
+                except (argparse.ArgumentTypeError, ValueError) as e:
+                    raise argparse.ArgumentError(self, f"{e} (in {printable(repr(t))})") from None
+        return out
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, self.convert(values))
+
+
+def add_vector(parser: argparse.ArgumentParser, *flags: str, item=None, **kw) -> argparse.Action:
+    """Add a vector option (comma- or space-separated values, see :class:`_Vector`)."""
+    return parser.add_argument(*flags, action=_Vector, item=item, **kw)
+
+
+def choice(options: Sequence[str]):
+    """An argparse type: one of ``options`` (for the items of a vector option)."""
+    def parse(text: str) -> str:
+        if text not in options:
+            raise argparse.ArgumentTypeError(f"invalid choice {printable(repr(text))} "
+                                             f"(choose from {', '.join(options)})")
+        return text
+    return parse
+
+
+# -- deprecated aliases: the old name works for this release and warns once on stderr -------
+_WARNED: set[str] = set()
+
+
+def warn_deprecated(old: str, new: str) -> None:
+    """Warn once per process on stderr that ``old`` is replaced by ``new``."""
+    if old in _WARNED:
+        return
+    _WARNED.add(old)
+    print(printable(f"harp-nlp: warning: {old} is deprecated, use {new} instead "
+                    "(docs/reference/deprecated.md)"), file=sys.stderr)
+
+
+class _Deprecated(argparse.Action):
+    """An old option name: stores into the new option's ``dest`` (converted as the new option
+    converts) and warns once."""
+
+    def __init__(self, option_strings, dest, replacement: str, command: str,
+                 target: argparse.Action | None = None, const_message: str | None = None, **kw):
+        super().__init__(option_strings, dest, **kw)
+        self.replacement, self.command, self.target = replacement, command, target
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        warn_deprecated(f"'{self.command} {option_string}'", f"'{self.command} {self.replacement}'")
+        if isinstance(self.target, _Vector):
+            values = self.target.convert(values)
+        elif self.nargs == 0:
+            values = self.const
+        setattr(namespace, self.dest, values)
+
+
+def add_alias(parser: argparse.ArgumentParser, old: str, new: argparse.Action) -> argparse.Action:
+    """Keep ``old`` as a deprecated alias of the option ``new`` (the :class:`argparse.Action`
+    that ``add_argument`` returned): the same value, type and destination; hidden from
+    ``--help``; a one-time warning naming ``new`` on use."""
+    command = parser.prog.split()[-1]
+    kw = dict(nargs=new.nargs, type=None if isinstance(new, _Vector) else new.type, metavar=new.metavar,
+              default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+    if new.nargs == 0:                                   # a flag (store_true)
+        kw = dict(nargs=0, const=new.const, default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+    return parser.add_argument(old, dest=new.dest, action=_Deprecated, replacement=new.option_strings[0],
+                               command=command, target=new, **kw)
+
+
+# -- the --json envelope -------------------------------------------------------------------
+#: Every ``--json`` object's first keys (docs/guide/json.md).
+ENVELOPE = ("schema", "name", "file", "time_s", "harp_nlp_version")
+
+#: The schema version of each command's JSON (harp_nlp/schemas/CMD.json). A number goes up when
+#: a key changes meaning or disappears; adding an optional key does not change it.
+SCHEMA_VERSIONS = {c: 1 for c in ("solve", "bench", "optimize", "tension-sweep", "envelope", "plan",
+                                  "deploy", "validate", "calibrate", "uncertainty", "study")}
+
+_STARTED = [time.perf_counter()]
+
+
+def start_clock() -> None:
+    """Mark the start of a command's work (``time_s`` of its JSON when the work has no time)."""
+    _STARTED[0] = time.perf_counter()
+
+
+def envelope(command: str, body: dict, *, name: str | None, file: str | None,
+             time_s: float | None = None) -> dict:
+    """``body`` under the envelope every ``--json`` object carries: ``schema``
+    (``harp-nlp/CMD/N``), ``name`` (the problem's or study's; None for several or none),
+    ``file`` (the input file; None for several: see ``files``), ``time_s`` (seconds of the
+    command's work: ``time_s`` if given or in ``body``, else the wall time since
+    :func:`start_clock`) and ``harp_nlp_version``."""
+    from .. import __version__
+
+    if time_s is None:
+        time_s = body.get("time_s")
+    if time_s is None:
+        time_s = time.perf_counter() - _STARTED[0]
+    head = {"schema": f"harp-nlp/{command}/{SCHEMA_VERSIONS[command]}", "name": name,
+            "file": None if file is None else str(file), "time_s": float(time_s),
+            "harp_nlp_version": __version__}
+    return {**head, **{k: v for k, v in body.items() if k not in head}}
+
+
+def print_json(command: str, body: dict, *, name: str | None, file: str | None,
+               time_s: float | None = None) -> None:
+    """Print ``body`` under :func:`envelope` as one line of JSON (no NaN: None stands for it)."""
+    print(json.dumps(envelope(command, body, name=name, file=file, time_s=time_s), allow_nan=False,
+                     default=float))

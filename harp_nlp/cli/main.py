@@ -1,16 +1,24 @@
 """The ``harp-nlp`` command.
 
-    harp-nlp solve FILE [--method nlp|closed-form|bisection|sweep] [--tensions T ...]
+    harp-nlp solve FILE [--method nlp|closed-form|bisection|sweep] [--tensions T,T,T]
                         [--sensitivities] [--json]
     harp-nlp bench [FILES ...] [--repeat N] [--sweep-repeat N] [--batch B] [--memory B] [--json]
-    harp-nlp optimize FILE (--tension-max T | --budget B | --require-payload P) [...] [--json]
-    harp-nlp tension-sweep FILE [FILE ...] [--levels 5 10 ...] [--offsets 0 5 5] [--csv F] [--json] [--plot F]
-    harp-nlp envelope FILE [--plane x-z | --sphere N] [--compare-tensions T ...] [--json] [--plot F]
-    harp-nlp plot FILE --out FIG.png
+    harp-nlp optimize FILE (--tension-max T | --budget B | --require-payload F) [...] [--json]
+    harp-nlp tension-sweep FILE [FILE ...] [--levels 5,10,...] [--offsets 0,5,5] [--csv F] [--json] [--plot F]
+    harp-nlp envelope FILE [--plane x-z | --sphere N] [--compare-tensions T,T,T] [--json] [--plot F]
+    harp-nlp plot FILE --plot FIG.png
     harp-nlp plan FILE --target X,Y,Z [--tip-axis D] [--obstacle X,Y,Z,R ...] [--require-payload F] [--out PLAN.yaml]
-    harp-nlp deploy FILE [--require-payload F] [--json | --csv] [--plot F]
+    harp-nlp deploy FILE [--require-payload F] [--json] [--csv F|-] [--plot F]
     harp-nlp validate DATA.csv [--method M] [--json] [--plot PNG]
     harp-nlp calibrate DATA.csv [--ring-radius] [--json]
+    harp-nlp uncertainty FILE [--samples N] [--require-payload F] [...] [--json] [--plot F]
+    harp-nlp study STUDY.yaml --out RESULTS [--plot F [--map X,Y]] [--json]
+    harp-nlp schema [COMMAND]
+
+One flag means one thing: --json JSON on stdout, --csv FILE a table, --plot FILE a figure,
+--out FILE the command's data product, --require-payload F the load to hold. Vector options
+take a,b,c (or a b c). Renamed flags still work and warn once (docs/reference/deprecated.md).
+Option errors read "harp-nlp CMD: error: ...", file errors "harp-nlp: error: FILE: KEY: ...".
 
 Exit status: 0 done, 1 a solver failed (or could not answer: a fit the data do not determine,
 matplotlib missing for a plot), 2 bad input (files and options).
@@ -25,18 +33,21 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import HarpError, ProblemError, SolverError, printable
-from . import bench, measure, planning, solve, studies, study, uncertainty
-from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK
+from . import bench, measure, planning, schema, solve, studies, study, uncertainty
+from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK, is_option_error, start_clock
 
 #: The command families, in the order ``--help`` lists them.
-FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study)
+FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study, schema)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; return its exit status (0 done, 1 a solver failed, 2 bad input)."""
     parser = _parser()
+    command = "harp-nlp"
     try:
         args = parser.parse_args(_values_not_options(sys.argv[1:] if argv is None else list(argv)))
+        command = f"harp-nlp {args.command}"
+        start_clock()
         return args.run(args)
     except _UsageError as e:
         print(printable(f"{e.prog}: error: {e} (see {e.prog} --help)"), file=sys.stderr)
@@ -45,7 +56,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
     except ProblemError as e:
-        print(f"harp-nlp: error: {e}", file=sys.stderr)
+        if is_option_error(e):               # the option is to blame: harp-nlp CMD: error: --OPT: ...
+            where = f" ({e.file})" if e.file else ""
+            print(printable(f"{command}: error: {e.key}: {e.message}{where}"), file=sys.stderr)
+        else:                                # a file is: harp-nlp: error: FILE: KEY: ...
+            print(f"harp-nlp: error: {e}", file=sys.stderr)
         return EXIT_INPUT
     except SolverError as e:
         print(printable(f"harp-nlp: solver error: {e}"), file=sys.stderr)

@@ -2,12 +2,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 import numpy as np
 
 from ..solvers.solve import METHODS
-from .common import EXIT_OK, figure
+from .common import EXIT_OK, figure, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -34,7 +33,7 @@ def _validate(args: argparse.Namespace) -> int:
         from ..studies import plots
         plots.predicted_measured(tab, args.plot)
     if args.json:
-        print(json.dumps({"file": args.data, "method": args.method, **tab}, allow_nan=False))
+        print_json("validate", {"method": args.method, **tab}, name=None, file=args.data)
         return EXIT_OK
     print(f"{args.data}: {tab['overall']['experiments']} experiments, model: {args.method}\n")
     print(f" {'configuration':<34} {'n':>3}  {'mean abs error':>20}  {'max error':>20}")
@@ -52,7 +51,7 @@ def _calibrate(args: argparse.Namespace) -> int:
     ms = validation.read_measurements(args.data)
     c = validation.calibrate(ms, ring_radius=args.ring_radius)
     if args.json:
-        print(json.dumps({"file": args.data, **c.to_dict()}, allow_nan=False))
+        print_json("calibrate", c.to_dict(), name=None, file=args.data)
         return EXIT_OK
     print(f"{args.data}: {c.experiments} experiments, least squares of predicted - measured payload")
     print(f"  friction     mu_f = {c.friction:.4f} ± {c.friction_std:.4f} (1 sigma)")

@@ -1,23 +1,25 @@
 """``harp-nlp plan`` and ``harp-nlp deploy``: a payload-maximising shape to a target, and the
 payload along a follow-the-leader deployment.
 
-Options are read as text and checked here, so that every bad one (a target that is not three
-numbers, a negative radius, an obstacle containing the base, a negative required payload)
-gets the one-line ``harp-nlp: error: FILE: --OPTION: ...`` and exit status 2.
+Options are read as text and checked here (:mod:`.common`), so that every bad one (a target
+that is not three numbers, a negative radius, an obstacle containing the base, a negative
+required payload) gets the one-line ``harp-nlp plan: error: --OPTION: ...`` and exit status 2.
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
-import json
-import math
 import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import EXIT_FAILED, EXIT_OK, figure, fmt_list, fmt_payload, output
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, checked_output, figure, fmt_list, fmt_payload, output,
+                     parse_number, parse_numbers, plural, print_json, warn_deprecated)
 
 _PLAN_FILE = output(".yaml", ".yml")
+_CSV_FILE = output(".csv", "-")
+_STDOUT_CSV = object()            # a bare ``deploy --csv`` (the old stdout switch: deprecated)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,56 +53,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--require-payload", metavar="F", help="N")
     d.add_argument("--tension-min", metavar="A", default="0", help="N, with --require-payload (0)")
     d.add_argument("--tension-max", metavar="B", help="N, with --require-payload (default: none)")
-    out = d.add_mutually_exclusive_group()
-    out.add_argument("--json", action="store_true")
-    out.add_argument("--csv", action="store_true", help="print the table as CSV")
+    d.add_argument("--json", action="store_true")
+    d.add_argument("--csv", nargs="?", const=_STDOUT_CSV, metavar="FILE",
+                   help="write the table as CSV to FILE ('-': stdout; a bare --csv, the old stdout "
+                        "switch, still prints it and warns)")
     d.add_argument("--plot", metavar="FIG.png", help="payload against insertion depth")
     d.set_defaults(run=_deploy)
-    for parser in (p, d):
-        _one_line_errors(parser)
 
 
-def _one_line_errors(parser: argparse.ArgumentParser) -> None:
-    """argparse's own errors (an option without its value, two exclusive options) as one line and
-    exit status 2, like every other bad option of these commands (no usage block)."""
-    def error(message: str):
-        print(f"harp-nlp: error: {parser.prog.split()[-1]}: {message}", file=sys.stderr)
-        sys.exit(2)
-    parser.error = error
-
-
-# -- option checks (one line, exit 2) --------------------------------------------------------
-def _numbers(text: str, option: str, file: str, count: int, what: str) -> list[float]:
-    try:
-        v = [float(x) for x in text.split(",")]
-    except ValueError:
-        v = []
-    if len(v) != count or not all(math.isfinite(x) for x in v):
-        raise ProblemError(f"expected {what}, got {text!r}", key=option, file=file)
-    return v
-
-
-def _number(text: str | None, option: str, file: str, positive: bool = False) -> float | None:
-    if text is None:
-        return None
-    try:
-        x = float(text)
-    except ValueError:
-        x = math.nan
-    if not math.isfinite(x) or x < 0 or (positive and x == 0):
-        raise ProblemError(f"expected a finite number {'>' if positive else '>='} 0, got {text!r}",
-                           key=option, file=file)
-    return x
-
-
-def _output(text: str | None, option: str, file: str, kind=figure) -> str | None:
-    """An output path, checked by the common rules (:func:`.common.output`) before any work."""
-    if text is None:
-        return None
-    try:
-        return kind(text)
-    except argparse.ArgumentTypeError as e:
-        raise ProblemError(str(e), key=option, file=file) from None
+def _output(text: str | None, option: str, kind=figure) -> str | None:
+    return checked_output(text, option, kind)
 
 
 def _api_error(e: ProblemError, file: str) -> ProblemError:
@@ -114,6 +76,8 @@ def _api_error(e: ProblemError, file: str) -> ProblemError:
         key = "--obstacle #" + key[len("obstacles"):].split(".")[0].strip("[]").split("][")[0]
     else:
         key = option.get(head, key)
+    if key.startswith("--"):
+        return OptionError(e.message, key)
     return ProblemError(e.message, key=key, file=file)
 
 
@@ -123,24 +87,24 @@ def _plan(args: argparse.Namespace) -> int:
 
     f = args.file
     if args.target is None:
-        raise ProblemError("required: the tip position X,Y,Z (m)", key="--target", file=f)
-    target = _numbers(args.target, "--target", f, 3, "three numbers X,Y,Z (m)")
-    axis = None if args.tip_axis is None else _numbers(args.tip_axis, "--tip-axis", f, 3,
-                                                       "three numbers DX,DY,DZ")
+        raise OptionError("required: the tip position X,Y,Z (m)", "--target")
+    target = parse_numbers(args.target, "--target", 3, "three numbers X,Y,Z (m)")
+    axis = None if args.tip_axis is None else parse_numbers(args.tip_axis, "--tip-axis", 3,
+                                                            "three numbers DX,DY,DZ")
     if axis is not None and not any(axis):
-        raise ProblemError("must not be the zero vector", key="--tip-axis", file=f)
-    tol = _number(args.tolerance, "--tolerance", f, positive=True)
-    require = _number(args.require_payload, "--require-payload", f)
-    t_lo = _number(args.tension_min, "--tension-min", f)
-    t_hi = _number(args.tension_max, "--tension-max", f)
-    bend = _number(args.max_bend, "--max-bend", f, positive=True)
+        raise OptionError("must not be the zero vector", "--tip-axis")
+    tol = parse_number(args.tolerance, "--tolerance", positive=True)
+    require = parse_number(args.require_payload, "--require-payload")
+    t_lo = parse_number(args.tension_min, "--tension-min")
+    t_hi = parse_number(args.tension_max, "--tension-max")
+    bend = parse_number(args.max_bend, "--max-bend", positive=True)
     obstacles = []
     for k, text in enumerate(args.obstacle):
-        ob = _numbers(text, f"--obstacle #{k}", f, 4, "four numbers X,Y,Z,R (m)")
+        ob = parse_numbers(text, f"--obstacle #{k}", 4, "four numbers X,Y,Z,R (m)")
         if ob[3] <= 0:
-            raise ProblemError(f"the radius must be > 0, got {ob[3]:g}", key=f"--obstacle #{k}", file=f)
+            raise OptionError(f"the radius must be > 0, got {ob[3]:g}", f"--obstacle #{k}")
         obstacles.append(ob)
-    out, plot = _output(args.out, "--out", f, _PLAN_FILE), _output(args.plot, "--plot", f)
+    out, plot = _output(args.out, "--out", _PLAN_FILE), _output(args.plot, "--plot")
     problem = load_problem(f)
     try:
         plan = plan_shape(problem, target, tip_axis=axis, tolerance=tol, require_payload=require,
@@ -154,8 +118,7 @@ def _plan(args: argparse.Namespace) -> int:
         from ..planning import plots
         plots.planned_snake(plan, plot, obstacles)
     if args.json:
-        print(json.dumps({"file": f, **plan.to_dict(), "problem": plan.problem.to_dict()},
-                         allow_nan=False, default=float))
+        print_json("plan", {**plan.to_dict(), "problem": plan.problem.to_dict()}, name=problem.name, file=f)
     else:
         print(plan_report(plan, printable(problem.name), printable(f)))
     return EXIT_OK
@@ -191,15 +154,21 @@ def _deploy(args: argparse.Namespace) -> int:
     from ..planning.deploy import deployment
 
     f = args.file
-    require = _number(args.require_payload, "--require-payload", f)
-    t_lo = _number(args.tension_min, "--tension-min", f)
-    t_hi = _number(args.tension_max, "--tension-max", f)
+    require = parse_number(args.require_payload, "--require-payload")
+    t_lo = parse_number(args.tension_min, "--tension-min")
+    t_hi = parse_number(args.tension_max, "--tension-max")
     if require is None and (t_hi is not None or t_lo != 0):
-        raise ProblemError("tension bounds apply with --require-payload only (the file's tensions "
-                           "are used otherwise)", key="--tension-max" if t_hi is not None else "--tension-min", file=f)
+        raise OptionError("tension bounds apply with --require-payload only (the file's tensions "
+                          "are used otherwise)", "--tension-max" if t_hi is not None else "--tension-min")
     if t_hi is not None and t_hi < t_lo:
-        raise ProblemError("must be >= --tension-min", key="--tension-max", file=f)
-    plot = _output(args.plot, "--plot", f)
+        raise OptionError("must be >= --tension-min", "--tension-max")
+    plot = _output(args.plot, "--plot")
+    if args.csv is _STDOUT_CSV:
+        warn_deprecated("'deploy --csv' without a file", "'deploy --csv -' (stdout) or 'deploy --csv FILE'")
+        args.csv = "-"
+    csv_out = _output(args.csv, "--csv", _CSV_FILE)
+    if csv_out == "-" and args.json:
+        raise OptionError("both print to stdout: give --csv a FILE, or drop --json", "--csv")
     problem = load_problem(f)
     try:
         dep = deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)
@@ -209,20 +178,11 @@ def _deploy(args: argparse.Namespace) -> int:
         from ..planning import plots
         plots.payload_by_depth(dep, plot)
     rows = dep.to_dict()["depths"]
+    if csv_out:
+        _deploy_csv(rows, problem.robot.tendons, require is not None, csv_out)
     if args.json:
-        print(json.dumps({"file": f, **dep.to_dict()}, allow_nan=False))
-    elif args.csv:
-        w = csv.writer(sys.stdout, lineterminator="\n")
-        K = problem.robot.tendons
-        w.writerow(["depth", "payload", "weakest_link", "binding"]
-                   + ([f"T{k + 1}" for k in range(K)] + ["total_tension", "certified_payload"]
-                      if require is not None else []))
-        for d in rows:
-            extra = []
-            if require is not None:
-                extra = (d["tensions"] or [""] * K) + [_blank(d["total_tension"]), _blank(d["certified_payload"])]
-            w.writerow([d["depth"], _blank(d["payload"]), _blank(d["weakest_link"]), d["binding"] or ""] + extra)
-    else:
+        print_json("deploy", dep.to_dict(), name=dep.name, file=f)
+    elif csv_out != "-":
         print(deploy_report(dep, f))
     if not dep.feasible:
         bad = [d.depth for d in dep.depths if d.tensions is None or d.status == "failed"]
@@ -233,6 +193,19 @@ def _deploy(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _deploy_csv(rows: list[dict], K: int, tensions: bool, path: str) -> None:
+    """The deployment table as CSV: a file, or stdout for ``-``."""
+    with (contextlib.nullcontext(sys.stdout) if path == "-" else open(path, "w", newline="")) as stream:
+        w = csv.writer(stream, lineterminator="\n")
+        w.writerow(["depth", "payload", "weakest_link", "binding"]
+                   + ([f"T{k + 1}" for k in range(K)] + ["total_tension", "certified_payload"] if tensions else []))
+        for d in rows:
+            extra = []
+            if tensions:
+                extra = (d["tensions"] or [""] * K) + [_blank(d["total_tension"]), _blank(d["certified_payload"])]
+            w.writerow([d["depth"], _blank(d["payload"]), _blank(d["weakest_link"]), d["binding"] or ""] + extra)
+
+
 def _blank(x):
     return "" if x is None else x
 
@@ -240,7 +213,7 @@ def _blank(x):
 def deploy_report(dep, file: str) -> str:
     """The human-readable report of a deployment."""
     req = dep.require_payload
-    lines = [f"{printable(dep.name)}  ({printable(file)}): follow-the-leader deployment, {len(dep.depths)} depths",
+    lines = [f"{printable(dep.name)}  ({printable(file)}): follow-the-leader deployment, {plural(len(dep.depths), 'depth')}",
              f"  weakest depth {dep.weakest_depth}"
              + ("" if dep.weakest_depth is None else
                 f" ({fmt_payload(dep.depths[dep.weakest_depth - 1].payload)})")]

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 
 import numpy as np
 
@@ -11,7 +10,8 @@ from ..model.problem import Problem, load_problem
 from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import sensitivities
-from .common import EXIT_FAILED, EXIT_OK, figure, fmt_list, num, with_tensions
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_vector, figure, fmt_list, num,
+                     print_json, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,15 +22,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--method", choices=list(METHODS), default="nlp",
                    help="nlp: CasADi + IPOPT (default); closed-form: exact roots of the slip "
                    "margins; bisection: reference; sweep: the paper's 0.05 N sweep (slow)")
-    s.add_argument("--tensions", type=float, nargs="+", metavar="T",
-                   help="override the file's tensions (N): one value for all tendons or one each")
+    add_vector(s, "--tensions", metavar="T,T,T",
+               help="override the file's tensions (N): one value for all tendons or one each")
     s.add_argument("--sensitivities", action="store_true",
                    help="also d payload / d (tensions, friction, joint angles) at the weakest link")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     s.set_defaults(run=_solve)
     f = sub.add_parser("plot", help="the snake, its utilisation and per-link payloads")
     f.add_argument("file")
-    f.add_argument("--out", type=figure, required=True, metavar="PNG", help="the figure (.png, .pdf or .svg)")
+    plot = f.add_argument("--plot", type=figure, metavar="PNG", help="the figure (.png, .pdf or .svg; required)")
+    add_alias(f, "--out", plot)
     f.add_argument("--method", choices=list(METHODS), default="nlp")
     f.set_defaults(run=_plot)
 
@@ -46,10 +47,10 @@ def _solve(args: argparse.Namespace) -> int:
         sens = sensitivities(problem, "closed-form" if args.method == "closed-form" else "nlp",
                              result=result)
     if args.json:
-        out = {"file": args.file, **result.to_dict(), "problem": problem.to_dict()}
+        out = {**result.to_dict(), "problem": problem.to_dict()}
         if args.sensitivities:
             out["sensitivities"] = None if sens is None else sens.to_dict()
-        print(json.dumps(out, allow_nan=False))
+        print_json("solve", out, name=problem.name, file=args.file)
     else:
         print(report(result, problem, args.file))
         if args.sensitivities:
@@ -60,9 +61,11 @@ def _solve(args: argparse.Namespace) -> int:
 def _plot(args: argparse.Namespace) -> int:
     from ..studies import plots
 
+    if args.plot is None:
+        raise OptionError("required: the figure to write (.png, .pdf or .svg)", "--plot")
     problem = load_problem(args.file)
     result = solve(problem, args.method)
-    print(plots.snake(problem, result, args.out))
+    print(plots.snake(problem, result, args.plot))
     return EXIT_FAILED if result.status == FAILED else EXIT_OK
 
 

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -13,8 +12,8 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, count, fmt_list, fmt_payload, figure, output, progress, vector,
-                     with_tensions)
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_vector, count, fmt_list, fmt_payload, figure,
+                     nonnegative, output, print_json, progress, vector, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -22,11 +21,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "Maximise the payload over tensions within bounds (and a budget), or find the least "
         "total (or largest) tension that holds a required payload, in one or several directions."))
     o.add_argument("file")
-    o.add_argument("--tension-min", type=float, default=0.0, help="N (default 0)")
-    o.add_argument("--tension-max", type=float, help="N")
-    o.add_argument("--budget", type=float, help="sum of tensions at most B (N)")
-    o.add_argument("--require-payload", type=float, metavar="P",
-                   help="find the least tension that holds P newtons instead")
+    o.add_argument("--tension-min", type=nonnegative, default=0.0, help="N (default 0)")
+    o.add_argument("--tension-max", type=nonnegative, help="N")
+    o.add_argument("--budget", type=nonnegative, help="sum of tensions at most B (N)")
+    o.add_argument("--require-payload", type=nonnegative, metavar="F",
+                   help="find the least tension that holds F newtons instead")
     o.add_argument("--minimize", choices=["total", "max"], default="total",
                    help="with --require-payload: the total (default) or the largest tension")
     o.add_argument("--direction", type=vector, action="append", metavar="X,Y,Z",
@@ -38,12 +37,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)",
                        description="Payload against tension for each file; one curve per file.")
     t.add_argument("files", nargs="+", metavar="FILE")
-    t.add_argument("--levels", type=float, nargs="+", default=[5, 10, 15, 20, 25, 30, 35],
-                   help="T1 levels in N (default 5 10 ... 35)")
-    t.add_argument("--offsets", type=float, nargs="+", metavar="DT",
-                   help="T_k = level + DT_k, e.g. 0 5 5 for T2 = T3 = T1 + 5 N (default: equal)")
+    add_vector(t, "--levels", default=[5, 10, 15, 20, 25, 30, 35], metavar="T,T,...",
+               help="T1 levels in N (default 5,10,...,35)")
+    add_vector(t, "--offsets", metavar="DT,DT,DT",
+               help="T_k = level + DT_k, e.g. 0,5,5 for T2 = T3 = T1 + 5 N (default: equal)")
     t.add_argument("--method", choices=list(METHODS), default="nlp")
-    t.add_argument("--csv", type=output(".csv"), metavar="FILE", help="write the table as CSV")
+    t.add_argument("--csv", type=output(".csv", "-"), metavar="FILE", help="write the table as CSV ('-': stdout)")
     t.add_argument("--json", action="store_true")
     t.add_argument("--plot", type=figure, metavar="PNG")
     t.set_defaults(run=_tension_sweep)
@@ -56,8 +55,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"N directions (2000; at most {MAX_DIRECTIONS})")
     e.add_argument("--points", type=count(3, MAX_DIRECTIONS), default=360,
                    help="directions in the plane (360)")
-    e.add_argument("--compare-tensions", type=float, nargs="+", metavar="T",
-                   help="also with these tensions (N)")
+    add_vector(e, "--compare-tensions", metavar="T,T,T", help="also with these tensions (N)")
     e.add_argument("--json", action="store_true")
     e.add_argument("--plot", type=figure, metavar="PNG", help="polar plot (needs --plane)")
     e.set_defaults(run=_envelope)
@@ -71,15 +69,16 @@ def _optimize(args: argparse.Namespace) -> int:
         opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
                                 args.require_payload, args.direction, args.minimize)
     except ProblemError as e:                  # the API's argument names, as options
-        raise ProblemError(e.message, key="--" + (e.key or "optimize").replace("_", "-"),
-                           file=args.file) from None
+        if e.file or (e.key and "." in e.key):   # the problem's own (a file's key)
+            raise (e if e.file else e.with_file(args.file)) from None
+        raise OptionError(e.message, "--" + (e.key or "optimize").replace("_", "-")) from None
     if args.plot and opt.success:
         from ..studies import plots
         best = problem.with_tensions(opt.tensions)
         plots.snake(best, solve(best), args.plot, title=f"{problem.name}: optimal tensions "
                     f"{fmt_list([round(t, 2) for t in opt.tensions])} N")
     if args.json:
-        print(json.dumps({"file": args.file, **opt.to_dict()}, allow_nan=False, default=float))
+        print_json("optimize", opt.to_dict(), name=problem.name, file=args.file)
     else:
         if not opt.success:
             print(f"{printable(problem.name)}: {opt.reason}")
@@ -103,11 +102,12 @@ def _tension_sweep(args: argparse.Namespace) -> int:
     if len(args.files) * len(args.levels) > MAX_LEVELS:
         raise ProblemError(f"{len(args.files)} files x {len(args.levels)} levels is more than "
                            f"{MAX_LEVELS} solves, the limit of one sweep", key="--levels")
+    csv_out = args.csv
     problems = [load_problem(f) for f in args.files]
     for f, p in zip(args.files, problems):
         if args.offsets is not None and len(args.offsets) != p.robot.tendons:
-            raise ProblemError(f"expected {p.robot.tendons} offsets, got {len(args.offsets)}",
-                               key="--offsets", file=f)
+            raise OptionError(f"expected {p.robot.tendons} offsets (the tendons of {f}), got "
+                              f"{len(args.offsets)}", "--offsets")
     offsets = np.zeros(1) if args.offsets is None else np.asarray(args.offsets)
     for f, p in zip(args.files, problems):
         for level in args.levels:
@@ -118,11 +118,12 @@ def _tension_sweep(args: argparse.Namespace) -> int:
     for i, p in enumerate(problems):
         sweeps.append(tension_sweep(p, args.levels, args.offsets, args.method,
                                     lambda x, i=i: bar((i + x) / len(problems))))
-    if args.csv:
+    if csv_out:
+        import contextlib
         import csv
         K = max(p.robot.tendons for p in problems)
-        with open(args.csv, "w", newline="") as f:
-            w = csv.writer(f)
+        with (contextlib.nullcontext(sys.stdout) if csv_out == "-" else open(csv_out, "w", newline="")) as f:
+            w = csv.writer(f, lineterminator="\n" if csv_out == "-" else "\r\n")
             w.writerow(["problem", "level"] + [f"T{k + 1}" for k in range(K)] +
                        ["payload", "weakest_link", "binding"])
             for name, rows in zip(args.files, sweeps):
@@ -137,9 +138,11 @@ def _tension_sweep(args: argparse.Namespace) -> int:
         plots.tension_curves([(Path(f).stem, rows) for f, rows in zip(args.files, sweeps)], args.plot,
                              title=f"payload against tension ({pattern})")
     if args.json:
-        print(json.dumps({"sweeps": [{"file": f, "name": p.name, "rows": rows}
-                                     for f, p, rows in zip(args.files, problems, sweeps)]}, allow_nan=False))
-    else:
+        one = len(problems) == 1
+        print_json("tension-sweep", {"files": list(args.files), "sweeps": [
+            {"file": f, "name": p.name, "rows": rows} for f, p, rows in zip(args.files, problems, sweeps)]},
+            name=problems[0].name if one else None, file=args.files[0] if one else None)
+    elif csv_out != "-":
         for f, p, rows in zip(args.files, problems, sweeps):
             print(f"{printable(p.name)}  ({printable(f)})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
             for r in rows:
@@ -155,7 +158,7 @@ def _envelope(args: argparse.Namespace) -> int:
 
     problem = load_problem(args.file)
     if args.plot and not args.plane:
-        raise ProblemError("the polar plot needs --plane", key="--plot", file=args.file)
+        raise OptionError("the polar plot needs --plane", "--plot")
     if args.plane:
         angles, U = plane_directions(args.plane, args.points)
     else:
@@ -172,8 +175,8 @@ def _envelope(args: argparse.Namespace) -> int:
         from ..studies import plots
         plots.polar_envelope([(f"T = {fmt_list(e.tensions)} N", e) for e in envs], args.plane, args.plot)
     if args.json:
-        print(json.dumps({"file": args.file, "plane": args.plane, "envelopes": [e.to_dict() for e in envs]},
-                         allow_nan=False))
+        print_json("envelope", {"plane": args.plane, "envelopes": [e.to_dict() for e in envs]},
+                   name=problem.name, file=args.file)
     else:
         where = f"the {args.plane} plane ({args.points} directions)" if args.plane else f"{len(U)} directions"
         print(f"{printable(problem.name)}  ({printable(args.file)}): payload over {where}")

@@ -2,14 +2,13 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 import numpy as np
 
 from ..errors import printable, ProblemError
 from ..limits import MAX_STUDY_SCENARIOS
-from .common import EXIT_OK, count, figure, output
+from .common import EXIT_OK, OptionError, count, figure, output, plural, print_json
 
 #: Studies up to this many rows are summarised (payload quantiles) after the run, and may be
 #: drawn (--plot): numeric Parquet columns (~0.25 GB at the limit), or CSV read as text (~0.3 GB).
@@ -45,11 +44,13 @@ def _run(args: argparse.Namespace) -> int:
     from ..studies.study import output_format, read_results, run_study
 
     study = load_study(args.study)
+    if args.map and not args.plot:
+        raise OptionError("chooses the axes of --plot's payload map: give --plot FILE too", "--map")
     fmt = output_format(args.out)                                # pyarrow present for .parquet, before work
     small = study.scenarios <= SUMMARY_ROWS[fmt]
     if args.plot and not small:
-        raise ProblemError(f"a payload map reads every row: at most {SUMMARY_ROWS[fmt]} scenarios in a "
-                           f"{fmt} file, this study has {study.scenarios}", key="--plot", file=args.study)
+        raise OptionError(f"a payload map reads every row: at most {SUMMARY_ROWS[fmt]} scenarios in a "
+                          f"{fmt} file, this study ({args.study}) has {study.scenarios}", "--plot")
     keys = _map_keys(args, study) if args.plot else None
     run = run_study(study, args.out, workers=args.workers, scheduler=args.scheduler, chunk=args.chunk,
                     fresh=args.fresh, progress=sys.stderr.isatty() and not args.json)
@@ -62,20 +63,21 @@ def _run(args: argparse.Namespace) -> int:
             plots.payload_map(rows, *keys, args.plot, title=f"{study.name}: payload map",
                               others=[a.key for a in study.axes if a.key not in keys])
     if args.json:
-        print(json.dumps({"file": args.study, "name": study.name, "columns": list(study.columns),
-                          **run.to_dict(), "summary": summary}, allow_nan=False))
+        print_json("study", {"columns": list(study.columns), **run.to_dict(), "summary": summary},
+                   name=study.name, file=args.study)
         return EXIT_OK
     where = ("this process" if run.workers is None else f"{run.workers} Dask workers")
-    print(f"{printable(study.name)}  ({printable(args.study)}): {run.scenarios} scenarios in {run.chunks} chunks of {run.chunk} "
-          f"({run.computed} computed on {where}, {run.skipped} already done), {run.seconds:.1f} s")
+    print(f"{printable(study.name)}  ({printable(args.study)}): {plural(run.scenarios, 'scenario')} in "
+          f"{plural(run.chunks, 'chunk')} of {run.chunk} ({run.computed} computed on {where}, {run.skipped} "
+          f"already done), {run.time_s:.1f} s")
     print(f"  wrote         {args.out}: {', '.join(study.columns)}")
     if summary is not None:
         q = summary["payload_quantiles"]
         print(f"  payload       min {q['0']:.4g}, 5 % {q['5']:.4g}, median {q['50']:.4g}, 95 % {q['95']:.4g}, "
               f"max {q['100']:.4g} N" if summary["bounded"] else "  payload       unbounded everywhere")
         if summary["unbounded"]:
-            print(f"  unbounded     {summary['unbounded']} scenarios")
-        print("  weakest link  " + ", ".join(f"{k}: {v}" for k, v in list(summary["weakest_link"].items())[:6]))
+            print(f"  unbounded     {plural(summary['unbounded'], 'scenario')}")
+        print("  weakest link  " + ", ".join(f"{k}: {v}" for k, v in list(summary["weakest_link_counts"].items())[:6]))
     if args.plot:
         print(f"  payload map   {args.plot} ({keys[0]} x {keys[1]}" + (f", panels by {keys[2]})" if keys[2] else ")"))
     return EXIT_OK
@@ -89,7 +91,7 @@ def _summary(rows: dict) -> dict:
     return {"bounded": int(fin.size), "unbounded": int(p.size - fin.size),
             "payload_quantiles": ({str(k): float(np.quantile(fin, k / 100)) for k in (0, 5, 50, 95, 100)}
                                   if fin.size else None),
-            "weakest_link": {("unbounded" if links[i] == 0 else f"link {links[i]}"): int(counts[i]) for i in order}}
+            "weakest_link_counts": {("unbounded" if links[i] == 0 else f"link {links[i]}"): int(counts[i]) for i in order}}
 
 
 def _map_keys(args: argparse.Namespace, study) -> tuple[str, str, str | None]:
@@ -97,8 +99,8 @@ def _map_keys(args: argparse.Namespace, study) -> tuple[str, str, str | None]:
     if args.map:
         keys = args.map.split(",")
         if not 2 <= len(keys) <= 3 or any(k not in numeric for k in keys):
-            raise ProblemError(f"expected X,Y[,FACET] among the grid's numeric keys ({', '.join(numeric)}), "
-                               f"got {args.map!r}", key="--map", file=args.study)
+            raise OptionError(f"expected X,Y[,FACET] among the grid's numeric keys ({', '.join(numeric)}), "
+                              f"got {args.map!r}", "--map")
     else:
         if len(numeric) < 2:
             raise ProblemError("a payload map needs two numeric keys varied on a grid or list",

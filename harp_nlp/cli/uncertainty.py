@@ -3,7 +3,6 @@ and its guaranteed lower bound over the box of bounded parameters."""
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from dataclasses import replace
 
@@ -11,7 +10,12 @@ from ..errors import ProblemError, printable
 from ..limits import MAX_SAMPLES
 from ..model.problem import load_problem
 from ..model.uncertainty import KINDS, PARAMETERS, Spec, Uncertainty
-from .common import EXIT_OK, count, figure, numbers
+from .common import (EXIT_OK, OptionError, add_alias, count, figure, nonnegative, numbers, plural,
+                     print_json)
+
+#: --seed: a whole number in [0, 2^32 - 1] (numpy's generators take any; this is the usual range,
+#: and the library's own check of numbers, <= 1e12, is not what a seed is refused for).
+MAX_SEED = 2**32 - 1
 
 _pair = numbers(2, "A,B")
 
@@ -47,8 +51,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     u.add_argument("file")
     u.add_argument("--samples", type=count(2, MAX_SAMPLES), default=10_000,
                    help=f"Monte Carlo samples (10000; at most {MAX_SAMPLES})")
-    u.add_argument("--seed", type=count(0), default=0, help="random seed (0): the same seed gives the same output")
-    u.add_argument("--load", type=float, metavar="F", help="the probability of holding F newtons")
+    u.add_argument("--seed", type=count(0, MAX_SEED), default=0,
+                   help="random seed (0): the same seed gives the same output")
+    req = u.add_argument("--require-payload", type=nonnegative, metavar="F",
+                         help="the probability of holding F newtons")
+    add_alias(u, "--load", req)
     g = u.add_mutually_exclusive_group()
     g.add_argument("--friction-normal", type=_spec_option("normal"), metavar="MEAN,STD",
                    help="friction ~ normal(MEAN, STD)")
@@ -74,6 +81,7 @@ def _block(args: argparse.Namespace, problem) -> tuple[Uncertainty, object | Non
 
     unc = problem.uncertainty or Uncertainty()
     calib = None
+    _one_distribution_each(args)
     try:                                  # every option's value is checked as the file's block is
         for name, spec in args.param or []:
             unc = unc.with_spec(name, spec)
@@ -92,17 +100,33 @@ def _block(args: argparse.Namespace, problem) -> tuple[Uncertainty, object | Non
         raise (e if e.file else e.with_file(args.file)) from None
 
 
+def _one_distribution_each(args: argparse.Namespace) -> None:
+    """Two options giving one parameter a distribution are refused (the file's block is
+    overridden by the options, but no option silently overrides another)."""
+    given: dict[str, str] = {}
+    friction = [o for o, v in (("--friction-normal", args.friction_normal), ("--friction-uniform", args.friction_uniform),
+                               ("--friction-interval", args.friction_interval), ("--friction-from", args.friction_from))
+                if v is not None]
+    options = [(f"--param {name}=...", name) for name, _ in args.param or []]
+    options += [(o, "friction") for o in friction]
+    if args.tension_std is not None:
+        options.append(("--tension-std", "tensions"))
+    for option, name in options:
+        if name in given:
+            raise OptionError(f"two distributions for {name}: {given[name]} and {option}; give one",
+                              option.split()[0])
+        given[name] = option
+
+
 def _run(args: argparse.Namespace) -> int:
     from ..studies.uncertainty import check_box_size, guaranteed_payload, inputs, payload_distribution
 
     problem = load_problem(args.file)
-    if args.load is not None and not args.load >= 0:
-        raise ProblemError(f"must be >= 0, got {args.load:g}", key="--load", file=args.file)
     unc, calib = _block(args, problem)
     try:
         problem = replace(problem, uncertainty=unc)
         ins = inputs(problem)
-        dist = payload_distribution(problem, args.samples, args.seed, args.load,
+        dist = payload_distribution(problem, args.samples, args.seed, args.require_payload,
                                     noise_std=calib.rms if calib is not None else None)
         guaranteed, why = None, "needs every uncertain parameter bounded: uniform or interval"
         if all(x.spec.bounded for x in ins):
@@ -119,14 +143,14 @@ def _run(args: argparse.Namespace) -> int:
         from ..studies import plots
         plots.distribution(dist, args.plot, title=f"{problem.name}: {unc.describe()}")
     if args.json:
-        out = {"file": args.file, "name": problem.name, "method": "closed-form batch", **dist.to_dict(),
+        out = {"method": "closed-form batch", **dist.to_dict(),
                "guaranteed": None if guaranteed is None else guaranteed.to_dict()}
         if guaranteed is None:
             out["guaranteed_note"] = why
         if calib is not None:
             out["calibration"] = {"file": calib.file, "friction": calib.spec.a, "friction_std": calib.spec.b,
                                   "rms": calib.rms}
-        print(json.dumps(out, allow_nan=False))
+        print_json("uncertainty", out, name=problem.name, file=args.file)
         return EXIT_OK
     print(report(problem, args.file, dist, guaranteed, calib, why))
     return EXIT_OK
@@ -142,7 +166,7 @@ def _n(x: float | None, se: float | None = None, unit: str = " N") -> str:
 
 def report(problem, file: str, dist, guaranteed, calib, why: str = "") -> str:
     """The text report of ``harp-nlp uncertainty``."""
-    lines = [f"{printable(problem.name)}  ({printable(file)}): {dist.samples} samples, seed {dist.seed}, "
+    lines = [f"{printable(problem.name)}  ({printable(file)}): {plural(dist.samples, 'sample')}, seed {dist.seed}, "
              "batch closed form",
              f"  uncertain     {problem.uncertainty.describe()}"]
     if calib is not None:
@@ -157,12 +181,12 @@ def report(problem, file: str, dist, guaranteed, calib, why: str = "") -> str:
                      + "   ".join(f"{k} %: {_n(v)}" for k, v in dist.predictive.items()))
     if dist.unbounded_fraction:
         lines.append(f"  unbounded     in {100 * dist.unbounded_fraction:.2f} % of the samples")
-    if dist.load is not None:
-        lines.append(f"  holds {dist.load:g} N   with probability {dist.probability_holds:.4f} ± "
+    if dist.require_payload is not None:
+        lines.append(f"  holds {dist.require_payload:g} N   with probability {dist.probability_holds:.4f} ± "
                      f"{dist.probability_holds_se:.4f}")
     top = ", ".join(f"link {w['link']} {w['binding']} {100 * w['fraction']:.1f} %" if w["link"] else
-                    f"unbounded {100 * w['fraction']:.1f} %" for w in dist.weakest_links[:4])
-    more = len(dist.weakest_links) - 4
+                    f"unbounded {100 * w['fraction']:.1f} %" for w in dist.weakest_link_fractions[:4])
+    more = len(dist.weakest_link_fractions) - 4
     lines.append(f"  weakest       {top}" + (f" (+{more} more)" if more > 0 else ""))
     imp = [d for d in dist.importance if d["share"] is not None]
     if imp:

@@ -179,17 +179,17 @@ def distribution(dist: Any, path: str | os.PathLike, title: str = "payload under
         q = dist.quantiles[k]
         if q is not None:
             ax.axvline(q, color="k", ls=style, lw=1.3, label=f"{k} %: {q:.3f} N")
-    if dist.load is not None:
-        ax.axvline(dist.load, color="crimson", lw=1.5,
-                   label=f"load {dist.load:g} N: holds {100 * dist.probability_holds:.1f} %")
+    if dist.require_payload is not None:
+        ax.axvline(dist.require_payload, color="crimson", lw=1.5,
+                   label=f"load {dist.require_payload:g} N: holds {100 * dist.probability_holds:.1f} %")
     ax.set(xlabel="payload [N]", ylabel="samples",
            title=f"{dist.samples} samples: mean {dist.mean:.3f} N, std {dist.std:.3f} N"
            if dist.mean is not None else f"{dist.samples} samples")
-    links = sorted({w["link"] for w in dist.weakest_links if w["link"] is not None})
-    bindings = sorted({w["binding"] for w in dist.weakest_links if w["link"] is not None})
+    links = sorted({w["link"] for w in dist.weakest_link_fractions if w["link"] is not None})
+    bindings = sorted({w["binding"] for w in dist.weakest_link_fractions if w["link"] is not None})
     bottom = np.zeros(len(links))
     for b in bindings:
-        h = np.array([sum(w["fraction"] for w in dist.weakest_links if w["link"] == l and w["binding"] == b)
+        h = np.array([sum(w["fraction"] for w in dist.weakest_link_fractions if w["link"] == l and w["binding"] == b)
                       for l in links])
         bx.bar([str(l) for l in links], 100 * h, bottom=bottom, label=b)
         bottom += 100 * h

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..errors import MissingDependencyError, ProblemError, SolverError
+from ..errors import MissingDependencyError, ProblemError, SolverError, deprecated
 from ..limits import MAX_BATCH_JOINTS
 from .design import Study, compute_chunk, load_study
 
@@ -50,10 +50,16 @@ class StudyRun:
     chunks: int
     computed: int                 #: chunks computed in this run
     skipped: int                  #: chunks found finished on disk
-    seconds: float
+    time_s: float                 #: wall time of the run, s
     out: str | None = None
     workers: int | None = None
     columns: dict[str, Any] | None = field(default=None, repr=False)
+
+    @property
+    def seconds(self) -> float:
+        """Deprecated: :attr:`time_s`."""
+        deprecated("StudyRun.seconds", "StudyRun.time_s")
+        return self.time_s
 
     def to_dict(self) -> dict[str, Any]:
         return {k: v for k, v in vars(self).items() if k != "columns"}
@@ -87,7 +93,7 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
         store.refuse_another()
     if store is not None and (m := store.finished()) is not None:       # nothing left to do
         return StudyRun(scenarios=S, chunk=m["chunk"], chunks=m["chunks"], computed=0, skipped=m["chunks"],
-                        seconds=time.perf_counter() - start_time, out=str(out))
+                        time_s=time.perf_counter() - start_time, out=str(out))
     saved = store.saved_chunk() if store is not None else None
     if chunk is not None and saved is not None and chunk != saved:
         raise ProblemError(f"{store.parts} holds chunks of {saved} scenarios from an earlier run of this "
@@ -132,7 +138,7 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
     else:
         columns = _concat([memory[i] for i in range(C)], study)
     return StudyRun(scenarios=S, chunk=size, chunks=C, computed=len(todo), skipped=len(done),
-                    seconds=time.perf_counter() - start_time, out=None if out is None else str(out),
+                    time_s=time.perf_counter() - start_time, out=None if out is None else str(out),
                     workers=n_workers, columns=columns)
 
 

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..errors import ProblemError, deprecated
 from ..limits import MAX_BATCH_JOINTS, MAX_BOX_DIMENSIONS, MAX_BOX_JOINTS, MAX_SAMPLE_VALUES, MAX_SAMPLES
 from ..model import _checks as check
 from ..model.problem import Problem
@@ -199,12 +199,12 @@ class PayloadDistribution:
     quantiles: dict[str, float | None]
     quantiles_se: dict[str, float | None]
     unbounded_fraction: float
-    weakest_links: list[dict[str, Any]]
+    weakest_link_fractions: list[dict[str, Any]]   #: how often each (link, binding) is the weakest
     importance: list[dict[str, Any]]
     most_important: str | None
     truncated: dict[str, float]
     uncertainty: dict[str, Any]
-    load: float | None = None
+    require_payload: float | None = None
     probability_holds: float | None = None
     probability_holds_se: float | None = None
     noise_std: float | None = None
@@ -213,10 +213,22 @@ class PayloadDistribution:
     inputs: np.ndarray = field(default=None, repr=False)         #: (N, d) input values
     input_names: list[str] = field(default_factory=list, repr=False)
 
+    @property
+    def load(self) -> float | None:
+        """Deprecated: :attr:`require_payload`."""
+        deprecated("PayloadDistribution.load", "PayloadDistribution.require_payload")
+        return self.require_payload
+
+    @property
+    def weakest_links(self) -> list[dict[str, Any]]:
+        """Deprecated: :attr:`weakest_link_fractions`."""
+        deprecated("PayloadDistribution.weakest_links", "PayloadDistribution.weakest_link_fractions")
+        return self.weakest_link_fractions
+
     def to_dict(self) -> dict[str, Any]:
         out = {k: v for k, v in vars(self).items() if k not in ("payloads", "inputs", "input_names")}
-        for k in ("load", "probability_holds", "probability_holds_se"):
-            if self.load is None:
+        for k in ("require_payload", "probability_holds", "probability_holds_se"):
+            if self.require_payload is None:
                 out.pop(k)
         for k in ("noise_std", "predictive"):
             if self.noise_std is None:
@@ -225,13 +237,13 @@ class PayloadDistribution:
 
 
 def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
-                         load: float | None = None, uncertainty: Uncertainty | None = None,
-                         noise_std: float | None = None) -> PayloadDistribution:
+                         require_payload: float | None = None, uncertainty: Uncertainty | None = None,
+                         noise_std: float | None = None, *, load: float | None = None) -> PayloadDistribution:
     """Monte Carlo of the payload over ``uncertainty`` (default: ``problem.uncertainty``).
 
     ``samples`` draws with ``numpy.random.default_rng(seed)`` (same seed, same result), each
-    solved by the batch closed form. With ``load`` (N), the probability that the snake holds
-    it (payload >= load). With ``noise_std`` (N, e.g. a calibration's residual rms), also the
+    solved by the batch closed form. With ``require_payload`` (N), the probability that the
+    snake holds it (payload >= require_payload); ``load=`` is its deprecated old name. With ``noise_std`` (N, e.g. a calibration's residual rms), also the
     ``predictive`` quantiles of a new measurement: payload plus Gaussian noise.
     """
     samples = check.integer(samples, "samples", minimum=2, maximum=MAX_SAMPLES)
@@ -240,7 +252,11 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
         raise ProblemError(f"{samples} samples x {problem.robot.links} links is more than "
                            f"{MAX_BATCH_JOINTS} joints, the limit of one distribution", key="samples")
     if load is not None:
-        load = check.number(load, "load", nonnegative=True)
+        deprecated("payload_distribution(load=)", "require_payload=")
+        require_payload = load if require_payload is None else require_payload
+    load = require_payload
+    if load is not None:
+        load = check.number(load, "require_payload", nonnegative=True)
     if noise_std is not None:
         noise_std = check.number(noise_std, "noise_std", nonnegative=True)
     unc = problem.uncertainty if uncertainty is None else uncertainty
@@ -260,14 +276,14 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
     out = PayloadDistribution(
         samples=samples, seed=seed, mean=stats[0], mean_se=stats[1], std=stats[2], std_se=stats[3],
         quantiles=q, quantiles_se=qse, unbounded_fraction=float(1 - finite.mean()),
-        weakest_links=_weakest(res["weakest_link"], res["binding"]),
+        weakest_link_fractions=_weakest(res["weakest_link"], res["binding"]),
         importance=(imp := importance(X, p, ins)),
         most_important=imp[0]["parameter"] if imp and imp[0]["share"] is not None else None,
         truncated={x.name: x.truncated for x in ins if x.truncated > 0},
         uncertainty=unc.to_dict(), payloads=p, inputs=X, input_names=[x.name for x in ins])
     if load is not None:
         h = float((p >= load).mean())
-        out.load, out.probability_holds = load, h
+        out.require_payload, out.probability_holds = load, h
         out.probability_holds_se = math.sqrt(h * (1 - h) / samples)
     if noise_std is not None:
         noisy = np.sort(p + noise_std * rng.standard_normal(samples))
