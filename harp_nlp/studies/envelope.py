@@ -47,8 +47,10 @@ class Envelope:
         fin = lambda a: [None if not np.isfinite(x) else float(x) for x in a]  # noqa: E731
         return {"tensions": self.tensions, "weakest_direction": self.weakest_direction.tolist(),
                 "weakest_payload": self.weakest_payload,
-                "directions": self.directions.tolist(), "payload": fin(self.payload),
-                "weakest_link": self.weakest_link.tolist(), "binding": self.binding.tolist(),
+                "directions": self.directions.tolist(), "payloads": fin(self.payload),
+                # per direction, as optimize's: None where the payload is unbounded
+                "weakest_links": [int(k) or None for k in self.weakest_link.tolist()],
+                "bindings": [str(b) or None for b in self.binding.tolist()],
                 "angles_deg": None if self.angles is None else np.degrees(self.angles).tolist()}
 
 
