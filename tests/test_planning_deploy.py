@@ -87,7 +87,7 @@ def test_bad_deploy_options_one_line_exit_2(capsys, argv, words):
     code = main(["deploy", VERTICAL_S, *argv])
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
-    assert err.startswith(f"harp-nlp: error: {VERTICAL_S}: ") and words in err, err
+    assert err.startswith("harp-nlp deploy: error: ") and words in err, err
 
 
 def test_depth_problem_checks_its_depth():

@@ -144,16 +144,15 @@ def test_bad_plan_options_one_line_exit_2(capsys, argv, words):
     code = main(["plan", STRAIGHT, *argv])
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
-    assert err.startswith(f"harp-nlp: error: {STRAIGHT}: ") and words in err, err
+    assert err.startswith("harp-nlp plan: error: ") and words in err, err     # the option's fault, not the file's
 
 
 def test_argparse_errors_are_one_line_too(capsys):
     for argv in (["plan", STRAIGHT, "--target"], ["deploy", STRAIGHT, "--json", "--csv"]):
-        with pytest.raises(SystemExit) as e:
-            main(argv)
+        code = main(argv)
         out, err = capsys.readouterr()
-        assert e.value.code == 2 and out == "" and len(err.strip().splitlines()) == 1
-        assert err.startswith(f"harp-nlp: error: {argv[0]}: ")
+        errors = [l for l in err.splitlines() if not l.startswith("harp-nlp: warning: ")]
+        assert code == 2 and out == "" and len(errors) == 1 and errors[0].startswith(f"harp-nlp {argv[0]}: error: ")
 
 
 @pytest.mark.parametrize("argv, words", [
