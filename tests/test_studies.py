@@ -85,7 +85,7 @@ def test_optimize_cli(capsys, tmp_path):
 
 def test_plot_cli(tmp_path, capsys):
     png = tmp_path / "p.png"
-    assert main(["plot", STRAIGHT, "--out", str(png)]) == 0
+    assert main(["plot", STRAIGHT, "--plot", str(png)]) == 0
     assert png.stat().st_size > 20_000
 
 
@@ -107,6 +107,6 @@ def test_missing_matplotlib_is_one_line_not_a_traceback(tmp_path, capsys, monkey
             raise ImportError(name)
         return real(name, *a, **k)
     monkeypatch.setattr(builtins, "__import__", no_matplotlib)
-    assert main(["plot", STRAIGHT, "--out", str(tmp_path / "x.png")]) == 1
+    assert main(["plot", STRAIGHT, "--plot", str(tmp_path / "x.png")]) == 1
     err = capsys.readouterr().err
     assert err.strip() == "harp-nlp: error: plots need matplotlib: pip install matplotlib"

@@ -133,7 +133,7 @@ def test_the_distribution_of_the_weightless_straight_snake_is_exact():
     for _ in range(100):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if weightless_straight(np.array(mid)) < load else (lo, mid)
-    d = harp_nlp.payload_distribution(p, samples=20_000, seed=3, load=load)
+    d = harp_nlp.payload_distribution(p, samples=20_000, seed=3, require_payload=load)
     for k in ("5", "50", "95"):
         exact = weightless_straight(0.58 + 0.03 * ndtri(int(k) / 100))
         assert abs(d.quantiles[k] - exact) <= 4 * d.quantiles_se[k], k
@@ -179,8 +179,8 @@ def test_samples_are_the_problems_the_nlp_solves():
     for q in sample_problems(p, d.inputs, ins):
         r = solve(q, "closed-form")
         tally[(r.weakest_link, r.binding)] = tally.get((r.weakest_link, r.binding), 0) + 1
-    assert {(w["link"], w["binding"]): round(w["fraction"] * 200) for w in d.weakest_links} == tally
-    assert len(tally) > 1 and sum(w["fraction"] for w in d.weakest_links) == pytest.approx(1.0)
+    assert {(w["link"], w["binding"]): round(w["fraction"] * 200) for w in d.weakest_link_fractions} == tally
+    assert len(tally) > 1 and sum(w["fraction"] for w in d.weakest_link_fractions) == pytest.approx(1.0)
 
 
 def test_joint_angle_errors_add_rotation_vectors():
@@ -229,15 +229,17 @@ def test_the_parameter_that_matters_most():
 def test_same_seed_same_output_and_the_json_keys(capsys):
     argv = ["uncertainty", STRAIGHT, "--friction-normal", "0.58,0.03", "--tension-std", "1",
             "--samples", "2000", "--load", "1.8", "--json"]
+    def numbers(text):                                      # all but the envelope's time_s
+        return {k: v for k, v in json.loads(text).items() if k != "time_s"}
     code, out, _ = run(capsys, *argv, "--seed", "7")
     assert code == 0
-    assert run(capsys, *argv, "--seed", "7")[1] == out
-    assert run(capsys, *argv, "--seed", "8")[1] != out
+    assert numbers(run(capsys, *argv, "--seed", "7")[1]) == numbers(out)
+    assert numbers(run(capsys, *argv, "--seed", "8")[1]) != numbers(out)
     d = json.loads(out)
     assert d["samples"] == 2000 and set(d["quantiles"]) == {"5", "50", "95"}
     assert d["quantiles"]["5"] < d["quantiles"]["50"] < d["quantiles"]["95"]
     assert 0 < d["probability_holds"] < 1 and d["std"] > 0 and d["mean"] > 0
-    assert d["weakest_links"] == [{"link": 1, "binding": "force slip", "fraction": 1.0}]
+    assert d["weakest_link_fractions"] == [{"link": 1, "binding": "force slip", "fraction": 1.0}]
     assert d["guaranteed"] is None                          # a normal has no box
     code, text, _ = run(capsys, *argv[:-1], "--seed", "7")
     assert code == 0 and f"{d['mean']:.4f}" in text and "holds 1.8 N" in text
