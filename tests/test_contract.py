@@ -1,0 +1,236 @@
+"""Issue 14 B "one meaning per name" (and A.5, A.10, the command-line part of A.11): option
+errors against file errors, one syntax per kind of flag, deprecated names that still work and
+warn once, conflicting uncertainty options, outputs checked before the work."""
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+import pytest
+
+import harp_nlp
+from harp_nlp import errors
+from harp_nlp.cli import common
+from harp_nlp.cli.main import main
+
+ROOT = Path(__file__).resolve().parents[1]
+STRAIGHT = str(ROOT / "problems" / "straight.yaml")
+VERTICAL_S = str(ROOT / "problems" / "vertical_s.yaml")
+STUDY = str(ROOT / "examples" / "study_straight.yaml")
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture(autouse=True)
+def fresh_warnings():
+    """Each test sees the first use of a deprecated name (they warn once per process)."""
+    common._WARNED.clear()
+    errors._WARNED.clear()
+    yield
+
+
+def one_line(err: str) -> str:
+    lines = [l for l in err.splitlines() if not l.startswith("harp-nlp: warning: ")]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
+# -- B: errors --------------------------------------------------------------------------------
+@pytest.mark.parametrize("argv, head", [
+    (["plan", STRAIGHT, "--target", "0.1,0"], "harp-nlp plan: error: --target: expected three numbers"),
+    (["plan", STRAIGHT, "--target", "0.1,0,0", "--tolerance", "0"], "harp-nlp plan: error: --tolerance: "),
+    (["deploy", STRAIGHT, "--require-payload", "-1"], "harp-nlp deploy: error: --require-payload: "),
+    (["deploy", STRAIGHT, "--tension-max", "3"], "harp-nlp deploy: error: --tension-max: tension bounds apply"),
+    (["optimize", STRAIGHT, "--tension-max", "nan"], "harp-nlp optimize: error: argument --tension-max: "),
+    (["optimize", STRAIGHT], "harp-nlp optimize: error: --"),
+    (["uncertainty", STRAIGHT, "--tension-std", "-1"], "harp-nlp uncertainty: error: --tension-std: "),
+    (["envelope", STRAIGHT, "--sphere", "10", "--plot", "/tmp/x.png"], "harp-nlp envelope: error: --plot: "),
+    (["tension-sweep", STRAIGHT, "--offsets", "1,2"], "harp-nlp tension-sweep: error: --offsets: expected 3 offsets"),
+    (["solve", STRAIGHT, "--tensions", "1,2"], "harp-nlp solve: error: --tensions: "),
+    (["study", STUDY, "--out", "/tmp/r.csv", "--map", "tensions,robot.friction"], "harp-nlp study: error: --map: "),
+    (["schema", "nope"], "harp-nlp schema: error: "),
+])
+def test_option_errors_blame_the_option_and_the_command(capsys, argv, head):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == ""
+    assert one_line(err).startswith(head), err
+
+
+@pytest.mark.parametrize("command", [["solve"], ["plan", "--target", "0.1,0,0"], ["deploy"], ["optimize", "--tension-max", "35"],
+                                     ["uncertainty", "--tension-std", "1"], ["envelope"], ["tension-sweep"]])
+def test_file_errors_name_the_file_and_key_in_every_command(capsys, tmp_path, command):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(Path(STRAIGHT).read_text().replace("robot: {}", "robot: {friction: -1}"))
+    code, out, err = run(capsys, command[0], bad, *command[1:])
+    assert code == 2 and out == ""
+    assert one_line(err) == f"harp-nlp: error: {bad}: robot.friction: must be > 0, got -1"
+
+
+# -- B: flags ---------------------------------------------------------------------------------
+def test_vector_options_take_commas_and_spaces_alike(capsys):
+    a = json.loads(run(capsys, "solve", STRAIGHT, "--method", "closed-form", "--tensions", "30,35,35", "--json")[1])
+    b = json.loads(run(capsys, "solve", STRAIGHT, "--method", "closed-form", "--tensions", "30", "35", "35", "--json")[1])
+    assert a["problem"]["tensions"] == b["problem"]["tensions"] == [30, 35, 35] and a["payload"] == b["payload"]
+    s1 = json.loads(run(capsys, "tension-sweep", STRAIGHT, "--method", "closed-form", "--levels", "5,10",
+                        "--offsets", "0,5,5", "--json")[1])["sweeps"][0]["rows"]
+    s2 = json.loads(run(capsys, "tension-sweep", STRAIGHT, "--method", "closed-form", "--levels", "5", "10",
+                        "--offsets", "0", "5", "5", "--json")[1])["sweeps"][0]["rows"]
+    assert [r["tensions"] for r in s1] == [r["tensions"] for r in s2] == [[5, 10, 10], [10, 15, 15]]
+    assert [r["payload"] for r in s1] == [r["payload"] for r in s2]
+    e = json.loads(run(capsys, "envelope", STRAIGHT, "--sphere", "4", "--compare-tensions", "20,25,25", "--json")[1])
+    assert e["envelopes"][1]["tensions"] == [20, 25, 25]
+    # negative values in a comma list are values, not options
+    assert run(capsys, "tension-sweep", STRAIGHT, "--method", "closed-form", "--levels", "10",
+               "--offsets", "-5,0,0", "--json")[0] == 0
+
+
+def test_vector_option_parsing_in_common():
+    import argparse
+    p = argparse.ArgumentParser()
+    common.add_vector(p, "--stacks", item=common.count(1, 50))
+    common.add_vector(p, "--levels")
+    assert p.parse_args(["--stacks", "1,2", "5"]).stacks == [1, 2, 5]
+    assert p.parse_args(["--levels", "1.5,2e1"]).levels == [1.5, 20.0]
+    for bad in (["--stacks", "0,2"], ["--levels", "1,nan"], ["--levels", "1,,2"]):
+        with pytest.raises(SystemExit):
+            p.parse_args(bad)
+
+
+def test_deprecated_flags_work_and_warn_once_naming_the_replacement(capsys, tmp_path):
+    png = tmp_path / "s.png"
+    code, out, err = run(capsys, "plot", STRAIGHT, "--method", "closed-form", "--out", png)
+    assert code == 0 and png.stat().st_size > 1000
+    assert err.count("warning") == 1 and "'plot --out' is deprecated, use 'plot --plot'" in err
+    code, out, err = run(capsys, "plot", STRAIGHT, "--method", "closed-form", "--out", png)
+    assert code == 0 and "warning" not in err                      # once per process
+    code, out, err = run(capsys, "plot", STRAIGHT, "--method", "closed-form")
+    assert code == 2 and one_line(err).startswith("harp-nlp plot: error: --plot: required")
+
+    argv = ["uncertainty", STRAIGHT, "--tension-std", "1", "--samples", "500", "--json"]
+    new = json.loads(run(capsys, *argv, "--require-payload", "1.8")[1])
+    code, out, err = run(capsys, *argv, "--load", "1.8")
+    old = json.loads(out)
+    assert "'uncertainty --load' is deprecated, use 'uncertainty --require-payload'" in err
+    assert old["require_payload"] == new["require_payload"] == 1.8
+    assert old["probability_holds"] == new["probability_holds"]
+
+
+def test_deploy_csv_is_a_file_and_the_bare_switch_still_prints(capsys, tmp_path):
+    table = tmp_path / "d.csv"
+    code, out, err = run(capsys, "deploy", STRAIGHT, "--csv", table, "--json")
+    d = json.loads(out)
+    rows = list(csv.DictReader(table.open()))
+    assert code == 0 and err == "" and len(rows) == len(d["depths"]) == 20
+    assert [float(r["payload"]) for r in rows] == pytest.approx([x["payload"] for x in d["depths"]], rel=1e-12)
+    code, out, err = run(capsys, "deploy", STRAIGHT, "--csv", "-")
+    assert code == 0 and err == "" and list(csv.DictReader(io.StringIO(out))) == rows
+    code, out, err = run(capsys, "deploy", STRAIGHT, "--csv")               # the old stdout switch
+    assert code == 0 and list(csv.DictReader(io.StringIO(out))) == rows
+    assert "'deploy --csv' without a file is deprecated" in err and "--csv -" in err
+
+
+# -- A.5: two distributions for one parameter -----------------------------------------------
+@pytest.mark.parametrize("argv, option", [
+    (["--friction-normal", "0.58,0.03", "--param", "friction=uniform:0.5,0.6"], "--friction-normal"),
+    (["--friction-interval", "0.5,0.6", "--param", "friction=normal:0.58,0.03"], "--friction-interval"),
+    (["--tension-std", "1", "--param", "tensions=interval:-1,1"], "--tension-std"),
+    (["--param", "friction=uniform:0.5,0.6", "--param", "friction=uniform:0.5,0.7"], "--param"),
+    (["--param", "tensions=normal:0,1", "--param", "tensions=normal:0,2"], "--param"),
+])
+def test_two_distributions_for_one_parameter_are_refused(capsys, argv, option):
+    code, out, err = run(capsys, "uncertainty", STRAIGHT, *argv, "--samples", "100")
+    assert code == 2 and out == ""
+    line = one_line(err)
+    assert line.startswith(f"harp-nlp uncertainty: error: {option}: two distributions for ")
+    # and each option alone is accepted
+    assert run(capsys, "uncertainty", STRAIGHT, *argv[:2], "--samples", "100")[0] == 0
+
+
+# -- A.10: every output path is checked before the work --------------------------------------
+@pytest.mark.parametrize("argv, work", [
+    (["uncertainty", STRAIGHT, "--tension-std", "1", "--plot", "/proc/x.png"], "harp_nlp.studies.uncertainty.payload_distribution"),
+    (["deploy", STRAIGHT, "--plot", "/proc/x.png"], "harp_nlp.planning.deploy.deployment"),
+    (["deploy", STRAIGHT, "--csv", "/proc/x.csv"], "harp_nlp.planning.deploy.deployment"),
+    (["plan", STRAIGHT, "--target", "0.15,0,-0.05", "--out", "/proc/p.yaml"], "harp_nlp.planning.plan.plan_shape"),
+    (["plan", STRAIGHT, "--target", "0.15,0,-0.05", "--plot", "/proc/p.png"], "harp_nlp.planning.plan.plan_shape"),
+    (["optimize", STRAIGHT, "--tension-max", "35", "--plot", "/proc/o.png"], "harp_nlp.studies.optimize.optimize_tensions"),
+    (["tension-sweep", STRAIGHT, "--csv", "/proc/t.csv"], "harp_nlp.studies.tension_sweep.tension_sweep"),
+    (["envelope", STRAIGHT, "--plane", "x-z", "--plot", "/proc/e.png"], "harp_nlp.studies.envelope.envelope"),
+    (["plot", STRAIGHT, "--plot", "/proc/s.png"], "harp_nlp.cli.solve.solve"),
+    (["validate", str(ROOT / "examples" / "measurements.csv"), "--plot", "/proc/v.png"], "harp_nlp.studies.validation.predict"),
+    (["study", STUDY, "--out", "/proc/r.csv"], "harp_nlp.studies.study.run_study"),
+])
+def test_unwritable_outputs_are_refused_before_the_work(capsys, monkeypatch, argv, work):
+    """/proc takes no new files, even for root (whom os.access lets write anywhere)."""
+    module, name = work.rsplit(".", 1)
+    import importlib
+
+    def no_work(*a, **k):
+        raise AssertionError(f"{work} ran before the output was checked")
+    monkeypatch.setattr(importlib.import_module(module), name, no_work)
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and "cannot write '/proc/" in one_line(err)
+
+
+def test_the_output_check_leaves_no_file_behind(tmp_path):
+    f = tmp_path / "new.png"
+    assert common.figure(str(f)) == str(f) and not f.exists()
+    f.write_bytes(b"old")
+    assert common.figure(str(f)) == str(f) and f.read_bytes() == b"old"
+
+
+# -- A.11: the command-line's smaller ones ---------------------------------------------------
+def test_counts_of_one_are_singular(capsys, tmp_path):
+    one = tmp_path / "one.yaml"
+    harp_nlp.Problem(robot=harp_nlp.Robot(links=1), shape=harp_nlp.shapes.straight(1), tensions=(20, 20, 20)).save(one)
+    code, out, _ = run(capsys, "deploy", one)
+    assert code == 0 and "1 depth\n" in out and "1 depths" not in out
+    study = tmp_path / "s.yaml"
+    study.write_text(f"problem: {STRAIGHT}\nvary:\n  robot.friction: [0.5]\ndesign: grid\n")
+    code, out, _ = run(capsys, "study", study, "--out", tmp_path / "r.csv")
+    assert code == 0 and "1 scenario in 1 chunk of 1 " in out
+    assert common.plural(2, "chunk") == "2 chunks" and common.plural(0, "depth") == "0 depths"
+
+
+@pytest.mark.parametrize("seed", ["1e29", "100000000000000000000000000000", "-1", "1.5"])
+def test_a_bad_seed_is_refused_as_a_seed(capsys, seed):
+    code, out, err = run(capsys, "uncertainty", STRAIGHT, "--tension-std", "1", "--seed", seed)
+    line = one_line(err)
+    assert code == 2 and "--seed" in line and "whole number >= 0 and <= 4294967295" in line
+    assert "SI units" not in line and "magnitude" not in line
+
+
+@pytest.mark.parametrize("flag", ["--require-payload", "--load"])
+@pytest.mark.parametrize("value", ["nan", "inf", "-1"])
+def test_a_load_that_is_not_a_finite_number_says_so(capsys, flag, value):
+    code, out, err = run(capsys, "uncertainty", STRAIGHT, "--tension-std", "1", flag, value)
+    line = one_line(err)
+    assert code == 2 and flag in line and f"expected a finite number >= 0, got '{value}'" in line
+
+
+def test_map_without_plot_is_refused(capsys, tmp_path, monkeypatch):
+    def no_work(*a, **k):
+        raise AssertionError("the study ran")
+    monkeypatch.setattr("harp_nlp.studies.study.run_study", no_work)
+    code, out, err = run(capsys, "study", STUDY, "--out", tmp_path / "r.csv", "--map", "tensions,robot.friction")
+    assert code == 2 and "--map" in one_line(err) and "--plot" in one_line(err)
+
+
+def test_common_number_helpers_replace_the_planning_copies():
+    from harp_nlp.cli import planning
+    assert not hasattr(planning, "_numbers") and not hasattr(planning, "_number")
+    assert not hasattr(planning, "_one_line_errors")
+    assert common.parse_numbers("1,-2,3e-1", "--x", 3, "three") == [1, -2, 0.3]
+    assert common.parse_number("0", "--x") == 0 and common.parse_number(None, "--x") is None
+    for text, kw in (("0", {"positive": True}), ("-1", {}), ("nan", {}), ("1e13", {})):
+        with pytest.raises(common.OptionError) as e:
+            common.parse_number(text, "--x", **kw)
+        assert e.value.key == "--x"
+    with pytest.raises(common.OptionError):
+        common.parse_numbers("1,2", "--x", 3, "three")
