@@ -55,7 +55,7 @@ def main(argv=None) -> int:
     dep_req = timed(lambda: harp_nlp.deployment(vs, require_payload=1.5), max(1, args.repeat // 2))
     rng = np.random.default_rng(0)
     shapes = [(np.deg2rad(rng.uniform(0, 5, 20)), rng.uniform(-np.pi, np.pi, 20)) for _ in range(args.checks)]
-    checker = harp_nlp.ValidityChecker(problem, 1.0, [(0.11, 0.0, -0.025, 0.008)])
+    checker = harp_nlp.ValidityChecker(problem, require_payload=1.0, obstacles=[(0.11, 0.0, -0.025, 0.008)])
     checker(*shapes[0])
     per_call = []
     for k in range(0, args.checks, 100):                      # batches of 100 calls, time per call

@@ -78,8 +78,8 @@ def plan_path(problem, goal_problem, obstacles, load=LOAD, time_budget=5.0, seed
     ou.RNG.setSeed(seed)
     n = problem.robot.links
     limit = np.deg2rad(max_bend_deg or problem.robot.max_bend_deg or harp_nlp.planning.plan.DEFAULT_MAX_BEND_DEG)
-    checker = harp_nlp.ValidityChecker(problem, load, obstacles, margin=MARGIN, clearance=CLEARANCE,
-                                       max_bend_deg=np.degrees(limit))
+    checker = harp_nlp.ValidityChecker(problem, require_payload=load, obstacles=obstacles, margin=MARGIN,
+                                       clearance=CLEARANCE, max_bend_deg=np.degrees(limit))
     space = ob.RealVectorStateSpace(2 * n)
     bounds = ob.RealVectorBounds(2 * n)
     bounds.setLow(-limit)

@@ -57,9 +57,7 @@ def _joint(F0, F1, M0, M1):
 
 
 def _solve_both(w, robot):
-    return [s.solve_joint(w, robot) if hasattr(s, "solve_joint") else
-            s.solve(w.expand(0), robot)[0]
-            for s in SOLVERS]
+    return [s.solve(w.expand(0), robot)[0] for s in SOLVERS]
 
 
 @pytest.mark.parametrize("mu", [0.2, 0.58, 1.3])

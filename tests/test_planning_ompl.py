@@ -45,6 +45,6 @@ def test_rrt_connect_path_holds_the_load_and_clears_the_obstacle():
     assert worst_payload >= ex.LOAD
     assert worst_gap >= 0
     # the direct motion from straight to the goal is not valid: the planner had work to do
-    checker = harp_nlp.ValidityChecker(problem, ex.LOAD, obstacles)
+    checker = harp_nlp.ValidityChecker(problem, require_payload=ex.LOAD, obstacles=obstacles)
     goal = path[-1]
     assert not all(checker.vector(t * goal[:n], t * goal[n:]) for t in np.linspace(0, 1, 41))

@@ -19,9 +19,12 @@ MIN_LENGTH = 1e-9        #: m: shorter lengths are not a robot (and underflow th
 
 
 def coincident_tendons(angles_deg: Any) -> np.ndarray:
-    """Whether two tendon angles (deg, along the last axis) coincide modulo 360 deg, to 1e-9."""
+    """Whether two tendon angles (deg, along the last axis) coincide modulo 360 deg, to 1e-9:
+    the gaps between neighbours on the circle, the one across 0/360 deg included (0 and
+    -1e-13 deg coincide)."""
     wrapped = np.sort(np.mod(np.asarray(angles_deg, dtype=float), 360.0), axis=-1)
-    return (np.diff(wrapped, axis=-1) < 1e-9).any(axis=-1)
+    gaps = np.diff(wrapped, axis=-1, append=wrapped[..., :1] + 360.0)
+    return (gaps < 1e-9).any(axis=-1)
 
 
 @dataclass(frozen=True)

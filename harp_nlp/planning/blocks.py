@@ -7,7 +7,8 @@ constraints that make the snake hold a load, on SX or MX symbols (or plain numbe
   socket constraints of :func:`harp_nlp.model.constraints.contact_constraints` (the one
   statement of the contact in the package, shared with the payload NLP and the tension
   optimiser), added to a :class:`casadi.Opti` or to a :class:`Program` for ``nlpsol``;
-- :func:`clearance_constraints`: the links outside spherical obstacles;
+- :func:`link_points`: points along the links and the margin that keeps whole links outside
+  spherical obstacles (the planner's obstacle constraints);
 - :func:`hold_certificate`: the closed-form check of a solution.
 
 The shape comes in one of two charts (``chart=``). ``"angles"``: the paper's (phi_i, theta_i)
@@ -312,27 +313,12 @@ def contact_guess(F0, F1, M0, M1, axis, load: float, force_scale: float, contact
     return np.c_[st.normal, st.friction / S, st.normal_force / S, st.torsion / (S * ro)].T
 
 
-def clearance_constraints(program, points: Sequence[Any], obstacles: Sequence[Sequence[float]],
-                          margin: float) -> None:
-    """|p - c|^2 >= (R + margin)^2 for every point p of ``points`` (3x1 expressions) and every
-    obstacle (cx, cy, cz, R), added to ``program``. See :func:`link_points` for the points and
-    the margin that keep whole links (capsules of radius r_o) out of the spheres."""
-    target = _target(program)
-    rows = []
-    for ob in obstacles:
-        c, R = ca.DM(list(ob[:3])), float(ob[3])
-        rows += [ca.sumsqr(p - c) - (R + margin) ** 2 for p in points]
-    if rows:
-        g = ca.vertcat(*rows)
-        target.constrain(g, np.zeros(g.shape[0]), np.full(g.shape[0], np.inf))
-
-
 def link_points(robot: Robot, origins: Sequence[Any], per_link: int = 2) -> tuple[list, float]:
     """Points along every link (O_{i-1} .. O_i, ``per_link`` intervals each) and the margin
     beyond an obstacle's radius that they must keep so that the whole link, a capsule of radius
     r_o about its axis, stays out: sample points s apart outside a sphere of radius
     sqrt(D^2 + (s/2)^2) keep the segment between them at least D from its centre, so
-    clearance_constraints with this margin is exact (and conservative by at most s^2/8D)."""
+    |p - c| >= R + margin at these points is exact (and conservative by at most s^2/8D)."""
     s = robot.link_length / per_link
     pts = [origins[0]]
     for a, b in zip(origins[:-1], origins[1:]):

@@ -49,13 +49,22 @@ def segment_clearance(origins: np.ndarray, obstacles: np.ndarray, contact_radius
     return np.linalg.norm(c - closest, axis=-1) - R - contact_radius
 
 
-@dataclass
+@dataclass(init=False)
 class ValidityChecker:
     """``checker(phi, theta)``: whether the snake of ``problem``'s robot, tensions and load, in
     the shape (phi, theta) (rad, n each), holds ``require_payload`` newtons and keeps every
     link at least ``clearance`` m from every obstacle (x, y, z, R). ``margin`` asks for
     ``(1 + margin) * require_payload``. :meth:`vector` takes the ``"vector"`` chart
-    (a, b) = phi (cos theta, sin theta) instead. ``calls`` counts the checks."""
+    (a, b) = phi (cos theta, sin theta) instead. ``calls`` counts the checks.
+
+    ``ValidityChecker(problem, require_payload=1.5, obstacles=[...])``; the older positional
+    form ``ValidityChecker(problem, 1.5, [...])`` still works and warns (DeprecationWarning).
+
+    Raises
+    ------
+    TypeError
+        Without ``require_payload``.
+    """
 
     problem: Problem
     require_payload: float
@@ -65,6 +74,28 @@ class ValidityChecker:
     max_bend_deg: float | None = None
     options: Options = field(default_factory=Options)
     calls: int = 0
+
+    def __init__(self, problem: Problem, *positional: Any, require_payload: float | None = None,
+                 obstacles: Sequence[Sequence[float]] = (), margin: float = 0.0, clearance: float = 0.0,
+                 max_bend_deg: float | None = None, options: Options | None = None) -> None:
+        given = dict(require_payload=require_payload, obstacles=obstacles, margin=margin, clearance=clearance,
+                     max_bend_deg=max_bend_deg, options=options)
+        if positional:
+            from ..errors import deprecated
+            deprecated("ValidityChecker(problem, require_payload, ...) with positional arguments",
+                       "ValidityChecker(problem, require_payload=F, obstacles=..., ...)")
+            if len(positional) > len(given):
+                raise TypeError(f"ValidityChecker takes at most {len(given) + 1} arguments")
+            given.update(zip(given, positional))
+        if given["require_payload"] is None:
+            raise TypeError("ValidityChecker needs require_payload= (N, the load to hold)")
+        self.problem = problem
+        for k, v in given.items():
+            setattr(self, k, v)
+        if self.options is None:
+            self.options = Options()
+        self.calls = 0
+        self.__post_init__()
 
     def __post_init__(self) -> None:
         p = self.problem
@@ -100,9 +131,3 @@ class ValidityChecker:
         a, b = np.asarray(a, float), np.asarray(b, float)
         return self(np.hypot(a, b), np.arctan2(b, a))
 
-    def details(self, phi: np.ndarray, theta: np.ndarray) -> dict[str, Any]:
-        """Payload and clearance of one shape, for reports."""
-        O = chain_origins(np.asarray(phi, float), np.asarray(theta, float), self.problem.robot.link_length)
-        clear = (segment_clearance(O, self._obstacles, self.problem.robot.contact_radius).min()
-                 if self._obstacles.size else None)
-        return {"payload": self.payload(phi, theta), "clearance": None if clear is None else float(clear)}

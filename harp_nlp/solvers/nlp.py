@@ -303,12 +303,6 @@ class PayloadNLP:
             out.append([results[i + 1] for i in range(w.joints)])
         return out
 
-    def solve_joint(self, w: JointWrench, robot: Robot, link: int = 1) -> LinkResult:
-        """The payload of one joint (wrench arrays (3,))."""
-        r = self.solve(w.expand(0), robot)[0]
-        r.link = link
-        return r
-
     def gradient(self, w: JointWrench, robot: Robot) -> tuple[float, np.ndarray, float]:
         """Payload of one joint (wrench arrays (3,)) and its derivatives from the NLP's
         parametric sensitivity ``lam_p`` (envelope theorem; CasADi's ``lam_p`` is minus the

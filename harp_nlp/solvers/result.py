@@ -49,7 +49,7 @@ class LinkResult:
             value = getattr(self, name)
             if value is not None:
                 setattr(self, name, str(value))
-        self.extra = {str(k): _plain(v) for k, v in self.extra.items()}
+        self.extra = {str(k): plain(v) for k, v in self.extra.items()}
 
     @property
     def limit(self) -> float:
@@ -158,14 +158,15 @@ def link_results(links: Any, payloads: Any, state: Any, robot: Any, wrench: Any,
 _NUMBERS = ("payload", "F_N", "F_f", "M_t", "alpha_deg", "beta_deg", "gamma_deg", "residual")
 
 
-def _plain(value: Any) -> Any:
-    """``value`` in Python's own types (numpy scalars and arrays converted), for JSON."""
+def plain(value: Any) -> Any:
+    """``value`` in Python's own types (numpy scalars and arrays converted, in dicts, lists and
+    tuples too), for JSON and YAML: the one such conversion of the package."""
     if hasattr(value, "tolist"):
         return value.tolist()
     if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
+        return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
+        return [plain(v) for v in value]
     return value
 
 

@@ -35,6 +35,7 @@ from ..model.problem import Problem, load_problem
 from ..model.reader import load_yaml, read_text
 from ..model.robot import MIN_LENGTH
 from ..solvers.closed_form import payload_batch
+from ..solvers.result import plain
 from .envelope import plane_directions, sphere_directions
 
 TOP_KEYS = ("name", "problem", "vary", "design")
@@ -194,7 +195,7 @@ def batch_arguments(base: Problem, vals: Mapping[str, Any], B: int) -> dict[str,
     shape_keys = [k for k in vals if k == "shape" or k.startswith("shape.")]
     if shape_keys:
         phi, theta = np.empty((B, n)), np.empty((B, n))
-        labels = [json.dumps([_plain(vals[k][b]) for k in shape_keys]) for b in range(B)]
+        labels = [json.dumps([plain(vals[k][b]) for k in shape_keys]) for b in range(B)]
         cache: dict[str, Any] = {}
         for b, label in enumerate(labels):
             if label not in cache:
@@ -210,12 +211,6 @@ def batch_arguments(base: Problem, vals: Mapping[str, Any], B: int) -> dict[str,
             **({"params": params} if params else {})}
 
 
-def _plain(x: Any) -> Any:
-    if isinstance(x, np.generic):
-        return x.item()
-    return x
-
-
 def _shape(base: Problem, vals: Mapping[str, Any]) -> shapes.Shape:
     """The shape of a scenario: a spec from ``shape``, or the base's form with ``shape.FORM.ARG``
     values set."""
@@ -224,7 +219,7 @@ def _shape(base: Problem, vals: Mapping[str, Any]) -> shapes.Shape:
     form = next(iter(vals)).split(".")[1]
     spec = dict(base.shape.spec[form])                      # the base's form (checked in _axis)
     for k, v in vals.items():
-        spec[k.split(".")[2]] = _plain(v)
+        spec[k.split(".")[2]] = plain(v)
     return shapes.from_dict({form: spec}, base.robot.links)
 
 
