@@ -6,6 +6,10 @@
 
 The model is docs/model.md (Cai, Orekhov, Choset, statics of HARP with link-to-link friction).
 
+Names: public functions are verb phrases (``solve``, ``plan_shape``, ``sample_payload``),
+classes and results nouns, constants UPPER_CASE. The names this release renamed
+(:mod:`harp_nlp.deprecations`) still work and warn once (DeprecationWarning).
+
 The studies are imported on first use of their names (PEP 562), and casadi only where an NLP
 is built, so that ``import harp_nlp`` and a closed-form solve stay light.
 """
@@ -13,51 +17,72 @@ from importlib import import_module
 from typing import Any
 
 from .model import shapes
-from .solvers.closed_form import payload_batch
-from .model.contact import BINDINGS, FORCE_SLIP, LIFT_OFF, TORSION_SLIP, ContactState, contact_state
-from .errors import HarpError, MissingDependencyError, ProblemError, SolverError
+from .solvers.closed_form import payload_batch as solve_batch
+from .model.contact import BINDINGS, FORCE_SLIP, LIFT_OFF, TORSION_SLIP, ContactState
+from .model.contact import contact_state as solve_contact
+from .errors import HarpError, MissingDependencyError, ProblemError, SolverError, deprecated as _deprecated
 from .options import Options
 from .model.problem import Problem, load_problem
+from .model.uncertainty import KINDS, PARAMETERS, Spec, Uncertainty
 from .solvers.nlp import WarmStart
 from .solvers.result import FAILED, SLIPS_UNLOADED, SOLVED, STATUSES, UNBOUNDED, LinkResult, Result
 from .model.robot import Robot
 from .model.shapes import Shape
-from .solvers.solve import METHODS, solve, solve_many, solver
-from .model.wrench import JointWrench, joint_wrenches
+from .solvers.solve import METHODS, solve, solve_many
+from .solvers.solve import solver as get_solver
+from .model.wrench import JointWrench
+from .model.wrench import joint_wrenches as compute_joint_wrenches
+from .deprecations import FUNCTIONS as _RENAMED
 
 __version__ = "0.1.0"
 
-#: Names imported on first access: name -> module (relative to this package). The studies and
-#: the planning layer build CasADi programs, and ``import harp_nlp`` must not import casadi.
+#: Names imported on first access: name -> (module relative to this package, its name there).
+#: The studies and the planning layer build CasADi programs, and ``import harp_nlp`` must not
+#: import casadi.
 _LAZY = {
-    "TensionOptimum": ".studies.optimize", "optimize_tensions": ".studies.optimize",
-    "Sensitivity": ".studies.sensitivity", "sensitivities": ".studies.sensitivity",
-    "envelope": ".studies.envelope", "tension_sweep": ".studies.tension_sweep",
-    **{name: ".planning" for name in ("Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker",
-                                      "deployment", "hold_certificate", "hold_constraints", "plan_shape")},
-    "payload_distribution": ".studies.uncertainty", "guaranteed_payload": ".studies.uncertainty",
-    "run_study": ".studies.study",
+    "TensionOptimum": (".studies.optimize", "TensionOptimum"),
+    "optimize_tensions": (".studies.optimize", "optimize_tensions"),
+    "Sensitivity": (".studies.sensitivity", "Sensitivity"),
+    "differentiate_payload": (".studies.sensitivity", "sensitivities"),
+    "Envelope": (".studies.envelope", "Envelope"),
+    "sweep_directions": (".studies.envelope", "envelope"),
+    "sweep_tensions": (".studies.tension_sweep", "tension_sweep"),
+    **{name: (".planning", name) for name in ("Deployment", "Obstacle", "Plan", "PlanError",
+                                              "ValidityChecker", "plan_shape")},
+    "plan_deployment": (".planning", "deployment"),
+    "certify_hold": (".planning", "hold_certificate"),
+    "add_hold_constraints": (".planning", "hold_constraints"),
+    "PayloadDistribution": (".studies.uncertainty", "PayloadDistribution"),
+    "GuaranteedPayload": (".studies.uncertainty", "GuaranteedPayload"),
+    "sample_payload": (".studies.uncertainty", "payload_distribution"),
+    "guarantee_payload": (".studies.uncertainty", "guaranteed_payload"),
+    "StudyRun": (".studies.study", "StudyRun"),
+    "run_study": (".studies.study", "run_study"),
 }
 
 __all__ = [
-    "BINDINGS", "FAILED", "FORCE_SLIP", "LIFT_OFF", "METHODS", "SLIPS_UNLOADED", "SOLVED",
-    "STATUSES", "TORSION_SLIP", "UNBOUNDED",
-    "ContactState", "HarpError", "JointWrench", "LinkResult", "MissingDependencyError", "Options",
-    "Problem", "ProblemError", "Result", "Robot", "Sensitivity", "Shape", "SolverError",
-    "TensionOptimum", "WarmStart",
-    "contact_state", "envelope", "joint_wrenches", "load_problem", "optimize_tensions",
-    "payload_batch", "sensitivities", "shapes", "solve", "solve_many", "solver", "tension_sweep",
-    "Deployment", "Obstacle", "Plan", "PlanError", "ValidityChecker", "deployment", "hold_certificate",
-    "hold_constraints", "plan_shape",
-    "guaranteed_payload", "payload_distribution", "run_study",
+    "BINDINGS", "FAILED", "FORCE_SLIP", "KINDS", "LIFT_OFF", "METHODS", "PARAMETERS", "SLIPS_UNLOADED",
+    "SOLVED", "STATUSES", "TORSION_SLIP", "UNBOUNDED",
+    "ContactState", "Deployment", "Envelope", "GuaranteedPayload", "HarpError", "JointWrench", "LinkResult",
+    "MissingDependencyError", "Obstacle", "Options", "PayloadDistribution", "Plan", "PlanError", "Problem",
+    "ProblemError", "Result", "Robot", "Sensitivity", "Shape", "SolverError", "Spec", "StudyRun",
+    "TensionOptimum", "Uncertainty", "ValidityChecker", "WarmStart",
+    "add_hold_constraints", "certify_hold", "compute_joint_wrenches", "differentiate_payload",
+    "get_solver", "guarantee_payload", "load_problem", "optimize_tensions", "plan_deployment",
+    "plan_shape", "run_study", "sample_payload", "shapes", "solve", "solve_batch", "solve_contact",
+    "solve_many", "sweep_directions", "sweep_tensions",
 ]
 
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        value = getattr(import_module(_LAZY[name], __name__), name)
+        module, attr = _LAZY[name]
+        value = getattr(import_module(module, __name__), attr)
         globals()[name] = value                     # later accesses skip this hook
         return value
+    if name in _RENAMED:                            # an old name: warns once, never cached
+        _deprecated(f"harp_nlp.{name}", f"harp_nlp.{_RENAMED[name]}")
+        return globals().get(_RENAMED[name]) or __getattr__(_RENAMED[name])
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 

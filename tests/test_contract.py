@@ -234,3 +234,140 @@ def test_common_number_helpers_replace_the_planning_copies():
         assert e.value.key == "--x"
     with pytest.raises(common.OptionError):
         common.parse_numbers("1,2", "--x", 3, "three")
+
+
+# -- B: the API's names -----------------------------------------------------------------------
+VERBS = ("add", "certify", "compute", "differentiate", "get", "guarantee", "load", "optimize", "plan",
+         "run", "sample", "solve", "sweep")
+
+
+def test_public_functions_are_verb_phrases_and_old_names_warn_once():
+    import inspect
+    import warnings
+
+    from harp_nlp.deprecations import FUNCTIONS
+    functions = [n for n in harp_nlp.__all__ if inspect.isfunction(getattr(harp_nlp, n))]
+    assert len(functions) >= 15
+    bad = [n for n in functions if n.split("_")[0] not in VERBS]
+    assert not bad, bad
+    for old, new in FUNCTIONS.items():
+        assert old not in harp_nlp.__all__ and new in harp_nlp.__all__
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            first, second = getattr(harp_nlp, old), getattr(harp_nlp, old)
+        assert first is second is getattr(harp_nlp, new)
+        assert [str(w.message) for w in caught] == [f"harp_nlp.{old} is deprecated, use harp_nlp.{new} instead"]
+        assert caught[0].category is DeprecationWarning and caught[0].filename == __file__
+
+
+def test_old_names_are_not_imported_eagerly():
+    """``import harp_nlp`` binds only the new names: an old one reaches __getattr__ (and
+    warns), and no old name appears in dir()."""
+    from harp_nlp.deprecations import FUNCTIONS
+    assert not set(FUNCTIONS) & set(vars(harp_nlp))
+    assert not set(FUNCTIONS) & set(dir(harp_nlp))
+
+
+def test_uncertainty_types_are_importable_from_the_package():
+    from harp_nlp import PARAMETERS, GuaranteedPayload, PayloadDistribution, Spec, Uncertainty
+    from harp_nlp.model import uncertainty
+    assert Uncertainty is uncertainty.Uncertainty and Spec is uncertainty.Spec
+    assert "friction" in PARAMETERS
+    u = Uncertainty().with_spec("friction", Spec("interval", 0.5, 0.6))
+    problem = harp_nlp.load_problem(STRAIGHT)
+    import dataclasses
+    g = harp_nlp.guarantee_payload(dataclasses.replace(problem, uncertainty=u))
+    assert isinstance(g, GuaranteedPayload)
+    # the payload rises with friction: the guarantee is the payload at the interval's low end
+    low = harp_nlp.solve(dataclasses.replace(problem, robot=dataclasses.replace(problem.robot, friction=0.5)),
+                         method="closed-form")
+    assert g.payload == pytest.approx(low.payload, rel=1e-9)
+    d = harp_nlp.sample_payload(dataclasses.replace(problem, uncertainty=u), samples=50)
+    assert isinstance(d, PayloadDistribution)
+
+
+def test_the_load_to_hold_is_require_payload_in_python(recwarn):
+    import dataclasses
+    import warnings
+    problem = dataclasses.replace(harp_nlp.load_problem(STRAIGHT),
+                                  uncertainty=harp_nlp.Uncertainty().with_spec("tensions", harp_nlp.Spec("normal", 0, 1)))
+    new = harp_nlp.sample_payload(problem, samples=300, seed=2, require_payload=1.85)
+    with pytest.warns(DeprecationWarning, match="require_payload="):
+        old = harp_nlp.sample_payload(problem, samples=300, seed=2, load=1.85)
+    assert old.require_payload == new.require_payload == 1.85 and old.probability_holds == new.probability_holds
+    assert 0 < new.probability_holds < 1
+    assert new.probability_holds == pytest.approx(float((new.payloads >= 1.85).mean()), abs=0)
+    with pytest.warns(DeprecationWarning, match="PayloadDistribution.require_payload"):
+        assert new.load == 1.85
+    with pytest.warns(DeprecationWarning, match="weakest_link_fractions"):
+        assert new.weakest_links == new.weakest_link_fractions
+    assert "load" not in new.to_dict() and new.to_dict()["require_payload"] == 1.85
+
+    obstacles = [(0.11, 0.0, -0.025, 0.008)]
+    keyword = harp_nlp.ValidityChecker(problem, require_payload=1.0, obstacles=obstacles)
+    with pytest.warns(DeprecationWarning, match="require_payload=F"):
+        positional = harp_nlp.ValidityChecker(problem, 1.0, obstacles)
+    assert positional.require_payload == keyword.require_payload == 1.0
+    assert list(positional.obstacles) == list(keyword.obstacles)
+    phi, theta = harp_nlp.load_problem(VERTICAL_S).shape.phi, harp_nlp.load_problem(VERTICAL_S).shape.theta
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert keyword(phi, theta) == positional(phi, theta)
+        assert keyword.payload(phi, theta) == positional.payload(phi, theta) > 1.0
+    with pytest.raises(TypeError, match="require_payload"):
+        harp_nlp.ValidityChecker(problem)
+
+
+def test_study_run_time_is_time_s(tmp_path):
+    study = tmp_path / "s.yaml"
+    study.write_text(f"problem: {STRAIGHT}\nvary:\n  robot.friction: [0.5, 0.6]\ndesign: grid\n")
+    run = harp_nlp.run_study(str(study))
+    assert run.time_s > 0 and "time_s" in run.to_dict() and "seconds" not in run.to_dict()
+    with pytest.warns(DeprecationWarning, match="StudyRun.time_s"):
+        assert run.seconds == run.time_s
+
+
+def test_dead_code_is_gone_and_one_plain_remains():
+    from harp_nlp.planning import blocks, validity
+    from harp_nlp.solvers import nlp, result
+    from harp_nlp.studies import design
+    assert not hasattr(blocks, "clearance_constraints")
+    assert not hasattr(validity.ValidityChecker, "details")
+    assert not hasattr(nlp.PayloadNLP, "solve_joint")
+    assert not hasattr(design, "_plain") and design.plain is result.plain
+    import numpy as np
+    assert result.plain({"a": np.float64(1.5), "b": (np.int64(2), np.arange(2))}) == {"a": 1.5, "b": [2, [0, 1]]}
+    assert type(result.plain(np.int64(3))) is int
+
+
+@pytest.mark.parametrize("angles, coincide", [
+    ((0, 120, -1e-13), True), ((-1e-13, 120, 0), True), ((0, 120, 360), True), ((359.9999999999, 120, 0), True),
+    ((0, 120, 240), False), ((-90, 30, 150), False), ((0, 1e-6, 180), False),
+])
+def test_coincident_tendons_wrap_around_360(angles, coincide):
+    from harp_nlp.model.robot import coincident_tendons
+    assert bool(coincident_tendons(angles)) is coincide
+    assert coincident_tendons([angles, (0, 120, 240)]).tolist() == [coincide, False]
+    if coincide:
+        with pytest.raises(harp_nlp.ProblemError, match="same angle"):
+            harp_nlp.Robot(tendon_angles_deg=angles)
+
+
+# -- the deprecation table: in the package, in the docs, and what the command line does ----
+def test_the_deprecation_table_matches_the_command_line_and_the_docs():
+    from harp_nlp.cli.common import _Deprecated
+    from harp_nlp.cli.main import _parser
+    from harp_nlp.deprecations import ARGUMENTS, ATTRIBUTES, FLAGS, FUNCTIONS, JSON_KEYS
+
+    sub = next(a for a in _parser()._actions if a.dest == "command")
+    aliases = {(cmd, s) for cmd, p in sub.choices.items() for a in p._actions if isinstance(a, _Deprecated)
+               for s in a.option_strings}
+    assert aliases == {(cmd, old.split()[0]) for cmd, old, _ in FLAGS if "(" not in old}
+    page = (ROOT / "docs" / "reference" / "deprecated.md").read_text()
+    from harp_nlp.deprecations import markdown
+    assert markdown() in page                                   # the page holds the table verbatim
+    for old, new in FUNCTIONS.items():
+        assert f"`{old}`" in page and f"`{new}`" in page, old
+    for row in [*ARGUMENTS, *ATTRIBUTES, *FLAGS, *JSON_KEYS]:
+        for text in row[:3]:
+            assert f"`{text}`" in page or text in ("plot", "uncertainty", "deploy", "study", "envelope"), text

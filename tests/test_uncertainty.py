@@ -363,9 +363,9 @@ def test_the_figure_is_written(capsys, tmp_path):
 
 
 def test_the_new_names_load_no_scipy_dask_or_pyarrow_on_import():
-    code = ("import sys, harp_nlp; f = (harp_nlp.payload_distribution, harp_nlp.guaranteed_payload, "
+    code = ("import sys, harp_nlp; f = (harp_nlp.sample_payload, harp_nlp.guarantee_payload, "
             "harp_nlp.run_study); print(sorted(m for m in ('scipy', 'dask', 'distributed', 'pyarrow') "
             "if m in sys.modules), all(n in harp_nlp.__all__ for n in "
-            "('payload_distribution', 'guaranteed_payload', 'run_study')))")
+            "('sample_payload', 'guarantee_payload', 'run_study')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, cwd=ROOT)
     assert out.stdout.split() == ["[]", "True"], out.stderr
