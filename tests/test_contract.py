@@ -371,3 +371,23 @@ def test_the_deprecation_table_matches_the_command_line_and_the_docs():
     for row in [*ARGUMENTS, *ATTRIBUTES, *FLAGS, *JSON_KEYS]:
         for text in row[:3]:
             assert f"`{text}`" in page or text in ("plot", "uncertainty", "deploy", "study", "envelope"), text
+
+
+def test_the_json_guide_runs_and_shows_what_the_code_prints(capsys, monkeypatch):
+    """docs/guide/json.md: its Python block runs and prints what the page says; its console
+    sample is the head of the real output."""
+    import re
+    page = (ROOT / "docs" / "guide" / "json.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", page, re.S)
+    assert len(blocks) == 1
+    monkeypatch.chdir(ROOT)
+    exec(compile(blocks[0], "json.md", "exec"), {})
+    printed = capsys.readouterr().out.strip()
+    assert f"prints `{printed}`" in page
+    sample = re.search(r"\$ harp-nlp solve problems/straight.yaml --method closed-form --json\n(.*?)\n```", page, re.S)[1]
+    code, out, _ = run(capsys, "solve", "problems/straight.yaml", "--method", "closed-form", "--json")
+    real = json.loads(out)
+    shown = sample.replace('"time_s": ...', '"time_s": 0').replace("[...]", "[]").replace("{...}", "{}")
+    shown = json.loads(shown)
+    assert list(shown) == list(real)
+    assert all(shown[k] == real[k] for k in shown if k not in ("time_s", "links", "problem"))
