@@ -30,8 +30,8 @@ def run(capsys, *argv):
 @pytest.fixture(autouse=True)
 def fresh_warnings():
     """Each test sees the first use of a deprecated name (they warn once per process)."""
-    common._WARNED.clear()
-    errors._WARNED.clear()
+    for module in (common, errors):
+        getattr(module, "_WARNED", set()).clear()
     yield
 
 
