@@ -63,7 +63,7 @@ JSON_KEYS: list[tuple[str, str, str, str]] = [
 ]
 
 #: Keys every ``--json`` object now carries first (new, not renamed).
-ENVELOPE_KEYS = ("schema", "name", "file", "time_s", "harp_nlp_version")
+HEADER_KEYS = ("schema", "name", "file", "time_s", "harp_nlp_version")
 
 
 def markdown() -> str:

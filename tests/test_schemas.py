@@ -17,7 +17,7 @@ import pytest
 jsonschema = pytest.importorskip("jsonschema")
 
 from harp_nlp import __version__
-from harp_nlp.cli.common import SCHEMA_VERSIONS, envelope
+from harp_nlp.cli.common import SCHEMA_VERSIONS, wrap_json
 from harp_nlp.cli.main import main
 from harp_nlp.cli.schema import load_schema
 
@@ -120,7 +120,7 @@ def test_every_json_output_validates_against_its_schema(outputs):
         assert not errors, (command, argv, errors[:5])
 
 
-def test_every_json_output_carries_the_envelope(outputs):
+def test_every_json_output_carries_the_header(outputs):
     for command, argv, doc in outputs:
         assert list(doc)[:5] == ["schema", "name", "file", "time_s", "harp_nlp_version"]
         assert doc["schema"] == f"harp-nlp/{command}/1" and doc["harp_nlp_version"] == __version__
@@ -184,7 +184,7 @@ def test_schema_command_prints_the_shipped_schema_and_lists_the_commands(capsys)
     assert capsys.readouterr().err.startswith("harp-nlp schema: error: ")
 
 
-def test_envelope_keeps_the_body_and_puts_the_contract_first():
-    d = envelope("solve", {"time_s": 0.5, "payload": 1.0, "name": "x"}, name="n", file="f.yaml")
+def test_wrap_json_keeps_the_body_and_puts_the_contract_first():
+    d = wrap_json("solve", {"time_s": 0.5, "payload": 1.0, "name": "x"}, name="n", file="f.yaml")
     assert list(d) == ["schema", "name", "file", "time_s", "harp_nlp_version", "payload"]
     assert d["time_s"] == 0.5 and d["name"] == "n"

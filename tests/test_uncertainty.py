@@ -229,7 +229,7 @@ def test_the_parameter_that_matters_most():
 def test_same_seed_same_output_and_the_json_keys(capsys):
     argv = ["uncertainty", STRAIGHT, "--friction-normal", "0.58,0.03", "--tension-std", "1",
             "--samples", "2000", "--load", "1.8", "--json"]
-    def numbers(text):                                      # all but the envelope's time_s
+    def numbers(text):                                      # all but the header's time_s
         return {k: v for k, v in json.loads(text).items() if k != "time_s"}
     code, out, _ = run(capsys, *argv, "--seed", "7")
     assert code == 0

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..deprecations import HEADER_KEYS
 from ..errors import ProblemError, printable
 from ..model._checks import MAX_MAGNITUDE
 from ..model.problem import Problem
@@ -290,7 +291,7 @@ def add_alias(parser: argparse.ArgumentParser, old: str, new: argparse.Action) -
 
 # -- the --json envelope -------------------------------------------------------------------
 #: Every ``--json`` object's first keys (docs/guide/json.md).
-ENVELOPE = ("schema", "name", "file", "time_s", "harp_nlp_version")
+HEADER = HEADER_KEYS
 
 #: The schema version of each command's JSON (harp_nlp/schemas/CMD.json). A number goes up when
 #: a key changes meaning or disappears; adding an optional key does not change it.
@@ -305,9 +306,9 @@ def start_clock() -> None:
     _STARTED[0] = time.perf_counter()
 
 
-def envelope(command: str, body: dict, *, name: str | None, file: str | None,
+def wrap_json(command: str, body: dict, *, name: str | None, file: str | None,
              time_s: float | None = None) -> dict:
-    """``body`` under the envelope every ``--json`` object carries: ``schema``
+    """``body`` under the header every ``--json`` object carries: ``schema``
     (``harp-nlp/CMD/N``), ``name`` (the problem's or study's; None for several or none),
     ``file`` (the input file; None for several: see ``files``), ``time_s`` (seconds of the
     command's work: ``time_s`` if given or in ``body``, else the wall time since
@@ -326,6 +327,6 @@ def envelope(command: str, body: dict, *, name: str | None, file: str | None,
 
 def print_json(command: str, body: dict, *, name: str | None, file: str | None,
                time_s: float | None = None) -> None:
-    """Print ``body`` under :func:`envelope` as one line of JSON (no NaN: None stands for it)."""
-    print(json.dumps(envelope(command, body, name=name, file=file, time_s=time_s), allow_nan=False,
+    """Print ``body`` under :func:`wrap_json` as one line of JSON (no NaN: None stands for it)."""
+    print(json.dumps(wrap_json(command, body, name=name, file=file, time_s=time_s), allow_nan=False,
                      default=float))
