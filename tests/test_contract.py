@@ -135,6 +135,17 @@ def test_deploy_csv_is_a_file_and_the_bare_switch_still_prints(capsys, tmp_path)
     assert "'deploy --csv' without a file is deprecated" in err and "--csv -" in err
 
 
+def test_csv_dash_is_stdout_and_not_beside_json(capsys, tmp_path):
+    table = tmp_path / "t.csv"
+    argv = ["tension-sweep", STRAIGHT, "--method", "closed-form", "--levels", "5,10"]
+    assert run(capsys, *argv, "--csv", table)[0] == 0
+    code, out, err = run(capsys, *argv, "--csv", "-")
+    assert code == 0 and err == "" and out.splitlines() == table.read_text().splitlines()
+    for command in (argv, ["deploy", STRAIGHT]):
+        code, out, err = run(capsys, *command, "--csv", "-", "--json")
+        assert code == 2 and out == "" and "--csv: both print to stdout" in one_line(err)
+
+
 # -- A.5: two distributions for one parameter -----------------------------------------------
 @pytest.mark.parametrize("argv, option", [
     (["--friction-normal", "0.58,0.03", "--param", "friction=uniform:0.5,0.6"], "--friction-normal"),

@@ -103,6 +103,8 @@ def _tension_sweep(args: argparse.Namespace) -> int:
         raise ProblemError(f"{len(args.files)} files x {len(args.levels)} levels is more than "
                            f"{MAX_LEVELS} solves, the limit of one sweep", key="--levels")
     csv_out = args.csv
+    if csv_out == "-" and args.json:
+        raise OptionError("both print to stdout: give --csv a FILE, or drop --json", "--csv")
     problems = [load_problem(f) for f in args.files]
     for f, p in zip(args.files, problems):
         if args.offsets is not None and len(args.offsets) != p.robot.tendons:
