@@ -402,3 +402,11 @@ def test_the_json_guide_runs_and_shows_what_the_code_prints(capsys, monkeypatch)
     shown = json.loads(shown)
     assert list(shown) == list(real)
     assert all(shown[k] == real[k] for k in shown if k not in ("time_s", "links", "problem"))
+
+
+def test_the_examples_in_the_docstrings_of_the_new_helpers_run():
+    import doctest
+
+    from harp_nlp.cli import common
+    result = doctest.testmod(common)
+    assert result.attempted >= 2 and result.failed == 0

@@ -132,7 +132,13 @@ def fmt_list(xs: Sequence[float]) -> str:
 
 
 def plural(n: int, word: str, many: str | None = None) -> str:
-    """``1 chunk``, ``2 chunks`` (``many``: an irregular plural)."""
+    """A count with its noun, singular for one.
+
+    Examples
+    --------
+    >>> plural(1, "chunk"), plural(3, "depth")
+    ('1 chunk', '3 depths')
+    """
     return f"{n} {word if n == 1 else (many or word + 's')}"
 
 
@@ -151,7 +157,23 @@ def is_option_error(e: ProblemError) -> bool:
 
 
 def parse_numbers(text: str, option: str, length: int, what: str) -> list[float]:
-    """``length`` comma-separated finite numbers from an option's text (``what`` names them)."""
+    """Comma-separated finite numbers from an option's text.
+
+    Parameters
+    ----------
+    text, option : the option's value and its name (``--target``).
+    length : how many numbers; ``what`` names them in the message.
+
+    Raises
+    ------
+    OptionError
+        Not ``length`` finite numbers within the magnitude limit.
+
+    Examples
+    --------
+    >>> parse_numbers("0.1,0,-0.05", "--target", 3, "X,Y,Z")
+    [0.1, 0.0, -0.05]
+    """
     try:
         v = [float(x) for x in text.split(",")]
     except ValueError:
@@ -162,7 +184,13 @@ def parse_numbers(text: str, option: str, length: int, what: str) -> list[float]
 
 
 def parse_number(text: str | float | None, option: str, positive: bool = False) -> float | None:
-    """A finite number >= 0 (> 0 with ``positive``) from an option's text; None stays None."""
+    """A finite number >= 0 (> 0 with ``positive``) from an option's text; None stays None.
+
+    Raises
+    ------
+    OptionError
+        ``nan``, ``inf``, a negative (or zero, with ``positive``) or a magnitude beyond 1e12.
+    """
     if text is None:
         return None
     try:
@@ -222,8 +250,8 @@ class _Vector(argparse.Action):
             else:
                 try:
                     out.append(self.item(t))
-                except (argparse.ArgumentTypeError, ValueError) as e:
-                    raise argparse.ArgumentError(self, f"{e} (in {printable(repr(t))})") from None
+                except (argparse.ArgumentTypeError, ValueError) as e:     # the message shows the value
+                    raise argparse.ArgumentError(self, str(e)) from None
         return out
 
     def __call__(self, parser, namespace, values, option_string=None):
@@ -231,7 +259,19 @@ class _Vector(argparse.Action):
 
 
 def add_vector(parser: argparse.ArgumentParser, *flags: str, item=None, **kw) -> argparse.Action:
-    """Add a vector option (comma- or space-separated values, see :class:`_Vector`)."""
+    """Add a vector option: ``--levels 5,10,20`` or ``--levels 5 10 20``.
+
+    Parameters
+    ----------
+    parser, flags : where and under which names (``add_argument``'s).
+    item : an argparse type for one value (default: a finite float).
+    **kw : the rest of ``add_argument``'s arguments (``default``, ``metavar``, ``help``).
+
+    Returns
+    -------
+    argparse.Action
+        The option (for :func:`add_alias`).
+    """
     return parser.add_argument(*flags, action=_Vector, item=item, **kw)
 
 
@@ -250,7 +290,8 @@ _WARNED: set[str] = set()
 
 
 def warn_deprecated(old: str, new: str) -> None:
-    """Warn once per process on stderr that ``old`` is replaced by ``new``."""
+    """Warn once per process on stderr that ``old`` is replaced by ``new``: one line,
+    ``harp-nlp: warning: OLD is deprecated, use NEW instead (docs/reference/deprecated.md)``."""
     if old in _WARNED:
         return
     _WARNED.add(old)
@@ -277,9 +318,20 @@ class _Deprecated(argparse.Action):
 
 
 def add_alias(parser: argparse.ArgumentParser, old: str, new: argparse.Action) -> argparse.Action:
-    """Keep ``old`` as a deprecated alias of the option ``new`` (the :class:`argparse.Action`
-    that ``add_argument`` returned): the same value, type and destination; hidden from
-    ``--help``; a one-time warning naming ``new`` on use."""
+    """Keep ``old`` as a deprecated alias of an option.
+
+    Parameters
+    ----------
+    parser : the command's parser.
+    old : the old flag (``--load``).
+    new : the option that replaces it, as ``add_argument`` (or :func:`add_vector`) returned it:
+        the alias takes the same values into the same destination.
+
+    Returns
+    -------
+    argparse.Action
+        The alias: hidden from ``--help``, it warns once (:func:`warn_deprecated`) when used.
+    """
     command = parser.prog.split()[-1]
     kw = dict(nargs=new.nargs, type=None if isinstance(new, _Vector) else new.type, metavar=new.metavar,
               default=argparse.SUPPRESS, help=argparse.SUPPRESS)
@@ -307,12 +359,24 @@ def start_clock() -> None:
 
 
 def wrap_json(command: str, body: dict, *, name: str | None, file: str | None,
-             time_s: float | None = None) -> dict:
-    """``body`` under the header every ``--json`` object carries: ``schema``
-    (``harp-nlp/CMD/N``), ``name`` (the problem's or study's; None for several or none),
-    ``file`` (the input file; None for several: see ``files``), ``time_s`` (seconds of the
-    command's work: ``time_s`` if given or in ``body``, else the wall time since
-    :func:`start_clock`) and ``harp_nlp_version``."""
+              time_s: float | None = None) -> dict:
+    """A command's JSON object: the header every ``--json`` object carries, then ``body``.
+
+    Parameters
+    ----------
+    command : the command (``solve``): ``schema`` is ``harp-nlp/COMMAND/N`` (:data:`SCHEMA_VERSIONS`).
+    body : the command's own keys (header keys in it are replaced).
+    name : the problem's or study's name; None for several problems or none.
+    file : the input file; None for several (the body lists them in ``files``).
+    time_s : seconds of the work; default ``body["time_s"]``, else the wall time since
+        :func:`start_clock`.
+
+    Returns
+    -------
+    dict
+        ``schema``, ``name``, ``file``, ``time_s``, ``harp_nlp_version``, then ``body``
+        (docs/guide/json.md).
+    """
     from .. import __version__
 
     if time_s is None:
