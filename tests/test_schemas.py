@@ -188,3 +188,12 @@ def test_wrap_json_keeps_the_body_and_puts_the_contract_first():
     d = wrap_json("solve", {"time_s": 0.5, "payload": 1.0, "name": "x"}, name="n", file="f.yaml")
     assert list(d) == ["schema", "name", "file", "time_s", "harp_nlp_version", "payload"]
     assert d["time_s"] == 0.5 and d["name"] == "n"
+
+
+def test_the_schemas_are_package_data():
+    """``pip install .`` ships them: pyproject lists harp_nlp/schemas/*.json as package data."""
+    import tomllib
+    tool = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert "harp_nlp.schemas" in tool["packages"] and tool["package-data"]["harp_nlp.schemas"] == ["*.json"]
+    shipped = {p.stem for p in (ROOT / "harp_nlp" / "schemas").glob("*.json")}
+    assert shipped == set(SCHEMA_VERSIONS)
