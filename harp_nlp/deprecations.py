@@ -30,7 +30,6 @@ FUNCTIONS: dict[str, str] = {
 ARGUMENTS: list[tuple[str, str]] = [
     ("payload_distribution(..., load=F)", "sample_payload(..., require_payload=F)"),
     ("ValidityChecker(problem, F, obstacles, ...)", "ValidityChecker(problem, require_payload=F, obstacles=...)"),
-    ("hold_certificate(problem, load=F)", "certify_hold(problem, require_payload=F)"),
 ]
 
 #: Attributes of result objects: (old, new).
