@@ -14,7 +14,7 @@ import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, checked_output, figure, fmt_list, fmt_payload, output,
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, checked_output, fmt_list, fmt_payload, output,
                      parse_number, parse_numbers, plural, print_json, warn_deprecated)
 
 _PLAN_FILE = output(".yaml", ".yml")
@@ -61,10 +61,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     d.set_defaults(run=_deploy)
 
 
-def _output(text: str | None, option: str, kind=figure) -> str | None:
-    return checked_output(text, option, kind)
-
-
 def _api_error(e: ProblemError, file: str) -> ProblemError:
     """A ProblemError of the planning API, named by its command-line option."""
     option = {"target": "--target", "tip_axis": "--tip-axis", "tolerance": "--tolerance",
@@ -104,7 +100,7 @@ def _plan(args: argparse.Namespace) -> int:
         if ob[3] <= 0:
             raise OptionError(f"the radius must be > 0, got {ob[3]:g}", f"--obstacle #{k}")
         obstacles.append(ob)
-    out, plot = _output(args.out, "--out", _PLAN_FILE), _output(args.plot, "--plot")
+    out, plot = checked_output(args.out, "--out", _PLAN_FILE), checked_output(args.plot, "--plot")
     problem = load_problem(f)
     try:
         plan = plan_shape(problem, target, tip_axis=axis, tolerance=tol, require_payload=require,
@@ -162,11 +158,11 @@ def _deploy(args: argparse.Namespace) -> int:
                           "are used otherwise)", "--tension-max" if t_hi is not None else "--tension-min")
     if t_hi is not None and t_hi < t_lo:
         raise OptionError("must be >= --tension-min", "--tension-max")
-    plot = _output(args.plot, "--plot")
+    plot = checked_output(args.plot, "--plot")
     if args.csv is _STDOUT_CSV:
         warn_deprecated("'deploy --csv' without a file", "'deploy --csv -' (stdout) or 'deploy --csv FILE'")
         args.csv = "-"
-    csv_out = _output(args.csv, "--csv", _CSV_FILE)
+    csv_out = checked_output(args.csv, "--csv", _CSV_FILE)
     if csv_out == "-" and args.json:
         raise OptionError("both print to stdout: give --csv a FILE, or drop --json", "--csv")
     problem = load_problem(f)
