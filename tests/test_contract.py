@@ -62,6 +62,15 @@ def test_option_errors_blame_the_option_and_the_command(capsys, argv, head):
     assert one_line(err).startswith(head), err
 
 
+def test_a_missing_positional_is_the_command_s_error_too(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)                                   # no ./problems here
+    code, out, err = run(capsys, "bench")
+    assert code == 2 and one_line(err) == "harp-nlp bench: error: FILES: no problem files given and ./problems has none"
+    code, out, err = run(capsys, "optimize", STRAIGHT, "--tension-min", "5")
+    assert one_line(err) == ("harp-nlp optimize: error: --tension-max: maximising the payload needs --tension-max "
+                             "or --budget (or give --require-payload)")
+
+
 @pytest.mark.parametrize("command", [["solve"], ["plan", "--target", "0.1,0,0"], ["deploy"], ["optimize", "--tension-max", "35"],
                                      ["uncertainty", "--tension-std", "1"], ["envelope"], ["tension-sweep"]])
 def test_file_errors_name_the_file_and_key_in_every_command(capsys, tmp_path, command):

@@ -6,10 +6,9 @@ import glob
 import os
 import sys
 
-from ..errors import ProblemError
 from ..model.problem import load_problem
 from ..studies.bench import METHODS as BENCH_METHODS
-from .common import EXIT_OK, add_vector, choice, count, print_json
+from .common import EXIT_OK, OptionError, add_vector, choice, count, print_json
 
 #: --batch and --memory: random 20-link snakes (about 0.7 GB of inputs and results at the limit)
 MAX_BENCH_SNAKES = 1_000_000
@@ -50,7 +49,7 @@ def _bench(args: argparse.Namespace) -> int:
 
     files = args.files or sorted(glob.glob("problems/*.yaml"))
     if not files:
-        raise ProblemError("no problem files given and ./problems has none", key="FILES")
+        raise OptionError("no problem files given and ./problems has none", "FILES")
     problems = [load_problem(f) for f in files]
     tty = sys.stderr.isatty() and not args.json
     progress = (lambda msg: print(f"\r\033[K{msg}", end="", file=sys.stderr, flush=True)) if tty \

@@ -153,7 +153,8 @@ class OptionError(ProblemError):
 
 
 def is_option_error(e: ProblemError) -> bool:
-    return bool(e.key) and e.key.startswith("-")
+    """An :class:`OptionError`, or a ProblemError whose key is an option (``--...``)."""
+    return isinstance(e, OptionError) or (bool(e.key) and e.key.startswith("-"))
 
 
 def parse_numbers(text: str, option: str, length: int, what: str) -> list[float]:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -71,7 +72,9 @@ def _optimize(args: argparse.Namespace) -> int:
     except ProblemError as e:                  # the API's argument names, as options
         if e.file or (e.key and "." in e.key):   # the problem's own (a file's key)
             raise (e if e.file else e.with_file(args.file)) from None
-        raise OptionError(e.message, "--" + (e.key or "optimize").replace("_", "-")) from None
+        message = re.sub(r"\b(tension_min|tension_max|budget|require_payload|minimize|directions?)\b",
+                         lambda m: "--" + m[1].replace("_", "-").replace("directions", "direction"), e.message)
+        raise OptionError(message, "--" + (e.key or "optimize").replace("_", "-")) from None
     if args.plot and opt.success:
         from ..studies import plots
         best = problem.with_tensions(opt.tensions)
