@@ -66,6 +66,10 @@ def test_a_missing_positional_is_the_command_s_error_too(capsys, tmp_path, monke
     monkeypatch.chdir(tmp_path)                                   # no ./problems here
     code, out, err = run(capsys, "bench")
     assert code == 2 and one_line(err) == "harp-nlp bench: error: FILES: no problem files given and ./problems has none"
+    long = tmp_path / "long.yaml"
+    long.write_text(Path(STRAIGHT).read_text().replace("robot: {}", "robot: {links: 100}"))
+    code, out, err = run(capsys, "uncertainty", long, "--tension-std", "1", "--samples", "1000000")
+    assert code == 2 and one_line(err).startswith("harp-nlp uncertainty: error: --samples: 1000000 samples x 100 links")
     code, out, err = run(capsys, "optimize", STRAIGHT, "--tension-min", "5")
     assert one_line(err) == ("harp-nlp optimize: error: --tension-max: maximising the payload needs --tension-max "
                              "or --budget (or give --require-payload)")

@@ -138,6 +138,8 @@ def _run(args: argparse.Namespace) -> int:
                     raise
                 why = e.message
     except ProblemError as e:
+        if e.key in ("samples", "seed", "require_payload"):     # the API's arguments are options here
+            raise OptionError(e.message, "--" + e.key.replace("_", "-")) from None
         raise (e if e.file else e.with_file(args.file)) from None
     if args.plot:
         from ..studies import plots
