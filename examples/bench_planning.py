@@ -50,9 +50,9 @@ def main(argv=None) -> int:
     cold = time.perf_counter() - t
     plan = [timed(lambda: harp_nlp.plan_shape(problem, x), 1)[0] for x in TARGETS]
     vs = harp_nlp.load_problem(ROOT / "problems" / "vertical_s.yaml")
-    harp_nlp.deployment(vs)
-    dep = timed(lambda: harp_nlp.deployment(vs), args.repeat)
-    dep_req = timed(lambda: harp_nlp.deployment(vs, require_payload=1.5), max(1, args.repeat // 2))
+    harp_nlp.plan_deployment(vs)
+    dep = timed(lambda: harp_nlp.plan_deployment(vs), args.repeat)
+    dep_req = timed(lambda: harp_nlp.plan_deployment(vs, require_payload=1.5), max(1, args.repeat // 2))
     rng = np.random.default_rng(0)
     shapes = [(np.deg2rad(rng.uniform(0, 5, 20)), rng.uniform(-np.pi, np.pi, 20)) for _ in range(args.checks)]
     checker = harp_nlp.ValidityChecker(problem, require_payload=1.0, obstacles=[(0.11, 0.0, -0.025, 0.008)])

@@ -27,11 +27,11 @@ from harp_nlp.model.uncertainty import Spec, Uncertainty  # noqa: E402
 def monte_carlo(repeat: int) -> None:
     p = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
     unc = Uncertainty((("friction", Spec("normal", 0.58, 0.03)), ("tensions", Spec("normal", 0.0, 1.0))))
-    harp_nlp.payload_distribution(p, samples=500, uncertainty=unc)            # imports, caches
+    harp_nlp.sample_payload(p, samples=500, uncertainty=unc)                  # imports, caches
     times = []
     for _ in range(repeat):
         t = time.perf_counter()
-        harp_nlp.payload_distribution(p, samples=10_000, seed=1, uncertainty=unc)
+        harp_nlp.sample_payload(p, samples=10_000, seed=1, uncertainty=unc)
         times.append(time.perf_counter() - t)
     print(f"Monte Carlo, 10,000 samples of a 20-link snake: min {min(times):.3f} s, median "
           f"{statistics.median(times):.3f} s over {repeat} runs (target <= 1 s on one core)")

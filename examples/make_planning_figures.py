@@ -21,7 +21,7 @@ def main() -> None:
     plan = harp_nlp.plan_shape(straight, TARGET, obstacles=OBSTACLES)
     print(plots.planned_snake(plan, OUT / "plan_obstacles.png", OBSTACLES, reference=straight))
     vs = harp_nlp.load_problem(ROOT / "problems" / "vertical_s.yaml")
-    dep = harp_nlp.deployment(vs, require_payload=1.5)
+    dep = harp_nlp.plan_deployment(vs, require_payload=1.5)
     print(plots.payload_by_depth(dep, OUT / "deploy_vertical_s.png"))
     spec = importlib.util.spec_from_file_location("ompl_planner", ROOT / "examples" / "ompl_planner.py")
     ex = importlib.util.module_from_spec(spec)

@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 import harp_nlp
-from harp_nlp.studies.tension_sweep import tension_sweep
+from harp_nlp.studies.tension_sweep import sweep_tensions
 
 ROOT = Path(__file__).resolve().parents[1] / "problems"
 SHAPES = [("straight", "straight.yaml", "≈ 1.9"), ("horizontal S", "horizontal_s.yaml", "≈ 2.0"),
@@ -48,7 +48,7 @@ def gain(a: float, b: float) -> float:
 print("Fig. 6 - payload [N] at equal tensions (defaults of docs/model.md §7; curved shapes assumed)\n")
 rows, fig6 = [], {}
 for name, file, paper in SHAPES:
-    sweep = tension_sweep(harp_nlp.load_problem(ROOT / file), LEVELS)
+    sweep = sweep_tensions(harp_nlp.load_problem(ROOT / file), LEVELS)
     fig6[name] = [r["payload"] for r in sweep]
     rows.append([name] + [f"{P:.3f}" for P in fig6[name]] + [paper, f"{sweep[-1]['weakest_link']}"])
 table(["shape"] + [f"T={t}" for t in LEVELS] + ["paper at 35 N", "weakest link at 35 N"], rows)
@@ -59,7 +59,7 @@ levels = LEVELS[:-1]
 columns, best = [], []
 for name, _ in UNEQUAL:
     file = dict((n, f) for n, f, _ in SHAPES)[name]
-    unequal = [r["payload"] for r in tension_sweep(harp_nlp.load_problem(ROOT / file), levels, (0, 5, 5))]
+    unequal = [r["payload"] for r in sweep_tensions(harp_nlp.load_problem(ROOT / file), levels, (0, 5, 5))]
     up = [gain(a, b) for a, b in zip(unequal, fig6[name][1:])]       # all three at T1 + 5
     same = [gain(a, b) for a, b in zip(unequal, fig6[name][:-1])]    # all three at T1
     columns.append((unequal, up, same))

@@ -28,8 +28,7 @@ from .solvers.nlp import WarmStart
 from .solvers.result import FAILED, SLIPS_UNLOADED, SOLVED, STATUSES, UNBOUNDED, LinkResult, Result
 from .model.robot import Robot
 from .model.shapes import Shape
-from .solvers.solve import METHODS, solve, solve_many
-from .solvers.solve import solver as get_solver
+from .solvers.solve import METHODS, get_solver, solve, solve_many
 from .model.wrench import JointWrench
 from .model.wrench import joint_wrenches as compute_joint_wrenches
 from .deprecations import FUNCTIONS as _RENAMED
@@ -43,19 +42,19 @@ _LAZY = {
     "TensionOptimum": (".studies.optimize", "TensionOptimum"),
     "optimize_tensions": (".studies.optimize", "optimize_tensions"),
     "Sensitivity": (".studies.sensitivity", "Sensitivity"),
-    "differentiate_payload": (".studies.sensitivity", "sensitivities"),
+    "differentiate_payload": (".studies.sensitivity", "differentiate_payload"),
     "Envelope": (".studies.envelope", "Envelope"),
-    "sweep_directions": (".studies.envelope", "envelope"),
-    "sweep_tensions": (".studies.tension_sweep", "tension_sweep"),
+    "sweep_directions": (".studies.envelope", "sweep_directions"),
+    "sweep_tensions": (".studies.tension_sweep", "sweep_tensions"),
     **{name: (".planning", name) for name in ("Deployment", "Obstacle", "Plan", "PlanError",
                                               "ValidityChecker", "plan_shape")},
-    "plan_deployment": (".planning", "deployment"),
-    "certify_hold": (".planning", "hold_certificate"),
-    "add_hold_constraints": (".planning", "hold_constraints"),
+    "plan_deployment": (".planning", "plan_deployment"),
+    "certify_hold": (".planning", "certify_hold"),
+    "add_hold_constraints": (".planning", "add_hold_constraints"),
     "PayloadDistribution": (".studies.uncertainty", "PayloadDistribution"),
     "GuaranteedPayload": (".studies.uncertainty", "GuaranteedPayload"),
-    "sample_payload": (".studies.uncertainty", "payload_distribution"),
-    "guarantee_payload": (".studies.uncertainty", "guaranteed_payload"),
+    "sample_payload": (".studies.uncertainty", "sample_payload"),
+    "guarantee_payload": (".studies.uncertainty", "guarantee_payload"),
     "StudyRun": (".studies.study", "StudyRun"),
     "run_study": (".studies.study", "run_study"),
 }

@@ -178,14 +178,14 @@ def test_two_distributions_for_one_parameter_are_refused(capsys, argv, option):
 
 # -- A.10: every output path is checked before the work --------------------------------------
 @pytest.mark.parametrize("argv, work", [
-    (["uncertainty", STRAIGHT, "--tension-std", "1", "--plot", "/proc/x.png"], "harp_nlp.studies.uncertainty.payload_distribution"),
-    (["deploy", STRAIGHT, "--plot", "/proc/x.png"], "harp_nlp.planning.deploy.deployment"),
-    (["deploy", STRAIGHT, "--csv", "/proc/x.csv"], "harp_nlp.planning.deploy.deployment"),
+    (["uncertainty", STRAIGHT, "--tension-std", "1", "--plot", "/proc/x.png"], "harp_nlp.studies.uncertainty.sample_payload"),
+    (["deploy", STRAIGHT, "--plot", "/proc/x.png"], "harp_nlp.planning.deploy.plan_deployment"),
+    (["deploy", STRAIGHT, "--csv", "/proc/x.csv"], "harp_nlp.planning.deploy.plan_deployment"),
     (["plan", STRAIGHT, "--target", "0.15,0,-0.05", "--out", "/proc/p.yaml"], "harp_nlp.planning.plan.plan_shape"),
     (["plan", STRAIGHT, "--target", "0.15,0,-0.05", "--plot", "/proc/p.png"], "harp_nlp.planning.plan.plan_shape"),
     (["optimize", STRAIGHT, "--tension-max", "35", "--plot", "/proc/o.png"], "harp_nlp.studies.optimize.optimize_tensions"),
-    (["tension-sweep", STRAIGHT, "--csv", "/proc/t.csv"], "harp_nlp.studies.tension_sweep.tension_sweep"),
-    (["envelope", STRAIGHT, "--plane", "x-z", "--plot", "/proc/e.png"], "harp_nlp.studies.envelope.envelope"),
+    (["tension-sweep", STRAIGHT, "--csv", "/proc/t.csv"], "harp_nlp.studies.tension_sweep.sweep_tensions"),
+    (["envelope", STRAIGHT, "--plane", "x-z", "--plot", "/proc/e.png"], "harp_nlp.studies.envelope.sweep_directions"),
     (["plot", STRAIGHT, "--plot", "/proc/s.png"], "harp_nlp.cli.solve.solve"),
     (["validate", str(ROOT / "examples" / "measurements.csv"), "--plot", "/proc/v.png"], "harp_nlp.studies.validation.predict"),
     (["study", STUDY, "--out", "/proc/r.csv"], "harp_nlp.studies.study.run_study"),

@@ -147,7 +147,7 @@ def plan_report(plan, name: str, file: str) -> str:
 
 # -- deploy ----------------------------------------------------------------------------------
 def _deploy(args: argparse.Namespace) -> int:
-    from ..planning.deploy import deployment
+    from ..planning.deploy import plan_deployment
 
     f = args.file
     require = parse_number(args.require_payload, "--require-payload")
@@ -167,7 +167,7 @@ def _deploy(args: argparse.Namespace) -> int:
         raise OptionError("both print to stdout: give --csv a FILE, or drop --json", "--csv")
     problem = load_problem(f)
     try:
-        dep = deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)
+        dep = plan_deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)
     except ProblemError as e:
         raise _api_error(e, f) from None
     if plot:

@@ -9,7 +9,7 @@ from ..errors import printable
 from ..model.problem import Problem, load_problem
 from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
-from ..studies.sensitivity import sensitivities
+from ..studies.sensitivity import differentiate_payload
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_vector, figure, fmt_list, num,
                      print_json, with_tensions)
 
@@ -44,8 +44,8 @@ def _solve(args: argparse.Namespace) -> int:
     sens = None
     if (args.sensitivities and result.bounded and result.weakest.status == "solved"
             and result.weakest.payload > 0):
-        sens = sensitivities(problem, "closed-form" if args.method == "closed-form" else "nlp",
-                             result=result)
+        sens = differentiate_payload(problem, "closed-form" if args.method == "closed-form" else "nlp",
+                                     result=result)
     if args.json:
         out = {**result.to_dict(), "problem": problem.to_dict()}
         if args.sensitivities:

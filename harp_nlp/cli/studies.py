@@ -100,7 +100,7 @@ def _optimize(args: argparse.Namespace) -> int:
 
 
 def _tension_sweep(args: argparse.Namespace) -> int:
-    from ..studies.tension_sweep import tension_sweep
+    from ..studies.tension_sweep import sweep_tensions
 
     if len(args.files) * len(args.levels) > MAX_LEVELS:
         raise ProblemError(f"{len(args.files)} files x {len(args.levels)} levels is more than "
@@ -121,8 +121,8 @@ def _tension_sweep(args: argparse.Namespace) -> int:
     bar = progress(sys.stderr.isatty() and not args.json, "tension sweep")
     sweeps = []
     for i, p in enumerate(problems):
-        sweeps.append(tension_sweep(p, args.levels, args.offsets, args.method,
-                                    lambda x, i=i: bar((i + x) / len(problems))))
+        sweeps.append(sweep_tensions(p, args.levels, args.offsets, args.method,
+                                     lambda x, i=i: bar((i + x) / len(problems))))
     if csv_out:
         import contextlib
         import csv
@@ -159,7 +159,7 @@ def _tension_sweep(args: argparse.Namespace) -> int:
 
 
 def _envelope(args: argparse.Namespace) -> int:
-    from ..studies.envelope import envelope, plane_directions, sphere_directions
+    from ..studies.envelope import plane_directions, sphere_directions, sweep_directions
 
     problem = load_problem(args.file)
     if args.plot and not args.plane:
@@ -174,7 +174,7 @@ def _envelope(args: argparse.Namespace) -> int:
     bar = progress(sys.stderr.isatty() and not args.json, "envelope")
     envs = []
     for i, p in enumerate(cases):
-        envs.append(envelope(p, U, angles))
+        envs.append(sweep_directions(p, U, angles))
         bar((i + 1) / len(cases))
     if args.plot:
         from ..studies import plots

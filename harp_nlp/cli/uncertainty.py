@@ -119,20 +119,20 @@ def _one_distribution_each(args: argparse.Namespace) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from ..studies.uncertainty import check_box_size, guaranteed_payload, inputs, payload_distribution
+    from ..studies.uncertainty import check_box_size, guarantee_payload, inputs, sample_payload
 
     problem = load_problem(args.file)
     unc, calib = _block(args, problem)
     try:
         problem = replace(problem, uncertainty=unc)
         ins = inputs(problem)
-        dist = payload_distribution(problem, args.samples, args.seed, args.require_payload,
-                                    noise_std=calib.rms if calib is not None else None)
+        dist = sample_payload(problem, args.samples, args.seed, args.require_payload,
+                              noise_std=calib.rms if calib is not None else None)
         guaranteed, why = None, "needs every uncertain parameter bounded: uniform or interval"
         if all(x.spec.bounded for x in ins):
             try:
                 check_box_size(len(ins), problem.robot.links)
-                guaranteed = guaranteed_payload(problem, seed=args.seed)
+                guaranteed = guarantee_payload(problem, seed=args.seed)
             except ProblemError as e:
                 if e.key != "uncertainty":
                     raise

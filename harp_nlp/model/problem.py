@@ -36,7 +36,7 @@ class Problem:
 
     ``load_direction`` (world frame) is normalised; ``load_point`` is in the distal link's
     frame (m); ``gravity`` in m/s^2. ``uncertainty`` (optional) says which parameters are
-    uncertain, for :func:`harp_nlp.payload_distribution` and :func:`harp_nlp.guaranteed_payload`.
+    uncertain, for :func:`harp_nlp.sample_payload` and :func:`harp_nlp.guarantee_payload`.
     """
 
     robot: Robot = field(default_factory=Robot)

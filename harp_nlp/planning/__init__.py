@@ -1,20 +1,20 @@
 """Planning with payload: the package as the statics layer under a planner.
 
 - :mod:`.blocks`: CasADi building blocks (forward kinematics, joint wrenches,
-  ``hold_constraints``) for a planner's own ``casadi.Opti`` or ``nlpsol`` program;
+  ``add_hold_constraints``) for a planner's own ``casadi.Opti`` or ``nlpsol`` program;
 - :mod:`.plan`: :func:`plan_shape`, the payload-maximising shape that reaches a target;
-- :mod:`.deploy`: :func:`deployment`, the payload along a follow-the-leader deployment;
+- :mod:`.deploy`: :func:`plan_deployment`, the payload along a follow-the-leader deployment;
 - :mod:`.validity`: :class:`ValidityChecker`, a fast single-snake check for sampling planners.
 
 Importing this package imports casadi (the blocks and the planner build CasADi programs);
 ``import harp_nlp`` does not: it reaches these names lazily.
 """
-from .blocks import (Program, SymbolicWrench, hold_certificate, hold_constraints, joint_wrenches,
+from .blocks import (Program, SymbolicWrench, add_hold_constraints, certify_hold, joint_wrenches,
                      link_frames, tip_pose)
-from .deploy import Deployment, Depth, deployment
+from .deploy import Deployment, Depth, plan_deployment
 from .plan import Obstacle, Plan, PlanError, plan_shape
 from .validity import ValidityChecker
 
 __all__ = ["Deployment", "Depth", "Obstacle", "Plan", "PlanError", "Program", "SymbolicWrench",
-           "ValidityChecker", "deployment", "hold_certificate", "hold_constraints", "joint_wrenches",
-           "link_frames", "plan_shape", "tip_pose"]
+           "ValidityChecker", "add_hold_constraints", "certify_hold", "joint_wrenches", "link_frames",
+           "plan_deployment", "plan_shape", "tip_pose"]

@@ -3,13 +3,13 @@ constraints that make the snake hold a load, on SX or MX symbols (or plain numbe
 
 - :func:`link_frames`, :func:`tip_pose`: forward kinematics, eqs. (4)-(5) (docs/model.md §2);
 - :func:`joint_wrenches`: the affine joint wrench F0 + F F1, M0 + F M1 of every joint, §3;
-- :func:`hold_constraints`: every joint's contact variables and the equilibrium, friction and
+- :func:`add_hold_constraints`: every joint's contact variables and the equilibrium, friction and
   socket constraints of :func:`harp_nlp.model.constraints.contact_constraints` (the one
   statement of the contact in the package, shared with the payload NLP and the tension
   optimiser), added to a :class:`casadi.Opti` or to a :class:`Program` for ``nlpsol``;
 - :func:`link_points`: points along the links and the margin that keeps whole links outside
   spherical obstacles (the planner's obstacle constraints);
-- :func:`hold_certificate`: the closed-form check of a solution.
+- :func:`certify_hold`: the closed-form check of a solution.
 
 The shape comes in one of two charts (``chart=``). ``"angles"``: the paper's (phi_i, theta_i)
 of eq. (4), R = Rx(theta) Ry(phi) Rx(-theta). ``"vector"``: (a_i, b_i) = phi_i (cos theta_i,
@@ -19,10 +19,10 @@ should optimise in ``"vector"``.
 
 **Holding at F is not holding everything up to F.** The payload is the first slip (§5), and a
 joint can hold at 0 and at F and slip in between. A program can only impose holding at chosen
-loads: :func:`hold_constraints` imposes it at ``fractions`` of the load (default 0, 1/2, 1; 0
-is the shape holding itself). :func:`hold_certificate` then computes the exact payload at the
+loads: :func:`add_hold_constraints` imposes it at ``fractions`` of the load (default 0, 1/2, 1; 0
+is the shape holding itself). :func:`certify_hold` then computes the exact payload at the
 solution by the closed form. If it falls short of the load, its ``next_fraction`` is the load
-just past the first slip, as a fraction: call :func:`hold_constraints` again with it, on the
+just past the first slip, as a fraction: call :func:`add_hold_constraints` again with it, on the
 same program, and solve again (the constraint generation that :mod:`harp_nlp.studies.optimize`
 runs). Friction may be made slightly ``conservative`` so that an optimum lying on a friction
 constraint keeps strict slack in the true model.
@@ -233,7 +233,7 @@ class Program:
 
 @dataclass
 class Hold:
-    """What :func:`hold_constraints` added: the contact variables of each sample load."""
+    """What :func:`add_hold_constraints` added: the contact variables of each sample load."""
 
     fractions: list[float]
     contacts: list[Any]               #: per fraction, an 8 x n symbol [n, f_t/S, F_N/S, M_t/(S r_o)]
@@ -253,11 +253,11 @@ class Hold:
         return out
 
 
-def hold_constraints(program, robot: Robot, u, v, tensions, load, direction=(0.0, 0.0, -1.0),
-                     gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0), *,
-                     fractions: Sequence[float] = DEFAULT_FRACTIONS, chart: str = "angles",
-                     force_scale: float | None = None, conservative: float = 0.0,
-                     wrench: SymbolicWrench | None = None) -> Hold:
+def add_hold_constraints(program, robot: Robot, u, v, tensions, load, direction=(0.0, 0.0, -1.0),
+                         gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0), *,
+                         fractions: Sequence[float] = DEFAULT_FRACTIONS, chart: str = "angles",
+                         force_scale: float | None = None, conservative: float = 0.0,
+                         wrench: SymbolicWrench | None = None) -> Hold:
     """Add to ``program`` (a :class:`casadi.Opti` or a :class:`Program`) the contact variables
     of every joint at each sample load ``lam * load``, lam in ``fractions``, and the contact
     constraints (force and moment equilibrium, unit normal, Coulomb cone, torsion, socket side:
@@ -306,7 +306,7 @@ def hold_constraints(program, robot: Robot, u, v, tensions, load, direction=(0.0
 def contact_guess(F0, F1, M0, M1, axis, load: float, force_scale: float, contact_radius: float
                   ) -> np.ndarray:
     """The closed-form contact state (docs/model.md §4) of joint wrenches given as (n, 3)
-    arrays, at ``load``, as the 8 x n scaled contact variables of :func:`hold_constraints`."""
+    arrays, at ``load``, as the 8 x n scaled contact variables of :func:`add_hold_constraints`."""
     S, ro = force_scale, contact_radius
     with np.errstate(invalid="ignore", divide="ignore"):     # a vanishing wrench has no normal: NaN
         st = contact_state(F0 + load * F1, M0 + load * M1, ro, axis)
@@ -354,8 +354,8 @@ class HoldCertificate:
         return float(min(1.0, (self.payload + 1e-3 * (self.load - self.payload)) / self.load))
 
 
-def hold_certificate(problem, load: float, u=None, v=None, tensions=None, chart: str = "angles",
-                     options=None) -> HoldCertificate:
+def certify_hold(problem, load: float, u=None, v=None, tensions=None, chart: str = "angles",
+                 options=None) -> HoldCertificate:
     """Whether ``problem`` (with the solution's shape ``u``, ``v`` in ``chart`` and
     ``tensions``, numbers, where given) holds every load up to ``load``: its closed-form
     payload (docs/model.md §4-5)."""
@@ -490,3 +490,13 @@ def _flat(value, rows: int, cols: int) -> np.ndarray:
     if a.size == rows * cols:
         return a.ravel().copy()
     raise ValueError(f"expected a value of shape ({rows}, {cols}), got {a.shape}")
+
+
+#: The old name of :func:`certify_hold` (harp_nlp.deprecations): ``harp_nlp.hold_certificate`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+hold_certificate = certify_hold
+
+
+#: The old name of :func:`add_hold_constraints` (harp_nlp.deprecations): ``harp_nlp.hold_constraints`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+hold_constraints = add_hold_constraints

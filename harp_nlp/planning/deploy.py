@@ -1,4 +1,4 @@
-"""Follow-the-leader deployment: the payload at every insertion depth, :func:`deployment`.
+"""Follow-the-leader deployment: the payload at every insertion depth, :func:`plan_deployment`.
 
 A HARP advances link by link, each new link taking the place the leader showed it, so at
 insertion depth k the deployed snake is links 1..k of the final shape, with the tendons
@@ -10,7 +10,7 @@ on a tie).
 
 With ``require_payload``, each depth also gets the least total tension that holds that load,
 certified by the closed form: one tension program (the one ``optimize_tensions`` solves, on
-:func:`.blocks.hold_constraints`), built once for the full snake and solved depth after depth,
+:func:`.blocks.add_hold_constraints`), built once for the full snake and solved depth after depth,
 each from the previous depth's solution (its duals, and its tensions scaled by the growth of
 the lever arm, k / (k - 1)): about 5 IPOPT iterations per depth. A depth it does not certify is
 handed to :func:`harp_nlp.optimize_tensions` itself.
@@ -93,8 +93,8 @@ def depth_problem(problem: Problem, depth: int) -> Problem:
     return replace(problem, robot=replace(problem.robot, links=depth), shape=shape, name=name)
 
 
-def deployment(problem: Problem, require_payload: float | None = None, tension_min: float = 0.0,
-               tension_max: float | None = None, options: Options = Options()) -> Deployment:
+def plan_deployment(problem: Problem, require_payload: float | None = None, tension_min: float = 0.0,
+                    tension_max: float | None = None, options: Options = Options()) -> Deployment:
     """Payload, weakest link and binding constraint at every insertion depth 1..n of
     ``problem`` (and, with ``require_payload``, the least tensions within ``tension_min`` ..
     ``tension_max`` that hold it at each depth); see the module docstring."""
@@ -139,7 +139,7 @@ class _TensionSequence:
     so the program's parameters are, per joint, the unit-tension wrenches, gravity's, the
     load's and the socket axis. Joints beyond the depth get a wrench that holds at every load
     (pure compression along the socket axis). The constraints are
-    :func:`.blocks.hold_constraints` at 0, 1/2 and 1 times the load, friction reduced by 1e-7,
+    :func:`.blocks.add_hold_constraints` at 0, 1/2 and 1 times the load, friction reduced by 1e-7,
     as in ``optimize_tensions``; each depth's answer is certified by the closed form, and a
     depth it does not certify is solved again by ``optimize_tensions`` (with its constraint
     generation).
@@ -164,8 +164,8 @@ class _TensionSequence:
         M0 = sum(t[k] * P[3 * K + 3 * k:3 * K + 3 * k + 3, :] for k in range(K)) + P[6 * K + 3:6 * K + 6, :]
         w = blocks.SymbolicWrench(F0, P[6 * K + 6:6 * K + 9, :], M0, P[6 * K + 9:6 * K + 12, :],
                                   P[6 * K + 12:6 * K + 15, :])
-        self.hold = blocks.hold_constraints(prog, robot, None, None, None, F, force_scale=1.0,
-                                            conservative=CONSERVATIVE, wrench=w)
+        self.hold = blocks.add_hold_constraints(prog, robot, None, None, None, F, force_scale=1.0,
+                                                conservative=CONSERVATIVE, wrench=w)
         self.prog, self.t, self.P, self.F = prog, t, P, F
         opts = {**options.ipopt(), "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
                 "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_slack_bound_push": 1e-9,
@@ -270,3 +270,8 @@ def _least_tensions(d: Depth, warm: Problem, require: float, lo: float, hi: floa
         return None
     d.tensions, d.total_tension, d.certified_payload = opt.tensions, opt.total_tension, opt.payload
     return opt.tensions
+
+
+#: The old name of :func:`plan_deployment` (harp_nlp.deprecations): ``harp_nlp.deployment`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+deployment = plan_deployment

@@ -148,7 +148,7 @@ def plan_shape(problem: Problem, target: Sequence[float], tip_axis: Sequence[flo
     ``tension_max``; a requirement frees them in [tension_min or 0, tension_max or inf]).
     ``obstacles``: spheres (x, y, z, radius) or :class:`Obstacle`. ``max_bend_deg``: the joint
     limit, default the robot's (else 15 deg). ``deployable``: every shallower depth of the
-    follow-the-leader deployment (:func:`harp_nlp.deployment`) must hold itself too. Bad
+    follow-the-leader deployment (:func:`harp_nlp.plan_deployment`) must hold itself too. Bad
     arguments raise ProblemError; what cannot be planned raises :class:`PlanError`.
     """
     start = time.perf_counter()
@@ -360,16 +360,16 @@ class _Planner:
                 F = prog.parameter(1, name="F")
             u, g = prog.parameter(3, name="direction"), prog.parameter(3, name="gravity")
             w = B.joint_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames)
-            hold = B.hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
-                                      force_scale=1.0, conservative=CONSERVATIVE,
-                                      wrench=_scaled(w, S))
+            hold = B.add_hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
+                                          force_scale=1.0, conservative=CONSERVATIVE,
+                                          wrench=_scaled(w, S))
             if self.deployable:                       # every shallower depth holds itself
                 R, O = frames
                 for k in range(1, n):
                     wk = B.joint_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
                                           "vector", frames=(R[:k + 1], O[:k + 1]))
-                    B.hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
-                                       force_scale=1.0, conservative=CONSERVATIVE, wrench=_scaled(wk, S))
+                    B.add_hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
+                                           force_scale=1.0, conservative=CONSERVATIVE, wrench=_scaled(wk, S))
             objective = -f if self.maximise else ca.sum1(t)
             solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective),
                                {**self.options.ipopt(), **IPOPT, "ipopt.max_iter": MAX_ITER})
@@ -483,7 +483,7 @@ class _Planner:
                 else spec.require
             q = _clip_bend(q, spec.max_bend)
             planned = _problem_at(problem, q, T)
-            cert = B.hold_certificate(planned, load, options=self.options)     # the closed form
+            cert = B.certify_hold(planned, load, options=self.options)     # the closed form
             if cert.holds or cert.next_fraction is None:
                 break
             fractions = tuple(sorted(set(fractions) | {round(cert.next_fraction, 12)}))

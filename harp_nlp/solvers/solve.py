@@ -58,7 +58,7 @@ METHODS: dict[str, Callable[[Options], Solver]] = {
 }
 
 
-def solver(method: str = "nlp", options: Options = Options()) -> Solver:
+def get_solver(method: str = "nlp", options: Options = Options()) -> Solver:
     """The solver for ``method`` (the NLP is built once per options and reused)."""
     try:
         factory = METHODS[method]
@@ -80,7 +80,7 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
     handle = check_warm_start(warm_start)
     if handle is not None and method != "nlp":
         raise ProblemError(f"applies to method='nlp' only, not {method!r}", key="warm_start")
-    s = solver(method, options)
+    s = get_solver(method, options)
     start = time.perf_counter()
     wrench = _finite(problem.wrenches())
     if handle is None:
@@ -107,7 +107,7 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
     for k, p in enumerate(problems):
         if not isinstance(p, Problem):
             raise ProblemError(f"expected a Problem, got {type(p).__name__}", key=f"problems[{k}]")
-    s = solver(method, options)
+    s = get_solver(method, options)
     start = time.perf_counter()
     links: list[list[LinkResult] | None] = [None] * len(problems)
     groups = _by_robot(problems)
@@ -162,3 +162,8 @@ def _split(joints: list[LinkResult], members: list[int], n: int, out: list[Any])
         out[k] = joints[j * n:(j + 1) * n]
         for r in out[k]:
             r.link -= j * n
+
+
+#: The old name of :func:`get_solver` (harp_nlp.deprecations): ``harp_nlp.solver`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+solver = get_solver

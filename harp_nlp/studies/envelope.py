@@ -54,8 +54,8 @@ class Envelope:
                 "angles_deg": None if self.angles is None else np.degrees(self.angles).tolist()}
 
 
-def envelope(problem: Problem, directions: np.ndarray, angles: np.ndarray | None = None,
-             refine: bool = True) -> Envelope:
+def sweep_directions(problem: Problem, directions: np.ndarray, angles: np.ndarray | None = None,
+                     refine: bool = True) -> Envelope:
     """Closed-form payload for every direction and the weakest direction.
 
     The weakest sampled direction is refined by a local search (Nelder-Mead on the sphere's
@@ -89,3 +89,8 @@ def _payloads(problem: Problem, U: np.ndarray) -> dict[str, np.ndarray]:
     return payload_batch(problem.robot, np.tile(problem.shape.phi, (B, 1)),
                          np.tile(problem.shape.theta, (B, 1)), np.tile(problem.tensions, (B, 1)),
                          U, gravity=problem.gravity, load_point=problem.load_point)
+
+
+#: The old name of :func:`sweep_directions` (harp_nlp.deprecations): ``harp_nlp.envelope`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+envelope = sweep_directions

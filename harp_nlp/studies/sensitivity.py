@@ -69,8 +69,8 @@ def wrench_jacobian(problem: Problem, joint: int) -> np.ndarray:
     return _pieces(w, joint).imag / _H
 
 
-def sensitivities(problem: Problem, method: str = "nlp", options: Options = Options(),
-                  result: Any = None) -> Sensitivity:
+def differentiate_payload(problem: Problem, method: str = "nlp", options: Options = Options(),
+                          result: Any = None) -> Sensitivity:
     """d payload / d (tensions, friction, joint angles) at the weakest link.
 
     ``result``: the problem's solve result, if at hand (it only names the weakest link).
@@ -141,3 +141,8 @@ def _implicit(w: JointWrench, robot: Robot, payload: float, binding: str, FN: fl
     if lifted:
         dg_dmu = 0.0
     return -dg_dW / dg_dF, float(-dg_dmu / dg_dF)
+
+
+#: The old name of :func:`differentiate_payload` (harp_nlp.deprecations): ``harp_nlp.sensitivities`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+sensitivities = differentiate_payload

@@ -10,9 +10,9 @@ from ..model.problem import Problem
 from ..solvers.solve import solve
 
 
-def tension_sweep(problem: Problem, levels: Sequence[float], offsets: Sequence[float] | None = None,
-                  method: str = "nlp", progress: Callable[[float], None] = lambda f: None
-                  ) -> list[dict[str, Any]]:
+def sweep_tensions(problem: Problem, levels: Sequence[float], offsets: Sequence[float] | None = None,
+                   method: str = "nlp", progress: Callable[[float], None] = lambda f: None
+                   ) -> list[dict[str, Any]]:
     """Payload at tensions T_k = level + offset_k for every level (equal tensions: offsets 0).
 
     ``offsets`` = (0, 5, 5) is the paper's T2 = T3 = T1 + 5 N. One row per level: ``level``,
@@ -29,3 +29,8 @@ def tension_sweep(problem: Problem, levels: Sequence[float], offsets: Sequence[f
                      "weakest_link": r.weakest_link, "binding": r.binding, "status": r.status})
         progress((i + 1) / len(levels))
     return rows
+
+
+#: The old name of :func:`sweep_tensions` (harp_nlp.deprecations): ``harp_nlp.tension_sweep`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+tension_sweep = sweep_tensions

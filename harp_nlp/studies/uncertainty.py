@@ -1,11 +1,11 @@
 """Payload under uncertainty (README "Payload under uncertainty").
 
-- :func:`payload_distribution`: Monte Carlo over the problem's ``uncertainty:`` block, every
+- :func:`sample_payload`: Monte Carlo over the problem's ``uncertainty:`` block, every
   sample solved exactly by the batch closed form (:func:`~harp_nlp.payload_batch` with
   per-problem ``params``). Mean, std, the 5/50/95 % quantiles with their Monte Carlo standard
   errors, the probability of holding a load, how often each link is the weakest and by which
   constraint, and which parameter matters most (standardised rank regression).
-- :func:`guaranteed_payload`: the least payload over the box of the bounded parameters, found
+- :func:`guarantee_payload`: the least payload over the box of the bounded parameters, found
   by optimisation (quasi-random and vertex starts, projected L-BFGS-B on the closed form,
   snapping to the box's faces), the closed form certifying the value at the minimiser.
 
@@ -236,9 +236,9 @@ class PayloadDistribution:
         return out
 
 
-def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
-                         require_payload: float | None = None, uncertainty: Uncertainty | None = None,
-                         noise_std: float | None = None, *, load: float | None = None) -> PayloadDistribution:
+def sample_payload(problem: Problem, samples: int = 10_000, seed: int = 0,
+                   require_payload: float | None = None, uncertainty: Uncertainty | None = None,
+                   noise_std: float | None = None, *, load: float | None = None) -> PayloadDistribution:
     """Monte Carlo of the payload over ``uncertainty`` (default: ``problem.uncertainty``).
 
     ``samples`` draws with ``numpy.random.default_rng(seed)`` (same seed, same result), each
@@ -252,7 +252,7 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
         raise ProblemError(f"{samples} samples x {problem.robot.links} links is more than "
                            f"{MAX_BATCH_JOINTS} joints, the limit of one distribution", key="samples")
     if load is not None:
-        deprecated("payload_distribution(load=)", "require_payload=")
+        deprecated("sample_payload(load=)", "require_payload=")
         require_payload = load if require_payload is None else require_payload
     load = require_payload
     if load is not None:
@@ -433,8 +433,8 @@ class GuaranteedPayload:
         return dict(vars(self))
 
 
-def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None, starts: int = 2,
-                       candidates: int = 1024, seed: int = 0) -> GuaranteedPayload:
+def guarantee_payload(problem: Problem, uncertainty: Uncertainty | None = None, starts: int = 2,
+                      candidates: int = 1024, seed: int = 0) -> GuaranteedPayload:
     """The least payload over the box of the bounded parameters (``uniform`` and ``interval``
     specs, default: ``problem.uncertainty``); a ``normal`` spec has no box and is refused.
 
@@ -544,3 +544,13 @@ def _to_faces(u: np.ndarray, f) -> tuple[np.ndarray, float]:
             break
         u, best = trial[k], float(v[k])
     return u, best
+
+
+#: The old name of :func:`sample_payload` (harp_nlp.deprecations): ``harp_nlp.payload_distribution`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+payload_distribution = sample_payload
+
+
+#: The old name of :func:`guarantee_payload` (harp_nlp.deprecations): ``harp_nlp.guaranteed_payload`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+guaranteed_payload = guarantee_payload
