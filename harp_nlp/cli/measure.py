@@ -2,13 +2,12 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 import numpy as np
 
 from ..solvers.solve import METHODS
-from .common import EXIT_FAILED, EXIT_OK, figure
+from .common import EXIT_FAILED, EXIT_OK, figure, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -37,7 +36,7 @@ def _validate(args: argparse.Namespace) -> int:
         from ..studies import plots
         plots.predicted_measured(tab, args.plot)
     if args.json:
-        print(json.dumps({"file": args.data, "method": args.method, **tab}, allow_nan=False))
+        print_json("validate", {"method": args.method, **tab}, name=None, file=args.data)
         return EXIT_OK
     print(f"{args.data}: {tab['overall']['experiments']} experiments, model: {args.method}\n")
     print(f" {'configuration':<34} {'n':>3}  {'mean abs error':>20}  {'max error':>20}")
@@ -64,7 +63,7 @@ def _calibrate(args: argparse.Namespace) -> int:
         print(f"harp-nlp: error: {args.data}: the fit is not usable: {'; '.join(c.trouble)}", file=sys.stderr)
         status = EXIT_FAILED
     if args.json:
-        print(json.dumps({"file": args.data, **c.to_dict()}, allow_nan=False))
+        print_json("calibrate", c.to_dict(), name=None, file=args.data)
         return status
     print(f"{args.data}: {c.experiments} experiments, least squares of predicted - measured payload")
     print(f"  friction     mu_f = {c.friction:.4f} ± {c.friction_std:.4f} (1 sigma)")

@@ -4,12 +4,13 @@ constraints that make the snake hold a load, on SX or MX symbols (or plain numbe
 - :func:`link_frames`, :func:`tip_pose`: forward kinematics, eqs. (4)-(5) (docs/model.md §2);
 - :func:`symbolic_wrenches`: the affine joint wrench F0 + F F1, M0 + F M1 of every joint, §3,
   with the tendon friction of §8 (:func:`smooth_angle`); ``joint_wrenches`` is its deprecated name;
-- :func:`hold_constraints`: every joint's contact variables and the equilibrium, friction and
+- :func:`add_hold_constraints`: every joint's contact variables and the equilibrium, friction and
   socket constraints of :func:`harp_nlp.model.constraints.contact_constraints` (the one
   statement of the contact in the package, shared with the payload NLP and the tension
   optimiser), added to a :class:`casadi.Opti` or to a :class:`Program` for ``nlpsol``;
-- :func:`clearance_constraints`: the links outside spherical obstacles;
-- :func:`hold_certificate`: the closed-form check of a solution;
+- :func:`link_points`: points along the links and the margin that keeps whole links outside
+  spherical obstacles (the planner's obstacle constraints);
+- :func:`certify_hold`: the closed-form check of a solution;
 - :func:`ipopt_options`: solver options under which a solution keeps its variables' bounds
   exactly (IPOPT relaxes them by 1e-8 relative otherwise: tensions of 35.0000003 against 35).
 
@@ -21,10 +22,10 @@ should optimise in ``"vector"``.
 
 **Holding at F is not holding everything up to F.** The payload is the first slip (§5), and a
 joint can hold at 0 and at F and slip in between. A program can only impose holding at chosen
-loads: :func:`hold_constraints` imposes it at ``fractions`` of the load (default 0, 1/2, 1; 0
-is the shape holding itself). :func:`hold_certificate` then computes the exact payload at the
+loads: :func:`add_hold_constraints` imposes it at ``fractions`` of the load (default 0, 1/2, 1; 0
+is the shape holding itself). :func:`certify_hold` then computes the exact payload at the
 solution by the closed form. If it falls short of the load, its ``next_fraction`` is the load
-just past the first slip, as a fraction: call :func:`hold_constraints` again with it, on the
+just past the first slip, as a fraction: call :func:`add_hold_constraints` again with it, on the
 same program, and solve again (the constraint generation that :mod:`harp_nlp.studies.optimize`
 runs). Friction may be made slightly ``conservative`` so that an optimum lying on a friction
 constraint keeps strict slack in the true model.
@@ -158,7 +159,7 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
     With ``robot.tendon_friction`` > 0 the segment crossing joint i carries
     T_k exp(sigma_k mu_t W_{k,i}) (§8), with the wraps W from :func:`smooth_angle`: sigma = -1
     for ``pulled``, +1 for ``released``; ``vertex`` (0/1 per tendon, 1: released) picks one
-    vertex of the ``worst`` state's box (:func:`hold_constraints` holds at every vertex)."""
+    vertex of the ``worst`` state's box (:func:`add_hold_constraints` holds at every vertex)."""
     from ..model.tendons import SIGN, WORST
     R, O = link_frames(u, v, robot.link_length, chart) if frames is None else frames
     n = len(R) - 1
@@ -327,7 +328,7 @@ class Program:
 
 @dataclass
 class Hold:
-    """What :func:`hold_constraints` added: the contact variables of each sample load."""
+    """What :func:`add_hold_constraints` added: the contact variables of each sample load."""
 
     fractions: list[float]
     contacts: list[Any]               #: per fraction, an 8 x n symbol [n, f_t/S, F_N/S, M_t/(S r_o)]
@@ -347,12 +348,12 @@ class Hold:
         return out
 
 
-def hold_constraints(program, robot: Robot, u, v, tensions, load, direction=(0.0, 0.0, -1.0),
-                     gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0), *,
-                     fractions: Sequence[float] = DEFAULT_FRACTIONS, chart: str = "angles",
-                     force_scale: float | None = None, conservative: float = 0.0,
-                     wrench: "SymbolicWrench | Sequence[SymbolicWrench] | None" = None,
-                     tendon_state: str = "pulled") -> Hold:
+def add_hold_constraints(program, robot: Robot, u, v, tensions, load, direction=(0.0, 0.0, -1.0),
+                         gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0), *,
+                         fractions: Sequence[float] = DEFAULT_FRACTIONS, chart: str = "angles",
+                         force_scale: float | None = None, conservative: float = 0.0,
+                         wrench: "SymbolicWrench | Sequence[SymbolicWrench] | None" = None,
+                         tendon_state: str = "pulled") -> Hold:
     """Add to ``program`` (a :class:`casadi.Opti` or a :class:`Program`) the contact variables
     of every joint at each sample load ``lam * load``, lam in ``fractions``, and the contact
     constraints (force and moment equilibrium, unit normal, Coulomb cone, torsion, socket side:
@@ -362,7 +363,7 @@ def hold_constraints(program, robot: Robot, u, v, tensions, load, direction=(0.0
     program or numbers; ``wrench`` may pass :func:`symbolic_wrenches` already built (or a list
     of them, each held). ``tendon_state`` (with ``robot.tendon_friction`` > 0, docs/model.md §8):
     the segment tensions of ``pulled`` or ``released``; ``worst`` holds at every vertex of each
-    joint's tension box (:func:`state_wrenches`), and :func:`hold_certificate` searches the box.
+    joint's tension box (:func:`state_wrenches`), and :func:`certify_hold` searches the box.
     Forces are scaled by ``force_scale`` (default: the largest unloaded joint wrench at the
     initial guess) and moments also by r_o. Friction is ``(1 - conservative)`` times the
     robot's. The contact variables start at the closed-form contact state of the initial guess
@@ -408,26 +409,11 @@ def hold_constraints(program, robot: Robot, u, v, tensions, load, direction=(0.0
 def contact_guess(F0, F1, M0, M1, axis, load: float, force_scale: float, contact_radius: float
                   ) -> np.ndarray:
     """The closed-form contact state (docs/model.md §4) of joint wrenches given as (n, 3)
-    arrays, at ``load``, as the 8 x n scaled contact variables of :func:`hold_constraints`."""
+    arrays, at ``load``, as the 8 x n scaled contact variables of :func:`add_hold_constraints`."""
     S, ro = force_scale, contact_radius
     with np.errstate(invalid="ignore", divide="ignore"):     # a vanishing wrench has no normal: NaN
         st = contact_state(F0 + load * F1, M0 + load * M1, ro, axis)
     return np.c_[st.normal, st.friction / S, st.normal_force / S, st.torsion / (S * ro)].T
-
-
-def clearance_constraints(program, points: Sequence[Any], obstacles: Sequence[Sequence[float]],
-                          margin: float) -> None:
-    """|p - c|^2 >= (R + margin)^2 for every point p of ``points`` (3x1 expressions) and every
-    obstacle (cx, cy, cz, R), added to ``program``. See :func:`link_points` for the points and
-    the margin that keep whole links (capsules of radius r_o) out of the spheres."""
-    target = _target(program)
-    rows = []
-    for ob in obstacles:
-        c, R = ca.DM(list(ob[:3])), float(ob[3])
-        rows += [ca.sumsqr(p - c) - (R + margin) ** 2 for p in points]
-    if rows:
-        g = ca.vertcat(*rows)
-        target.constrain(g, np.zeros(g.shape[0]), np.full(g.shape[0], np.inf))
 
 
 def link_points(robot: Robot, origins: Sequence[Any], per_link: int = 2) -> tuple[list, float]:
@@ -435,7 +421,7 @@ def link_points(robot: Robot, origins: Sequence[Any], per_link: int = 2) -> tupl
     beyond an obstacle's radius that they must keep so that the whole link, a capsule of radius
     r_o about its axis, stays out: sample points s apart outside a sphere of radius
     sqrt(D^2 + (s/2)^2) keep the segment between them at least D from its centre, so
-    clearance_constraints with this margin is exact (and conservative by at most s^2/8D)."""
+    |p - c| >= R + margin at these points is exact (and conservative by at most s^2/8D)."""
     s = robot.link_length / per_link
     pts = [origins[0]]
     for a, b in zip(origins[:-1], origins[1:]):
@@ -471,8 +457,8 @@ class HoldCertificate:
         return float(min(1.0, (self.payload + 1e-3 * (self.load - self.payload)) / self.load))
 
 
-def hold_certificate(problem, load: float, u=None, v=None, tensions=None, chart: str = "angles",
-                     options=None) -> HoldCertificate:
+def certify_hold(problem, load: float, u=None, v=None, tensions=None, chart: str = "angles",
+                 options=None) -> HoldCertificate:
     """Whether ``problem`` (with the solution's shape ``u``, ``v`` in ``chart`` and
     ``tensions``, numbers, where given) holds every load up to ``load``: its closed-form
     payload (docs/model.md §4-5)."""
@@ -607,3 +593,13 @@ def _flat(value, rows: int, cols: int) -> np.ndarray:
     if a.size == rows * cols:
         return a.ravel().copy()
     raise ValueError(f"expected a value of shape ({rows}, {cols}), got {a.shape}")
+
+
+#: The old name of :func:`certify_hold` (harp_nlp.deprecations): ``harp_nlp.hold_certificate`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+hold_certificate = certify_hold
+
+
+#: The old name of :func:`add_hold_constraints` (harp_nlp.deprecations): ``harp_nlp.hold_constraints`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+hold_constraints = add_hold_constraints

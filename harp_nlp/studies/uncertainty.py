@@ -1,11 +1,11 @@
 """Payload under uncertainty (README "Payload under uncertainty").
 
-- :func:`payload_distribution`: Monte Carlo over the problem's ``uncertainty:`` block, every
+- :func:`sample_payload`: Monte Carlo over the problem's ``uncertainty:`` block, every
   sample solved exactly by the batch closed form (:func:`~harp_nlp.payload_batch` with
   per-problem ``params``). Mean, std, the 5/50/95 % quantiles with their Monte Carlo standard
   errors, the probability of holding a load, how often each link is the weakest and by which
   constraint, and which parameter matters most (standardised rank regression).
-- :func:`guaranteed_payload`: the least payload over the box of the bounded parameters, found
+- :func:`guarantee_payload`: the least payload over the box of the bounded parameters, found
   by optimisation (quasi-random and vertex starts, projected L-BFGS-B on the closed form,
   snapping to the box's faces), the closed form certifying the value at the minimiser.
 
@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..errors import ProblemError, deprecated
 from ..limits import MAX_BATCH_JOINTS, MAX_BOX_DIMENSIONS, MAX_BOX_JOINTS, MAX_SAMPLE_VALUES, MAX_SAMPLES
 from ..model import _checks as check
 from ..model.problem import Problem
@@ -201,12 +201,12 @@ class PayloadDistribution:
     quantiles: dict[str, float | None]
     quantiles_se: dict[str, float | None]
     unbounded_fraction: float
-    weakest_links: list[dict[str, Any]]
+    weakest_link_fractions: list[dict[str, Any]]   #: how often each (link, binding) is the weakest
     importance: list[dict[str, Any]]
     most_important: str | None
     truncated: dict[str, float]
     uncertainty: dict[str, Any]
-    load: float | None = None
+    require_payload: float | None = None
     probability_holds: float | None = None
     probability_holds_se: float | None = None
     noise_std: float | None = None
@@ -215,10 +215,22 @@ class PayloadDistribution:
     inputs: np.ndarray = field(default=None, repr=False)         #: (N, d) input values
     input_names: list[str] = field(default_factory=list, repr=False)
 
+    @property
+    def load(self) -> float | None:
+        """Deprecated: :attr:`require_payload`."""
+        deprecated("PayloadDistribution.load", "PayloadDistribution.require_payload")
+        return self.require_payload
+
+    @property
+    def weakest_links(self) -> list[dict[str, Any]]:
+        """Deprecated: :attr:`weakest_link_fractions`."""
+        deprecated("PayloadDistribution.weakest_links", "PayloadDistribution.weakest_link_fractions")
+        return self.weakest_link_fractions
+
     def to_dict(self) -> dict[str, Any]:
         out = {k: v for k, v in vars(self).items() if k not in ("payloads", "inputs", "input_names")}
-        for k in ("load", "probability_holds", "probability_holds_se"):
-            if self.load is None:
+        for k in ("require_payload", "probability_holds", "probability_holds_se"):
+            if self.require_payload is None:
                 out.pop(k)
         for k in ("noise_std", "predictive"):
             if self.noise_std is None:
@@ -226,14 +238,14 @@ class PayloadDistribution:
         return out
 
 
-def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
-                         load: float | None = None, uncertainty: Uncertainty | None = None,
-                         noise_std: float | None = None) -> PayloadDistribution:
+def sample_payload(problem: Problem, samples: int = 10_000, seed: int = 0,
+                   require_payload: float | None = None, uncertainty: Uncertainty | None = None,
+                   noise_std: float | None = None, *, load: float | None = None) -> PayloadDistribution:
     """Monte Carlo of the payload over ``uncertainty`` (default: ``problem.uncertainty``).
 
     ``samples`` draws with ``numpy.random.default_rng(seed)`` (same seed, same result), each
-    solved by the batch closed form. With ``load`` (N), the probability that the snake holds
-    it (payload >= load). With ``noise_std`` (N, e.g. a calibration's residual rms), also the
+    solved by the batch closed form. With ``require_payload`` (N), the probability that the
+    snake holds it (payload >= require_payload); ``load=`` is its deprecated old name. With ``noise_std`` (N, e.g. a calibration's residual rms), also the
     ``predictive`` quantiles of a new measurement: payload plus Gaussian noise.
     """
     samples = check.integer(samples, "samples", minimum=2, maximum=MAX_SAMPLES)
@@ -242,7 +254,11 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
         raise ProblemError(f"{samples} samples x {problem.robot.links} links is more than "
                            f"{MAX_BATCH_JOINTS} joints, the limit of one distribution", key="samples")
     if load is not None:
-        load = check.number(load, "load", nonnegative=True)
+        deprecated("sample_payload(load=)", "require_payload=")
+        require_payload = load if require_payload is None else require_payload
+    load = require_payload
+    if load is not None:
+        load = check.number(load, "require_payload", nonnegative=True)
     if noise_std is not None:
         noise_std = check.number(noise_std, "noise_std", nonnegative=True)
     unc = problem.uncertainty if uncertainty is None else uncertainty
@@ -262,14 +278,14 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
     out = PayloadDistribution(
         samples=samples, seed=seed, mean=stats[0], mean_se=stats[1], std=stats[2], std_se=stats[3],
         quantiles=q, quantiles_se=qse, unbounded_fraction=float(1 - finite.mean()),
-        weakest_links=_weakest(res["weakest_link"], res["binding"]),
+        weakest_link_fractions=_weakest(res["weakest_link"], res["binding"]),
         importance=(imp := importance(X, p, ins)),
         most_important=imp[0]["parameter"] if imp and imp[0]["share"] is not None else None,
         truncated={x.name: x.truncated for x in ins if x.truncated > 0},
         uncertainty=unc.to_dict(), payloads=p, inputs=X, input_names=[x.name for x in ins])
     if load is not None:
         h = float((p >= load).mean())
-        out.load, out.probability_holds = load, h
+        out.require_payload, out.probability_holds = load, h
         out.probability_holds_se = math.sqrt(h * (1 - h) / samples)
     if noise_std is not None:
         noisy = np.sort(p + noise_std * rng.standard_normal(samples))
@@ -419,8 +435,8 @@ class GuaranteedPayload:
         return dict(vars(self))
 
 
-def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None, starts: int = 2,
-                       candidates: int = 1024, seed: int = 0) -> GuaranteedPayload:
+def guarantee_payload(problem: Problem, uncertainty: Uncertainty | None = None, starts: int = 2,
+                      candidates: int = 1024, seed: int = 0) -> GuaranteedPayload:
     """The least payload over the box of the bounded parameters (``uniform`` and ``interval``
     specs, default: ``problem.uncertainty``); a ``normal`` spec has no box and is refused.
 
@@ -537,3 +553,13 @@ def _to_faces(u: np.ndarray, f) -> tuple[np.ndarray, float]:
             break
         u, best = trial[k], float(v[k])
     return u, best
+
+
+#: The old name of :func:`sample_payload` (harp_nlp.deprecations): ``harp_nlp.payload_distribution`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+payload_distribution = sample_payload
+
+
+#: The old name of :func:`guarantee_payload` (harp_nlp.deprecations): ``harp_nlp.guaranteed_payload`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+guaranteed_payload = guarantee_payload
