@@ -68,6 +68,7 @@ nav:
       - Tendon friction: guide/tendon-friction.md
       - Problem files: guide/problem-files.md
       - Python API tour: guide/python-api.md
+      - Reading the JSON output: guide/json.md
       - From C and C++: guide/c-library.md
       - The viewer: guide/viewer.md
   - The model: model.md
@@ -78,6 +79,7 @@ nav:
       - Limits: reference/limits.md
       - JSON output schemas: reference/json-schemas.md
       - Python API: reference/api.md
+      - Deprecated names: reference/deprecated.md
   - Performance: performance.md
   - Gallery: gallery/index.md
   - Development:

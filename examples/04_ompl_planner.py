@@ -23,7 +23,7 @@ The choices, and why:
 - **Goal**: the shape `harp_nlp.plan_shape` returns for the target with the obstacle: the
   payload-maximising shape that reaches it. So the planner answers a real question: can the
   snake get from where it is to the best shape for the task, carrying the tool all the way?
-- **Validity**: `harp_nlp.ValidityChecker`: the closed-form payload (through `payload_batch`,
+- **Validity**: `harp_nlp.ValidityChecker`: the closed-form payload (through `solve_batch`,
   one snake) is at least 1.1 x the load and every link clears the obstacle by 1 mm. OMPL
   checks motions at a finite resolution; the 10 % and 1 mm margins are what keep the shapes
   between two checked states valid too (the test checks the returned path densely with
@@ -80,8 +80,8 @@ def plan_path(problem, goal_problem, obstacles, load=LOAD, time_budget=5.0, seed
     ou.RNG.setSeed(seed)
     n = problem.robot.links
     limit = np.deg2rad(max_bend_deg or problem.robot.max_bend_deg or harp_nlp.planning.plan.DEFAULT_MAX_BEND_DEG)
-    checker = harp_nlp.ValidityChecker(problem, load, obstacles, margin=MARGIN, clearance=CLEARANCE,
-                                       max_bend_deg=np.degrees(limit))
+    checker = harp_nlp.ValidityChecker(problem, require_payload=load, obstacles=obstacles, margin=MARGIN,
+                                       clearance=CLEARANCE, max_bend_deg=np.degrees(limit))
     space = ob.RealVectorStateSpace(2 * n)
     bounds = ob.RealVectorBounds(2 * n)
     bounds.setLow(-limit)

@@ -49,7 +49,7 @@ def main(argv=None) -> int:
         phi, theta = pull(robot, np.array(target), args.shapes, rng)
         best = 0.0
         if len(phi):
-            best = harp_nlp.payload_batch(robot, phi, theta, np.tile(problem.tensions, (len(phi), 1)),
+            best = harp_nlp.solve_batch(robot, phi, theta, np.tile(problem.tensions, (len(phi), 1)),
                                           np.tile(problem.load_direction, (len(phi), 1)))["payload"].max()
         t0 = time.perf_counter()
         plan = harp_nlp.plan_shape(problem, target)

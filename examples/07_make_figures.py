@@ -23,8 +23,8 @@ OUT = args.out
 P = ROOT / "problems"
 CLI = [sys.executable, "-m", "harp_nlp"]
 COMMANDS = [
-    ["plot", P / "straight.yaml", "--out", OUT / "snake_straight.png"],
-    ["plot", P / "nonplanar.yaml", "--out", OUT / "snake_nonplanar.png"],
+    ["plot", P / "straight.yaml", "--plot", OUT / "snake_straight.png"],
+    ["plot", P / "nonplanar.yaml", "--plot", OUT / "snake_nonplanar.png"],
     ["tension-sweep", P / "straight.yaml", P / "horizontal_s.yaml", P / "vertical_s.yaml",
      P / "nonplanar.yaml", "--plot", OUT / "fig6_tension.png"],
     ["tension-sweep", P / "straight.yaml", P / "vertical_s.yaml", "--offsets", "0", "5", "5",
@@ -34,9 +34,9 @@ COMMANDS = [
     ["optimize", P / "straight.yaml", "--tension-min", "2", "--tension-max", "35",
      "--plot", OUT / "optimal_straight.png"],
     ["uncertainty", P / "straight.yaml", "--friction-normal", "0.58,0.03", "--tension-std", "1",
-     "--load", "1.8", "--plot", OUT / "distribution_straight.png"],
+     "--require-payload", "1.8", "--plot", OUT / "distribution_straight.png"],
     ["uncertainty", P / "vertical_s.yaml", "--friction-normal", "0.58,0.03", "--tension-std", "1",
-     "--param", "joint_angles_deg=normal:0,0.3", "--load", "2.2", "--plot", OUT / "distribution_vertical_s.png"],
+     "--param", "joint_angles_deg=normal:0,0.3", "--require-payload", "2.2", "--plot", OUT / "distribution_vertical_s.png"],
     ["study", ROOT / "examples" / "study_straight.yaml", "--out", Path(tempfile.mkdtemp()) / "straight.parquet",
      "--plot", OUT / "payload_map.png"],
 ]

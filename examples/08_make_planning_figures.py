@@ -35,7 +35,7 @@ def main() -> None:
         print(plots.planned_snake(plan, OUT / "plan_obstacles.png", OBSTACLES, reference=straight))
     if wanted("deploy_vertical_s"):
         vs = harp_nlp.load_problem(ROOT / "problems" / "vertical_s.yaml")
-        dep = harp_nlp.deployment(vs, require_payload=1.5)
+        dep = harp_nlp.plan_deployment(vs, require_payload=1.5)
         print(plots.payload_by_depth(dep, OUT / "deploy_vertical_s.png"))
     if args.no_ompl or not wanted("ompl_path"):
         return

@@ -53,12 +53,12 @@ def main(argv=None) -> int:
         cold = time.perf_counter() - t
         plan = [timed(lambda: harp_nlp.plan_shape(problem, x), 1)[0] for x in TARGETS[:args.targets]]
     vs = harp_nlp.load_problem(ROOT / "problems" / "vertical_s.yaml")
-    harp_nlp.deployment(vs)
-    dep = timed(lambda: harp_nlp.deployment(vs), args.repeat)
-    dep_req = timed(lambda: harp_nlp.deployment(vs, require_payload=1.5), max(1, args.repeat // 2))
+    harp_nlp.plan_deployment(vs)
+    dep = timed(lambda: harp_nlp.plan_deployment(vs), args.repeat)
+    dep_req = timed(lambda: harp_nlp.plan_deployment(vs, require_payload=1.5), max(1, args.repeat // 2))
     rng = np.random.default_rng(0)
     shapes = [(np.deg2rad(rng.uniform(0, 5, 20)), rng.uniform(-np.pi, np.pi, 20)) for _ in range(args.checks)]
-    checker = harp_nlp.ValidityChecker(problem, 1.0, [(0.11, 0.0, -0.025, 0.008)])
+    checker = harp_nlp.ValidityChecker(problem, require_payload=1.0, obstacles=[(0.11, 0.0, -0.025, 0.008)])
     checker(*shapes[0])
     per_call = []
     for k in range(0, args.checks, 100):                      # batches of 100 calls, time per call
@@ -71,7 +71,7 @@ def main(argv=None) -> int:
     for k in range(0, args.checks, 100):
         t = time.perf_counter()
         for phi, theta in shapes[k:k + 100]:
-            harp_nlp.payload_batch(r, phi[None], theta[None], np.array([problem.tensions]),
+            harp_nlp.solve_batch(r, phi[None], theta[None], np.array([problem.tensions]),
                                    np.array([problem.load_direction]))
         one.append((time.perf_counter() - t) / len(shapes[k:k + 100]))
     report = {"plan_cold_s": cold, "plan_warm_s": stats(plan), "deploy_20_depths_s": stats(dep),

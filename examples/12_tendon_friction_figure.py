@@ -5,7 +5,7 @@ their tendons do not wrap.
 
     python examples/12_tendon_friction_figure.py      (from the repository root; needs matplotlib)
 
-Every number comes from harp_nlp.payload_batch (the closed form) with params={"tendon_friction": ...}.
+Every number comes from harp_nlp.solve_batch (the closed form) with params={"tendon_friction": ...}.
 """
 import sys
 from pathlib import Path
@@ -23,7 +23,7 @@ def curves(problem: harp_nlp.Problem) -> dict[str, np.ndarray]:
     """Payload (N) against MU in each tendon state."""
     B = len(MU)
     tile = lambda a: np.tile(a, (B, 1))  # noqa: E731
-    return {state: harp_nlp.payload_batch(problem.robot, tile(problem.shape.phi), tile(problem.shape.theta),
+    return {state: harp_nlp.solve_batch(problem.robot, tile(problem.shape.phi), tile(problem.shape.theta),
                                           problem.tensions, problem.load_direction, problem.gravity,
                                           problem.load_point, params={"tendon_friction": MU},
                                           tendon_state=state)["payload"]

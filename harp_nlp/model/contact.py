@@ -55,7 +55,7 @@ class ContactState:
     >>> import harp_nlp
     >>> p = harp_nlp.load_problem("problems/straight.yaml")
     >>> w = p.wrenches()
-    >>> state = harp_nlp.contact_state(w.F0[0], w.M0[0], p.robot.contact_radius)
+    >>> state = harp_nlp.solve_contact(w.F0[0], w.M0[0], p.robot.contact_radius)
     >>> round(float(state.normal_force), 3)          # unloaded base joint, N
     104.967
     """

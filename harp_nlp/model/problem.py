@@ -57,8 +57,8 @@ class Problem:
     name : str
         A label for reports.
     uncertainty : harp_nlp.model.uncertainty.Uncertainty, optional
-        Which parameters are uncertain, for :func:`harp_nlp.payload_distribution` and
-        :func:`harp_nlp.guaranteed_payload`.
+        Which parameters are uncertain, for :func:`harp_nlp.sample_payload` and
+        :func:`harp_nlp.guarantee_payload`.
 
     Raises
     ------

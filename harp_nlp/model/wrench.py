@@ -71,7 +71,7 @@ class TendonLoads:
 class JointWrench:
     """F0, F1, M0, M1 of every joint: the wrench at joint i is F0 + F F1, M0 + F M1 (§3).
 
-    World frame, shape (..., n, 3); N and N m. Made by :func:`joint_wrenches` and
+    World frame, shape (..., n, 3); N and N m. Made by :func:`compute_joint_wrenches` and
     :meth:`Problem.wrenches`.
 
     Attributes
@@ -255,7 +255,7 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     >>> import numpy as np
     >>> import harp_nlp
     >>> robot = harp_nlp.Robot(links=3)
-    >>> w = harp_nlp.joint_wrenches(robot, np.zeros(3), np.zeros(3), [10.0, 10.0, 10.0], [0, 0, -1.0])
+    >>> w = harp_nlp.compute_joint_wrenches(robot, np.zeros(3), np.zeros(3), [10.0, 10.0, 10.0], [0, 0, -1.0])
     >>> w.F1[0].tolist()                    # a unit load along -z reaches every joint
     [0.0, 0.0, -1.0]
     """

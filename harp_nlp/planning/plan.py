@@ -9,7 +9,7 @@ variables at sample loads:
           x_n(q) parallel to the tip axis          (when one is given)
           |phi_i| <= max bend                      (a_i^2 + b_i^2 <= phi_max^2)
           every link outside every obstacle        (sampled points, exact margin: blocks.link_points)
-          every joint holds at lam F, lam in {0, 1/2, 1}   (blocks.hold_constraints)
+          every joint holds at lam F, lam in {0, 1/2, 1}   (blocks.add_hold_constraints)
           T_min <= T_k <= T_max
 
 **Certified.** Holding at sample loads is not holding up to F (blocks' docstring), so the
@@ -476,17 +476,17 @@ class _Planner:
             u, g = prog.parameter(3, name="direction"), prog.parameter(3, name="gravity")
             w = B.state_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames,
                                  tendon_state=self.tendon_state)
-            hold = B.hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
-                                      force_scale=1.0, conservative=CONSERVATIVE,
-                                      wrench=[_scaled(x, S) for x in w])
+            hold = B.add_hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
+                                          force_scale=1.0, conservative=CONSERVATIVE,
+                                          wrench=[_scaled(x, S) for x in w])
             if self.deployable:                       # every shallower depth holds itself
                 R, O = frames
                 for k in range(1, n):
                     wk = B.state_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
                                           "vector", frames=(R[:k + 1], O[:k + 1]), tendon_state=self.tendon_state)
-                    B.hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
-                                       force_scale=1.0, conservative=CONSERVATIVE,
-                                       wrench=[_scaled(x, S) for x in wk])
+                    B.add_hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
+                                           force_scale=1.0, conservative=CONSERVATIVE,
+                                           wrench=[_scaled(x, S) for x in wk])
             objective = -f if self.maximise else ca.sum1(t)
             solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective),
                                {**self.options.ipopt(), **IPOPT,
@@ -603,7 +603,7 @@ class _Planner:
                 else spec.require
             q = _clip_bend(q, spec.max_bend)
             planned = _problem_at(problem, q, T)
-            cert = B.hold_certificate(planned, load, options=self.options)     # the closed form
+            cert = B.certify_hold(planned, load, options=self.options)     # the closed form
             if cert.holds or cert.next_fraction is None:
                 break
             fractions = tuple(sorted(set(fractions) | {round(cert.next_fraction, 12)}))

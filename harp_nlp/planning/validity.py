@@ -47,13 +47,13 @@ def segment_clearance(origins: np.ndarray, obstacles: np.ndarray, contact_radius
     return np.linalg.norm(c - closest, axis=-1) - R - contact_radius
 
 
-@dataclass
+@dataclass(init=False)
 class ValidityChecker:
     """A sampling planner's validity check: ``checker(phi, theta)`` says whether the snake of
     ``problem``'s robot, tensions and load, in the shape (phi, theta) (rad, n each), holds the
     load and keeps clear of every obstacle.
 
-    The payload is the closed form's (``payload_batch`` on one snake); the obstacle test uses
+    The payload is the closed form's (``solve_batch`` on one snake); the obstacle test uses
     exact capsule-sphere distances.
 
     Parameters
@@ -82,7 +82,8 @@ class ValidityChecker:
     >>> import harp_nlp
     >>> p = harp_nlp.load_problem("problems/straight.yaml")
     >>> straight = np.zeros(20), np.zeros(20)
-    >>> bool(harp_nlp.ValidityChecker(p, 1.5)(*straight)), bool(harp_nlp.ValidityChecker(p, 2.0)(*straight))
+    >>> holds, fails = (harp_nlp.ValidityChecker(p, require_payload=F) for F in (1.5, 2.0))
+    >>> bool(holds(*straight)), bool(fails(*straight))
     (True, False)
     """
 
@@ -94,6 +95,28 @@ class ValidityChecker:
     max_bend_deg: float | None = None
     options: Options = field(default_factory=Options)
     calls: int = 0
+
+    def __init__(self, problem: Problem, *positional: Any, require_payload: float | None = None,
+                 obstacles: Sequence[Sequence[float]] = (), margin: float = 0.0, clearance: float = 0.0,
+                 max_bend_deg: float | None = None, options: Options | None = None) -> None:
+        given = dict(require_payload=require_payload, obstacles=obstacles, margin=margin, clearance=clearance,
+                     max_bend_deg=max_bend_deg, options=options)
+        if positional:
+            from ..errors import deprecated
+            deprecated("ValidityChecker(problem, require_payload, ...) with positional arguments",
+                       "ValidityChecker(problem, require_payload=F, obstacles=..., ...)")
+            if len(positional) > len(given):
+                raise TypeError(f"ValidityChecker takes at most {len(given) + 1} arguments")
+            given.update(zip(given, positional))
+        if given["require_payload"] is None:
+            raise TypeError("ValidityChecker needs require_payload= (N, the load to hold)")
+        self.problem = problem
+        for k, v in given.items():
+            setattr(self, k, v)
+        if self.options is None:
+            self.options = Options()
+        self.calls = 0
+        self.__post_init__()
 
     def __post_init__(self) -> None:
         p = self.problem
@@ -200,9 +223,3 @@ class ValidityChecker:
         a, b = np.asarray(a, float), np.asarray(b, float)
         return self(np.hypot(a, b), np.arctan2(b, a))
 
-    def details(self, phi: np.ndarray, theta: np.ndarray) -> dict[str, Any]:
-        """Payload and clearance of one shape, for reports."""
-        O = chain_origins(np.asarray(phi, float), np.asarray(theta, float), self.problem.robot.link_length)
-        clear = (segment_clearance(O, self._obstacles, self.problem.robot.contact_radius).min()
-                 if self._obstacles.size else None)
-        return {"payload": self.payload(phi, theta), "clearance": None if clear is None else float(clear)}

@@ -527,7 +527,7 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     >>> import harp_nlp
     >>> robot = harp_nlp.Robot()
     >>> zero = np.zeros((2, robot.links))
-    >>> out = harp_nlp.payload_batch(robot, zero, zero, [35.0, 35.0, 35.0], [0, 0, -1.0],
+    >>> out = harp_nlp.solve_batch(robot, zero, zero, [35.0, 35.0, 35.0], [0, 0, -1.0],
     ...                              params={"friction": [0.58, 0.7]})
     >>> out["payload"].round(4).tolist(), out["weakest_link"].tolist()
     ([1.87, 2.1516], [1, 1])

@@ -59,7 +59,7 @@ class Envelope:
     >>> from harp_nlp.studies.envelope import plane_directions
     >>> p = harp_nlp.load_problem("problems/straight.yaml")
     >>> angles, directions = plane_directions("y-z", 8)
-    >>> e = harp_nlp.envelope(p, directions, angles)
+    >>> e = harp_nlp.sweep_directions(p, directions, angles)
     >>> e.payload.shape, e.weakest_direction.shape
     ((8,), (3,))
     """
@@ -77,13 +77,15 @@ class Envelope:
         fin = lambda a: [None if not np.isfinite(x) else float(x) for x in a]  # noqa: E731
         return {"tensions": self.tensions, "weakest_direction": self.weakest_direction.tolist(),
                 "weakest_payload": self.weakest_payload,
-                "directions": self.directions.tolist(), "payload": fin(self.payload),
-                "weakest_link": self.weakest_link.tolist(), "binding": self.binding.tolist(),
+                "directions": self.directions.tolist(), "payloads": fin(self.payload),
+                # per direction, as optimize's: None where the payload is unbounded
+                "weakest_links": [int(k) or None for k in self.weakest_link.tolist()],
+                "bindings": [str(b) or None for b in self.binding.tolist()],
                 "angles_deg": None if self.angles is None else np.degrees(self.angles).tolist()}
 
 
-def envelope(problem: Problem, directions: np.ndarray, angles: np.ndarray | None = None,
-             refine: bool = True) -> Envelope:
+def sweep_directions(problem: Problem, directions: np.ndarray, angles: np.ndarray | None = None,
+                     refine: bool = True) -> Envelope:
     """Closed-form payload for every load direction, and the weakest direction.
 
     The weakest sampled direction is refined by a local search (Nelder-Mead on the sphere's
@@ -118,7 +120,7 @@ def envelope(problem: Problem, directions: np.ndarray, angles: np.ndarray | None
     >>> import harp_nlp
     >>> from harp_nlp.studies.envelope import sphere_directions
     >>> p = harp_nlp.Problem(robot=harp_nlp.Robot(links=3), tensions=(10, 10, 10))
-    >>> e = harp_nlp.envelope(p, sphere_directions(50))
+    >>> e = harp_nlp.sweep_directions(p, sphere_directions(50))
     >>> e.payload.shape, bool(e.weakest_payload <= e.payload.min())
     ((50,), True)
     """
@@ -150,3 +152,8 @@ def _payloads(problem: Problem, U: np.ndarray) -> dict[str, np.ndarray]:
                          np.tile(problem.shape.theta, (B, 1)), np.tile(problem.tensions, (B, 1)),
                          U, gravity=problem.gravity, load_point=problem.load_point,
                          tendon_state=problem.tendon_state)
+
+
+#: The old name of :func:`sweep_directions` (harp_nlp.deprecations): ``harp_nlp.envelope`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+envelope = sweep_directions

@@ -60,7 +60,7 @@ class Sensitivity:
     Examples
     --------
     >>> import harp_nlp
-    >>> s = harp_nlp.sensitivities(harp_nlp.load_problem("problems/straight.yaml"), "closed-form")
+    >>> s = harp_nlp.differentiate_payload(harp_nlp.load_problem("problems/straight.yaml"), "closed-form")
     >>> s.link, [round(float(x), 4) for x in s.d_tensions]
     (1, [-0.0104, 0.0333, 0.0333])
     """
@@ -137,8 +137,8 @@ def wrench_jacobian(problem: Problem, joint: int, wrench: JointWrench | None = N
     return np.vstack([_pieces(w, joint).imag / _H, _pieces(w_mu, joint).imag[None] / _H])
 
 
-def sensitivities(problem: Problem, method: str = "nlp", options: Options = Options(),
-                  result: Any = None) -> Sensitivity:
+def differentiate_payload(problem: Problem, method: str = "nlp", options: Options = Options(),
+                          result: Any = None) -> Sensitivity:
     """d payload / d (tensions, friction, joint angles) at the weakest link.
 
     From the NLP's parametric sensitivity (CasADi's ``lam_p``, by the envelope theorem) or by
@@ -169,7 +169,7 @@ def sensitivities(problem: Problem, method: str = "nlp", options: Options = Opti
     Examples
     --------
     >>> import harp_nlp
-    >>> s = harp_nlp.sensitivities(harp_nlp.load_problem("problems/straight.yaml"), "closed-form")
+    >>> s = harp_nlp.differentiate_payload(harp_nlp.load_problem("problems/straight.yaml"), "closed-form")
     >>> round(float(s.d_tensions[0]), 4)       # slackening the bottom tendon raises the payload
     -0.0104
     """
@@ -242,3 +242,8 @@ def _implicit(w: JointWrench, robot: Robot, payload: float, binding: str, FN: fl
     if lifted:
         dg_dmu = 0.0
     return -dg_dW / dg_dF, float(-dg_dmu / dg_dF)
+
+
+#: The old name of :func:`differentiate_payload` (harp_nlp.deprecations): ``harp_nlp.sensitivities`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+sensitivities = differentiate_payload

@@ -1,11 +1,11 @@
 """Payload under uncertainty (docs/guide/uncertainty.md).
 
-- :func:`payload_distribution`: Monte Carlo over the problem's ``uncertainty:`` block, every
+- :func:`sample_payload`: Monte Carlo over the problem's ``uncertainty:`` block, every
   sample solved exactly by the batch closed form (:func:`~harp_nlp.payload_batch` with
   per-problem ``params``). Mean, std, the 5/50/95 % quantiles with their Monte Carlo standard
   errors, the probability of holding a load, how often each link is the weakest and by which
   constraint, and which parameter matters most (standardised rank regression).
-- :func:`guaranteed_payload`: the least payload over the box of the bounded parameters, found
+- :func:`guarantee_payload`: the least payload over the box of the bounded parameters, found
   by optimisation (quasi-random and vertex starts, projected L-BFGS-B on the closed form,
   snapping to the box's faces), the closed form certifying the value at the minimiser.
 
@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ProblemError
+from ..errors import ProblemError, deprecated
 from ..limits import MAX_BATCH_JOINTS, MAX_BOX_DIMENSIONS, MAX_BOX_JOINTS, MAX_SAMPLE_VALUES, MAX_SAMPLES
 from ..model import _checks as check
 from ..model.problem import Problem
@@ -203,7 +203,7 @@ class PayloadDistribution:
         The share of samples that hold every load.
     probability_holds : float or None
         With a load to hold: the share of samples that hold it, with ``probability_holds_se``.
-    weakest_links : list of dict
+    weakest_link_fractions : list of dict
         How often each link is the weakest, and by which constraint.
     importance : list of dict
         Per input: Spearman correlation and ``share`` of the payload's rank variance (SRRC^2).
@@ -220,7 +220,7 @@ class PayloadDistribution:
     >>> from harp_nlp.model.uncertainty import Spec, Uncertainty
     >>> p = harp_nlp.load_problem("problems/straight.yaml")
     >>> friction = Uncertainty((("friction", Spec("normal", 0.58, 0.03)),))
-    >>> d = harp_nlp.payload_distribution(p, samples=1000, uncertainty=friction)
+    >>> d = harp_nlp.sample_payload(p, samples=1000, uncertainty=friction)
     >>> d.samples, d.most_important, sorted(d.quantiles)
     (1000, 'friction', ['5', '50', '95'])
     """
@@ -234,12 +234,12 @@ class PayloadDistribution:
     quantiles: dict[str, float | None]
     quantiles_se: dict[str, float | None]
     unbounded_fraction: float
-    weakest_links: list[dict[str, Any]]
+    weakest_link_fractions: list[dict[str, Any]]   #: how often each (link, binding) is the weakest
     importance: list[dict[str, Any]]
     most_important: str | None
     truncated: dict[str, float]
     uncertainty: dict[str, Any]
-    load: float | None = None
+    require_payload: float | None = None
     probability_holds: float | None = None
     probability_holds_se: float | None = None
     noise_std: float | None = None
@@ -248,10 +248,22 @@ class PayloadDistribution:
     inputs: np.ndarray = field(default=None, repr=False)         #: (N, d) input values
     input_names: list[str] = field(default_factory=list, repr=False)
 
+    @property
+    def load(self) -> float | None:
+        """Deprecated: :attr:`require_payload`."""
+        deprecated("PayloadDistribution.load", "PayloadDistribution.require_payload")
+        return self.require_payload
+
+    @property
+    def weakest_links(self) -> list[dict[str, Any]]:
+        """Deprecated: :attr:`weakest_link_fractions`."""
+        deprecated("PayloadDistribution.weakest_links", "PayloadDistribution.weakest_link_fractions")
+        return self.weakest_link_fractions
+
     def to_dict(self) -> dict[str, Any]:
         out = {k: v for k, v in vars(self).items() if k not in ("payloads", "inputs", "input_names")}
-        for k in ("load", "probability_holds", "probability_holds_se"):
-            if self.load is None:
+        for k in ("require_payload", "probability_holds", "probability_holds_se"):
+            if self.require_payload is None:
                 out.pop(k)
         for k in ("noise_std", "predictive"):
             if self.noise_std is None:
@@ -259,9 +271,9 @@ class PayloadDistribution:
         return out
 
 
-def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
-                         load: float | None = None, uncertainty: Uncertainty | None = None,
-                         noise_std: float | None = None) -> PayloadDistribution:
+def sample_payload(problem: Problem, samples: int = 10_000, seed: int = 0,
+                   require_payload: float | None = None, uncertainty: Uncertainty | None = None,
+                   noise_std: float | None = None, *, load: float | None = None) -> PayloadDistribution:
     """Monte Carlo of the payload over the uncertain parameters, each sample solved exactly by the
     batch closed form.
 
@@ -273,19 +285,21 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
         Draws, at most ``MAX_SAMPLES``.
     seed : int
         ``numpy.random.default_rng(seed)``: the same seed gives the same result.
-    load : float, optional
-        N: also the probability that the snake holds it (payload >= load).
+    require_payload : float, optional
+        N: also the probability that the snake holds it (payload >= require_payload).
     uncertainty : harp_nlp.model.uncertainty.Uncertainty, optional
         Default ``problem.uncertainty``.
     noise_std : float, optional
         N, e.g. a calibration's residual rms: also the ``predictive`` quantiles of a new
         measurement (payload plus Gaussian noise).
+    load : float, optional
+        The old name of ``require_payload`` (deprecated: it warns once).
 
     Returns
     -------
     PayloadDistribution
         ``mean``, ``std``, ``quantiles`` (``"5"``, ``"50"``, ``"95"``) with their Monte Carlo
-        standard errors, ``probability_holds``, ``weakest_links``, ``importance``, ``payloads``;
+        standard errors, ``probability_holds``, ``weakest_link_fractions``, ``importance``, ``payloads``;
         ``to_dict()`` is the JSON of ``harp-nlp uncertainty``.
 
     Raises
@@ -299,7 +313,7 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
     >>> from harp_nlp.model.uncertainty import Spec, Uncertainty
     >>> p = harp_nlp.load_problem("problems/straight.yaml")
     >>> friction = Uncertainty((("friction", Spec("uniform", 0.52, 0.64)),))
-    >>> d = harp_nlp.payload_distribution(p, samples=2000, uncertainty=friction)
+    >>> d = harp_nlp.sample_payload(p, samples=2000, uncertainty=friction)
     >>> bool(1.71 < d.quantiles["5"] < d.quantiles["95"] < 2.07), d.samples
     (True, 2000)
     """
@@ -309,7 +323,11 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
         raise ProblemError(f"{samples} samples x {problem.robot.links} links is more than "
                            f"{MAX_BATCH_JOINTS} joints, the limit of one distribution", key="samples")
     if load is not None:
-        load = check.number(load, "load", nonnegative=True)
+        deprecated("sample_payload(load=)", "require_payload=")
+        require_payload = load if require_payload is None else require_payload
+    load = require_payload
+    if load is not None:
+        load = check.number(load, "require_payload", nonnegative=True)
     if noise_std is not None:
         noise_std = check.number(noise_std, "noise_std", nonnegative=True)
     unc = problem.uncertainty if uncertainty is None else uncertainty
@@ -329,14 +347,14 @@ def payload_distribution(problem: Problem, samples: int = 10_000, seed: int = 0,
     out = PayloadDistribution(
         samples=samples, seed=seed, mean=stats[0], mean_se=stats[1], std=stats[2], std_se=stats[3],
         quantiles=q, quantiles_se=qse, unbounded_fraction=float(1 - finite.mean()),
-        weakest_links=_weakest(res["weakest_link"], res["binding"]),
+        weakest_link_fractions=_weakest(res["weakest_link"], res["binding"]),
         importance=(imp := importance(X, p, ins)),
         most_important=imp[0]["parameter"] if imp and imp[0]["share"] is not None else None,
         truncated={x.name: x.truncated for x in ins if x.truncated > 0},
         uncertainty=unc.to_dict(), payloads=p, inputs=X, input_names=[x.name for x in ins])
     if load is not None:
         h = float((p >= load).mean())
-        out.load, out.probability_holds = load, h
+        out.require_payload, out.probability_holds = load, h
         out.probability_holds_se = math.sqrt(h * (1 - h) / samples)
     if noise_std is not None:
         noisy = np.sort(p + noise_std * rng.standard_normal(samples))
@@ -493,7 +511,7 @@ class GuaranteedPayload:
     >>> import harp_nlp
     >>> from harp_nlp.model.uncertainty import Spec, Uncertainty
     >>> p = harp_nlp.load_problem("problems/straight.yaml")
-    >>> g = harp_nlp.guaranteed_payload(p, Uncertainty((("friction", Spec("interval", 0.52, 0.64)),)))
+    >>> g = harp_nlp.guarantee_payload(p, Uncertainty((("friction", Spec("interval", 0.52, 0.64)),)))
     >>> g.at_bound, g.fixed_by_monotonicity
     ({'friction': 'lo'}, ['friction'])
     """
@@ -512,8 +530,8 @@ class GuaranteedPayload:
         return dict(vars(self))
 
 
-def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None, starts: int = 2,
-                       candidates: int = 1024, seed: int = 0) -> GuaranteedPayload:
+def guarantee_payload(problem: Problem, uncertainty: Uncertainty | None = None, starts: int = 2,
+                      candidates: int = 1024, seed: int = 0) -> GuaranteedPayload:
     """The least payload over the box of the bounded parameters (``uniform`` and ``interval``
     specs), found by optimisation, not by sampling.
 
@@ -554,7 +572,7 @@ def guaranteed_payload(problem: Problem, uncertainty: Uncertainty | None = None,
     >>> from harp_nlp.model.uncertainty import Spec, Uncertainty
     >>> p = harp_nlp.load_problem("problems/straight.yaml")
     >>> friction = Uncertainty((("friction", Spec("interval", 0.52, 0.64)),))
-    >>> g = harp_nlp.guaranteed_payload(p, friction)
+    >>> g = harp_nlp.guarantee_payload(p, friction)
     >>> round(g.payload, 4), g.parameters
     (1.7117, {'friction': 0.52})
     """
@@ -662,3 +680,13 @@ def _to_faces(u: np.ndarray, f) -> tuple[np.ndarray, float]:
             break
         u, best = trial[k], float(v[k])
     return u, best
+
+
+#: The old name of :func:`sample_payload` (harp_nlp.deprecations): ``harp_nlp.payload_distribution`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+payload_distribution = sample_payload
+
+
+#: The old name of :func:`guarantee_payload` (harp_nlp.deprecations): ``harp_nlp.guaranteed_payload`` warns; this
+#: module-level one stays silent for code written against it, until the next release.
+guaranteed_payload = guarantee_payload
