@@ -262,7 +262,9 @@ def test_common_number_helpers_replace_the_planning_copies():
 
 # -- B: the API's names -----------------------------------------------------------------------
 VERBS = ("add", "certify", "compute", "differentiate", "get", "guarantee", "load", "optimize", "plan",
-         "run", "sample", "solve", "sweep")
+         "run", "sample", "solve", "sweep", "view")
+#: accessors the issues named, kept as named (like numpy.get_include): the naming rule's one exception
+ACCESSORS = ("c_include",)
 
 
 def test_public_functions_are_verb_phrases_and_old_names_warn_once():
@@ -272,7 +274,7 @@ def test_public_functions_are_verb_phrases_and_old_names_warn_once():
     from harp_nlp.deprecations import FUNCTIONS
     functions = [n for n in harp_nlp.__all__ if inspect.isfunction(getattr(harp_nlp, n))]
     assert len(functions) >= 15
-    bad = [n for n in functions if n.split("_")[0] not in VERBS]
+    bad = [n for n in functions if n.split("_")[0] not in VERBS and n not in ACCESSORS]
     assert not bad, bad
     for old, new in FUNCTIONS.items():
         assert old not in harp_nlp.__all__ and new in harp_nlp.__all__
