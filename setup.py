@@ -37,9 +37,11 @@ kernel = Extension(
     depends=list(DIGESTED),
     define_macros=[("KERNEL_SOURCE_SHA256", f'"{digest.hexdigest()}"')],
     # IEEE arithmetic kept (no -ffast-math: NaN tests and rounding must match the numpy code);
-    # -fno-math-errno lets sqrt compile to one instruction. Never -march=native: the wheel runs
-    # on any x86-64 (the library picks AVX2 at run time where it has it) and on aarch64.
-    extra_compile_args=["-O3", "-fno-math-errno", "-std=c99"] if os.name == "posix" else [],
+    # -fno-math-errno lets sqrt compile to one instruction; -fno-trapping-math (no FP traps are
+    # enabled: results unchanged) lets the library's structure-of-arrays loops vectorise with
+    # selects. Never -march=native: the wheel runs on any x86-64 (the library's block loops pick
+    # AVX2 at run time where the CPU has it, target_clones) and on aarch64.
+    extra_compile_args=["-O3", "-fno-math-errno", "-fno-trapping-math", "-std=c99"] if os.name == "posix" else [],
     optional=True,
 )
 

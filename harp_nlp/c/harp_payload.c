@@ -32,7 +32,15 @@
 #define NPOLY 33            /* doubles per joint written by the kernel's polynomials() */
 #define NWRENCH 22          /* F0 F1 M0 M1 (3 each), frame (9, row-major), reference */
 #define ROBOT_FIXED 11      /* robot row: L, r, d, ro, rc, mu, mass, com[3], mu_t, cos a[K], sin a[K] */
-#define WORK_PER_LINK 21    /* workspace doubles per link (+1): R 9, O 3, S 3, F0 3, M0 3 */
+#define WORK_PER_LINK 21
+#define JOINT_BLOCK 16      /* joints whose unloaded test is done together (holds_unloaded) */
+/* runtime dispatch of the block loop to an AVX2 clone where the CPU has it (GCC's ifunc, glibc);
+ * -DHARP_NO_CLONES: the x86-64 baseline only */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__GLIBC__) && !defined(HARP_NO_CLONES)
+#define HARP_CLONES 1
+#else
+#define HARP_CLONES 0
+#endif    /* workspace doubles per link (+1): R 9, O 3, S 3, F0 3, M0 3 */
 
 enum { FORCE_SLIP = 0, TORSION_SLIP = 1, LIFT_OFF = 2, NO_BINDING = -1 };
 
@@ -218,6 +226,62 @@ static int holds_at(const Joint *j, double load)
     double f, t, l;
     margins(j, load, &f, &t, &l, NULL);
     return f >= 0 && t >= 0 && l > 0;
+}
+
+/* holds_at(j, 0) of m <= JOINT_BLOCK joints at once, in structure of arrays (x[a][q]: component a
+ * of joint q): the same operations in the same order as contact_state and margins, each branch
+ * computed and selected, so that the loop vectorises (SSE2; AVX2 where the CPU has it) and
+ * every joint's answer is the scalar one, bit for bit. ro, rc, mu: the robot's. */
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void holds_unloaded(int m, double F0[3][JOINT_BLOCK], double F1[3][JOINT_BLOCK], double M0[3][JOINT_BLOCK],
+                           double M1[3][JOINT_BLOCK], double E[3][JOINT_BLOCK], double ro, double rc, double mu,
+                           double *restrict out)
+{
+    const double ro2 = ro * ro;
+    for (int q = 0; q < m; q++) {
+        double F[3], M[3], FxM[3], MxF[3], n[3];
+        for (int a = 0; a < 3; a++) {
+            F[a] = F0[a][q] + 0.0 * F1[a][q];
+            M[a] = M0[a][q] + 0.0 * M1[a][q];
+        }
+        double FF = F[0] * F[0] + F[1] * F[1] + F[2] * F[2];
+        double MM = M[0] * M[0] + M[1] * M[1] + M[2] * M[2];
+        double FM = F[0] * M[0] + F[1] * M[1] + F[2] * M[2];
+        FxM[0] = F[1] * M[2] - F[2] * M[1];
+        FxM[1] = F[2] * M[0] - F[0] * M[2];
+        FxM[2] = F[0] * M[1] - F[1] * M[0];
+        double b = MM - ro2 * FF, D = sqrt(b * b + 4 * ro2 * (FM * FM));
+        double vq = 2 * (FM * FM) / (b + D), vneg = (D - b) / (2 * ro2);
+        double vpos = D > 0 ? vq : 0.0;
+        double v = b >= 0 ? vpos : vneg;
+        double wx = FxM[0] * FxM[0] + FxM[1] * FxM[1] + FxM[2] * FxM[2];
+        double wq = 2 * wx / (MM + ro * ro * FF + D);
+        double w = (D + MM + ro * ro * FF > 0) ? wq : 0.0;
+        v = v < 0.0 ? 0.0 : v;
+        v = v > FF ? FF : v;
+        w = w < 0.0 ? 0.0 : w;
+        w = w > FF ? FF : w;
+        double FN = sqrt(v), Ff = sqrt(w);
+        double rest = MM - ro * ro * (Ff * Ff);
+        rest = ((rest > 0.0) | (rest != rest)) ? rest : 0.0;
+        double Mt_n = FM / FN, Mt_r = sqrt(rest);
+        double Mt = FN > 0 ? Mt_n : Mt_r;
+        double sN = -FN, c = -Mt;
+        MxF[0] = M[1] * F[2] - M[2] * F[1];
+        MxF[1] = M[2] * F[0] - M[0] * F[2];
+        MxF[2] = M[0] * F[1] - M[1] * F[0];
+        double den = ro * FF + c * c / ro;
+        for (int a = 0; a < 3; a++) {
+            double num = (ro * sN) * F[a] - MxF[a] + (c / ro) * M[a], x = num / den;
+            n[a] = den > 0 ? x : E[a][q];
+        }
+        double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        double lift = (n[0] / nn) * E[0][q] + (n[1] / nn) * E[1][q] + (n[2] / nn) * E[2][q];
+        double force = mu * FN - Ff, torsion = mu * FN - fabs(Mt) / rc;
+        out[q] = ((force >= 0) & (torsion >= 0) & (lift > 0)) ? 1.0 : 0.0;
+    }
 }
 
 static int binding_at(const Joint *j, double load, double scale)
@@ -530,12 +594,14 @@ static double bisect_exact(const Joint *j, double load, double a, double b)
 }
 
 /* -- one joint: payload (N), flags ---------------------------------------------------------- */
-static int joint_payload(const Joint *j, double load_cap, double *payload, double *fs)
+/* holds0: holds_at(j, 0), or -1: not known (then decided here) */
+static int joint_payload_at(const Joint *j, double load_cap, int holds0, double *payload, double *fs)
 {
     Poly P;
     build_poly(j, load_cap, &P);
     *fs = P.scale;
-    if (!holds_at(j, 0.0)) {                               /* slips unloaded: payload 0 */
+    if (holds0 < 0) holds0 = holds_at(j, 0.0);
+    if (!holds0) {                                         /* slips unloaded: payload 0 */
         *payload = 0.0;
         return isfinite(P.scale) ? 0 : FLAG_NUMPY;
     }
@@ -597,6 +663,11 @@ static int joint_payload(const Joint *j, double load_cap, double *payload, doubl
     if (isfinite(t) && hi - t <= 1e-6 * maxp(t, 1e-3)) t = bisect_exact(j, P.load, t, 0.5 * (t + hi));
     *payload = t * P.load;
     return FLAG_HOLDS;
+}
+
+static int joint_payload(const Joint *j, double load_cap, double *payload, double *fs)
+{
+    return joint_payload_at(j, load_cap, -1, payload, fs);
 }
 /* -- tendon friction (docs/model.md §8, harp_nlp/model/tendons.py) --------------------------- */
 /* the angle between u and v, atan2(|u x v|, u . v), in [0, pi] (tendons.turn_angle) */
@@ -907,16 +978,30 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     double best = INFINITY, weakest_fs = 1.0, Tstar[HARP_MAX_TENDONS], Tweak[HARP_MAX_TENDONS];
     int weakest = -1, flagged = 0, holds = 1;
     for (int k = 0; k < K; k++) wrap[k] = 0.0;
+    double h0[JOINT_BLOCK];
     for (int i = 0; i < n; i++) {
         Joint j;
         double e[3], M1[3], fs, pay = NAN;
+        if (!worst && i % JOINT_BLOCK == 0) {             /* the next block's unloaded tests */
+            double bF0[3][JOINT_BLOCK], bF1[3][JOINT_BLOCK], bM0[3][JOINT_BLOCK], bM1[3][JOINT_BLOCK];
+            double bE[3][JOINT_BLOCK];
+            int m = n - i < JOINT_BLOCK ? n - i : JOINT_BLOCK;
+            for (int q = 0; q < m; q++) {
+                joint_at(s, R, O, P, u, F0s + 3 * (i + q), M0s + 3 * (i + q), i + q, ref, &j, e, M1);
+                for (int a = 0; a < 3; a++) {
+                    bF0[a][q] = j.F0[a]; bF1[a][q] = j.F1[a]; bM0[a][q] = j.M0[a]; bM1[a][q] = M1[a];
+                    bE[a][q] = e[a];
+                }
+            }
+            holds_unloaded(m, bF0, bF1, bM0, bM1, bE, j.ro, j.rc, j.mu, h0);
+        }
         joint_at(s, R, O, P, u, F0s + 3 * i, M0s + 3 * i, i, ref, &j, e, M1);
         int fl;
         if (worst) {                                     /* the box search; F0, M0 at T* */
             fl = worst_joint(s, R, O, S, weight, T, wrap, i, &j, &pay, &fs, Tstar);
             if (out->tensions) memcpy(out->tensions + (size_t)i * K, Tstar, sizeof(double) * (size_t)K);
         } else {
-            fl = joint_payload(&j, s->load_cap, &pay, &fs);
+            fl = joint_payload_at(&j, s->load_cap, h0[i % JOINT_BLOCK] != 0.0, &pay, &fs);
         }
         if (out->wrench) {
             double *w = out->wrench + NWRENCH * i;
