@@ -32,22 +32,27 @@
 #define NPOLY 33            /* doubles per joint written by the kernel's polynomials() */
 #define NWRENCH 22          /* F0 F1 M0 M1 (3 each), frame (9, row-major), reference */
 #define ROBOT_FIXED 11      /* robot row: L, r, d, ro, rc, mu, mass, com[3], mu_t, cos a[K], sin a[K] */
-#define WORK_PER_LINK 21
-#define JOINT_BLOCK 16      /* joints whose unloaded test is done together (holds_unloaded) */
-/* runtime dispatch of the block loop to an AVX2 clone where the CPU has it (GCC's ifunc, glibc);
+/* runtime dispatch of the block loops to an AVX2 clone where the CPU has it (GCC's ifunc, glibc);
  * -DHARP_NO_CLONES: the x86-64 baseline only */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__GLIBC__) && !defined(HARP_NO_CLONES)
 #define HARP_CLONES 1
 #else
 #define HARP_CLONES 0
-#endif    /* workspace doubles per link (+1): R 9, O 3, S 3, F0 3, M0 3 */
+#endif
+#if defined(__GNUC__)
+#define ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE inline
+#endif
+#define JOINT_BLOCK 32      /* joints whose first stage is done together (build_poly_block, holds_unloaded) */
+#define WORK_PER_LINK 21    /* workspace doubles per link (+1): R 9, O 3, S 3, F0 3, M0 3 */
 
 enum { FORCE_SLIP = 0, TORSION_SLIP = 1, LIFT_OFF = 2, NO_BINDING = -1 };
 
 #define M_PI_HARP 3.14159265358979323846
 
 /* np.maximum: NaN propagates (C's fmax drops it, and is a library call without -ffast-math) */
-static inline double maxp(double a, double b) { return (a > b || a != a) ? a : b; }
+static inline double maxp(double a, double b) { double r = (a > b) ? a : b; return (a != a) ? a : r; }
 static inline double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 static inline double norm3(const double *a) { return sqrt(dot3(a, a)); }
 static inline void cross3(const double *a, const double *b, double *o)
@@ -105,12 +110,12 @@ static inline double force_poly(double mu, double FF, double MM, double FM)
     return m2 * (FF * FF) - (1 + m2) * (MM * FF) + (1 + m2) * (1 + m2) * (FM * FM);
 }
 
-static void build_poly(const Joint *j, double load_cap, Poly *P)
+static ALWAYS_INLINE void build_poly(const Joint *j, double load_cap, Poly *P)
 {
     double ro = j->ro;
     double own = maxp(norm3(j->F0), norm3(j->M0) / ro);
     double f = maxp(own, RELATIVE_FLOOR * j->reference);
-    if (!(f > 0)) f = 1.0;
+    f = (f > 0) ? f : 1.0;
     double lever = maxp(norm3(j->F1), norm3(j->M1) / ro);
     P->scale = f;
     P->lever = lever;
@@ -153,6 +158,55 @@ static void build_poly(const Joint *j, double load_cap, Poly *P)
     double fe2[3];
     pmul2(P->Fe, P->Fe, fe2);
     for (int k = 0; k < 3; k++) P->near[k] = m2 * P->FF[k] - (1 + m2) * fe2[k];
+}
+
+/* Poly <-> column q of a structure of arrays x[k][q] (k: the k-th number of Poly, NPOLYD of them) */
+#define NPOLYD 38
+#define POLY_FIELDS(V, A) V(scale) V(load) V(cap) V(lever) A(FF, 3) A(MM, 3) A(FM, 3) A(force, 5) A(tpos, 3) \
+    A(tneg, 3) A(Fe, 2) A(Me, 2) A(X, 3) A(near, 3) V(mu) V(kappa) V(F0F1) V(F1F1)
+typedef char poly_is_npolyd_doubles[sizeof(Poly) == NPOLYD * sizeof(double) ? 1 : -1];
+static ALWAYS_INLINE void poly_store(const Poly *P, double x[][JOINT_BLOCK], int q)
+{
+    int k = 0;
+#define V_(f) x[k++][q] = P->f;
+#define A_(f, len) for (int a = 0; a < len; a++) x[k++][q] = P->f[a];
+    POLY_FIELDS(V_, A_)
+#undef V_
+#undef A_
+}
+
+static ALWAYS_INLINE void poly_load(double x[][JOINT_BLOCK], int q, Poly *P)
+{
+    int k = 0;
+#define V_(f) P->f = x[k++][q];
+#define A_(f, len) for (int a = 0; a < len; a++) P->f[a] = x[k++][q];
+    POLY_FIELDS(V_, A_)
+#undef V_
+#undef A_
+}
+
+/* build_poly of m <= JOINT_BLOCK joints at once, from structure-of-arrays wrenches (x[a][q]) into
+ * out[k][q], so that the loop vectorises: the same operations, so every joint's numbers are the
+ * scalar ones, bit for bit */
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void build_poly_block(int m, double (*restrict F0)[JOINT_BLOCK], double (*restrict F1)[JOINT_BLOCK],
+                             double (*restrict M0)[JOINT_BLOCK], double (*restrict M1)[JOINT_BLOCK],
+                             double (*restrict E)[JOINT_BLOCK], double reference, double ro,
+                             double rc, double mu, double load_cap, double (*restrict out)[JOINT_BLOCK])
+{
+    for (int q = 0; q < m; q++) {
+        double f0[3] = {F0[0][q], F0[1][q], F0[2][q]}, f1[3] = {F1[0][q], F1[1][q], F1[2][q]};
+        double m0[3] = {M0[0][q], M0[1][q], M0[2][q]}, m1[3] = {M1[0][q], M1[1][q], M1[2][q]};
+        double e[3] = {E[0][q], E[1][q], E[2][q]};
+        Joint j;
+        Poly P;
+        j.F0 = f0; j.F1 = f1; j.M0 = m0; j.M1 = m1; j.e = e;
+        j.reference = reference; j.mu = mu; j.ro = ro; j.rc = rc;
+        build_poly(&j, load_cap, &P);
+        poly_store(&P, out, q);
+    }
 }
 
 /* F_N^2 without cancellation (contact.normal_force_squared); D its discriminant's root */
@@ -594,32 +648,35 @@ static double bisect_exact(const Joint *j, double load, double a, double b)
 }
 
 /* -- one joint: payload (N), flags ---------------------------------------------------------- */
-/* holds0: holds_at(j, 0), or -1: not known (then decided here) */
-static int joint_payload_at(const Joint *j, double load_cap, int holds0, double *payload, double *fs)
+/* pre: build_poly(j, load_cap), or NULL (then built here); holds0: holds_at(j, 0), or -1 (then
+ * decided here) */
+static int joint_payload_at(const Joint *j, double load_cap, const Poly *pre, int holds0, double *payload,
+                            double *fs)
 {
-    Poly P;
-    build_poly(j, load_cap, &P);
-    *fs = P.scale;
+    Poly own;
+    if (!pre) build_poly(j, load_cap, &own);
+    const Poly *P = pre ? pre : &own;
+    *fs = P->scale;
     if (holds0 < 0) holds0 = holds_at(j, 0.0);
     if (!holds0) {                                         /* slips unloaded: payload 0 */
         *payload = 0.0;
-        return isfinite(P.scale) ? 0 : FLAG_NUMPY;
+        return isfinite(P->scale) ? 0 : FLAG_NUMPY;
     }
-    if (!isfinite(P.load) || !isfinite(P.cap) || !isfinite(P.scale)) return FLAG_NUMPY;
-    double cand[48], cap = P.cap, old[5], scale = 1.0;
+    if (!isfinite(P->load) || !isfinite(P->cap) || !isfinite(P->scale)) return FLAG_NUMPY;
+    double cand[48], cap = P->cap, old[5], scale = 1.0;
     int nc = 0;
-    for (int k = 0; k < 5; k++, scale *= P.lever) old[k] = P.force[k] * scale;   /* in t / lever */
+    for (int k = 0; k < 5; k++, scale *= P->lever) old[k] = P->force[k] * scale;   /* in t / lever */
     int slow = quartic_roots(old, cand);
     if (!slow) {
-        for (int k = 0; k < 4; k++) cand[k] *= P.lever;
-        polish(&P, cand, P.cap, &slow);
+        for (int k = 0; k < 4; k++) cand[k] *= P->lever;
+        polish(P, cand, P->cap, &slow);
         nc = 4;
     }
-    if (slow) nc = force_candidates(&P, cap, cand);        /* Ferrari not to be trusted here */
-    quadratic_roots(P.tpos, cand + nc);
-    quadratic_roots(P.tneg, cand + nc + 2);
-    quadratic_roots(P.FM, cand + nc + 4);
-    cand[nc + 6] = -P.F0F1 / P.F1F1;
+    if (slow) nc = force_candidates(P, cap, cand);        /* Ferrari not to be trusted here */
+    quadratic_roots(P->tpos, cand + nc);
+    quadratic_roots(P->tneg, cand + nc + 2);
+    quadratic_roots(P->FM, cand + nc + 4);
+    cand[nc + 6] = -P->F0F1 / P->F1F1;
     cand[nc + 7] = cap;
     nc += 8;
     int m0 = 0;                                            /* those in (0, cap), then cap once */
@@ -631,43 +688,43 @@ static int joint_payload_at(const Joint *j, double load_cap, int holds0, double 
     nc = m0;
     sort(cand, nc);
     double t, hi;
-    first_failure(&P, cand, nc, &t, &hi);
+    first_failure(P, cand, nc, &t, &hi);
     double reach = hi < cap ? hi : cap;
-    if (may_reach_rim(&P, reach)) {                        /* add the rim crossings up to there */
+    if (may_reach_rim(P, reach)) {                        /* add the rim crossings up to there */
         double R[9], crit[8], hi_rim;
         int ncrit, n = nc;
-        rim_poly(&P, R);
+        rim_poly(P, R);
         for (int k = 0; k < 9; k++)
             if (!isfinite(R[k])) return FLAG_NUMPY;
         int m = real_roots(R, 8, 0.0, reach, cand + nc, crit, &ncrit);
         for (int k = 0; k < m; k++) {
-            double x = sign_change(&P, polish_rim(&P, R, cand[nc + k]));
+            double x = sign_change(P, polish_rim(P, R, cand[nc + k]));
             cand[n++] = (x > 0 && x <= cap) ? x : cap;
         }
         for (int k = 0; k < ncrit; k++) {                  /* touching roots: harmless extras */
-            double x = sign_change(&P, crit[k]);
+            double x = sign_change(P, crit[k]);
             if (x > 0 && x <= cap) cand[n++] = x;
         }
         sort(cand, n);
-        first_failure(&P, cand, n, &t, &hi_rim);
+        first_failure(P, cand, n, &t, &hi_rim);
         /* the octic can lose most digits (a nearly axial pull): where the exact test does not
          * hold just below the crossing and fail just above it, bisect the exact test between
          * the last candidate below that holds and the crossing's failing interval */
-        if (isfinite(t) && !(holds_at(j, t * (1 - 1e-9) * P.load) && !holds_at(j, t * (1 + 1e-9) * P.load))) {
+        if (isfinite(t) && !(holds_at(j, t * (1 - 1e-9) * P->load) && !holds_at(j, t * (1 + 1e-9) * P->load))) {
             double lo = 0.0;
             for (int k = 0; k < n && cand[k] < t; k++)
-                if (holds_at(j, cand[k] * (1 - 1e-9) * P.load)) lo = cand[k] * (1 - 1e-9);
-            t = bisect_exact(j, P.load, lo, hi_rim);
+                if (holds_at(j, cand[k] * (1 - 1e-9) * P->load)) lo = cand[k] * (1 - 1e-9);
+            t = bisect_exact(j, P->load, lo, hi_rim);
         }
     }
-    if (isfinite(t) && hi - t <= 1e-6 * maxp(t, 1e-3)) t = bisect_exact(j, P.load, t, 0.5 * (t + hi));
-    *payload = t * P.load;
+    if (isfinite(t) && hi - t <= 1e-6 * maxp(t, 1e-3)) t = bisect_exact(j, P->load, t, 0.5 * (t + hi));
+    *payload = t * P->load;
     return FLAG_HOLDS;
 }
 
 static int joint_payload(const Joint *j, double load_cap, double *payload, double *fs)
 {
-    return joint_payload_at(j, load_cap, -1, payload, fs);
+    return joint_payload_at(j, load_cap, NULL, -1, payload, fs);
 }
 /* -- tendon friction (docs/model.md §8, harp_nlp/model/tendons.py) --------------------------- */
 /* the angle between u and v, atan2(|u x v|, u . v), in [0, pi] (tendons.turn_angle) */
@@ -979,6 +1036,8 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     int weakest = -1, flagged = 0, holds = 1;
     for (int k = 0; k < K; k++) wrap[k] = 0.0;
     double h0[JOINT_BLOCK];
+    double Pb[NPOLYD][JOINT_BLOCK];
+    Poly Pq[JOINT_BLOCK];
     for (int i = 0; i < n; i++) {
         Joint j;
         double e[3], M1[3], fs, pay = NAN;
@@ -994,6 +1053,8 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
                 }
             }
             holds_unloaded(m, bF0, bF1, bM0, bM1, bE, j.ro, j.rc, j.mu, h0);
+            build_poly_block(m, bF0, bF1, bM0, bM1, bE, ref, j.ro, j.rc, j.mu, s->load_cap, Pb);
+            for (int q = 0; q < m; q++) poly_load(Pb, q, Pq + q);
         }
         joint_at(s, R, O, P, u, F0s + 3 * i, M0s + 3 * i, i, ref, &j, e, M1);
         int fl;
@@ -1001,7 +1062,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
             fl = worst_joint(s, R, O, S, weight, T, wrap, i, &j, &pay, &fs, Tstar);
             if (out->tensions) memcpy(out->tensions + (size_t)i * K, Tstar, sizeof(double) * (size_t)K);
         } else {
-            fl = joint_payload_at(&j, s->load_cap, h0[i % JOINT_BLOCK] != 0.0, &pay, &fs);
+            fl = joint_payload_at(&j, s->load_cap, Pq + i % JOINT_BLOCK, h0[i % JOINT_BLOCK] != 0.0, &pay, &fs);
         }
         if (out->wrench) {
             double *w = out->wrench + NWRENCH * i;
