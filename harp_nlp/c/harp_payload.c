@@ -425,6 +425,69 @@ static int quartic_roots(const double *c_in, double *z)
     return 0;
 }
 
+/* quartic_roots of the force quartics of m <= JOINT_BLOCK joints at once, from build_poly_block's
+ * columns (the quartic in t / lever, as joint_payload_at passes it): z[r][q] the roots, z[4][q]
+ * 1 where quartic_roots returns 1. Two vectorised loops around a scalar one (cbrt, and the rare
+ * trigonometric case of the cubic); every step as in quartic_roots and cubic_largest, each
+ * branch computed and selected, so every joint's numbers are the scalar ones, bit for bit. */
+#define POLY_LEVER 3        /* rows of build_poly_block's out: lever, force[0..4] */
+#define POLY_FORCE 13
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void quartic_block(int m, double (*restrict poly)[JOINT_BLOCK], double (*restrict z)[JOINT_BLOCK])
+{
+    double A_[JOINT_BLOCK], B_[JOINT_BLOCK], P_[JOINT_BLOCK], Q_[JOINT_BLOCK], D_[JOINT_BLOCK], U_[JOINT_BLOCK];
+    double C_[JOINT_BLOCK], a_[JOINT_BLOCK], p_[JOINT_BLOCK], q_[JOINT_BLOCK], bad_[JOINT_BLOCK];
+    for (int q = 0; q < m; q++) {
+        double c[5], scale = 1.0, big = 0.0;
+        for (int k = 0; k < 5; k++, scale *= poly[POLY_LEVER][q]) c[k] = poly[POLY_FORCE + k][q] * scale;
+        for (int k = 0; k < 5; k++) big = maxp(big, fabs(c[k]));
+        int bad = !(big > 0) | !isfinite(big);
+        for (int k = 0; k < 5; k++) c[k] = c[k] / big;
+        bad |= !(fabs(c[4]) >= 1e-2) | !(fabs(c[0]) >= 1e-8);
+        double a = c[3] / c[4], b = c[2] / c[4], cc = c[1] / c[4], d = c[0] / c[4];
+        double p = b - 3 * a * a / 8, qq = cc - a * b / 2 + a * a * a / 8;
+        double r = d - a * cc / 4 + a * a * b / 16 - 3 * a * a * a * a / 256;
+        double A = p, B = p * p / 4 - r, C = -(qq * qq) / 8;
+        double P = B - A * A / 3, Q = 2 * A * A * A / 27 - A * B / 3 + C;
+        double disc = Q * Q / 4 + P * P * P / 27, h = -Q / 2;
+        A_[q] = A; B_[q] = B; P_[q] = P; Q_[q] = Q; D_[q] = disc; U_[q] = h + copysign(sqrt(disc), h);
+        a_[q] = a; p_[q] = p; q_[q] = qq; bad_[q] = bad ? 1.0 : 0.0; C_[q] = C;
+    }
+    for (int q = 0; q < m; q++) {                     /* cubic_largest's start, scalar */
+        double A = A_[q], P = P_[q], mm;
+        if (D_[q] > 0) {
+            double u = cbrt(U_[q]);
+            mm = (u != 0 ? u - P / (3 * u) : 0.0) - A / 3;
+        } else if (P < 0) {
+            double rr = sqrt(-P / 3), arg = clip((-Q_[q] / 2) / (rr * rr * rr), -1.0, 1.0);
+            mm = 2 * rr * cos(acos(arg) / 3) - A / 3;
+        } else {
+            mm = -A / 3;
+        }
+        U_[q] = mm;
+    }
+    for (int q = 0; q < m; q++) {
+        double A = A_[q], B = B_[q], C = C_[q], mm = U_[q], a = a_[q], p = p_[q], qq = q_[q];
+        for (int k = 0; k < 2; k++) {
+            double f = ((mm + A) * mm + B) * mm + C, df = (3 * mm + 2 * A) * mm + B, step = f / df;
+            mm = ((df != 0) & (fabs(step) < 0.1 * (1 + fabs(mm)))) ? mm - step : mm;
+        }
+        double s2 = sqrt(2 * mm);
+        int bad = (bad_[q] != 0.0) | !(mm > 0) | !(s2 >= 1e-12);
+        double D[2] = {-2 * p - 2 * mm - 2 * qq / s2, -2 * p - 2 * mm + 2 * qq / s2}, sign[2] = {1, -1};
+        for (int h = 0; h < 2; h++) {
+            double centre = sign[h] * s2 / 2 - a / 4, w = sqrt(D[h]) / 2, im = sqrt(-D[h]) / 2;
+            double pair = (im <= 1e-4 * (1.0 + fabs(centre))) ? centre : NAN;
+            z[2 * h][q] = D[h] >= 0 ? centre + w : pair;
+            z[2 * h + 1][q] = D[h] >= 0 ? centre - w : pair;
+        }
+        for (int k = 0; k < 4; k++) bad |= isinf(z[k][q]) != 0;
+        z[4][q] = bad ? 1.0 : 0.0;
+    }
+}
+
 /* _newton: 3 Newton steps on the force quartic, its value from the quadratics; *slow is set
  * where the next step would exceed CONVERGED of the root (Polynomials.force_roots). Two
  * shortcuts that change no candidate: a root that has converged (a step below 1e-14 of it)
@@ -649,9 +712,9 @@ static double bisect_exact(const Joint *j, double load, double a, double b)
 
 /* -- one joint: payload (N), flags ---------------------------------------------------------- */
 /* pre: build_poly(j, load_cap), or NULL (then built here); holds0: holds_at(j, 0), or -1 (then
- * decided here) */
-static int joint_payload_at(const Joint *j, double load_cap, const Poly *pre, int holds0, double *payload,
-                            double *fs)
+ * decided here); roots: quartic_block's column of the joint (4 roots, then the flag), or NULL */
+static int joint_payload_at(const Joint *j, double load_cap, const Poly *pre, int holds0, const double *roots,
+                            double *payload, double *fs)
 {
     Poly own;
     if (!pre) build_poly(j, load_cap, &own);
@@ -665,8 +728,14 @@ static int joint_payload_at(const Joint *j, double load_cap, const Poly *pre, in
     if (!isfinite(P->load) || !isfinite(P->cap) || !isfinite(P->scale)) return FLAG_NUMPY;
     double cand[48], cap = P->cap, old[5], scale = 1.0;
     int nc = 0;
-    for (int k = 0; k < 5; k++, scale *= P->lever) old[k] = P->force[k] * scale;   /* in t / lever */
-    int slow = quartic_roots(old, cand);
+    int slow;
+    if (roots) {
+        for (int k = 0; k < 4; k++) cand[k] = roots[k];
+        slow = roots[4] != 0.0;
+    } else {
+        for (int k = 0; k < 5; k++, scale *= P->lever) old[k] = P->force[k] * scale;   /* in t / lever */
+        slow = quartic_roots(old, cand);
+    }
     if (!slow) {
         for (int k = 0; k < 4; k++) cand[k] *= P->lever;
         polish(P, cand, P->cap, &slow);
@@ -724,7 +793,7 @@ static int joint_payload_at(const Joint *j, double load_cap, const Poly *pre, in
 
 static int joint_payload(const Joint *j, double load_cap, double *payload, double *fs)
 {
-    return joint_payload_at(j, load_cap, NULL, -1, payload, fs);
+    return joint_payload_at(j, load_cap, NULL, -1, NULL, payload, fs);
 }
 /* -- tendon friction (docs/model.md §8, harp_nlp/model/tendons.py) --------------------------- */
 /* the angle between u and v, atan2(|u x v|, u . v), in [0, pi] (tendons.turn_angle) */
@@ -1038,6 +1107,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     double h0[JOINT_BLOCK];
     double Pb[NPOLYD][JOINT_BLOCK];
     Poly Pq[JOINT_BLOCK];
+    double Zb[5][JOINT_BLOCK], Zq[JOINT_BLOCK][5];
     for (int i = 0; i < n; i++) {
         Joint j;
         double e[3], M1[3], fs, pay = NAN;
@@ -1054,7 +1124,11 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
             }
             holds_unloaded(m, bF0, bF1, bM0, bM1, bE, j.ro, j.rc, j.mu, h0);
             build_poly_block(m, bF0, bF1, bM0, bM1, bE, ref, j.ro, j.rc, j.mu, s->load_cap, Pb);
-            for (int q = 0; q < m; q++) poly_load(Pb, q, Pq + q);
+            quartic_block(m, Pb, Zb);
+            for (int q = 0; q < m; q++) {
+                poly_load(Pb, q, Pq + q);
+                for (int k = 0; k < 5; k++) Zq[q][k] = Zb[k][q];
+            }
         }
         joint_at(s, R, O, P, u, F0s + 3 * i, M0s + 3 * i, i, ref, &j, e, M1);
         int fl;
@@ -1062,7 +1136,8 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
             fl = worst_joint(s, R, O, S, weight, T, wrap, i, &j, &pay, &fs, Tstar);
             if (out->tensions) memcpy(out->tensions + (size_t)i * K, Tstar, sizeof(double) * (size_t)K);
         } else {
-            fl = joint_payload_at(&j, s->load_cap, Pq + i % JOINT_BLOCK, h0[i % JOINT_BLOCK] != 0.0, &pay, &fs);
+            fl = joint_payload_at(&j, s->load_cap, Pq + i % JOINT_BLOCK, h0[i % JOINT_BLOCK] != 0.0, Zq[i % JOINT_BLOCK],
+                                  &pay, &fs);
         }
         if (out->wrench) {
             double *w = out->wrench + NWRENCH * i;
