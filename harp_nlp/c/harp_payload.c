@@ -1022,6 +1022,46 @@ static int worst_joint(const Snake *s, const double *R, const double *O, const d
 }
 
 /* The snake's payloads; work: WORK_PER_LINK (n + 1) doubles. phi, theta: n; T: K; u: unit. */
+/* the tendon part of the wrenches of links i0 .. i0 + m - 1 without tendon friction (segment
+ * tension T_k), in structure of arrays: Rs[a][q], Os[a][q] the frames of links i0 - 1 + q
+ * (q = 0..m); F[a][q], M[a][q] the sums over the tendons. Each tendon's entry A, its segment from
+ * link i-1's exit and its force and moment as in snake_core's loop (link i-1's exit from its own
+ * frame, as snake_core carries it), summed in tendon order, so bit for bit snake_core's. */
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void tendon_block(int m, int K, const double *p1, const double *p2, double d, const double *T,
+                         double (*restrict Rs)[JOINT_BLOCK + 1], double (*restrict Os)[JOINT_BLOCK + 1],
+                         double (*restrict F)[JOINT_BLOCK], double (*restrict M)[JOINT_BLOCK])
+{
+    for (int q = 0; q < m; q++)
+        for (int a = 0; a < 3; a++) F[a][q] = M[a][q] = 0.0;
+    for (int k = 0; k < K; k++) {
+        const double P1 = p1[k], P2 = p2[k], Tk = T[k];
+        for (int q = 0; q < m; q++) {
+            double A[3], seg[3], tau[3], arm[3], mo[3];
+            for (int a = 0; a < 3; a++) {
+                double y = Rs[3 * a + 1][q + 1] * P1, z = Rs[3 * a + 2][q + 1] * P2;
+                double yp = Rs[3 * a + 1][q] * P1, zp = Rs[3 * a + 2][q] * P2;
+                A[a] = Os[a][q + 1] + (Rs[3 * a][q + 1] * 0.0 + y + z);
+                seg[a] = (Os[a][q] + (Rs[3 * a][q] * d + yp + zp)) - A[a];
+            }
+            double len = sqrt(seg[0] * seg[0] + seg[1] * seg[1] + seg[2] * seg[2]);
+            for (int a = 0; a < 3; a++) {
+                tau[a] = Tk * seg[a] / len;
+                arm[a] = A[a] - Os[a][q];
+            }
+            mo[0] = arm[1] * tau[2] - arm[2] * tau[1];
+            mo[1] = arm[2] * tau[0] - arm[0] * tau[2];
+            mo[2] = arm[0] * tau[1] - arm[1] * tau[0];
+            for (int a = 0; a < 3; a++) {
+                F[a][q] += tau[a];
+                M[a][q] += mo[a];
+            }
+        }
+    }
+}
+
 static void snake_core(const Snake *s, const double *phi, const double *theta, const double *T,
                        const double *u, const double *g, const double *point, double *work, Out *out)
 {
@@ -1064,11 +1104,30 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         exit_[k][1] = 0.0 + (0.0 * d + 1.0 * p1[k] + 0.0 * p2[k]);
         exit_[k][2] = 0.0 + (0.0 * d + 0.0 * p1[k] + 1.0 * p2[k]);
     }
+    double Fb[3][JOINT_BLOCK], Mb[3][JOINT_BLOCK];
     for (int i = 1; i <= n; i++) {
         const double *Ri = R + 9 * i, *Rp = R + 9 * (i - 1), *Oi = O + 3 * i, *c = O + 3 * (i - 1);
         double *F0 = F0s + 3 * (i - 1), *M0 = M0s + 3 * (i - 1);
         double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
-        for (int k = 0; k < K; k++) {
+        if (!friction && (i - 1) % JOINT_BLOCK == 0) {    /* the next block's tendon wrenches */
+            double Rs[9][JOINT_BLOCK + 1], Os[3][JOINT_BLOCK + 1];
+            int m = n - i + 1 < JOINT_BLOCK ? n - i + 1 : JOINT_BLOCK;
+            for (int q = 0; q <= m; q++)
+                for (int a = 0; a < 9; a++) {
+                    Rs[a][q] = R[9 * (i - 1 + q) + a];
+                    if (a < 3) Os[a][q] = O[3 * (i - 1 + q) + a];
+                }
+            tendon_block(m, K, p1, p2, d, T, Rs, Os, Fb, Mb);
+        }
+        if (!friction) {
+            int q = (i - 1) % JOINT_BLOCK;
+            for (int a = 0; a < 3; a++) {
+                F[a] = Fb[a][q];
+                M[a] = Mb[a][q];
+            }
+            if (out->tensions) memcpy(out->tensions + (size_t)(i - 1) * K, T, sizeof(double) * (size_t)K);
+        }
+        for (int k = 0; k < K && friction; k++) {
             double A[3], seg[3], tau[3], arm[3], mo[3], Tk = T[k];
             for (int a = 0; a < 3; a++) {                 /* as to_world sums R p: in this order */
                 double y = Ri[3 * a + 1] * p1[k], z = Ri[3 * a + 2] * p2[k];
