@@ -488,6 +488,35 @@ static void quartic_block(int m, double (*restrict poly)[JOINT_BLOCK], double (*
     }
 }
 
+/* the torsion and F.M quadratics' roots and the smallest transmitted force (joint_payload_at's
+ * candidates after the quartic's) of m <= JOINT_BLOCK joints at once, into z[5..11][q]: each
+ * quadratic_roots case computed and selected, bit for bit quadratic_roots. */
+#define NROOTS 12           /* quartic_block's 4 roots and flag, quadratics_block's 7 */
+#define POLY_FM 10
+#define POLY_TPOS 18
+#define POLY_TNEG 21
+#define POLY_F0F1 36
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void quadratics_block(int m, double (*restrict poly)[JOINT_BLOCK], double (*restrict z)[JOINT_BLOCK])
+{
+    static const int rows[3] = {POLY_TPOS, POLY_TNEG, POLY_FM};
+    for (int h = 0; h < 3; h++) {
+        const int row = rows[h];
+        for (int q = 0; q < m; q++) {
+            double c0 = poly[row][q], c1 = poly[row + 1][q], c2 = poly[row + 2][q];
+            double disc = c1 * c1 - 4 * c0 * c2;
+            int linear = fabs(c2) <= 1e-14 * (fabs(c0) + fabs(c1));
+            double qq = -0.5 * (c1 + copysign(sqrt(disc), c1)), lin = -c0 / c1, r0 = qq / c2, r1 = c0 / qq;
+            int real = disc >= 0;
+            z[5 + 2 * h][q] = linear ? lin : (real ? r0 : NAN);
+            z[6 + 2 * h][q] = linear ? NAN : (real ? r1 : NAN);
+        }
+    }
+    for (int q = 0; q < m; q++) z[11][q] = -poly[POLY_F0F1][q] / poly[POLY_F0F1 + 1][q];
+}
+
 /* _newton: 3 Newton steps on the force quartic, its value from the quadratics; *slow is set
  * where the next step would exceed CONVERGED of the root (Polynomials.force_roots). Two
  * shortcuts that change no candidate: a root that has converged (a step below 1e-14 of it)
@@ -742,10 +771,14 @@ static int joint_payload_at(const Joint *j, double load_cap, const Poly *pre, in
         nc = 4;
     }
     if (slow) nc = force_candidates(P, cap, cand);        /* Ferrari not to be trusted here */
-    quadratic_roots(P->tpos, cand + nc);
-    quadratic_roots(P->tneg, cand + nc + 2);
-    quadratic_roots(P->FM, cand + nc + 4);
-    cand[nc + 6] = -P->F0F1 / P->F1F1;
+    if (roots) {                                           /* quadratics_block's */
+        for (int k = 0; k < 7; k++) cand[nc + k] = roots[5 + k];
+    } else {
+        quadratic_roots(P->tpos, cand + nc);
+        quadratic_roots(P->tneg, cand + nc + 2);
+        quadratic_roots(P->FM, cand + nc + 4);
+        cand[nc + 6] = -P->F0F1 / P->F1F1;
+    }
     cand[nc + 7] = cap;
     nc += 8;
     int m0 = 0;                                            /* those in (0, cap), then cap once */
@@ -1166,7 +1199,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     double h0[JOINT_BLOCK];
     double Pb[NPOLYD][JOINT_BLOCK];
     Poly Pq[JOINT_BLOCK];
-    double Zb[5][JOINT_BLOCK], Zq[JOINT_BLOCK][5];
+    double Zb[NROOTS][JOINT_BLOCK], Zq[JOINT_BLOCK][NROOTS];
     for (int i = 0; i < n; i++) {
         Joint j;
         double e[3], M1[3], fs, pay = NAN;
@@ -1184,9 +1217,10 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
             holds_unloaded(m, bF0, bF1, bM0, bM1, bE, j.ro, j.rc, j.mu, h0);
             build_poly_block(m, bF0, bF1, bM0, bM1, bE, ref, j.ro, j.rc, j.mu, s->load_cap, Pb);
             quartic_block(m, Pb, Zb);
+            quadratics_block(m, Pb, Zb);
             for (int q = 0; q < m; q++) {
                 poly_load(Pb, q, Pq + q);
-                for (int k = 0; k < 5; k++) Zq[q][k] = Zb[k][q];
+                for (int k = 0; k < NROOTS; k++) Zq[q][k] = Zb[k][q];
             }
         }
         joint_at(s, R, O, P, u, F0s + 3 * i, M0s + 3 * i, i, ref, &j, e, M1);
