@@ -424,6 +424,41 @@ def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(mon
     assert harp_nlp.ValidityChecker(p, 1.0).vector(list(phis[0]), [0.0] * 20) in (True, False)   # lists work
 
 
+@pytest.mark.skipif(not kernel.available(), reason=f"no compiled kernel: {kernel.WHY_NOT}")
+@pytest.mark.parametrize("links, angles, mu_t, state", [
+    (20, (-90, 30, 150), 0.0, "pulled"),              # one block of 20
+    (45, (-90, 0, 90, 180), 0.0, "pulled"),           # a block of 32 and one of 13
+    (33, (-80, 0, 60, 150, 230), 0.1, "released"),     # friction: the joint blocks only
+    (9, (-90, 30, 150), 0.1, "worst")])                # worst: no blocks
+def test_block_loops_give_the_joint_by_joint_numbers_bit_for_bit(links, angles, mu_t, state):
+    """The C library's structure-of-arrays block loops (kinematics' tendon forces, build_poly,
+    the unloaded test, Ferrari's quartic, the quadratics, 32 joints at a time) against the same
+    kernel doing every joint by itself: payloads, flags, bindings and wrenches identical, bit for
+    bit, on snakes that slip unloaded, hold, reach the cap or pull along the axis."""
+    from harp_nlp.solvers.closed_form import batch_inputs
+
+    robot = Robot(links=links, tendon_angles_deg=angles, tendon_friction=mu_t)
+    rng = np.random.default_rng(links)
+    B, K = 60, len(angles)
+    phi = np.deg2rad(rng.uniform(-25, 25, (B, links)))
+    phi[:5] = 0.0                                      # straight snakes
+    theta = rng.uniform(-np.pi, np.pi, (B, links))
+    T = rng.uniform(0, 40, (B, K))
+    T[5:10] = 0.0                                      # no tension: slips unloaded
+    u = rng.normal(size=(B, 3))
+    u[10:15] = (0.0, 0.0, -1.0)                        # along gravity
+    arrays = batch_inputs(robot, phi, theta, T, u, (0.0, 0.0, -9.81), (0.0, 0.0, 0.0))
+    rows = kernel.robot_rows(robot)
+    wrenches = state != "worst"                        # (the kernel returns no wrench at T* in worst)
+    blocks = kernel.snakes(rows, *arrays, 1e3, wrenches=wrenches, state=state)
+    single = kernel.snakes(rows, *arrays, 1e3, wrenches=wrenches, state=state, one_by_one=True)
+    for a, b in zip(blocks, single):
+        if a is not None:
+            np.testing.assert_array_equal(a, b)
+    payload = blocks[0]
+    assert (payload == 0).any() and np.isfinite(payload).any() and (payload > 0).any()
+
+
 def test_the_library_is_thread_safe(monkeypatch):
     """Threads running the C library at once (the kernel releases the GIL) get what one thread
     gets: no shared state."""

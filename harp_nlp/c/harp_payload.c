@@ -843,6 +843,8 @@ typedef struct {
     const double *rob;              /* robot row, ROBOT_FIXED + 2K */
     int n, K, state;
     double load_cap;
+    int one_by_one;                 /* 1: no block loops, every joint by itself (the benchmark's
+                                       reference; the same numbers) */
 } Snake;
 
 typedef struct {
@@ -1138,11 +1140,12 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         exit_[k][2] = 0.0 + (0.0 * d + 0.0 * p1[k] + 1.0 * p2[k]);
     }
     double Fb[3][JOINT_BLOCK], Mb[3][JOINT_BLOCK];
+    const int tblock = !friction && !s->one_by_one, jblock = !worst && !s->one_by_one;
     for (int i = 1; i <= n; i++) {
         const double *Ri = R + 9 * i, *Rp = R + 9 * (i - 1), *Oi = O + 3 * i, *c = O + 3 * (i - 1);
         double *F0 = F0s + 3 * (i - 1), *M0 = M0s + 3 * (i - 1);
         double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
-        if (!friction && (i - 1) % JOINT_BLOCK == 0) {    /* the next block's tendon wrenches */
+        if (tblock && (i - 1) % JOINT_BLOCK == 0) {      /* the next block's tendon wrenches */
             double Rs[9][JOINT_BLOCK + 1], Os[3][JOINT_BLOCK + 1];
             int m = n - i + 1 < JOINT_BLOCK ? n - i + 1 : JOINT_BLOCK;
             for (int q = 0; q <= m; q++)
@@ -1152,7 +1155,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
                 }
             tendon_block(m, K, p1, p2, d, T, Rs, Os, Fb, Mb);
         }
-        if (!friction) {
+        if (tblock) {
             int q = (i - 1) % JOINT_BLOCK;
             for (int a = 0; a < 3; a++) {
                 F[a] = Fb[a][q];
@@ -1160,7 +1163,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
             }
             if (out->tensions) memcpy(out->tensions + (size_t)(i - 1) * K, T, sizeof(double) * (size_t)K);
         }
-        for (int k = 0; k < K && friction; k++) {
+        for (int k = 0; k < K && !tblock; k++) {
             double A[3], seg[3], tau[3], arm[3], mo[3], Tk = T[k];
             for (int a = 0; a < 3; a++) {                 /* as to_world sums R p: in this order */
                 double y = Ri[3 * a + 1] * p1[k], z = Ri[3 * a + 2] * p2[k];
@@ -1203,7 +1206,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     for (int i = 0; i < n; i++) {
         Joint j;
         double e[3], M1[3], fs, pay = NAN;
-        if (!worst && i % JOINT_BLOCK == 0) {             /* the next block's unloaded tests */
+        if (jblock && i % JOINT_BLOCK == 0) {            /* the next block's first stages */
             double bF0[3][JOINT_BLOCK], bF1[3][JOINT_BLOCK], bM0[3][JOINT_BLOCK], bM1[3][JOINT_BLOCK];
             double bE[3][JOINT_BLOCK];
             int m = n - i < JOINT_BLOCK ? n - i : JOINT_BLOCK;
@@ -1228,9 +1231,11 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         if (worst) {                                     /* the box search; F0, M0 at T* */
             fl = worst_joint(s, R, O, S, weight, T, wrap, i, &j, &pay, &fs, Tstar);
             if (out->tensions) memcpy(out->tensions + (size_t)i * K, Tstar, sizeof(double) * (size_t)K);
-        } else {
+        } else if (jblock) {
             fl = joint_payload_at(&j, s->load_cap, Pq + i % JOINT_BLOCK, h0[i % JOINT_BLOCK] != 0.0, Zq[i % JOINT_BLOCK],
                                   &pay, &fs);
+        } else {
+            fl = joint_payload(&j, s->load_cap, &pay, &fs);
         }
         if (out->wrench) {
             double *w = out->wrench + NWRENCH * i;
@@ -1432,7 +1437,7 @@ int harp_payload(const harp_robot *robot, const harp_load *load, const double *p
     double work[WORK_PER_LINK * (HARP_MAX_LINKS + 1)], per[HARP_MAX_LINKS];
     for (int a = 0; a < 3; a++) u[a] = load->direction[a] / nu;
     robot_row(robot, row);
-    Snake s = {row, n, K, load->tendon_state, load->load_cap};
+    Snake s = {row, n, K, load->tendon_state, load->load_cap, 0};
     Out o = {out->per_link ? out->per_link : per, NULL, out->tendon_tensions, NULL, -1, NO_BINDING, 1, 0};
     snake_core(&s, phi, theta, tensions, u, load->gravity, load->point, work, &o);
     if (o.flagged) return HARP_ENUMERIC;

@@ -50,19 +50,20 @@ static void release(Buf *b, int count)
 
 static const char snakes_doc[] =
     "snakes(B, n, K, rows, load_cap, state, phi, theta, T, u, g, point, robot, payload, flags, binding,\n"
-    "       wrench, tensions)\n"
+    "       wrench, tensions[, one_by_one])\n"
     "Payloads of B snakes of n joints and K tendons; robot has `rows` rows (1 or B) of 11 + 2K numbers;\n"
-    "wrench (B, n, 22) receives the joint wrenches and tensions (B, n, K) the segment tensions, or None.";
+    "wrench (B, n, 22) receives the joint wrenches and tensions (B, n, K) the segment tensions, or None;\n"
+    "one_by_one: without the library's block loops (the same numbers; the benchmark's reference).";
 
 static PyObject *snakes(PyObject *self, PyObject *args)
 {
     (void)self;
     Py_ssize_t B, n, K, rows;
     double load_cap;
-    int state;
+    int state, one_by_one = 0;
     PyObject *o[12];
-    if (!PyArg_ParseTuple(args, "nnnndiOOOOOOOOOOOO", &B, &n, &K, &rows, &load_cap, &state, &o[0], &o[1],
-                          &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8], &o[9], &o[10], &o[11]))
+    if (!PyArg_ParseTuple(args, "nnnndiOOOOOOOOOOOO|p", &B, &n, &K, &rows, &load_cap, &state, &o[0], &o[1],
+                          &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8], &o[9], &o[10], &o[11], &one_by_one))
         return NULL;
     if (B < 0 || n < 1 || n > HARP_MAX_LINKS || K < 1 || K > HARP_MAX_TENDONS || (rows != 1 && rows != B)) {
         PyErr_SetString(PyExc_ValueError, "_kernel.snakes: bad sizes");
@@ -86,7 +87,7 @@ static PyObject *snakes(PyObject *self, PyObject *args)
     signed char *binding = (signed char *)b[9].view.buf;
     Py_BEGIN_ALLOW_THREADS
     for (Py_ssize_t s = 0; s < B; s++) {
-        Snake sn = {D(b[6]) + (rows == 1 ? 0 : s * RW), (int)n, (int)K, state, load_cap};
+        Snake sn = {D(b[6]) + (rows == 1 ? 0 : s * RW), (int)n, (int)K, state, load_cap, one_by_one};
         Out out = {D(b[7]) + s * n, flags + s * n, b[11].held ? D(b[11]) + s * n * K : NULL,
                    b[10].held ? D(b[10]) + s * n * NWRENCH : NULL, -1, NO_BINDING, 1, 0};
         snake_core(&sn, D(b[0]) + s * n, D(b[1]) + s * n, D(b[2]) + s * K, D(b[3]) + 3 * s, D(b[4]) + 3 * s,
@@ -151,7 +152,7 @@ static PyObject *one(PyObject *self, PyObject *args)
         if (!have_q) pl = PyMem_Malloc(sizeof(double) * (size_t)n);
         if (!work || !pl) { PyErr_NoMemory(); goto freed; }
     }
-    Snake sn = {row, n, K, (int)ctx[2], ctx[3]};
+    Snake sn = {row, n, K, (int)ctx[2], ctx[3], 0};
     Out out = {pl, NULL, NULL, NULL, -1, NO_BINDING, 1, 0};
     snake_core(&sn, (const double *)p.buf, (const double *)t.buf, T, ctx + 5, ctx + 8, ctx + 11, work, &out);
     if (out.flagged) result = PyLong_FromLong(HARP_ENUMERIC);
@@ -235,7 +236,7 @@ static PyObject *payload1(PyObject *self, PyObject *args)
             double small[WORK_PER_LINK * 65], *work = n > 64 ? PyMem_Malloc(sizeof(double) * WORK_PER_LINK * (size_t)(n + 1)) : small;
             if (!work) result = PyErr_NoMemory();
             else {
-                Snake sn = {b[0].buf, n, K, state, load_cap};
+                Snake sn = {b[0].buf, n, K, state, load_cap, 0};
                 Out out = {per, NULL, NULL, NULL, -1, NO_BINDING, 1, 0};
                 snake_core(&sn, phi, theta, T, u, g, pt, work, &out);
                 if (work != small) PyMem_Free(work);

@@ -115,20 +115,22 @@ def context(robot: Any, tensions: Any, direction: Any, gravity: Any, load_point:
 
 def snakes(rows: np.ndarray, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray, u: np.ndarray,
            gravity: np.ndarray, load_point: np.ndarray, load_cap: float, wrenches: bool = False,
-           state: str = "pulled") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+           state: str = "pulled", one_by_one: bool = False
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Kinematics, wrenches and payloads of B snakes (arrays as :func:`payload_batch` checked
     them; ``rows`` from :func:`robot_rows`): per-link payloads (B, n) (NaN where flagged),
     flags (B, n), the binding code of each snake's weakest link (B,) (-1: none, or a flagged
     link) and, with ``wrenches``, the wrenches (B, n, 22): F0, F1, M0, M1, frame (row-major),
     reference (without, the kernel keeps them in its cache: memory traffic is most of a large
-    batch's time)."""
+    batch's time). ``one_by_one``: without the library's structure-of-arrays block loops, every
+    joint by itself (the same numbers, bit for bit; the benchmark's reference)."""
     B, n = phi.shape
     K = tensions.shape[1]
     payload, flags = np.empty((B, n)), np.empty((B, n), dtype=np.uint8)
     binding = np.empty(B, dtype=np.int8)
     wrench = np.empty((B, n, NWRENCH)) if wrenches else None
     _lib.snakes(B, n, K, rows.shape[0], float(load_cap), STATE_CODES[state], _c(phi), _c(theta), _c(tensions),
-                _c(u), _c(gravity), _c(load_point), rows, payload, flags, binding, wrench, None)
+                _c(u), _c(gravity), _c(load_point), rows, payload, flags, binding, wrench, None, one_by_one)
     return payload, flags, binding, wrench
 
 

@@ -204,7 +204,32 @@ def bench_batch(snakes: int = 1000, seed: int = 0, robot: Robot = Robot(), repea
             "median_s": statistics.median(times), "joint_payloads_per_s": rate, "scalar_bound": bound,
             "fraction_of_bound": None if bound is None else rate / bound["joints_per_s"],
             "avx2_bound_joints_per_s": avx2, "fraction_of_avx2_bound": None if avx2 is None else rate / avx2,
-            "single_snake": bench_single(robot=robot), "c_library": c}
+            "single_snake": bench_single(robot=robot), "c_library": c, "blocks": bench_blocks(snakes, seed, robot)}
+
+
+def bench_blocks(snakes: int = 1000, seed: int = 0, robot: Robot = Robot(), repeat: int = 20) -> dict[str, Any] | None:
+    """The compiled kernel with the C library's structure-of-arrays block loops (vectorised, an
+    AVX2 clone where the CPU has it) against the same kernel doing every joint by itself
+    (``one_by_one``), on the same random snakes in one run: ``repeat`` alternating calls each,
+    best and median, their ratios, and whether the payloads agree bit for bit. None without the
+    kernel. (The ratio against an earlier commit's kernel: ``.ci/bench_previous_kernel.py``.)"""
+    if not kernel.available():
+        return None
+    from ..solvers.closed_form import batch_inputs
+
+    arrays = batch_inputs(robot, *_random_snakes(snakes, seed, robot), (0.0, 0.0, -9.81), (0.0, 0.0, 0.0))
+    rows, cap = kernel.robot_rows(robot), Options().load_cap
+    run = lambda one: kernel.snakes(rows, *arrays, cap, one_by_one=one)  # noqa: E731
+    same = np.array_equal(run(False)[0], run(True)[0], equal_nan=True)      # also warms both paths
+    times: dict[bool, list[float]] = {False: [], True: []}
+    for _ in range(repeat):
+        for one in (False, True):
+            times[one].append(_timed(lambda o=one: run(o))[0])
+    joints = snakes * robot.links
+    return {"snakes": snakes, "links": robot.links, "repeat": repeat, "identical": bool(same),
+            "blocks_joints_per_s": joints / min(times[False]), "one_by_one_joints_per_s": joints / min(times[True]),
+            "ratio_min": min(times[True]) / min(times[False]),
+            "ratio_median": statistics.median(times[True]) / statistics.median(times[False])}
 
 
 def bench_tendon_friction(problems: Sequence[Problem], mu: float = 0.1, snakes: int = 200, seed: int = 0,
@@ -445,6 +470,12 @@ def table(report: dict[str, Any]) -> str:
             if b.get("avx2_bound_joints_per_s"):
                 lines.append(f"  = {b['fraction_of_avx2_bound']:.0%} of the AVX2 bound (4 doubles per instruction),"
                              f" {b['avx2_bound_joints_per_s']:,.0f} joints/s")
+        k = b.get("blocks")
+        if k:
+            lines.append(f"  the C library's block loops (structure of arrays) against the same kernel joint by joint,"
+                         f" alternating, best of {k['repeat']}: {k['blocks_joints_per_s']:,.0f} against"
+                         f" {k['one_by_one_joints_per_s']:,.0f} joints/s = {k['ratio_min']:.2f} x (median"
+                         f" {k['ratio_median']:.2f} x); payloads {'identical' if k['identical'] else 'DIFFERENT'}")
         one = b["single_snake"]
         lines.append(f"one {one['links']}-link snake through payload_batch: median {one['median_s'] * 1e6:.0f} us,"
                      f" min {one['min_s'] * 1e6:.0f} us over {one['calls']} calls")
