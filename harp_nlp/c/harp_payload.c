@@ -17,8 +17,13 @@
  *   bisected on the exact test                                        bisect_exact
  *   the binding constraint at the payload                             binding_at
  *
+ * snake_core does the first stages of 32 joints at a time in structure-of-arrays loops that
+ * vectorise (an AVX2 clone where the CPU has it): the frictionless tendon wrenches (tendon_block),
+ * build_poly (build_poly_block), the unloaded test (holds_unloaded), Ferrari's quartic
+ * (quartic_block) and the quadratics (quadratics_block), each bit for bit the one-joint code.
+ *
  * harp_nlp/solvers/_kernel.c #includes this file (one C implementation); tests/test_clib.py
- * pins it to the numpy code per link.
+ * pins it to the numpy code per link, and the block loops to the one-joint code.
  */
 #include "harp_payload.h"
 
