@@ -7,7 +7,7 @@
  * (relative), and harp_nlp's own compiled kernel is a thin wrapper over this file.
  *
  * Thread-safe (no globals, no static state), no allocation: harp_payload uses a fixed
- * workspace on the stack (21 doubles per link, about 170 KB at HARP_MAX_LINKS, and about 24 KB
+ * workspace on the stack (21 doubles per link, about 170 KB at HARP_MAX_LINKS, and about 40 KB
  * for the structure-of-arrays block of 32 joints). SI units,
  * angles in rad. Every input is checked: bad input returns a negative code (harp_strerror
  * names the field); nothing aborts or reads beyond the arrays it was given.
