@@ -17,8 +17,13 @@
  *   bisected on the exact test                                        bisect_exact
  *   the binding constraint at the payload                             binding_at
  *
+ * snake_core does the first stages of 32 joints at a time in structure-of-arrays loops that
+ * vectorise (an AVX2 clone where the CPU has it): the frictionless tendon wrenches (tendon_block),
+ * build_poly (build_poly_block), the unloaded test (holds_unloaded), Ferrari's quartic
+ * (quartic_block) and the quadratics (quadratics_block), each bit for bit the one-joint code.
+ *
  * harp_nlp/solvers/_kernel.c #includes this file (one C implementation); tests/test_clib.py
- * pins it to the numpy code per link.
+ * pins it to the numpy code per link, and the block loops to the one-joint code.
  */
 #include "harp_payload.h"
 
@@ -32,6 +37,19 @@
 #define NPOLY 33            /* doubles per joint written by the kernel's polynomials() */
 #define NWRENCH 22          /* F0 F1 M0 M1 (3 each), frame (9, row-major), reference */
 #define ROBOT_FIXED 11      /* robot row: L, r, d, ro, rc, mu, mass, com[3], mu_t, cos a[K], sin a[K] */
+/* runtime dispatch of the block loops to an AVX2 clone where the CPU has it (GCC's ifunc, glibc);
+ * -DHARP_NO_CLONES: the x86-64 baseline only */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__GLIBC__) && !defined(HARP_NO_CLONES)
+#define HARP_CLONES 1
+#else
+#define HARP_CLONES 0
+#endif
+#if defined(__GNUC__)
+#define ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define ALWAYS_INLINE inline
+#endif
+#define JOINT_BLOCK 32      /* joints whose first stage is done together (build_poly_block, holds_unloaded) */
 #define WORK_PER_LINK 21    /* workspace doubles per link (+1): R 9, O 3, S 3, F0 3, M0 3 */
 
 enum { FORCE_SLIP = 0, TORSION_SLIP = 1, LIFT_OFF = 2, NO_BINDING = -1 };
@@ -39,7 +57,7 @@ enum { FORCE_SLIP = 0, TORSION_SLIP = 1, LIFT_OFF = 2, NO_BINDING = -1 };
 #define M_PI_HARP 3.14159265358979323846
 
 /* np.maximum: NaN propagates (C's fmax drops it, and is a library call without -ffast-math) */
-static inline double maxp(double a, double b) { return (a > b || a != a) ? a : b; }
+static inline double maxp(double a, double b) { double r = (a > b) ? a : b; return (a != a) ? a : r; }
 static inline double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 static inline double norm3(const double *a) { return sqrt(dot3(a, a)); }
 static inline void cross3(const double *a, const double *b, double *o)
@@ -97,12 +115,12 @@ static inline double force_poly(double mu, double FF, double MM, double FM)
     return m2 * (FF * FF) - (1 + m2) * (MM * FF) + (1 + m2) * (1 + m2) * (FM * FM);
 }
 
-static void build_poly(const Joint *j, double load_cap, Poly *P)
+static ALWAYS_INLINE void build_poly(const Joint *j, double load_cap, Poly *P)
 {
     double ro = j->ro;
     double own = maxp(norm3(j->F0), norm3(j->M0) / ro);
     double f = maxp(own, RELATIVE_FLOOR * j->reference);
-    if (!(f > 0)) f = 1.0;
+    f = (f > 0) ? f : 1.0;
     double lever = maxp(norm3(j->F1), norm3(j->M1) / ro);
     P->scale = f;
     P->lever = lever;
@@ -145,6 +163,55 @@ static void build_poly(const Joint *j, double load_cap, Poly *P)
     double fe2[3];
     pmul2(P->Fe, P->Fe, fe2);
     for (int k = 0; k < 3; k++) P->near[k] = m2 * P->FF[k] - (1 + m2) * fe2[k];
+}
+
+/* Poly <-> column q of a structure of arrays x[k][q] (k: the k-th number of Poly, NPOLYD of them) */
+#define NPOLYD 38
+#define POLY_FIELDS(V, A) V(scale) V(load) V(cap) V(lever) A(FF, 3) A(MM, 3) A(FM, 3) A(force, 5) A(tpos, 3) \
+    A(tneg, 3) A(Fe, 2) A(Me, 2) A(X, 3) A(near, 3) V(mu) V(kappa) V(F0F1) V(F1F1)
+typedef char poly_is_npolyd_doubles[sizeof(Poly) == NPOLYD * sizeof(double) ? 1 : -1];
+static ALWAYS_INLINE void poly_store(const Poly *P, double x[][JOINT_BLOCK], int q)
+{
+    int k = 0;
+#define V_(f) x[k++][q] = P->f;
+#define A_(f, len) for (int a = 0; a < len; a++) x[k++][q] = P->f[a];
+    POLY_FIELDS(V_, A_)
+#undef V_
+#undef A_
+}
+
+static ALWAYS_INLINE void poly_load(double x[][JOINT_BLOCK], int q, Poly *P)
+{
+    int k = 0;
+#define V_(f) P->f = x[k++][q];
+#define A_(f, len) for (int a = 0; a < len; a++) P->f[a] = x[k++][q];
+    POLY_FIELDS(V_, A_)
+#undef V_
+#undef A_
+}
+
+/* build_poly of m <= JOINT_BLOCK joints at once, from structure-of-arrays wrenches (x[a][q]) into
+ * out[k][q], so that the loop vectorises: the same operations, so every joint's numbers are the
+ * scalar ones, bit for bit */
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void build_poly_block(int m, double (*restrict F0)[JOINT_BLOCK], double (*restrict F1)[JOINT_BLOCK],
+                             double (*restrict M0)[JOINT_BLOCK], double (*restrict M1)[JOINT_BLOCK],
+                             double (*restrict E)[JOINT_BLOCK], double reference, double ro,
+                             double rc, double mu, double load_cap, double (*restrict out)[JOINT_BLOCK])
+{
+    for (int q = 0; q < m; q++) {
+        double f0[3] = {F0[0][q], F0[1][q], F0[2][q]}, f1[3] = {F1[0][q], F1[1][q], F1[2][q]};
+        double m0[3] = {M0[0][q], M0[1][q], M0[2][q]}, m1[3] = {M1[0][q], M1[1][q], M1[2][q]};
+        double e[3] = {E[0][q], E[1][q], E[2][q]};
+        Joint j;
+        Poly P;
+        j.F0 = f0; j.F1 = f1; j.M0 = m0; j.M1 = m1; j.e = e;
+        j.reference = reference; j.mu = mu; j.ro = ro; j.rc = rc;
+        build_poly(&j, load_cap, &P);
+        poly_store(&P, out, q);
+    }
 }
 
 /* F_N^2 without cancellation (contact.normal_force_squared); D its discriminant's root */
@@ -218,6 +285,62 @@ static int holds_at(const Joint *j, double load)
     double f, t, l;
     margins(j, load, &f, &t, &l, NULL);
     return f >= 0 && t >= 0 && l > 0;
+}
+
+/* holds_at(j, 0) of m <= JOINT_BLOCK joints at once, in structure of arrays (x[a][q]: component a
+ * of joint q): the same operations in the same order as contact_state and margins, each branch
+ * computed and selected, so that the loop vectorises (SSE2; AVX2 where the CPU has it) and
+ * every joint's answer is the scalar one, bit for bit. ro, rc, mu: the robot's. */
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void holds_unloaded(int m, double F0[3][JOINT_BLOCK], double F1[3][JOINT_BLOCK], double M0[3][JOINT_BLOCK],
+                           double M1[3][JOINT_BLOCK], double E[3][JOINT_BLOCK], double ro, double rc, double mu,
+                           double *restrict out)
+{
+    const double ro2 = ro * ro;
+    for (int q = 0; q < m; q++) {
+        double F[3], M[3], FxM[3], MxF[3], n[3];
+        for (int a = 0; a < 3; a++) {
+            F[a] = F0[a][q] + 0.0 * F1[a][q];
+            M[a] = M0[a][q] + 0.0 * M1[a][q];
+        }
+        double FF = F[0] * F[0] + F[1] * F[1] + F[2] * F[2];
+        double MM = M[0] * M[0] + M[1] * M[1] + M[2] * M[2];
+        double FM = F[0] * M[0] + F[1] * M[1] + F[2] * M[2];
+        FxM[0] = F[1] * M[2] - F[2] * M[1];
+        FxM[1] = F[2] * M[0] - F[0] * M[2];
+        FxM[2] = F[0] * M[1] - F[1] * M[0];
+        double b = MM - ro2 * FF, D = sqrt(b * b + 4 * ro2 * (FM * FM));
+        double vq = 2 * (FM * FM) / (b + D), vneg = (D - b) / (2 * ro2);
+        double vpos = D > 0 ? vq : 0.0;
+        double v = b >= 0 ? vpos : vneg;
+        double wx = FxM[0] * FxM[0] + FxM[1] * FxM[1] + FxM[2] * FxM[2];
+        double wq = 2 * wx / (MM + ro * ro * FF + D);
+        double w = (D + MM + ro * ro * FF > 0) ? wq : 0.0;
+        v = v < 0.0 ? 0.0 : v;
+        v = v > FF ? FF : v;
+        w = w < 0.0 ? 0.0 : w;
+        w = w > FF ? FF : w;
+        double FN = sqrt(v), Ff = sqrt(w);
+        double rest = MM - ro * ro * (Ff * Ff);
+        rest = ((rest > 0.0) | (rest != rest)) ? rest : 0.0;
+        double Mt_n = FM / FN, Mt_r = sqrt(rest);
+        double Mt = FN > 0 ? Mt_n : Mt_r;
+        double sN = -FN, c = -Mt;
+        MxF[0] = M[1] * F[2] - M[2] * F[1];
+        MxF[1] = M[2] * F[0] - M[0] * F[2];
+        MxF[2] = M[0] * F[1] - M[1] * F[0];
+        double den = ro * FF + c * c / ro;
+        for (int a = 0; a < 3; a++) {
+            double num = (ro * sN) * F[a] - MxF[a] + (c / ro) * M[a], x = num / den;
+            n[a] = den > 0 ? x : E[a][q];
+        }
+        double nn = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        double lift = (n[0] / nn) * E[0][q] + (n[1] / nn) * E[1][q] + (n[2] / nn) * E[2][q];
+        double force = mu * FN - Ff, torsion = mu * FN - fabs(Mt) / rc;
+        out[q] = ((force >= 0) & (torsion >= 0) & (lift > 0)) ? 1.0 : 0.0;
+    }
 }
 
 static int binding_at(const Joint *j, double load, double scale)
@@ -305,6 +428,98 @@ static int quartic_roots(const double *c_in, double *z)
     for (int k = 0; k < 4; k++)
         if (isinf(z[k])) return 1;
     return 0;
+}
+
+/* quartic_roots of the force quartics of m <= JOINT_BLOCK joints at once, from build_poly_block's
+ * columns (the quartic in t / lever, as joint_payload_at passes it): z[r][q] the roots, z[4][q]
+ * 1 where quartic_roots returns 1. Two vectorised loops around a scalar one (cbrt, and the rare
+ * trigonometric case of the cubic); every step as in quartic_roots and cubic_largest, each
+ * branch computed and selected, so every joint's numbers are the scalar ones, bit for bit. */
+#define POLY_LEVER 3        /* rows of build_poly_block's out: lever, force[0..4] */
+#define POLY_FORCE 13
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void quartic_block(int m, double (*restrict poly)[JOINT_BLOCK], double (*restrict z)[JOINT_BLOCK])
+{
+    double A_[JOINT_BLOCK], B_[JOINT_BLOCK], P_[JOINT_BLOCK], Q_[JOINT_BLOCK], D_[JOINT_BLOCK], U_[JOINT_BLOCK];
+    double C_[JOINT_BLOCK], a_[JOINT_BLOCK], p_[JOINT_BLOCK], q_[JOINT_BLOCK], bad_[JOINT_BLOCK];
+    for (int q = 0; q < m; q++) {
+        double c[5], scale = 1.0, big = 0.0;
+        for (int k = 0; k < 5; k++, scale *= poly[POLY_LEVER][q]) c[k] = poly[POLY_FORCE + k][q] * scale;
+        for (int k = 0; k < 5; k++) big = maxp(big, fabs(c[k]));
+        int bad = !(big > 0) | !isfinite(big);
+        for (int k = 0; k < 5; k++) c[k] = c[k] / big;
+        bad |= !(fabs(c[4]) >= 1e-2) | !(fabs(c[0]) >= 1e-8);
+        double a = c[3] / c[4], b = c[2] / c[4], cc = c[1] / c[4], d = c[0] / c[4];
+        double p = b - 3 * a * a / 8, qq = cc - a * b / 2 + a * a * a / 8;
+        double r = d - a * cc / 4 + a * a * b / 16 - 3 * a * a * a * a / 256;
+        double A = p, B = p * p / 4 - r, C = -(qq * qq) / 8;
+        double P = B - A * A / 3, Q = 2 * A * A * A / 27 - A * B / 3 + C;
+        double disc = Q * Q / 4 + P * P * P / 27, h = -Q / 2;
+        A_[q] = A; B_[q] = B; P_[q] = P; Q_[q] = Q; D_[q] = disc; U_[q] = h + copysign(sqrt(disc), h);
+        a_[q] = a; p_[q] = p; q_[q] = qq; bad_[q] = bad ? 1.0 : 0.0; C_[q] = C;
+    }
+    for (int q = 0; q < m; q++) {                     /* cubic_largest's start, scalar */
+        double A = A_[q], P = P_[q], mm;
+        if (D_[q] > 0) {
+            double u = cbrt(U_[q]);
+            mm = (u != 0 ? u - P / (3 * u) : 0.0) - A / 3;
+        } else if (P < 0) {
+            double rr = sqrt(-P / 3), arg = clip((-Q_[q] / 2) / (rr * rr * rr), -1.0, 1.0);
+            mm = 2 * rr * cos(acos(arg) / 3) - A / 3;
+        } else {
+            mm = -A / 3;
+        }
+        U_[q] = mm;
+    }
+    for (int q = 0; q < m; q++) {
+        double A = A_[q], B = B_[q], C = C_[q], mm = U_[q], a = a_[q], p = p_[q], qq = q_[q];
+        for (int k = 0; k < 2; k++) {
+            double f = ((mm + A) * mm + B) * mm + C, df = (3 * mm + 2 * A) * mm + B, step = f / df;
+            mm = ((df != 0) & (fabs(step) < 0.1 * (1 + fabs(mm)))) ? mm - step : mm;
+        }
+        double s2 = sqrt(2 * mm);
+        int bad = (bad_[q] != 0.0) | !(mm > 0) | !(s2 >= 1e-12);
+        double D[2] = {-2 * p - 2 * mm - 2 * qq / s2, -2 * p - 2 * mm + 2 * qq / s2}, sign[2] = {1, -1};
+        for (int h = 0; h < 2; h++) {
+            double centre = sign[h] * s2 / 2 - a / 4, w = sqrt(D[h]) / 2, im = sqrt(-D[h]) / 2;
+            double pair = (im <= 1e-4 * (1.0 + fabs(centre))) ? centre : NAN;
+            z[2 * h][q] = D[h] >= 0 ? centre + w : pair;
+            z[2 * h + 1][q] = D[h] >= 0 ? centre - w : pair;
+        }
+        for (int k = 0; k < 4; k++) bad |= isinf(z[k][q]) != 0;
+        z[4][q] = bad ? 1.0 : 0.0;
+    }
+}
+
+/* the torsion and F.M quadratics' roots and the smallest transmitted force (joint_payload_at's
+ * candidates after the quartic's) of m <= JOINT_BLOCK joints at once, into z[5..11][q]: each
+ * quadratic_roots case computed and selected, bit for bit quadratic_roots. */
+#define NROOTS 12           /* quartic_block's 4 roots and flag, quadratics_block's 7 */
+#define POLY_FM 10
+#define POLY_TPOS 18
+#define POLY_TNEG 21
+#define POLY_F0F1 36
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void quadratics_block(int m, double (*restrict poly)[JOINT_BLOCK], double (*restrict z)[JOINT_BLOCK])
+{
+    static const int rows[3] = {POLY_TPOS, POLY_TNEG, POLY_FM};
+    for (int h = 0; h < 3; h++) {
+        const int row = rows[h];
+        for (int q = 0; q < m; q++) {
+            double c0 = poly[row][q], c1 = poly[row + 1][q], c2 = poly[row + 2][q];
+            double disc = c1 * c1 - 4 * c0 * c2;
+            int linear = fabs(c2) <= 1e-14 * (fabs(c0) + fabs(c1));
+            double qq = -0.5 * (c1 + copysign(sqrt(disc), c1)), lin = -c0 / c1, r0 = qq / c2, r1 = c0 / qq;
+            int real = disc >= 0;
+            z[5 + 2 * h][q] = linear ? lin : (real ? r0 : NAN);
+            z[6 + 2 * h][q] = linear ? NAN : (real ? r1 : NAN);
+        }
+    }
+    for (int q = 0; q < m; q++) z[11][q] = -poly[POLY_F0F1][q] / poly[POLY_F0F1 + 1][q];
 }
 
 /* _newton: 3 Newton steps on the force quartic, its value from the quadratics; *slow is set
@@ -530,30 +745,45 @@ static double bisect_exact(const Joint *j, double load, double a, double b)
 }
 
 /* -- one joint: payload (N), flags ---------------------------------------------------------- */
-static int joint_payload(const Joint *j, double load_cap, double *payload, double *fs)
+/* pre: build_poly(j, load_cap), or NULL (then built here); holds0: holds_at(j, 0), or -1 (then
+ * decided here); roots: quartic_block's column of the joint (4 roots, then the flag), or NULL */
+static int joint_payload_at(const Joint *j, double load_cap, const Poly *pre, int holds0, const double *roots,
+                            double *payload, double *fs)
 {
-    Poly P;
-    build_poly(j, load_cap, &P);
-    *fs = P.scale;
-    if (!holds_at(j, 0.0)) {                               /* slips unloaded: payload 0 */
+    Poly own;
+    if (!pre) build_poly(j, load_cap, &own);
+    const Poly *P = pre ? pre : &own;
+    *fs = P->scale;
+    if (holds0 < 0) holds0 = holds_at(j, 0.0);
+    if (!holds0) {                                         /* slips unloaded: payload 0 */
         *payload = 0.0;
-        return isfinite(P.scale) ? 0 : FLAG_NUMPY;
+        return isfinite(P->scale) ? 0 : FLAG_NUMPY;
     }
-    if (!isfinite(P.load) || !isfinite(P.cap) || !isfinite(P.scale)) return FLAG_NUMPY;
-    double cand[48], cap = P.cap, old[5], scale = 1.0;
+    if (!isfinite(P->load) || !isfinite(P->cap) || !isfinite(P->scale)) return FLAG_NUMPY;
+    double cand[48], cap = P->cap, old[5], scale = 1.0;
     int nc = 0;
-    for (int k = 0; k < 5; k++, scale *= P.lever) old[k] = P.force[k] * scale;   /* in t / lever */
-    int slow = quartic_roots(old, cand);
+    int slow;
+    if (roots) {
+        for (int k = 0; k < 4; k++) cand[k] = roots[k];
+        slow = roots[4] != 0.0;
+    } else {
+        for (int k = 0; k < 5; k++, scale *= P->lever) old[k] = P->force[k] * scale;   /* in t / lever */
+        slow = quartic_roots(old, cand);
+    }
     if (!slow) {
-        for (int k = 0; k < 4; k++) cand[k] *= P.lever;
-        polish(&P, cand, P.cap, &slow);
+        for (int k = 0; k < 4; k++) cand[k] *= P->lever;
+        polish(P, cand, P->cap, &slow);
         nc = 4;
     }
-    if (slow) nc = force_candidates(&P, cap, cand);        /* Ferrari not to be trusted here */
-    quadratic_roots(P.tpos, cand + nc);
-    quadratic_roots(P.tneg, cand + nc + 2);
-    quadratic_roots(P.FM, cand + nc + 4);
-    cand[nc + 6] = -P.F0F1 / P.F1F1;
+    if (slow) nc = force_candidates(P, cap, cand);        /* Ferrari not to be trusted here */
+    if (roots) {                                           /* quadratics_block's */
+        for (int k = 0; k < 7; k++) cand[nc + k] = roots[5 + k];
+    } else {
+        quadratic_roots(P->tpos, cand + nc);
+        quadratic_roots(P->tneg, cand + nc + 2);
+        quadratic_roots(P->FM, cand + nc + 4);
+        cand[nc + 6] = -P->F0F1 / P->F1F1;
+    }
     cand[nc + 7] = cap;
     nc += 8;
     int m0 = 0;                                            /* those in (0, cap), then cap once */
@@ -565,38 +795,43 @@ static int joint_payload(const Joint *j, double load_cap, double *payload, doubl
     nc = m0;
     sort(cand, nc);
     double t, hi;
-    first_failure(&P, cand, nc, &t, &hi);
+    first_failure(P, cand, nc, &t, &hi);
     double reach = hi < cap ? hi : cap;
-    if (may_reach_rim(&P, reach)) {                        /* add the rim crossings up to there */
+    if (may_reach_rim(P, reach)) {                        /* add the rim crossings up to there */
         double R[9], crit[8], hi_rim;
         int ncrit, n = nc;
-        rim_poly(&P, R);
+        rim_poly(P, R);
         for (int k = 0; k < 9; k++)
             if (!isfinite(R[k])) return FLAG_NUMPY;
         int m = real_roots(R, 8, 0.0, reach, cand + nc, crit, &ncrit);
         for (int k = 0; k < m; k++) {
-            double x = sign_change(&P, polish_rim(&P, R, cand[nc + k]));
+            double x = sign_change(P, polish_rim(P, R, cand[nc + k]));
             cand[n++] = (x > 0 && x <= cap) ? x : cap;
         }
         for (int k = 0; k < ncrit; k++) {                  /* touching roots: harmless extras */
-            double x = sign_change(&P, crit[k]);
+            double x = sign_change(P, crit[k]);
             if (x > 0 && x <= cap) cand[n++] = x;
         }
         sort(cand, n);
-        first_failure(&P, cand, n, &t, &hi_rim);
+        first_failure(P, cand, n, &t, &hi_rim);
         /* the octic can lose most digits (a nearly axial pull): where the exact test does not
          * hold just below the crossing and fail just above it, bisect the exact test between
          * the last candidate below that holds and the crossing's failing interval */
-        if (isfinite(t) && !(holds_at(j, t * (1 - 1e-9) * P.load) && !holds_at(j, t * (1 + 1e-9) * P.load))) {
+        if (isfinite(t) && !(holds_at(j, t * (1 - 1e-9) * P->load) && !holds_at(j, t * (1 + 1e-9) * P->load))) {
             double lo = 0.0;
             for (int k = 0; k < n && cand[k] < t; k++)
-                if (holds_at(j, cand[k] * (1 - 1e-9) * P.load)) lo = cand[k] * (1 - 1e-9);
-            t = bisect_exact(j, P.load, lo, hi_rim);
+                if (holds_at(j, cand[k] * (1 - 1e-9) * P->load)) lo = cand[k] * (1 - 1e-9);
+            t = bisect_exact(j, P->load, lo, hi_rim);
         }
     }
-    if (isfinite(t) && hi - t <= 1e-6 * maxp(t, 1e-3)) t = bisect_exact(j, P.load, t, 0.5 * (t + hi));
-    *payload = t * P.load;
+    if (isfinite(t) && hi - t <= 1e-6 * maxp(t, 1e-3)) t = bisect_exact(j, P->load, t, 0.5 * (t + hi));
+    *payload = t * P->load;
     return FLAG_HOLDS;
+}
+
+static int joint_payload(const Joint *j, double load_cap, double *payload, double *fs)
+{
+    return joint_payload_at(j, load_cap, NULL, -1, NULL, payload, fs);
 }
 /* -- tendon friction (docs/model.md §8, harp_nlp/model/tendons.py) --------------------------- */
 /* the angle between u and v, atan2(|u x v|, u . v), in [0, pi] (tendons.turn_angle) */
@@ -613,6 +848,8 @@ typedef struct {
     const double *rob;              /* robot row, ROBOT_FIXED + 2K */
     int n, K, state;
     double load_cap;
+    int one_by_one;                 /* 1: no block loops, every joint by itself (the benchmark's
+                                       reference; the same numbers) */
 } Snake;
 
 typedef struct {
@@ -825,6 +1062,46 @@ static int worst_joint(const Snake *s, const double *R, const double *O, const d
 }
 
 /* The snake's payloads; work: WORK_PER_LINK (n + 1) doubles. phi, theta: n; T: K; u: unit. */
+/* the tendon part of the wrenches of links i0 .. i0 + m - 1 without tendon friction (segment
+ * tension T_k), in structure of arrays: Rs[a][q], Os[a][q] the frames of links i0 - 1 + q
+ * (q = 0..m); F[a][q], M[a][q] the sums over the tendons. Each tendon's entry A, its segment from
+ * link i-1's exit and its force and moment as in snake_core's loop (link i-1's exit from its own
+ * frame, as snake_core carries it), summed in tendon order, so bit for bit snake_core's. */
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void tendon_block(int m, int K, const double *p1, const double *p2, double d, const double *T,
+                         double (*restrict Rs)[JOINT_BLOCK + 1], double (*restrict Os)[JOINT_BLOCK + 1],
+                         double (*restrict F)[JOINT_BLOCK], double (*restrict M)[JOINT_BLOCK])
+{
+    for (int q = 0; q < m; q++)
+        for (int a = 0; a < 3; a++) F[a][q] = M[a][q] = 0.0;
+    for (int k = 0; k < K; k++) {
+        const double P1 = p1[k], P2 = p2[k], Tk = T[k];
+        for (int q = 0; q < m; q++) {
+            double A[3], seg[3], tau[3], arm[3], mo[3];
+            for (int a = 0; a < 3; a++) {
+                double y = Rs[3 * a + 1][q + 1] * P1, z = Rs[3 * a + 2][q + 1] * P2;
+                double yp = Rs[3 * a + 1][q] * P1, zp = Rs[3 * a + 2][q] * P2;
+                A[a] = Os[a][q + 1] + (Rs[3 * a][q + 1] * 0.0 + y + z);
+                seg[a] = (Os[a][q] + (Rs[3 * a][q] * d + yp + zp)) - A[a];
+            }
+            double len = sqrt(seg[0] * seg[0] + seg[1] * seg[1] + seg[2] * seg[2]);
+            for (int a = 0; a < 3; a++) {
+                tau[a] = Tk * seg[a] / len;
+                arm[a] = A[a] - Os[a][q];
+            }
+            mo[0] = arm[1] * tau[2] - arm[2] * tau[1];
+            mo[1] = arm[2] * tau[0] - arm[0] * tau[2];
+            mo[2] = arm[0] * tau[1] - arm[1] * tau[0];
+            for (int a = 0; a < 3; a++) {
+                F[a][q] += tau[a];
+                M[a][q] += mo[a];
+            }
+        }
+    }
+}
+
 static void snake_core(const Snake *s, const double *phi, const double *theta, const double *T,
                        const double *u, const double *g, const double *point, double *work, Out *out)
 {
@@ -867,11 +1144,31 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         exit_[k][1] = 0.0 + (0.0 * d + 1.0 * p1[k] + 0.0 * p2[k]);
         exit_[k][2] = 0.0 + (0.0 * d + 0.0 * p1[k] + 1.0 * p2[k]);
     }
+    double Fb[3][JOINT_BLOCK], Mb[3][JOINT_BLOCK];
+    const int tblock = !friction && !s->one_by_one, jblock = !worst && !s->one_by_one;
     for (int i = 1; i <= n; i++) {
         const double *Ri = R + 9 * i, *Rp = R + 9 * (i - 1), *Oi = O + 3 * i, *c = O + 3 * (i - 1);
         double *F0 = F0s + 3 * (i - 1), *M0 = M0s + 3 * (i - 1);
         double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
-        for (int k = 0; k < K; k++) {
+        if (tblock && (i - 1) % JOINT_BLOCK == 0) {      /* the next block's tendon wrenches */
+            double Rs[9][JOINT_BLOCK + 1], Os[3][JOINT_BLOCK + 1];
+            int m = n - i + 1 < JOINT_BLOCK ? n - i + 1 : JOINT_BLOCK;
+            for (int q = 0; q <= m; q++)
+                for (int a = 0; a < 9; a++) {
+                    Rs[a][q] = R[9 * (i - 1 + q) + a];
+                    if (a < 3) Os[a][q] = O[3 * (i - 1 + q) + a];
+                }
+            tendon_block(m, K, p1, p2, d, T, Rs, Os, Fb, Mb);
+        }
+        if (tblock) {
+            int q = (i - 1) % JOINT_BLOCK;
+            for (int a = 0; a < 3; a++) {
+                F[a] = Fb[a][q];
+                M[a] = Mb[a][q];
+            }
+            if (out->tensions) memcpy(out->tensions + (size_t)(i - 1) * K, T, sizeof(double) * (size_t)K);
+        }
+        for (int k = 0; k < K && !tblock; k++) {
             double A[3], seg[3], tau[3], arm[3], mo[3], Tk = T[k];
             for (int a = 0; a < 3; a++) {                 /* as to_world sums R p: in this order */
                 double y = Ri[3 * a + 1] * p1[k], z = Ri[3 * a + 2] * p2[k];
@@ -907,14 +1204,41 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     double best = INFINITY, weakest_fs = 1.0, Tstar[HARP_MAX_TENDONS], Tweak[HARP_MAX_TENDONS];
     int weakest = -1, flagged = 0, holds = 1;
     for (int k = 0; k < K; k++) wrap[k] = 0.0;
+    double h0[JOINT_BLOCK];
+    double Pb[NPOLYD][JOINT_BLOCK];
+    Poly Pq[JOINT_BLOCK];
+    double Zb[NROOTS][JOINT_BLOCK], Zq[JOINT_BLOCK][NROOTS];
     for (int i = 0; i < n; i++) {
         Joint j;
         double e[3], M1[3], fs, pay = NAN;
+        if (jblock && i % JOINT_BLOCK == 0) {            /* the next block's first stages */
+            double bF0[3][JOINT_BLOCK], bF1[3][JOINT_BLOCK], bM0[3][JOINT_BLOCK], bM1[3][JOINT_BLOCK];
+            double bE[3][JOINT_BLOCK];
+            int m = n - i < JOINT_BLOCK ? n - i : JOINT_BLOCK;
+            for (int q = 0; q < m; q++) {
+                joint_at(s, R, O, P, u, F0s + 3 * (i + q), M0s + 3 * (i + q), i + q, ref, &j, e, M1);
+                for (int a = 0; a < 3; a++) {
+                    bF0[a][q] = j.F0[a]; bF1[a][q] = j.F1[a]; bM0[a][q] = j.M0[a]; bM1[a][q] = M1[a];
+                    bE[a][q] = e[a];
+                }
+            }
+            holds_unloaded(m, bF0, bF1, bM0, bM1, bE, j.ro, j.rc, j.mu, h0);
+            build_poly_block(m, bF0, bF1, bM0, bM1, bE, ref, j.ro, j.rc, j.mu, s->load_cap, Pb);
+            quartic_block(m, Pb, Zb);
+            quadratics_block(m, Pb, Zb);
+            for (int q = 0; q < m; q++) {
+                poly_load(Pb, q, Pq + q);
+                for (int k = 0; k < NROOTS; k++) Zq[q][k] = Zb[k][q];
+            }
+        }
         joint_at(s, R, O, P, u, F0s + 3 * i, M0s + 3 * i, i, ref, &j, e, M1);
         int fl;
         if (worst) {                                     /* the box search; F0, M0 at T* */
             fl = worst_joint(s, R, O, S, weight, T, wrap, i, &j, &pay, &fs, Tstar);
             if (out->tensions) memcpy(out->tensions + (size_t)i * K, Tstar, sizeof(double) * (size_t)K);
+        } else if (jblock) {
+            fl = joint_payload_at(&j, s->load_cap, Pq + i % JOINT_BLOCK, h0[i % JOINT_BLOCK] != 0.0, Zq[i % JOINT_BLOCK],
+                                  &pay, &fs);
         } else {
             fl = joint_payload(&j, s->load_cap, &pay, &fs);
         }
@@ -1118,7 +1442,7 @@ int harp_payload(const harp_robot *robot, const harp_load *load, const double *p
     double work[WORK_PER_LINK * (HARP_MAX_LINKS + 1)], per[HARP_MAX_LINKS];
     for (int a = 0; a < 3; a++) u[a] = load->direction[a] / nu;
     robot_row(robot, row);
-    Snake s = {row, n, K, load->tendon_state, load->load_cap};
+    Snake s = {row, n, K, load->tendon_state, load->load_cap, 0};
     Out o = {out->per_link ? out->per_link : per, NULL, out->tendon_tensions, NULL, -1, NO_BINDING, 1, 0};
     snake_core(&s, phi, theta, tensions, u, load->gravity, load->point, work, &o);
     if (o.flagged) return HARP_ENUMERIC;
