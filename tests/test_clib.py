@@ -449,14 +449,41 @@ def test_block_loops_give_the_joint_by_joint_numbers_bit_for_bit(links, angles, 
     u[10:15] = (0.0, 0.0, -1.0)                        # along gravity
     arrays = batch_inputs(robot, phi, theta, T, u, (0.0, 0.0, -9.81), (0.0, 0.0, 0.0))
     rows = kernel.robot_rows(robot)
-    wrenches = state != "worst"                        # (the kernel returns no wrench at T* in worst)
-    blocks = kernel.snakes(rows, *arrays, 1e3, wrenches=wrenches, state=state)
-    single = kernel.snakes(rows, *arrays, 1e3, wrenches=wrenches, state=state, one_by_one=True)
+    blocks = kernel.snakes(rows, *arrays, 1e3, wrenches=True, state=state)
+    single = kernel.snakes(rows, *arrays, 1e3, wrenches=True, state=state, one_by_one=True)
     for a, b in zip(blocks, single):
         if a is not None:
             np.testing.assert_array_equal(a, b)
     payload = blocks[0]
     assert (payload == 0).any() and np.isfinite(payload).any() and (payload > 0).any()
+
+
+@pytest.mark.skipif(not kernel.available(), reason=f"no compiled kernel: {kernel.WHY_NOT}")
+def test_worst_state_wrenches_are_the_numpy_wrenches_at_the_searched_tensions():
+    """In the worst state the kernel's wrenches are those at each joint's T* (it read a NULL
+    pointer there): the numpy wrench (docs/model.md §8.4) at the tensions the numpy search
+    reports per link, to 1e-12 of the wrench's size."""
+    from harp_nlp.model.problem import Problem
+    from harp_nlp.model.shapes import Shape
+    from harp_nlp.model.wrench import joint_wrenches
+    from harp_nlp.solvers.closed_form import batch_inputs
+    from harp_nlp.solvers.solve import solve
+
+    rng = np.random.default_rng(7)
+    robot = Robot(links=9, tendon_friction=0.1)
+    phi, theta = np.deg2rad(rng.uniform(-8, 8, 9)), rng.uniform(-np.pi, np.pi, 9)
+    p = Problem(robot=robot, shape=Shape.from_radians(phi, theta), tensions=(12.0, 30.0, 21.0),
+                tendon_state="worst")
+    star = np.array([link.tendon_tensions for link in solve(p, "closed-form").links])
+    w = joint_wrenches(robot, phi, theta, p.tensions, p.load_direction, p.gravity, p.load_point,
+                       segment_tensions=star)
+    arrays = batch_inputs(robot, phi[None], theta[None], np.array(p.tensions)[None], np.array(p.load_direction)[None],
+                          p.gravity, p.load_point)
+    got = kernel.snakes(kernel.robot_rows(robot), *arrays, 1e3, wrenches=True, state="worst")[3][0]
+    size = np.abs(w.F0).max()
+    assert np.abs(got[:, 0:3] - w.F0).max() <= 1e-12 * size
+    assert np.abs(got[:, 6:9] - w.M0).max() <= 1e-12 * np.abs(w.M0).max()
+    assert not np.allclose(star, np.array(p.tensions)[None])      # the search moved off the base tensions
 
 
 def test_the_library_is_thread_safe(monkeypatch):

@@ -1243,7 +1243,12 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
             fl = joint_payload(&j, s->load_cap, &pay, &fs);
         }
         if (out->wrench) {
-            double *w = out->wrench + NWRENCH * i;
+            double *w = out->wrench + NWRENCH * i, F0w[3], M0w[3];
+            if (worst) {                                 /* the wrench at this joint's T* */
+                worst_wrench(s, R, O, S, weight, Tstar, i, F0w, M0w);
+                j.F0 = F0w;
+                j.M0 = M0w;
+            }
             memcpy(w, j.F0, 3 * sizeof(double));
             memcpy(w + 3, u, 3 * sizeof(double));
             memcpy(w + 6, j.M0, 3 * sizeof(double));
