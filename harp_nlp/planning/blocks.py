@@ -131,7 +131,7 @@ class SymbolicWrench:
 SMOOTH_ANGLE = 3e-9
 
 
-def smooth_angle(u, v):
+def smooth_angle(u, v, smoothing=None):
     """angle(u, v) = atan2(|u x v|, u . v) (docs/model.md §8.1) with finite derivatives
     everywhere (the exact angle has a kink where u and v are parallel).
 
@@ -139,17 +139,23 @@ def smooth_angle(u, v):
     :data:`SMOOTH_ANGLE`: a smooth function of u x v, equal to y at 0, and below y by at most
     max_t (t - t^2 / sqrt(t^2 + 1)) e = 0.30028 e (at y = 0.786 e). The derivative of atan2(y, x)
     in y is x / (x^2 + y^2), at most 1 / (1 - 1e-9) in magnitude here, so the angle is low by at
-    most 0.3003 e = 9.01e-10 rad per turn."""
+    most 0.3003 e = 9.01e-10 rad per turn.
+
+    ``smoothing`` replaces e (a number or a symbol): a coarser e rounds the kink over a wider
+    neighbourhood of the straight joint, for a first solve that the exact e then refines
+    (:mod:`.plan`, docs/model.md §8.7); its error is 0.30028 e."""
+    e = SMOOTH_ANGLE if smoothing is None else smoothing
     u, v = u / ca.norm_2(u), v / ca.norm_2(v)
     c = ca.cross(u, v)
     yy = ca.sumsqr(c)
-    return ca.atan2(yy / ca.sqrt(yy + SMOOTH_ANGLE**2), ca.dot(u, v))
+    return ca.atan2(yy / ca.sqrt(yy + e**2), ca.dot(u, v))
 
 
 def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
                       gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0),
                       chart: str = "angles", frames: tuple[list, list] | None = None,
-                      tendon_state: str = "pulled", vertex: Sequence[int] | None = None) -> SymbolicWrench:
+                      tendon_state: str = "pulled", vertex: Sequence[int] | None = None,
+                      smoothing=None) -> SymbolicWrench:
     """The joint wrenches of docs/model.md §3 (the corrected eqs. 6-11) on CasADi symbols:
     the same quantities as :func:`harp_nlp.joint_wrenches`. Any of the shape, the tensions
     (K), the load direction (a unit vector, not normalised here), gravity and the load point
@@ -158,7 +164,8 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
     With ``robot.tendon_friction`` > 0 the segment crossing joint i carries
     T_k exp(sigma_k mu_t W_{k,i}) (§8), with the wraps W from :func:`smooth_angle`: sigma = -1
     for ``pulled``, +1 for ``released``; ``vertex`` (0/1 per tendon, 1: released) picks one
-    vertex of the ``worst`` state's box (:func:`hold_constraints` holds at every vertex)."""
+    vertex of the ``worst`` state's box (:func:`hold_constraints` holds at every vertex).
+    ``smoothing``: the e of :func:`smooth_angle` (default :data:`SMOOTH_ANGLE`)."""
     from ..model.tendons import SIGN, WORST
     R, O = link_frames(u, v, robot.link_length, chart) if frames is None else frames
     n = len(R) - 1
@@ -186,9 +193,9 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
             a, b = ends[i - 1]
             for k in range(K):
                 s = a[:, k] - b[:, k]
-                W[k] = W[k] + smooth_angle(R[i - 1][:, 0], s)      # the exit turn of link i-1
+                W[k] = W[k] + smooth_angle(R[i - 1][:, 0], s, smoothing)      # the exit turn of link i-1
                 scale[i - 1][k] = ca.exp(sigma[k] * mu * W[k])
-                W[k] = W[k] + smooth_angle(s, R[i][:, 0])          # the entry turn of link i
+                W[k] = W[k] + smooth_angle(s, R[i][:, 0], smoothing)          # the entry turn of link i
     F0, M0, M1, axis = [], [], [], []
     com_sum = ca.DM.zeros(3, 1)
     for i in range(n, 0, -1):                       # joint i, distal first (the com sums)
@@ -228,17 +235,18 @@ _WARNED_JOINT_WRENCHES = False
 
 def state_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0), gravity=(0.0, 0.0, -9.81),
                    load_point=(0.0, 0.0, 0.0), chart: str = "angles", frames=None,
-                   tendon_state: str = "pulled") -> list[SymbolicWrench]:
+                   tendon_state: str = "pulled", smoothing=None) -> list[SymbolicWrench]:
     """The wrenches a program must hold for ``tendon_state``: one, or in ``worst`` with tendon
     friction one per vertex of the box (:func:`harp_nlp.model.tendons.box_vertices`; the
     closed-form certificate then searches the whole box, docs/model.md §8.5)."""
     from ..model.tendons import WORST, box_vertices
     if tendon_state != WORST:
-        return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames, tendon_state)]
+        return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames, tendon_state,
+                                  smoothing=smoothing)]
     if robot.tendon_friction == 0:
         return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames)]
     return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames,
-                              vertex=[int(x) for x in row]) for row in box_vertices(robot.tendons)]
+                              vertex=[int(x) for x in row], smoothing=smoothing) for row in box_vertices(robot.tendons)]
 
 
 # -- programs: casadi.Opti or nlpsol ---------------------------------------------------------

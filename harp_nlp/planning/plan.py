@@ -78,6 +78,18 @@ MAX_ITER = 80               #: IPOPT iterations per solve of the payload program
 #: to the bends before it, and from a straight start IPOPT needs more (measured: 10 links,
 #: mu_t = 0.1, the straight guess converges in 400, not in 80)
 MAX_ITER_FRICTION = 400
+#: With tendon friction every wrap has a kink where a joint is straight (W ~ 5.8 |phi|: an L1 term
+#: in each joint), which SMOOTH_ANGLE rounds only over |u x v| < 3e-9. Iterates that cross a
+#: straight joint (a planar guess must, to flip a bend) zig-zag across it, and IPOPT from the
+#: straight guess of a 20-link plan stopped at the iteration limit. Each solve is therefore
+#: two: first with the kink rounded over SMOOTH_START (in |u x v|: a smooth, nearly quadratic wrap
+#: for the turns of a bent joint, a homotopy start), then with
+#: blocks.SMOOTH_ANGLE, warm-started from the first's primal and dual solution (docs/model.md §8.7)
+SMOOTH_START = 0.3
+#: IPOPT options of the warm-started second solve (keep the first's multipliers and point)
+WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
+        "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.warm_start_slack_bound_push": 1e-9,
+        "ipopt.mu_init": 1e-6}
 MAX_ROUNDS = 6              #: certification rounds per guess
 CONSERVATIVE = 1e-7         #: relative friction reduction in the program
 CLEARANCE_SLACK = 1e-7      #: m, extra clearance the program keeps beyond the exact one
@@ -124,6 +136,7 @@ class Plan:
     rounds: int
     time_s: float
     deployable: bool = False          #: planned (and checked) to hold itself at every depth
+    #: not in the JSON: ``iterations``, IPOPT's iterations per guess (all solves and rounds)
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -284,7 +297,8 @@ class _Spec:
                     objective=MAXIMISE if self.require is None else MIN_TENSION,
                     program_load=best["load"], require_payload=self.require, guess=best["name"],
                     guesses=guesses, clearance=best["clearance"], rounds=best["rounds"],
-                    time_s=elapsed, deployable=self.deployable)
+                    time_s=elapsed, deployable=self.deployable,
+                    extra={"iterations": {r["name"]: r.get("iterations", 0) for r in results}})
 
 
 # -- the programs ----------------------------------------------------------------------------
@@ -379,8 +393,10 @@ class _Planner:
             else:
                 F = prog.parameter(1, name="F")
             u, g = prog.parameter(3, name="direction"), prog.parameter(3, name="gravity")
+            friction = r.tendon_friction > 0
+            e = prog.parameter(1, name="smoothing") if friction else None      # smooth_angle's e
             w = B.state_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames,
-                                 tendon_state=self.tendon_state)
+                                 tendon_state=self.tendon_state, smoothing=e)
             hold = B.hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
                                       force_scale=1.0, conservative=CONSERVATIVE,
                                       wrench=[_scaled(x, S) for x in w])
@@ -388,16 +404,20 @@ class _Planner:
                 R, O = frames
                 for k in range(1, n):
                     wk = B.state_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
-                                          "vector", frames=(R[:k + 1], O[:k + 1]), tendon_state=self.tendon_state)
+                                          "vector", frames=(R[:k + 1], O[:k + 1]), tendon_state=self.tendon_state,
+                                          smoothing=e)
                     B.hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
                                        force_scale=1.0, conservative=CONSERVATIVE,
                                        wrench=[_scaled(x, S) for x in wk])
             objective = -f if self.maximise else ca.sum1(t)
-            solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective),
-                               {**self.options.ipopt(), **IPOPT,
-                                "ipopt.max_iter": MAX_ITER if r.tendon_friction == 0 else MAX_ITER_FRICTION})
+            opts = {**self.options.ipopt(), **IPOPT, "ipopt.max_iter": MAX_ITER if not friction else MAX_ITER_FRICTION}
+            solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective), opts)
             par.update(S=S, T=T if not self.free else t, Fs=Fs, F=F if not self.maximise else f,
                        u=u, g=g, q=q, contacts=hold.contacts)
+            if friction:                              # the second, warm-started solve (SMOOTH_START)
+                par["smoothing"] = e
+                par["warm"] = ca.nlpsol(f"harp_plan_{len(fractions)}_warm", "ipopt", prog.nlp(objective),
+                                        {**opts, **WARM})
             self._nlp[fractions] = (solver, prog, par)
         return self._nlp[fractions]
 
@@ -492,10 +512,23 @@ class _Planner:
                 prog.set_bounds(par["T"], spec.t_lo / S, spec.t_hi / S)
             if spec.require is None:
                 prog.set_bounds(par["F"], 0.0, self.options.load_cap * S / Fs)
-            call = self._call(prog, par, values)
             x0 = self._x0(prog, par, spec, q, T, load, fractions, S, Fs)
-            sol = solver(**{**call, "x0": x0})
-            stats = solver.stats()
+            if "warm" in par:                 # tendon friction: the kink rounded first (SMOOTH_START)
+                values["smoothing"] = SMOOTH_START
+                sol = solver(**{**self._call(prog, par, values), "x0": x0})
+                stats = solver.stats()
+                out["iterations"] = out.get("iterations", 0) + stats["iter_count"]
+                if stats["success"]:
+                    values["smoothing"] = B.SMOOTH_ANGLE
+                    solver = par["warm"]
+                    sol = solver(**{**self._call(prog, par, values), "x0": sol["x"], "lam_x0": sol["lam_x"],
+                                    "lam_g0": sol["lam_g"]})
+                    stats = solver.stats()
+                    out["iterations"] += stats["iter_count"]
+            else:
+                sol = solver(**{**self._call(prog, par, values), "x0": x0})
+                stats = solver.stats()
+                out["iterations"] = out.get("iterations", 0) + stats["iter_count"]
             xs = np.asarray(sol["x"]).ravel()
             out["rounds"] = rounds
             out["status"] = stats["return_status"]
