@@ -274,6 +274,28 @@ def test_plan_with_tendon_friction_converges_from_the_straight_guess():
     assert plan.payload < frictionless.payload                               # pulled loses tension
 
 
+def test_twenty_link_plan_with_tendon_friction_converges_from_the_straight_guess():
+    """Measures convergence, not speed: the default 20-link robot at mu_t = 0.1, a bent target.
+    Before the two-stage solve (docs/model.md §8.7) its straight guess stopped at the iteration
+    limit (MAX_ITER_FRICTION). Now IPOPT succeeds from it within the budget, and the plan's
+    payload is the closed form's at the planned shape (certified), below the frictionless plan's."""
+    from harp_nlp.planning.plan import MAX_ITER_FRICTION
+    p = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    q = replace(p, robot=replace(p.robot, tendon_friction=0.1), shape=None)
+    assert q.robot.links == 20
+    plan = harp_nlp.plan_shape(q, (0.15, 0.0, -0.05))
+    straight = next(g for g in plan.guesses if g["name"] == "straight")
+    assert straight["status"] == "Solve_Succeeded"
+    assert 0 < plan.extra["iterations"]["straight"] < MAX_ITER_FRICTION
+    assert straight["tip_error"] <= 1e-6
+    assert plan.payload == solve(plan.problem, "closed-form").payload        # certified
+    assert plan.payload >= plan.program_load * (1 - 1e-9)                    # holds what it planned
+    assert straight["payload"] <= plan.payload
+    frictionless = solve(replace(plan.problem, robot=replace(plan.problem.robot, tendon_friction=0.0)),
+                         "closed-form").payload
+    assert plan.payload < frictionless                                       # pulled loses tension
+
+
 def test_validity_checker_and_deploy_use_the_state():
     p = with_friction(load_problem(ROOT / "problems" / "vertical_s.yaml"), 0.1, "worst")
     worst = solve(p, "closed-form").payload
