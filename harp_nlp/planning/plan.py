@@ -77,14 +77,14 @@ MAX_ITER = 80               #: IPOPT iterations per solve of the payload program
 #: ... with tendon friction (docs/model.md §8): the segment tensions couple every joint's wrench
 #: to the bends before it, and from a straight start IPOPT needs more (measured: 10 links,
 #: mu_t = 0.1, the straight guess converges in 400, not in 80)
-MAX_ITER_FRICTION = 400
+MAX_ITER_FRICTION = 400        #: per stage of the two-stage solve below
 #: With tendon friction every wrap has a kink where a joint is straight (W ~ 5.8 |phi|: an L1 term
 #: in each joint), which SMOOTH_ANGLE rounds only over |u x v| < 3e-9. Iterates that cross a
 #: straight joint (a planar guess must, to flip a bend) zig-zag across it, and IPOPT from the
-#: straight guess of a 20-link plan stopped at the iteration limit. Each solve is therefore
-#: two: first with the kink rounded over SMOOTH_START (in |u x v|: a smooth, nearly quadratic wrap
-#: for the turns of a bent joint, a homotopy start), then with
-#: blocks.SMOOTH_ANGLE, warm-started from the first's primal and dual solution (docs/model.md §8.7)
+#: straight guess of a 20-link plan stopped at the iteration limit. Each solve is therefore two
+#: (docs/model.md §8.7): first with smooth_angle's e = SMOOTH_START (the turns nearly quadratic,
+#: a smooth start of the homotopy), then with e = blocks.SMOOTH_ANGLE, warm-started from the
+#: first's primal and dual solution
 SMOOTH_START = 0.3
 #: IPOPT options of the warm-started second solve (keep the first's multipliers and point)
 WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-9,
