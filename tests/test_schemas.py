@@ -50,6 +50,8 @@ CASES = [
     ("uncertainty", ["problems/vertical_s.yaml", "--param", "friction=interval:0.5,0.6", "--samples", "100"]),
     ("bench", ["problems/straight.yaml", "--repeat", "1", "--sweep-repeat", "1", "--methods", "closed-form",
                "--batch", "0", "--many", "1", "--stacks", "1", "--many-repeat", "1", "--startup", "0"]),
+    ("bench", ["problems/straight.yaml", "--repeat", "1", "--sweep-repeat", "1", "--methods", "closed-form",
+               "--batch", "50", "--memory", "20", "--many", "0", "--startup", "0"]),   # batch, C library, memory
     *[("study", [f]) for f in STUDIES],
 ]
 
