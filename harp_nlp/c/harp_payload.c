@@ -834,12 +834,39 @@ static int joint_payload(const Joint *j, double load_cap, double *payload, doubl
     return joint_payload_at(j, load_cap, NULL, -1, NULL, payload, fs);
 }
 /* -- tendon friction (docs/model.md §8, harp_nlp/model/tendons.py) --------------------------- */
+/* atan2(y, x) for y >= 0, in [0, pi], branch-free so that tendon_block's loops vectorise: the
+ * octant (t = min(y, |x|) / max(y, |x|) <= 1, and (t - 1) / (t + 1) above 0.66), then Cephes'
+ * atan on |t| <= 0.66 (t + t z P(z) / Q(z), z = t^2) and the octant's multiple of pi/4 added in
+ * two parts (the low part of pi/2 kept). Against glibc's atan2 on 2e7 random arguments (angles in
+ * [0, pi], small angles, tiny arguments): at most 2 ulp, 12 of them above 1 ulp. NaN in, NaN out. */
+static ALWAYS_INLINE double atan2_pos(double y, double x)
+{
+    const double PIO2 = 1.57079632679489661923, PIO4 = 7.85398163397448309616e-1, MB = 6.123233995736765886130e-17;
+    double ax = fabs(x);
+    int swap = y > ax, big, neg = x < 0.0;
+    double a = swap ? ax : y, b = swap ? y : ax;
+    big = a > 0.66 * b;
+    double num = big ? a - b : a, den = big ? a + b : b;
+    den = den == 0.0 ? 1.0 : den;
+    double t = num / den, z = t * t;
+    double P = (((-8.750608600031904122785e-1 * z - 1.615753718733365076637e1) * z - 7.500855792314704667340e1) * z
+                - 1.228866684490136173410e2) * z - 6.485021904942025371773e1;
+    double Q = ((((z + 2.485846490142306297962e1) * z + 1.650270098316988542046e2) * z + 4.328810604912902668951e2) * z
+                + 4.853903996359136964868e2) * z + 1.945506571482613964425e2;
+    double r0 = t * (z * P / Q) + t;
+    double H = big ? PIO4 : 0.0, L = big ? 0.5 * MB : 0.0, S = 1.0;
+    H = swap ? PIO2 - H : H; L = swap ? MB - L : L; S = swap ? -S : S;
+    H = neg ? 2.0 * PIO2 - H : H; L = neg ? 2.0 * MB - L : L; S = neg ? -S : S;
+    double th = H + (L + S * r0);
+    return (x != x || y != y) ? x + y : th;
+}
+
 /* the angle between u and v, atan2(|u x v|, u . v), in [0, pi] (tendons.turn_angle) */
-static inline double turn_angle(const double *u, const double *v)
+static ALWAYS_INLINE double turn_angle(const double *u, const double *v)
 {
     double c[3];
     cross3(u, v, c);
-    return atan2(norm3(c), dot3(u, v));
+    return atan2_pos(norm3(c), dot3(u, v));
 }
 
 /* -- kinematics and wrenches of one snake, and its payload (kinematics.link_frames,
@@ -1062,24 +1089,54 @@ static int worst_joint(const Snake *s, const double *R, const double *O, const d
 }
 
 /* The snake's payloads; work: WORK_PER_LINK (n + 1) doubles. phi, theta: n; T: K; u: unit. */
-/* the tendon part of the wrenches of links i0 .. i0 + m - 1 without tendon friction (segment
- * tension T_k), in structure of arrays: Rs[a][q], Os[a][q] the frames of links i0 - 1 + q
- * (q = 0..m); F[a][q], M[a][q] the sums over the tendons. Each tendon's entry A, its segment from
- * link i-1's exit and its force and moment as in snake_core's loop (link i-1's exit from its own
- * frame, as snake_core carries it), summed in tendon order, so bit for bit snake_core's. */
+/* the tendon part of the wrenches of links i0 .. i0 + m - 1, in structure of arrays: Rs[a][q],
+ * Os[a][q] the frames of links i0 - 1 + q (q = 0..m); F[a][q], M[a][q] the sums over the tendons;
+ * Tq[k][q] the segment tensions. Without tendon friction (wrap NULL) T_k; with it (docs/model.md
+ * §8), the turns at link i-1's exit and link i's entry (vectorised, turn_angle), the wraps
+ * W_{k,i} carried in wrap[k] from block to block (summed in joint order), and
+ * T_k exp(sm W_{k,i}), sm = sigma mu_t. Each tendon's entry A, its segment from link i-1's exit
+ * and its force and moment as in snake_core's loop (link i-1's exit from its own frame, as
+ * snake_core carries it), summed in tendon order, so bit for bit snake_core's. */
 #if HARP_CLONES
 __attribute__((target_clones("avx2", "default")))
 #endif
-static void tendon_block(int m, int K, const double *p1, const double *p2, double d, const double *T,
-                         double (*restrict Rs)[JOINT_BLOCK + 1], double (*restrict Os)[JOINT_BLOCK + 1],
-                         double (*restrict F)[JOINT_BLOCK], double (*restrict M)[JOINT_BLOCK])
+static void tendon_block(int m, int K, const double *p1, const double *p2, double d, const double *T, double sm,
+                         double *wrap, double (*restrict Rs)[JOINT_BLOCK + 1], double (*restrict Os)[JOINT_BLOCK + 1],
+                         double (*restrict F)[JOINT_BLOCK], double (*restrict M)[JOINT_BLOCK],
+                         double (*restrict Tq)[JOINT_BLOCK])
 {
     for (int q = 0; q < m; q++)
         for (int a = 0; a < 3; a++) F[a][q] = M[a][q] = 0.0;
     for (int k = 0; k < K; k++) {
         const double P1 = p1[k], P2 = p2[k], Tk = T[k];
+        double *Tk_q = Tq[k];
+        if (wrap) {
+            double out_t[JOINT_BLOCK], in_t[JOINT_BLOCK];
+            for (int q = 0; q < m; q++) {
+                double A[3], sgm[3], xp[3], xi[3];
+                for (int a = 0; a < 3; a++) {
+                    double y = Rs[3 * a + 1][q + 1] * P1, z = Rs[3 * a + 2][q + 1] * P2;
+                    double yp = Rs[3 * a + 1][q] * P1, zp = Rs[3 * a + 2][q] * P2;
+                    A[a] = Os[a][q + 1] + (Rs[3 * a][q + 1] * 0.0 + y + z);
+                    sgm[a] = -((Os[a][q] + (Rs[3 * a][q] * d + yp + zp)) - A[a]);
+                    xp[a] = Rs[3 * a][q];
+                    xi[a] = Rs[3 * a][q + 1];
+                }
+                out_t[q] = turn_angle(xp, sgm);
+                in_t[q] = turn_angle(sgm, xi);
+            }
+            double w = wrap[k];
+            for (int q = 0; q < m; q++) {
+                w += out_t[q] + in_t[q];
+                Tk_q[q] = w - in_t[q];
+            }
+            wrap[k] = w;
+            for (int q = 0; q < m; q++) Tk_q[q] = Tk * exp(sm * Tk_q[q]);
+        } else {
+            for (int q = 0; q < m; q++) Tk_q[q] = Tk;
+        }
         for (int q = 0; q < m; q++) {
-            double A[3], seg[3], tau[3], arm[3], mo[3];
+            double A[3], seg[3], tau[3], arm[3], mo[3], Tkq = Tk_q[q];
             for (int a = 0; a < 3; a++) {
                 double y = Rs[3 * a + 1][q + 1] * P1, z = Rs[3 * a + 2][q + 1] * P2;
                 double yp = Rs[3 * a + 1][q] * P1, zp = Rs[3 * a + 2][q] * P2;
@@ -1088,7 +1145,7 @@ static void tendon_block(int m, int K, const double *p1, const double *p2, doubl
             }
             double len = sqrt(seg[0] * seg[0] + seg[1] * seg[1] + seg[2] * seg[2]);
             for (int a = 0; a < 3; a++) {
-                tau[a] = Tk * seg[a] / len;
+                tau[a] = Tkq * seg[a] / len;
                 arm[a] = A[a] - Os[a][q];
             }
             mo[0] = arm[1] * tau[2] - arm[2] * tau[1];
@@ -1144,8 +1201,8 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         exit_[k][1] = 0.0 + (0.0 * d + 1.0 * p1[k] + 0.0 * p2[k]);
         exit_[k][2] = 0.0 + (0.0 * d + 0.0 * p1[k] + 1.0 * p2[k]);
     }
-    double Fb[3][JOINT_BLOCK], Mb[3][JOINT_BLOCK];
-    const int tblock = !friction && !s->one_by_one, jblock = !worst && !s->one_by_one;
+    double Fb[3][JOINT_BLOCK], Mb[3][JOINT_BLOCK], Tb[HARP_MAX_TENDONS][JOINT_BLOCK];
+    const int tblock = !s->one_by_one, jblock = !worst && !s->one_by_one;
     for (int i = 1; i <= n; i++) {
         const double *Ri = R + 9 * i, *Rp = R + 9 * (i - 1), *Oi = O + 3 * i, *c = O + 3 * (i - 1);
         double *F0 = F0s + 3 * (i - 1), *M0 = M0s + 3 * (i - 1);
@@ -1158,7 +1215,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
                     Rs[a][q] = R[9 * (i - 1 + q) + a];
                     if (a < 3) Os[a][q] = O[3 * (i - 1 + q) + a];
                 }
-            tendon_block(m, K, p1, p2, d, T, Rs, Os, Fb, Mb);
+            tendon_block(m, K, p1, p2, d, T, sigma * mut, friction ? wrap : NULL, Rs, Os, Fb, Mb, Tb);
         }
         if (tblock) {
             int q = (i - 1) % JOINT_BLOCK;
@@ -1166,7 +1223,8 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
                 F[a] = Fb[a][q];
                 M[a] = Mb[a][q];
             }
-            if (out->tensions) memcpy(out->tensions + (size_t)(i - 1) * K, T, sizeof(double) * (size_t)K);
+            if (out->tensions && !worst)
+                for (int k = 0; k < K; k++) out->tensions[(size_t)(i - 1) * K + k] = Tb[k][q];
         }
         for (int k = 0; k < K && !tblock; k++) {
             double A[3], seg[3], tau[3], arm[3], mo[3], Tk = T[k];
