@@ -428,10 +428,12 @@ def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(mon
 @pytest.mark.parametrize("links, angles, mu_t, state", [
     (20, (-90, 30, 150), 0.0, "pulled"),              # one block of 20
     (45, (-90, 0, 90, 180), 0.0, "pulled"),           # a block of 32 and one of 13
-    (33, (-80, 0, 60, 150, 230), 0.1, "released"),     # friction: the joint blocks only
-    (9, (-90, 30, 150), 0.1, "worst")])                # worst: no blocks
+    (33, (-80, 0, 60, 150, 230), 0.1, "released"),     # friction: wraps carried across blocks
+    (40, (-90, 30, 150), 0.3, "pulled"),
+    (9, (-90, 30, 150), 0.1, "worst")])                # worst: the box search joint by joint
 def test_block_loops_give_the_joint_by_joint_numbers_bit_for_bit(links, angles, mu_t, state):
-    """The C library's structure-of-arrays block loops (kinematics' tendon forces, build_poly,
+    """The C library's structure-of-arrays block loops (kinematics' tendon forces, with friction
+    the turns, wraps and segment tensions, build_poly,
     the unloaded test, Ferrari's quartic, the quadratics, 32 joints at a time) against the same
     kernel doing every joint by itself: payloads, flags, bindings and wrenches identical, bit for
     bit, on snakes that slip unloaded, hold, reach the cap or pull along the axis."""

@@ -4,7 +4,7 @@
  * the statement of record), harp_nlp/model/wrench.py and kinematics.py, one joint at a time:
  *
  *   kinematics and joint wrench (eqs. 1-11, docs/model.md §2-3)    snake_core
- *   segment tensions with tendon friction (docs/model.md §8)       snake_core, turn_angle
+ *   segment tensions with tendon friction (docs/model.md §8)       tendon_block, turn_angle
  *   scale-free units f_s, f_L and the margin polynomials             build_poly
  *   force-slip quartic by Ferrari's method in real arithmetic, polished by Newton steps;
  *   where Ferrari is not to be trusted (a degenerate quartic: widely spread roots, a
@@ -18,7 +18,8 @@
  *   the binding constraint at the payload                             binding_at
  *
  * snake_core does the first stages of 32 joints at a time in structure-of-arrays loops that
- * vectorise (an AVX2 clone where the CPU has it): the frictionless tendon wrenches (tendon_block),
+ * vectorise (an AVX2 clone where the CPU has it): the tendon wrenches, with tendon friction the
+ * turns (atan2_pos), wraps and segment tensions too (tendon_block),
  * build_poly (build_poly_block), the unloaded test (holds_unloaded), Ferrari's quartic
  * (quartic_block) and the quadratics (quadratics_block), each bit for bit the one-joint code.
  *
