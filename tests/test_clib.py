@@ -424,6 +424,36 @@ def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(mon
     assert harp_nlp.ValidityChecker(p, 1.0).vector(list(phis[0]), [0.0] * 20) in (True, False)   # lists work
 
 
+def test_turn_angle_atan2_is_within_two_ulp_of_numpys(tmp_path):
+    """The library's branch-free atan2 of the turn angles (atan2_pos, vectorised in tendon_block)
+    against numpy's arctan2: at most 2 ulp, and NaN where an argument is, on angles over [0, pi],
+    small angles near 0 and pi, tiny and zero arguments."""
+    if shutil.which(CC.split()[0]) is None:
+        pytest.skip(f"no C compiler ({CC})")
+    inc = harp_nlp.c_include()
+    exe = tmp_path / "turn_angles"
+    built = subprocess.run([CC, *WARN, "-O2", f"-I{inc}", str(HERE / "c" / "turn_angles.c"), "-lm", "-o", str(exe)],
+                           capture_output=True, text=True, timeout=120)
+    assert built.returncode == 0, built.stderr
+    rng = np.random.default_rng(15)
+    t = np.concatenate([rng.uniform(0, np.pi, 40000), 10 ** rng.uniform(-16, 0, 20000),
+                        np.pi - 10 ** rng.uniform(-15, 0, 10000), np.deg2rad([0.0, 45, 90, 135, 180, 33.42])])
+    size = 10 ** rng.uniform(-12, 3, t.size)
+    y, x = size * np.sin(t), size * np.cos(t)
+    y = np.concatenate([y, [0.0, 0.0, 0.0, 1.0, np.nan, 1.0, 1e-300]])
+    x = np.concatenate([x, [1.0, -1.0, 0.0, 0.0, 1.0, np.nan, 1e-300]])
+    text = "\n".join(f"{a:.17g} {b:.17g}" for a, b in zip(y, x))
+    out = subprocess.run([str(exe)], input=text, capture_output=True, text=True, timeout=120)
+    got = np.array([float(v) for v in out.stdout.split()])
+    want = np.arctan2(y, x)
+    assert got.shape == want.shape
+    assert np.array_equal(np.isnan(got), np.isnan(want)) and np.isnan(got).sum() == 2
+    ok = ~np.isnan(want)
+    ulp = np.abs(got[ok] - want[ok]) / np.spacing(np.maximum(np.abs(want[ok]), np.finfo(float).tiny))
+    assert ulp.max() <= 2.0, ulp.max()
+    assert got[-7:-3].tolist() == [0.0, np.pi, 0.0, np.pi / 2] and got[-1] == np.pi / 4   # exact cases
+
+
 @pytest.mark.skipif(not kernel.available(), reason=f"no compiled kernel: {kernel.WHY_NOT}")
 @pytest.mark.parametrize("links, angles, mu_t, state", [
     (20, (-90, 30, 150), 0.0, "pulled"),              # one block of 20

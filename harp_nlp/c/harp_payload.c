@@ -836,10 +836,11 @@ static int joint_payload(const Joint *j, double load_cap, double *payload, doubl
 }
 /* -- tendon friction (docs/model.md §8, harp_nlp/model/tendons.py) --------------------------- */
 /* atan2(y, x) for y >= 0, in [0, pi], branch-free so that tendon_block's loops vectorise: the
- * octant (t = min(y, |x|) / max(y, |x|) <= 1, and (t - 1) / (t + 1) above 0.66), then Cephes'
+ * octant (t = a / b = min(y, |x|) / max(y, |x|) <= 1; above 0.66, (a - b) / (a + b)), then Cephes'
  * atan on |t| <= 0.66 (t + t z P(z) / Q(z), z = t^2) and the octant's multiple of pi/4 added in
  * two parts (the low part of pi/2 kept). Against glibc's atan2 on 2e7 random arguments (angles in
- * [0, pi], small angles, tiny arguments): at most 2 ulp, 12 of them above 1 ulp. NaN in, NaN out. */
+ * [0, pi], small angles, tiny arguments, a one-off check): at most 2 ulp, 12 of them above 1 ulp;
+ * tests/test_clib.py holds it to 2 ulp of numpy's arctan2. NaN in, NaN out. */
 static ALWAYS_INLINE double atan2_pos(double y, double x)
 {
     const double PIO2 = 1.57079632679489661923, PIO4 = 7.85398163397448309616e-1, MB = 6.123233995736765886130e-17;
