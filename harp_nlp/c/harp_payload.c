@@ -1091,6 +1091,19 @@ static int worst_joint(const Snake *s, const double *R, const double *O, const d
 }
 
 /* The snake's payloads; work: WORK_PER_LINK (n + 1) doubles. phi, theta: n; T: K; u: unit. */
+/* tendon k's entry A into link i0 + q and its segment seg from link i0 - 1 + q's exit, in
+ * tendon_block's arrays (the sums of snake_core's loop, in its order) */
+static ALWAYS_INLINE void block_segment(double (*restrict Rs)[JOINT_BLOCK + 1], double (*restrict Os)[JOINT_BLOCK + 1],
+                                        int q, double P1, double P2, double d, double *A, double *seg)
+{
+    for (int a = 0; a < 3; a++) {
+        double y = Rs[3 * a + 1][q + 1] * P1, z = Rs[3 * a + 2][q + 1] * P2;
+        double yp = Rs[3 * a + 1][q] * P1, zp = Rs[3 * a + 2][q] * P2;
+        A[a] = Os[a][q + 1] + (Rs[3 * a][q + 1] * 0.0 + y + z);
+        seg[a] = (Os[a][q] + (Rs[3 * a][q] * d + yp + zp)) - A[a];
+    }
+}
+
 /* the tendon part of the wrenches of links i0 .. i0 + m - 1, in structure of arrays: Rs[a][q],
  * Os[a][q] the frames of links i0 - 1 + q (q = 0..m); F[a][q], M[a][q] the sums over the tendons;
  * Tq[k][q] the segment tensions. Without tendon friction (wrap NULL) T_k; with it (docs/model.md
@@ -1116,11 +1129,9 @@ static void tendon_block(int m, int K, const double *p1, const double *p2, doubl
             double out_t[JOINT_BLOCK], in_t[JOINT_BLOCK];
             for (int q = 0; q < m; q++) {
                 double A[3], sgm[3], xp[3], xi[3];
+                block_segment(Rs, Os, q, P1, P2, d, A, sgm);
                 for (int a = 0; a < 3; a++) {
-                    double y = Rs[3 * a + 1][q + 1] * P1, z = Rs[3 * a + 2][q + 1] * P2;
-                    double yp = Rs[3 * a + 1][q] * P1, zp = Rs[3 * a + 2][q] * P2;
-                    A[a] = Os[a][q + 1] + (Rs[3 * a][q + 1] * 0.0 + y + z);
-                    sgm[a] = -((Os[a][q] + (Rs[3 * a][q] * d + yp + zp)) - A[a]);
+                    sgm[a] = -sgm[a];
                     xp[a] = Rs[3 * a][q];
                     xi[a] = Rs[3 * a][q + 1];
                 }
@@ -1139,12 +1150,7 @@ static void tendon_block(int m, int K, const double *p1, const double *p2, doubl
         }
         for (int q = 0; q < m; q++) {
             double A[3], seg[3], tau[3], arm[3], mo[3], Tkq = Tk_q[q];
-            for (int a = 0; a < 3; a++) {
-                double y = Rs[3 * a + 1][q + 1] * P1, z = Rs[3 * a + 2][q + 1] * P2;
-                double yp = Rs[3 * a + 1][q] * P1, zp = Rs[3 * a + 2][q] * P2;
-                A[a] = Os[a][q + 1] + (Rs[3 * a][q + 1] * 0.0 + y + z);
-                seg[a] = (Os[a][q] + (Rs[3 * a][q] * d + yp + zp)) - A[a];
-            }
+            block_segment(Rs, Os, q, P1, P2, d, A, seg);
             double len = sqrt(seg[0] * seg[0] + seg[1] * seg[1] + seg[2] * seg[2]);
             for (int a = 0; a < 3; a++) {
                 tau[a] = Tkq * seg[a] / len;
