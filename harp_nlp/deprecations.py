@@ -26,6 +26,12 @@ FUNCTIONS: dict[str, str] = {
     "tension_sweep": "sweep_tensions",
 }
 
+#: Functions of the subpackages: (old, new). ``planning.joint_wrenches`` (CasADi) shared its
+#: name, not its signature, with the numpy ``harp_nlp.joint_wrenches``.
+SUBPACKAGE_FUNCTIONS: list[tuple[str, str]] = [
+    ("harp_nlp.planning.joint_wrenches", "harp_nlp.planning.symbolic_wrenches"),
+]
+
 #: Keyword and positional arguments: (old use, new use).
 ARGUMENTS: list[tuple[str, str]] = [
     ("payload_distribution(..., load=F)", "sample_payload(..., require_payload=F)"),
@@ -75,6 +81,7 @@ def markdown() -> str:
         return out + [""]
     lines = ["### Python functions (`harp_nlp.OLD`)", ""]
     lines += table(("old", "new"), sorted(FUNCTIONS.items()))
+    lines += ["### Functions of the subpackages", ""] + table(("old", "new"), SUBPACKAGE_FUNCTIONS)
     lines += ["### Arguments", ""] + table(("old", "new"), ARGUMENTS)
     lines += ["### Attributes", ""] + table(("old", "new"), ATTRIBUTES)
     lines += ["### Command-line flags", ""] + table(("command", "old", "new"), FLAGS)
