@@ -142,3 +142,23 @@ def test_holding_at_sample_loads_is_not_holding_up_to_them():
     lam = cert.next_fraction
     assert first < lam * 10.0 < first + 0.01 and not holds(w, robot, lam * 10.0).all()
     assert not feasible((0.0, lam, 1.0))
+
+
+def test_the_old_name_of_symbolic_wrenches_warns_once_and_gives_the_same_wrench(monkeypatch):
+    """planning.joint_wrenches (its name clashed with the numpy harp_nlp.joint_wrenches) is the
+    deprecated alias of planning.symbolic_wrenches: the same numbers, one DeprecationWarning."""
+    import warnings
+
+    from harp_nlp import errors, planning
+
+    monkeypatch.setattr(errors, "_WARNED", set())
+    robot = Robot(links=3)
+    args = (robot, [0.1, -0.05, 0.02], [0.0, 0.3, 1.0], (10.0, 20.0, 30.0))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        old, again = planning.joint_wrenches(*args), planning.joint_wrenches(*args)
+    assert [str(w.message) for w in caught if w.category is DeprecationWarning] == [
+        "harp_nlp.planning.joint_wrenches is deprecated, use harp_nlp.planning.symbolic_wrenches instead"]
+    new = planning.symbolic_wrenches(*args)
+    for a, b in zip((old.F0, old.F1, old.M0, old.M1), (new.F0, new.F1, new.M0, new.M1)):
+        assert np.array_equal(np.array(a, dtype=float), np.array(b, dtype=float))

@@ -38,6 +38,7 @@ from typing import Any, Sequence
 import casadi as ca
 import numpy as np
 
+from ..errors import deprecated
 from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
 from ..model.contact import ContactState, contact_state
 from ..model.kinematics import tendon_points
@@ -221,17 +222,9 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
 
 def joint_wrenches(*args, **kwargs) -> SymbolicWrench:
     """Deprecated name of :func:`symbolic_wrenches` (it shared its name, not its signature,
-    with the numpy :func:`harp_nlp.joint_wrenches`)."""
-    global _WARNED_JOINT_WRENCHES
-    if not _WARNED_JOINT_WRENCHES:                  # once per process
-        import warnings
-        _WARNED_JOINT_WRENCHES = True
-        warnings.warn("harp_nlp.planning.joint_wrenches is deprecated, use harp_nlp.planning.symbolic_wrenches"
-                      " instead", DeprecationWarning, stacklevel=2)
+    with the numpy :func:`harp_nlp.joint_wrenches`); warns once (harp_nlp.deprecations)."""
+    deprecated("harp_nlp.planning.joint_wrenches", "harp_nlp.planning.symbolic_wrenches")
     return symbolic_wrenches(*args, **kwargs)
-
-
-_WARNED_JOINT_WRENCHES = False
 
 
 def state_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0), gravity=(0.0, 0.0, -9.81),
