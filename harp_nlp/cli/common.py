@@ -168,6 +168,14 @@ class OptionError(ProblemError):
         super().__init__(message, key=option)
 
 
+def one_stdout(csv_out: str | None, json_out: bool) -> str | None:
+    """``csv_out`` (a ``--csv`` value, ``-``: stdout), refused with ``--json``: both would print
+    to stdout."""
+    if csv_out == "-" and json_out:
+        raise OptionError("both print to stdout: give --csv a FILE, or drop --json", "--csv")
+    return csv_out
+
+
 def is_option_error(e: ProblemError) -> bool:
     """An :class:`OptionError`, or a ProblemError whose key is an option (``--...``)."""
     return isinstance(e, OptionError) or (bool(e.key) and e.key.startswith("-"))

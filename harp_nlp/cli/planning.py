@@ -15,7 +15,8 @@ import sys
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, fmt_list, fmt_payload,
-                     output, parse_number, parse_numbers, plural, print_json, warn_deprecated, with_tendon_state)
+                     one_stdout, output, parse_number, parse_numbers, plural, print_json, warn_deprecated,
+                     with_tendon_state)
 
 _PLAN_FILE = output(".yaml", ".yml")
 _CSV_FILE = output(".csv", "-")
@@ -166,9 +167,7 @@ def _deploy(args: argparse.Namespace) -> int:
     if args.csv is _STDOUT_CSV:
         warn_deprecated("'deploy --csv' without a file", "'deploy --csv -' (stdout) or 'deploy --csv FILE'")
         args.csv = "-"
-    csv_out = checked_output(args.csv, "--csv", _CSV_FILE)
-    if csv_out == "-" and args.json:
-        raise OptionError("both print to stdout: give --csv a FILE, or drop --json", "--csv")
+    csv_out = one_stdout(checked_output(args.csv, "--csv", _CSV_FILE), args.json)
     problem = with_tendon_state(load_problem(f), args)
     try:
         dep = plan_deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)

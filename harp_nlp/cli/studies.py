@@ -14,7 +14,8 @@ from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, fmt_list, fmt_payload,
-                     figure, nonnegative, output, print_json, progress, vector, with_tendon_state, with_tensions)
+                     figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
+                     with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -108,9 +109,7 @@ def _tension_sweep(args: argparse.Namespace) -> int:
     if len(args.files) * len(args.levels) > MAX_LEVELS:
         raise ProblemError(f"{len(args.files)} files x {len(args.levels)} levels is more than "
                            f"{MAX_LEVELS} solves, the limit of one sweep", key="--levels")
-    csv_out = args.csv
-    if csv_out == "-" and args.json:
-        raise OptionError("both print to stdout: give --csv a FILE, or drop --json", "--csv")
+    csv_out = one_stdout(args.csv, args.json)
     problems = [with_tendon_state(load_problem(f), args) for f in args.files]
     for f, p in zip(args.files, problems):
         if args.offsets is not None and len(args.offsets) != p.robot.tendons:
