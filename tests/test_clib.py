@@ -424,17 +424,31 @@ def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(mon
     assert harp_nlp.ValidityChecker(p, 1.0).vector(list(phis[0]), [0.0] * 20) in (True, False)   # lists work
 
 
-def test_turn_angle_atan2_is_within_two_ulp_of_numpys(tmp_path):
+@pytest.fixture(scope="module")
+def functions(tmp_path_factory):
+    """The library's elementary functions (tests/c/functions.c): lines in, numbers out."""
+    if shutil.which(CC.split()[0]) is None:
+        pytest.skip(f"no C compiler ({CC}): the C library's tests need one")
+    exe = tmp_path_factory.mktemp("functions") / "functions"
+    built = subprocess.run([CC, *WARN, "-O2", f"-I{harp_nlp.c_include()}", str(HERE / "c" / "functions.c"), "-lm",
+                            "-o", str(exe)], capture_output=True, text=True, timeout=120)
+    assert built.returncode == 0, built.stderr
+
+    def run(lines: list[str]) -> np.ndarray:
+        out = subprocess.run([str(exe)], input="\n".join(lines), capture_output=True, text=True, timeout=120)
+        assert out.returncode == 0, out.stderr
+        return np.array([float(v) for v in out.stdout.split()])
+    return run
+
+
+def _ulp(got: np.ndarray, want: np.ndarray) -> np.ndarray:
+    return np.abs(got - want) / np.spacing(np.maximum(np.abs(want), np.finfo(float).tiny))
+
+
+def test_turn_angle_atan2_is_within_two_ulp_of_numpys(functions):
     """The library's branch-free atan2 of the turn angles (atan2_pos, vectorised in tendon_block)
     against numpy's arctan2: at most 2 ulp, and NaN where an argument is, on angles over [0, pi],
     small angles near 0 and pi, tiny and zero arguments."""
-    if shutil.which(CC.split()[0]) is None:
-        pytest.skip(f"no C compiler ({CC})")
-    inc = harp_nlp.c_include()
-    exe = tmp_path / "turn_angles"
-    built = subprocess.run([CC, *WARN, "-O2", f"-I{inc}", str(HERE / "c" / "turn_angles.c"), "-lm", "-o", str(exe)],
-                           capture_output=True, text=True, timeout=120)
-    assert built.returncode == 0, built.stderr
     rng = np.random.default_rng(15)
     t = np.concatenate([rng.uniform(0, np.pi, 40000), 10 ** rng.uniform(-16, 0, 20000),
                         np.pi - 10 ** rng.uniform(-15, 0, 10000), np.deg2rad([0.0, 45, 90, 135, 180, 33.42])])
@@ -442,16 +456,33 @@ def test_turn_angle_atan2_is_within_two_ulp_of_numpys(tmp_path):
     y, x = size * np.sin(t), size * np.cos(t)
     y = np.concatenate([y, [0.0, 0.0, 0.0, 1.0, np.nan, 1.0, 1e-300]])
     x = np.concatenate([x, [1.0, -1.0, 0.0, 0.0, 1.0, np.nan, 1e-300]])
-    text = "\n".join(f"{a:.17g} {b:.17g}" for a, b in zip(y, x))
-    out = subprocess.run([str(exe)], input=text, capture_output=True, text=True, timeout=120)
-    got = np.array([float(v) for v in out.stdout.split()])
+    got = functions([f"a {a:.17g} {b:.17g}" for a, b in zip(y, x)])
     want = np.arctan2(y, x)
     assert got.shape == want.shape
     assert np.array_equal(np.isnan(got), np.isnan(want)) and np.isnan(got).sum() == 2
     ok = ~np.isnan(want)
-    ulp = np.abs(got[ok] - want[ok]) / np.spacing(np.maximum(np.abs(want[ok]), np.finfo(float).tiny))
-    assert ulp.max() <= 2.0, ulp.max()
+    assert _ulp(got[ok], want[ok]).max() <= 2.0, _ulp(got[ok], want[ok]).max()
     assert got[-7:-3].tolist() == [0.0, np.pi, 0.0, np.pi / 2] and got[-1] == np.pi / 4   # exact cases
+
+
+def test_joint_angle_sincos_is_within_one_ulp_of_numpys(functions):
+    """The library's branch-free sin and cos of the joint angles (sincos_block, vectorised in the
+    kinematics) against numpy's: at most 1 ulp on angles over the whole checked range (1e6 rad),
+    bends of a few degrees, tiny angles, whole degrees and the doubles next to multiples of pi/2
+    (where the reduction cancels most digits); exact at 0 and -0; NaN in, NaN out."""
+    rng = np.random.default_rng(16)
+    k = rng.integers(-600000, 600000, 5000) * (np.pi / 2)
+    x = np.concatenate([rng.uniform(-1e6, 1e6, 20000), rng.uniform(-np.pi, np.pi, 20000),
+                        np.deg2rad(rng.uniform(-30, 30, 10000)), 10 ** rng.uniform(-300, -1, 5000),
+                        np.deg2rad(np.arange(-720, 721)), np.nextafter(k, np.inf), np.nextafter(k, -np.inf),
+                        [np.pi / 2, np.pi, 3 * np.pi / 2, 1e6, -1e6, 0.0, -0.0, np.nan]])
+    got = functions([f"s {v:.17g}" for v in x]).reshape(-1, 2)
+    want = np.stack([np.sin(x), np.cos(x)], axis=1)
+    ok = ~np.isnan(x)
+    assert np.isnan(got[~ok]).all() and np.isfinite(got[ok]).all()
+    ulp = _ulp(got[ok], want[ok])
+    assert ulp.max() <= 1.0, (ulp.max(), x[ok][np.argmax(ulp.max(axis=1))])
+    assert got[-3].tolist() == [0.0, 1.0] and got[-2].tolist() == [0.0, 1.0] and np.signbit(got[-2, 0])
 
 
 @pytest.mark.skipif(not kernel.available(), reason=f"no compiled kernel: {kernel.WHY_NOT}")

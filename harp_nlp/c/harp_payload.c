@@ -29,6 +29,7 @@
 #include "harp_payload.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #define FLAG_NUMPY 1        /* not computed: an intermediate was not finite */
@@ -907,11 +908,61 @@ static inline void joint_at(const Snake *s, const double *R, const double *O, co
     j->reference = ref; j->ro = s->rob[3]; j->rc = s->rob[4]; j->mu = s->rob[5];
 }
 
-/* link i's frame from link i-1's (A, Op), eqs. (4)-(5): R_i = R_{i-1} Rx(th) Ry(ph) Rx(-th),
- * O_i = O_{i-1} + L R_i x (kinematics.link_frames) */
-static void next_frame(const double *A, const double *Op, double L, double phi, double theta, double *Ri, double *Oi)
+/* sin and cos of x[0..m-1] (|x| < 2^20 pi/2, which checked angles are: HARP_MAX_ANGLE), branch-free
+ * so that the loop vectorises (an AVX2 clone where the CPU has it): x = k pi/2 + r with k the
+ * nearest integer (the 1.5 2^52 rounding) and r, |r| <= pi/4, in two doubles r + y from pi/2 in
+ * four parts (fdlibm's pio2_1, _2, _3 of 33 bits, so k pio2_j is exact, and pio2_3t; TwoSum
+ * keeps each subtraction's error), then fdlibm's __kernel_sin and __kernel_cos with the tail y
+ * (FreeBSD's k_sin.c, k_cos.c) and the quadrant k mod 4. Within 1 ulp of glibc's sin and cos
+ * on 2e7 random angles in [-1e6, 1e6] rad and near multiples of pi/2 (tests/test_clib.py holds
+ * it to 1 ulp of numpy's); NaN in, NaN out. libm's sincos was an eighth of the closed form's
+ * time, with its rounding-mode save and restore. */
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void sincos_block(int m, const double *restrict x, double *restrict sn, double *restrict cs)
 {
-    double cp = cos(phi), sp = sin(phi), c = cos(theta), sn = sin(theta);
+    const double TWO_OVER_PI = 6.36619772367581382433e-01, ROUND = 6755399441055744.0;   /* 1.5 2^52 */
+    const double P1 = 1.57079632673412561417e+00, P2 = 6.07710050630396597660e-11;
+    const double P3 = 2.02226624871116645580e-21, P3T = 8.47842766036889956997e-32;
+    const double S1 = -1.66666666666666324348e-01, S2 = 8.33333333332248946124e-03,
+                 S3 = -1.98412698298579493134e-04, S4 = 2.75573137070700676789e-06,
+                 S5 = -2.50507602534068634195e-08, S6 = 1.58969099521155010221e-10;
+    const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
+                 C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
+                 C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
+    for (int q = 0; q < m; q++) {
+        double v = x[q];
+        double kr = v * TWO_OVER_PI + ROUND, k = kr - ROUND;
+        double r1 = v - k * P1;                      /* exact: k P1 is, and r1 is near v */
+        double w = k * P2, r2 = r1 - w;              /* TwoSum of r1 and -w */
+        double bb = r2 - r1, e2 = (r1 - (r2 - bb)) + (-w - bb);
+        double w3 = k * P3, r3 = r2 - w3;            /* TwoSum of r2 and -w3 */
+        double b3 = r3 - r2, e3 = (r2 - (r3 - b3)) + (-w3 - b3);
+        double tail = (e2 + e3) - k * P3T;
+        double r = r3 + tail, y = (r3 - r) + tail;   /* Fast2Sum: |r3| >= |tail| */
+        double z = r * r, ww = z * z;
+        double rs = S2 + z * (S3 + z * S4) + z * ww * (S5 + z * S6), vv = z * r;
+        double s_ = r - ((z * (0.5 * y - vv * rs) - y) - vv * S1);
+        double rc = z * (C1 + z * (C2 + z * C3)) + ww * ww * (C4 + z * (C5 + z * C6));
+        double hz = 0.5 * z, one_hz = 1.0 - hz;
+        double c_ = one_hz + (((1.0 - one_hz) - hz) + (z * rc - r * y));
+        uint64_t bits;                               /* kr's ulp is 1: its low bits are k mod 4 */
+        memcpy(&bits, &kr, sizeof bits);
+        uint64_t kq = bits & 3u;
+        int swap = (kq & 1u) != 0, ns = (kq & 2u) != 0, nc = ((kq + 1u) & 2u) != 0;
+        double so = swap ? c_ : s_, co = swap ? s_ : c_;
+        so = ns ? -so : so;
+        sn[q] = v == 0.0 ? v : so;                   /* sin(-0) = -0 */
+        cs[q] = nc ? -co : co;
+    }
+}
+
+/* link i's frame from link i-1's (A, Op), eqs. (4)-(5): R_i = R_{i-1} Rx(th) Ry(ph) Rx(-th),
+ * O_i = O_{i-1} + L R_i x (kinematics.link_frames); cp, sp, c, sn: cos and sin of phi and theta */
+static void next_frame(const double *A, const double *Op, double L, double cp, double sp, double c, double sn,
+                       double *Ri, double *Oi)
+{
     double rel[9] = {cp, -sn * sp, c * sp,
                      sn * sp, c * c + sn * sn * cp, c * sn * (1 - cp),
                      -c * sp, c * sn * (1 - cp), sn * sn + c * c * cp};
@@ -919,6 +970,28 @@ static void next_frame(const double *A, const double *Op, double L, double phi, 
         for (int b = 0; b < 3; b++)
             Ri[3 * a + b] = A[3 * a] * rel[b] + A[3 * a + 1] * rel[3 + b] + A[3 * a + 2] * rel[6 + b];
     for (int a = 0; a < 3; a++) Oi[a] = Op[a] + L * Ri[3 * a];
+}
+
+/* cos phi, sin phi, cos theta, sin theta of the next min(left, JOINT_BLOCK) joints, sc[0..3][q] */
+static void angles_block(int left, const double *phi, const double *theta, double sc[4][JOINT_BLOCK])
+{
+    int m = left < JOINT_BLOCK ? left : JOINT_BLOCK;
+    sincos_block(m, phi, sc[1], sc[0]);
+    sincos_block(m, theta, sc[3], sc[2]);
+}
+
+/* the frames R (9 (n + 1), row-major) and origins O (3 (n + 1)) of links 0..n (link 0: the world) */
+static void frames(int n, double L, const double *phi, const double *theta, double *R, double *O)
+{
+    double sc[4][JOINT_BLOCK];
+    memset(R, 0, 9 * sizeof(double));
+    R[0] = R[4] = R[8] = 1.0;
+    O[0] = O[1] = O[2] = 0.0;
+    for (int i = 1; i <= n; i++) {
+        int q = (i - 1) % JOINT_BLOCK;
+        if (q == 0) angles_block(n - i + 1, phi + i - 1, theta + i - 1, sc);
+        next_frame(R + 9 * (i - 1), O + 3 * (i - 1), L, sc[0][q], sc[1][q], sc[2][q], sc[3][q], R + 9 * i, O + 3 * i);
+    }
 }
 
 /* tendon k's segment across joint i: its entry into link i, A = p_{i,k} (eq. 1), and
@@ -1176,10 +1249,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     const double *com = rob + 7, *ca = rob + ROBOT_FIXED, *sa = rob + ROBOT_FIXED + K;
     double *R = work, *O = work + 9 * (n + 1), *S = work + 12 * (n + 1), *F0s = work + 15 * (n + 1),
            *M0s = work + 18 * (n + 1);
-    memset(R, 0, 9 * sizeof(double));
-    R[0] = R[4] = R[8] = 1.0;
-    O[0] = O[1] = O[2] = 0.0;
-    for (int i = 1; i <= n; i++) next_frame(R + 9 * (i - 1), O + 3 * (i - 1), L, phi[i - 1], theta[i - 1], R + 9 * i, O + 3 * i);
+    frames(n, L, phi, theta, R, O);
     double P[3], weight[3];
     const double *Rn = R + 9 * n;
     for (int a = 0; a < 3; a++) {
@@ -1531,10 +1601,13 @@ int harp_link_origins(const harp_robot *robot, const double *phi, const double *
     if (!length_ok(robot->link_length)) return HARP_ELINK_LENGTH;
     int rc = check_shape(robot->links, 0, INFINITY, phi, theta, NULL);
     if (rc) return rc;
-    double R[2][9] = {{1, 0, 0, 0, 1, 0, 0, 0, 1}};
+    double R[2][9] = {{1, 0, 0, 0, 1, 0, 0, 0, 1}}, sc[4][JOINT_BLOCK];
     origins[0] = origins[1] = origins[2] = 0.0;
-    for (int i = 1; i <= robot->links; i++)
-        next_frame(R[(i - 1) & 1], origins + 3 * (i - 1), robot->link_length, phi[i - 1], theta[i - 1], R[i & 1],
-                   origins + 3 * i);
+    for (int i = 1; i <= robot->links; i++) {
+        int q = (i - 1) % JOINT_BLOCK;
+        if (q == 0) angles_block(robot->links - i + 1, phi + i - 1, theta + i - 1, sc);
+        next_frame(R[(i - 1) & 1], origins + 3 * (i - 1), robot->link_length, sc[0][q], sc[1][q], sc[2][q], sc[3][q],
+                   R[i & 1], origins + 3 * i);
+    }
     return HARP_OK;
 }
