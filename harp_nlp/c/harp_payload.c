@@ -528,7 +528,9 @@ static void quadratics_block(int m, double (*restrict poly)[JOINT_BLOCK], double
  * where the next step would exceed CONVERGED of the root (Polynomials.force_roots). Two
  * shortcuts that change no candidate: a root that has converged (a step below 1e-14 of it)
  * takes no more steps (they would move it by rounding only), and a root that no 3 steps can
- * bring into (0, cap] (each moves it by less than 0.1 (1 + |t|)) is dropped (NaN) unpolished. */
+ * bring into (0, cap) is dropped (NaN) unpolished: each step moves it by less than 0.1 (1 + |t|),
+ * so from t <= -0.375 three end below 0.729 t + 0.271 < 0, and from t >= 1.375 cap + 0.375
+ * above 0.729 t - 0.271 > cap (a third of the joints' quartics have a root in [-1, -0.375)). */
 #define CONVERGED 1e-9
 static void polish(const Poly *P, double *t, double cap, int *slow)
 {
@@ -537,7 +539,7 @@ static void polish(const Poly *P, double *t, double cap, int *slow)
     for (int r = 0; r < 4; r++) {
         double x = t[r];
         if (x != x) continue;                             /* no root: stays NaN */
-        if (x < -1.0 || x > 1.5 * cap + 1.0) { t[r] = NAN; continue; }
+        if (x <= -0.375 || x >= 1.375 * cap + 0.375) { t[r] = NAN; continue; }
         for (int k = 0; k <= 3; k++) {
             double f = force_poly(P->mu, pval(P->FF, 3, x), pval(P->MM, 3, x), pval(P->FM, 3, x));
             double df = pval(dc, 4, x), step = df != 0 ? f / df : 0.0;
@@ -1265,7 +1267,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
             S[3 * j + a] = acc[a];
         }
     }
-    double ref = 0.0, wrap[HARP_MAX_TENDONS];
+    double FF_max = 0.0, MM_max = 0.0, wrap[HARP_MAX_TENDONS];  /* the largest |F0|^2, |M0|^2 */
     int friction = mut != 0.0, worst = friction && s->state == HARP_WORST;
     double sigma = s->state == HARP_RELEASED ? 1.0 : -1.0;  /* HARP_WORST: the pulled wrench first */
     /* each link's channel points, once: entry p_{j,k} = O_j + R_j (0, r cos a_k, r sin a_k) and
@@ -1335,8 +1337,12 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         }
         cross3(arm, weight, mo);
         for (int a = 0; a < 3; a++) M0[a] = M[a] + mo[a];
-        ref = maxp(ref, maxp(norm3(F0), norm3(M0) / ro));
+        FF_max = maxp(FF_max, dot3(F0, F0));
+        MM_max = maxp(MM_max, dot3(M0, M0));
     }
+    /* the reference, max over the joints of max(|F0|, |M0| / ro): sqrt and / ro are monotone
+     * (correctly rounded), so taken after the max, the same number with two roots per snake */
+    double ref = maxp(sqrt(FF_max), sqrt(MM_max) / ro);
     double best = INFINITY, weakest_fs = 1.0, Tstar[HARP_MAX_TENDONS], Tweak[HARP_MAX_TENDONS];
     int weakest = -1, flagged = 0, holds = 1;
     for (int k = 0; k < K; k++) wrap[k] = 0.0;

@@ -498,7 +498,8 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     options : Options
         Solver options (the load cap).
     chunk : int
-        Problems per vectorised chunk.
+        Problems per vectorised chunk of the numpy code (the compiled kernel, which needs no
+        memory per problem, takes at least ``COMPILED_CHUNK_JOINTS`` joints per call).
     params : dict, optional
         Robot fields per problem: ``friction``, ``contact_radius``, ``ring_radius``,
         ``tendon_radius``, ``channel_length``, ``link_length``, ``link_mass`` (arrays (B,)),
@@ -545,8 +546,9 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     run = functools.partial(_batch_compiled if kernel.available() else _batch_numpy, tendon_state=tendon_state)
     chunk = check.integer(chunk, "chunk", minimum=1)
     per_link, binding = run(robot if robots is None else robots, arrays, options, chunk)
-    payload = per_link.min(axis=1)
-    weakest_link = np.where(np.isfinite(payload), np.argmin(per_link, axis=1) + 1, 0)
+    weakest = np.argmin(per_link, axis=1)           # the first smallest; NaN where one is, as min
+    payload = per_link[np.arange(B), weakest]
+    weakest_link = np.where(np.isfinite(payload), weakest + 1, 0)
     return {"payload": payload, "weakest_link": weakest_link, "per_link": per_link, "binding": binding}
 
 
@@ -595,24 +597,30 @@ def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], op
     return per_link, binding.astype(str)
 
 
+#: joints per call of the compiled kernel at least (about 40 ms of work: Ctrl-C is seen between calls)
+COMPILED_CHUNK_JOINTS = 2 ** 17
+
+
 def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
                     chunk: int, tendon_state: str = PULLED) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`payload_batch` through the compiled kernel (the C library), ``chunk`` problems per
-    call, segment tensions and the worst state's box search included. A joint the library does
-    not finish (an intermediate not finite: checked input does not get there) is flagged; those
-    snakes are done again by the numpy code at the end (payloads and bindings)."""
+    """:func:`payload_batch` through the compiled kernel (the C library), ``chunk`` problems or
+    ``COMPILED_CHUNK_JOINTS`` joints per call, whichever is more, segment tensions and the worst
+    state's box search included. A joint the library does not finish (an intermediate not
+    finite: checked input does not get there) is flagged; those snakes are done again by the
+    numpy code at the end (payloads and bindings)."""
     B, n = arrays[0].shape
     per_link, code = np.empty((B, n)), np.empty(B, dtype=np.int8)
-    hard = np.zeros((B, n), dtype=bool)
+    flags = np.empty((B, n), dtype=np.uint8)
     shared = _shared_rows(robot) if isinstance(robot, Robot) else None
-    for s in range(0, B, chunk):
-        sl = slice(s, s + chunk)
+    step = max(chunk, COMPILED_CHUNK_JOINTS // n)     # the kernel needs no memory per snake
+    for s in range(0, B, step):
+        sl = slice(s, s + step)
         rows = shared if shared is not None else kernel.robot_rows(robot[sl])
-        per_link[sl], flags, code[sl], _ = kernel.snakes(rows, *(a[sl] for a in arrays), options.load_cap,
-                                                         state=tendon_state)
-        hard[sl] = (flags & kernel.FLAG_NUMPY) != 0
+        per_link[sl], flags[sl], code[sl], _ = kernel.snakes(rows, *(a[sl] for a in arrays), options.load_cap,
+                                                             state=tendon_state)
     binding = np.asarray(("",) + BINDINGS)[code.astype(np.intp) + 1]
-    rows = np.flatnonzero(hard.any(axis=1))
+    hard = (flags & kernel.FLAG_NUMPY) != 0
+    rows = np.unique(np.flatnonzero(hard) // n)
     mu = np.asarray(getattr(robot, "tendon_friction", 0.0))
     if rows.size and (mu != 0).any():              # the numpy code, with its segment tensions
         sub = robot if isinstance(robot, Robot) else robot[rows]
