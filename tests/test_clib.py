@@ -8,6 +8,7 @@ runtime, or no cmake/OMPL for the C++ example, those tests skip and say why.
 """
 from __future__ import annotations
 
+import decimal
 import os
 import shutil
 import subprocess
@@ -483,6 +484,29 @@ def test_joint_angle_sincos_is_within_one_ulp_of_numpys(functions):
     ulp = _ulp(got[ok], want[ok])
     assert ulp.max() <= 1.0, (ulp.max(), x[ok][np.argmax(ulp.max(axis=1))])
     assert got[-3].tolist() == [0.0, 1.0] and got[-2].tolist() == [0.0, 1.0] and np.signbit(got[-2, 0])
+
+
+def test_resolvent_cube_root_is_within_one_ulp_of_the_true_one(functions):
+    """The library's branch-free cbrt (cbrt_harp, vectorised in quartic_block) against the cube
+    root to 40 digits (decimal): at most 1 ulp over the whole double range, subnormals and
+    exact cubes included (those exact); 0, -0, inf and NaN as they are."""
+    rng = np.random.default_rng(17)
+    sign = rng.choice([-1.0, 1.0], 24000)
+    x = np.concatenate([sign[:8000] * 10 ** rng.uniform(-307, 308, 8000), rng.uniform(-1e3, 1e3, 8000),
+                        sign[8000:16000] * 2.0 ** rng.uniform(-1074, -1000, 8000),
+                        sign[16000:] * rng.integers(1, 2 ** 17, 8000).astype(float) ** 3,
+                        [0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, np.finfo(float).max]])
+    got = functions([f"c {v:.17g}" for v in x])
+    ctx = decimal.Context(prec=40)
+    finite = np.isfinite(x) & (x != 0)
+    want = np.array([float(ctx.power(ctx.create_decimal(abs(v)), decimal.Decimal(1) / 3)) * np.sign(v)
+                     if f else v for v, f in zip(x, finite)])
+    assert _ulp(got[finite], want[finite]).max() <= 1.0, _ulp(got[finite], want[finite]).max()
+    cubes = slice(24000, 32000)
+    assert np.array_equal(got[cubes], np.cbrt(np.abs(x[cubes])).round() * sign[16000:])     # exact cubes
+    tail = got[-7:]
+    assert tail[0] == 0 and not np.signbit(tail[0]) and tail[1] == 0 and np.signbit(tail[1])
+    assert tail[2] == np.inf and tail[3] == -np.inf and np.isnan(tail[4])
 
 
 @pytest.mark.skipif(not kernel.available(), reason=f"no compiled kernel: {kernel.WHY_NOT}")

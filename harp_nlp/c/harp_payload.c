@@ -374,13 +374,43 @@ static void quadratic_roots(const double *c, double *r)
     r[1] = c0 / q;
 }
 
+/* cbrt, branch-free so that quartic_block's loop vectorises (FreeBSD's s_cbrt.c, Bruce Evans):
+ * |x|^(1/3) to 5 bits from the exponent (the high word divided by 3, by a 32 x 32 -> 64
+ * multiply), to 23 bits by a polynomial, rounded to 22 bits and one Newton step: within 0.667
+ * ulp; subnormal x by way of x 2^54; 0, inf and NaN as they are (inf, NaN: x + x). libm's cbrt
+ * and its scalbn were a twentieth of the closed form's time. */
+static ALWAYS_INLINE double cbrt_harp(double x)
+{
+    const double P0 = 1.87595182427177009643, P1 = -1.88497979543377169875, P2 = 1.621429720105354466140,
+                 P3 = -0.758397934778766047437, P4 = 0.145996192886612446982, TWO54 = 18014398509481984.0;
+    uint64_t bits, tiny_bits, tb;
+    double tiny = x * TWO54, t;
+    memcpy(&bits, &x, sizeof bits);
+    memcpy(&tiny_bits, &tiny, sizeof tiny_bits);
+    uint64_t sign = bits & 0x8000000000000000u, hx = (bits >> 32) & 0x7fffffffu;
+    int sub = hx < 0x00100000u;                          /* zero or subnormal */
+    uint64_t h = sub ? (tiny_bits >> 32) & 0x7fffffffu : hx, b = sub ? 696219795u : 715094163u;
+    tb = sign | (((h * 0xaaaaaaabu) >> 33) + b) << 32;  /* h / 3 + b in the high word */
+    memcpy(&t, &tb, sizeof t);
+    double r = (t * t) * (t / x);
+    t = t * ((P0 + r * (P1 + r * P2)) + ((r * r) * r) * (P3 + r * P4));
+    memcpy(&tb, &t, sizeof tb);                          /* away from zero to 22 bits */
+    tb = (tb + 0x80000000u) & 0xffffffffc0000000u;
+    memcpy(&t, &tb, sizeof t);
+    double s = t * t, w = t + t;
+    r = x / s;
+    r = (r - t) / (w + r);
+    t = t + t * r;
+    return (x == 0.0) ? x : (hx >= 0x7ff00000u ? x + x : t);
+}
+
 /* The largest real root of m^3 + A m^2 + B m + C (Cardano / trigonometric), polished */
 static double cubic_largest(double A, double B, double C)
 {
     double P = B - A * A / 3, Q = 2 * A * A * A / 27 - A * B / 3 + C;
     double disc = Q * Q / 4 + P * P * P / 27, m;
     if (disc > 0) {
-        double h = -Q / 2, u3 = h + copysign(sqrt(disc), h), u = cbrt(u3);
+        double h = -Q / 2, u3 = h + copysign(sqrt(disc), h), u = cbrt_harp(u3);
         m = (u != 0 ? u - P / (3 * u) : 0.0) - A / 3;
     } else if (P < 0) {
         double rr = sqrt(-P / 3), arg = clip((-Q / 2) / (rr * rr * rr), -1.0, 1.0);
@@ -434,8 +464,8 @@ static int quartic_roots(const double *c_in, double *z)
 
 /* quartic_roots of the force quartics of m <= JOINT_BLOCK joints at once, from build_poly_block's
  * columns (the quartic in t / lever, as joint_payload_at passes it): z[r][q] the roots, z[4][q]
- * 1 where quartic_roots returns 1. Two vectorised loops around a scalar one (cbrt, and the rare
- * trigonometric case of the cubic); every step as in quartic_roots and cubic_largest, each
+ * 1 where quartic_roots returns 1. Three vectorised loops (one of them cbrt_harp) around a scalar
+ * one (the rare trigonometric case of the cubic); every step as in quartic_roots and cubic_largest, each
  * branch computed and selected, so every joint's numbers are the scalar ones, bit for bit. */
 #define POLY_LEVER 3        /* rows of build_poly_block's out: lever, force[0..4] */
 #define POLY_FORCE 13
@@ -462,10 +492,11 @@ static void quartic_block(int m, double (*restrict poly)[JOINT_BLOCK], double (*
         A_[q] = A; B_[q] = B; P_[q] = P; Q_[q] = Q; D_[q] = disc; U_[q] = h + copysign(sqrt(disc), h);
         a_[q] = a; p_[q] = p; q_[q] = qq; bad_[q] = bad ? 1.0 : 0.0; C_[q] = C;
     }
+    for (int q = 0; q < m; q++) U_[q] = cbrt_harp(U_[q]);
     for (int q = 0; q < m; q++) {                     /* cubic_largest's start, scalar */
         double A = A_[q], P = P_[q], mm;
         if (D_[q] > 0) {
-            double u = cbrt(U_[q]);
+            double u = U_[q];
             mm = (u != 0 ? u - P / (3 * u) : 0.0) - A / 3;
         } else if (P < 0) {
             double rr = sqrt(-P / 3), arg = clip((-Q_[q] / 2) / (rr * rr * rr), -1.0, 1.0);

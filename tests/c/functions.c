@@ -2,7 +2,8 @@
  * lines read from stdin, one result "%.17g" a line (tests/test_clib.py compares them with numpy's
  * in ulps):
  *   "a y x"   atan2_pos(y, x), the turn angles' atan2 (tendon_block)
- *   "s x"     sin x and cos x from sincos_block, the joint angles' (frames)                   */
+ *   "s x"     sin x and cos x from sincos_block, the joint angles' (frames)
+ *   "c x"     cbrt_harp(x), the resolvent cubic's cube root (quartic_block)                  */
 #include <stdio.h>
 
 #include "harp_payload.c"
@@ -17,6 +18,8 @@ int main(void)
         } else if (kind[0] == 's' && scanf("%lf", &x) == 1) {
             sincos_block(1, &x, &s, &c);
             printf("%.17g %.17g\n", s, c);
+        } else if (kind[0] == 'c' && scanf("%lf", &x) == 1) {
+            printf("%.17g\n", cbrt_harp(x));
         } else {
             return 1;
         }
