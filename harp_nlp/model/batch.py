@@ -127,7 +127,7 @@ def array(value: Any, key: str, shape: tuple[int | None, ...], broadcast: bool =
         a = a.reshape((1,) * (len(shape) - a.ndim) + a.shape) if a.ndim < len(shape) else a
         if a.ndim != len(shape) or any(d is not None and d != m for d, m in zip(shape, a.shape)):
             raise ProblemError(f"expected shape {shown()}, got {a.shape}{hint}", key=key)
-    if not (np.abs(a) <= check.MAX_MAGNITUDE).all():          # one pass: NaN fails it too
+    if not within(a, check.MAX_MAGNITUDE):
         ok = np.isfinite(a)
         if not ok.all():
             raise ProblemError(f"must be finite, got {a[~ok][0]}", key=_at(key, ~ok))
@@ -135,6 +135,12 @@ def array(value: Any, key: str, shape: tuple[int | None, ...], broadcast: bool =
         raise ProblemError(f"magnitude beyond {check.MAX_MAGNITUDE:g} (SI units), got {a[big][0]:g}",
                            key=_at(key, big))
     return a
+
+
+def within(a: np.ndarray, bound: float) -> bool:
+    """Every entry of ``a`` finite and within ``bound`` in magnitude: two reductions, no
+    temporary array (NaN fails both)."""
+    return a.size == 0 or bool(a.max() <= bound and a.min() >= -bound)
 
 
 def positive(a: np.ndarray, key: str) -> None:

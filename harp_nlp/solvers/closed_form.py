@@ -47,7 +47,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..limits import MAX_BATCH_JOINTS
 from ..model import _checks as check
-from ..model.batch import RobotBatch, array, at_least, robot_batch
+from ..model.batch import RobotBatch, array, at_least, robot_batch, within
 from ..model.contact import BINDINGS, dot, contact_state, holds, normal_force_squared
 from . import kernel
 from ..options import Options
@@ -679,8 +679,8 @@ def batch_inputs(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: 
     B = phi.shape[0]
     theta = array(theta, "theta", (B, n), broadcast=True)
     for name, a in (("phi", phi), ("theta", theta)):             # as Shape checks them
-        bad = ~(np.abs(a) <= MAX_ANGLE)
-        if bad.any():
+        if not within(a, MAX_ANGLE):
+            bad = ~(np.abs(a) <= MAX_ANGLE)
             b, j = np.unravel_index(int(np.argmax(bad)), bad.shape)
             raise ProblemError(f"joint {j + 1}: must be within {MAX_ANGLE:g} rad, got {a[b, j]}",
                                key=f"{name}[{b}]")
