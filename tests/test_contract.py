@@ -124,6 +124,12 @@ def test_deprecated_flags_work_and_warn_once_naming_the_replacement(capsys, tmp_
     assert code == 0 and "warning" not in err                      # once per process
     code, out, err = run(capsys, "plot", STRAIGHT, "--method", "closed-form")
     assert code == 2 and one_line(err).startswith("harp-nlp plot: error: --plot: required")
+    common._WARNED.clear()
+    for argv in (["plot", STRAIGHT, "--out", png, "--bogus"], ["plot", tmp_path / "missing.yaml", "--out", png]):
+        code, out, err = run(capsys, *argv)                         # refused: the error is the one line
+        assert code == 2 and len(err.splitlines()) == 1 and "error" in err and "warning" not in err, err
+    code, out, err = run(capsys, "plot", STRAIGHT, "--method", "closed-form", "--out", png)
+    assert code == 0 and err.count("warning") == 1                 # the first use that ran
 
     argv = ["uncertainty", STRAIGHT, "--tension-std", "1", "--samples", "500", "--json"]
     new = json.loads(run(capsys, *argv, "--require-payload", "1.8")[1])

@@ -312,16 +312,27 @@ def choice(options: Sequence[str]):
 
 # -- deprecated aliases: the old name works for this release and warns once on stderr -------
 _WARNED: set[str] = set()
+_PENDING: dict[str, str] = {}
 
 
 def warn_deprecated(old: str, new: str) -> None:
     """Warn once per process on stderr that ``old`` is replaced by ``new``: one line,
-    ``harp-nlp: warning: OLD is deprecated, use NEW instead (docs/reference/deprecated.md)``."""
-    if old in _WARNED:
-        return
-    _WARNED.add(old)
-    print(printable(f"harp-nlp: warning: {old} is deprecated, use {new} instead "
-                    "(docs/reference/deprecated.md)"), file=sys.stderr)
+    ``harp-nlp: warning: OLD is deprecated, use NEW instead (docs/reference/deprecated.md)``,
+    printed when the command has finished (:func:`flush_deprecations`), so that a command
+    refused for bad input still says so in one line."""
+    if old not in _WARNED:
+        _PENDING[old] = printable(f"harp-nlp: warning: {old} is deprecated, use {new} instead "
+                                  "(docs/reference/deprecated.md)")
+
+
+def flush_deprecations(show: bool) -> None:
+    """Print the warnings of :func:`warn_deprecated` since the last flush (``show``), or drop
+    them (a command refused for bad input: its one line is the error)."""
+    for old, line in _PENDING.items():
+        if show and old not in _WARNED:
+            _WARNED.add(old)
+            print(line, file=sys.stderr)
+    _PENDING.clear()
 
 
 class _Deprecated(argparse.Action):

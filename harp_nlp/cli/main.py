@@ -35,14 +35,22 @@ from collections.abc import Sequence
 from .. import __version__
 from ..errors import HarpError, ProblemError, SolverError, printable
 from . import bench, measure, planning, schema, solve, studies, study, uncertainty, view
-from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK, is_option_error, start_clock
+from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK, flush_deprecations, is_option_error, start_clock
 
 #: The command families, in the order ``--help`` lists them.
 FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study, view, schema)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run one command; return its exit status (0 done, 1 a solver failed, 2 bad input)."""
+    """Run one command; return its exit status (0 done, 1 a solver failed, 2 bad input). An old
+    option's warning is printed when the command has finished, not where it was refused."""
+    flush_deprecations(show=False)
+    code = _run(argv)
+    flush_deprecations(show=code != EXIT_INPUT)
+    return code
+
+
+def _run(argv: Sequence[str] | None) -> int:
     parser = _parser()
     command = "harp-nlp"
     try:
