@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import decimal
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -507,6 +508,40 @@ def test_resolvent_cube_root_is_within_one_ulp_of_the_true_one(functions):
     tail = got[-7:]
     assert tail[0] == 0 and not np.signbit(tail[0]) and tail[1] == 0 and np.signbit(tail[1])
     assert tail[2] == np.inf and tail[3] == -np.inf and np.isnan(tail[4])
+
+
+def test_the_readmes_c_example_compiles_as_shown_and_prints_the_python_payload(tmp_path):
+    """The README's "From C and C++" lines, run as they stand (the binary written to a temporary
+    directory instead of the checkout): the line it shows is the one printed, and
+    examples/c/payload.c agrees with the Python closed form on bent, twisted and slack snakes."""
+    if shutil.which(CC.split()[0]) is None or shutil.which("bash") is None:
+        pytest.skip(f"no C compiler ({CC}) or no bash")
+    readme = (ROOT / "README.md").read_text()
+    section = readme[readme.index("## From C and C++"):readme.index("## The manual")]
+    block = re.search(r"```sh\n(.*?)```", section, re.S).group(1)
+    shown = re.search(r"prints `(.*?)`", section).group(1)
+    exe = tmp_path / "payload"
+    script = block.replace("-o payload", f"-o {exe}").replace("./payload", str(exe)).replace("cc ", f"{CC} ", 1)
+    env = dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ["PATH"]]))
+    out = subprocess.run(["bash", "-ec", script], cwd=ROOT, capture_output=True, text=True, timeout=120, env=env)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == shown
+    assert not (ROOT / "payload").exists()
+    robot = Robot()
+    for bend, twist, tension in ((0, 0, 35), (5, 30, 20), (-8, 90, 10), (3, 200, 0.5)):
+        got = subprocess.run([str(exe), str(bend), str(twist), str(tension)], capture_output=True, text=True,
+                             timeout=60).stdout
+        phi = np.full(robot.links, np.deg2rad(bend))
+        ref = payload_batch(robot, phi, np.full(robot.links, np.deg2rad(twist)), [tension] * 3, [0, 0, -1.0])
+        if ref["payload"][0] == 0:
+            assert got == f"payload 0 N: joint {ref['weakest_link'][0]} slips under the snake's own weight, " \
+                          "without a load\n", got
+            continue
+        m = re.match(r"payload ([\d.]+) N, joint (\d+) slips first \((.*)\)", got)
+        assert m, got
+        assert abs(float(m.group(1)) - ref["payload"][0]) <= 5e-5 and int(m.group(2)) == ref["weakest_link"][0]
+        assert m.group(3) == ref["binding"][0]
+    assert "slips under" in got                                  # the last case slips unloaded
 
 
 @pytest.mark.skipif(not kernel.available(), reason=f"no compiled kernel: {kernel.WHY_NOT}")

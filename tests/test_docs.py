@@ -529,6 +529,7 @@ def test_the_readmes_links_resolve():
         if re.match(r"^[a-z]+:", target):
             continue
         path, _, anchor = target.partition("#")
+        path = path or "README.md"                       # (#anchor): a heading of the README
         assert (ROOT / path).exists(), target
         if anchor:
             headings = re.findall(r"^#+ (.+)$", (ROOT / path).read_text(), re.M)
