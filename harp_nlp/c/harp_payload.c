@@ -949,11 +949,9 @@ static inline void joint_at(const Snake *s, const double *R, const double *O, co
  * (FreeBSD's k_sin.c, k_cos.c) and the quadrant k mod 4. Within 1 ulp of glibc's sin and cos
  * on 2e7 random angles in [-1e6, 1e6] rad and near multiples of pi/2 (tests/test_clib.py holds
  * it to 1 ulp of numpy's); NaN in, NaN out. libm's sincos was an eighth of the closed form's
- * time, with its rounding-mode save and restore. */
-#if HARP_CLONES
-__attribute__((target_clones("avx2", "default")))
-#endif
-static void sincos_block(int m, const double *restrict x, double *restrict sn, double *restrict cs)
+ * time, with its rounding-mode save and restore. sincos_one is one angle, sincos_block the
+ * loop over many. */
+static ALWAYS_INLINE void sincos_one(double v, double *sn, double *cs)
 {
     const double TWO_OVER_PI = 6.36619772367581382433e-01, ROUND = 6755399441055744.0;   /* 1.5 2^52 */
     const double P1 = 1.57079632673412561417e+00, P2 = 6.07710050630396597660e-11;
@@ -964,31 +962,36 @@ static void sincos_block(int m, const double *restrict x, double *restrict sn, d
     const double C1 = 4.16666666666666019037e-02, C2 = -1.38888888888741095749e-03,
                  C3 = 2.48015872894767294178e-05, C4 = -2.75573143513906633035e-07,
                  C5 = 2.08757232129817482790e-09, C6 = -1.13596475577881948265e-11;
-    for (int q = 0; q < m; q++) {
-        double v = x[q];
-        double kr = v * TWO_OVER_PI + ROUND, k = kr - ROUND;
-        double r1 = v - k * P1;                      /* exact: k P1 is, and r1 is near v */
-        double w = k * P2, r2 = r1 - w;              /* TwoSum of r1 and -w */
-        double bb = r2 - r1, e2 = (r1 - (r2 - bb)) + (-w - bb);
-        double w3 = k * P3, r3 = r2 - w3;            /* TwoSum of r2 and -w3 */
-        double b3 = r3 - r2, e3 = (r2 - (r3 - b3)) + (-w3 - b3);
-        double tail = (e2 + e3) - k * P3T;
-        double r = r3 + tail, y = (r3 - r) + tail;   /* Fast2Sum: |r3| >= |tail| */
-        double z = r * r, ww = z * z;
-        double rs = S2 + z * (S3 + z * S4) + z * ww * (S5 + z * S6), vv = z * r;
-        double s_ = r - ((z * (0.5 * y - vv * rs) - y) - vv * S1);
-        double rc = z * (C1 + z * (C2 + z * C3)) + ww * ww * (C4 + z * (C5 + z * C6));
-        double hz = 0.5 * z, one_hz = 1.0 - hz;
-        double c_ = one_hz + (((1.0 - one_hz) - hz) + (z * rc - r * y));
-        uint64_t bits;                               /* kr's ulp is 1: its low bits are k mod 4 */
-        memcpy(&bits, &kr, sizeof bits);
-        uint64_t kq = bits & 3u;
-        int swap = (kq & 1u) != 0, ns = (kq & 2u) != 0, nc = ((kq + 1u) & 2u) != 0;
-        double so = swap ? c_ : s_, co = swap ? s_ : c_;
-        so = ns ? -so : so;
-        sn[q] = v == 0.0 ? v : so;                   /* sin(-0) = -0 */
-        cs[q] = nc ? -co : co;
-    }
+    double kr = v * TWO_OVER_PI + ROUND, k = kr - ROUND;
+    double r1 = v - k * P1;                          /* exact: k P1 is, and r1 is near v */
+    double w = k * P2, r2 = r1 - w;                  /* TwoSum of r1 and -w */
+    double bb = r2 - r1, e2 = (r1 - (r2 - bb)) + (-w - bb);
+    double w3 = k * P3, r3 = r2 - w3;                /* TwoSum of r2 and -w3 */
+    double b3 = r3 - r2, e3 = (r2 - (r3 - b3)) + (-w3 - b3);
+    double tail = (e2 + e3) - k * P3T;
+    double r = r3 + tail, y = (r3 - r) + tail;       /* Fast2Sum: |r3| >= |tail| */
+    double z = r * r, ww = z * z;
+    double rs = S2 + z * (S3 + z * S4) + z * ww * (S5 + z * S6), vv = z * r;
+    double s_ = r - ((z * (0.5 * y - vv * rs) - y) - vv * S1);
+    double rc = z * (C1 + z * (C2 + z * C3)) + ww * ww * (C4 + z * (C5 + z * C6));
+    double hz = 0.5 * z, one_hz = 1.0 - hz;
+    double c_ = one_hz + (((1.0 - one_hz) - hz) + (z * rc - r * y));
+    uint64_t bits;                                   /* kr's ulp is 1: its low bits are k mod 4 */
+    memcpy(&bits, &kr, sizeof bits);
+    uint64_t kq = bits & 3u;
+    int swap = (kq & 1u) != 0, ns = (kq & 2u) != 0, nc = ((kq + 1u) & 2u) != 0;
+    double so = swap ? c_ : s_, co = swap ? s_ : c_;
+    so = ns ? -so : so;
+    *sn = v == 0.0 ? v : so;                         /* sin(-0) = -0 */
+    *cs = nc ? -co : co;
+}
+
+#if HARP_CLONES
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void sincos_block(int m, const double *restrict x, double *restrict sn, double *restrict cs)
+{
+    for (int q = 0; q < m; q++) sincos_one(x[q], sn + q, cs + q);
 }
 
 /* link i's frame from link i-1's (A, Op), eqs. (4)-(5): R_i = R_{i-1} Rx(th) Ry(ph) Rx(-th),

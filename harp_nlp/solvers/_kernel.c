@@ -413,7 +413,8 @@ static PyObject *polynomials(PyObject *self, PyObject *args)
 
 static const char rates_doc[] =
     "rates(n) -> (flops, sqrts, divisions, sincos pairs) per second, scalar, on this core:\n"
-    "12 independent multiply-add chains; independent square roots, divisions, sin+cos pairs.";
+    "12 independent multiply-add chains; independent square roots, divisions, sin+cos pairs (the\n"
+    "library's sincos_one, as the kinematics computes them).";
 
 #if defined(__GNUC__) && !defined(__clang__)
 __attribute__((optimize("no-tree-vectorize", "no-tree-slp-vectorize")))   /* scalar: the bound is */
@@ -442,7 +443,11 @@ static PyObject *rates(PyObject *self, PyObject *args)
     out[2] = 4.0 * n / (now() - t0);
     long m = n / 4 > 0 ? n / 4 : 1;
     t0 = now();
-    for (long i = 0; i < m; i++, y += 0.1) acc[i & 3] += sin(y) + cos(y);
+    for (long i = 0; i < m; i++, y += 0.1) {           /* the library's own, one at a time */
+        double sn, cs;
+        sincos_one(y, &sn, &cs);
+        acc[i & 3] += sn + cs;
+    }
     out[3] = (double)m / (now() - t0);
     double all = acc[0] + acc[1] + acc[2] + acc[3];
     for (int k = 0; k < 12; k++) all += x[k];                    /* every chain is live */
