@@ -235,20 +235,20 @@ def bench_blocks(snakes: int = 1000, seed: int = 0, robot: Robot = Robot(), repe
 def bench_tendon_friction(problems: Sequence[Problem], mu: float = 0.1, snakes: int = 200, seed: int = 0,
                           repeat: int = 5, robot: Robot = Robot()) -> dict[str, Any]:
     """The cost of tendon friction (docs/model.md §8) on the closed form, as ratios measured in
-    this run (best of ``repeat``): the batch of ``snakes`` random snakes with mu_t = ``mu``
-    against mu_t = 0 (pulled) and worst against pulled; per shipped problem, the closed-form solve
+    this run (best of ``repeat``): the batch of ``snakes`` random snakes of ``robot`` with its
+    mu_t = ``mu`` against mu_t = 0 (pulled) and worst against pulled; per shipped problem, the closed-form solve
     likewise, and the worst search's closed-form evaluations per joint."""
     from dataclasses import replace
 
     from ..model.tendons import search_evaluations
 
     phi, theta, T, u = _random_snakes(snakes, seed, robot)
-    mus = {"tendon_friction": np.full(snakes, mu)}
+    rubbing = replace(robot, tendon_friction=mu)    # one robot, as a user has: only the physics differs
     best = lambda f: min(_timed(f)[0] for _ in range(repeat))  # noqa: E731
-    run = lambda **kw: payload_batch(robot, phi, theta, T, u, **kw)  # noqa: E731
-    run(), run(params=mus), run(params=mus, tendon_state="worst")             # warm the code paths
-    t0, t1 = best(run), best(lambda: run(params=mus))
-    tw = best(lambda: run(params=mus, tendon_state="worst"))
+    run = lambda r=robot, **kw: payload_batch(r, phi, theta, T, u, **kw)  # noqa: E731
+    run(), run(rubbing), run(rubbing, tendon_state="worst")                 # warm the code paths
+    t0, t1 = best(run), best(lambda: run(rubbing))
+    tw = best(lambda: run(rubbing, tendon_state="worst"))
     rows = []
     for p in problems:
         q = replace(p, robot=replace(p.robot, tendon_friction=mu))
