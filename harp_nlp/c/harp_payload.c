@@ -236,12 +236,13 @@ static inline double clip(double x, double lo, double hi)    /* np.clip: NaN sta
 static int poly_holds(const Poly *P, double t)
 {
     double FF = pval(P->FF, 3, t), MM = pval(P->MM, 3, t), FM = pval(P->FM, 3, t);
-    double Fe = pval(P->Fe, 2, t), Me = pval(P->Me, 2, t), X = pval(P->X, 3, t);
-    double v = clip(normal_force_squared(FF, MM, FM, 1.0, NULL), 0.0, FF);
     int force = force_poly(P->mu, FF, MM, FM) >= 0;
     int torsion = FF - MM + P->kappa * fabs(FM) >= 0;
+    if (!(force && torsion)) return 0;                     /* no roots to take: it slips */
+    double Fe = pval(P->Fe, 2, t), Me = pval(P->Me, 2, t), X = pval(P->X, 3, t);
+    double v = clip(normal_force_squared(FF, MM, FM, 1.0, NULL), 0.0, FF);
     int lift = -v * Fe - sqrt(v) * X - FM * Me > 0;
-    return force && torsion && lift && v > 0;
+    return lift && v > 0;
 }
 
 /* -- the contact state and its margins (contact.contact_state, slip_margins) ---------- */
