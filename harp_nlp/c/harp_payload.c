@@ -466,8 +466,9 @@ static int quartic_roots(const double *c_in, double *z)
 /* quartic_roots of the force quartics of m <= JOINT_BLOCK joints at once, from build_poly_block's
  * columns (the quartic in t / lever, as joint_payload_at passes it): z[r][q] the roots, z[4][q]
  * 1 where quartic_roots returns 1. Three vectorised loops (one of them cbrt_harp) around a scalar
- * one (the rare trigonometric case of the cubic); every step as in quartic_roots and cubic_largest, each
- * branch computed and selected, so every joint's numbers are the scalar ones, bit for bit. */
+ * one (the rare trigonometric case of the cubic); every step as in quartic_roots and
+ * cubic_largest, each branch computed and selected, so every joint's numbers are the scalar
+ * ones, bit for bit. */
 #define POLY_LEVER 3        /* rows of build_poly_block's out: lever, force[0..4] */
 #define POLY_FORCE 13
 #if HARP_CLONES
