@@ -9,6 +9,7 @@ runtime, or no cmake/OMPL for the C++ example, those tests skip and say why.
 from __future__ import annotations
 
 import decimal
+import math
 import os
 import re
 import shutil
@@ -188,6 +189,28 @@ def test_c_library_agrees_with_the_numpy_closed_form_per_link(programs, monkeypa
     again = _run(programs["asan"], text)                    # the same cases under ASan + UBSan
     for a, b in zip(rows, again):
         np.testing.assert_allclose(b, a, rtol=1e-12, atol=0)
+
+
+def test_c_library_under_x87_arithmetic_agrees_with_the_numpy_closed_form(programs, monkeypatch, tmp_path):
+    """Where intermediates are wider than doubles (x87, here GCC's -mfpmath=387 in GNU mode, as an
+    i386 build), the library's own sin, cos and cube root would round wrongly: it takes libm's
+    there, and still agrees with numpy per link (a review found sin(1) = 0.99999999 before)."""
+    import platform
+
+    if platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip(f"-mfpmath=387 is an x86-64 compiler option (this machine: {platform.machine()})")
+    inc = harp_nlp.c_include()
+    exe = tmp_path / "cases_x87"
+    built = subprocess.run([CC, "-std=gnu99", "-O2", "-mfpmath=387", f"-I{inc}", str(HERE / "c" / "clib_cases.c"),
+                            os.path.join(inc, "harp_payload.c"), "-lm", "-o", str(exe)],
+                           capture_output=True, text=True, timeout=120)
+    if built.returncode:
+        pytest.skip(f"{CC} does not build for x87 arithmetic: {built.stderr.strip().splitlines()[-1:]}")
+    scenarios = _scenarios(np.random.default_rng(163), 120)
+    text = f"{len(scenarios)}\n" + "\n".join(_case(s["robot"], s["phi"], s["theta"], s["T"], s["u"], s["g"],
+                                                   s["point"]) for s in scenarios)
+    stats = _agree(monkeypatch, scenarios, _run(exe, text))
+    assert stats["finite"] > 500 and stats["numpy_wrong"] <= 2e-3 * stats["links"], stats
 
 
 def test_c_library_finds_the_rim_crossing_that_numpy_loses(programs, monkeypatch):
@@ -467,9 +490,9 @@ def test_turn_angle_atan2_is_within_two_ulp_of_numpys(functions):
     assert got[-7:-3].tolist() == [0.0, np.pi, 0.0, np.pi / 2] and got[-1] == np.pi / 4   # exact cases
 
 
-def test_joint_angle_sincos_is_within_one_ulp_of_numpys(functions):
+def test_joint_angle_sincos_is_within_one_ulp_of_libms(functions):
     """The library's branch-free sin and cos of the joint angles (sincos_block, vectorised in the
-    kinematics) against numpy's: at most 1 ulp on angles over the whole checked range (1e6 rad),
+    kinematics, called as the kinematics calls it) against libm's (math): at most 1 ulp on angles over the whole checked range (1e6 rad),
     bends of a few degrees, tiny angles, whole degrees and the doubles next to multiples of pi/2
     (where the reduction cancels most digits); exact at 0 and -0; NaN in, NaN out."""
     rng = np.random.default_rng(16)
@@ -479,7 +502,8 @@ def test_joint_angle_sincos_is_within_one_ulp_of_numpys(functions):
                         np.deg2rad(np.arange(-720, 721)), np.nextafter(k, np.inf), np.nextafter(k, -np.inf),
                         [np.pi / 2, np.pi, 3 * np.pi / 2, 1e6, -1e6, 0.0, -0.0, np.nan]])
     got = functions([f"s {v:.17g}" for v in x]).reshape(-1, 2)
-    want = np.stack([np.sin(x), np.cos(x)], axis=1)
+    # the platform's libm through math (numpy's own SIMD sin and cos may be less exact)
+    want = np.array([[math.sin(v), math.cos(v)] if np.isfinite(v) else [np.nan, np.nan] for v in x])
     ok = ~np.isnan(x)
     assert np.isnan(got[~ok]).all() and np.isfinite(got[ok]).all()
     ulp = _ulp(got[ok], want[ok])
@@ -510,10 +534,10 @@ def test_resolvent_cube_root_is_within_one_ulp_of_the_true_one(functions):
     assert tail[2] == np.inf and tail[3] == -np.inf and np.isnan(tail[4])
 
 
-def test_the_readmes_c_example_compiles_as_shown_and_prints_the_python_payload(tmp_path):
+def test_the_readmes_c_example_compiles_as_shown_and_prints_the_python_payload(tmp_path, monkeypatch):
     """The README's "From C and C++" lines, run as they stand (the binary written to a temporary
     directory instead of the checkout): the line it shows is the one printed, and
-    examples/c/payload.c agrees with the Python closed form on bent, twisted and slack snakes."""
+    examples/c/payload.c agrees with the numpy closed form on bent, twisted and slack snakes."""
     if shutil.which(CC.split()[0]) is None or shutil.which("bash") is None:
         pytest.skip(f"no C compiler ({CC}) or no bash")
     readme = (ROOT / "README.md").read_text()
@@ -531,8 +555,9 @@ def test_the_readmes_c_example_compiles_as_shown_and_prints_the_python_payload(t
     for bend, twist, tension in ((0, 0, 35), (5, 30, 20), (-8, 90, 10), (3, 200, 0.5)):
         got = subprocess.run([str(exe), str(bend), str(twist), str(tension)], capture_output=True, text=True,
                              timeout=60).stdout
-        phi = np.full(robot.links, np.deg2rad(bend))
-        ref = payload_batch(robot, phi, np.full(robot.links, np.deg2rad(twist)), [tension] * 3, [0, 0, -1.0])
+        s = dict(robot=robot, phi=np.full(robot.links, np.deg2rad(bend)), theta=np.full(robot.links, np.deg2rad(twist)),
+                 T=[tension] * 3, u=[0, 0, -1.0], g=[0, 0, -9.81], point=[0, 0, 0])
+        ref = _numpy(monkeypatch, s)                                 # the statement of record
         if ref["payload"][0] == 0:
             assert got == f"payload 0 N: joint {ref['weakest_link'][0]} slips under the snake's own weight, " \
                           "without a load\n", got

@@ -130,6 +130,10 @@ def test_deprecated_flags_work_and_warn_once_naming_the_replacement(capsys, tmp_
         assert code == 2 and len(err.splitlines()) == 1 and "error" in err and "warning" not in err, err
     code, out, err = run(capsys, "plot", STRAIGHT, "--method", "closed-form", "--out", png)
     assert code == 0 and err.count("warning") == 1                 # the first use that ran
+    common._WARNED.clear()
+    with pytest.raises(SystemExit):                                # --help exits 0: it still warns
+        main(["plot", STRAIGHT, "--out", str(png), "--help"])
+    assert capsys.readouterr().err.count("'plot --out' is deprecated") == 1
 
     argv = ["uncertainty", STRAIGHT, "--tension-std", "1", "--samples", "500", "--json"]
     new = json.loads(run(capsys, *argv, "--require-payload", "1.8")[1])

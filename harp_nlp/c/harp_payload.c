@@ -28,9 +28,21 @@
  */
 #include "harp_payload.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
+
+#if defined(__FAST_MATH__)
+#error "harp_payload.c needs IEEE arithmetic (its sin, cos and cube root round by it): compile without -ffast-math / -Ofast"
+#endif
+/* sincos_one and cbrt_harp round through doubles (the 1.5 2^52 trick, bit patterns): where the
+ * compiler may keep wider intermediates (x87 without SSE2, FLT_EVAL_METHOD != 0), libm's instead */
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD == 0
+#define HARP_OWN_FUNCTIONS 1
+#else
+#define HARP_OWN_FUNCTIONS 0
+#endif
 
 #define FLAG_NUMPY 1        /* not computed: an intermediate was not finite */
 #define FLAG_HOLDS 2        /* the joint holds unloaded */
@@ -382,6 +394,9 @@ static void quadratic_roots(const double *c, double *r)
  * and its scalbn were a twentieth of the closed form's time. */
 static ALWAYS_INLINE double cbrt_harp(double x)
 {
+#if !HARP_OWN_FUNCTIONS
+    return cbrt(x);
+#else
     const double P0 = 1.87595182427177009643, P1 = -1.88497979543377169875, P2 = 1.621429720105354466140,
                  P3 = -0.758397934778766047437, P4 = 0.145996192886612446982, TWO54 = 18014398509481984.0;
     uint64_t bits, tiny_bits, tb;
@@ -403,6 +418,7 @@ static ALWAYS_INLINE double cbrt_harp(double x)
     r = (r - t) / (w + r);
     t = t + t * r;
     return (x == 0.0) ? x : (hx >= 0x7ff00000u ? x + x : t);
+#endif
 }
 
 /* The largest real root of m^3 + A m^2 + B m + C (Cardano / trigonometric), polished */
@@ -563,7 +579,10 @@ static void quadratics_block(int m, double (*restrict poly)[JOINT_BLOCK], double
  * takes no more steps (they would move it by rounding only), and a root that no 3 steps can
  * bring into (0, cap) is dropped (NaN) unpolished: each step moves it by less than 0.1 (1 + |t|),
  * so from t <= -0.375 three end below 0.729 t + 0.271 < 0, and from t >= 1.375 cap + 0.375
- * above 0.729 t - 0.271 > cap (a third of the joints' quartics have a root in [-1, -0.375)). */
+ * above 0.729 t - 0.271 > cap (a third of the joints' quartics have a root in [-1, -0.375)).
+ * Unlike the numpy code, a dropped root never marks the joint slow (it only could where it
+ * has not converged, a near-double root out of range; in a review's 1.2e6 dropped roots over
+ * 4.4e6 joints none did, and the payloads were the old bound's, bit for bit). */
 #define CONVERGED 1e-9
 static void polish(const Poly *P, double *t, double cap, int *slow)
 {
@@ -955,6 +974,10 @@ static inline void joint_at(const Snake *s, const double *R, const double *O, co
  * loop over many. */
 static ALWAYS_INLINE void sincos_one(double v, double *sn, double *cs)
 {
+#if !HARP_OWN_FUNCTIONS
+    *sn = sin(v);
+    *cs = cos(v);
+#else
     const double TWO_OVER_PI = 6.36619772367581382433e-01, ROUND = 6755399441055744.0;   /* 1.5 2^52 */
     const double P1 = 1.57079632673412561417e+00, P2 = 6.07710050630396597660e-11;
     const double P3 = 2.02226624871116645580e-21, P3T = 8.47842766036889956997e-32;
@@ -986,6 +1009,7 @@ static ALWAYS_INLINE void sincos_one(double v, double *sn, double *cs)
     so = ns ? -so : so;
     *sn = v == 0.0 ? v : so;                         /* sin(-0) = -0 */
     *cs = nc ? -co : co;
+#endif
 }
 
 #if HARP_CLONES

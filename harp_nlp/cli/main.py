@@ -45,9 +45,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; return its exit status (0 done, 1 a solver failed, 2 bad input). An old
     option's warning is printed when the command has finished, not where it was refused."""
     flush_deprecations(show=False)
-    code = _run(argv)
-    flush_deprecations(show=code != EXIT_INPUT)
-    return code
+    code = EXIT_FAILED                       # until _run returns (--help, --version: SystemExit(0))
+    try:
+        code = _run(argv)
+        return code
+    except SystemExit as e:
+        code = e.code if isinstance(e.code, int) else EXIT_FAILED
+        raise
+    finally:
+        flush_deprecations(show=code != EXIT_INPUT)
 
 
 def _run(argv: Sequence[str] | None) -> int:
