@@ -236,8 +236,8 @@ def bench_tendon_friction(problems: Sequence[Problem], mu: float = 0.1, snakes: 
                           repeat: int = 5, robot: Robot = Robot()) -> dict[str, Any]:
     """The cost of tendon friction (docs/model.md §8) on the closed form, as ratios measured in
     this run (best of ``repeat``): the batch of ``snakes`` random snakes of ``robot`` with its
-    mu_t = ``mu`` against mu_t = 0 (pulled) and worst against pulled; per shipped problem, the closed-form solve
-    likewise, and the worst search's closed-form evaluations per joint."""
+    mu_t = ``mu`` against mu_t = 0 (pulled) and worst against pulled; per shipped problem, the
+    closed-form solve likewise, and the worst search's closed-form evaluations per joint."""
     from dataclasses import replace
 
     from ..model.tendons import search_evaluations
