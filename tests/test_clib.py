@@ -511,6 +511,24 @@ def test_joint_angle_sincos_is_within_one_ulp_of_libms(functions):
     assert got[-3].tolist() == [0.0, 1.0] and got[-2].tolist() == [0.0, 1.0] and np.signbit(got[-2, 0])
 
 
+def test_link_origins_from_c_are_the_python_kinematics(functions):
+    """harp_link_origins (a planner's collision geometry) against kinematics.link_origins, eqs.
+    (4)-(5): 1, 20, 45 (a block of 32 and one of 13) and 1000 links, to 1e-15 m per metre of
+    snake; a non-finite angle is refused with its code."""
+    from harp_nlp.model.kinematics import link_origins
+
+    rng = np.random.default_rng(18)
+    for n, L in ((1, 8.5e-3), (20, 8.5e-3), (45, 0.02), (1000, 1e-3)):
+        phi, theta = np.deg2rad(rng.uniform(-30, 30, n)), rng.uniform(-np.pi, np.pi, n)
+        line = f"o {n} {L:.17g} " + " ".join(f"{v:.17g}" for v in np.concatenate([phi, theta]))
+        got = functions([line]).reshape(n + 1, 3)
+        want = link_origins(phi, theta, L)
+        assert np.abs(got - want).max() <= 1e-15 * n * L, (n, np.abs(got - want).max())
+        assert np.abs(got[-1] - got[0]).max() > 0.1 * L * min(n, 3)                 # the snake is there
+    bad = functions([f"o 2 0.01 0.1 {np.nan} 0 0"])
+    assert bad.tolist() == [-22.0]                                                   # HARP_EPHI
+
+
 def test_resolvent_cube_root_is_within_one_ulp_of_the_true_one(functions):
     """The library's branch-free cbrt (cbrt_harp, vectorised in quartic_block) against the cube
     root to 40 digits (decimal): at most 1 ulp over the whole double range, subnormals and

@@ -1042,17 +1042,20 @@ static void angles_block(int left, const double *phi, const double *theta, doubl
     sincos_block(m, theta, sc[3], sc[2]);
 }
 
-/* the frames R (9 (n + 1), row-major) and origins O (3 (n + 1)) of links 0..n (link 0: the world) */
-static void frames(int n, double L, const double *phi, const double *theta, double *R, double *O)
+/* the frames R (row-major) and origins O (3 (n + 1)) of links 0..n (link 0: the world); R holds
+ * 9 (n + 1) doubles, or with rolling only the last two frames (18 doubles, link i's at i & 1) */
+static void frames(int n, double L, const double *phi, const double *theta, double *R, int rolling, double *O)
 {
     double sc[4][JOINT_BLOCK];
+    const int mask = rolling ? 1 : -1;
     memset(R, 0, 9 * sizeof(double));
     R[0] = R[4] = R[8] = 1.0;
     O[0] = O[1] = O[2] = 0.0;
     for (int i = 1; i <= n; i++) {
         int q = (i - 1) % JOINT_BLOCK;
         if (q == 0) angles_block(n - i + 1, phi + i - 1, theta + i - 1, sc);
-        next_frame(R + 9 * (i - 1), O + 3 * (i - 1), L, sc[0][q], sc[1][q], sc[2][q], sc[3][q], R + 9 * i, O + 3 * i);
+        next_frame(R + 9 * ((i - 1) & mask), O + 3 * (i - 1), L, sc[0][q], sc[1][q], sc[2][q], sc[3][q],
+                   R + 9 * (i & mask), O + 3 * i);
     }
 }
 
@@ -1311,7 +1314,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     const double *com = rob + 7, *ca = rob + ROBOT_FIXED, *sa = rob + ROBOT_FIXED + K;
     double *R = work, *O = work + 9 * (n + 1), *S = work + 12 * (n + 1), *F0s = work + 15 * (n + 1),
            *M0s = work + 18 * (n + 1);
-    frames(n, L, phi, theta, R, O);
+    frames(n, L, phi, theta, R, 0, O);
     double P[3], weight[3];
     const double *Rn = R + 9 * n;
     for (int a = 0; a < 3; a++) {
@@ -1667,13 +1670,7 @@ int harp_link_origins(const harp_robot *robot, const double *phi, const double *
     if (!length_ok(robot->link_length)) return HARP_ELINK_LENGTH;
     int rc = check_shape(robot->links, 0, INFINITY, phi, theta, NULL);
     if (rc) return rc;
-    double R[2][9] = {{1, 0, 0, 0, 1, 0, 0, 0, 1}}, sc[4][JOINT_BLOCK];
-    origins[0] = origins[1] = origins[2] = 0.0;
-    for (int i = 1; i <= robot->links; i++) {
-        int q = (i - 1) % JOINT_BLOCK;
-        if (q == 0) angles_block(robot->links - i + 1, phi + i - 1, theta + i - 1, sc);
-        next_frame(R[(i - 1) & 1], origins + 3 * (i - 1), robot->link_length, sc[0][q], sc[1][q], sc[2][q], sc[3][q],
-                   R[i & 1], origins + 3 * i);
-    }
+    double R[18];
+    frames(robot->links, robot->link_length, phi, theta, R, 1, origins);
     return HARP_OK;
 }
