@@ -54,7 +54,7 @@ from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
 from ..model.robot import Robot
 from ..model.shapes import MAX_ANGLE
-from ..model.tendons import PULLED, WORST, check_state, search_box_minimum
+from ..model.tendons import PULLED, WORST, check_state, search_box_minimum, search_evaluations
 from ..model.wrench import JointWrench, joint_wrenches
 
 def _pmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -598,7 +598,7 @@ def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], op
 
 
 #: joints per call of the compiled kernel at least (about 40 ms of work: Ctrl-C is seen between
-#: calls); a 32nd of it in the worst tendon state, whose search costs about 30 closed forms a joint
+#: calls); in the worst tendon state divided by its search's closed forms per joint (32 for K = 3)
 COMPILED_CHUNK_JOINTS = 2 ** 17
 
 
@@ -613,7 +613,8 @@ def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...],
     per_link, code = np.empty((B, n)), np.empty(B, dtype=np.int8)
     flags = np.empty((B, n), dtype=np.uint8)
     shared = _shared_rows(robot) if isinstance(robot, Robot) else None
-    budget = COMPILED_CHUNK_JOINTS // (32 if tendon_state == WORST else 1)
+    K = arrays[2].shape[1]
+    budget = COMPILED_CHUNK_JOINTS // (search_evaluations(K) if tendon_state == WORST else 1)
     step = max(chunk, budget // n)                    # the kernel needs no memory per snake
     for s in range(0, B, step):
         sl = slice(s, s + step)
