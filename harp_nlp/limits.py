@@ -15,6 +15,9 @@ MAX_YAML_DEPTH = 32
 MAX_LINKS = 1000
 #: Tendons of one robot.
 MAX_TENDONS = 64
+#: ``Options.load_cap`` (and the C library's ``load.load_cap``): a joint that holds a million
+#: times its own wrench counts as unbounded; beyond this the scaled loads leave double range.
+MAX_LOAD_CAP = 1e6
 #: Joints of one closed-form batch call (problems x links), and so of a study chunk.
 MAX_BATCH_JOINTS = 20_000_000
 #: Load directions of one envelope.

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .errors import ProblemError
+from .limits import MAX_LOAD_CAP
 
 
 @dataclass(frozen=True)
@@ -21,7 +22,8 @@ class Options:
     load_cap : float
         Loads above ``load_cap * scale`` (``scale`` = the joint's unloaded wrench as a force,
         :attr:`JointWrench.scale`) are not explored; a joint that holds up to there is reported
-        *unbounded*. 1e3 means a thousand times the tendon force it carries.
+        *unbounded*. 1e3 means a thousand times the tendon force it carries; at most
+        ``MAX_LOAD_CAP`` (1e6).
     print_level : int
         IPOPT's output (0: none).
     bisection_tol : float
@@ -56,6 +58,8 @@ class Options:
             x = getattr(self, name)
             if isinstance(x, bool) or not isinstance(x, (int, float)) or not 0 < x < math.inf:
                 bad(name, "must be a finite number > 0")
+        if self.load_cap > MAX_LOAD_CAP:
+            bad("load_cap", f"must be at most {MAX_LOAD_CAP:g} (harp_nlp.limits.MAX_LOAD_CAP)")
         for name, lo, hi in (("max_iter", 1, 10**6), ("print_level", 0, 12)):
             x = getattr(self, name)
             if isinstance(x, bool) or not isinstance(x, int) or not lo <= x <= hi:

@@ -32,7 +32,7 @@ from conftest import ROOT
 HERE = Path(__file__).resolve().parent
 CC = os.environ.get("CC", "cc")
 WARN = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
-CODES = {name: i for i, name in enumerate(BINDINGS)} | {"slips unloaded": 3, "": 4}
+CODES = {name: i for i, name in enumerate(BINDINGS)} | {"": 4}   # "": unbounded
 
 
 def _compile(out: Path, *flags: str) -> subprocess.CompletedProcess:
@@ -139,7 +139,7 @@ def _agree(monkeypatch, scenarios, rows) -> dict:
     with the same unbounded and zero joints, weakest link and binding. Where a joint differs,
     the C payload must pass the exact test and the numpy one fail it (numpy's rim octic in
     expanded form can lose the crossing: the C library bisects the exact test there)."""
-    stats = {"links": 0, "inf": 0, "zero": 0, "finite": 0, "numpy_wrong": 0, "max_rel": 0.0}
+    stats = {"links": 0, "inf": 0, "zero": 0, "finite": 0, "numpy_wrong": 0, "max_rel": 0.0, "zero_snakes": 0}
     for s, row in zip(scenarios, rows):
         ref = _numpy(monkeypatch, s)
         n = s["robot"].links
@@ -162,10 +162,9 @@ def _agree(monkeypatch, scenarios, rows) -> dict:
         if stats["numpy_wrong"] == 0 or np.array_equal(per, want):
             assert row[1] == ref["payload"][0] or abs(row[1] - ref["payload"][0]) <= 1e-10 * ref["payload"][0]
             assert int(row[2]) == ref["weakest_link"][0]
-            code = CODES[ref["binding"][0]]
-            if ref["payload"][0] == 0 and int(row[3]) == 3:        # slips unloaded: numpy says 0 N
-                code = 3
-            assert int(row[3]) == code, (row[:4], ref["binding"][0])
+            # one word (issue 22): at a payload of 0 the constraint that fails unloaded, as Python's
+            assert int(row[3]) == CODES[ref["binding"][0]], (row[:4], ref["binding"][0])
+            stats["zero_snakes"] += ref["payload"][0] == 0
     return stats
 
 
@@ -178,6 +177,7 @@ def test_c_library_agrees_with_the_numpy_closed_form_per_link(programs, monkeypa
     stats = _agree(monkeypatch, scenarios, rows)
     # every kind of joint is there, and numpy is rarely the one that is off
     assert stats["inf"] > 100 and stats["zero"] > 100 and stats["finite"] > 2000, stats
+    assert stats["zero_snakes"] > 20, stats                 # their bindings compared too
     assert stats["numpy_wrong"] <= 2e-3 * stats["links"], stats
     print("agreement:", stats)
     # the kernel in this Python is the same C: the same numbers
@@ -302,17 +302,17 @@ def _with(field, value):
     return s, fields
 
 
-def _raw_case(s, f, state=0, load_cap=1e3, max_bend=np.inf, tendon_friction=0.0) -> str:
+def _raw_case(s, f, state=0, load_cap=1e3, max_bend=np.inf, tendon_friction=0.0, want_tensions=0) -> str:
     n = f["links"] if 0 <= f["links"] <= 1001 else 0
     phi, theta = (list(s["phi"]) * 400)[:n], (list(s["theta"]) * 400)[:n]
     nums = [f["links"], f["K"], state, load_cap, max_bend, f["link_length"], f["tendon_radius"],
             f["channel_length"], f["contact_radius"], f["ring_radius"], f["friction"], f["link_mass"],
             tendon_friction, *f["com"], len(f["angles"]), *f["angles"], *s["u"], *s["point"], *s["g"],
-            n, *phi, n, *theta, len(s["T"]), *s["T"], 0]
+            n, *phi, n, *theta, len(s["T"]), *s["T"], want_tensions]
     return " ".join(repr(float(x)) for x in nums)
 
 
-NAN, INF = float("nan"), float("inf")
+NAN, INF, DBL_MAX = float("nan"), float("inf"), sys.float_info.max
 ROBOT_FAULTS = [  # (C field, value, Python Robot keyword and value, expected code)
     ("links", 0, ("links", 0), -2), ("links", 1001, ("links", 1001), -2), ("links", -3, ("links", -3), -2),
     ("link_length", NAN, ("link_length", NAN), -4), ("link_length", 1e-10, ("link_length", 1e-10), -4),
@@ -327,6 +327,9 @@ ROBOT_FAULTS = [  # (C field, value, Python Robot keyword and value, expected co
     ("angles", [0.0, NAN, 1.0], ("tendon_angles_deg", (0, NAN, 60)), -14),
     ("angles", [0.0, 1.0, 0.0], ("tendon_angles_deg", (0, 60, 0)), -15),
     ("angles", [0.0, 1.0, 2 * np.pi], ("tendon_angles_deg", (0, 60, 360)), -15),
+    # across the wrap (issue 22): 0 and 360 - 6e-12 deg are 6e-12 deg apart, as Python compares
+    ("angles", [0.0, 1.0, np.deg2rad(360 - 6e-12)], ("tendon_angles_deg", (0, 60, 360 - 6e-12)), -15),
+    ("angles", [np.deg2rad(-3e-12), 1.0, np.deg2rad(3e-12)], ("tendon_angles_deg", (-3e-12, 60, 3e-12)), -15),
 ]
 
 
@@ -378,11 +381,12 @@ def test_c_refuses_every_load_and_shape_python_refuses(programs):
         want.append(code)
     s, f = _with("links", 4)
     for kw, code in (({"state": 3}, -20), ({"state": -1}, -20), ({"load_cap": 0.0}, -21),
-                     ({"load_cap": INF}, -21), ({"load_cap": NAN}, -21), ({"max_bend": 0.0}, -26),
+                     ({"load_cap": INF}, -21), ({"load_cap": NAN}, -21), ({"load_cap": DBL_MAX}, -21),
+                     ({"load_cap": 1.0000001e6}, -21), ({"max_bend": 0.0}, -26),
                      ({"max_bend": 0.01}, -24), ({"tendon_friction": -0.1}, -12), ({"tendon_friction": NAN}, -12)):
         cases.append(_raw_case(s, f, **kw))
         want.append(code)
-    for bad in (0.0, INF, NAN):                                 # as Options refuses them
+    for bad in (0.0, INF, NAN, DBL_MAX, 1.0000001e6):            # as Options refuses them
         with pytest.raises(ProblemError):
             Options(load_cap=bad)
     with pytest.raises(ProblemError):                             # and the joint limit
@@ -394,6 +398,52 @@ def test_c_refuses_every_load_and_shape_python_refuses(programs):
             continue
         got = [int(r[0]) for r in _run(program, f"{len(cases)}\n" + "\n".join(cases))]
         assert got == want
+
+
+def test_out_and_its_arrays_are_left_as_they_were_on_every_nonzero_code(programs):
+    """Issue 22: on HARP_ENUMERIC the library wrote NaN into per_link (and the tensions into
+    tendon_tensions) before it knew. The driver fills out and both arrays with a mark and
+    reports whether a refused call changed any of them: every robot, load and shape refusal,
+    and the calls that end in HARP_ENUMERIC today (tendon friction far past the capstan's range,
+    released and worst; a load cap of DBL_MAX, now refused in the check)."""
+    cases = []
+    for field, value, _, code in ROBOT_FAULTS:
+        cases.append(_raw_case(*_with(field, value), want_tensions=1))
+    for what, value, _, code in LOAD_FAULTS:
+        s = _base()
+        s[what] = np.asarray(value, float)
+        cases.append(_raw_case(s, _with("links", 4)[1], want_tensions=1))
+    s, f = _with("links", 4)
+    numeric = [dict(tendon_friction=1e3, state=1), dict(tendon_friction=1e3, state=2), dict(load_cap=DBL_MAX),
+               dict(load_cap=2e6, state=2, tendon_friction=0.1)]
+    cases += [_raw_case(s, f, want_tensions=1, **kw) for kw in numeric]
+    for program in (programs["plain"], programs["asan"]):
+        if program is None:
+            continue
+        rows = _run(program, f"{len(cases)}\n" + "\n".join(cases))
+        assert len(rows) == len(cases) and all(r[0] < 0 and len(r) == 2 for r in rows), rows
+        assert [r for r in rows if r[1] != 0] == [], "out written on a nonzero code"
+        assert {int(r[0]) for r in rows[-len(numeric):]} >= {-21}
+
+
+def test_tensions_are_those_of_a_call_without_per_link_in_every_state(programs):
+    """harp_payload writes tendon_tensions in a second pass (issue 22, out left alone until the
+    payloads are whole): the same payloads with and without the tensions asked for, and the
+    tensions of each state the capstan model's (pulled below, released above T e^0 = T at the
+    first joint's segment, worst within the box)."""
+    s, f = _with("links", 4)
+    cases = [_raw_case(s, f, state=st, tendon_friction=mu, want_tensions=w)
+             for st in (0, 1, 2) for mu in (0.0, 0.2) for w in (0, 1)]
+    rows = _run(programs["plain"], f"{len(cases)}\n" + "\n".join(cases))
+    n, K = 4, 3
+    for plain, with_t in zip(rows[::2], rows[1::2]):
+        assert plain == with_t[:4 + n]                       # payload, link, binding, per_link
+    T = {(st, mu): np.array(rows[2 * (2 * st + (mu > 0)) + 1][4 + n:]).reshape(n, K)   # the w = 1 rows
+         for st in (0, 1, 2) for mu in (0.0, 0.2)}
+    for st in (0, 1, 2):
+        np.testing.assert_array_equal(T[st, 0.0], np.full((n, K), 20.0))   # frictionless: T_k everywhere
+    assert (T[0, 0.2] < 20.0).all() and (T[1, 0.2] > 20.0).all()           # W > 0 at every joint
+    assert ((T[2, 0.2] >= T[0, 0.2] * (1 - 1e-12)) & (T[2, 0.2] <= T[1, 0.2] * (1 + 1e-12))).all()
 
 
 def test_every_code_has_a_message_naming_its_field():
@@ -578,7 +628,7 @@ def test_the_readmes_c_example_compiles_as_shown_and_prints_the_python_payload(t
         ref = _numpy(monkeypatch, s)                                 # the statement of record
         if ref["payload"][0] == 0:
             assert got == f"payload 0 N: joint {ref['weakest_link'][0]} slips under the snake's own weight, " \
-                          "without a load\n", got
+                          f"without a load ({ref['binding'][0]})\n", got
             continue
         m = re.match(r"payload ([\d.]+) N, joint (\d+) slips first \((.*)\)", got)
         assert m, got

@@ -45,8 +45,9 @@ int main(int argc, char **argv)
     static const char *const how[] = {"force slip", "torsion slip", "lift-off"};
     if (out.binding == HARP_UNBOUNDED)
         printf("unbounded: no joint slips under any load along the direction\n");
-    else if (out.binding == HARP_SLIPS_UNLOADED)
-        printf("payload 0 N: joint %d slips under the snake's own weight, without a load\n", out.weakest_link);
+    else if (out.payload == 0)                           /* binding: what fails at F = 0 */
+        printf("payload 0 N: joint %d slips under the snake's own weight, without a load (%s)\n", out.weakest_link,
+               how[out.binding]);
     else
         printf("payload %.4f N, joint %d slips first (%s)\n", out.payload, out.weakest_link, how[out.binding]);
     return 0;

@@ -934,6 +934,8 @@ typedef struct {
     double load_cap;
     int one_by_one;                 /* 1: no block loops, every joint by itself (the benchmark's
                                        reference; the same numbers) */
+    int tensions_only;              /* 1: out->tensions alone (pulled, released: the joints' payloads
+                                       are not computed; harp_payload's second pass) */
 } Snake;
 
 typedef struct {
@@ -1403,6 +1405,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         FF_max = maxp(FF_max, dot3(F0, F0));
         MM_max = maxp(MM_max, dot3(M0, M0));
     }
+    if (s->tensions_only && !worst) return;              /* the tensions are written: done */
     /* the reference, max over the joints of max(|F0|, |M0| / ro): sqrt and / ro are monotone
      * (correctly rounded), so taken after the max, the same number with two roots per snake */
     double ref = maxp(sqrt(FF_max), sqrt(MM_max) / ro);
@@ -1541,7 +1544,7 @@ static const char *const messages[] = {
     "load.point: must be finite, each <= 1e12 m",
     "load.gravity: must be finite, each <= 1e12 m/s^2",
     "load.tendon_state: must be HARP_PULLED, HARP_RELEASED or HARP_WORST",
-    "load.load_cap: must be finite and > 0",
+    "load.load_cap: must be > 0 and <= 1e6",
     "phi: must be finite, each within 1e6 rad",
     "theta: must be finite, each within 1e6 rad",
     "phi: a joint bends beyond robot.max_bend",
@@ -1552,9 +1555,9 @@ static const char *const messages[] = {
 
 const char *harp_strerror(int code)
 {
-    int k = -code;
-    if (k < 0 || k >= (int)(sizeof messages / sizeof messages[0])) return "unknown harp_payload code";
-    return messages[k];
+    const int count = (int)(sizeof messages / sizeof messages[0]);
+    if (code > 0 || code <= -count) return "unknown harp_payload code";   /* before -code: INT_MIN */
+    return messages[-code];
 }
 
 static inline int bounded(double x) { return fabs(x) <= HARP_MAX_MAGNITUDE; }   /* NaN: 0 */
@@ -1591,6 +1594,7 @@ int harp_check(const harp_robot *rb, const harp_load *ld)
     sort(deg, K);
     for (int k = 1; k < K; k++)
         if (deg[k] - deg[k - 1] < 1e-9) return HARP_ECOINCIDENT;
+    if ((deg[0] + 360.0) - deg[K - 1] < 1e-9) return HARP_ECOINCIDENT;   /* across 0/360 deg */
     for (int a = 0; a < 3; a++) {
         if (!bounded(ld->direction[a])) return HARP_EDIRECTION;
         if (!bounded(ld->point[a])) return HARP_EPOINT;
@@ -1599,7 +1603,7 @@ int harp_check(const harp_robot *rb, const harp_load *ld)
     if (!(norm3(ld->direction) > 1e-12)) return HARP_EZERO_DIRECTION;
     if (ld->tendon_state != HARP_PULLED && ld->tendon_state != HARP_RELEASED && ld->tendon_state != HARP_WORST)
         return HARP_ETENDON_STATE;
-    if (!(ld->load_cap > 0 && ld->load_cap < INFINITY)) return HARP_ELOAD_CAP;
+    if (!(ld->load_cap > 0 && ld->load_cap <= HARP_MAX_LOAD_CAP)) return HARP_ELOAD_CAP;
     return HARP_OK;
 }
 
@@ -1632,10 +1636,11 @@ static void robot_row(const harp_robot *rb, double *row)
     }
 }
 
+/* HARP_UNBOUNDED, or the constraint that binds at the payload; at a payload of 0 (the joint
+ * slips unloaded) the one that fails at F = 0, as Python's binding (and the JSON's) says */
 static int public_binding(const Out *o, double payload)
 {
     if (!isfinite(payload)) return HARP_UNBOUNDED;
-    if (payload == 0 && !o->holds) return HARP_SLIPS_UNLOADED;
     return o->binding;
 }
 
@@ -1652,11 +1657,21 @@ int harp_payload(const harp_robot *robot, const harp_load *load, const double *p
     double work[WORK_PER_LINK * (HARP_MAX_LINKS + 1)], per[HARP_MAX_LINKS];
     for (int a = 0; a < 3; a++) u[a] = load->direction[a] / nu;
     robot_row(robot, row);
-    Snake s = {row, n, K, load->tendon_state, load->load_cap, 0};
-    Out o = {out->per_link ? out->per_link : per, NULL, out->tendon_tensions, NULL, -1, NO_BINDING, 1, 0};
+    /* out, and the arrays it points to, are written only once the answer is known to be whole:
+     * the payloads into `per` first; the tensions (n K doubles, too many for the stack) by a
+     * second pass, the kinematics alone in HARP_PULLED and HARP_RELEASED (the box search again
+     * in HARP_WORST) */
+    Snake s = {row, n, K, load->tendon_state, load->load_cap, 0, 0};
+    Out o = {per, NULL, NULL, NULL, -1, NO_BINDING, 1, 0};
     snake_core(&s, phi, theta, tensions, u, load->gravity, load->point, work, &o);
     if (o.flagged) return HARP_ENUMERIC;
-    double best = o.weakest >= 0 ? o.per_link[o.weakest] : INFINITY;
+    if (out->tendon_tensions) {
+        Out t = {per, NULL, out->tendon_tensions, NULL, -1, NO_BINDING, 1, 0};   /* per: the same again */
+        s.tensions_only = 1;
+        snake_core(&s, phi, theta, tensions, u, load->gravity, load->point, work, &t);
+    }
+    double best = o.weakest >= 0 ? per[o.weakest] : INFINITY;
+    if (out->per_link) memcpy(out->per_link, per, sizeof(double) * (size_t)n);
     out->payload = best;
     out->weakest_link = isfinite(best) ? o.weakest + 1 : 0;
     out->binding = public_binding(&o, best);

@@ -19,9 +19,14 @@
  *   int rc = harp_payload(&r, &l, phi, theta, tensions, &out);   // phi, theta: links; tensions: tendons
  *   if (rc < 0) fprintf(stderr, "%s\n", harp_strerror(rc));
  *
- * Compile: cc -std=c99 -O2 -I$(python -c "import harp_nlp; print(harp_nlp.c_include())") app.c \
- *          $(python -c "import harp_nlp; print(harp_nlp.c_include())")/harp_payload.c -lm
- * (docs/guide/c-library.md).
+ * Compile with the flags of harp_nlp's own build (without the last two it runs at half speed:
+ * math errno and FP traps keep sqrt a call and the block loops from vectorising; never
+ * -ffast-math, which this library refuses):
+ *   INC=$(python -c "import harp_nlp; print(harp_nlp.c_include())")
+ *   cc -std=c99 -O3 -fno-math-errno -fno-trapping-math -I"$INC" app.c "$INC/harp_payload.c" -lm
+ * or with CMake: add_subdirectory("$INC" harp_payload) or, after cmake -S "$INC" -B build &&
+ * cmake --install build, find_package(harp_payload), then link harp_payload::harp_payload
+ * (the target carries the flags; docs/guide/c-library.md).
  */
 #ifndef HARP_PAYLOAD_H
 #define HARP_PAYLOAD_H
@@ -35,6 +40,7 @@ extern "C" {
 #define HARP_MAX_MAGNITUDE 1e12  /* |any input| (SI units), as harp_nlp's problem files */
 #define HARP_MAX_ANGLE 1e6       /* |phi_i|, |theta_i|, rad (harp_nlp.model.shapes.MAX_ANGLE) */
 #define HARP_MIN_LENGTH 1e-9     /* m: every length at least this */
+#define HARP_MAX_LOAD_CAP 1e6    /* load.load_cap at most this (harp_nlp.limits.MAX_LOAD_CAP) */
 
 /* tendon states (docs/model.md §8): the segment tensions T_k exp(sigma mu_t W_{k,i}) */
 enum { HARP_PULLED = 0, HARP_RELEASED = 1, HARP_WORST = 2 };
@@ -44,8 +50,12 @@ enum {
     HARP_FORCE_SLIP = 0,       /* the contact slides: F_f = mu_f F_N */
     HARP_TORSION_SLIP = 1,     /* the contact twists: |M_t| = mu_m F_N */
     HARP_LIFT_OFF = 2,         /* the joint opens (F_N = 0) or the contact reaches the rim */
-    HARP_SLIPS_UNLOADED = 3,   /* the weakest joint slips without any load: payload 0 */
-    HARP_UNBOUNDED = 4         /* no joint slips up to load_cap times its own wrench */
+    HARP_SLIPS_UNLOADED = 3,   /* no longer returned (issue 22): a joint that slips without any
+                                  load has payload 0, and binding names the constraint that fails
+                                  at F = 0, as harp_nlp's "binding" does (its "status" is
+                                  "slips unloaded"); kept so that old code compiles */
+    HARP_UNBOUNDED = 4         /* no joint slips up to load_cap times its own wrench (harp_nlp:
+                                  status "unbounded", binding null) */
 };
 
 /* return codes: 0, or one of these (harp_strerror says which field, and why) */
@@ -71,7 +81,7 @@ enum {
     HARP_EPOINT = -18,             /* load.point not finite */
     HARP_EGRAVITY = -19,           /* load.gravity not finite */
     HARP_ETENDON_STATE = -20,      /* load.tendon_state not HARP_PULLED, _RELEASED or _WORST */
-    HARP_ELOAD_CAP = -21,          /* load.load_cap not finite and > 0 */
+    HARP_ELOAD_CAP = -21,          /* load.load_cap not > 0 and <= HARP_MAX_LOAD_CAP */
     HARP_EPHI = -22,               /* a phi_i not finite or beyond HARP_MAX_ANGLE */
     HARP_ETHETA = -23,             /* a theta_i not finite or beyond HARP_MAX_ANGLE */
     HARP_EBEND = -24,              /* a |phi_i| beyond robot.max_bend (the joint limit) */
@@ -106,7 +116,8 @@ typedef struct {
 typedef struct {
     double payload;                 /* N; INFINITY when unbounded, 0 when a joint slips unloaded */
     int weakest_link;               /* 1-based; 0 when unbounded */
-    int binding;                    /* HARP_FORCE_SLIP .. HARP_UNBOUNDED */
+    int binding;                    /* HARP_FORCE_SLIP, _TORSION_SLIP, _LIFT_OFF (at payload 0: the
+                                       one failing unloaded) or HARP_UNBOUNDED */
     double *per_link;               /* in: links doubles, or NULL; out: each joint's payload, N */
     double *tendon_tensions;        /* in: links x tendons doubles (row-major), or NULL; out: the
                                        segment tension of each tendon across each joint, N (in
@@ -118,12 +129,15 @@ typedef struct {
  * ones are refused by harp_payload. */
 void harp_robot_default(harp_robot *robot, int links, int tendons);
 
-/* direction (0, 0, -1), point (0, 0, 0), gravity (0, 0, -9.81), HARP_PULLED, load_cap 1e3 */
+/* direction (0, 0, -1), point (0, 0, 0), gravity (0, 0, -9.81), HARP_PULLED, load_cap 1e3 (at
+ * most HARP_MAX_LOAD_CAP) */
 void harp_load_default(harp_load *load);
 
 /* The payload of the snake in the shape (phi, theta) (links each, rad: joint i bends by phi_i
  * about the axis at theta_i, eq. 4) with base tendon tensions `tensions` (tendons, N).
- * Returns 0, or a negative code for bad input (out is then left as it was). */
+ * Returns 0, or a negative code for bad input; on every nonzero code `out` and the arrays it
+ * points to are left as they were (with tendon_tensions in HARP_WORST the box search runs
+ * twice: the tensions are written only once the payloads are known). */
 int harp_payload(const harp_robot *robot, const harp_load *load, const double *phi,
                  const double *theta, const double *tensions, harp_result *out);
 

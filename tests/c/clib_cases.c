@@ -10,10 +10,11 @@
  *   m phi_1..phi_m   m theta_1..theta_m   m T_1..T_m
  *   want_tensions (0 or 1)
  * Each array is allocated with exactly its m entries, so a read beyond them is the sanitizer's.
- * stdout per case: rc payload weakest_link binding per_link[links] [tensions[links x tendons]]
- * (only rc where rc < 0), %.17g. Before the cases: the API's own hostile calls (NULL
+ * stdout per case: rc payload weakest_link binding per_link[links] [tensions[links x tendons]],
+ * %.17g; where rc < 0, rc and whether out or its arrays were written (1) or left as they were (0). Before the cases: the API's own hostile calls (NULL
  * arguments, every code's message), then "selftest ok".
  */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -60,6 +61,8 @@ static int selftest(void)
     harp_load_default(NULL);
     for (int c = -40; c <= 5; c++)
         if (harp_strerror(c) == NULL || harp_strerror(c)[0] == 0) return 8;
+    /* every int has a message: INT_MIN too (no -code overflow, which UBSan would stop here) */
+    if (strcmp(harp_strerror(INT_MIN), harp_strerror(-1000)) != 0 || harp_strerror(INT_MAX)[0] == 0) return 12;
     if (strstr(harp_strerror(HARP_ECHANNEL_TOO_LONG), "channel_length") == NULL) return 9;
     /* out is left as it was on a refusal */
     out.payload = 42.0;
@@ -114,13 +117,23 @@ int main(void)
         int n = r.links > 0 && r.links <= HARP_MAX_LINKS ? r.links : 1, K = r.tendons > 0 ? r.tendons : 1;
         if (K > HARP_MAX_TENDONS) K = 1;
         double *per = malloc(sizeof(double) * (size_t)n), *tt = want ? malloc(sizeof(double) * (size_t)n * K) : NULL;
+        const double mark = -7.25;                  /* out as the caller left it */
+        for (int i = 0; i < n; i++) per[i] = mark;
+        for (int i = 0; want && i < n * K; i++) tt[i] = mark;
         harp_result out;
         memset(&out, 0, sizeof out);
+        out.payload = mark;
+        out.weakest_link = out.binding = -7;
         out.per_link = per;
         out.tendon_tensions = tt;
         int rc = harp_payload(&r, &l, phi, theta, T, &out);
-        if (rc < 0) printf("%d\n", rc);
-        else {
+        if (rc < 0) {
+            int touched = out.payload != mark || out.weakest_link != -7 || out.binding != -7 || out.per_link != per ||
+                          out.tendon_tensions != tt;
+            for (int i = 0; i < n; i++) touched |= per[i] != mark;
+            for (int i = 0; want && i < n * K; i++) touched |= tt[i] != mark;
+            printf("%d %d\n", rc, touched);
+        } else {
             printf("%d %.17g %d %d", rc, out.payload, out.weakest_link, out.binding);
             for (int i = 0; i < r.links; i++) printf(" %.17g", per[i]);
             if (want)
