@@ -769,6 +769,74 @@ def test_the_tests_import_the_installed_package():
     assert Path(harp_nlp.c_include()).resolve() == where / "c"
 
 
+# -- the CMake target -------------------------------------------------------------------------------
+PACKAGE_FLAGS = ("-O3", "-fno-math-errno", "-fno-trapping-math")   # setup.py's, harp_payload.h's
+
+
+CONSUMER = """cmake_minimum_required(VERSION 3.13)
+project(consumer C)
+if(USE_INSTALLED)
+  find_package(harp_payload 0.1 CONFIG REQUIRED)
+else()
+  add_subdirectory(${HARP_C_INCLUDE} harp_payload)
+endif()
+add_executable(payload ${EXAMPLE})
+target_link_libraries(payload PRIVATE harp_payload::harp_payload)
+"""
+
+
+def _cmake(*args: str) -> str:
+    out = subprocess.run(["cmake", *args], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, (args, out.stdout[-2000:], out.stderr[-2000:])
+    return out.stdout
+
+
+def test_the_cmake_target_builds_the_c_example_by_add_subdirectory_and_after_install(tmp_path):
+    """Issue 22: harp_nlp/c/CMakeLists.txt (shipped in harp_nlp.c_include()) gives the target
+    harp_payload::harp_payload with the package's flags whatever the build type (they come after
+    CMAKE_C_FLAGS_RELWITHDEBINFO's -O2), to a project that adds the folder and to one that finds it
+    installed; both build examples/c/payload.c, which prints the README's payload."""
+    missing = [t for t in ("cmake", CC.split()[0]) if shutil.which(t) is None]
+    if missing:
+        pytest.skip(f"the CMake target's test needs {' and '.join(missing)}")
+    import json
+    from importlib import metadata
+
+    inc = Path(harp_nlp.c_include())
+    before = sorted(os.listdir(inc))
+    version = re.search(r"project\(harp_payload VERSION ([\d.]+)", (inc / "CMakeLists.txt").read_text()).group(1)
+    assert version == metadata.version("harp-nlp")
+    readme = (ROOT / "README.md").read_text()
+    shown = re.search(r"prints `(.*?)`", readme[readme.index("## From C and C++"):]).group(1)
+    (tmp_path / "consumer").mkdir()
+    (tmp_path / "consumer" / "CMakeLists.txt").write_text(CONSUMER)
+    common = [f"-DEXAMPLE={ROOT / 'examples' / 'c' / 'payload.c'}", "-DCMAKE_BUILD_TYPE=RelWithDebInfo",
+              f"-DCMAKE_C_COMPILER={shutil.which(CC.split()[0])}"]
+    # 1. add_subdirectory(c_include())
+    sub = tmp_path / "sub"
+    _cmake("-S", str(tmp_path / "consumer"), "-B", str(sub), f"-DHARP_C_INCLUDE={inc}",
+           "-DCMAKE_EXPORT_COMPILE_COMMANDS=ON", *common)
+    _cmake("--build", str(sub))
+    line = next(c["command"] for c in json.loads((sub / "compile_commands.json").read_text())
+                if c["file"].endswith("harp_payload.c")).split()
+    assert all(f in line for f in PACKAGE_FLAGS) and "-ffast-math" not in line, line
+    assert [f for f in line if f.startswith("-O")][-2:] == ["-O2", "-O3"], line   # RelWithDebInfo's, then ours
+    # 2. cmake --install, then find_package
+    lib, prefix = tmp_path / "lib", tmp_path / "prefix"
+    _cmake("-S", str(inc), "-B", str(lib), *common[1:])
+    _cmake("--build", str(lib))
+    _cmake("--install", str(lib), "--prefix", str(prefix))
+    assert (prefix / "include" / "harp_payload.h").is_file()
+    found = tmp_path / "found"
+    _cmake("-S", str(tmp_path / "consumer"), "-B", str(found), "-DUSE_INSTALLED=ON", f"-DCMAKE_PREFIX_PATH={prefix}",
+           *common)
+    _cmake("--build", str(found))
+    for build in (sub, found):
+        out = subprocess.run([str(build / "payload")], capture_output=True, text=True, timeout=60)
+        assert out.returncode == 0 and out.stdout.strip() == shown, out
+    assert sorted(os.listdir(inc)) == before                   # nothing written beside the sources
+
+
 # -- the OMPL C++ example ---------------------------------------------------------------------------
 def _ompl_cpp_build(cache_dir: Path) -> Path:
     """examples/ompl_cpp built with cmake in ``cache_dir`` (kept between runs: a rebuild is make's

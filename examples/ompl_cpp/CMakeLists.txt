@@ -5,7 +5,8 @@
 #   python examples/ompl_cpp/write_problem.py > problem.txt && build/ompl_cpp/harp_ompl problem.txt
 #
 # The C library is found through the installed harp_nlp (harp_nlp.c_include()), or given with
-# -DHARP_C_INCLUDE=/path/to/folder/with/harp_payload.h (two vendored files work the same).
+# -DHARP_C_INCLUDE=/path/to/folder (vendored: harp_payload.h, harp_payload.c and their
+# CMakeLists.txt, the three files of that folder).
 cmake_minimum_required(VERSION 3.13)
 project(harp_ompl C CXX)
 
@@ -27,9 +28,8 @@ if(NOT HARP_C_INCLUDE)
 endif()
 message(STATUS "harp_payload.h from ${HARP_C_INCLUDE}")
 
-add_library(harp_payload STATIC ${HARP_C_INCLUDE}/harp_payload.c)
-target_include_directories(harp_payload PUBLIC ${HARP_C_INCLUDE})
-target_link_libraries(harp_payload PUBLIC m)
+# the library's own CMakeLists.txt (in that folder): the harp_payload target, with its flags
+add_subdirectory(${HARP_C_INCLUDE} ${CMAKE_CURRENT_BINARY_DIR}/harp_payload)
 
 # libompl itself (it links its own Boost libraries): Debian's omplConfig.cmake also lists
 # libboost_serialization.so, which only libboost-serialization-dev provides, and this
@@ -37,4 +37,4 @@ target_link_libraries(harp_payload PUBLIC m)
 list(GET OMPL_LIBRARIES 0 OMPL_LIBRARY)
 add_executable(harp_ompl main.cpp)
 target_include_directories(harp_ompl PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(harp_ompl PRIVATE harp_payload ${OMPL_LIBRARY})
+target_link_libraries(harp_ompl PRIVATE harp_payload::harp_payload ${OMPL_LIBRARY})
