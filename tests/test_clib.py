@@ -785,6 +785,20 @@ target_link_libraries(payload PRIVATE harp_payload::harp_payload)
 """
 
 
+def test_every_documented_compile_line_has_the_package_flags():
+    """Issue 22: the README's line (-O2 alone) ran at a third of the package's speed. Each `cc`
+    line shown to a user (README, the C guide, the header, examples/c/payload.c) carries
+    setup.py's flags, and none -ffast-math; .ci/bench_readme_c_line.py times the README's."""
+    setup = re.search(r"extra_compile_args=\[(.*?)\]", (ROOT / "setup.py").read_text()).group(1)
+    assert all(f'"{f}"' in setup for f in PACKAGE_FLAGS), setup
+    for path in ("README.md", "docs/guide/c-library.md", "harp_nlp/c/harp_payload.h", "examples/c/payload.c"):
+        text = (ROOT / path).read_text().replace("\\\n", " ")
+        lines = [line for line in text.splitlines() if re.search(r"\bcc -std=c99\b.*harp_payload\.c", line)]
+        assert lines, path
+        for line in lines:
+            assert all(f in line.split() for f in PACKAGE_FLAGS) and "-ffast-math" not in line, (path, line)
+
+
 def _cmake(*args: str) -> str:
     out = subprocess.run(["cmake", *args], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, (args, out.stdout[-2000:], out.stderr[-2000:])

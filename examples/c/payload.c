@@ -1,7 +1,8 @@
 /* The payload of the paper's prototype from C, with the harp_nlp C library (C99, libm only).
  *
  *   INC=$(python -c "import harp_nlp; print(harp_nlp.c_include())")
- *   cc -std=c99 -O2 -I"$INC" examples/c/payload.c "$INC/harp_payload.c" -lm -o payload
+ *   cc -std=c99 -O3 -fno-math-errno -fno-trapping-math -I"$INC" examples/c/payload.c "$INC/harp_payload.c" \
+ *      -lm -o payload
  *   ./payload [BEND_DEG [TWIST_DEG [TENSION_N]]]
  *
  * A 20-link snake with three tendons, every joint bent by BEND_DEG (default 0: straight) in the
