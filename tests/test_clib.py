@@ -421,8 +421,9 @@ def test_out_and_its_arrays_are_left_as_they_were_on_every_nonzero_code(programs
         if program is None:
             continue
         rows = _run(program, f"{len(cases)}\n" + "\n".join(cases))
-        assert len(rows) == len(cases) and all(r[0] < 0 and len(r) == 2 for r in rows), rows
-        assert [r for r in rows if r[1] != 0] == [], "out written on a nonzero code"
+        assert len(rows) == len(cases)
+        assert [r for r in rows if r[0] < 0 and r[1] != 0] == [], "out written on a nonzero code"
+        assert all(r[0] < 0 and len(r) == 2 for r in rows), rows
         assert {int(r[0]) for r in rows[-len(numeric):]} >= {-21}
 
 
@@ -444,6 +445,15 @@ def test_tensions_are_those_of_a_call_without_per_link_in_every_state(programs):
         np.testing.assert_array_equal(T[st, 0.0], np.full((n, K), 20.0))   # frictionless: T_k everywhere
     assert (T[0, 0.2] < 20.0).all() and (T[1, 0.2] > 20.0).all()           # W > 0 at every joint
     assert ((T[2, 0.2] >= T[0, 0.2] * (1 - 1e-12)) & (T[2, 0.2] <= T[1, 0.2] * (1 + 1e-12))).all()
+
+
+def test_strerror_of_int_min_is_defined_under_ubsan(programs):
+    """Issue 22: harp_strerror negated its code, and -INT_MIN overflows (UBSan stopped there).
+    The driver's self test asks for INT_MIN and INT_MAX; under -fsanitize=undefined with
+    -fno-sanitize-recover any overflow ends the program before "selftest ok"."""
+    if programs["asan"] is None:
+        pytest.skip(f"no sanitizer runtime: {programs['asan_why']}")
+    assert _run(programs["asan"], "0") == []
 
 
 def test_every_code_has_a_message_naming_its_field():
