@@ -447,6 +447,47 @@ def test_tensions_are_those_of_a_call_without_per_link_in_every_state(programs):
     assert ((T[2, 0.2] >= T[0, 0.2] * (1 - 1e-12)) & (T[2, 0.2] <= T[1, 0.2] * (1 + 1e-12))).all()
 
 
+def test_one_tendon_on_the_axis_is_three_at_a_nanometre(programs, monkeypatch):
+    """A central tendon (tendon_radius 0, from 1 tendon: an inner snake's) is accepted, and its
+    payload is the numpy closed form's for three tendons of a third of its tension each at
+    1e-9 m from the axis (their moments differ by 1e-9 m x the tension); bent, in every state."""
+    rng = np.random.default_rng(22)
+    cases, refs = [], []
+    for k in range(6):
+        s = _base()
+        s["phi"], s["theta"] = np.deg2rad(rng.uniform(-6, 6, 4)), rng.uniform(-np.pi, np.pi, 4)
+        s["robot"] = Robot(links=4, tendon_radius=1e-9, tendon_friction=0.1)
+        s["T"] = np.full(3, 20.0)
+        with monkeypatch.context() as m:
+            m.setattr(kernel, "_lib", None)
+            refs.append(payload_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"],
+                                      tendon_state=STATES[k % 3])["per_link"][0])
+        for K in (1, 3):                                    # one at 3T; three at T, all on the axis
+            s1, f = dict(s), _with("links", 4)[1]
+            f.update(K=K, tendon_radius=0.0, angles=list(s["robot"].tendon_angles)[:K])
+            s1["T"] = np.full(K, 60.0 / K)
+            cases.append(_raw_case(s1, f, state=k % 3, tendon_friction=0.1))
+    rows = _run(programs["plain"], f"{len(cases)}\n" + "\n".join(cases))
+    for ref, one, three in zip(refs, rows[::2], rows[1::2]):
+        assert one[0] == 0 and three[0] == 0
+        np.testing.assert_allclose(one[4:], three[4:], rtol=1e-12)
+        np.testing.assert_allclose(one[4:], ref, rtol=1e-6)
+    s, f = _with("links", 4)
+    f.update(K=1, angles=[0.0])                                  # off the axis: still 3 or more
+    assert _run(programs["plain"], "1\n" + _raw_case(dict(s, T=np.array([60.0])), f))[0][0] == -3
+
+
+def test_the_headers_limits_are_harp_nlps():
+    """harp_payload.h's HARP_MAX_LINKS, _TENDONS and _LOAD_CAP are harp_nlp.limits' (the C
+    library refuses what Python refuses: a load cap beyond 1e6 included, issue 22)."""
+    from harp_nlp import limits
+
+    header = (Path(harp_nlp.c_include()) / "harp_payload.h").read_text()
+    got = {m[1]: float(m[2]) for m in re.finditer(r"#define HARP_MAX_(\w+) (\S+)", header)}
+    assert got["LINKS"] == limits.MAX_LINKS and got["TENDONS"] == limits.MAX_TENDONS
+    assert got["LOAD_CAP"] == limits.MAX_LOAD_CAP == Options(load_cap=limits.MAX_LOAD_CAP).load_cap
+
+
 def test_strerror_of_int_min_is_defined_under_ubsan(programs):
     """Issue 22: harp_strerror negated its code, and -INT_MIN overflows (UBSan stopped there).
     The driver's self test asks for INT_MIN and INT_MAX; under -fsanitize=undefined with

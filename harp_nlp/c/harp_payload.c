@@ -1526,9 +1526,9 @@ static const char *const messages[] = {
     "ok",
     "a NULL argument (robot, load, phi, theta, tensions or out)",
     "robot.links: must be a whole number in [1, 1000]",
-    "robot.tendons: must be a whole number in [3, 64]",
+    "robot.tendons: must be a whole number in [3, 64] (in [1, 64] with tendon_radius 0)",
     "robot.link_length: must be finite, >= 1e-9 m and <= 1e12 m",
-    "robot.tendon_radius: must be finite, >= 1e-9 m and <= 1e12 m",
+    "robot.tendon_radius: must be 0 (on the axis) or finite, >= 1e-9 m and <= 1e12 m",
     "robot.channel_length: must be finite, >= 1e-9 m and <= 1e12 m",
     "robot.contact_radius: must be finite, >= 1e-9 m and <= 1e12 m",
     "robot.ring_radius: must be finite, >= 1e-9 m and <= 1e12 m",
@@ -1568,9 +1568,10 @@ int harp_check(const harp_robot *rb, const harp_load *ld)
 {
     if (!rb || !ld) return HARP_ENULL;
     if (!(rb->links >= 1 && rb->links <= HARP_MAX_LINKS)) return HARP_ELINKS;
-    if (!(rb->tendons >= 3 && rb->tendons <= HARP_MAX_TENDONS)) return HARP_ETENDONS;
+    const int axial = rb->tendon_radius == 0.0;   /* tendons on the axis (an inner snake's): from 1 */
+    if (!(rb->tendons >= (axial ? 1 : 3) && rb->tendons <= HARP_MAX_TENDONS)) return HARP_ETENDONS;
     if (!length_ok(rb->link_length)) return HARP_ELINK_LENGTH;
-    if (!length_ok(rb->tendon_radius)) return HARP_ETENDON_RADIUS;
+    if (!axial && !length_ok(rb->tendon_radius)) return HARP_ETENDON_RADIUS;
     if (!length_ok(rb->channel_length)) return HARP_ECHANNEL_LENGTH;
     if (!length_ok(rb->contact_radius)) return HARP_ECONTACT_RADIUS;
     if (!length_ok(rb->ring_radius)) return HARP_ERING_RADIUS;

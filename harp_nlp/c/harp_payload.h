@@ -63,9 +63,9 @@ enum {
     HARP_OK = 0,
     HARP_ENULL = -1,               /* a NULL robot, load, phi, theta, tensions or out */
     HARP_ELINKS = -2,              /* robot.links not in [1, HARP_MAX_LINKS] */
-    HARP_ETENDONS = -3,            /* robot.tendons not in [3, HARP_MAX_TENDONS] */
+    HARP_ETENDONS = -3,            /* robot.tendons not in [3, HARP_MAX_TENDONS] ([1, ..] at radius 0) */
     HARP_ELINK_LENGTH = -4,        /* a length not finite, below HARP_MIN_LENGTH or beyond 1e12 */
-    HARP_ETENDON_RADIUS = -5,
+    HARP_ETENDON_RADIUS = -5,      /* as a length, or 0: the tendons on the axis */
     HARP_ECHANNEL_LENGTH = -6,
     HARP_ECONTACT_RADIUS = -7,
     HARP_ERING_RADIUS = -8,
@@ -93,7 +93,7 @@ enum {
 typedef struct {
     int links, tendons;             /* n, K */
     double link_length;             /* L, m, pitch between rotation centres */
-    double tendon_radius;           /* r, m, eq. (1) */
+    double tendon_radius;           /* r, m, eq. (1); 0: on the axis (then from 1 tendon) */
     double channel_length;          /* d, m, eq. (2), < link_length */
     double contact_radius;          /* r_o, m, the contact sphere, eq. (15) */
     double ring_radius;             /* r_c, m, the contact ring, eq. (16) */
