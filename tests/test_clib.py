@@ -803,7 +803,7 @@ def test_pip_install_leaves_a_clone_clean(tmp_path):
                             text=True, check=True).stdout
     assert status == ""
     site = tmp_path / "site" / "harp_nlp"
-    assert (site / "c" / "harp_payload.h").is_file() and (site / "c" / "harp_payload.c").is_file()
+    assert all((site / "c" / f).is_file() for f in ("harp_payload.h", "harp_payload.c", "CMakeLists.txt"))
     assert list((site / "solvers").glob("_kernel*.so")) or shutil.which(CC.split()[0]) is None
 
 
