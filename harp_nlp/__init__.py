@@ -77,7 +77,10 @@ __all__ = [
 
 def c_include() -> str:
     """The installed folder of the C library ``harp_payload.h`` / ``harp_payload.c`` (the closed
-    form in C99 with libm only, docs/guide/c-library.md), for ``cc -I``.
+    form in C99 with libm only, docs/guide/c-library.md), for ``cc -I`` (with ``-O3
+    -fno-math-errno -fno-trapping-math``, the package's own flags). It also holds the library's
+    ``CMakeLists.txt``: ``add_subdirectory`` of this folder, or ``cmake --install`` and
+    ``find_package(harp_payload)``, give the target ``harp_payload::harp_payload``.
 
     Returns
     -------
