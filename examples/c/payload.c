@@ -1,7 +1,8 @@
 /* The payload of the paper's prototype from C, with the harp_nlp C library (C99, libm only).
  *
  *   INC=$(python -c "import harp_nlp; print(harp_nlp.c_include())")
- *   cc -std=c99 -O2 -I"$INC" examples/c/payload.c "$INC/harp_payload.c" -lm -o payload
+ *   cc -std=c99 -O3 -fno-math-errno -fno-trapping-math -I"$INC" examples/c/payload.c "$INC/harp_payload.c" \
+ *      -lm -o payload
  *   ./payload [BEND_DEG [TWIST_DEG [TENSION_N]]]
  *
  * A 20-link snake with three tendons, every joint bent by BEND_DEG (default 0: straight) in the
@@ -45,8 +46,9 @@ int main(int argc, char **argv)
     static const char *const how[] = {"force slip", "torsion slip", "lift-off"};
     if (out.binding == HARP_UNBOUNDED)
         printf("unbounded: no joint slips under any load along the direction\n");
-    else if (out.binding == HARP_SLIPS_UNLOADED)
-        printf("payload 0 N: joint %d slips under the snake's own weight, without a load\n", out.weakest_link);
+    else if (out.payload == 0)                           /* binding: what fails at F = 0 */
+        printf("payload 0 N: joint %d slips under the snake's own weight, without a load (%s)\n", out.weakest_link,
+               how[out.binding]);
     else
         printf("payload %.4f N, joint %d slips first (%s)\n", out.payload, out.weakest_link, how[out.binding]);
     return 0;
