@@ -187,16 +187,18 @@ def test_output_into_a_closed_pipe_is_not_an_error():
     (["envelope", STRAIGHT, "--plane", "x-z", "--points", "1"], "--points: expected a whole number >= 3"),
     (["bench", STRAIGHT, "--repeat", "0"], "--repeat: expected a whole number >= 1"),
     (["bench", STRAIGHT, "--batch", "-1"], "--batch: expected a whole number >= 0"),
-    (["plot", STRAIGHT, "--out", "/nonexistent/dir/x.png"], "no directory '/nonexistent/dir'"),
-    (["tension-sweep", STRAIGHT, "--csv", "/nonexistent/x.csv"], "no directory '/nonexistent'"),
-    (["plot", STRAIGHT, "--plot", "/nonexistent/dir/x.png"], "no directory '/nonexistent/dir'"),
+    (["plot", STRAIGHT, "--out", "{missing}/dir/x.png"], "no directory '{missing}/dir'"),
+    (["tension-sweep", STRAIGHT, "--csv", "{missing}/x.csv"], "no directory '{missing}'"),
+    (["plot", STRAIGHT, "--plot", "{missing}/dir/x.png"], "no directory '{missing}/dir'"),
     (["tension-sweep", STRAIGHT, "--levels", "-5"], "harp-nlp tension-sweep: error: --levels/--offsets: tensions[0]: must be >= 0"),
     (["tension-sweep", STRAIGHT, "--levels", "nan"], "harp-nlp tension-sweep: error: argument --levels: expected finite numbers"),
     (["envelope", STRAIGHT, "--compare-tensions", "1", "2"], "harp-nlp envelope: error: --compare-tensions: tensions: expected 3"),
     (["solve", STRAIGHT, "--tensions", "1", "-2", "3"], "harp-nlp solve: error: --tensions: tensions[1]: must be >= 0"),
     (["solve", STRAIGHT, "--tensions", "1,-2,3"], "harp-nlp solve: error: --tensions: tensions[1]: must be >= 0"),
 ])
-def test_bad_command_options_exit_2_without_traceback(capsys, argv, words):
+def test_bad_command_options_exit_2_without_traceback(capsys, tmp_path, argv, words):
+    missing = str(tmp_path / "missing")                 # a folder that is not there, on any machine
+    argv, words = [a.replace("{missing}", missing) for a in argv], words.replace("{missing}", missing)
     try:
         code = main(argv)
     except SystemExit as e:                      # argparse's own errors

@@ -721,8 +721,9 @@ def test_the_tests_import_the_installed_package():
 
 # -- the OMPL C++ example ---------------------------------------------------------------------------
 def _ompl_cpp_build(cache_dir: Path) -> Path:
-    """examples/ompl_cpp built with cmake in ``cache_dir`` (kept between runs: a rebuild is make's
-    "up to date"), or a skip naming what is missing."""
+    """examples/ompl_cpp built with cmake in ``cache_dir`` (the test's own directory: the suite
+    needs no pytest cache plugin, so it runs under ``-p no:cacheprovider``), or a skip naming
+    what is missing."""
     missing = [t for t in ("cmake", "c++") if shutil.which(t) is None]
     if missing:
         pytest.skip(f"the OMPL C++ example needs {' and '.join(missing)} (.ci/run installs them)")
@@ -739,11 +740,11 @@ def _ompl_cpp_build(cache_dir: Path) -> Path:
     return cache_dir / "harp_ompl"
 
 
-def test_ompl_cpp_example_plans_a_path_every_state_of_which_python_confirms(request, tmp_path, monkeypatch):
+def test_ompl_cpp_example_plans_a_path_every_state_of_which_python_confirms(tmp_path, monkeypatch):
     from harp_nlp.planning import blocks
     from harp_nlp.planning.validity import chain_origins, segment_clearance
 
-    program = _ompl_cpp_build(Path(request.config.cache.mkdir("harp_ompl_cpp")))
+    program = _ompl_cpp_build(tmp_path / "build")
     spec = __import__("importlib.util").util.spec_from_file_location(
         "write_problem", ROOT / "examples" / "ompl_cpp" / "write_problem.py")
     writer = __import__("importlib.util").util.module_from_spec(spec)
@@ -783,8 +784,10 @@ def test_bench_reports_the_c_library_python_checks_and_their_ratios():
 
     if not kernel.available():
         pytest.skip("the compiled kernel is not built")
+    from harp_nlp.planning.bench import time_checker
+
     b = bench.bench_batch(snakes=30, repeat=2)
-    c = b["c_library"]
+    c = time_checker(b["c_library"])
     assert 0 < c["c_per_snake_s"] and 0 < c["checker_per_call_s"] and 0 < c["payload_batch_one_s"]
     assert c["checker_vs_c"] == pytest.approx(c["checker_per_call_s"] / c["c_per_snake_s"])
     assert c["payload_batch_vs_c"] == pytest.approx(c["payload_batch_one_s"] / c["c_per_snake_s"])

@@ -81,10 +81,10 @@ def test_cli_deploy_json_csv_and_plot(capsys, tmp_path):
     (["--require-payload", "-1"], "--require-payload: expected a finite number >= 0"),
     (["--require-payload", "x"], "--require-payload: expected a finite number >= 0"),
     (["--require-payload", "1", "--tension-max", "-3"], "--tension-max: expected a finite number >= 0"),
-    (["--plot", "/nonexistent/d.png"], "--plot: cannot write"),
+    (["--plot", "{missing}/d.png"], "--plot: cannot write"),
 ])
-def test_bad_deploy_options_one_line_exit_2(capsys, argv, words):
-    code = main(["deploy", VERTICAL_S, *argv])
+def test_bad_deploy_options_one_line_exit_2(capsys, tmp_path, argv, words):
+    code = main(["deploy", VERTICAL_S, *[a.replace("{missing}", str(tmp_path / "missing")) for a in argv]])
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
     assert err.startswith("harp-nlp deploy: error: ") and words in err, err

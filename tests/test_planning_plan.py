@@ -138,10 +138,10 @@ def test_cli_plan_out_file_solves_back_to_the_same_payload(capsys, tmp_path):
     (["--target", "0.1,0,0", "--tip-axis", "0,0,0"], "--tip-axis: must not be the zero vector"),
     (["--target", "0.1,0,0", "--tension-min", "5"], "--tension-min: maximising the payload over tensions needs tension_max"),
     (["--target", "0.1,0,0", "--tension-min", "5", "--tension-max", "2"], "--tension-max: must be >= tension_min"),
-    (["--target", "0.1,0,0", "--out", "/nonexistent/p.yaml"], "--out: cannot write"),
+    (["--target", "0.1,0,0", "--out", "{missing}/p.yaml"], "--out: cannot write"),
 ])
-def test_bad_plan_options_one_line_exit_2(capsys, argv, words):
-    code = main(["plan", STRAIGHT, *argv])
+def test_bad_plan_options_one_line_exit_2(capsys, tmp_path, argv, words):
+    code = main(["plan", STRAIGHT, *[a.replace("{missing}", str(tmp_path / "missing")) for a in argv]])
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
     assert err.startswith("harp-nlp plan: error: ") and words in err, err     # the option's fault, not the file's

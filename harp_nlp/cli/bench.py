@@ -61,7 +61,9 @@ def _bench(args: argparse.Namespace) -> int:
         bench.bench_problem(p, args.repeat, args.sweep_repeat, args.methods, progress) for p in problems]}
     if args.batch:
         progress(f"closed-form batch of {args.batch}")
+        from ..planning.bench import time_checker
         report_["batch"] = bench.bench_batch(args.batch)
+        time_checker(report_["batch"]["c_library"])
     if args.memory:
         progress(f"closed-form memory on {args.memory}")
         report_["memory"] = bench.bench_memory(args.memory)

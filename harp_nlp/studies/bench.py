@@ -35,7 +35,6 @@ from ..options import Options
 from ..model.problem import Problem
 from ..solvers.result import Result
 from ..model.robot import Robot
-from ..model.shapes import Shape
 from ..solvers.solve import solve, solve_many
 from ..solvers.sweep import Sweep
 
@@ -145,42 +144,41 @@ def _has_avx2() -> bool:
 
 
 def bench_c(snakes: int = 1000, seed: int = 0, robot: Robot = Robot(), repeat: int = 10) -> dict[str, Any] | None:
-    """The C library's own time per snake, the Python checks per call and their ratios, on the
-    same ``snakes`` random snakes in one run (best of ``repeat`` rounds each, every round all
-    the snakes in turn): ``harp_payload`` from C (its checks included, no Python), one
-    :class:`ValidityChecker` call and one one-snake :func:`payload_batch`. None without the
-    compiled kernel (the C library's Python wrapper)."""
+    """The C library's own time per snake, one one-snake :func:`payload_batch` call and their
+    ratio, on the same ``snakes`` random snakes (:func:`random_snakes`) in one run (best of
+    ``repeat`` rounds each, every round all the snakes in turn): ``harp_payload`` from C (its
+    checks included, no Python). The planner's :class:`ValidityChecker` is timed against it by
+    :func:`harp_nlp.planning.bench.time_checker` (the planning layer, above this one). None
+    without the compiled kernel (the C library's Python wrapper)."""
     if not kernel.available():
         return None
-    from ..planning.validity import ValidityChecker
-
-    phi, theta, T, u = (np.ascontiguousarray(a) for a in _random_snakes(snakes, seed, robot))
-    u = np.ascontiguousarray(u / np.linalg.norm(u, axis=1, keepdims=True))
+    phi, theta, T, u = random_snakes(snakes, seed, robot)
     fields = (robot.links, robot.link_length, robot.tendon_radius, robot.channel_length, robot.contact_radius,
               robot.ring_radius, robot.friction, robot.link_mass, getattr(robot, "tendon_friction", 0.0),
               *map(float, robot.center_of_mass))
     c_s = kernel._lib.time_payload(fields, [float(a) for a in robot.tendon_angles], snakes, phi, theta, T, u,
                                    repeat)[0] / snakes
-    problems = [Problem(robot=robot, shape=Shape(phi[0], theta[0], {}), tensions=tuple(T[0]),
-                        load_direction=tuple(u[0]))]
-    checker = ValidityChecker(problems[0], 0.0)
-    rounds = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        for k in range(snakes):
-            checker(phi[k], theta[k])
-        rounds.append((time.perf_counter() - t) / snakes)
-    check_s = min(rounds)
-    rounds = []
-    for _ in range(max(1, repeat // 2)):
-        t = time.perf_counter()
-        for k in range(snakes):
-            payload_batch(robot, phi[k], theta[k], T[k], u[k])
-        rounds.append((time.perf_counter() - t) / snakes)
-    one_s = min(rounds)
+    one_s = best_round(lambda k: payload_batch(robot, phi[k], theta[k], T[k], u[k]), snakes, max(1, repeat // 2))
     return {"snakes": snakes, "links": robot.links, "repeat": repeat, "c_per_snake_s": c_s,
-            "checker_per_call_s": check_s, "payload_batch_one_s": one_s,
-            "checker_vs_c": check_s / c_s, "payload_batch_vs_c": one_s / c_s}
+            "payload_batch_one_s": one_s, "payload_batch_vs_c": one_s / c_s}
+
+
+def random_snakes(snakes: int, seed: int = 0, robot: Robot = Robot()) -> tuple[np.ndarray, ...]:
+    """:func:`_random_snakes` as C-contiguous arrays, the load directions of unit length (the
+    snakes :func:`bench_c` times)."""
+    phi, theta, T, u = (np.ascontiguousarray(a) for a in _random_snakes(snakes, seed, robot))
+    return phi, theta, T, np.ascontiguousarray(u / np.linalg.norm(u, axis=1, keepdims=True))
+
+
+def best_round(call: Callable[[int], Any], snakes: int, rounds: int) -> float:
+    """Seconds per call of ``call(k)`` for k = 0 .. snakes-1 in turn, the best of ``rounds``."""
+    times = []
+    for _ in range(rounds):
+        t = time.perf_counter()
+        for k in range(snakes):
+            call(k)
+        times.append((time.perf_counter() - t) / snakes)
+    return min(times)
 
 
 def bench_batch(snakes: int = 1000, seed: int = 0, robot: Robot = Robot(), repeat: int = 20) -> dict[str, Any]:
@@ -484,8 +482,9 @@ def table(report: dict[str, Any]) -> str:
             lines += [f"the C library (harp_payload, from C), {c['snakes']} snakes in turn, best of {c['repeat']}:"
                       f" {c['c_per_snake_s'] * 1e6:.2f} us per snake = {c['c_vs_batch_share']:.2f} x its share of"
                       f" the batch ({c['batch_share_s'] * 1e6:.2f} us for {c['links']} joints; target <= 1.5)",
-                      f"  ValidityChecker call {c['checker_per_call_s'] * 1e6:.2f} us = {c['checker_vs_c']:.2f} x C;"
-                      f" one-snake payload_batch {c['payload_batch_one_s'] * 1e6:.2f} us ="
+                      "  " + (f"ValidityChecker call {c['checker_per_call_s'] * 1e6:.2f} us = {c['checker_vs_c']:.2f}"
+                              " x C; " if "checker_vs_c" in c else "") +
+                      f"one-snake payload_batch {c['payload_batch_one_s'] * 1e6:.2f} us ="
                       f" {c['payload_batch_vs_c']:.2f} x C (targets <= 3)"]
     if report.get("tendon_friction"):
         tf = report["tendon_friction"]
