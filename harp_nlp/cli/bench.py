@@ -8,7 +8,7 @@ import sys
 
 from ..model.problem import load_problem
 from ..studies.bench import METHODS as BENCH_METHODS
-from .common import EXIT_OK, OptionError, add_vector, choice, count, print_json
+from .common import EXIT_OK, OptionError, add_vector, choice, count, nonnegative, print_json
 
 #: --batch and --memory: random 20-link snakes (about 0.7 GB of inputs and results at the limit)
 MAX_BENCH_SNAKES = 1_000_000
@@ -40,7 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="time `python -c 'import harp_nlp'` and `harp-nlp solve FILE --method closed-form`"
                         " in N fresh processes each (10; 0 skips; at most 100); FILE is straight.yaml"
                         " if given, else the first file")
-    b.add_argument("--tendon-friction", type=float, default=0.1, metavar="MU",
+    b.add_argument("--tendon-friction", type=nonnegative, default=0.1, metavar="MU",
                    help="the cost of tendon friction at mu_t = MU: closed form with mu_t > 0 against"
                         " mu_t = 0, and worst against pulled, as ratios (0.1; 0 skips)")
     b.add_argument("--json", action="store_true", help="print one JSON object")
@@ -54,6 +54,7 @@ def _bench(args: argparse.Namespace) -> int:
     if not files:
         raise OptionError("no problem files given and ./problems has none", "FILES")
     problems = [load_problem(f) for f in files]
+    _check_tendon_friction(args.tendon_friction, problems)          # before any timing
     tty = sys.stderr.isatty() and not args.json
     progress = (lambda msg: print(f"\r\033[K{msg}", end="", file=sys.stderr, flush=True)) if tty \
         else (lambda msg: None)
@@ -70,8 +71,6 @@ def _bench(args: argparse.Namespace) -> int:
     if args.many:
         report_["many"] = bench.bench_many(problems, args.many, args.stacks, args.many_repeat, progress)
     if args.tendon_friction:
-        if not args.tendon_friction > 0:
-            raise OptionError(f"must be > 0 (0 skips), got {args.tendon_friction:g}", "--tendon-friction")
         progress(f"tendon friction {args.tendon_friction:g}")
         report_["tendon_friction"] = bench.bench_tendon_friction(problems, args.tendon_friction)
     if args.startup:
@@ -88,3 +87,20 @@ def _bench(args: argparse.Namespace) -> int:
     else:
         print(bench.table(report_))
     return EXIT_OK
+
+
+def _check_tendon_friction(mu: float, problems) -> None:
+    """``--tendon-friction`` checked as the robots check ``robot.tendon_friction`` (its bound
+    included), on the default robot and every file's, before anything is timed (0 skips)."""
+    from dataclasses import replace
+
+    from ..errors import ProblemError
+    from ..model.robot import Robot
+
+    if not mu:
+        return
+    for robot in (Robot(), *(p.robot for p in problems)):
+        try:
+            replace(robot, tendon_friction=mu)
+        except ProblemError as e:
+            raise OptionError(e.message, "--tendon-friction") from None

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..deprecations import HEADER_KEYS
 from ..errors import ProblemError, printable
-from ..model._checks import MAX_MAGNITUDE
+from ..model._checks import MAX_MAGNITUDE, text_number
 from ..model.problem import Problem
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT = 0, 1, 2
@@ -29,7 +29,7 @@ def count(minimum: int, maximum: int | None = None):
     limit, checked before anything of that size is allocated)."""
     def parse(text: str) -> int:
         try:
-            n = int(text)
+            n = text_number(text, integer=True)
         except ValueError:
             n = None
         if n is None or n < minimum or (maximum is not None and n > maximum):
@@ -100,7 +100,7 @@ def numbers(length: int, what: str):
     """An argparse type: ``length`` comma-separated finite numbers (``what`` names them)."""
     def parse(text: str) -> list[float]:
         try:
-            v = [float(x) for x in text.split(",")]
+            v = [text_number(x) for x in text.split(",")]
         except ValueError:
             v = []
         if len(v) != length or not all(np.isfinite(v)) or max(map(abs, v)) > MAX_MAGNITUDE:
@@ -158,6 +158,47 @@ def plural(n: int, word: str, many: str | None = None) -> str:
     return f"{n} {word if n == 1 else (many or word + 's')}"
 
 
+# -- outputs never overwrite inputs ----------------------------------------------------------
+#: The options that name a command's input files and those that name its outputs (``dest``s).
+INPUT_OPTIONS = {"file": "FILE", "files": "FILE", "study": "STUDY", "data": "DATA", "friction_from": "--friction-from"}
+OUTPUT_OPTIONS = {"plot": "--plot", "out": "--out", "csv": "--csv"}
+
+
+def _same_file(a: str, b: str) -> bool:
+    """``a`` and ``b`` name one file: the same path once resolved (symbolic links, ``./``), or
+    the same inode (a hard link)."""
+    if os.path.realpath(a) == os.path.realpath(b):
+        return True
+    try:
+        return os.path.samefile(a, b)
+    except OSError:                             # one does not exist yet: not the same file
+        return False
+
+
+def refuse_overwriting_inputs(args: argparse.Namespace) -> None:
+    """Refuse an output option (``--plot``, ``--out``, ``--csv``) that names one of the
+    command's input files: ``plot same.png --plot same.png`` would overwrite its input (exit 2,
+    before any work).
+
+    Raises
+    ------
+    OptionError
+        Naming the output option and the input it would overwrite.
+    """
+    inputs = []
+    for dest in INPUT_OPTIONS:
+        value = getattr(args, dest, None)
+        inputs += [v for v in ([value] if isinstance(value, str) else value or []) if isinstance(v, str)]
+    for dest, option in OUTPUT_OPTIONS.items():
+        out = getattr(args, dest, None)
+        if not isinstance(out, str) or out in ("", "-"):
+            continue
+        for given in inputs:
+            if _same_file(out, given):
+                raise OptionError(f"{printable(repr(out))} is the input file {printable(repr(given))}: writing "
+                                  "it would overwrite the input; give another file name", option)
+
+
 # -- option errors: ``harp-nlp CMD: error: --OPTION: ...``, exit 2 ---------------------------
 class OptionError(ProblemError):
     """A bad command-line option. :func:`.main.main` prints it as
@@ -200,7 +241,7 @@ def parse_numbers(text: str, option: str, length: int, what: str) -> list[float]
     [0.1, 0.0, -0.05]
     """
     try:
-        v = [float(x) for x in text.split(",")]
+        v = [text_number(x) for x in text.split(",")]
     except ValueError:
         v = []
     if len(v) != length or not all(np.isfinite(v)) or max(map(abs, v)) > MAX_MAGNITUDE:
@@ -219,7 +260,7 @@ def parse_number(text: str | float | None, option: str, positive: bool = False) 
     if text is None:
         return None
     try:
-        x = float(text)
+        x = text_number(text) if isinstance(text, str) else float(text)
     except ValueError:
         x = float("nan")
     if not np.isfinite(x) or x < 0 or (positive and x == 0) or x > MAX_MAGNITUDE:
@@ -227,6 +268,15 @@ def parse_number(text: str | float | None, option: str, positive: bool = False) 
         raise OptionError(f"expected a finite number {'>' if positive else '>='} 0{top}, "
                           f"got {printable(repr(str(text)))}", option)
     return x
+
+
+def real(text: str) -> float:
+    """An argparse type: a number as text (``nan``, ``inf`` and signs pass, for the command's
+    own check), but not ``1_0`` (:func:`~harp_nlp.model._checks.text_number`)."""
+    try:
+        return text_number(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {printable(repr(text))}") from None
 
 
 def nonnegative(text: str) -> float:
@@ -265,7 +315,7 @@ class _Vector(argparse.Action):
         for t in tokens:
             if self.item is None:
                 try:
-                    x = float(t)
+                    x = text_number(t)
                 except ValueError:
                     x = float("nan")
                 if not np.isfinite(x) or abs(x) > MAX_MAGNITUDE:

@@ -35,7 +35,8 @@ from collections.abc import Sequence
 from .. import __version__
 from ..errors import HarpError, ProblemError, SolverError, printable
 from . import bench, measure, planning, schema, solve, studies, study, uncertainty, view
-from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK, flush_deprecations, is_option_error, start_clock
+from .common import (EXIT_FAILED, EXIT_INPUT, EXIT_OK, flush_deprecations, is_option_error,
+                     refuse_overwriting_inputs, start_clock)
 
 #: The command families, in the order ``--help`` lists them.
 FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study, view, schema)
@@ -62,6 +63,7 @@ def _run(argv: Sequence[str] | None) -> int:
     try:
         args = parser.parse_args(_values_not_options(sys.argv[1:] if argv is None else list(argv)))
         command = f"harp-nlp {args.command}"
+        refuse_overwriting_inputs(args)
         start_clock()
         return args.run(args)
     except _UsageError as e:

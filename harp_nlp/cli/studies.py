@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     o.add_argument("--budget", type=nonnegative, help="sum of tensions at most B (N)")
     o.add_argument("--require-payload", type=nonnegative, metavar="F",
                    help="find the least tension that holds F newtons instead")
-    o.add_argument("--minimize", choices=["total", "max"], default="total",
+    o.add_argument("--minimize", choices=["total", "max"], default=None,
                    help="with --require-payload: the total (default) or the largest tension")
     o.add_argument("--direction", type=vector, action="append", metavar="X,Y,Z",
                    help="load direction (repeatable; default: the file's)")
@@ -57,8 +57,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--plane", choices=["x-z", "y-z", "x-y"], help="directions in a world plane")
     g.add_argument("--sphere", type=count(2, MAX_DIRECTIONS), default=2000, metavar="N",
                    help=f"N directions (2000; at most {MAX_DIRECTIONS})")
-    e.add_argument("--points", type=count(3, MAX_DIRECTIONS), default=360,
-                   help="directions in the plane (360)")
+    e.add_argument("--points", type=count(3, MAX_DIRECTIONS), default=None,
+                   help="directions in the plane, with --plane (360)")
     add_vector(e, "--compare-tensions", metavar="T,T,T", help="also with these tensions (N)")
     e.add_argument("--json", action="store_true")
     e.add_argument("--plot", type=figure, metavar="PNG", help="polar plot (needs --plane)")
@@ -69,10 +69,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _optimize(args: argparse.Namespace) -> int:
     from ..studies.optimize import optimize_tensions
 
+    if args.minimize is not None and args.require_payload is None:
+        raise OptionError("chooses what to minimise while holding --require-payload: give --require-payload F "
+                          "too (without it the payload is maximised)", "--minimize")
     problem = with_tendon_state(load_problem(args.file), args)
     try:
         opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
-                                args.require_payload, args.direction, args.minimize)
+                                args.require_payload, args.direction, args.minimize or "total")
     except ProblemError as e:                  # the API's argument names, as options
         if e.file or (e.key and "." in e.key):   # the problem's own (a file's key)
             raise (e if e.file else e.with_file(args.file)) from None
@@ -166,6 +169,10 @@ def _envelope(args: argparse.Namespace) -> int:
     problem = with_tendon_state(load_problem(args.file), args)
     if args.plot and not args.plane:
         raise OptionError("the polar plot needs --plane", "--plot")
+    if args.points is not None and not args.plane:
+        raise OptionError("counts the directions in --plane's plane: give --plane too (--sphere N counts "
+                          "the directions over the sphere)", "--points")
+    args.points = 360 if args.points is None else args.points
     if args.plane:
         angles, U = plane_directions(args.plane, args.points)
     else:

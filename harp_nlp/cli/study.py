@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import printable, ProblemError
 from ..limits import MAX_STUDY_SCENARIOS
+from ..model._checks import text_number
 from .common import EXIT_OK, OptionError, count, figure, output, plural, print_json
 
 #: Studies up to this many rows are summarised (payload quantiles) after the run, and may be
@@ -44,7 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _seconds(text: str) -> float:
     """An argparse type: seconds in (0, 3600]."""
     try:
-        x = float(text)
+        x = text_number(text)
     except ValueError:
         x = float("nan")
     if not 0 < x <= 3600:

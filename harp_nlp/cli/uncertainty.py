@@ -11,7 +11,7 @@ from ..limits import MAX_SAMPLES
 from ..model.problem import load_problem
 from ..model.uncertainty import KINDS, PARAMETERS, Spec, Uncertainty
 from .common import (EXIT_OK, OptionError, add_alias, add_tendon_state, count, figure, nonnegative, numbers, plural,
-                     print_json, with_tendon_state)
+                     print_json, real, with_tendon_state)
 
 #: --seed: a whole number in [0, 2^32 - 1] (numpy's generators take any; this is the usual range,
 #: and the library's own check of numbers, <= 1e12, is not what a seed is refused for).
@@ -66,7 +66,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--friction-from", metavar="CALIB.json",
                    help="normal(friction, friction_std) from 'harp-nlp calibrate --json' output; its "
                         "residual rms adds the predictive interval of a new measurement")
-    u.add_argument("--tension-std", type=float, metavar="S",
+    u.add_argument("--tension-std", type=real, metavar="S",
                    help="every tension + normal(0, S) N")
     u.add_argument("--param", type=_param, action="append", metavar="NAME=KIND:A,B",
                    help="any parameter, e.g. tensions=interval:-1,1 or joint_angles_deg=normal:0,0.2 (repeatable)")
@@ -84,21 +84,33 @@ def _block(args: argparse.Namespace, problem) -> tuple[Uncertainty, object | Non
     calib = None
     _one_distribution_each(args)
     try:                                  # every option's value is checked as the file's block is
-        for name, spec in args.param or []:
-            unc = unc.with_spec(name, spec)
-        friction = args.friction_normal or args.friction_uniform or args.friction_interval
-        if args.friction_from:
-            calib = friction_from_calibration(args.friction_from)
-            friction = calib.spec
-        if friction is not None:
-            unc = unc.with_spec("friction", friction)
-        if args.tension_std is not None:
-            if not 0 <= args.tension_std < float("inf"):
-                raise ProblemError(f"must be a finite number >= 0, got {args.tension_std:g}", key="--tension-std")
-            unc = unc.with_spec("tensions", Spec("normal", 0.0, args.tension_std))
-        return Uncertainty(unc.specs), calib
-    except ProblemError as e:                 # a calibration file's own errors keep its name
+        unc = Uncertainty(unc.specs)
+    except ProblemError as e:
         raise (e if e.file else e.with_file(args.file)) from None
+    for name, spec in args.param or []:
+        unc = _with_option(unc, name, spec, "--param")
+    friction = args.friction_normal or args.friction_uniform or args.friction_interval
+    option = next((o for o, v in (("--friction-normal", args.friction_normal), ("--friction-uniform",
+                   args.friction_uniform), ("--friction-interval", args.friction_interval)) if v is not None), None)
+    if args.friction_from:
+        calib = friction_from_calibration(args.friction_from)     # its own errors name its file
+        friction, option = calib.spec, "--friction-from"
+    if friction is not None:
+        unc = _with_option(unc, "friction", friction, option)
+    if args.tension_std is not None:
+        if not 0 <= args.tension_std < float("inf"):
+            raise OptionError(f"must be a finite number >= 0, got {args.tension_std:g}", "--tension-std")
+        unc = _with_option(unc, "tensions", Spec("normal", 0.0, args.tension_std), "--tension-std")
+    return unc, calib
+
+
+def _with_option(unc: Uncertainty, name: str, spec: Spec, option: str) -> Uncertainty:
+    """``unc`` with ``name`` set by a command-line option: a value the block refuses is the
+    option's fault (``harp-nlp uncertainty: error: --param: uncertainty.friction...``), not the file's."""
+    try:
+        return unc.with_spec(name, spec)
+    except ProblemError as e:
+        raise OptionError(f"{e.key}: {e.message}" if e.key else e.message, option) from None
 
 
 def _one_distribution_each(args: argparse.Namespace) -> None:

@@ -21,6 +21,30 @@ from ..errors import ProblemError
 MAX_MAGNITUDE = 1e12
 
 
+def text_number(text: str, integer: bool = False) -> float | int:
+    """A number written as text (a CSV cell, a command-line value), as YAML reads numbers:
+    ``float(text)`` (``int`` with ``integer``), but an underscore (Python's ``1_9``, which
+    YAML 1.1 reads as text) or a non-ASCII digit is refused, so that ``1_9`` is never 19.
+
+    Raises
+    ------
+    ValueError
+        Not a plain number.
+
+    Examples
+    --------
+    >>> text_number("1.9"), text_number(" 35 ", integer=True)
+    (1.9, 35)
+    >>> text_number("1_9")
+    Traceback (most recent call last):
+    ...
+    ValueError: not a plain number: '1_9'
+    """
+    if "_" in text or not text.isascii():
+        raise ValueError(f"not a plain number: {text!r}")
+    return int(text) if integer else float(text)
+
+
 def number(value: Any, key: str, *, positive: bool = False, nonnegative: bool = False) -> float:
     """A finite real number (bool and strings are refused)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):

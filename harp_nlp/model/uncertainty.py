@@ -284,7 +284,7 @@ def _check_range(name: str, spec: Spec, key: str) -> None:
     if name in ROBOT_PARAMETERS:
         low = ROBOT_PARAMETERS[name]
         value = spec.a
-        strict = name != "link_mass"
+        strict = name == "friction"          # a massless link and frictionless channels are robots
         if (value <= low) if (strict and low == 0.0) else (value < low):
             what = "mean" if spec.kind == "normal" else "lo"
             bound = "> 0" if strict and low == 0.0 else f">= {low:g}"

@@ -267,6 +267,9 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
                                          "payload_bound": bound})
         # the least tension grows with the load: scale the program to the tensions it needs
         S = _tension_scale(problem, U, F_req, options)
+        if S > check.MAX_MAGNITUDE:            # the tensions themselves would be refused, later
+            raise ProblemError(f"holding {F_req:g} N needs a total tension of about {S:.3g} N, beyond the "
+                               f"magnitude limit {check.MAX_MAGNITUDE:g} (SI units)", key="require_payload")
         if T0.sum() > 0:
             T0 = np.clip(T0 * S / T0.sum(), tension_min, hi)
     fractions = [0.0, 0.5, 1.0]

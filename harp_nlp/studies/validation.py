@@ -108,7 +108,7 @@ def read_measurements(path: str | os.PathLike) -> list[Measurement]:
 def _number(text: str, file: str, key: str) -> float:
     """A cell's number, with the checks of problem files (finite, within MAX_MAGNITUDE)."""
     try:
-        x = float(text)
+        x = check.text_number(text)
     except ValueError:
         raise ProblemError(f"expected a number, got {text!r}", file=file, key=key) from None
     try:
