@@ -199,6 +199,39 @@ def refuse_overwriting_inputs(args: argparse.Namespace) -> None:
                                   "it would overwrite the input; give another file name", option)
 
 
+#: An unbounded payload in every CSV (``study``, ``tension-sweep``, ``deploy``): ``inf``, with
+#: weakest link 0 and an empty binding, as ``solve_batch`` gives it; a payload the solver could
+#: not find (``failed``) is an empty cell (docs/guide/json.md, "CSV files").
+CSV_UNBOUNDED = "inf"
+
+
+def csv_payload(row: dict) -> list:
+    """The ``payload, weakest_link, binding`` cells of a CSV row from a row of ``--json``
+    (``payload`` None where unbounded, ``status``): :data:`CSV_UNBOUNDED` with weakest link 0
+    where unbounded, three empty cells where the solver failed.
+
+    Examples
+    --------
+    >>> csv_payload({"payload": None, "weakest_link": None, "binding": None, "status": "unbounded"})
+    ['inf', 0, '']
+    >>> csv_payload({"payload": None, "weakest_link": None, "binding": None, "status": "failed"})
+    ['', '', '']
+    """
+    if row.get("status") == "failed":
+        return ["", "", ""]
+    if row["payload"] is None:
+        return [CSV_UNBOUNDED, 0, ""]
+    return [row["payload"], row["weakest_link"] if row["weakest_link"] is not None else "", row["binding"] or ""]
+
+
+def nothing_written(*outputs: str | None) -> str:
+    """The end of a failing command's error line: ``"; nothing written to a.csv, b.png"`` for the
+    files it was asked for (a command that fails, exit 1, writes no file; ``-``, stdout, is not a
+    file), else ``""``."""
+    files = [o for o in outputs if isinstance(o, str) and o not in ("", "-")]
+    return f"; nothing written to {', '.join(printable(f) for f in files)}" if files else ""
+
+
 # -- option errors: ``harp-nlp CMD: error: --OPTION: ...``, exit 2 ---------------------------
 class OptionError(ProblemError):
     """A bad command-line option. :func:`.main.main` prints it as

@@ -14,8 +14,8 @@ import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, fmt_list, fmt_payload,
-                     one_stdout, output, parse_number, parse_numbers, plural, print_json, warn_deprecated,
+from .common import (CSV_UNBOUNDED, EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, csv_payload,
+                     fmt_list, fmt_payload, nothing_written, one_stdout, output, parse_number, parse_numbers, plural, print_json, warn_deprecated,
                      with_tendon_state)
 
 _PLAN_FILE = output(".yaml", ".yml")
@@ -173,11 +173,14 @@ def _deploy(args: argparse.Namespace) -> int:
         dep = plan_deployment(problem, require_payload=require, tension_min=t_lo, tension_max=t_hi)
     except ProblemError as e:
         raise _api_error(e, f) from None
-    if plot:
-        from ..planning import plots
-        plots.payload_by_depth(dep, plot)
     rows = dep.to_dict()["depths"]
-    if csv_out:
+    if dep.feasible:                          # a failing command writes no file (stdout still reports)
+        if plot:
+            from ..planning import plots
+            plots.payload_by_depth(dep, plot)
+        if csv_out and csv_out != "-":
+            _deploy_csv(rows, problem.robot.tendons, require is not None, csv_out)
+    if csv_out == "-":
         _deploy_csv(rows, problem.robot.tendons, require is not None, csv_out)
     if args.json:
         print_json("deploy", dep.to_dict(), name=dep.name, file=f)
@@ -187,10 +190,10 @@ def _deploy(args: argparse.Namespace) -> int:
         bad = [d.depth for d in dep.depths if d.tensions is None or d.status == "failed"]
         what = "hold the shape" if require is None else f"hold {require:g} N"
         if "refused" in dep.extra:
-            print(f"harp-nlp: error: {dep.extra['refused']}", file=sys.stderr)
+            print(f"harp-nlp: error: {dep.extra['refused']}" + nothing_written(csv_out, plot), file=sys.stderr)
             return EXIT_FAILED
         print(f"harp-nlp: error: no tensions in [{t_lo:g}, {'inf' if t_hi is None else f'{t_hi:g}'}] N "
-              f"{what} at depth(s) {fmt_list(bad)}", file=sys.stderr)
+              f"{what} at depth(s) {fmt_list(bad)}" + nothing_written(csv_out, plot), file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
@@ -203,13 +206,12 @@ def _deploy_csv(rows: list[dict], K: int, tensions: bool, path: str) -> None:
                    + ([f"T{k + 1}" for k in range(K)] + ["total_tension", "certified_payload"] if tensions else []))
         for d in rows:
             extra = []
-            if tensions:
-                extra = (d["tensions"] or [""] * K) + [_blank(d["total_tension"]), _blank(d["certified_payload"])]
-            w.writerow([d["depth"], _blank(d["payload"]), _blank(d["weakest_link"]), d["binding"] or ""] + extra)
-
-
-def _blank(x):
-    return "" if x is None else x
+            if tensions and d["tensions"] is None:
+                extra = [""] * (K + 2)
+            elif tensions:                       # certified by the closed form: None is unbounded
+                extra = d["tensions"] + [d["total_tension"], CSV_UNBOUNDED if d["certified_payload"] is None
+                                         else d["certified_payload"]]
+            w.writerow([d["depth"], *csv_payload(d)] + extra)
 
 
 def deploy_report(dep, file: str) -> str:

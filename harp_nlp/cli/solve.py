@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -11,7 +12,7 @@ from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import differentiate_payload
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_tendon_state, add_vector, figure, fmt_list,
-                     num, print_json, with_tendon_state, with_tensions)
+                     nothing_written, num, print_json, with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -67,8 +68,13 @@ def _plot(args: argparse.Namespace) -> int:
         raise OptionError("required: the figure to write (.png, .pdf or .svg)", "--plot")
     problem = with_tendon_state(load_problem(args.file), args)
     result = solve(problem, args.method)
+    if result.status == FAILED:                  # a failing command writes no file
+        failed = [l.link for l in result.links if l.status == FAILED]
+        print(f"harp-nlp: error: the solver ({args.method}) failed at joint(s) {fmt_list(failed)}"
+              + nothing_written(args.plot), file=sys.stderr)
+        return EXIT_FAILED
     print(plots.snake(problem, result, args.plot))
-    return EXIT_FAILED if result.status == FAILED else EXIT_OK
+    return EXIT_OK
 
 
 def _sensitivity_report(s, method: str, tendons: bool = False) -> str:

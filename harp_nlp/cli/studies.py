@@ -13,8 +13,8 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, fmt_list, fmt_payload,
-                     figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, csv_payload, fmt_list,
+                     fmt_payload, figure, nonnegative, nothing_written, one_stdout, output, print_json, progress, vector, with_tendon_state,
                      with_tensions)
 
 
@@ -128,7 +128,8 @@ def _tension_sweep(args: argparse.Namespace) -> int:
     for i, p in enumerate(problems):
         sweeps.append(sweep_tensions(p, args.levels, args.offsets, args.method,
                                      lambda x, i=i: bar((i + x) / len(problems))))
-    if csv_out:
+    failed = [(f, r["level"]) for f, rows in zip(args.files, sweeps) for r in rows if r["status"] == FAILED]
+    if csv_out and (csv_out == "-" or not failed):       # a failing command writes no file
         import contextlib
         import csv
         K = max(p.robot.tendons for p in problems)
@@ -139,9 +140,8 @@ def _tension_sweep(args: argparse.Namespace) -> int:
             for name, rows in zip(args.files, sweeps):
                 for r in rows:
                     w.writerow([name, r["level"], *r["tensions"], *[""] * (K - len(r["tensions"])),
-                                "" if r["payload"] is None else r["payload"], r["weakest_link"] or "",
-                                r["binding"] or ""])
-    if args.plot:
+                                *csv_payload(r)])
+    if args.plot and not failed:
         from ..studies import plots
         pattern = "equal tensions" if args.offsets is None else "T = T1 + " + fmt_list(args.offsets) + " N"
         # label by file (a problem's name may describe its own tensions, not the sweep's)
@@ -156,11 +156,15 @@ def _tension_sweep(args: argparse.Namespace) -> int:
         for f, p, rows in zip(args.files, problems, sweeps):
             print(f"{printable(p.name)}  ({printable(f)})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
             for r in rows:
+                pay = "failed" if r["status"] == FAILED else fmt_payload(r["payload"]).replace(" N", "")
                 print(f" {r['level']:9.2f}  {fmt_list([round(t, 3) for t in r['tensions']]):<22} "
-                      f"{fmt_payload(r['payload']).replace(' N', ''):>11}  {r['weakest_link'] or '-':>7}"
-                      f"  {r['binding'] or '-'}")
-    failed = any(r["status"] == FAILED for rows in sweeps for r in rows)
-    return EXIT_FAILED if failed else EXIT_OK
+                      f"{pay:>11}  {r['weakest_link'] or '-':>7}  {r['binding'] or '-'}")
+    if failed:
+        print(f"harp-nlp: error: the solver ({args.method}) failed at "
+              + "; ".join(f"{printable(f)} level {level:g} N" for f, level in failed)
+              + nothing_written(None if csv_out == "-" else csv_out, args.plot), file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK
 
 
 def _envelope(args: argparse.Namespace) -> int:
