@@ -23,6 +23,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--ring-radius", action="store_true", help="fit r_c too")
     c.add_argument("--tendon-friction", action="store_true",
                    help="fit the tendon-channel friction mu_t too (needs bent shapes; docs/model.md §8)")
+    c.add_argument("--noise", choices=["absolute", "relative"], default="absolute",
+                   help="the measurements' noise: absolute, one sigma in N (least squares, the default), or "
+                        "relative, a fraction of the payload (weighted least squares, weights 1/measured^2)")
     c.add_argument("--json", action="store_true")
     c.set_defaults(run=_calibrate)
 
@@ -55,7 +58,8 @@ def _calibrate(args: argparse.Namespace) -> int:
 
     ms = validation.read_measurements(args.data)
     try:
-        c = validation.calibrate(ms, ring_radius=args.ring_radius, tendon_friction=args.tendon_friction)
+        c = validation.calibrate(ms, ring_radius=args.ring_radius, tendon_friction=args.tendon_friction,
+                                 noise=args.noise)
     except ProblemError as e:
         raise (e if e.file else e.with_file(args.data)) from None
     status = EXIT_OK
@@ -65,7 +69,8 @@ def _calibrate(args: argparse.Namespace) -> int:
     if args.json:
         print_json("calibrate", c.to_dict(), name=None, file=args.data)
         return status
-    print(f"{args.data}: {c.experiments} experiments, least squares of predicted - measured payload")
+    print(f"{args.data}: {c.experiments} experiments, " + ("least squares of predicted - measured payload"
+          if c.noise == "absolute" else "weighted least squares of (predicted - measured) / measured (relative noise)"))
     print(f"  friction     mu_f = {c.friction:.4f} ± {c.friction_std:.4f} (1 sigma)")
     if c.ring_radius is not None:
         print(f"  ring radius  r_c  = {c.ring_radius * 1e3:.3f} ± {c.ring_radius_std * 1e3:.3f} mm")

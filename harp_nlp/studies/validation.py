@@ -171,6 +171,9 @@ class Calibration:
     correlation: float | None = None
 
     contact_radius: float | None = None   #: r_o of the robot, m (the ring radius's upper bound)
+    #: the noise model of the fit (:data:`NOISE_MODELS`): ``absolute`` (one sigma in N for every
+    #: experiment, ordinary least squares) or ``relative`` (sigma proportional to the payload)
+    noise: str = "absolute"
 
     @property
     def trouble(self) -> list[str]:
@@ -215,12 +218,23 @@ RING_RADIUS_FLOOR = 1e-6
 TENDON_FRICTION_RANGE = (0.0, 1.0)
 
 
-def calibrate(measurements: list[Measurement], ring_radius: bool = False, method: str = "closed-form",
-              start: tuple[float, float] | None = None, tendon_friction: bool = False) -> Calibration:
-    """Fit mu_f (and r_c with ``ring_radius``, and the tendon friction mu_t with
-    ``tendon_friction``, docs/model.md §8) minimising sum (predicted - measured)^2.
+#: The noise models of :func:`calibrate`: the spread of a measured payload is one sigma in N
+#: (``absolute``), or a fraction of the payload (``relative``: a scale's error in percent).
+NOISE_MODELS = ("absolute", "relative")
 
-    Uncertainty from the fit's Jacobian: cov = s^2 (J^T J)^-1, s^2 = SSR / (m - p). The fit is
+
+def calibrate(measurements: list[Measurement], ring_radius: bool = False, method: str = "closed-form",
+              start: tuple[float, float] | None = None, tendon_friction: bool = False,
+              noise: str = "absolute") -> Calibration:
+    """Fit mu_f (and r_c with ``ring_radius``, and the tendon friction mu_t with
+    ``tendon_friction``, docs/model.md §8) minimising sum (predicted - measured)^2, or with
+    ``noise="relative"`` sum ((predicted - measured) / measured)^2: weighted least squares for a
+    noise whose sigma is proportional to the payload (weights 1 / measured^2).
+
+    Uncertainty from the fit's Jacobian of the (weighted) residuals: cov = s^2 (J^T J)^-1,
+    s^2 = SSR / (m - p). Under relative noise the unweighted fit's cov is wrong: the heavy loads,
+    the noisiest, pull the estimate, and s^2 averages their noise with the light loads' (its
+    mu_f sigma was half the spread across seeds, docs/guide/calibration.md). The fit is
     returned whatever it is; :attr:`Calibration.trouble` says why it is not to be used (outside
     :data:`FRICTION_RANGE`, the ring radius outside (0, r_o], mu_t outside
     :data:`TENDON_FRICTION_RANGE`, or a standard error above its value). A straight snake has no
@@ -230,12 +244,22 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
     Raises
     ------
     ProblemError
-        Fewer experiments than parameters + 1 (key ``measured_payload``): bad input.
+        Fewer experiments than parameters + 1 (key ``measured_payload``), a ``noise`` not in
+        :data:`NOISE_MODELS` (key ``noise``), or a measured payload of 0 under relative noise
+        (its weight is infinite): bad input.
     SolverError
         The data do not determine a parameter (a singular Jacobian), or only straight snakes
         with ``tendon_friction``.
     """
     from scipy.optimize import least_squares
+
+    if noise not in NOISE_MODELS:
+        raise ProblemError(f"expected one of {', '.join(NOISE_MODELS)}, got {noise!r}", key="noise")
+    if noise == "relative":
+        zero = next((m for m in measurements if not m.measured > 0), None)
+        if zero is not None:
+            raise ProblemError("a payload of 0 has no relative error: give noise absolute, or drop the row",
+                               key=f"line {zero.line}: measured_payload")
 
     p = 2 if ring_radius else 1
     if len(measurements) <= p:
@@ -265,9 +289,11 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
 
     count = [0]
 
+    weight = 1.0 / measured if noise == "relative" else np.ones_like(measured)
+
     def residual(x: np.ndarray) -> np.ndarray:
         count[0] += 1
-        return predict(measurements, method, **fields(x)) - measured
+        return (predict(measurements, method, **fields(x)) - measured) * weight
 
     lower = [1e-3, 1e-3][: 2 if ring_radius else 1] + ([0.0] if tendon_friction else [])
     if tendon_friction and all(not np.any(m.problem.shape.phi) for m in measurements):
@@ -291,7 +317,7 @@ def calibrate(measurements: list[Measurement], ring_radius: bool = False, method
     return Calibration(friction=float(est[0]), friction_std=float(std[0]),
                        ring_radius=float(est[1]) if ring_radius else None,
                        ring_radius_std=float(std[1]) if ring_radius else None,
-                       residuals=sol.fun.tolist(), rms=float(np.sqrt(np.mean(sol.fun**2))),
-                       experiments=m, evaluations=count[0], contact_radius=r0.contact_radius,
+                       residuals=(sol.fun / weight).tolist(), rms=float(np.sqrt(np.mean((sol.fun / weight)**2))),
+                       experiments=m, evaluations=count[0], contact_radius=r0.contact_radius, noise=noise,
                        tendon_friction=float(est[-1]) if tendon_friction else None,
                        tendon_friction_std=float(std[-1]) if tendon_friction else None, correlation=corr)
