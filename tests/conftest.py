@@ -20,6 +20,15 @@ except ImportError as e:                                   # pragma: no cover
 PROBLEM_FILES = sorted((ROOT / "problems").glob("*.yaml"))
 
 
+@pytest.fixture(autouse=True)
+def _every_deprecated_use_warns():
+    """The package warns once per process for each old name; each test starts afresh, so that a
+    renamed name used by any test warns there, and pyproject's filterwarnings makes it an error."""
+    from harp_nlp import errors
+    errors._WARNED.clear()
+    yield
+
+
 @pytest.fixture(params=PROBLEM_FILES, ids=[p.stem for p in PROBLEM_FILES])
 def shipped(request) -> harp_nlp.Problem:
     """Every shipped problem file, loaded."""

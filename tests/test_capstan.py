@@ -211,7 +211,7 @@ def test_payload_batch_with_per_problem_tendon_friction():
     mus = np.array([0.0, 0.05, 0.1, 0.3])
     B = len(mus)
     for state in capstan.TENDON_STATES:
-        out = harp_nlp.payload_batch(p.robot, np.tile(p.shape.phi, (B, 1)), np.tile(p.shape.theta, (B, 1)),
+        out = harp_nlp.solve_batch(p.robot, np.tile(p.shape.phi, (B, 1)), np.tile(p.shape.theta, (B, 1)),
                                      p.tensions, p.load_direction, params={"tendon_friction": mus},
                                      tendon_state=state)
         for b, mu in enumerate(mus):
@@ -219,7 +219,7 @@ def test_payload_batch_with_per_problem_tendon_friction():
             assert out["payload"][b] == pytest.approx(r.payload, rel=1e-12)
             assert out["weakest_link"][b] == r.weakest_link and out["binding"][b] == r.binding
     with pytest.raises(harp_nlp.ProblemError, match=r"params.tendon_friction\[1\]"):
-        harp_nlp.payload_batch(p.robot, np.tile(p.shape.phi, (2, 1)), np.tile(p.shape.theta, (2, 1)),
+        harp_nlp.solve_batch(p.robot, np.tile(p.shape.phi, (2, 1)), np.tile(p.shape.theta, (2, 1)),
                                p.tensions, p.load_direction, params={"tendon_friction": [0.1, -1]})
 
 
@@ -227,7 +227,7 @@ def test_sensitivity_to_tendon_friction_matches_a_difference_quotient():
     p = load_problem(ROOT / "problems" / "vertical_s.yaml")
     for state in ("pulled", "released", "worst"):
         q = with_friction(p, 0.1, state)
-        s = harp_nlp.sensitivities(q, "closed-form")
+        s = harp_nlp.differentiate_payload(q, "closed-form")
         h = 1e-6
         up, dn = (solve(with_friction(p, 0.1 + d, state), "closed-form").payload for d in (h, -h))
         assert s.d_tendon_friction == pytest.approx((up - dn) / (2 * h), rel=1e-5)
@@ -299,9 +299,9 @@ def test_twenty_link_plan_with_tendon_friction_converges_from_the_straight_guess
 def test_validity_checker_and_deploy_use_the_state():
     p = with_friction(load_problem(ROOT / "problems" / "vertical_s.yaml"), 0.1, "worst")
     worst = solve(p, "closed-form").payload
-    check = harp_nlp.ValidityChecker(p, 0.0)
+    check = harp_nlp.ValidityChecker(p, require_payload=0.0)
     assert check.payload(p.shape.phi, p.shape.theta) == pytest.approx(worst, rel=1e-12)
-    dep = harp_nlp.deployment(p)
+    dep = harp_nlp.plan_deployment(p)
     assert dep.depths[-1].payload == pytest.approx(worst, rel=1e-12)
 
 
@@ -309,7 +309,7 @@ def test_guaranteed_payload_over_a_tendon_friction_interval_is_at_its_upper_end(
     from harp_nlp.model.uncertainty import Uncertainty
     p = with_friction(load_problem(ROOT / "problems" / "horizontal_s.yaml"), 0.05, "worst")
     unc = Uncertainty.from_dict({"tendon_friction": {"uniform": [0.02, 0.15]}})
-    g = harp_nlp.guaranteed_payload(replace(p, uncertainty=unc))
+    g = harp_nlp.guarantee_payload(replace(p, uncertainty=unc))
     assert g.parameters["tendon_friction"] == 0.15
     grid = [solve(with_friction(p, mu, "worst"), "closed-form").payload for mu in np.linspace(0.02, 0.15, 6)]
     assert g.payload <= min(grid) * (1 + 1e-12)

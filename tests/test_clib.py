@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import harp_nlp
-from harp_nlp import Options, ProblemError, Robot, payload_batch
+from harp_nlp import Options, ProblemError, Robot, solve_batch
 from harp_nlp.model.contact import BINDINGS, holds
 from harp_nlp.model.wrench import joint_wrenches
 from harp_nlp.solvers import kernel
@@ -119,7 +119,7 @@ def _numpy(monkeypatch, s: dict) -> dict:
     """payload_batch by the numpy closed form alone (the statement of record)."""
     with monkeypatch.context() as m:
         m.setattr(kernel, "_lib", None)
-        return payload_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"], gravity=s["g"],
+        return solve_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"], gravity=s["g"],
                              load_point=s["point"])
 
 
@@ -182,7 +182,7 @@ def test_c_library_agrees_with_the_numpy_closed_form_per_link(programs, monkeypa
     print("agreement:", stats)
     # the kernel in this Python is the same C: the same numbers
     for s, row in list(zip(scenarios, rows))[:50]:
-        got = payload_batch(s["robot"], s["phi"], s["theta"], s["T"], s["u"], gravity=s["g"], load_point=s["point"])
+        got = solve_batch(s["robot"], s["phi"], s["theta"], s["T"], s["u"], gravity=s["g"], load_point=s["point"])
         np.testing.assert_allclose(got["per_link"][0], row[4:4 + s["robot"].links], rtol=1e-13)
     if programs["asan"] is None:
         pytest.skip(f"no sanitizer runtime: {programs['asan_why']}")
@@ -371,7 +371,7 @@ def test_c_refuses_every_load_and_shape_python_refuses(programs):
         args = dict(phi=s["phi"][None], theta=s["theta"][None], tensions=s["T"], directions=s["u"],
                     gravity=s["g"], load_point=s["point"])
         with pytest.raises(ProblemError) as e:
-            payload_batch(s["robot"], **args)
+            solve_batch(s["robot"], **args)
         assert e.value.key.startswith(key)
         _, f = _with("links", 4)
         cases.append(_raw_case(s, f))
@@ -388,7 +388,7 @@ def test_c_refuses_every_load_and_shape_python_refuses(programs):
     with pytest.raises(ProblemError):                             # and the joint limit
         Robot(links=4, max_bend_deg=0.0)
     with pytest.raises(ProblemError, match="beyond robot.max_bend_deg"):
-        payload_batch(Robot(links=4, max_bend_deg=np.degrees(0.01)), s["phi"][None], s["theta"][None], s["T"], s["u"])
+        solve_batch(Robot(links=4, max_bend_deg=np.degrees(0.01)), s["phi"][None], s["theta"][None], s["T"], s["u"])
     for program in (programs["plain"], programs["asan"]):
         if program is None:
             continue
@@ -414,11 +414,11 @@ def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(mon
     p = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
     rng = np.random.default_rng(162)
     phis, thetas = np.deg2rad(rng.uniform(-8, 8, (300, 20))), rng.uniform(-np.pi, np.pi, (300, 20))
-    checker = harp_nlp.ValidityChecker(p, 1.0, max_bend_deg=7.0)
+    checker = harp_nlp.ValidityChecker(p, require_payload=1.0, max_bend_deg=7.0)
     valid, payload = checker.batch(phis, thetas)
     with monkeypatch.context() as m:                              # the numpy closed form alone
         m.setattr(kernel, "_lib", None)
-        slow = harp_nlp.ValidityChecker(p, 1.0, max_bend_deg=7.0)
+        slow = harp_nlp.ValidityChecker(p, require_payload=1.0, max_bend_deg=7.0)
         ref_valid = [slow(a, b) for a, b in zip(phis, thetas)]
         ref = [slow.payload(a, b) for a, b in zip(phis, thetas)]
     beyond = np.abs(phis).max(axis=1) > np.deg2rad(7.0)
@@ -430,23 +430,23 @@ def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(mon
     assert checker.calls == 600
     # one snake through payload_batch: the same dict as the general path's
     for k in range(5):
-        fast = payload_batch(p.robot, phis[k], thetas[k], p.tensions, p.load_direction)
-        general = payload_batch(p.robot, phis[k:k + 2], thetas[k:k + 2], p.tensions, p.load_direction)
+        fast = solve_batch(p.robot, phis[k], thetas[k], p.tensions, p.load_direction)
+        general = solve_batch(p.robot, phis[k:k + 2], thetas[k:k + 2], p.tensions, p.load_direction)
         np.testing.assert_allclose(fast["per_link"][0], general["per_link"][0], rtol=1e-14)
         assert fast["weakest_link"][0] == general["weakest_link"][0] and fast["binding"][0] == general["binding"][0]
     # bad shapes still get the general path's ProblemError, naming the key
     bad = phis[0].copy()
     bad[3] = np.nan
     with pytest.raises(ProblemError) as e:
-        payload_batch(p.robot, bad, thetas[0], p.tensions, p.load_direction)
+        solve_batch(p.robot, bad, thetas[0], p.tensions, p.load_direction)
     assert e.value.key == "phi[0][3]"
     with pytest.raises(ProblemError) as e:
-        harp_nlp.ValidityChecker(p, 1.0)(bad, thetas[0])
+        harp_nlp.ValidityChecker(p, require_payload=1.0)(bad, thetas[0])
     assert e.value.key == "phi[0][3]"
     with pytest.raises(ProblemError) as e:
-        payload_batch(p.robot, phis[0], thetas[0], p.tensions, (0, 0, 0))
+        solve_batch(p.robot, phis[0], thetas[0], p.tensions, (0, 0, 0))
     assert e.value.key == "directions[0]"
-    assert harp_nlp.ValidityChecker(p, 1.0).vector(list(phis[0]), [0.0] * 20) in (True, False)   # lists work
+    assert harp_nlp.ValidityChecker(p, require_payload=1.0).vector(list(phis[0]), [0.0] * 20) in (True, False)   # lists work
 
 
 @pytest.fixture(scope="module")
@@ -662,7 +662,7 @@ def test_the_library_is_thread_safe(monkeypatch):
     robot = replace(Robot(), tendon_friction=0.1)
     jobs = [(np.deg2rad(rng.uniform(-10, 10, (400, 20))), rng.uniform(-np.pi, np.pi, (400, 20)), state)
             for state in STATES * 2]
-    run = lambda j: payload_batch(robot, j[0], j[1], (20, 25, 30), (0, 0.3, -1), tendon_state=j[2])["per_link"]  # noqa: E731
+    run = lambda j: solve_batch(robot, j[0], j[1], (20, 25, 30), (0, 0.3, -1), tendon_state=j[2])["per_link"]  # noqa: E731
     alone = [run(j) for j in jobs]
     with ThreadPoolExecutor(4) as pool:
         together = list(pool.map(run, jobs))
@@ -772,7 +772,7 @@ def test_ompl_cpp_example_plans_a_path_every_state_of_which_python_confirms(tmp_
         a, b = row[1:1 + n], row[1 + n:]
         phi, theta = np.hypot(a, b), np.arctan2(b, a)
         assert phi.max() <= np.deg2rad(limit) * (1 + 1e-12)
-        ref = payload_batch(problem.robot, phi, theta, problem.tensions, problem.load_direction,
+        ref = solve_batch(problem.robot, phi, theta, problem.tensions, problem.load_direction,
                             gravity=problem.gravity, load_point=problem.load_point)["payload"][0]
         assert ref == pytest.approx(row[0], rel=1e-10) and ref >= need
         O = chain_origins(phi, theta, problem.robot.link_length)

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import harp_nlp
-from harp_nlp import SOLVED, Problem, Robot, payload_batch, solve
+from harp_nlp import SOLVED, Problem, Robot, solve_batch, solve
 from harp_nlp.solvers.closed_form import _polish, _quartic_roots, _roots
 from harp_nlp.model.scenarios import random_feasible_problem, random_problem
 
@@ -70,7 +70,7 @@ def test_payload_batch_equals_solve_problem_by_problem():
     T = rng.uniform(10, 30, (B, 1)) + rng.uniform(-2, 2, (B, 4))
     u, g = rng.normal(size=(B, 3)), rng.normal(size=(B, 3))
     point = rng.uniform(-3e-3, 3e-3, (B, 3))
-    out = payload_batch(robot, phi, theta, T, u, gravity=g, load_point=point, chunk=7)
+    out = solve_batch(robot, phi, theta, T, u, gravity=g, load_point=point, chunk=7)
     assert out["per_link"].shape == (B, n)
     for b in range(B):
         p = Problem(robot=robot, shape=harp_nlp.Shape(phi[b], theta[b], {}), tensions=tuple(T[b]),

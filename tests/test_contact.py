@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from harp_nlp import FORCE_SLIP, LIFT_OFF, SOLVED, TORSION_SLIP, UNBOUNDED, Robot, contact_state
+from harp_nlp import FORCE_SLIP, LIFT_OFF, SOLVED, TORSION_SLIP, UNBOUNDED, Robot, solve_contact
 from harp_nlp.solvers.bisection import Bisection
 from harp_nlp.model.contact import contact_angles, equilibrium_residual
 from harp_nlp.model.kinematics import rot_x, rot_y
@@ -18,7 +18,7 @@ def test_closed_form_balances_random_wrenches():
     rng = np.random.default_rng(5)
     F = rng.normal(size=(2000, 3)) * rng.uniform(0.1, 100, (2000, 1))
     M = rng.normal(size=(2000, 3)) * rng.uniform(1e-4, 1.0, (2000, 1))
-    s = contact_state(F, M, RO)
+    s = solve_contact(F, M, RO)
     scale = np.maximum(np.linalg.norm(F, axis=1), np.linalg.norm(M, axis=1) / RO)
     assert np.all(equilibrium_residual(F, M, s, RO) / scale < 1e-12)
     np.testing.assert_allclose(np.linalg.norm(s.normal, axis=1), 1.0, atol=1e-14)
@@ -31,7 +31,7 @@ def test_closed_form_is_the_compressive_solution_of_norm_identities():
     # F_N^2 + F_f^2 = |F|^2, M_t^2 + r_o^2 F_f^2 = |M|^2, F_N M_t = F.M (docs/model.md §4)
     rng = np.random.default_rng(6)
     F, M = rng.normal(size=(500, 3)) * 50, rng.normal(size=(500, 3)) * 0.2
-    s = contact_state(F, M, RO)
+    s = solve_contact(F, M, RO)
     np.testing.assert_allclose(s.normal_force**2 + s.friction_force**2, np.sum(F * F, 1), rtol=1e-12)
     np.testing.assert_allclose(s.torsion**2 + RO**2 * s.friction_force**2, np.sum(M * M, 1), rtol=1e-10)
     np.testing.assert_allclose(s.normal_force * s.torsion, np.sum(F * M, 1), rtol=1e-10, atol=1e-15)
@@ -41,7 +41,7 @@ def test_paper_angles_reconstruct_normal_and_friction():
     rng = np.random.default_rng(7)
     F, M = rng.normal(size=(300, 3)) * 20, rng.normal(size=(300, 3)) * 0.05
     frame = rot_x(rng.uniform(-3, 3, 300)) @ rot_y(rng.uniform(-1, 1, 300))
-    s = contact_state(F, M, RO)
+    s = solve_contact(F, M, RO)
     a, b, g = contact_angles(s, frame)
     n_local = np.stack([np.sin(a), np.cos(a) * np.sin(b), np.cos(a) * np.cos(b)], -1)
     np.testing.assert_allclose(np.einsum("kij,kj->ki", frame, n_local), s.normal, atol=1e-12)

@@ -66,7 +66,7 @@ def test_deploy_require_payload_finds_tensions_at_every_depth(require, depths):
     # on 2e73923: "no tensions in [0, inf] N hold 0.1 N at depth(s) [1, 2]" (0.05: 1-4; 0.01: 1-6;
     # and 0.01 N on a 100-link snake)
     problem = harp_nlp.load_problem(STRAIGHT) if depths == 20 else straight(depths)
-    dep = harp_nlp.deployment(problem, require_payload=require)
+    dep = harp_nlp.plan_deployment(problem, require_payload=require)
     assert dep.feasible and [d.depth for d in dep.depths] == list(range(1, depths + 1))
     for d in dep.depths:
         T = np.array(d.tensions)
@@ -80,7 +80,7 @@ def test_deploy_depth_1_needs_no_more_than_tensions_known_to_hold():
     # tensions [0, 0.1, 0.1] hold 0.149 N at depth 1 (the closed form)
     known = closed_form(shallow, [0, 0.1, 0.1])
     assert known.payload == pytest.approx(0.149, abs=5e-4)
-    dep = harp_nlp.deployment(problem, require_payload=0.1)
+    dep = harp_nlp.plan_deployment(problem, require_payload=0.1)
     first = dep.depths[0]
     assert first.tensions is not None and first.total_tension <= 0.2
     assert closed_form(shallow, first.tensions).payload >= 0.1
@@ -164,7 +164,7 @@ def test_hopeless_requirement_refused_before_the_work(capsys):
     # the closed form holds a few N at every depth, 1000 N is out of reach
     problem = harp_nlp.load_problem(VERTICAL_S)
     assert closed_form(problem, [35, 35, 35]).payload < 10
-    dep = harp_nlp.deployment(problem, require_payload=1e3, tension_max=35)
+    dep = harp_nlp.plan_deployment(problem, require_payload=1e3, tension_max=35)
     assert not dep.feasible and all(d.solver_status == "not attempted" for d in dep.depths)
     code = main(["deploy", VERTICAL_S, "--require-payload", "1e3", "--tension-max", "35"])
     err = capsys.readouterr().err
@@ -329,7 +329,7 @@ def test_hold_constraints_example_keeps_the_tension_bound():
     opti.subject_to(tip == ca.DM([0.048, 0.0, -0.015]))
     opti.subject_to(opti.bounded(0, T, 35))
     opti.subject_to(a**2 + b**2 <= np.deg2rad(15) ** 2)
-    harp_nlp.hold_constraints(opti, robot, a, b, T, F, problem.load_direction, problem.gravity,
+    harp_nlp.add_hold_constraints(opti, robot, a, b, T, F, problem.load_direction, problem.gravity,
                               chart="vector", force_scale=100.0, conservative=1e-7)
     opti.minimize(-F)
     opti.solver("ipopt", blocks.ipopt_options())

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import harp_nlp
-from harp_nlp import Problem, ProblemError, Robot, payload_batch, solve
+from harp_nlp import Problem, ProblemError, Robot, solve_batch, solve
 
 
 def _random_params(rng, B, K):
@@ -28,11 +28,11 @@ def test_payload_batch_over_robots_equals_one_robot_at_a_time(drop):
     T = rng.uniform(5, 40, (B, K))
     u, g = rng.normal(size=(B, 3)), 9.81 * rng.normal(size=(B, 3))
     point = rng.uniform(-5e-3, 5e-3, (B, 3))
-    out = payload_batch(base, phi, theta, T, u, gravity=g, load_point=point, chunk=7, params=params)
+    out = solve_batch(base, phi, theta, T, u, gravity=g, load_point=point, chunk=7, params=params)
     for b in range(B):
         row = {k: (tuple(v[b]) if np.ndim(v) == 2 else float(v[b])) for k, v in params.items()}
         robot = replace(base, **row)
-        single = payload_batch(robot, phi[b:b + 1], theta[b:b + 1], T[b], u[b], gravity=g[b],
+        single = solve_batch(robot, phi[b:b + 1], theta[b:b + 1], T[b], u[b], gravity=g[b],
                                load_point=point[b])
         np.testing.assert_allclose(out["per_link"][b], single["per_link"][0], rtol=1e-12, atol=0)
         assert out["weakest_link"][b] == single["weakest_link"][0]
@@ -42,14 +42,14 @@ def test_payload_batch_over_robots_equals_one_robot_at_a_time(drop):
                         load_direction=tuple(u[b]), gravity=tuple(g[b]), load_point=tuple(point[b]))
             np.testing.assert_allclose(out["per_link"][b], solve(p, "closed-form").per_link, rtol=1e-12)
     assert (out["payload"] > 0).sum() >= B // 2 and (out["payload"] == 0).any()   # holding and slipping
-    shared = payload_batch(base, phi, theta, T, u, gravity=g, load_point=point)     # params matter
+    shared = solve_batch(base, phi, theta, T, u, gravity=g, load_point=point)     # params matter
     assert not np.allclose(shared["per_link"], out["per_link"], rtol=1e-3)
 
 
 def test_payload_batch_params_are_checked_as_the_robot_is():
     base, B = Robot(links=3), 4
     phi, theta, T, u = np.zeros((B, 3)), np.zeros((B, 3)), np.full(3, 20.0), (0, 0, -1)
-    run = lambda **p: payload_batch(base, phi, theta, T, u, params=p)  # noqa: E731
+    run = lambda **p: solve_batch(base, phi, theta, T, u, params=p)  # noqa: E731
     cases = [({"friction": [0.5, -0.1, 0.5, 0.5]}, "params.friction[1]", "must be > 0"),
              ({"friction": [0.5, np.nan, 0.5, 0.5]}, "params.friction[1]", "must be finite"),
              ({"friction": [0.5, 0.5]}, "params.friction", "expected shape (4,)"),
@@ -86,11 +86,11 @@ def test_payload_batch_inputs_are_checked_as_a_problem_is():
     for change, key, message in cases:
         args = dict(phi=phi, theta=theta, tensions=T, directions=u) | change
         with pytest.raises(ProblemError) as e:
-            payload_batch(base, **args)
+            solve_batch(base, **args)
         assert e.value.key == key and message in e.value.message, (change, str(e.value))
     limited = Robot(links=20, max_bend_deg=5.0)
     with pytest.raises(ProblemError, match="beyond robot.max_bend_deg"):
-        payload_batch(limited, np.full((2, 20), np.deg2rad(6)), theta, T, u)
+        solve_batch(limited, np.full((2, 20), np.deg2rad(6)), theta, T, u)
 
 
 # -- the compiled kernel against the numpy closed form ----------------------------------------
@@ -176,9 +176,9 @@ def test_kernel_payloads_equal_the_numpy_closed_form_on_100000_random_joints():
 def test_kernel_batch_equals_the_numpy_batch_over_robots(monkeypatch):
     rng = np.random.default_rng(92)
     base, params, args = _random_batch(rng, 1500)
-    fast = payload_batch(base, *args[:4], gravity=args[4], load_point=args[5], params=params, chunk=97)
+    fast = solve_batch(base, *args[:4], gravity=args[4], load_point=args[5], params=params, chunk=97)
     monkeypatch.setattr(kernel, "_lib", None)
-    ref = payload_batch(base, *args[:4], gravity=args[4], load_point=args[5], params=params, chunk=97)
+    ref = solve_batch(base, *args[:4], gravity=args[4], load_point=args[5], params=params, chunk=97)
     _close(fast["per_link"], ref["per_link"], 1e-10)
     assert np.array_equal(fast["weakest_link"], ref["weakest_link"])
     assert list(fast["binding"]) == list(ref["binding"]) and set(ref["binding"]) == set(BINDINGS) | {""}
@@ -212,7 +212,7 @@ def test_kernel_wrenches_and_polynomials_are_the_numpy_ones():
 
 def test_kernel_batch_equals_the_nlp_link_by_link_on_the_shipped_problems(shipped):
     p = shipped
-    out = payload_batch(p.robot, p.shape.phi, p.shape.theta, p.tensions, p.load_direction, p.gravity,
+    out = solve_batch(p.robot, p.shape.phi, p.shape.theta, p.tensions, p.load_direction, p.gravity,
                         p.load_point)
     nlp = solve(p, "nlp")
     np.testing.assert_allclose(out["per_link"][0], nlp.per_link, rtol=1e-9)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import harp_nlp
-from harp_nlp import SOLVED, Problem, Robot, contact_state, shapes, solve
+from harp_nlp import SOLVED, Problem, Robot, solve_contact, shapes, solve
 from harp_nlp.model.scenarios import random_feasible_problem
 from conftest import ROOT
 
@@ -26,7 +26,7 @@ def test_nlp_contact_state_equals_closed_form(shipped):
     for l in res.links:
         j = w.joint(l.link - 1)
         F, M = j.at(l.payload)
-        cf = contact_state(F, M, shipped.robot.contact_radius, j.axis)
+        cf = solve_contact(F, M, shipped.robot.contact_radius, j.axis)
         assert l.F_N == pytest.approx(float(cf.normal_force), rel=1e-8)
         assert l.F_f == pytest.approx(float(cf.friction_force), rel=1e-8)
         assert l.M_t == pytest.approx(float(cf.torsion), abs=1e-8 * shipped.robot.torsion_friction * l.F_N)
@@ -97,7 +97,7 @@ def test_table2_unequal_tensions_hold_more_than_all_at_t1_plus_5(shape, t1):
 
 
 def test_repeated_solves_reuse_one_solver_and_are_deterministic(shipped):
-    assert harp_nlp.solver("nlp") is harp_nlp.solver("nlp")
+    assert harp_nlp.get_solver("nlp") is harp_nlp.get_solver("nlp")
     a, b = solve(shipped).to_dict(), solve(shipped).to_dict()
     a.pop("time_s"), b.pop("time_s")
     assert a == b

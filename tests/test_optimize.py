@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import harp_nlp
-from harp_nlp import payload_batch
+from harp_nlp import solve_batch
 from harp_nlp.studies.optimize import optimize_tensions
 from conftest import ROOT
 
@@ -17,7 +17,7 @@ def _grid_payloads(problem, values, directions=None):
     U = np.atleast_2d(problem.load_direction if directions is None else directions)
     out = np.full(B, np.inf)
     for u in U:
-        r = payload_batch(problem.robot, np.tile(problem.shape.phi, (B, 1)), np.tile(problem.shape.theta, (B, 1)),
+        r = solve_batch(problem.robot, np.tile(problem.shape.phi, (B, 1)), np.tile(problem.shape.theta, (B, 1)),
                           T, np.tile(u, (B, 1)), gravity=problem.gravity, load_point=problem.load_point)
         out = np.minimum(out, r["payload"])
     return T, out

@@ -65,3 +65,42 @@ def test_the_tests_need_no_cache_plugin_and_no_fixed_missing_folder():
              for k, line in enumerate(p.read_text().splitlines(), 1)
              if "config.cache" in line or "/nonexistent" in line]
     assert found == []
+
+
+def test_a_renamed_name_is_an_error_in_the_tests_outside_the_alias_tests():
+    """pyproject's filterwarnings turns the package's DeprecationWarnings into errors, so that no
+    test calls an old name by accident; an alias test asks for the warning (pytest.warns)."""
+    import harp_nlp
+    import pytest
+    from harp_nlp import errors
+
+    rules = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]["filterwarnings"]
+    assert "error:.* is deprecated, use .* instead:DeprecationWarning" in rules
+    with pytest.raises(DeprecationWarning, match="harp_nlp.payload_batch is deprecated, use harp_nlp.solve_batch"):
+        harp_nlp.payload_batch
+    errors._WARNED.clear()                                     # (it warns once per process)
+    with pytest.deprecated_call():                             # the alias still works where asked for
+        assert harp_nlp.payload_batch is harp_nlp.solve_batch
+
+
+#: Test files that check the old names on purpose (the alias tests).
+ALIAS_TESTS = {"test_contract.py", "test_packaging.py"}
+
+
+def test_the_tests_use_todays_names():
+    import ast
+
+    from harp_nlp.deprecations import FUNCTIONS
+
+    old = []
+    for path in sorted((ROOT / "tests").glob("*.py")):
+        if path.name in ALIAS_TESTS:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = []
+            if isinstance(node, ast.ImportFrom) and node.module == "harp_nlp":
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "harp_nlp":
+                names = [node.attr]
+            old += [f"{path.name}:{node.lineno} harp_nlp.{n}" for n in names if n in FUNCTIONS]
+    assert old == []

@@ -28,7 +28,7 @@ def test_kinematics_and_wrenches_match_the_numpy_model(sym, chart):
     robot = Robot(link_mass=2e-3, com=(-4e-3, 1e-3, -5e-4))
     for _ in range(3):
         phi, theta, T, u, g, point = _random_case(rng)
-        ref = harp_nlp.joint_wrenches(robot, phi, theta, T, u, g, point)
+        ref = harp_nlp.compute_joint_wrenches(robot, phi, theta, T, u, g, point)
         R, O = link_frames(phi, theta, robot.link_length)
         x = (phi, theta) if chart == "angles" else blocks.to_vector(phi, theta)
         U, V, Ts, us, gs, ps = (sym.sym(k, m) for k, m in (("u", 20), ("v", 20), ("T", 3), ("d", 3), ("g", 3), ("p", 3)))
@@ -75,7 +75,7 @@ def test_an_opti_program_written_here_agrees_with_optimize_tensions():
     T = opti.variable(3)
     opti.subject_to(T >= 0)
     opti.set_initial(T, problem.tensions)
-    hold = harp_nlp.hold_constraints(opti, robot, np.zeros(20), np.zeros(20), T, 1.5,
+    hold = harp_nlp.add_hold_constraints(opti, robot, np.zeros(20), np.zeros(20), T, 1.5,
                                      problem.load_direction, problem.gravity, conservative=1e-7)
     opti.minimize(ca.sum1(T) / 100)
     opti.solver("ipopt", IPOPT)
@@ -85,11 +85,11 @@ def test_an_opti_program_written_here_agrees_with_optimize_tensions():
     assert hold.fractions == [0.0, 0.5, 1.0] and len(hold.contacts) == 3
     assert mine.sum() == pytest.approx(ref.total_tension, rel=1e-6)
     assert np.abs(np.clip(mine, 0, None) - ref.tensions).max() < 1e-4
-    cert = harp_nlp.hold_certificate(problem, 1.5, tensions=mine)
+    cert = harp_nlp.certify_hold(problem, 1.5, tensions=mine)
     assert cert.holds and cert.payload >= 1.5 and cert.next_fraction is None
     # the contact states the program found are the closed form's (they are unique)
     F, M = problem.with_tensions(np.clip(mine, 0, None).tolist()).wrenches().at(1.5)
-    st = harp_nlp.contact_state(F, M, robot.contact_radius)
+    st = harp_nlp.solve_contact(F, M, robot.contact_radius)
     got = hold.state([sol.value(hold.contacts[2])])[0]
     assert np.abs(got.normal_force - st.normal_force).max() < 1e-5 * st.normal_force.max()
 
@@ -108,7 +108,7 @@ def test_an_nlpsol_program_from_the_builder_maximises_the_load():
     load = float(sol["x"][0])
     cf = harp_nlp.solve(problem, "closed-form").payload
     assert load == pytest.approx(cf, rel=1e-6)
-    assert harp_nlp.hold_certificate(problem, load * (1 - 1e-6)).holds
+    assert harp_nlp.certify_hold(problem, load * (1 - 1e-6)).holds
 
 
 def test_holding_at_sample_loads_is_not_holding_up_to_them():
@@ -145,7 +145,7 @@ def test_holding_at_sample_loads_is_not_holding_up_to_them():
 
 
 def test_the_old_name_of_symbolic_wrenches_warns_once_and_gives_the_same_wrench(monkeypatch):
-    """planning.joint_wrenches (its name clashed with the numpy harp_nlp.joint_wrenches) is the
+    """planning.joint_wrenches (its name clashed with the numpy harp_nlp.compute_joint_wrenches) is the
     deprecated alias of planning.symbolic_wrenches: the same numbers, one DeprecationWarning."""
     import warnings
 

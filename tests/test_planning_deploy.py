@@ -27,7 +27,7 @@ def separate(problem: Problem, k: int) -> Problem:
 @pytest.mark.parametrize("file", ["vertical_s.yaml", "nonplanar.yaml"])
 def test_every_depth_agrees_with_a_separate_nlp_solve(file):
     problem = harp_nlp.load_problem(ROOT / "problems" / file)
-    dep = harp_nlp.deployment(problem)
+    dep = harp_nlp.plan_deployment(problem)
     assert [d.depth for d in dep.depths] == list(range(1, 21))
     payloads = []
     for d in dep.depths:
@@ -44,7 +44,7 @@ def test_every_depth_agrees_with_a_separate_nlp_solve(file):
 
 def test_required_payload_least_tensions_per_depth():
     problem = harp_nlp.load_problem(VERTICAL_S)
-    dep = harp_nlp.deployment(problem, require_payload=1.5)
+    dep = harp_nlp.plan_deployment(problem, require_payload=1.5)
     assert dep.feasible
     for d in dep.depths:
         assert harp_nlp.solve(separate(problem, d.depth).with_tensions(d.tensions), "closed-form").payload \

@@ -44,7 +44,7 @@ def test_plan_beats_the_best_of_200_random_shapes_pulled_onto_the_target(target)
     robot = problem.robot
     phi, theta = random_pulled_shapes(robot, np.array(target), 200, np.random.default_rng(0))
     assert len(phi) >= 50                                   # a real baseline, not a handful
-    base = harp_nlp.payload_batch(robot, phi, theta, np.tile(problem.tensions, (len(phi), 1)),
+    base = harp_nlp.solve_batch(robot, phi, theta, np.tile(problem.tensions, (len(phi), 1)),
                                   np.tile(problem.load_direction, (len(phi), 1)))["payload"]
     plan = harp_nlp.plan_shape(problem, target)
     assert plan.payload > base.max() * 1.1
@@ -105,9 +105,9 @@ def test_deployable_plan_holds_itself_at_every_depth():
     free = harp_nlp.plan_shape(problem, target)
     plan = harp_nlp.plan_shape(problem, target, deployable=True)
     assert plan.deployable and plan.tip_error <= 1e-6
-    shallow = [d.payload for d in harp_nlp.deployment(free.problem).depths[:-1]]
+    shallow = [d.payload for d in harp_nlp.plan_deployment(free.problem).depths[:-1]]
     assert max(shallow) == 0.0                               # every depth slips unloaded
-    depths = harp_nlp.deployment(plan.problem).depths
+    depths = harp_nlp.plan_deployment(plan.problem).depths
     assert all(d.payload > 0 for d in depths)
     assert depths[-1].payload == plan.payload and free.payload * (1 - 1e-3) < plan.payload <= free.payload
 

@@ -16,7 +16,7 @@ import yaml
 
 import harp_nlp
 from conftest import ROOT
-from harp_nlp import Problem, ProblemError, Robot, Shape, payload_batch, shapes, solve
+from harp_nlp import Problem, ProblemError, Robot, Shape, solve_batch, shapes, solve
 from harp_nlp.cli.main import main
 from harp_nlp.limits import MAX_FILE_BYTES, MAX_LINKS, MAX_YAML_NODES
 from harp_nlp.solvers.sweep import Sweep
@@ -101,7 +101,7 @@ def test_unbounded_is_none_in_a_result_and_inf_in_a_batch():
     arrays of payload_batch say inf, weakest link 0 and binding "". per_link agrees."""
     p = Problem(tensions=(35.0,) * 3, load_direction=(-1.0, 0.0, 0.0))
     r = solve(p, "closed-form")
-    b = payload_batch(p.robot, p.shape.phi[None], p.shape.theta[None], np.array([p.tensions]),
+    b = solve_batch(p.robot, p.shape.phi[None], p.shape.theta[None], np.array([p.tensions]),
                       np.array([p.load_direction]), p.gravity, p.load_point)
     assert r.payload is None and r.weakest_link is None and not r.bounded
     assert math.isinf(b["payload"][0]) and b["weakest_link"][0] == 0 and b["binding"][0] == ""
@@ -278,7 +278,7 @@ def test_output_paths_are_refused_before_computing(capsys, tmp_path, make_argv, 
     (lambda: Robot(links=np.int64(10**9)), "robot.links"),
     (lambda: shapes.helix(20, "3", 18), "shape.helix.bend_deg"),
     (lambda: solve(Problem(), method="magic"), "method"),
-    (lambda: harp_nlp.sensitivities(Problem(), method="bisection"), "method"),
+    (lambda: harp_nlp.differentiate_payload(Problem(), method="bisection"), "method"),
     (lambda: harp_nlp.optimize_tensions(Problem(), tension_max=-1.0), "tension_max"),
     (lambda: harp_nlp.optimize_tensions(Problem(), tension_max=35.0, directions=[[0, 0, 0]]), "direction"),
 ])
@@ -301,7 +301,7 @@ def test_a_shape_from_arrays_round_trips(tmp_path):
 
 
 def test_sensitivity_names_are_the_json_names():
-    s = harp_nlp.sensitivities(harp_nlp.load_problem(STRAIGHT), "closed-form")
+    s = harp_nlp.differentiate_payload(harp_nlp.load_problem(STRAIGHT), "closed-form")
     d = s.to_dict()
     for name in ("d_tensions", "d_friction", "d_phi", "d_theta"):
         np.testing.assert_array_equal(getattr(s, name), d[name])
@@ -420,7 +420,7 @@ def test_solve_many_keeps_each_snakes_scale():
 def test_no_sensitivity_for_a_joint_that_holds_nothing(capsys, tmp_path):
     f = write(tmp_path, "shape: {straight: true}\ntensions: [0, 0, 0]\ngravity: [0, 0, 0]\n")
     with pytest.raises(harp_nlp.SolverError, match="holds no load"):
-        harp_nlp.sensitivities(harp_nlp.load_problem(f), "nlp")
+        harp_nlp.differentiate_payload(harp_nlp.load_problem(f), "nlp")
     code, out, _ = run(capsys, "solve", f, "--sensitivities")
     assert code == 0 and "sensitivities: none" in out
 
@@ -491,7 +491,7 @@ def test_monte_carlo_values_are_bounded_before_drawing():
     p = harp_nlp.load_problem(STRAIGHT)
     unc = Uncertainty.from_dict({"joint_angles_deg": {"normal": [0, 0.3]}})
     with pytest.raises(ProblemError, match=f"more than {MAX_SAMPLE_VALUES} sampled values"):
-        harp_nlp.payload_distribution(p, samples=1_000_000, uncertainty=unc)
+        harp_nlp.sample_payload(p, samples=1_000_000, uncertainty=unc)
 
 
 def test_deploy_tension_bounds_need_a_required_payload(capsys):

@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from harp_nlp import LIFT_OFF, Problem, Robot, load_problem, payload_batch, shapes, solve
+from harp_nlp import LIFT_OFF, Problem, Robot, load_problem, solve_batch, shapes, solve
 from harp_nlp.model.scenarios import random_feasible_problem
 from conftest import ROOT
 
@@ -70,7 +70,7 @@ def test_tiny_payloads_on_a_long_lever_are_exact():
             assert c.payload * lever == pytest.approx(previous, rel=1e-3)
         previous = c.payload * lever
         if lever == 1e6:
-            batch = payload_batch(q.robot, q.shape.phi, q.shape.theta, q.tensions, q.load_direction,
+            batch = solve_batch(q.robot, q.shape.phi, q.shape.theta, q.tensions, q.load_direction,
                                   q.gravity, q.load_point)
             np.testing.assert_allclose(batch["per_link"][0], c.per_link, rtol=1e-12)
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import harp_nlp
-from harp_nlp import Problem, Robot, Shape, sensitivities, solve
+from harp_nlp import Problem, Robot, Shape, differentiate_payload, solve
 from harp_nlp.model.scenarios import random_feasible_problem
 
 EPS = 1e-6
@@ -33,7 +33,7 @@ def _finite_differences(p, link):
 
 
 def _check(p):
-    a, c = sensitivities(p, "nlp"), sensitivities(p, "closed-form")
+    a, c = differentiate_payload(p, "nlp"), differentiate_payload(p, "closed-form")
     assert a.link == c.link and a.binding == c.binding
     assert a.payload == pytest.approx(c.payload, rel=1e-8)
     scale = max(1.0, np.abs(c.d_phi).max(), np.abs(c.d_theta).max())
@@ -80,7 +80,7 @@ def test_torsion_binding_sensitivity():
 def test_unbounded_payload_has_no_sensitivity():
     p = Problem(robot=Robot(links=2), tensions=(10.0, 10.0, 10.0), load_direction=(-1, 0, 0), gravity=(0, 0, 0))
     with pytest.raises(harp_nlp.SolverError, match="unbounded"):
-        sensitivities(p)
+        differentiate_payload(p)
 
 
 def test_sensitivities_where_the_rim_binds():

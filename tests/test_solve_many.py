@@ -85,7 +85,7 @@ def test_closed_form_many_is_one_call_per_robot(monkeypatch):
     shipped = [p for p in PROBLEMS[:len(PROBLEM_FILES)]]
     robot = shipped[0].robot
     assert all(p.robot == robot for p in shipped)
-    batch = harp_nlp.payload_batch(robot, [p.shape.phi for p in shipped], [p.shape.theta for p in shipped],
+    batch = harp_nlp.solve_batch(robot, [p.shape.phi for p in shipped], [p.shape.theta for p in shipped],
                                    [p.tensions for p in shipped], [p.load_direction for p in shipped])
     assert np.allclose(batch["payload"], [r.payload for r in many[:len(shipped)]], rtol=1e-12, atol=0)
 

@@ -29,7 +29,7 @@ def test_seeded_sweep_is_reproducible_and_restarts_at_the_straight_singularity()
 def test_paper_contact_wrench_balances_the_closed_form_state():
     rng = np.random.default_rng(9)
     F, M = rng.normal(size=3) * 30, rng.normal(size=3) * 0.05
-    st = harp_nlp.contact_state(F, M, 6.35e-3)
+    st = harp_nlp.solve_contact(F, M, 6.35e-3)
     n = st.normal
     a, b = np.arcsin(n[0]), np.arctan2(n[1], n[2])
     from harp_nlp.model.contact import contact_angles

@@ -20,7 +20,7 @@ from scipy.special import ndtr, ndtri
 
 import harp_nlp
 from conftest import ROOT
-from harp_nlp import Problem, ProblemError, Robot, payload_batch, shapes, solve
+from harp_nlp import Problem, ProblemError, Robot, solve_batch, shapes, solve
 from harp_nlp.limits import MAX_BATCH_JOINTS, MAX_SAMPLES
 from harp_nlp.model.kinematics import joint_rotations
 from harp_nlp.model.scenarios import random_feasible_problem
@@ -103,12 +103,12 @@ def test_sizes_beyond_the_limits_are_refused_before_allocating():
                 uncertainty=block(friction=Spec("normal", 0.58, 0.03)))
     start = time.perf_counter()
     with pytest.raises(ProblemError, match=f"more than {MAX_BATCH_JOINTS} joints"):
-        harp_nlp.payload_distribution(p, samples=MAX_BATCH_JOINTS // 1000 + 1)
+        harp_nlp.sample_payload(p, samples=MAX_BATCH_JOINTS // 1000 + 1)
     with pytest.raises(ProblemError, match=f"<= {MAX_SAMPLES}"):
-        harp_nlp.payload_distribution(p, samples=10**12)
+        harp_nlp.sample_payload(p, samples=10**12)
     box = replace(p, uncertainty=block(joint_angles_deg=Spec("interval", -0.1, 0.1)))
     with pytest.raises(ProblemError, match="2000 uncertain inputs x 1000 links is beyond the limits"):
-        harp_nlp.guaranteed_payload(box)
+        harp_nlp.guarantee_payload(box)
     assert time.perf_counter() - start < 5                  # refused, not attempted
 
 
@@ -133,7 +133,7 @@ def test_the_distribution_of_the_weightless_straight_snake_is_exact():
     for _ in range(100):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if weightless_straight(np.array(mid)) < load else (lo, mid)
-    d = harp_nlp.payload_distribution(p, samples=20_000, seed=3, require_payload=load)
+    d = harp_nlp.sample_payload(p, samples=20_000, seed=3, require_payload=load)
     for k in ("5", "50", "95"):
         exact = weightless_straight(0.58 + 0.03 * ndtri(int(k) / 100))
         assert abs(d.quantiles[k] - exact) <= 4 * d.quantiles_se[k], k
@@ -151,7 +151,7 @@ def test_standard_errors_match_the_spread_over_seeds():
     """The reported Monte Carlo errors are what independent repetitions show (within 40 %)."""
     p = Problem(robot=Robot(links=3), shape=shapes.arc(3, 4.0), tensions=(20.0,) * 3,
                 uncertainty=block(friction=Spec("normal", 0.58, 0.05), tensions=Spec("normal", 0.0, 2.0)))
-    runs = [harp_nlp.payload_distribution(p, samples=400, seed=s) for s in range(40)]
+    runs = [harp_nlp.sample_payload(p, samples=400, seed=s) for s in range(40)]
     for stat, se in (("mean", "mean_se"), ("std", "std_se")):
         spread = np.std([getattr(r, stat) for r in runs], ddof=1)
         assert 0.6 < np.mean([getattr(r, se) for r in runs]) / spread < 1.4, stat
@@ -168,7 +168,7 @@ def test_samples_are_the_problems_the_nlp_solves():
                 ring_radius=Spec("uniform", 4e-3, 6e-3), link_mass=Spec("normal", 1e-3, 2e-4),
                 tensions=(Spec("normal", 0.0, 0.03, relative=True), Spec("interval", -1.0, 1.0), None),
                 joint_angles_deg=Spec("normal", 0.0, 0.3))
-    d = harp_nlp.payload_distribution(replace(p, uncertainty=unc), samples=200, seed=5)
+    d = harp_nlp.sample_payload(replace(p, uncertainty=unc), samples=200, seed=5)
     ins = inputs(p, unc)
     assert len(ins) == 4 + 2 + 2 * p.robot.links and d.input_names == [x.name for x in ins]
     probs = sample_problems(p, d.inputs[:6], ins)
@@ -210,15 +210,15 @@ def test_truncated_normals_stay_in_range_and_say_how_much_was_cut():
     # a truncated normal: the mean of N(1, 1) given > 0 is 1 + phi(1)/Phi(1)
     pdf = math.exp(-0.5) / math.sqrt(2 * math.pi)
     assert X[:, 1].mean() == pytest.approx(1 + pdf / ndtr(1.0), abs=0.02)
-    d = harp_nlp.payload_distribution(p, samples=1000)
+    d = harp_nlp.sample_payload(p, samples=1000)
     assert d.truncated["link_mass"] == pytest.approx(ndtr(-1.0))
 
 
 def test_the_parameter_that_matters_most():
     p = harp_nlp.load_problem(STRAIGHT)
-    friction = harp_nlp.payload_distribution(p, 4000, uncertainty=block(
+    friction = harp_nlp.sample_payload(p, 4000, uncertainty=block(
         friction=Spec("normal", 0.58, 0.03), tensions=Spec("normal", 0.0, 0.01)))
-    tensions = harp_nlp.payload_distribution(p, 4000, uncertainty=block(
+    tensions = harp_nlp.sample_payload(p, 4000, uncertainty=block(
         friction=Spec("normal", 0.58, 0.0005), tensions=Spec("normal", 0.0, 3.0)))
     assert friction.most_important == "friction" and tensions.most_important == "tensions"
     assert friction.importance[0]["share"] > 0.95 and tensions.importance[0]["share"] > 0.9
@@ -261,7 +261,7 @@ def test_the_guaranteed_payload_is_the_least_over_the_box_at_a_vertex():
     20,000 samples of the box, and within 1e-6 N of their minimum, which lies at a vertex."""
     p = Problem(robot=Robot(links=10), tensions=(35.0,) * 3)
     unc = block(friction=Spec("interval", 0.52, 0.64), tensions=Spec("interval", -1.0, 1.0))
-    g = harp_nlp.guaranteed_payload(p, unc)
+    g = harp_nlp.guarantee_payload(p, unc)
     P, X = box_samples(p, unc, 20_000, seed=11)
     assert g.payload <= P[:20_000].min() + 1e-12
     assert int(np.argmin(P)) >= 20_000                        # the minimum is a vertex
@@ -279,7 +279,7 @@ def test_the_guaranteed_payload_of_a_curved_snake_with_many_parameters():
     unc = block(contact_radius=Spec("interval", 6.1e-3, 6.6e-3), link_mass=Spec("interval", 0.5e-3, 2e-3),
                 tensions=Spec("interval", -2.0, 2.0), joint_angles_deg=Spec("interval", -0.2, 0.2),
                 ring_radius=Spec("uniform", 4e-3, 6e-3))
-    g = harp_nlp.guaranteed_payload(p, unc)
+    g = harp_nlp.guarantee_payload(p, unc)
     ins = inputs(p, unc)
     lo, hi = np.array([x.range for x in ins]).T
     X = lo + (hi - lo) * np.random.default_rng(2).random((20_000, len(ins)))
@@ -293,7 +293,7 @@ def test_the_guaranteed_payload_of_a_curved_snake_with_many_parameters():
 def test_a_normal_has_no_box():
     p = replace(harp_nlp.load_problem(STRAIGHT), uncertainty=block(friction=Spec("normal", 0.58, 0.03)))
     with pytest.raises(ProblemError, match="uncertainty.friction: a normal distribution has no bounded range"):
-        harp_nlp.guaranteed_payload(p)
+        harp_nlp.guarantee_payload(p)
 
 
 @pytest.mark.parametrize("field", ["friction", "ring_radius"])
@@ -310,10 +310,10 @@ def test_the_payload_never_decreases_with_friction_or_ring_radius(field):
     args = (Robot(links=8), stack(lambda p: p.shape.phi), stack(lambda p: p.shape.theta),
             stack(lambda p: p.tensions), stack(lambda p: p.load_direction), stack(lambda p: p.gravity),
             stack(lambda p: p.load_point))
-    a = payload_batch(*args, params=params)["payload"]
+    a = solve_batch(*args, params=params)["payload"]
     assert a[0] == pytest.approx(solve(probs[0], "closed-form").payload, rel=1e-12)
     for scale in (1.02, 1.5):
-        b = payload_batch(*args, params={**params, field: params[field] * scale})["payload"]
+        b = solve_batch(*args, params={**params, field: params[field] * scale})["payload"]
         both = np.isfinite(a) & np.isfinite(b)
         assert np.all(b[both] >= a[both] * (1 - 1e-9) - 1e-12) and not np.any(np.isinf(a) & np.isfinite(b))
         if field == "friction":
