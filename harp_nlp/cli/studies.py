@@ -13,8 +13,8 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, fmt_list, fmt_payload,
-                     figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, csv_payload, fmt_list,
+                     fmt_payload, figure, nonnegative, nothing_written, one_stdout, output, print_json, progress, vector, with_tendon_state,
                      with_tensions)
 
 
@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     o.add_argument("--budget", type=nonnegative, help="sum of tensions at most B (N)")
     o.add_argument("--require-payload", type=nonnegative, metavar="F",
                    help="find the least tension that holds F newtons instead")
-    o.add_argument("--minimize", choices=["total", "max"], default="total",
+    o.add_argument("--minimize", choices=["total", "max"], default=None,
                    help="with --require-payload: the total (default) or the largest tension")
     o.add_argument("--direction", type=vector, action="append", metavar="X,Y,Z",
                    help="load direction (repeatable; default: the file's)")
@@ -57,8 +57,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--plane", choices=["x-z", "y-z", "x-y"], help="directions in a world plane")
     g.add_argument("--sphere", type=count(2, MAX_DIRECTIONS), default=2000, metavar="N",
                    help=f"N directions (2000; at most {MAX_DIRECTIONS})")
-    e.add_argument("--points", type=count(3, MAX_DIRECTIONS), default=360,
-                   help="directions in the plane (360)")
+    e.add_argument("--points", type=count(3, MAX_DIRECTIONS), default=None,
+                   help="directions in the plane, with --plane (360)")
     add_vector(e, "--compare-tensions", metavar="T,T,T", help="also with these tensions (N)")
     e.add_argument("--json", action="store_true")
     e.add_argument("--plot", type=figure, metavar="PNG", help="polar plot (needs --plane)")
@@ -69,10 +69,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _optimize(args: argparse.Namespace) -> int:
     from ..studies.optimize import optimize_tensions
 
+    if args.minimize is not None and args.require_payload is None:
+        raise OptionError("chooses what to minimise while holding --require-payload: give --require-payload F "
+                          "too (without it the payload is maximised)", "--minimize")
     problem = with_tendon_state(load_problem(args.file), args)
     try:
         opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
-                                args.require_payload, args.direction, args.minimize)
+                                args.require_payload, args.direction, args.minimize or "total")
     except ProblemError as e:                  # the API's argument names, as options
         if e.file or (e.key and "." in e.key):   # the problem's own (a file's key)
             raise (e if e.file else e.with_file(args.file)) from None
@@ -125,7 +128,8 @@ def _tension_sweep(args: argparse.Namespace) -> int:
     for i, p in enumerate(problems):
         sweeps.append(sweep_tensions(p, args.levels, args.offsets, args.method,
                                      lambda x, i=i: bar((i + x) / len(problems))))
-    if csv_out:
+    failed = [(f, r["level"]) for f, rows in zip(args.files, sweeps) for r in rows if r["status"] == FAILED]
+    if csv_out and (csv_out == "-" or not failed):       # a failing command writes no file
         import contextlib
         import csv
         K = max(p.robot.tendons for p in problems)
@@ -136,9 +140,8 @@ def _tension_sweep(args: argparse.Namespace) -> int:
             for name, rows in zip(args.files, sweeps):
                 for r in rows:
                     w.writerow([name, r["level"], *r["tensions"], *[""] * (K - len(r["tensions"])),
-                                "" if r["payload"] is None else r["payload"], r["weakest_link"] or "",
-                                r["binding"] or ""])
-    if args.plot:
+                                *csv_payload(r)])
+    if args.plot and not failed:
         from ..studies import plots
         pattern = "equal tensions" if args.offsets is None else "T = T1 + " + fmt_list(args.offsets) + " N"
         # label by file (a problem's name may describe its own tensions, not the sweep's)
@@ -153,11 +156,15 @@ def _tension_sweep(args: argparse.Namespace) -> int:
         for f, p, rows in zip(args.files, problems, sweeps):
             print(f"{printable(p.name)}  ({printable(f)})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
             for r in rows:
+                pay = "failed" if r["status"] == FAILED else fmt_payload(r["payload"]).replace(" N", "")
                 print(f" {r['level']:9.2f}  {fmt_list([round(t, 3) for t in r['tensions']]):<22} "
-                      f"{fmt_payload(r['payload']).replace(' N', ''):>11}  {r['weakest_link'] or '-':>7}"
-                      f"  {r['binding'] or '-'}")
-    failed = any(r["status"] == FAILED for rows in sweeps for r in rows)
-    return EXIT_FAILED if failed else EXIT_OK
+                      f"{pay:>11}  {r['weakest_link'] or '-':>7}  {r['binding'] or '-'}")
+    if failed:
+        print(f"harp-nlp: error: the solver ({args.method}) failed at "
+              + "; ".join(f"{printable(f)} level {level:g} N" for f, level in failed)
+              + nothing_written(None if csv_out == "-" else csv_out, args.plot), file=sys.stderr)
+        return EXIT_FAILED
+    return EXIT_OK
 
 
 def _envelope(args: argparse.Namespace) -> int:
@@ -166,6 +173,10 @@ def _envelope(args: argparse.Namespace) -> int:
     problem = with_tendon_state(load_problem(args.file), args)
     if args.plot and not args.plane:
         raise OptionError("the polar plot needs --plane", "--plot")
+    if args.points is not None and not args.plane:
+        raise OptionError("counts the directions in --plane's plane: give --plane too (--sphere N counts "
+                          "the directions over the sphere)", "--points")
+    args.points = 360 if args.points is None else args.points
     if args.plane:
         angles, U = plane_directions(args.plane, args.points)
     else:
