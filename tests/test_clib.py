@@ -116,7 +116,7 @@ def _scenarios(rng, count: int) -> list[dict]:
 
 
 def _numpy(monkeypatch, s: dict) -> dict:
-    """payload_batch by the numpy closed form alone (the statement of record)."""
+    """solve_batch by the numpy closed form alone (the statement of record)."""
     with monkeypatch.context() as m:
         m.setattr(kernel, "_lib", None)
         return solve_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"], gravity=s["g"],
@@ -460,7 +460,7 @@ def test_one_tendon_on_the_axis_is_three_at_a_nanometre(programs, monkeypatch):
         s["T"] = np.full(3, 20.0)
         with monkeypatch.context() as m:
             m.setattr(kernel, "_lib", None)
-            refs.append(payload_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"],
+            refs.append(solve_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"],
                                       tendon_state=STATES[k % 3])["per_link"][0])
         for K in (1, 3):                                    # one at 3T; three at T, all on the axis
             s1, f = dict(s), _with("links", 4)[1]
