@@ -169,9 +169,36 @@ class Problem:
                    uncertainty=Uncertainty.from_dict(data["uncertainty"]) if "uncertainty" in data else None)
 
     def save(self, path: str | os.PathLike) -> Path:
+        """Write the problem as a problem file (YAML); ``load_problem`` reads it back equal.
+
+        Raises
+        ------
+        ProblemError
+            ``path`` is not a file name, is a directory, or is in a directory that does not
+            exist (key ``path``); nothing is written.
+        """
+        if not isinstance(path, (str, os.PathLike)) or not str(path):
+            raise ProblemError(f"expected a file name, got {check._show(path)}", key="path")
         path = Path(path)
+        if path.is_dir():
+            raise ProblemError(f"cannot write {str(path)!r}: it is a directory, give a file name", key="path")
+        if not path.parent.is_dir():
+            raise ProblemError(f"cannot write {str(path)!r}: no directory {str(path.parent)!r}", key="path")
         path.write_text(yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None))
         return path
+
+
+def expect_problem(value: Any, key: str = "problem") -> Problem:
+    """``value`` if it is a :class:`Problem`; else a :class:`ProblemError` naming ``key``.
+
+    The functions that take a problem take a :class:`Problem` object only, never a path (one
+    reader, :func:`load_problem`, whose errors name the file): a path is refused with that hint.
+    """
+    if isinstance(value, Problem):
+        return value
+    hint = (": read the file with harp_nlp.load_problem(path)" if isinstance(value, (str, os.PathLike))
+            else "")
+    raise ProblemError(f"expected a Problem, got {type(value).__name__}{hint}", key=key)
 
 
 def load_problem(path: str | os.PathLike) -> Problem:

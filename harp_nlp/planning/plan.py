@@ -59,7 +59,7 @@ import numpy as np
 from ..errors import HarpError, ProblemError
 from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 from ..model.kinematics import link_frames as np_link_frames
-from ..model.problem import Problem
+from ..model.problem import Problem, expect_problem
 from ..model.tendons import PULLED, WORST, box_vertices
 from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
@@ -67,6 +67,7 @@ from ..solvers.solve import solve
 from . import blocks as B
 from ._cache import keep_room
 from .deploy import depth_problem
+from .validity import check_obstacles
 
 TIP_TOLERANCE = 1e-6        #: m, default distance allowed between the tip and the target
 DEFAULT_MAX_BEND_DEG = 15.0  #: joint limit when the robot has none (see plan_shape)
@@ -300,9 +301,7 @@ class _Spec:
               deployable=False):
         from ..model import _checks as check
 
-        if not isinstance(problem, Problem):
-            raise ProblemError("expected a Problem", key="problem")
-        robot = problem.robot
+        robot = expect_problem(problem).robot
         limit = MAX_DEPLOYABLE_LINKS if deployable else MAX_PLAN_LINKS
         if robot.links > limit:                     # the program grows as n^2.5 (n^3 deployable)
             raise ProblemError(f"plans snakes of at most {limit} links{' (deployable)' if deployable else ''}"
@@ -330,17 +329,7 @@ class _Spec:
             raise ProblemError(f"plans around at most {MAX_PLAN_OBSTACLES} obstacles, and obstacles x "
                                f"links^2 <= {MAX_PLAN_OBSTACLE_LINKS_SQUARED} (the limit of one program); got "
                                f"{len(obstacles)} obstacles for {robot.links} links", key="obstacles")
-        obs = []
-        for k, ob in enumerate(obstacles):
-            row = ob.as_row() if isinstance(ob, Obstacle) else ob
-            c = check.numbers(row, f"obstacles[{k}]", length=4)
-            o = Obstacle(tuple(c[:3]), check.number(c[3], f"obstacles[{k}].radius", positive=True))
-            gap = np.linalg.norm(o.centre) - o.radius - robot.contact_radius
-            if gap <= 0:
-                raise ProblemError(f"the sphere at {list(o.centre)} of radius {o.radius:g} m contains "
-                                   f"the base (link 1 starts at the origin, {robot.contact_radius:g} m "
-                                   "thick)", key=f"obstacles[{k}]")
-            obs.append(o)
+        obs = [Obstacle(c, r) for c, r in check_obstacles(obstacles, robot.contact_radius)]
         limit = robot.max_bend_deg if max_bend_deg is None else check.number(
             max_bend_deg, "max_bend_deg", positive=True)
         limit = DEFAULT_MAX_BEND_DEG if limit is None else float(limit)

@@ -16,11 +16,14 @@ these margins are what keep the states between two checked ones valid too.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from collections.abc import Iterable
 from typing import Any, Sequence
 
 import numpy as np
 
-from ..model.problem import Problem
+from ..errors import ProblemError
+from ..model import _checks as check
+from ..model.problem import Problem, expect_problem
 from ..options import Options
 from ..solvers import kernel
 from ..solvers.closed_form import payload_batch
@@ -28,6 +31,41 @@ from ..model.kinematics import link_origins
 
 
 _BEYOND_LIMIT = -24     #: HARP_EBEND (harp_payload.h)
+
+
+def _angles(value: Any, key: str) -> np.ndarray:
+    """Joint angles as a float array; anything that is not numbers is a :class:`ProblemError`
+    naming ``key`` (the shape's size and finiteness are checked where it is solved)."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ProblemError(f"expected joint angles (rad, numbers), got {check._show(value)}", key=key) from None
+
+
+def check_obstacles(obstacles: Any, contact_radius: float, key: str = "obstacles"
+                    ) -> list[tuple[tuple[float, float, float], float]]:
+    """Spheres as (centre, radius) pairs, m, checked as ``plan_shape`` and ``ValidityChecker``
+    both check them: each four finite numbers (x, y, z, R) or an :class:`Obstacle`, R > 0, and
+    no sphere containing the base (link 1 starts at the origin, ``contact_radius`` thick).
+
+    Raises
+    ------
+    ProblemError
+        Naming ``obstacles[k]`` (or ``obstacles[k].radius``).
+    """
+    if isinstance(obstacles, (str, bytes)) or not isinstance(obstacles, Iterable):
+        raise ProblemError(f"expected a list of spheres (x, y, z, R), got {check._show(obstacles)}", key=key)
+    out = []
+    for k, ob in enumerate(obstacles):
+        row = ob.as_row() if hasattr(ob, "as_row") else ob
+        c = check.numbers(row, f"{key}[{k}]", length=4)
+        centre, radius = tuple(c[:3]), check.number(c[3], f"{key}[{k}].radius", positive=True)
+        if np.linalg.norm(centre) - radius - contact_radius <= 0:
+            raise ProblemError(f"the sphere at {list(centre)} of radius {radius:g} m contains "
+                               f"the base (link 1 starts at the origin, {contact_radius:g} m thick)",
+                               key=f"{key}[{k}]")
+        out.append((centre, radius))
+    return out
 
 
 def chain_origins(phi: np.ndarray, theta: np.ndarray, link_length: float) -> np.ndarray:
@@ -119,9 +157,16 @@ class ValidityChecker:
         self.__post_init__()
 
     def __post_init__(self) -> None:
-        p = self.problem
-        self._obstacles = np.asarray(self.obstacles, dtype=float).reshape(-1, 4)
-        self._need = float(self.require_payload) * (1.0 + self.margin)
+        p = self.problem = expect_problem(self.problem)
+        # the checks of plan_shape (same keys, same messages)
+        self.require_payload = check.number(self.require_payload, "require_payload", nonnegative=True)
+        self.margin = check.number(self.margin, "margin", nonnegative=True)
+        self.clearance = check.number(self.clearance, "clearance", nonnegative=True)
+        if self.max_bend_deg is not None:
+            self.max_bend_deg = check.number(self.max_bend_deg, "max_bend_deg", positive=True)
+        rows = check_obstacles(self.obstacles, p.robot.contact_radius)
+        self._obstacles = np.array([[*c, r] for c, r in rows], dtype=float).reshape(-1, 4)
+        self._need = self.require_payload * (1.0 + self.margin)
         limit = self.max_bend_deg if self.max_bend_deg is not None else p.robot.max_bend_deg
         self._limit = np.inf if limit is None else np.deg2rad(limit)
         self._args = dict(tensions=np.asarray(p.tensions, float)[None], directions=np.asarray(p.load_direction)[None],
@@ -148,9 +193,9 @@ class ValidityChecker:
         """The payload through the C library, or C's negative code where it refuses the shape
         (``HARP_EBEND``: beyond the joint limit; others: the general path names the fault)."""
         if phi.__class__ is not np.ndarray or phi.dtype != float:
-            phi = np.asarray(phi, dtype=float)
+            phi = _angles(phi, "phi")
         if theta.__class__ is not np.ndarray or theta.dtype != float:
-            theta = np.asarray(theta, dtype=float)
+            theta = _angles(theta, "theta")
         try:
             out = kernel._lib.one(self._ctx, phi, theta)
         except (BufferError, ValueError):            # not n contiguous numbers
@@ -161,7 +206,7 @@ class ValidityChecker:
         return out if out.__class__ is int else out[0]
 
     def _general(self, phi: Any, theta: Any) -> float:
-        out = payload_batch(self.problem.robot, np.asarray(phi, float)[None], np.asarray(theta, float)[None],
+        out = payload_batch(self.problem.robot, _angles(phi, "phi")[None], _angles(theta, "theta")[None],
                             tendon_state=self.problem.tendon_state, **self._args)
         return float(out["payload"][0])
 
@@ -183,8 +228,9 @@ class ValidityChecker:
         """
         p = self.problem
         n = p.robot.links
-        phis = np.asarray(phis, dtype=float).reshape(-1, n) if np.size(phis) else np.zeros((0, n))
-        thetas = np.broadcast_to(np.asarray(thetas, dtype=float), phis.shape)
+        phis, thetas = _angles(phis, "phis"), _angles(thetas, "thetas")
+        phis = phis.reshape(-1, n) if phis.size else np.zeros((0, n))
+        thetas = np.broadcast_to(thetas, phis.shape)
         self.calls += len(phis)
         ok = ~(np.abs(phis).max(axis=1, initial=0.0) > self._limit)
         if self._obstacles.size and ok.any():
@@ -206,6 +252,8 @@ class ValidityChecker:
 
     def __call__(self, phi: np.ndarray, theta: np.ndarray) -> bool:
         self.calls += 1
+        if phi.__class__ is not np.ndarray or theta.__class__ is not np.ndarray:
+            phi, theta = _angles(phi, "phi"), _angles(theta, "theta")
         if self._ctx is not None:                                # the hot loop: straight to C
             if self._obstacles.size and not self.collision_free(phi, theta):
                 return False

@@ -7,15 +7,16 @@ imports casadi (the NLP) or scipy (the sweep).
 """
 from __future__ import annotations
 
+import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, Protocol
 
 import numpy as np
 
 from ..errors import ProblemError, SolverError
 from ..options import Options
-from ..model.problem import Problem
+from ..model.problem import Problem, expect_problem
 from .result import LinkResult, Result
 from ..model.robot import Robot
 from ..model.wrench import JointWrench, joint_wrenches, wraps_of
@@ -119,7 +120,8 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
     Raises
     ------
     ProblemError
-        If ``method`` is unknown or ``warm_start`` is not a handle.
+        If ``problem`` is not a :class:`Problem` (a path is refused: read it with
+        :func:`load_problem`), ``method`` is unknown or ``warm_start`` is not a handle.
 
     Examples
     --------
@@ -129,6 +131,7 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
     >>> round(nlp.payload, 4), abs(nlp.payload - exact.payload) < 1e-9
     (1.87, True)
     """
+    problem = expect_problem(problem)
     handle = check_warm_start(warm_start)
     if handle is not None and method != "nlp":
         raise ProblemError(f"applies to method='nlp' only, not {method!r}", key="warm_start")
@@ -198,7 +201,8 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
     Raises
     ------
     ProblemError
-        If ``method`` is unknown.
+        If ``method`` is unknown, or ``problems`` is not a sequence of :class:`Problem` (one
+        problem alone is refused: :func:`solve` it, or pass ``[problem]``).
 
     Examples
     --------
@@ -208,10 +212,11 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
     >>> [round(r.payload, 3) for r in rs]
     [0.464, 1.027, 1.589]
     """
-    problems = list(problems)
-    for k, p in enumerate(problems):
-        if not isinstance(p, Problem):
-            raise ProblemError(f"expected a Problem, got {type(p).__name__}", key=f"problems[{k}]")
+    if isinstance(problems, (Problem, str, os.PathLike)) or not isinstance(problems, Iterable):
+        raise ProblemError(f"expected a sequence of Problems, got one {type(problems).__name__}"
+                           + (" (solve(problem) solves one; or pass [problem])" if isinstance(problems, Problem)
+                              else ""), key="problems")
+    problems = [expect_problem(p, f"problems[{k}]") for k, p in enumerate(problems)]
     s = get_solver(method, options)
     start = time.perf_counter()
     links: list[list[LinkResult] | None] = [None] * len(problems)

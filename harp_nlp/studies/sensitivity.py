@@ -27,7 +27,7 @@ import numpy as np
 from ..model.contact import FORCE_SLIP, LIFT_OFF, TORSION_SLIP, dot, normal_force_squared
 from ..errors import ProblemError, SolverError
 from ..options import Options
-from ..model.problem import Problem
+from ..model.problem import Problem, expect_problem
 from ..solvers.result import SOLVED
 from ..model.robot import Robot
 from ..solvers.solve import solve
@@ -164,7 +164,9 @@ def differentiate_payload(problem: Problem, method: str = "nlp", options: Option
     Raises
     ------
     ProblemError
-        If ``method`` is neither, or the weakest link holds nothing (unbounded, zero or failed).
+        If ``problem`` is not a :class:`Problem`, or ``method`` is neither.
+    SolverError
+        If the weakest link holds nothing (unbounded, zero or failed).
 
     Examples
     --------
@@ -173,6 +175,7 @@ def differentiate_payload(problem: Problem, method: str = "nlp", options: Option
     >>> round(float(s.d_tensions[0]), 4)       # slackening the bottom tendon raises the payload
     -0.0104
     """
+    problem = expect_problem(problem)
     if result is None:
         result = solve(problem, "closed-form" if method == "closed-form" else "nlp", options)
     link = result.weakest

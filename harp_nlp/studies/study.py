@@ -19,7 +19,7 @@ import os
 import shutil
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -29,7 +29,7 @@ import numpy as np
 from .. import __version__
 from ..errors import HarpError, MissingDependencyError, ProblemError, SolverError, deprecated
 from ..limits import MAX_BATCH_JOINTS
-from .design import Study, compute_chunk, load_study
+from .design import Study, compute_chunk, load_study, study_from_dict
 
 #: Seconds of work per chunk that the automatic chunk size aims at (tasks of >= ~100 ms even
 #: when the pilot's estimate is off by a few times).
@@ -107,8 +107,9 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
 
     Parameters
     ----------
-    study : Study or str or os.PathLike
-        The study.
+    study : Study or str or os.PathLike or Mapping
+        The study: a :class:`Study`, a study file, or a study file's data as a mapping (its
+        ``problem`` path relative to the working directory).
     out : str or os.PathLike, optional
         A ``.parquet`` (needs pyarrow) or ``.csv`` file; None keeps the rows in memory
         (``StudyRun.columns``, no checkpoints).
@@ -155,6 +156,11 @@ def run_study(study: Study | str | os.PathLike, out: str | os.PathLike | None = 
         raise ProblemError(f"expected seconds in (0, 3600], got {connect_timeout!r}", key="--connect-timeout")
     if client is None and (scheduler is not None or workers is not None):
         _distributed()
+    if isinstance(study, Mapping):                 # a study file's data ("problem" relative to .)
+        study = study_from_dict(study)
+    elif not isinstance(study, (Study, str, os.PathLike)):
+        raise ProblemError(f"expected a Study, a study file's path or its data (a mapping), got "
+                           f"{type(study).__name__}", key="study")
     if not isinstance(study, Study):
         study = load_study(study)
     fmt = output_format(out) if out is not None else None

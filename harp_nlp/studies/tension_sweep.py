@@ -6,7 +6,9 @@ from typing import Any
 
 import numpy as np
 
-from ..model.problem import Problem
+from ..limits import MAX_LEVELS
+from ..model import _checks as check
+from ..model.problem import Problem, expect_problem
 from ..solvers.solve import solve
 
 
@@ -37,7 +39,9 @@ def sweep_tensions(problem: Problem, levels: Sequence[float], offsets: Sequence[
     Raises
     ------
     ProblemError
-        If a tension would be negative (it is refused, not clipped).
+        If ``problem`` is not a :class:`Problem`, ``levels`` is not 1 to ``MAX_LEVELS`` finite
+        numbers, ``offsets`` not one finite number per tendon, or a tension would be negative
+        (it is refused, not clipped).
 
     Examples
     --------
@@ -46,8 +50,10 @@ def sweep_tensions(problem: Problem, levels: Sequence[float], offsets: Sequence[
     >>> [round(row["payload"], 3) for row in harp_nlp.sweep_tensions(p, [5, 35], method="closed-form")]
     [0.183, 1.87]
     """
+    problem = expect_problem(problem)
     K = problem.robot.tendons
-    offsets = np.zeros(K) if offsets is None else np.asarray(offsets, dtype=float)
+    levels = check.numbers(levels, "levels", min_length=1, max_length=MAX_LEVELS)
+    offsets = np.zeros(K) if offsets is None else np.asarray(check.numbers(offsets, "offsets", length=K))
     rows = []
     for i, level in enumerate(levels):
         T = level + offsets

@@ -1,0 +1,105 @@
+"""Issue 22 E, "the contract where it still splits": the Python API's own exceptions for bad
+arguments, one error-line format for every option error, one flag per meaning, one word per
+thing in the JSON (the old keys kept for one release), and the headers that name the tendon
+state and mu_t. Each test fails on the code before the fix."""
+from __future__ import annotations
+
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import harp_nlp
+from harp_nlp import ProblemError
+from harp_nlp.cli import common
+from harp_nlp.cli.main import main
+
+ROOT = Path(__file__).resolve().parents[1]
+STRAIGHT = str(ROOT / "problems" / "straight.yaml")
+VERTICAL_S = str(ROOT / "problems" / "vertical_s.yaml")
+
+
+@pytest.fixture(scope="module")
+def straight():
+    return harp_nlp.load_problem(STRAIGHT)
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.fixture(autouse=True)
+def fresh_warnings():
+    common._WARNED.clear()
+    yield
+
+
+# -- the Python API raises the package's exceptions ---------------------------------------------
+@pytest.mark.parametrize("call, key", [
+    (lambda P: harp_nlp.solve(None), "problem"),
+    (lambda P: harp_nlp.solve(STRAIGHT), "problem"),                  # a path: refused, with the hint
+    (lambda P: harp_nlp.differentiate_payload(None), "problem"),
+    (lambda P: harp_nlp.solve_many(P), "problems"),                   # one problem, not a sequence
+    (lambda P: harp_nlp.solve_many([P, None]), "problems[1]"),
+    (lambda P: harp_nlp.sweep_tensions(P, levels="abc"), "levels"),
+    (lambda P: harp_nlp.sweep_tensions(P, levels=[5], offsets=[0, 1]), "offsets"),
+    (lambda P: harp_nlp.ValidityChecker(P, require_payload=1)("abc", "abc"), "phi"),
+    (lambda P: harp_nlp.ValidityChecker(P, require_payload=1).batch("abc", "abc"), "phis"),
+    (lambda P: harp_nlp.ValidityChecker(P, require_payload=math.nan), "require_payload"),
+    (lambda P: harp_nlp.ValidityChecker(P, require_payload=-5), "require_payload"),
+    (lambda P: harp_nlp.ValidityChecker(P, require_payload=1, obstacles=[(0.1, 0, 0, -1)]), "obstacles[0].radius"),
+    (lambda P: harp_nlp.ValidityChecker(P, require_payload=1, obstacles=[(0.1, 0, 0, math.nan)]), "obstacles[0][3]"),
+    (lambda P: harp_nlp.ValidityChecker(P, require_payload=1, obstacles=[(0, 0, 0, 0.01)]), "obstacles[0]"),
+    (lambda P: harp_nlp.ValidityChecker(None, require_payload=1), "problem"),
+    (lambda P: harp_nlp.run_study(5), "study"),
+])
+def test_bad_arguments_raise_the_package_s_problem_error(straight, call, key):
+    with pytest.raises(ProblemError) as e:
+        call(straight)
+    assert e.value.key == key and "\n" not in str(e.value)
+
+
+def test_solve_refuses_a_path_and_says_how_to_read_it():
+    with pytest.raises(ProblemError, match=r"load_problem\(path\)"):
+        harp_nlp.solve("problems/straight.yaml")
+
+
+def test_validity_checker_and_plan_shape_refuse_the_same_obstacles_alike(straight):
+    """One check (planning.validity.check_obstacles) for both: the same key and message."""
+    for bad in ([0.1, 0, 0, -1], [0.1, 0, 0, math.nan], [0, 0, 0, 0.01], [0.1, 0]):
+        with pytest.raises(ProblemError) as a:
+            harp_nlp.ValidityChecker(straight, require_payload=1, obstacles=[bad])
+        with pytest.raises(ProblemError) as b:
+            harp_nlp.plan_shape(straight, [0.15, 0, -0.05], obstacles=[bad])
+        assert (a.value.key, a.value.message) == (b.value.key, b.value.message)
+    ok = harp_nlp.ValidityChecker(straight, require_payload=1, obstacles=[(0.1, 0, -0.05, 0.005)])
+    assert ok(np.zeros(20), np.zeros(20))          # the straight snake clears it and holds 1.87 N >= 1
+
+
+@pytest.mark.parametrize("where", ["missing", "folder", "none"])
+def test_problem_save_to_a_missing_folder_or_a_folder_is_refused(straight, tmp_path, where):
+    path = {"missing": tmp_path / "no" / "p.yaml", "folder": tmp_path, "none": None}[where]
+    with pytest.raises(ProblemError) as e:
+        straight.save(path)
+    assert e.value.key == "path" and sorted(tmp_path.iterdir()) == []
+    saved = straight.save(tmp_path / "p.yaml")       # and a good path still round-trips
+    assert harp_nlp.load_problem(saved).to_dict() == straight.to_dict()
+
+
+def test_run_study_takes_a_study_file_s_data_as_a_mapping(monkeypatch):
+    """A dict is the study file's data: the same scenarios and payloads as the file."""
+    monkeypatch.chdir(ROOT)
+    data = yaml.safe_load((ROOT / "examples" / "study_straight.yaml").read_text())
+    data["problem"] = str(ROOT / "examples" / data["problem"])
+    from_dict, from_file = harp_nlp.run_study(data), harp_nlp.run_study("examples/study_straight.yaml")
+    assert from_dict.scenarios == from_file.scenarios == 196
+    assert np.array_equal(from_dict.columns["payload"], from_file.columns["payload"])
+    with pytest.raises(ProblemError) as e:
+        harp_nlp.run_study({"a": 1})
+    assert e.value.key == "a" and "unknown key" in e.value.message
