@@ -191,7 +191,7 @@ def test_output_into_a_closed_pipe_is_not_an_error():
     (["tension-sweep", STRAIGHT, "--csv", "/nonexistent/x.csv"], "no directory '/nonexistent'"),
     (["plot", STRAIGHT, "--plot", "/nonexistent/dir/x.png"], "no directory '/nonexistent/dir'"),
     (["tension-sweep", STRAIGHT, "--levels", "-5"], "harp-nlp tension-sweep: error: --levels/--offsets: tensions[0]: must be >= 0"),
-    (["tension-sweep", STRAIGHT, "--levels", "nan"], "harp-nlp tension-sweep: error: argument --levels: expected finite numbers"),
+    (["tension-sweep", STRAIGHT, "--levels", "nan"], "harp-nlp tension-sweep: error: --levels: expected finite numbers"),
     (["envelope", STRAIGHT, "--compare-tensions", "1", "2"], "harp-nlp envelope: error: --compare-tensions: tensions: expected 3"),
     (["solve", STRAIGHT, "--tensions", "1", "-2", "3"], "harp-nlp solve: error: --tensions: tensions[1]: must be >= 0"),
     (["solve", STRAIGHT, "--tensions", "1,-2,3"], "harp-nlp solve: error: --tensions: tensions[1]: must be >= 0"),

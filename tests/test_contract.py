@@ -47,7 +47,7 @@ def one_line(err: str) -> str:
     (["plan", STRAIGHT, "--target", "0.1,0,0", "--tolerance", "0"], "harp-nlp plan: error: --tolerance: "),
     (["deploy", STRAIGHT, "--require-payload", "-1"], "harp-nlp deploy: error: --require-payload: "),
     (["deploy", STRAIGHT, "--tension-max", "3"], "harp-nlp deploy: error: --tension-max: tension bounds apply"),
-    (["optimize", STRAIGHT, "--tension-max", "nan"], "harp-nlp optimize: error: argument --tension-max: "),
+    (["optimize", STRAIGHT, "--tension-max", "nan"], "harp-nlp optimize: error: --tension-max: "),
     (["optimize", STRAIGHT], "harp-nlp optimize: error: --"),
     (["uncertainty", STRAIGHT, "--tension-std", "-1"], "harp-nlp uncertainty: error: --tension-std: "),
     (["envelope", STRAIGHT, "--sphere", "10", "--plot", "/tmp/x.png"], "harp-nlp envelope: error: --plot: "),

@@ -103,3 +103,33 @@ def test_run_study_takes_a_study_file_s_data_as_a_mapping(monkeypatch):
     with pytest.raises(ProblemError) as e:
         harp_nlp.run_study({"a": 1})
     assert e.value.key == "a" and "unknown key" in e.value.message
+
+
+# -- one error-line format: argparse's own errors read as every other option error -------------
+@pytest.mark.parametrize("argv, line", [
+    (["solve", STRAIGHT, "--bogus"], "harp-nlp solve: error: --bogus: unrecognized argument"),
+    (["deploy", STRAIGHT, "--bogus", "x"], "harp-nlp deploy: error: --bogus: unrecognized argument (and x)"),
+    (["solve", STRAIGHT, "--method", "magic"], "harp-nlp solve: error: --method: invalid choice: 'magic' "
+                                               "(choose from 'nlp', 'closed-form', 'bisection', 'sweep')"),
+    (["plan", STRAIGHT, "--target"], "harp-nlp plan: error: --target: expected one argument"),
+    (["optimize", STRAIGHT, "--tension-max", "nan"], "harp-nlp optimize: error: --tension-max: expected a "
+                                                     "finite number >= 0, got 'nan'"),
+    (["envelope", STRAIGHT, "--plane", "x-z", "--sphere", "3"], "harp-nlp envelope: error: --sphere: not "
+                                                               "allowed with --plane"),
+    (["solve"], "harp-nlp solve: error: file: required"),
+    (["frobnicate"], "harp-nlp: error: COMMAND: invalid choice: 'frobnicate' (choose from "),
+])
+def test_argparse_errors_read_cmd_error_option_message(capsys, argv, line):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and len(err.splitlines()) == 1
+    assert err.rstrip("\n").startswith(line) and "argument --" not in err and "(see " not in err, err
+
+
+def test_every_option_error_has_one_format(capsys, tmp_path):
+    """An argparse check (a type) and a check of the command's own (OptionError) print alike:
+    ``harp-nlp CMD: error: --OPTION: message``."""
+    lines = [run(capsys, *a)[2].strip() for a in (["deploy", STRAIGHT, "--tension-max", "3"],
+                                                  ["solve", STRAIGHT, "--tensions", "nan"])]
+    for l in lines:
+        head, option, message = l.replace(": error: ", ": ", 1).split(": ", 2)
+        assert ": error: --" in l and head in ("harp-nlp deploy", "harp-nlp solve") and option.startswith("--") and message, l

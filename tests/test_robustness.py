@@ -350,12 +350,12 @@ def test_the_sweep_reports_unbounded_at_the_common_load_cap():
 
 # -- 10. one-line errors everywhere, options included ----------------------------------------
 @pytest.mark.parametrize("argv, words", [
-    ([], "required: COMMAND"),
+    ([], "COMMAND: required"),
     (["frobnicate"], "invalid choice"),
-    (["solve"], "required: file"),
+    (["solve"], "file: required"),
     (["solve", STRAIGHT, "--method", "magic"], "invalid choice: 'magic'"),
     (["solve", STRAIGHT, "--tensions"], "--tensions"),
-    (["solve", STRAIGHT, "--bogus"], "unrecognized arguments"),
+    (["solve", STRAIGHT, "--bogus"], "--bogus: unrecognized argument"),
     (["envelope", STRAIGHT, "--sphere", "x"], "--sphere"),
     (["optimize", STRAIGHT, "--require-payload", "1", "--direction", "1,2"], "--direction"),
     (["optimize", STRAIGHT, "--require-payload", "1", "--direction", "0,0,0"], "zero vector"),

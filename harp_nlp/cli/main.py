@@ -19,7 +19,8 @@
 One flag means one thing: --json JSON on stdout, --csv FILE a table, --plot FILE a figure,
 --out FILE the command's data product, --require-payload F the load to hold. Vector options
 take a,b,c (or a b c). Renamed flags still work and warn once (docs/reference/deprecated.md).
-Option errors read "harp-nlp CMD: error: ...", file errors "harp-nlp: error: FILE: KEY: ...".
+Option errors read "harp-nlp CMD: error: --OPTION: ..." (argparse's own too: an unknown option,
+an invalid choice, a missing value), file errors "harp-nlp: error: FILE: KEY: ...".
 
 Exit status: 0 done, 1 a solver failed (or could not answer: a fit the data do not determine,
 matplotlib missing for a plot), 2 bad input (files and options).
@@ -60,12 +61,15 @@ def _run(argv: Sequence[str] | None) -> int:
     parser = _parser()
     command = "harp-nlp"
     try:
-        args = parser.parse_args(_values_not_options(sys.argv[1:] if argv is None else list(argv)))
+        args, extra = parser.parse_known_args(_values_not_options(sys.argv[1:] if argv is None else list(argv)))
         command = f"harp-nlp {args.command}"
+        if extra:                            # argparse's own says "harp-nlp: error: unrecognized ..."
+            raise _UsageError(f"{extra[0]}: unrecognized argument"
+                              + (f" (and {' '.join(extra[1:])})" if extra[1:] else ""), command)
         start_clock()
         return args.run(args)
     except _UsageError as e:
-        print(printable(f"{e.prog}: error: {e} (see {e.prog} --help)"), file=sys.stderr)
+        print(printable(f"{e.prog}: error: {e}"), file=sys.stderr)
         return EXIT_INPUT
     except BrokenPipeError:                  # e.g. `harp-nlp solve FILE | head`: not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
@@ -98,10 +102,37 @@ class _UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (``--help`` still prints the full usage)."""
+    """argparse with one-line errors in the format of every option error,
+    ``harp-nlp CMD: error: --OPTION: message`` (``--help`` still prints the full usage)."""
 
     def error(self, message: str):  # noqa: D102 - argparse's hook
-        raise _UsageError(message, self.prog)
+        raise _UsageError(usage_message(message), self.prog)
+
+
+_ARGUMENT = re.compile(r"^argument ([^:]+): ")
+_REQUIRED = re.compile(r"^the following arguments are required: (.+)$")
+
+
+def usage_message(message: str) -> str:
+    """argparse's message in the option-error format: ``--OPTION: what``.
+
+    Examples
+    --------
+    >>> usage_message("argument --method: invalid choice: 'magic' (choose from nlp, sweep)")
+    "--method: invalid choice: 'magic' (choose from nlp, sweep)"
+    >>> usage_message("the following arguments are required: file")
+    'file: required'
+    >>> usage_message("argument --sphere: not allowed with argument --plane")
+    '--sphere: not allowed with --plane'
+    """
+    required = _REQUIRED.match(message)
+    if required:
+        return f"{required[1]}: required"
+    m = _ARGUMENT.match(message)
+    if m:                                    # "--x/-y" for an option with two names: the first
+        name = m[1].split("/")[0]
+        return f"{name}: " + message[m.end():].replace("argument ", "")
+    return message
 
 
 #: A value such as ``-1,0,0`` (a vector starting with a minus): argparse would take it for an option.
