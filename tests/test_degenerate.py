@@ -25,7 +25,7 @@ def test_zero_tension(method):
     assert all(l.payload == pytest.approx(0.0, abs=1e-9) for l in r.links)
     # ... except a load pressing along the axis, which the bare joints hold without limit
     r = solve(Problem(tensions=(0.0, 0.0, 0.0), gravity=NO_G, load_direction=(-1, 0, 0)), method)
-    assert not r.bounded and r.status == SOLVED
+    assert not r.bounded and r.status == UNBOUNDED      # the snake's status, in its links' words
 
 
 @pytest.mark.parametrize("method", ["nlp", "closed-form", "bisection"])
@@ -54,7 +54,7 @@ def test_two_hundred_links():
     robot = Robot(links=200, link_length=1.7e-3, channel_length=1.0e-3)
     p = Problem(robot=robot, shape=shapes.helix(200, 0.5, 9.0), tensions=(30.0, 32.0, 34.0))
     a, c = solve(p), solve(p, "closed-form")
-    assert a.status == SOLVED and len(a.links) == 200
+    assert a.status == c.status == SLIPS_UNLOADED and len(a.links) == 200   # link 1 slips under the weight
     np.testing.assert_allclose(a.per_link, c.per_link, rtol=1e-8, atol=1e-6)
     assert a.weakest_link == c.weakest_link
 

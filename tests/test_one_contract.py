@@ -133,3 +133,22 @@ def test_every_option_error_has_one_format(capsys, tmp_path):
     for l in lines:
         head, option, message = l.replace(": error: ", ": ", 1).split(": ", 2)
         assert ": error: --" in l and head in ("harp-nlp deploy", "harp-nlp solve") and option.startswith("--") and message, l
+
+
+# -- solve's top-level status is the snake's, in the words of a link's --------------------------
+@pytest.mark.parametrize("tensions, gravity, direction, status", [
+    ((35, 35, 35), (0, 0, -9.81), (0, 0, -1), "solved"),
+    ((0, 0, 0), (0, 0, -9.81), (0, 0, -1), "slips unloaded"),     # slips under its own weight
+    ((0, 0, 0), (0, 0, 0), (-1, 0, 0), "unbounded"),              # a push along the axis holds
+])
+def test_the_snake_status_is_its_weakest_link_s(capsys, tmp_path, tensions, gravity, direction, status):
+    p = harp_nlp.Problem(tensions=tensions, gravity=gravity, load_direction=direction)
+    for method in ("closed-form", "bisection"):
+        r = harp_nlp.solve(p, method)
+        assert r.status == status and r.bounded == (status != "unbounded")
+        if r.bounded:
+            assert r.status == r.weakest.status and (r.payload == 0) == (status == "slips unloaded")
+    path = p.save(tmp_path / "p.yaml")
+    code, out, _ = run(capsys, "solve", path, "--method", "closed-form", "--json")
+    doc = json.loads(out)
+    assert code == 0 and doc["status"] == status and doc["bounded"] == (status != "unbounded")

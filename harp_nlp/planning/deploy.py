@@ -34,7 +34,6 @@ from ..limits import MAX_DEPLOY_TENSION_LINKS
 from ..model import shapes
 from ..model.problem import Problem
 from ..options import Options
-from ..solvers.result import SLIPS_UNLOADED
 from ..solvers.solve import solve
 from ._cache import keep_room
 
@@ -48,7 +47,7 @@ class Depth:
     bounded: bool
     weakest_link: int | None
     binding: str | None
-    status: str                      #: solved, slips unloaded (payload 0) or failed
+    status: str                      #: the depth's snake status: solved, slips unloaded (payload 0), unbounded or failed
     tensions: list[float] | None = None        #: N, least total tension holding the requirement
     total_tension: float | None = None
     certified_payload: float | None = None     #: N, closed form at ``tensions``
@@ -190,9 +189,8 @@ def plan_deployment(problem: Problem, require_payload: float | None = None, tens
     for k in range(1, n + 1):
         pk = depth_problem(problem, k)
         r = solve(pk, "closed-form", options)
-        status = r.weakest.status if r.weakest is not None and r.weakest.status == SLIPS_UNLOADED else r.status
         d = Depth(depth=k, payload=r.payload, bounded=r.bounded, weakest_link=r.weakest_link,
-                  binding=r.binding, status=status)
+                  binding=r.binding, status=r.status)
         if sequence is not None:
             sequence.next(d, pk)
         elif hopeless:

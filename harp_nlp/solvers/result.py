@@ -129,12 +129,19 @@ class Result:
 
     @property
     def status(self) -> str:
-        """FAILED if any joint failed (then there is no snake payload), else SOLVED."""
-        return FAILED if any(l.status == FAILED for l in self.links) else SOLVED
+        """The snake's status, in the words of a link's: FAILED if any joint failed (then there
+        is no snake payload), UNBOUNDED if no joint slips up to the load cap, else the weakest
+        link's (SOLVED, or SLIPS_UNLOADED: it slips under its own weight, payload 0). Before
+        this release it was SOLVED for any snake that did not fail (docs/reference/deprecated.md)."""
+        if any(l.status == FAILED for l in self.links):
+            return FAILED
+        w = self.weakest
+        return UNBOUNDED if w is None else w.status
 
     @property
     def bounded(self) -> bool:
-        return self.status == SOLVED and any(l.status != UNBOUNDED for l in self.links)
+        return (not any(l.status == FAILED for l in self.links)
+                and any(l.status != UNBOUNDED for l in self.links))
 
     @property
     def weakest(self) -> LinkResult | None:

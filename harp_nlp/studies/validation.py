@@ -123,9 +123,9 @@ def predict(measurements: list[Measurement], method: str = "nlp", **robot: Any) 
     for m in measurements:
         p = m.problem if not robot else replace(m.problem, robot=replace(m.problem.robot, **robot))
         r = solve(p, method)
-        if r.status != "solved" or not r.bounded:
+        if not r.bounded:
             raise SolverError(f"line {m.line} ({m.configuration}): the model gives no finite "
-                              f"payload ({'unbounded' if r.status == 'solved' else r.status})")
+                              f"payload ({r.status})")
         out.append(r.payload)
     return np.array(out)
 

@@ -91,7 +91,7 @@ class Readout:
     def payload_text(self) -> str:
         """The payload to four decimals, as ``harp-nlp solve`` prints it."""
         p = self.result.payload
-        if self.result.status != "solved":
+        if self.result.status == "failed":
             return "failed"
         return "unbounded" if p is None else f"{p:.4f}"
 
