@@ -50,6 +50,6 @@ write("measurements.csv", SEED, friction=TRUE_FRICTION)
 # with mu_f = 0.55 AND a tendon friction mu_t = 0.08 in the pulled state (the weights hung after
 # the tendons were tightened), Gaussian noise of 0.05 N (seed 2). The straight rows fix mu_f alone
 # (their tendons do not wrap); the bent rows separate mu_t from it:
-#     harp-nlp calibrate examples/measurements_tendon_friction.csv --tendon-friction
+#     harp-nlp calibrate examples/measurements_tendon_friction.csv --fit-tendon-friction
 TRUE_TENDON_FRICTION, SEED_TENDON = 0.08, 2
 write("measurements_tendon_friction.csv", SEED_TENDON, friction=TRUE_FRICTION, tendon_friction=TRUE_TENDON_FRICTION)

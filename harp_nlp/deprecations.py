@@ -2,9 +2,10 @@
 arguments, attributes, command-line flags and JSON keys (issue 14, "one meaning per name").
 
 The old names keep working for this release and warn once: a :class:`DeprecationWarning` in
-Python, a ``harp-nlp: warning:`` line on stderr on the command line. JSON keys cannot warn:
-their old names are gone, and each command's ``schema`` number (``harp-nlp/CMD/1``) marks the
-new contract. docs/reference/deprecated.md is this table in prose (the tests keep them equal).
+Python, a ``harp-nlp: warning:`` line on stderr on the command line. JSON keys cannot warn: the
+keys of :data:`JSON_KEYS` (issue 14) are gone, and each command's ``schema`` number
+(``harp-nlp/CMD/1``) marks the new contract; those of :data:`JSON_ALIASES` (issue 22) are
+printed under both names for this release. docs/reference/deprecated.md is this table in prose (the tests keep them equal).
 
 No imports: this module is read by ``harp_nlp/__init__.py`` before anything else.
 """
@@ -43,6 +44,8 @@ ATTRIBUTES: list[tuple[str, str]] = [
     ("PayloadDistribution.load", "PayloadDistribution.require_payload"),
     ("PayloadDistribution.weakest_links", "PayloadDistribution.weakest_link_fractions"),
     ("StudyRun.seconds", "StudyRun.time_s"),
+    ("Plan.program_load", "Plan.nlp_payload"),
+    ("Deployment.feasible", "Deployment.success"),
 ]
 
 #: Command-line flags: (command, old flag, new flag).
@@ -50,6 +53,7 @@ FLAGS: list[tuple[str, str, str]] = [
     ("plot", "--out FIG", "--plot FIG"),
     ("uncertainty", "--load F", "--require-payload F"),
     ("deploy", "--csv (no FILE: CSV on stdout)", "--csv - (stdout) or --csv FILE"),
+    ("calibrate", "--tendon-friction", "--fit-tendon-friction"),
 ]
 
 #: JSON keys of ``--json`` output: (command, old key, new key, what changed). Dotted paths;
@@ -67,6 +71,27 @@ JSON_KEYS: list[tuple[str, str, str, str]] = [
     ("envelope", "envelopes[].binding", "envelopes[].bindings", "one per direction; null (was \"\") where unbounded"),
 ]
 
+#: JSON keys renamed in this release (issue 22, "one word for one thing"): (command, old key, new
+#: key, why). Unlike :data:`JSON_KEYS`, the old key is still printed beside the new one, with the
+#: same value, for this release (:func:`harp_nlp.cli.common.wrap_json`; the schemas mark it
+#: ``"deprecated": true``); it goes in the next.
+JSON_ALIASES: list[tuple[str, str, str, str]] = [
+    ("plan", "program_load", "nlp_payload", "the program's uncertified load, as optimize's"),
+    ("deploy", "feasible", "success", "as optimize's success, beside its reason"),
+    ("envelope", "envelopes[].weakest_payload", "envelopes[].payload",
+     "the least over the directions, as optimize's payload beside its payloads"),
+    ("study", "summary.payload_quantiles", "summary.quantiles", "as uncertainty's quantiles"),
+]
+
+#: JSON values whose meaning changed in this release (no alias can keep them): (command, key,
+#: old meaning, new meaning).
+JSON_VALUES: list[tuple[str, str, str, str]] = [
+    ("solve", "status", "solved for every snake that did not fail",
+     "the snake's, in its links' words: solved, slips unloaded (payload 0), unbounded or failed"),
+    ("plan", "guesses[].status", "IPOPT's return status (with what failed after it)",
+     "ours, solved or failed; IPOPT's words are in guesses[].solver_status"),
+]
+
 #: Keys every ``--json`` object now carries first (new, not renamed).
 HEADER_KEYS = ("schema", "name", "file", "time_s", "harp_nlp_version")
 
@@ -74,9 +99,10 @@ HEADER_KEYS = ("schema", "name", "file", "time_s", "harp_nlp_version")
 def markdown() -> str:
     """The tables above as Markdown (docs/reference/deprecated.md holds this text verbatim;
     regenerate with ``python -c "import harp_nlp.deprecations as d; print(d.markdown())"``)."""
-    def table(head: tuple[str, ...], rows) -> list[str]:
+    def table(head: tuple[str, ...], rows, code: int | None = None) -> list[str]:
+        code = len(head) - (1 if head[-1] == "what changed" else 0) if code is None else code
         out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-        out += ["| " + " | ".join(f"`{c}`" if i < len(head) - (1 if head[-1] == "what changed" else 0) and c
+        out += ["| " + " | ".join(f"`{c}`" if i < code and c
                                   else c for i, c in enumerate(r)) + " |" for r in rows]
         return out + [""]
     lines = ["### Python functions (`harp_nlp.OLD`)", ""]
@@ -86,4 +112,8 @@ def markdown() -> str:
     lines += ["### Attributes", ""] + table(("old", "new"), ATTRIBUTES)
     lines += ["### Command-line flags", ""] + table(("command", "old", "new"), FLAGS)
     lines += ["### JSON keys (`--json`)", ""] + table(("command", "old key", "new key", "what changed"), JSON_KEYS)
+    lines += ["### JSON keys printed under both names for this release", ""]
+    lines += table(("command", "old key", "new key", "what changed"), JSON_ALIASES)
+    lines += ["### JSON values that changed meaning", ""]
+    lines += table(("command", "key", "was", "now"), JSON_VALUES, code=2)
     return "\n".join(lines).rstrip() + "\n"

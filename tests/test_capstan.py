@@ -268,7 +268,7 @@ def test_plan_with_tendon_friction_converges_from_the_straight_guess():
     q = replace(p, robot=replace(p.robot, links=8, tendon_friction=0.1), shape=None)
     plan = harp_nlp.plan_shape(q, (0.06, 0.0, -0.025))
     straight = next(g for g in plan.guesses if g["name"] == "straight")
-    assert straight["status"] == "Solve_Succeeded"
+    assert straight["solver_status"] == "Solve_Succeeded"
     assert plan.payload == solve(plan.problem, "closed-form").payload        # certified
     frictionless = harp_nlp.plan_shape(replace(q, robot=replace(q.robot, tendon_friction=0.0)), (0.06, 0.0, -0.025))
     assert plan.payload < frictionless.payload                               # pulled loses tension
@@ -285,11 +285,11 @@ def test_twenty_link_plan_with_tendon_friction_converges_from_the_straight_guess
     assert q.robot.links == 20
     plan = harp_nlp.plan_shape(q, (0.15, 0.0, -0.05))
     straight = next(g for g in plan.guesses if g["name"] == "straight")
-    assert straight["status"] == "Solve_Succeeded"
+    assert straight["solver_status"] == "Solve_Succeeded"
     assert 0 < plan.extra["iterations"]["straight"] < MAX_ITER_FRICTION
     assert straight["tip_error"] <= 1e-6
     assert plan.payload == solve(plan.problem, "closed-form").payload        # certified
-    assert plan.payload >= plan.program_load * (1 - 1e-9)                    # holds what it planned
+    assert plan.payload >= plan.nlp_payload * (1 - 1e-9)                    # holds what it planned
     assert straight["payload"] <= plan.payload
     frictionless = solve(replace(plan.problem, robot=replace(plan.problem.robot, tendon_friction=0.0)),
                          "closed-form").payload

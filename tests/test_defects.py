@@ -67,7 +67,7 @@ def test_deploy_require_payload_finds_tensions_at_every_depth(require, depths):
     # and 0.01 N on a 100-link snake)
     problem = harp_nlp.load_problem(STRAIGHT) if depths == 20 else straight(depths)
     dep = harp_nlp.deployment(problem, require_payload=require)
-    assert dep.feasible and [d.depth for d in dep.depths] == list(range(1, depths + 1))
+    assert dep.success and [d.depth for d in dep.depths] == list(range(1, depths + 1))
     for d in dep.depths:
         T = np.array(d.tensions)
         assert (T >= 0).all()
@@ -165,7 +165,7 @@ def test_hopeless_requirement_refused_before_the_work(capsys):
     problem = harp_nlp.load_problem(VERTICAL_S)
     assert closed_form(problem, [35, 35, 35]).payload < 10
     dep = harp_nlp.deployment(problem, require_payload=1e3, tension_max=35)
-    assert not dep.feasible and all(d.solver_status == "not attempted" for d in dep.depths)
+    assert not dep.success and all(d.solver_status == "not attempted" for d in dep.depths)
     code = main(["deploy", VERTICAL_S, "--require-payload", "1e3", "--tension-max", "35"])
     err = capsys.readouterr().err
     assert code == 1 and "is the most any can hold" in err and len(err.splitlines()) == 1

@@ -45,7 +45,7 @@ def test_every_depth_agrees_with_a_separate_nlp_solve(file):
 def test_required_payload_least_tensions_per_depth():
     problem = harp_nlp.load_problem(VERTICAL_S)
     dep = harp_nlp.deployment(problem, require_payload=1.5)
-    assert dep.feasible
+    assert dep.success
     for d in dep.depths:
         assert harp_nlp.solve(separate(problem, d.depth).with_tensions(d.tensions), "closed-form").payload \
             >= 1.5 * (1 - 1e-9)

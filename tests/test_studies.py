@@ -47,7 +47,7 @@ def test_plane_envelope_and_polar_plot(tmp_path, capsys):
     assert a["tensions"] == [35.0, 35.0, 35.0] and b["tensions"] == [30.0, 35.0, 35.0]
     i = d["envelopes"][0]["angles_deg"].index(270.0)                      # straight down, -z
     assert a["payloads"][i] == pytest.approx(harp_nlp.solve(harp_nlp.load_problem(STRAIGHT)).payload, rel=1e-9)
-    assert a["weakest_payload"] <= min(x for x in a["payloads"] if x is not None) + 1e-9
+    assert a["payload"] <= min(x for x in a["payloads"] if x is not None) + 1e-9
     assert out.stat().st_size > 10_000
 
 

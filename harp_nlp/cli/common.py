@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..deprecations import HEADER_KEYS
+from ..deprecations import HEADER_KEYS, JSON_ALIASES
 from ..errors import ProblemError, printable
 from ..model._checks import MAX_MAGNITUDE
 from ..model.problem import Problem
@@ -80,6 +80,22 @@ def add_tendon_state(parser: argparse.ArgumentParser) -> None:
                         help="tendon friction state: pulled (last tightened, the file's default), "
                         "released, or worst (the smallest payload while the tendons stick); "
                         "matters where robot.tendon_friction > 0")
+
+
+def tendon_clause(problem: Problem) -> str:
+    """"; tendons pulled, mu_t = 0.1" in a report's header: where a problem has tendon friction or
+    a tendon state other than the default (so frictionless reports read as they always did).
+    Every report on a problem has it (docs/guide/tendon-friction.md)."""
+    mu = problem.robot.tendon_friction
+    if mu == 0 and problem.tendon_state == "pulled":
+        return ""
+    return f"; tendons {problem.tendon_state}, mu_t = {mu:g}"
+
+
+def tendon_keys(problem: Problem) -> dict:
+    """``tendon_state`` and ``tendon_friction`` (mu_t) of ``problem``: every ``--json`` object on
+    a problem carries them (docs/guide/tendon-friction.md)."""
+    return {"tendon_state": problem.tendon_state, "tendon_friction": float(problem.robot.tendon_friction)}
 
 
 def with_tendon_state(problem: Problem, args: argparse.Namespace) -> Problem:
@@ -422,7 +438,28 @@ def wrap_json(command: str, body: dict, *, name: str | None, file: str | None,
     head = {"schema": f"harp-nlp/{command}/{SCHEMA_VERSIONS[command]}", "name": name,
             "file": None if file is None else str(file), "time_s": float(time_s),
             "harp_nlp_version": __version__}
-    return {**head, **{k: v for k, v in body.items() if k not in head}}
+    out = {**head, **{k: v for k, v in body.items() if k not in head}}
+    for cmd, old, new, _ in JSON_ALIASES:
+        if cmd == command:
+            _alias(out, old.split("."), new.split("."))
+    return out
+
+
+def _alias(doc: dict, old: list[str], new: list[str]) -> None:
+    """Copy the value at the dotted path ``new`` to ``old`` (``x[]``: every item of list ``x``),
+    where ``new`` is present: a renamed key printed under its old name too, for one release."""
+    head, tail = new[0], new[1:]
+    items = head.endswith("[]")
+    key = head[:-2] if items else head
+    if not isinstance(doc, dict) or key not in doc:
+        return
+    if not tail:
+        doc[old[0]] = doc[key]
+    elif items:
+        for item in doc[key] or []:
+            _alias(item, old[1:], tail)
+    else:
+        _alias(doc[key], old[1:], tail)
 
 
 def print_json(command: str, body: dict, *, name: str | None, file: str | None,

@@ -10,7 +10,7 @@
     harp-nlp plan FILE --target X,Y,Z [--tip-axis D] [--obstacle X,Y,Z,R ...] [--require-payload F] [--out PLAN.yaml]
     harp-nlp deploy FILE [--require-payload F] [--json] [--csv F|-] [--plot F]
     harp-nlp validate DATA.csv [--method M] [--json] [--plot PNG]
-    harp-nlp calibrate DATA.csv [--ring-radius] [--tendon-friction] [--json]
+    harp-nlp calibrate DATA.csv [--ring-radius] [--fit-tendon-friction] [--json]
     harp-nlp uncertainty FILE [--samples N] [--require-payload F] [...] [--json] [--plot F]
     harp-nlp study STUDY.yaml --out RESULTS [--plot F [--map X,Y]] [--json]
     harp-nlp view FILE [--port 8080] [--host 127.0.0.1] [--open] [--obstacle X,Y,Z,R ...]   (the view extra)

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 
 from ..solvers.solve import METHODS
-from .common import EXIT_FAILED, EXIT_OK, figure, print_json
+from .common import EXIT_FAILED, EXIT_OK, add_alias, figure, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,10 +21,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     c = sub.add_parser("calibrate", help="fit the friction coefficient to measured payloads")
     c.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
     c.add_argument("--ring-radius", action="store_true", help="fit r_c too")
-    c.add_argument("--tendon-friction", action="store_true",
-                   help="fit the tendon-channel friction mu_t too (needs bent shapes; docs/model.md §8)")
+    fit = c.add_argument("--fit-tendon-friction", action="store_true",
+                         help="fit the tendon-channel friction mu_t too (needs bent shapes; docs/model.md §8)")
+    add_alias(c, "--tendon-friction", fit)      # a value elsewhere (bench --tendon-friction MU)
     c.add_argument("--json", action="store_true")
     c.set_defaults(run=_calibrate)
+
+
+def _tendons(ms) -> tuple[dict, str]:
+    """The measurements' ``tendon_state`` and ``tendon_friction`` (None where their problems
+    differ), for the JSON, and the report's clause (:func:`.common.tendon_clause`)."""
+    states = {m.problem.tendon_state for m in ms}
+    mus = {float(m.problem.robot.tendon_friction) for m in ms}
+    keys = {"tendon_state": states.pop() if len(states) == 1 else None,
+            "tendon_friction": mus.pop() if len(mus) == 1 else None}
+    if keys["tendon_state"] == "pulled" and keys["tendon_friction"] == 0:
+        return keys, ""
+    show = lambda x, f: "several" if x is None else format(x, f)  # noqa: E731
+    return keys, f"; tendons {show(keys['tendon_state'], 's')}, mu_t = {show(keys['tendon_friction'], 'g')}"
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -32,13 +46,14 @@ def _validate(args: argparse.Namespace) -> int:
 
     ms = validation.read_measurements(args.data)
     tab = validation.table(ms, validation.predict(ms, args.method))
+    tendons, clause = _tendons(ms)
     if args.plot:
         from ..studies import plots
         plots.predicted_measured(tab, args.plot)
     if args.json:
-        print_json("validate", {"method": args.method, **tab}, name=None, file=args.data)
+        print_json("validate", {"method": args.method, **tendons, **tab}, name=None, file=args.data)
         return EXIT_OK
-    print(f"{args.data}: {tab['overall']['experiments']} experiments, model: {args.method}\n")
+    print(f"{args.data}: {tab['overall']['experiments']} experiments, model: {args.method}{clause}\n")
     print(f" {'configuration':<34} {'n':>3}  {'mean abs error':>20}  {'max error':>20}")
     for name, s in [*tab["configurations"].items(), ("overall", tab["overall"])]:
         pct = lambda x: "-" if x is None else f"{x:.2f}%"  # noqa: E731
@@ -55,17 +70,20 @@ def _calibrate(args: argparse.Namespace) -> int:
 
     ms = validation.read_measurements(args.data)
     try:
-        c = validation.calibrate(ms, ring_radius=args.ring_radius, tendon_friction=args.tendon_friction)
+        c = validation.calibrate(ms, ring_radius=args.ring_radius, tendon_friction=args.fit_tendon_friction)
     except ProblemError as e:
         raise (e if e.file else e.with_file(args.data)) from None
     status = EXIT_OK
     if c.trouble:                                  # the fit is shown, and refused
         print(f"harp-nlp: error: {args.data}: the fit is not usable: {'; '.join(c.trouble)}", file=sys.stderr)
         status = EXIT_FAILED
-    if args.json:
-        print_json("calibrate", c.to_dict(), name=None, file=args.data)
+    tendons, clause = _tendons(ms)
+    if args.json:                 # tendon_friction: the fitted mu_t, else the measurements' own
+        print_json("calibrate", {**tendons, **c.to_dict()}, name=None, file=args.data)
         return status
-    print(f"{args.data}: {c.experiments} experiments, least squares of predicted - measured payload")
+    if c.tendon_friction is not None:
+        clause = f"; tendons {tendons['tendon_state'] or 'several'}, mu_t fitted"
+    print(f"{args.data}: {c.experiments} experiments, least squares of predicted - measured payload{clause}")
     print(f"  friction     mu_f = {c.friction:.4f} ± {c.friction_std:.4f} (1 sigma)")
     if c.ring_radius is not None:
         print(f"  ring radius  r_c  = {c.ring_radius * 1e3:.3f} ± {c.ring_radius_std * 1e3:.3f} mm")

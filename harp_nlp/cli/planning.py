@@ -15,8 +15,8 @@ import sys
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, fmt_list, fmt_payload,
-                     one_stdout, output, parse_number, parse_numbers, plural, print_json, warn_deprecated,
-                     with_tendon_state)
+                     one_stdout, output, parse_number, parse_numbers, plural, print_json, tendon_clause, tendon_keys,
+                     warn_deprecated, with_tendon_state)
 
 _PLAN_FILE = output(".yaml", ".yml")
 _CSV_FILE = output(".csv", "-")
@@ -119,7 +119,8 @@ def _plan(args: argparse.Namespace) -> int:
         from ..planning import plots
         plots.planned_snake(plan, plot, obstacles)
     if args.json:
-        print_json("plan", {**plan.to_dict(), "problem": plan.problem.to_dict()}, name=problem.name, file=f)
+        print_json("plan", {**plan.to_dict(), **tendon_keys(problem), "problem": plan.problem.to_dict()},
+                   name=problem.name, file=f)
     else:
         print(plan_report(plan, printable(problem.name), printable(f)))
     return EXIT_OK
@@ -128,7 +129,8 @@ def _plan(args: argparse.Namespace) -> int:
 def plan_report(plan, name: str, file: str) -> str:
     """The human-readable report of a plan."""
     axis = "" if plan.axis_error_deg is None else f", tip axis within {plan.axis_error_deg:.2g} deg"
-    lines = [f"{name}  ({file}): planned to target {fmt_list([round(x, 6) for x in plan.target])} m",
+    lines = [f"{name}  ({file}): planned to target {fmt_list([round(x, 6) for x in plan.target])} m"
+             + tendon_clause(plan.problem),
              f"  payload       {fmt_payload(plan.payload)} (closed form at the planned shape)"
              + ("" if plan.weakest_link is None else f"; weakest link {plan.weakest_link} ({plan.binding})"),
              f"  tip           {fmt_list([round(x, 6) for x in plan.tip])} m, error {plan.tip_error:.2g} m{axis}",
@@ -138,8 +140,8 @@ def plan_report(plan, name: str, file: str) -> str:
              + ("; deployable (every depth holds itself)" if plan.deployable else "")
              + f"; {plan.rounds} round(s)",
              "  guesses       " + "; ".join(
-                 f"{g['name']}: " + (fmt_payload(g['payload']) if g['status'] in ('Solve_Succeeded', 'Solved_To_Acceptable_Level')
-                                     else g['status']) for g in plan.guesses) + f"  (best: {plan.guess})"]
+                 f"{g['name']}: " + (fmt_payload(g['payload']) if g['status'] == 'solved'
+                                     else g['solver_status']) for g in plan.guesses) + f"  (best: {plan.guess})"]
     if plan.clearance is not None:
         lines.append(f"  clearance     {plan.clearance * 1e3:.3f} mm (closest link surface to an obstacle)")
     lines.append(f"  time          {plan.time_s:.2f} s")
@@ -180,17 +182,11 @@ def _deploy(args: argparse.Namespace) -> int:
     if csv_out:
         _deploy_csv(rows, problem.robot.tendons, require is not None, csv_out)
     if args.json:
-        print_json("deploy", dep.to_dict(), name=dep.name, file=f)
+        print_json("deploy", {**dep.to_dict(), **tendon_keys(problem)}, name=dep.name, file=f)
     elif csv_out != "-":
-        print(deploy_report(dep, f))
-    if not dep.feasible:
-        bad = [d.depth for d in dep.depths if d.tensions is None or d.status == "failed"]
-        what = "hold the shape" if require is None else f"hold {require:g} N"
-        if "refused" in dep.extra:
-            print(f"harp-nlp: error: {dep.extra['refused']}", file=sys.stderr)
-            return EXIT_FAILED
-        print(f"harp-nlp: error: no tensions in [{t_lo:g}, {'inf' if t_hi is None else f'{t_hi:g}'}] N "
-              f"{what} at depth(s) {fmt_list(bad)}", file=sys.stderr)
+        print(deploy_report(dep, f, tendon_clause(problem)))
+    if not dep.success:
+        print(f"harp-nlp: error: {dep.reason}", file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
@@ -212,10 +208,11 @@ def _blank(x):
     return "" if x is None else x
 
 
-def deploy_report(dep, file: str) -> str:
-    """The human-readable report of a deployment."""
+def deploy_report(dep, file: str, tendons: str = "") -> str:
+    """The human-readable report of a deployment (``tendons``: :func:`.common.tendon_clause`)."""
     req = dep.require_payload
-    lines = [f"{printable(dep.name)}  ({printable(file)}): follow-the-leader deployment, {plural(len(dep.depths), 'depth')}",
+    lines = [f"{printable(dep.name)}  ({printable(file)}): follow-the-leader deployment, "
+             f"{plural(len(dep.depths), 'depth')}{tendons}",
              f"  weakest depth {dep.weakest_depth}"
              + ("" if dep.weakest_depth is None else
                 f" ({fmt_payload(dep.depths[dep.weakest_depth - 1].payload)})")]

@@ -11,7 +11,7 @@ from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import differentiate_payload
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_tendon_state, add_vector, figure, fmt_list,
-                     num, print_json, with_tendon_state, with_tensions)
+                     num, print_json, tendon_clause, with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -86,15 +86,6 @@ def _sensitivity_report(s, method: str, tendons: bool = False) -> str:
             f"  d/dmu_f    {s.d_friction:+.4g} N\n"
             + (f"  d/dmu_t    {s.d_tendon_friction:+.4g} N\n" if tendons and s.d_tendon_friction is not None else "") +
             f"  d/dangles  largest: {joints} N/rad")
-
-
-def tendon_clause(problem: Problem) -> str:
-    """"; tendons pulled, mu_t = 0.1" in a report's header: where a problem has tendon friction or
-    a tendon state other than the default (so frictionless reports read as they always did)."""
-    mu = problem.robot.tendon_friction
-    if mu == 0 and problem.tendon_state == "pulled":
-        return ""
-    return f"; tendons {problem.tendon_state}, mu_t = {mu:g}"
 
 
 def report(result: Result, problem: Problem, file: str = "") -> str:

@@ -14,8 +14,8 @@ from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, fmt_list, fmt_payload,
-                     figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
-                     with_tensions)
+                     figure, nonnegative, one_stdout, output, print_json, progress, tendon_clause, tendon_keys, vector,
+                     with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -85,12 +85,13 @@ def _optimize(args: argparse.Namespace) -> int:
         plots.snake(best, solve(best), args.plot, title=f"{problem.name}: optimal tensions "
                     f"{fmt_list([round(t, 2) for t in opt.tensions])} N")
     if args.json:
-        print_json("optimize", opt.to_dict(), name=problem.name, file=args.file)
+        print_json("optimize", {**opt.to_dict(), **tendon_keys(problem)}, name=problem.name, file=args.file)
     else:
         if not opt.success:
-            print(f"{printable(problem.name)}: {opt.reason}")
+            print(f"{printable(problem.name)}{tendon_clause(problem)}: {opt.reason}")
         else:
-            print(f"{printable(problem.name)}  ({printable(args.file)})\n  objective     {opt.objective}\n"
+            print(f"{printable(problem.name)}  ({printable(args.file)}){tendon_clause(problem)}\n"
+                  f"  objective     {opt.objective}\n"
                   f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
                   f" (total {opt.total_tension:.4g} N)\n"
                   f"  payload       {fmt_payload(opt.payload)} (certified by the closed form)\n"
@@ -147,11 +148,12 @@ def _tension_sweep(args: argparse.Namespace) -> int:
     if args.json:
         one = len(problems) == 1
         print_json("tension-sweep", {"files": list(args.files), "sweeps": [
-            {"file": f, "name": p.name, "rows": rows} for f, p, rows in zip(args.files, problems, sweeps)]},
+            {"file": f, "name": p.name, **tendon_keys(p), "rows": rows}
+            for f, p, rows in zip(args.files, problems, sweeps)]},
             name=problems[0].name if one else None, file=args.files[0] if one else None)
     elif csv_out != "-":
         for f, p, rows in zip(args.files, problems, sweeps):
-            print(f"{printable(p.name)}  ({printable(f)})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
+            print(f"{printable(p.name)}  ({printable(f)}){tendon_clause(p)}\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
             for r in rows:
                 print(f" {r['level']:9.2f}  {fmt_list([round(t, 3) for t in r['tensions']]):<22} "
                       f"{fmt_payload(r['payload']).replace(' N', ''):>11}  {r['weakest_link'] or '-':>7}"
@@ -182,11 +184,11 @@ def _envelope(args: argparse.Namespace) -> int:
         from ..studies import plots
         plots.polar_envelope([(f"T = {fmt_list(e.tensions)} N", e) for e in envs], args.plane, args.plot)
     if args.json:
-        print_json("envelope", {"plane": args.plane, "envelopes": [e.to_dict() for e in envs]},
+        print_json("envelope", {"plane": args.plane, **tendon_keys(problem), "envelopes": [e.to_dict() for e in envs]},
                    name=problem.name, file=args.file)
     else:
         where = f"the {args.plane} plane ({args.points} directions)" if args.plane else f"{len(U)} directions"
-        print(f"{printable(problem.name)}  ({printable(args.file)}): payload over {where}")
+        print(f"{printable(problem.name)}  ({printable(args.file)}): payload over {where}{tendon_clause(problem)}")
         for e in envs:
             fin = e.payload[np.isfinite(e.payload)]
             print(f"  T = {fmt_list(e.tensions)} N: weakest direction [{', '.join(f'{x:.4f}' for x in e.weakest_direction)}]"

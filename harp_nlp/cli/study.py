@@ -86,7 +86,7 @@ def _run(args: argparse.Namespace) -> int:
           f"already done), {run.time_s:.1f} s")
     print(f"  wrote         {args.out}: {', '.join(study.columns)}")
     if summary is not None:
-        q = summary["payload_quantiles"]
+        q = summary["quantiles"]
         print(f"  payload       min {q['0']:.4g}, 5 % {q['5']:.4g}, median {q['50']:.4g}, 95 % {q['95']:.4g}, "
               f"max {q['100']:.4g} N" if summary["bounded"] else "  payload       unbounded everywhere")
         if summary["unbounded"]:
@@ -103,7 +103,7 @@ def _summary(rows: dict) -> dict:
     links, counts = np.unique(np.asarray(rows["weakest_link"]), return_counts=True)
     order = np.argsort(-counts, kind="stable")
     return {"bounded": int(fin.size), "unbounded": int(p.size - fin.size),
-            "payload_quantiles": ({str(k): float(np.quantile(fin, k / 100)) for k in (0, 5, 50, 95, 100)}
+            "quantiles": ({str(k): float(np.quantile(fin, k / 100)) for k in (0, 5, 50, 95, 100)}
                                   if fin.size else None),
             "weakest_link_counts": {("unbounded" if links[i] == 0 else f"link {links[i]}"): int(counts[i]) for i in order}}
 

@@ -11,7 +11,7 @@ from ..limits import MAX_SAMPLES
 from ..model.problem import load_problem
 from ..model.uncertainty import KINDS, PARAMETERS, Spec, Uncertainty
 from .common import (EXIT_OK, OptionError, add_alias, add_tendon_state, count, figure, nonnegative, numbers, plural,
-                     print_json, with_tendon_state)
+                     print_json, tendon_clause, tendon_keys, with_tendon_state)
 
 #: --seed: a whole number in [0, 2^32 - 1] (numpy's generators take any; this is the usual range,
 #: and the library's own check of numbers, <= 1e12, is not what a seed is refused for).
@@ -146,7 +146,7 @@ def _run(args: argparse.Namespace) -> int:
         from ..studies import plots
         plots.distribution(dist, args.plot, title=f"{problem.name}: {unc.describe()}")
     if args.json:
-        out = {"method": "closed-form batch", **dist.to_dict(),
+        out = {"method": "closed-form batch", **tendon_keys(problem), **dist.to_dict(),
                "guaranteed": None if guaranteed is None else guaranteed.to_dict()}
         if guaranteed is None:
             out["guaranteed_note"] = why
@@ -170,7 +170,7 @@ def _n(x: float | None, se: float | None = None, unit: str = " N") -> str:
 def report(problem, file: str, dist, guaranteed, calib, why: str = "") -> str:
     """The text report of ``harp-nlp uncertainty``."""
     lines = [f"{printable(problem.name)}  ({printable(file)}): {plural(dist.samples, 'sample')}, seed {dist.seed}, "
-             "batch closed form",
+             "batch closed form" + tendon_clause(problem),
              f"  uncertain     {problem.uncertainty.describe()}"]
     if calib is not None:
         lines.append(f"  friction from {printable(calib.file)} (calibrate): {calib.spec.a:.4f} ± {calib.spec.b:.4f}"

@@ -94,12 +94,32 @@ class Deployment:
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
-    def feasible(self) -> bool:
-        """Every depth solved, and (with a requirement) every depth's tensions hold it."""
+    def success(self) -> bool:
+        """Every depth solved, and (with a requirement) every depth's tensions hold it (the word
+        of ``optimize``'s :attr:`TensionOptimum.success`)."""
         ok = all(d.status != "failed" for d in self.depths)
         if self.require_payload is not None:
             ok = ok and all(d.tensions is not None for d in self.depths)
         return ok
+
+    @property
+    def feasible(self) -> bool:
+        """Deprecated: :attr:`success`."""
+        from ..errors import deprecated
+        deprecated("Deployment.feasible", "Deployment.success")
+        return self.success
+
+    @property
+    def reason(self) -> str:
+        """What the outcome means, in words: ``solved``, or why not (as ``optimize``'s)."""
+        if self.success:
+            return "solved"
+        if "refused" in self.extra:
+            return self.extra["refused"]
+        bad = [d.depth for d in self.depths if d.tensions is None or d.status == "failed"]
+        what = "hold the shape" if self.require_payload is None else f"hold {self.require_payload:g} N"
+        hi = "inf" if self.tension_max is None else f"{self.tension_max:g}"
+        return f"no tensions in [{self.tension_min:g}, {hi}] N {what} at depth(s) {bad}"
 
     @property
     def most_demanding_depth(self) -> int | None:
@@ -111,7 +131,7 @@ class Deployment:
         return {"name": self.name, "weakest_depth": self.weakest_depth,
                 "require_payload": self.require_payload, "tension_min": self.tension_min,
                 "tension_max": self.tension_max, "most_demanding_depth": self.most_demanding_depth,
-                "feasible": self.feasible, "time_s": self.time_s,
+                "success": self.success, "reason": self.reason, "time_s": self.time_s,
                 "depths": [asdict(d) for d in self.depths]}
 
 

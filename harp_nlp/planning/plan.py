@@ -63,6 +63,7 @@ from ..model.problem import Problem, expect_problem
 from ..model.tendons import PULLED, WORST, box_vertices
 from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
+from ..solvers.result import FAILED, SOLVED
 from ..solvers.solve import solve
 from . import blocks as B
 from ._cache import keep_room
@@ -185,16 +186,25 @@ class Plan:
     weakest_link: int | None
     binding: str | None
     objective: str
-    program_load: float               #: N, the program's F (maximise) or the requirement
+    nlp_payload: float                #: N, the program's F (maximise, not certified) or the requirement
     require_payload: float | None
     guess: str                        #: the initial guess that won
-    guesses: list[dict[str, Any]]     #: every guess: name, payload, total tension, status
+    #: every guess: name, payload, total tension, status (ours: solved or failed), solver_status
+    #: (IPOPT's return status, with what failed after it), tip error, rounds
+    guesses: list[dict[str, Any]]
     clearance: float | None           #: m, smallest link-surface-to-obstacle distance
     rounds: int
     time_s: float
     deployable: bool = False          #: planned (and checked) to hold itself at every depth
     #: not in the JSON: ``iterations``, IPOPT's iterations per guess (all solves and rounds)
     extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def program_load(self) -> float:
+        """Deprecated: :attr:`nlp_payload` (optimize's word for the program's uncertified load)."""
+        from ..errors import deprecated
+        deprecated("Plan.program_load", "Plan.nlp_payload")
+        return self.nlp_payload
 
     @property
     def joints_deg(self) -> list[list[float]]:
@@ -372,14 +382,15 @@ class _Spec:
 
     def result(self, best, results, elapsed) -> Plan:
         p = best["problem"]
-        guesses = [{k: r[k] for k in ("name", "payload", "total", "status", "tip_error", "rounds")}
-                   for r in results]
+        guesses = [{"name": r["name"], "payload": r["payload"], "total": r["total"],
+                    "status": SOLVED if r["ok"] else FAILED, "solver_status": r["status"] or None,
+                    "tip_error": r["tip_error"], "rounds": r["rounds"]} for r in results]
         return Plan(problem=p, target=self.target.tolist(), tip=best["tip"].tolist(),
                     tip_error=best["tip_error"], tip_axis=None if self.axis is None else self.axis.tolist(),
                     axis_error_deg=best["axis_error_deg"], payload=best["payload"],
                     weakest_link=best["weakest_link"], binding=best["binding"],
                     objective=MAXIMISE if self.require is None else MIN_TENSION,
-                    program_load=best["load"], require_payload=self.require, guess=best["name"],
+                    nlp_payload=best["load"], require_payload=self.require, guess=best["name"],
                     guesses=guesses, clearance=best["clearance"], rounds=best["rounds"],
                     time_s=elapsed, deployable=self.deployable,
                     extra={"iterations": {r["name"]: r.get("iterations", 0) for r in results}})

@@ -76,7 +76,7 @@ class Envelope:
     def to_dict(self) -> dict[str, Any]:
         fin = lambda a: [None if not np.isfinite(x) else float(x) for x in a]  # noqa: E731
         return {"tensions": self.tensions, "weakest_direction": self.weakest_direction.tolist(),
-                "weakest_payload": self.weakest_payload,
+                "payload": self.weakest_payload,     # the least over the directions, as optimize's
                 "directions": self.directions.tolist(), "payloads": fin(self.payload),
                 # per direction, as optimize's: None where the payload is unbounded
                 "weakest_links": [int(k) or None for k in self.weakest_link.tolist()],
