@@ -25,6 +25,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "problems").glob("*.yaml"))
 STUDIES = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "examples").glob("study_*.yaml"))
 DATA = "examples/measurements.csv"
+TENDON_DATA = "examples/measurements_tendon_friction.csv"
+SMALL = "{small}"      #: a 3-link snake at 5 N written by run_json (the sweep is slow on 20 links)
 
 #: (command, argv after the command): each command on the shipped inputs, kept small.
 CASES = [
@@ -53,6 +55,25 @@ CASES = [
     ("bench", ["problems/straight.yaml", "--repeat", "1", "--sweep-repeat", "1", "--methods", "closed-form",
                "--batch", "50", "--memory", "20", "--many", "0", "--startup", "0"]),   # batch, C library, memory
     *[("study", [f]) for f in STUDIES],
+    # every method, and every option that adds or changes keys (issue 22 E)
+    ("solve", [SMALL, "--method", "sweep"]),                         # the sweep's lm_solves, restarts
+    ("solve", ["problems/vertical_s.yaml", "--method", "closed-form", "--tendon-state", "worst",
+               "--sensitivities"]),                                  # d_tendon_friction null
+    ("solve", ["problems/vertical_s.yaml", "--tendon-state", "released", "--sensitivities"]),
+    ("bench", [SMALL, "--repeat", "1", "--sweep-repeat", "1", "--methods", "closed-form,sweep,nlp,nlp+warm",
+               "--batch", "0", "--many", "0", "--startup", "1", "--tendon-friction", "0.1"]),
+    ("calibrate", [TENDON_DATA, "--fit-tendon-friction"]),           # tendon_friction(_std), correlation
+    ("validate", [DATA, "--method", "bisection"]),
+    ("optimize", ["problems/straight.yaml", "--budget", "100"]),
+    ("optimize", ["problems/straight.yaml", "--require-payload", "1", "--minimize", "max"]),
+    ("optimize", ["problems/vertical_s.yaml", "--tension-max", "35", "--tendon-state", "released"]),
+    ("tension-sweep", ["problems/straight.yaml", "--levels", "10", "--method", "bisection"]),
+    ("tension-sweep", ["problems/vertical_s.yaml", "--levels", "10,20", "--method", "closed-form",
+                       "--tendon-state", "worst"]),
+    ("envelope", ["problems/vertical_s.yaml", "--sphere", "6", "--tendon-state", "released"]),
+    ("plan", ["problems/straight.yaml", "--target", "0.15,0,-0.05", "--require-payload", "1"]),
+    ("deploy", ["problems/vertical_s.yaml", "--tendon-state", "released"]),
+    ("uncertainty", ["problems/straight.yaml", "--friction-interval", "0.52,0.64"]),
 ]
 
 
@@ -69,18 +90,26 @@ def _small_study(path: str, tmp: Path) -> str:
     return str(out)
 
 
-def _few_measurements(path: str, tmp: Path) -> str:
-    """The shipped measurements of the straight snake only (a fit of 21 rows, not 120)."""
+def _few_measurements(path: str, tmp: Path, configurations=("straight",)) -> str:
+    """The shipped measurements of the straight snake only (a fit of 21 rows, not 120), or of
+    other ``configurations`` (a fit of mu_t needs a bent one)."""
     lines = (ROOT / path).read_text().splitlines()
-    rows = [l.replace("../", f"{(ROOT / path).parent.parent}/", 1) for l in lines[1:] if "/straight.yaml" in l]
-    out = tmp / "straight.csv"
+    rows = [l.replace("../", f"{(ROOT / path).parent.parent}/", 1) for l in lines[1:]
+            if any(f"/{c}.yaml" in l for c in configurations)]
+    out = tmp / f"{Path(path).stem}_{'_'.join(configurations)}.csv"
     out.write_text("\n".join([lines[0], *rows]) + "\n")
     return str(out)
 
 
 def run_json(command: str, argv: list[str], tmp: Path) -> dict:
-    if command == "calibrate":
-        argv = [_few_measurements(argv[0], tmp), *argv[1:]]
+    if command in ("calibrate", "validate") and (command == "calibrate" or "bisection" in argv):
+        bent = ("straight", "vertical_s") if "--fit-tendon-friction" in argv else ("straight",)
+        argv = [_few_measurements(argv[0], tmp, bent), *argv[1:]]
+    if SMALL in argv:
+        small = tmp / "small.yaml"
+        text = (ROOT / "problems" / "straight.yaml").read_text().replace("robot: {}", "robot: {links: 3}")
+        small.write_text(text.replace("tensions: [35, 35, 35]", "tensions: [5, 5, 5]"))   # a short sweep
+        argv = [str(small) if a == SMALL else a for a in argv]
     if command == "study":
         argv = [_small_study(argv[0], tmp), "--out", str(tmp / (Path(argv[0]).stem + ".csv")), "--fresh"]
     out = io.StringIO()
@@ -129,7 +158,7 @@ def test_every_json_output_carries_the_header(outputs):
         assert doc["time_s"] >= 0
         if command not in ("bench", "tension-sweep", "validate", "calibrate") or len(doc.get("files", [1])) == 1:
             assert doc["file"] is not None
-        if command in ("solve", "optimize", "plan", "deploy", "envelope", "uncertainty"):
+        if command in ("solve", "optimize", "plan", "deploy", "envelope", "uncertainty") and argv[0] != SMALL:
             assert doc["name"] and doc["file"] == argv[0]
 
 
@@ -199,3 +228,53 @@ def test_the_schemas_are_package_data():
     assert "harp_nlp.schemas" in tool["packages"] and tool["package-data"]["harp_nlp.schemas"] == ["*.json"]
     shipped = {p.stem for p in (ROOT / "harp_nlp" / "schemas").glob("*.json")}
     assert shipped == set(SCHEMA_VERSIONS)
+
+
+def test_every_json_names_the_tendon_state_and_mu_t(outputs):
+    """Every object on a problem carries the problem's ``tendon_state`` and ``tendon_friction``
+    (per sweep in tension-sweep; the measurements' in validate and calibrate, or the fit's mu_t),
+    as the tendon-friction guide promises (issue 22 E: only solve did)."""
+    for command, argv, doc in outputs:
+        if command in ("bench", "study"):
+            continue
+        where = doc["sweeps"] if command == "tension-sweep" else [doc]
+        for d in where:
+            assert d["tendon_state"] in ("pulled", "released", "worst", None), (command, argv)
+            assert d["tendon_friction"] is None or d["tendon_friction"] >= 0, (command, argv)
+        if "--tendon-state" in argv:
+            assert {d["tendon_state"] for d in where} == {argv[argv.index("--tendon-state") + 1]}
+    fit = next(d for c, a, d in outputs if c == "calibrate" and "--fit-tendon-friction" in a)
+    assert 0 < fit["tendon_friction"] < 1 and fit["tendon_friction_std"] > 0 and -1 <= fit["correlation"] <= 1
+
+
+def test_renamed_keys_are_printed_under_both_names_for_one_release(outputs):
+    """deprecations.JSON_ALIASES: the old key holds the new key's value, and the schema marks it
+    deprecated."""
+    from harp_nlp.cli.common import _alias
+    from harp_nlp.deprecations import JSON_ALIASES
+
+    def values(doc, path):
+        head, *tail = path
+        key = head.rstrip("[]")
+        if key not in doc:
+            return []
+        if not tail:
+            return [doc[key]]
+        items = doc[key] if head.endswith("[]") else [doc[key]]
+        return [v for item in items for v in values(item, tail)]
+
+    seen = set()
+    for command, argv, doc in outputs:
+        for cmd, old, new, _ in JSON_ALIASES:
+            if cmd == command:
+                new_v, old_v = values(doc, new.split(".")), values(doc, old.split("."))
+                assert new_v and new_v == old_v, (command, old, new)
+                seen.add((cmd, old))
+                schema = json.dumps(load_schema(command))
+                assert '"deprecated": true' in schema
+    assert seen == {(c, o) for c, o, _, _ in JSON_ALIASES}
+    plan = next(d for c, _, d in outputs if c == "plan")
+    assert {g["status"] for g in plan["guesses"]} <= {"solved", "failed"} and "solved" in {g["status"] for g in plan["guesses"]}
+    assert all(g["solver_status"] for g in plan["guesses"])
+    env = next(d for c, _, d in outputs if c == "envelope")["envelopes"][0]
+    assert env["payload"] <= min(x for x in env["payloads"] if x is not None) + 1e-9   # refined: at most the sampled
