@@ -152,3 +152,48 @@ def test_the_snake_status_is_its_weakest_link_s(capsys, tmp_path, tensions, grav
     code, out, _ = run(capsys, "solve", path, "--method", "closed-form", "--json")
     doc = json.loads(out)
     assert code == 0 and doc["status"] == status and doc["bounded"] == (status != "unbounded")
+
+
+# -- one flag, one syntax ---------------------------------------------------------------------
+def test_calibrate_fits_mu_t_with_fit_tendon_friction_and_the_old_switch_warns(capsys, tmp_path):
+    data = tmp_path / "bent.csv"
+    lines = (ROOT / "examples" / "measurements_tendon_friction.csv").read_text().splitlines()
+    data.write_text("\n".join([lines[0]] + [l.replace("../", f"{ROOT}/", 1) for l in lines[1:]
+                                            if "/vertical_s.yaml" in l or "/straight.yaml" in l]) + "\n")
+    code, out, err = run(capsys, "calibrate", data, "--fit-tendon-friction", "--json")
+    new = json.loads(out)
+    assert code == 0 and err == "" and 0 < new["tendon_friction"] < 1 and new["tendon_friction_std"] > 0
+    code, out, err = run(capsys, "calibrate", data, "--tendon-friction", "--json")
+    assert code == 0 and json.loads(out)["tendon_friction"] == new["tendon_friction"]
+    assert "'calibrate --tendon-friction' is deprecated, use 'calibrate --fit-tendon-friction'" in err
+    code, out, err = run(capsys, "bench", STRAIGHT, "--tendon-friction", "--json")    # a value there
+    assert code == 2 and err.startswith("harp-nlp bench: error: --tendon-friction: expected one argument")
+
+
+def test_csv_takes_a_file_in_deploy_as_in_tension_sweep(capsys, tmp_path):
+    """Both show and parse ``--csv FILE`` ('-': stdout); deploy's old bare switch still prints to
+    stdout, and warns."""
+    from harp_nlp.cli.main import _parser
+    sub = next(a for a in _parser()._actions if a.dest == "command").choices
+    for cmd in ("deploy", "tension-sweep"):
+        csv_opt = next(a for a in sub[cmd]._actions if "--csv" in a.option_strings)
+        assert csv_opt.nargs is None and csv_opt.metavar == "FILE" and "[--csv FILE]" in sub[cmd].format_usage()
+    code, out, err = run(capsys, "deploy", STRAIGHT, "--csv", "-")
+    assert code == 0 and err == "" and out.splitlines()[0] == "depth,payload,weakest_link,binding"
+    code, bare, err = run(capsys, "deploy", STRAIGHT, "--csv")
+    assert code == 0 and bare == out and "'deploy --csv' without a file is deprecated" in err
+    code, out2, err = run(capsys, "deploy", STRAIGHT, "--csv", "--tendon-state", "pulled")   # bare, then an option
+    assert code == 0 and out2 == out
+    code, _, err = run(capsys, "tension-sweep", STRAIGHT, "--csv")
+    assert code == 2 and err.startswith("harp-nlp tension-sweep: error: --csv: expected one argument")
+
+
+@pytest.mark.parametrize("argv", [["optimize", STRAIGHT], ["plan", STRAIGHT, "--target", "0.1,0,-0.05"]])
+def test_tension_min_alone_is_refused_alike_in_optimize_and_plan(capsys, argv):
+    code, out, err = run(capsys, *argv, "--tension-min", "5")
+    assert code == 2 and out == ""
+    command = argv[0]
+    assert err.startswith(f"harp-nlp {command}: error: --tension-max: maximising the payload")
+    assert err.rstrip().endswith("(or give --require-payload)") and "tension_max" not in err
+    code, out, err = run(capsys, *argv, "--tension-min", "5", "--tension-max", "2")
+    assert code == 2 and err == f"harp-nlp {command}: error: --tension-max: must be >= --tension-min (5 N), got 2\n"

@@ -136,8 +136,8 @@ def test_cli_plan_out_file_solves_back_to_the_same_payload(capsys, tmp_path):
     (["--target", "0.1,0,0", "--require-payload", "-1"], "--require-payload: expected a finite number >= 0"),
     (["--target", "0.1,0,0", "--tolerance", "0"], "--tolerance: expected a finite number > 0"),
     (["--target", "0.1,0,0", "--tip-axis", "0,0,0"], "--tip-axis: must not be the zero vector"),
-    (["--target", "0.1,0,0", "--tension-min", "5"], "--tension-min: maximising the payload over tensions needs tension_max"),
-    (["--target", "0.1,0,0", "--tension-min", "5", "--tension-max", "2"], "--tension-max: must be >= tension_min"),
+    (["--target", "0.1,0,0", "--tension-min", "5"], "--tension-max: maximising the payload over tensions needs --tension-max (or give --require-payload)"),
+    (["--target", "0.1,0,0", "--tension-min", "5", "--tension-max", "2"], "--tension-max: must be >= --tension-min"),
     (["--target", "0.1,0,0", "--out", "/nonexistent/p.yaml"], "--out: cannot write"),
 ])
 def test_bad_plan_options_one_line_exit_2(capsys, argv, words):

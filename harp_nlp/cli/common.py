@@ -5,6 +5,7 @@ import argparse
 import dataclasses
 import json
 import os
+import re
 import sys
 import time
 from collections.abc import Sequence
@@ -192,6 +193,22 @@ def one_stdout(csv_out: str | None, json_out: bool) -> str | None:
     return csv_out
 
 
+_API_NAMES = re.compile(r"\b(tension_min|tension_max|budget|require_payload|minimize|directions?|tip_axis|"
+                        r"tolerance|max_bend_deg)\b")
+
+
+def option_names(message: str) -> str:
+    """A message of the Python API with its argument names as the command line's options.
+
+    Examples
+    --------
+    >>> option_names("maximising the payload needs tension_max (or give require_payload)")
+    'maximising the payload needs --tension-max (or give --require-payload)'
+    """
+    return _API_NAMES.sub(lambda m: {"directions": "--direction", "max_bend_deg": "--max-bend"}.get(
+        m[1], "--" + m[1].replace("_", "-")), message)
+
+
 def is_option_error(e: ProblemError) -> bool:
     """An :class:`OptionError`, or a ProblemError whose key is an option (``--...``)."""
     return isinstance(e, OptionError) or (bool(e.key) and e.key.startswith("-"))
@@ -367,6 +384,29 @@ class _Deprecated(argparse.Action):
         elif self.nargs == 0:
             values = self.const
         setattr(namespace, self.dest, values)
+
+
+def add_bare_alias(parser: argparse.ArgumentParser, flag: str, value: str, old: str, new: str) -> None:
+    """Keep the old bare ``flag`` (no value) working as ``flag value``, warning once that ``old`` is
+    ``new``; the option itself takes one value, as everywhere else (``--csv FILE``)."""
+    vars(parser).setdefault("bare_values", {})[flag] = (value, old, new)
+
+
+def bare_values(parser: argparse.ArgumentParser, args: list[str]) -> list[str]:
+    """``args`` with the value of each bare flag of :func:`add_bare_alias` put in (a flag at the
+    end, or followed by another option, has none)."""
+    bare = vars(parser).get("bare_values")
+    if not bare:
+        return args
+    out = []
+    for i, a in enumerate(args):
+        out.append(a)
+        nxt = args[i + 1] if i + 1 < len(args) else None
+        if a in bare and (nxt is None or (nxt.startswith("-") and nxt != "-")):
+            value, old, new = bare[a]
+            warn_deprecated(old, new)
+            out.append(value)
+    return out
 
 
 def add_alias(parser: argparse.ArgumentParser, old: str, new: argparse.Action) -> argparse.Action:

@@ -36,7 +36,8 @@ from collections.abc import Sequence
 from .. import __version__
 from ..errors import HarpError, ProblemError, SolverError, printable
 from . import bench, measure, planning, schema, solve, studies, study, uncertainty, view
-from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK, flush_deprecations, is_option_error, start_clock
+from .common import (EXIT_FAILED, EXIT_INPUT, EXIT_OK, bare_values, flush_deprecations, is_option_error,
+                     start_clock)
 
 #: The command families, in the order ``--help`` lists them.
 FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study, view, schema)
@@ -107,6 +108,9 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str):  # noqa: D102 - argparse's hook
         raise _UsageError(usage_message(message), self.prog)
+
+    def parse_known_args(self, args=None, namespace=None):  # noqa: D102 - argparse's hook
+        return super().parse_known_args(bare_values(self, list(args or [])), namespace)
 
 
 _ARGUMENT = re.compile(r"^argument ([^:]+): ")

@@ -14,13 +14,12 @@ import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, fmt_list, fmt_payload,
-                     one_stdout, output, parse_number, parse_numbers, plural, print_json, tendon_clause, tendon_keys,
-                     warn_deprecated, with_tendon_state)
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_bare_alias, add_tendon_state, checked_output, fmt_list, fmt_payload,
+                     one_stdout, option_names, output, parse_number, parse_numbers, plural, print_json, tendon_clause, tendon_keys,
+                     with_tendon_state)
 
 _PLAN_FILE = output(".yaml", ".yml")
 _CSV_FILE = output(".csv", "-")
-_STDOUT_CSV = object()            # a bare ``deploy --csv`` (the old stdout switch: deprecated)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -56,9 +55,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--tension-min", metavar="A", default="0", help="N, with --require-payload (0)")
     d.add_argument("--tension-max", metavar="B", help="N, with --require-payload (default: none)")
     d.add_argument("--json", action="store_true")
-    d.add_argument("--csv", nargs="?", const=_STDOUT_CSV, metavar="FILE",
-                   help="write the table as CSV to FILE ('-': stdout; a bare --csv, the old stdout "
-                        "switch, still prints it and warns)")
+    d.add_argument("--csv", metavar="FILE", help="write the table as CSV ('-': stdout)")
+    add_bare_alias(d, "--csv", "-", "'deploy --csv' without a file",     # the old stdout switch
+                   "'deploy --csv -' (stdout) or 'deploy --csv FILE'")
     d.add_argument("--plot", metavar="FIG.png", help="payload against insertion depth")
     add_tendon_state(d)
     d.set_defaults(run=_deploy)
@@ -78,7 +77,7 @@ def _api_error(e: ProblemError, file: str) -> ProblemError:
     else:
         key = option.get(head, key)
     if key.startswith("--"):
-        return OptionError(e.message, key)
+        return OptionError(option_names(e.message), key)
     return ProblemError(e.message, key=key, file=file)
 
 
@@ -166,9 +165,6 @@ def _deploy(args: argparse.Namespace) -> int:
     if t_hi is not None and t_hi < t_lo:
         raise OptionError("must be >= --tension-min", "--tension-max")
     plot = checked_output(args.plot, "--plot")
-    if args.csv is _STDOUT_CSV:
-        warn_deprecated("'deploy --csv' without a file", "'deploy --csv -' (stdout) or 'deploy --csv FILE'")
-        args.csv = "-"
     csv_out = one_stdout(checked_output(args.csv, "--csv", _CSV_FILE), args.json)
     problem = with_tendon_state(load_problem(f), args)
     try:

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
 
@@ -14,7 +13,7 @@ from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, fmt_list, fmt_payload,
-                     figure, nonnegative, one_stdout, output, print_json, progress, tendon_clause, tendon_keys, vector,
+                     figure, nonnegative, one_stdout, option_names, output, print_json, progress, tendon_clause, tendon_keys, vector,
                      with_tendon_state, with_tensions)
 
 
@@ -76,9 +75,7 @@ def _optimize(args: argparse.Namespace) -> int:
     except ProblemError as e:                  # the API's argument names, as options
         if e.file or (e.key and "." in e.key):   # the problem's own (a file's key)
             raise (e if e.file else e.with_file(args.file)) from None
-        message = re.sub(r"\b(tension_min|tension_max|budget|require_payload|minimize|directions?)\b",
-                         lambda m: "--" + m[1].replace("_", "-").replace("directions", "direction"), e.message)
-        raise OptionError(message, "--" + (e.key or "optimize").replace("_", "-")) from None
+        raise OptionError(option_names(e.message), "--" + (e.key or "optimize").replace("_", "-")) from None
     if args.plot and opt.success:
         from ..studies import plots
         best = problem.with_tensions(opt.tensions)

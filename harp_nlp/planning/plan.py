@@ -331,9 +331,9 @@ class _Spec:
         if hi < lo:
             raise ProblemError(f"must be >= tension_min ({lo:g} N), got {hi:g}", key="tension_max")
         free = require is not None or t_hi is not None
-        if require is None and t_lo is not None and t_hi is None:
-            raise ProblemError("maximising the payload over tensions needs tension_max",
-                               key="tension_min")
+        if require is None and t_lo is not None and t_hi is None:   # as optimize_tensions says it
+            raise ProblemError("maximising the payload over tensions needs tension_max (or give "
+                               "require_payload)", key="tension_max")
         obstacles = list(obstacles)
         if len(obstacles) > min(MAX_PLAN_OBSTACLES, MAX_PLAN_OBSTACLE_LINKS_SQUARED // robot.links**2):
             raise ProblemError(f"plans around at most {MAX_PLAN_OBSTACLES} obstacles, and obstacles x "
