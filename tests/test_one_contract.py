@@ -197,3 +197,58 @@ def test_tension_min_alone_is_refused_alike_in_optimize_and_plan(capsys, argv):
     assert err.rstrip().endswith("(or give --require-payload)") and "tension_max" not in err
     code, out, err = run(capsys, *argv, "--tension-min", "5", "--tension-max", "2")
     assert code == 2 and err == f"harp-nlp {command}: error: --tension-max: must be >= --tension-min (5 N), got 2\n"
+
+
+# -- every report on a problem names its tendon state and mu_t ---------------------------------
+@pytest.mark.parametrize("argv", [
+    ["solve", "{p}"], ["optimize", "{p}", "--tension-max", "35"], ["tension-sweep", "{p}", "--levels", "10,20"],
+    ["envelope", "{p}", "--sphere", "6"], ["uncertainty", "{p}", "--friction-interval", "0.5,0.6", "--samples", "200"],
+    ["plan", "{p}", "--target", "0.0335,0,-0.002"], ["deploy", "{p}"], ["validate", "{m}"], ["calibrate", "{m}"],
+    ["study", "{s}", "--out", "{tmp}/s.csv"],
+    ["bench", "{p}", "--repeat", "1", "--sweep-repeat", "1", "--methods", "closed-form", "--batch", "0",
+     "--many", "0", "--startup", "0", "--memory", "0"],
+], ids=lambda a: a[0])
+def test_every_report_names_the_tendon_state_and_mu_t(capsys, tmp_path, argv):
+    """The tendon-friction guide: "the text report names the state and mu_t in its header"
+    (before, only solve did); bench under its problem's row, study after its counts; the JSON of
+    bench (per problem) and study (the base problem's, null where varied) carries both keys."""
+    p = tmp_path / "p.yaml"
+    p.write_text("name: short\nrobot: {links: 4, tendon_friction: 0.1}\ntendon_state: released\n"
+                 "shape:\n  s_curve: {bend_deg: 3, direction_deg: 0, split: 2}\ntensions: [35, 35, 35]\n")
+    m = tmp_path / "m.csv"
+    m.write_text(f"problem,T1,T2,T3,measured_payload\n{p},35,35,35,13.0\n{p},20,20,20,7.5\n")
+    s = tmp_path / "s.yaml"
+    s.write_text(f"name: st\nproblem: {p}\nvary:\n  tensions: [10, 20]\n")
+    argv = [a.format(p=p, m=m, s=s, tmp=tmp_path) for a in argv]
+    code, out, err = run(capsys, *argv)
+    head = out.splitlines()[:2] if argv[0] != "bench" else out.splitlines()
+    assert code == 0 and any("tendons released, mu_t = 0.1" in l for l in head), out
+    if argv[0] in ("bench", "study"):
+        code, out, _ = run(capsys, *argv, "--json", *(["--fresh"] if argv[0] == "study" else []))
+        doc = json.loads(out)
+        where = doc["problems"][0] if argv[0] == "bench" else doc
+        assert code == 0 and (where["tendon_state"], where["tendon_friction"]) == ("released", 0.1)
+
+
+def test_a_study_that_varies_the_tendons_says_so(capsys, tmp_path):
+    p = tmp_path / "p.yaml"
+    p.write_text("robot: {links: 3, tendon_friction: 0.1}\ntensions: [5, 5, 5]\n"
+                 "shape:\n  s_curve: {bend_deg: 3, direction_deg: 0, split: 1}\n")
+    s = tmp_path / "s.yaml"
+    s.write_text(f"problem: {p}\nvary:\n  tendon_state: [pulled, worst]\n  robot.tendon_friction: [0, 0.2]\n")
+    code, out, _ = run(capsys, "study", s, "--out", tmp_path / "s.csv", "--json")
+    doc = json.loads(out)
+    assert code == 0 and doc["tendon_state"] is None and doc["tendon_friction"] is None
+    code, out, _ = run(capsys, "study", s, "--out", tmp_path / "s.csv", "--fresh")
+    assert code == 0 and "; tendons several, mu_t = several" in out.splitlines()[0]
+
+
+def test_the_deprecated_attributes_warn_and_return_the_new_ones():
+    """deprecations.ATTRIBUTES of issue 22: Deployment.feasible is .success, Plan.program_load is
+    .nlp_payload (one warning each, the new value)."""
+    dep = harp_nlp.plan_deployment(harp_nlp.Problem(robot=harp_nlp.Robot(links=3), tensions=(10, 10, 10)))
+    with pytest.deprecated_call(match="Deployment.feasible is deprecated, use Deployment.success"):
+        assert dep.feasible is dep.success is True
+    plan = harp_nlp.plan_shape(harp_nlp.Problem(robot=harp_nlp.Robot(links=4)), (0.0335, 0, -0.002))
+    with pytest.deprecated_call(match="Plan.program_load is deprecated, use Plan.nlp_payload"):
+        assert plan.program_load == plan.nlp_payload > 0

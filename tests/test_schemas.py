@@ -232,12 +232,12 @@ def test_the_schemas_are_package_data():
 
 def test_every_json_names_the_tendon_state_and_mu_t(outputs):
     """Every object on a problem carries the problem's ``tendon_state`` and ``tendon_friction``
-    (per sweep in tension-sweep; the measurements' in validate and calibrate, or the fit's mu_t),
+    (per sweep in tension-sweep, per problem in bench; the measurements' in validate and calibrate,
+    or the fit's mu_t; a study's base problem's, null where the study varies it),
     as the tendon-friction guide promises (issue 22 E: only solve did)."""
     for command, argv, doc in outputs:
-        if command in ("bench", "study"):
-            continue
-        where = doc["sweeps"] if command == "tension-sweep" else [doc]
+        where = {"tension-sweep": "sweeps", "bench": "problems"}
+        where = doc[where[command]] if command in where else [doc]      # bench: per problem
         for d in where:
             assert d["tendon_state"] in ("pulled", "released", "worst", None), (command, argv)
             assert d["tendon_friction"] is None or d["tendon_friction"] >= 0, (command, argv)

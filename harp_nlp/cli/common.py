@@ -86,11 +86,9 @@ def add_tendon_state(parser: argparse.ArgumentParser) -> None:
 def tendon_clause(problem: Problem) -> str:
     """"; tendons pulled, mu_t = 0.1" in a report's header: where a problem has tendon friction or
     a tendon state other than the default (so frictionless reports read as they always did).
-    Every report on a problem has it (docs/guide/tendon-friction.md)."""
-    mu = problem.robot.tendon_friction
-    if mu == 0 and problem.tendon_state == "pulled":
-        return ""
-    return f"; tendons {problem.tendon_state}, mu_t = {mu:g}"
+    Every report on a problem has it (docs/guide/tendon-friction.md; :func:`.tendons.header`)."""
+    from ..model.tendons import header
+    return header(problem.tendon_state, float(problem.robot.tendon_friction))
 
 
 def tendon_keys(problem: Problem) -> dict:

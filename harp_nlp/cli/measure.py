@@ -35,10 +35,8 @@ def _tendons(ms) -> tuple[dict, str]:
     mus = {float(m.problem.robot.tendon_friction) for m in ms}
     keys = {"tendon_state": states.pop() if len(states) == 1 else None,
             "tendon_friction": mus.pop() if len(mus) == 1 else None}
-    if keys["tendon_state"] == "pulled" and keys["tendon_friction"] == 0:
-        return keys, ""
-    show = lambda x, f: "several" if x is None else format(x, f)  # noqa: E731
-    return keys, f"; tendons {show(keys['tendon_state'], 's')}, mu_t = {show(keys['tendon_friction'], 'g')}"
+    from ..model.tendons import header
+    return keys, header(keys["tendon_state"], keys["tendon_friction"])
 
 
 def _validate(args: argparse.Namespace) -> int:

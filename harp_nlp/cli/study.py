@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import printable, ProblemError
 from ..limits import MAX_STUDY_SCENARIOS
+from ..model.tendons import header
 from .common import EXIT_OK, OptionError, count, figure, output, plural, print_json
 
 #: Studies up to this many rows are summarised (payload quantiles) after the run, and may be
@@ -76,14 +77,18 @@ def _run(args: argparse.Namespace) -> int:
             from ..studies import plots
             plots.payload_map(rows, *keys, args.plot, title=f"{study.name}: payload map",
                               others=[a.key for a in study.axes if a.key not in keys])
+    varied = {a.key for a in study.axes}          # the base problem's tendons, None where varied
+    tendons = {"tendon_state": None if "tendon_state" in varied else study.problem.tendon_state,
+               "tendon_friction": None if "robot.tendon_friction" in varied
+               else float(study.problem.robot.tendon_friction)}
     if args.json:
-        print_json("study", {"columns": list(study.columns), **run.to_dict(), "summary": summary},
+        print_json("study", {"columns": list(study.columns), **tendons, **run.to_dict(), "summary": summary},
                    name=study.name, file=args.study)
         return EXIT_OK
     where = ("this process" if run.workers is None else f"{run.workers} Dask workers")
     print(f"{printable(study.name)}  ({printable(args.study)}): {plural(run.scenarios, 'scenario')} in "
           f"{plural(run.chunks, 'chunk')} of {run.chunk} ({run.computed} computed on {where}, {run.skipped} "
-          f"already done), {run.time_s:.1f} s")
+          f"already done), {run.time_s:.1f} s{header(tendons['tendon_state'], tendons['tendon_friction'])}")
     print(f"  wrote         {args.out}: {', '.join(study.columns)}")
     if summary is not None:
         q = summary["quantiles"]

@@ -33,6 +33,22 @@ WORST_GOLDEN = 8
 GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0          #: 0.6180339887498949
 
 
+def header(state: str | None, mu_t: float | None) -> str:
+    """"; tendons pulled, mu_t = 0.1": the clause every report on a problem puts in its header
+    (docs/guide/tendon-friction.md), ``None`` for "several" (measurements of several problems).
+    Empty for the default, pulled and frictionless, so that frictionless reports read as they
+    always did (the JSON names both always).
+
+    Examples
+    --------
+    >>> header("released", 0.1), header(None, None), header("pulled", 0.0)
+    ('; tendons released, mu_t = 0.1', '; tendons several, mu_t = several', '')
+    """
+    if state == PULLED and mu_t == 0:
+        return ""
+    return f"; tendons {state or 'several'}, mu_t = {'several' if mu_t is None else format(mu_t, 'g')}"
+
+
 def check_state(state: Any, key: str = "tendon_state") -> str:
     """``state`` if it is one of :data:`TENDON_STATES`, else a ProblemError naming ``key``."""
     from ..errors import ProblemError

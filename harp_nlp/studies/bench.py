@@ -36,6 +36,7 @@ from ..model.problem import Problem
 from ..solvers.result import Result
 from ..model.robot import Robot
 from ..model.shapes import Shape
+from ..model.tendons import header
 from ..solvers.solve import solve, solve_many
 from ..solvers.sweep import Sweep
 
@@ -94,7 +95,8 @@ def bench_problem(problem: Problem, repeat: int = 20, sweep_repeat: int = 2,
     if "sweep" in rows:
         for row in rows.values():
             row["speedup_vs_sweep"] = rows["sweep"]["warm_median_ms"] / row["warm_median_ms"]
-    return {"problem": problem.name, "methods": rows}
+    return {"problem": problem.name, "tendon_state": problem.tendon_state,
+            "tendon_friction": float(problem.robot.tendon_friction), "methods": rows}
 
 
 #: Work per joint of the closed form (a count of its operations, docs/performance.md):
@@ -455,6 +457,8 @@ def table(report: dict[str, Any]) -> str:
             lines.append(f"{(r['problem'] if i == 0 else ''):<34.34} {method:<12} {row['cold_ms']:>9.2f}"
                          f" {row['warm_median_ms']:>10.3f} {row['warm_min_ms']:>9.3f}"
                          f" {row['warm_max_ms']:>9.3f} {ratio:>8} {dp:>10}  {counts}")
+        if header(r["tendon_state"], r["tendon_friction"]):         # the problem's tendons, as every report's
+            lines.append(f"{'':<34} {header(r['tendon_state'], r['tendon_friction'])[2:]}")
     if report.get("batch"):
         b = report["batch"]
         lines += ["", f"closed-form batch ({b['path']} closed form): {b['snakes']} random {b['links']}-link snakes"
