@@ -5,6 +5,7 @@ import argparse
 import dataclasses
 import json
 import os
+import re
 import sys
 import time
 from collections.abc import Sequence
@@ -12,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..deprecations import HEADER_KEYS
+from ..deprecations import HEADER_KEYS, JSON_ALIASES
 from ..errors import ProblemError, printable
 from ..model._checks import MAX_MAGNITUDE, text_number
 from ..model.problem import Problem
@@ -80,6 +81,20 @@ def add_tendon_state(parser: argparse.ArgumentParser) -> None:
                         help="tendon friction state: pulled (last tightened, the file's default), "
                         "released, or worst (the smallest payload while the tendons stick); "
                         "matters where robot.tendon_friction > 0")
+
+
+def tendon_clause(problem: Problem) -> str:
+    """"; tendons pulled, mu_t = 0.1" in a report's header: where a problem has tendon friction or
+    a tendon state other than the default (so frictionless reports read as they always did).
+    Every report on a problem has it (docs/guide/tendon-friction.md; :func:`.tendons.header`)."""
+    from ..model.tendons import header
+    return header(problem.tendon_state, float(problem.robot.tendon_friction))
+
+
+def tendon_keys(problem: Problem) -> dict:
+    """``tendon_state`` and ``tendon_friction`` (mu_t) of ``problem``: every ``--json`` object on
+    a problem carries them (docs/guide/tendon-friction.md)."""
+    return {"tendon_state": problem.tendon_state, "tendon_friction": float(problem.robot.tendon_friction)}
 
 
 def with_tendon_state(problem: Problem, args: argparse.Namespace) -> Problem:
@@ -248,6 +263,22 @@ def one_stdout(csv_out: str | None, json_out: bool) -> str | None:
     if csv_out == "-" and json_out:
         raise OptionError("both print to stdout: give --csv a FILE, or drop --json", "--csv")
     return csv_out
+
+
+_API_NAMES = re.compile(r"\b(tension_min|tension_max|budget|require_payload|minimize|directions?|tip_axis|"
+                        r"tolerance|max_bend_deg)\b")
+
+
+def option_names(message: str) -> str:
+    """A message of the Python API with its argument names as the command line's options.
+
+    Examples
+    --------
+    >>> option_names("maximising the payload needs tension_max (or give require_payload)")
+    'maximising the payload needs --tension-max (or give --require-payload)'
+    """
+    return _API_NAMES.sub(lambda m: {"directions": "--direction", "max_bend_deg": "--max-bend"}.get(
+        m[1], "--" + m[1].replace("_", "-")), message)
 
 
 def is_option_error(e: ProblemError) -> bool:
@@ -436,6 +467,29 @@ class _Deprecated(argparse.Action):
         setattr(namespace, self.dest, values)
 
 
+def add_bare_alias(parser: argparse.ArgumentParser, flag: str, value: str, old: str, new: str) -> None:
+    """Keep the old bare ``flag`` (no value) working as ``flag value``, warning once that ``old`` is
+    ``new``; the option itself takes one value, as everywhere else (``--csv FILE``)."""
+    vars(parser).setdefault("bare_values", {})[flag] = (value, old, new)
+
+
+def bare_values(parser: argparse.ArgumentParser, args: list[str]) -> list[str]:
+    """``args`` with the value of each bare flag of :func:`add_bare_alias` put in (a flag at the
+    end, or followed by another option, has none)."""
+    bare = vars(parser).get("bare_values")
+    if not bare:
+        return args
+    out = []
+    for i, a in enumerate(args):
+        out.append(a)
+        nxt = args[i + 1] if i + 1 < len(args) else None
+        if a in bare and (nxt is None or (nxt.startswith("-") and nxt != "-")):
+            value, old, new = bare[a]
+            warn_deprecated(old, new)
+            out.append(value)
+    return out
+
+
 def add_alias(parser: argparse.ArgumentParser, old: str, new: argparse.Action) -> argparse.Action:
     """Keep ``old`` as a deprecated alias of an option.
 
@@ -505,7 +559,28 @@ def wrap_json(command: str, body: dict, *, name: str | None, file: str | None,
     head = {"schema": f"harp-nlp/{command}/{SCHEMA_VERSIONS[command]}", "name": name,
             "file": None if file is None else str(file), "time_s": float(time_s),
             "harp_nlp_version": __version__}
-    return {**head, **{k: v for k, v in body.items() if k not in head}}
+    out = {**head, **{k: v for k, v in body.items() if k not in head}}
+    for cmd, old, new, _ in JSON_ALIASES:
+        if cmd == command:
+            _alias(out, old.split("."), new.split("."))
+    return out
+
+
+def _alias(doc: dict, old: list[str], new: list[str]) -> None:
+    """Copy the value at the dotted path ``new`` to ``old`` (``x[]``: every item of list ``x``),
+    where ``new`` is present: a renamed key printed under its old name too, for one release."""
+    head, tail = new[0], new[1:]
+    items = head.endswith("[]")
+    key = head[:-2] if items else head
+    if not isinstance(doc, dict) or key not in doc:
+        return
+    if not tail:
+        doc[old[0]] = doc[key]
+    elif items:
+        for item in doc[key] or []:
+            _alias(item, old[1:], tail)
+    else:
+        _alias(doc[key], old[1:], tail)
 
 
 def print_json(command: str, body: dict, *, name: str | None, file: str | None,

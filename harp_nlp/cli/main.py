@@ -10,7 +10,7 @@
     harp-nlp plan FILE --target X,Y,Z [--tip-axis D] [--obstacle X,Y,Z,R ...] [--require-payload F] [--out PLAN.yaml]
     harp-nlp deploy FILE [--require-payload F] [--json] [--csv F|-] [--plot F]
     harp-nlp validate DATA.csv [--method M] [--json] [--plot PNG]
-    harp-nlp calibrate DATA.csv [--ring-radius] [--tendon-friction] [--json]
+    harp-nlp calibrate DATA.csv [--ring-radius] [--fit-tendon-friction] [--json]
     harp-nlp uncertainty FILE [--samples N] [--require-payload F] [...] [--json] [--plot F]
     harp-nlp study STUDY.yaml --out RESULTS [--plot F [--map X,Y]] [--json]
     harp-nlp view FILE [--port 8080] [--host 127.0.0.1] [--open] [--obstacle X,Y,Z,R ...]   (the view extra)
@@ -19,7 +19,8 @@
 One flag means one thing: --json JSON on stdout, --csv FILE a table, --plot FILE a figure,
 --out FILE the command's data product, --require-payload F the load to hold. Vector options
 take a,b,c (or a b c). Renamed flags still work and warn once (docs/reference/deprecated.md).
-Option errors read "harp-nlp CMD: error: ...", file errors "harp-nlp: error: FILE: KEY: ...".
+Option errors read "harp-nlp CMD: error: --OPTION: ..." (argparse's own too: an unknown option,
+an invalid choice, a missing value), file errors "harp-nlp: error: FILE: KEY: ...".
 
 Exit status: 0 done, 1 a solver failed (or could not answer: a fit the data do not determine,
 matplotlib missing for a plot), 2 bad input (files and options).
@@ -35,7 +36,7 @@ from collections.abc import Sequence
 from .. import __version__
 from ..errors import HarpError, ProblemError, SolverError, printable
 from . import bench, measure, planning, schema, solve, studies, study, uncertainty, view
-from .common import (EXIT_FAILED, EXIT_INPUT, EXIT_OK, flush_deprecations, is_option_error,
+from .common import (EXIT_FAILED, EXIT_INPUT, EXIT_OK, bare_values, flush_deprecations, is_option_error,
                      refuse_overwriting_inputs, start_clock)
 
 #: The command families, in the order ``--help`` lists them.
@@ -61,13 +62,16 @@ def _run(argv: Sequence[str] | None) -> int:
     parser = _parser()
     command = "harp-nlp"
     try:
-        args = parser.parse_args(_values_not_options(sys.argv[1:] if argv is None else list(argv)))
+        args, extra = parser.parse_known_args(_values_not_options(sys.argv[1:] if argv is None else list(argv)))
         command = f"harp-nlp {args.command}"
+        if extra:                            # argparse's own says "harp-nlp: error: unrecognized ..."
+            raise _UsageError(f"{extra[0]}: unrecognized argument"
+                              + (f" (and {' '.join(extra[1:])})" if extra[1:] else ""), command)
         refuse_overwriting_inputs(args)
         start_clock()
         return args.run(args)
     except _UsageError as e:
-        print(printable(f"{e.prog}: error: {e} (see {e.prog} --help)"), file=sys.stderr)
+        print(printable(f"{e.prog}: error: {e}"), file=sys.stderr)
         return EXIT_INPUT
     except BrokenPipeError:                  # e.g. `harp-nlp solve FILE | head`: not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
@@ -100,10 +104,40 @@ class _UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line errors (``--help`` still prints the full usage)."""
+    """argparse with one-line errors in the format of every option error,
+    ``harp-nlp CMD: error: --OPTION: message`` (``--help`` still prints the full usage)."""
 
     def error(self, message: str):  # noqa: D102 - argparse's hook
-        raise _UsageError(message, self.prog)
+        raise _UsageError(usage_message(message), self.prog)
+
+    def parse_known_args(self, args=None, namespace=None):  # noqa: D102 - argparse's hook
+        return super().parse_known_args(bare_values(self, list(args or [])), namespace)
+
+
+_ARGUMENT = re.compile(r"^argument ([^:]+): ")
+_REQUIRED = re.compile(r"^the following arguments are required: (.+)$")
+
+
+def usage_message(message: str) -> str:
+    """argparse's message in the option-error format: ``--OPTION: what``.
+
+    Examples
+    --------
+    >>> usage_message("argument --method: invalid choice: 'magic' (choose from nlp, sweep)")
+    "--method: invalid choice: 'magic' (choose from nlp, sweep)"
+    >>> usage_message("the following arguments are required: file")
+    'file: required'
+    >>> usage_message("argument --sphere: not allowed with argument --plane")
+    '--sphere: not allowed with --plane'
+    """
+    required = _REQUIRED.match(message)
+    if required:
+        return f"{required[1]}: required"
+    m = _ARGUMENT.match(message)
+    if m:                                    # "--x/-y" for an option with two names: the first
+        name = m[1].split("/")[0]
+        return f"{name}: " + message[m.end():].replace("argument ", "")
+    return message
 
 
 #: A value such as ``-1,0,0`` (a vector starting with a minus): argparse would take it for an option.

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 
 from ..solvers.solve import METHODS
-from .common import EXIT_FAILED, EXIT_OK, figure, print_json
+from .common import EXIT_FAILED, EXIT_OK, add_alias, figure, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,8 +21,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     c = sub.add_parser("calibrate", help="fit the friction coefficient to measured payloads")
     c.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
     c.add_argument("--ring-radius", action="store_true", help="fit r_c too")
-    c.add_argument("--tendon-friction", action="store_true",
-                   help="fit the tendon-channel friction mu_t too (needs bent shapes; docs/model.md §8)")
+    fit = c.add_argument("--fit-tendon-friction", action="store_true",
+                         help="fit the tendon-channel friction mu_t too (needs bent shapes; docs/model.md §8)")
+    add_alias(c, "--tendon-friction", fit)      # a value elsewhere (bench --tendon-friction MU)
     c.add_argument("--noise", choices=["absolute", "relative"], default="absolute",
                    help="the measurements' noise: absolute, one sigma in N (least squares, the default), or "
                         "relative, a fraction of the payload (weighted least squares, weights 1/measured^2)")
@@ -30,18 +31,30 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.set_defaults(run=_calibrate)
 
 
+def _tendons(ms) -> tuple[dict, str]:
+    """The measurements' ``tendon_state`` and ``tendon_friction`` (None where their problems
+    differ), for the JSON, and the report's clause (:func:`.common.tendon_clause`)."""
+    states = {m.problem.tendon_state for m in ms}
+    mus = {float(m.problem.robot.tendon_friction) for m in ms}
+    keys = {"tendon_state": states.pop() if len(states) == 1 else None,
+            "tendon_friction": mus.pop() if len(mus) == 1 else None}
+    from ..model.tendons import header
+    return keys, header(keys["tendon_state"], keys["tendon_friction"])
+
+
 def _validate(args: argparse.Namespace) -> int:
     from ..studies import validation
 
     ms = validation.read_measurements(args.data)
     tab = validation.table(ms, validation.predict(ms, args.method))
+    tendons, clause = _tendons(ms)
     if args.plot:
         from ..studies import plots
         plots.predicted_measured(tab, args.plot)
     if args.json:
-        print_json("validate", {"method": args.method, **tab}, name=None, file=args.data)
+        print_json("validate", {"method": args.method, **tendons, **tab}, name=None, file=args.data)
         return EXIT_OK
-    print(f"{args.data}: {tab['overall']['experiments']} experiments, model: {args.method}\n")
+    print(f"{args.data}: {tab['overall']['experiments']} experiments, model: {args.method}{clause}\n")
     print(f" {'configuration':<34} {'n':>3}  {'mean abs error':>20}  {'max error':>20}")
     for name, s in [*tab["configurations"].items(), ("overall", tab["overall"])]:
         pct = lambda x: "-" if x is None else f"{x:.2f}%"  # noqa: E731
@@ -58,7 +71,7 @@ def _calibrate(args: argparse.Namespace) -> int:
 
     ms = validation.read_measurements(args.data)
     try:
-        c = validation.calibrate(ms, ring_radius=args.ring_radius, tendon_friction=args.tendon_friction,
+        c = validation.calibrate(ms, ring_radius=args.ring_radius, tendon_friction=args.fit_tendon_friction,
                                  noise=args.noise)
     except ProblemError as e:
         raise (e if e.file else e.with_file(args.data)) from None
@@ -66,11 +79,15 @@ def _calibrate(args: argparse.Namespace) -> int:
     if c.trouble:                                  # the fit is shown, and refused
         print(f"harp-nlp: error: {args.data}: the fit is not usable: {'; '.join(c.trouble)}", file=sys.stderr)
         status = EXIT_FAILED
-    if args.json:
-        print_json("calibrate", c.to_dict(), name=None, file=args.data)
+    tendons, clause = _tendons(ms)
+    if args.json:                 # tendon_friction: the fitted mu_t, else the measurements' own
+        print_json("calibrate", {**tendons, **c.to_dict()}, name=None, file=args.data)
         return status
-    print(f"{args.data}: {c.experiments} experiments, " + ("least squares of predicted - measured payload"
-          if c.noise == "absolute" else "weighted least squares of (predicted - measured) / measured (relative noise)"))
+    if c.tendon_friction is not None:
+        clause = f"; tendons {tendons['tendon_state'] or 'several'}, mu_t fitted"
+    fit = ("least squares of predicted - measured payload" if c.noise == "absolute"
+           else "weighted least squares of (predicted - measured) / measured (relative noise)")
+    print(f"{args.data}: {c.experiments} experiments, {fit}{clause}")
     print(f"  friction     mu_f = {c.friction:.4f} ± {c.friction_std:.4f} (1 sigma)")
     if c.ring_radius is not None:
         print(f"  ring radius  r_c  = {c.ring_radius * 1e3:.3f} ± {c.ring_radius_std * 1e3:.3f} mm")

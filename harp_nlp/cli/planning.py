@@ -14,13 +14,13 @@ import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import (CSV_UNBOUNDED, EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, csv_payload,
-                     fmt_list, fmt_payload, nothing_written, one_stdout, output, parse_number, parse_numbers, plural, print_json, warn_deprecated,
+from .common import (CSV_UNBOUNDED, EXIT_FAILED, EXIT_OK, OptionError, add_bare_alias, add_tendon_state, checked_output,
+                     csv_payload, fmt_list, fmt_payload, nothing_written, one_stdout, option_names, output, parse_number,
+                     parse_numbers, plural, print_json, tendon_clause, tendon_keys,
                      with_tendon_state)
 
 _PLAN_FILE = output(".yaml", ".yml")
 _CSV_FILE = output(".csv", "-")
-_STDOUT_CSV = object()            # a bare ``deploy --csv`` (the old stdout switch: deprecated)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -56,9 +56,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--tension-min", metavar="A", default="0", help="N, with --require-payload (0)")
     d.add_argument("--tension-max", metavar="B", help="N, with --require-payload (default: none)")
     d.add_argument("--json", action="store_true")
-    d.add_argument("--csv", nargs="?", const=_STDOUT_CSV, metavar="FILE",
-                   help="write the table as CSV to FILE ('-': stdout; a bare --csv, the old stdout "
-                        "switch, still prints it and warns)")
+    d.add_argument("--csv", metavar="FILE", help="write the table as CSV ('-': stdout)")
+    add_bare_alias(d, "--csv", "-", "'deploy --csv' without a file",     # the old stdout switch
+                   "'deploy --csv -' (stdout) or 'deploy --csv FILE'")
     d.add_argument("--plot", metavar="FIG.png", help="payload against insertion depth")
     add_tendon_state(d)
     d.set_defaults(run=_deploy)
@@ -78,7 +78,7 @@ def _api_error(e: ProblemError, file: str) -> ProblemError:
     else:
         key = option.get(head, key)
     if key.startswith("--"):
-        return OptionError(e.message, key)
+        return OptionError(option_names(e.message), key)
     return ProblemError(e.message, key=key, file=file)
 
 
@@ -119,7 +119,8 @@ def _plan(args: argparse.Namespace) -> int:
         from ..planning import plots
         plots.planned_snake(plan, plot, obstacles)
     if args.json:
-        print_json("plan", {**plan.to_dict(), "problem": plan.problem.to_dict()}, name=problem.name, file=f)
+        print_json("plan", {**plan.to_dict(), **tendon_keys(problem), "problem": plan.problem.to_dict()},
+                   name=problem.name, file=f)
     else:
         print(plan_report(plan, printable(problem.name), printable(f)))
     return EXIT_OK
@@ -128,7 +129,8 @@ def _plan(args: argparse.Namespace) -> int:
 def plan_report(plan, name: str, file: str) -> str:
     """The human-readable report of a plan."""
     axis = "" if plan.axis_error_deg is None else f", tip axis within {plan.axis_error_deg:.2g} deg"
-    lines = [f"{name}  ({file}): planned to target {fmt_list([round(x, 6) for x in plan.target])} m",
+    lines = [f"{name}  ({file}): planned to target {fmt_list([round(x, 6) for x in plan.target])} m"
+             + tendon_clause(plan.problem),
              f"  payload       {fmt_payload(plan.payload)} (closed form at the planned shape)"
              + ("" if plan.weakest_link is None else f"; weakest link {plan.weakest_link} ({plan.binding})"),
              f"  tip           {fmt_list([round(x, 6) for x in plan.tip])} m, error {plan.tip_error:.2g} m{axis}",
@@ -138,8 +140,8 @@ def plan_report(plan, name: str, file: str) -> str:
              + ("; deployable (every depth holds itself)" if plan.deployable else "")
              + f"; {plan.rounds} round(s)",
              "  guesses       " + "; ".join(
-                 f"{g['name']}: " + (fmt_payload(g['payload']) if g['status'] in ('Solve_Succeeded', 'Solved_To_Acceptable_Level')
-                                     else g['status']) for g in plan.guesses) + f"  (best: {plan.guess})"]
+                 f"{g['name']}: " + (fmt_payload(g['payload']) if g['status'] == 'solved'
+                                     else g['solver_status']) for g in plan.guesses) + f"  (best: {plan.guess})"]
     if plan.clearance is not None:
         lines.append(f"  clearance     {plan.clearance * 1e3:.3f} mm (closest link surface to an obstacle)")
     lines.append(f"  time          {plan.time_s:.2f} s")
@@ -164,9 +166,6 @@ def _deploy(args: argparse.Namespace) -> int:
     if t_hi is not None and t_hi < t_lo:
         raise OptionError("must be >= --tension-min", "--tension-max")
     plot = checked_output(args.plot, "--plot")
-    if args.csv is _STDOUT_CSV:
-        warn_deprecated("'deploy --csv' without a file", "'deploy --csv -' (stdout) or 'deploy --csv FILE'")
-        args.csv = "-"
     csv_out = one_stdout(checked_output(args.csv, "--csv", _CSV_FILE), args.json)
     problem = with_tendon_state(load_problem(f), args)
     try:
@@ -174,7 +173,7 @@ def _deploy(args: argparse.Namespace) -> int:
     except ProblemError as e:
         raise _api_error(e, f) from None
     rows = dep.to_dict()["depths"]
-    if dep.feasible:                          # a failing command writes no file (stdout still reports)
+    if dep.success:                          # a failing command writes no file (stdout still reports)
         if plot:
             from ..planning import plots
             plots.payload_by_depth(dep, plot)
@@ -183,17 +182,11 @@ def _deploy(args: argparse.Namespace) -> int:
     if csv_out == "-":
         _deploy_csv(rows, problem.robot.tendons, require is not None, csv_out)
     if args.json:
-        print_json("deploy", dep.to_dict(), name=dep.name, file=f)
+        print_json("deploy", {**dep.to_dict(), **tendon_keys(problem)}, name=dep.name, file=f)
     elif csv_out != "-":
-        print(deploy_report(dep, f))
-    if not dep.feasible:
-        bad = [d.depth for d in dep.depths if d.tensions is None or d.status == "failed"]
-        what = "hold the shape" if require is None else f"hold {require:g} N"
-        if "refused" in dep.extra:
-            print(f"harp-nlp: error: {dep.extra['refused']}" + nothing_written(csv_out, plot), file=sys.stderr)
-            return EXIT_FAILED
-        print(f"harp-nlp: error: no tensions in [{t_lo:g}, {'inf' if t_hi is None else f'{t_hi:g}'}] N "
-              f"{what} at depth(s) {fmt_list(bad)}" + nothing_written(csv_out, plot), file=sys.stderr)
+        print(deploy_report(dep, f, tendon_clause(problem)))
+    if not dep.success:
+        print(f"harp-nlp: error: {dep.reason}" + nothing_written(csv_out, plot), file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
@@ -214,10 +207,11 @@ def _deploy_csv(rows: list[dict], K: int, tensions: bool, path: str) -> None:
             w.writerow([d["depth"], *csv_payload(d)] + extra)
 
 
-def deploy_report(dep, file: str) -> str:
-    """The human-readable report of a deployment."""
+def deploy_report(dep, file: str, tendons: str = "") -> str:
+    """The human-readable report of a deployment (``tendons``: :func:`.common.tendon_clause`)."""
     req = dep.require_payload
-    lines = [f"{printable(dep.name)}  ({printable(file)}): follow-the-leader deployment, {plural(len(dep.depths), 'depth')}",
+    lines = [f"{printable(dep.name)}  ({printable(file)}): follow-the-leader deployment, "
+             f"{plural(len(dep.depths), 'depth')}{tendons}",
              f"  weakest depth {dep.weakest_depth}"
              + ("" if dep.weakest_depth is None else
                 f" ({fmt_payload(dep.depths[dep.weakest_depth - 1].payload)})")]

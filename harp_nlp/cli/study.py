@@ -9,6 +9,7 @@ import numpy as np
 from ..errors import printable, ProblemError
 from ..limits import MAX_STUDY_SCENARIOS
 from ..model._checks import text_number
+from ..model.tendons import header
 from .common import EXIT_OK, OptionError, count, figure, output, plural, print_json
 
 #: Studies up to this many rows are summarised (payload quantiles) after the run, and may be
@@ -77,17 +78,21 @@ def _run(args: argparse.Namespace) -> int:
             from ..studies import plots
             plots.payload_map(rows, *keys, args.plot, title=f"{study.name}: payload map",
                               others=[a.key for a in study.axes if a.key not in keys])
+    varied = {a.key for a in study.axes}          # the base problem's tendons, None where varied
+    tendons = {"tendon_state": None if "tendon_state" in varied else study.problem.tendon_state,
+               "tendon_friction": None if "robot.tendon_friction" in varied
+               else float(study.problem.robot.tendon_friction)}
     if args.json:
-        print_json("study", {"columns": list(study.columns), **run.to_dict(), "summary": summary},
+        print_json("study", {"columns": list(study.columns), **tendons, **run.to_dict(), "summary": summary},
                    name=study.name, file=args.study)
         return EXIT_OK
     where = ("this process" if run.workers is None else f"{run.workers} Dask workers")
     print(f"{printable(study.name)}  ({printable(args.study)}): {plural(run.scenarios, 'scenario')} in "
           f"{plural(run.chunks, 'chunk')} of {run.chunk} ({run.computed} computed on {where}, {run.skipped} "
-          f"already done), {run.time_s:.1f} s")
+          f"already done), {run.time_s:.1f} s{header(tendons['tendon_state'], tendons['tendon_friction'])}")
     print(f"  wrote         {args.out}: {', '.join(study.columns)}")
     if summary is not None:
-        q = summary["payload_quantiles"]
+        q = summary["quantiles"]
         print(f"  payload       min {q['0']:.4g}, 5 % {q['5']:.4g}, median {q['50']:.4g}, 95 % {q['95']:.4g}, "
               f"max {q['100']:.4g} N" if summary["bounded"] else "  payload       unbounded everywhere")
         if summary["unbounded"]:
@@ -104,7 +109,7 @@ def _summary(rows: dict) -> dict:
     links, counts = np.unique(np.asarray(rows["weakest_link"]), return_counts=True)
     order = np.argsort(-counts, kind="stable")
     return {"bounded": int(fin.size), "unbounded": int(p.size - fin.size),
-            "payload_quantiles": ({str(k): float(np.quantile(fin, k / 100)) for k in (0, 5, 50, 95, 100)}
+            "quantiles": ({str(k): float(np.quantile(fin, k / 100)) for k in (0, 5, 50, 95, 100)}
                                   if fin.size else None),
             "weakest_link_counts": {("unbounded" if links[i] == 0 else f"link {links[i]}"): int(counts[i]) for i in order}}
 

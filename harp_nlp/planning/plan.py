@@ -59,14 +59,16 @@ import numpy as np
 from ..errors import HarpError, ProblemError
 from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 from ..model.kinematics import link_frames as np_link_frames
-from ..model.problem import Problem
+from ..model.problem import Problem, expect_problem
 from ..model.tendons import PULLED, WORST, box_vertices
 from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
+from ..solvers.result import FAILED, SOLVED
 from ..solvers.solve import solve
 from . import blocks as B
 from ._cache import keep_room
 from .deploy import depth_problem
+from .validity import check_obstacles
 
 TIP_TOLERANCE = 1e-6        #: m, default distance allowed between the tip and the target
 DEFAULT_MAX_BEND_DEG = 15.0  #: joint limit when the robot has none (see plan_shape)
@@ -184,16 +186,25 @@ class Plan:
     weakest_link: int | None
     binding: str | None
     objective: str
-    program_load: float               #: N, the program's F (maximise) or the requirement
+    nlp_payload: float                #: N, the program's F (maximise, not certified) or the requirement
     require_payload: float | None
     guess: str                        #: the initial guess that won
-    guesses: list[dict[str, Any]]     #: every guess: name, payload, total tension, status
+    #: every guess: name, payload, total tension, status (ours: solved or failed), solver_status
+    #: (IPOPT's return status, with what failed after it), tip error, rounds
+    guesses: list[dict[str, Any]]
     clearance: float | None           #: m, smallest link-surface-to-obstacle distance
     rounds: int
     time_s: float
     deployable: bool = False          #: planned (and checked) to hold itself at every depth
     #: not in the JSON: ``iterations``, IPOPT's iterations per guess (all solves and rounds)
     extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def program_load(self) -> float:
+        """Deprecated: :attr:`nlp_payload` (optimize's word for the program's uncertified load)."""
+        from ..errors import deprecated
+        deprecated("Plan.program_load", "Plan.nlp_payload")
+        return self.nlp_payload
 
     @property
     def joints_deg(self) -> list[list[float]]:
@@ -300,9 +311,7 @@ class _Spec:
               deployable=False):
         from ..model import _checks as check
 
-        if not isinstance(problem, Problem):
-            raise ProblemError("expected a Problem", key="problem")
-        robot = problem.robot
+        robot = expect_problem(problem).robot
         limit = MAX_DEPLOYABLE_LINKS if deployable else MAX_PLAN_LINKS
         if robot.links > limit:                     # the program grows as n^2.5 (n^3 deployable)
             raise ProblemError(f"plans snakes of at most {limit} links{' (deployable)' if deployable else ''}"
@@ -322,25 +331,15 @@ class _Spec:
         if hi < lo:
             raise ProblemError(f"must be >= tension_min ({lo:g} N), got {hi:g}", key="tension_max")
         free = require is not None or t_hi is not None
-        if require is None and t_lo is not None and t_hi is None:
-            raise ProblemError("maximising the payload over tensions needs tension_max",
-                               key="tension_min")
+        if require is None and t_lo is not None and t_hi is None:   # as optimize_tensions says it
+            raise ProblemError("maximising the payload over tensions needs tension_max (or give "
+                               "require_payload)", key="tension_max")
         obstacles = list(obstacles)
         if len(obstacles) > min(MAX_PLAN_OBSTACLES, MAX_PLAN_OBSTACLE_LINKS_SQUARED // robot.links**2):
             raise ProblemError(f"plans around at most {MAX_PLAN_OBSTACLES} obstacles, and obstacles x "
                                f"links^2 <= {MAX_PLAN_OBSTACLE_LINKS_SQUARED} (the limit of one program); got "
                                f"{len(obstacles)} obstacles for {robot.links} links", key="obstacles")
-        obs = []
-        for k, ob in enumerate(obstacles):
-            row = ob.as_row() if isinstance(ob, Obstacle) else ob
-            c = check.numbers(row, f"obstacles[{k}]", length=4)
-            o = Obstacle(tuple(c[:3]), check.number(c[3], f"obstacles[{k}].radius", positive=True))
-            gap = np.linalg.norm(o.centre) - o.radius - robot.contact_radius
-            if gap <= 0:
-                raise ProblemError(f"the sphere at {list(o.centre)} of radius {o.radius:g} m contains "
-                                   f"the base (link 1 starts at the origin, {robot.contact_radius:g} m "
-                                   "thick)", key=f"obstacles[{k}]")
-            obs.append(o)
+        obs = [Obstacle(c, r) for c, r in check_obstacles(obstacles, robot.contact_radius)]
         limit = robot.max_bend_deg if max_bend_deg is None else check.number(
             max_bend_deg, "max_bend_deg", positive=True)
         limit = DEFAULT_MAX_BEND_DEG if limit is None else float(limit)
@@ -383,14 +382,15 @@ class _Spec:
 
     def result(self, best, results, elapsed) -> Plan:
         p = best["problem"]
-        guesses = [{k: r[k] for k in ("name", "payload", "total", "status", "tip_error", "rounds")}
-                   for r in results]
+        guesses = [{"name": r["name"], "payload": r["payload"], "total": r["total"],
+                    "status": SOLVED if r["ok"] else FAILED, "solver_status": r["status"] or None,
+                    "tip_error": r["tip_error"], "rounds": r["rounds"]} for r in results]
         return Plan(problem=p, target=self.target.tolist(), tip=best["tip"].tolist(),
                     tip_error=best["tip_error"], tip_axis=None if self.axis is None else self.axis.tolist(),
                     axis_error_deg=best["axis_error_deg"], payload=best["payload"],
                     weakest_link=best["weakest_link"], binding=best["binding"],
                     objective=MAXIMISE if self.require is None else MIN_TENSION,
-                    program_load=best["load"], require_payload=self.require, guess=best["name"],
+                    nlp_payload=best["load"], require_payload=self.require, guess=best["name"],
                     guesses=guesses, clearance=best["clearance"], rounds=best["rounds"],
                     time_s=elapsed, deployable=self.deployable,
                     extra={"iterations": {r["name"]: r.get("iterations", 0) for r in results}})
