@@ -36,6 +36,7 @@ plugins:
             show_source: false
             show_signature_annotations: true
             separate_signature: true
+            line_length: 88          # black (the docs extra) breaks longer signatures, one parameter a line
             members_order: source
             filters: ["!^_"]
             heading_level: 3
@@ -78,7 +79,7 @@ nav:
       - Problem-file schema: reference/problem-file.md
       - Limits: reference/limits.md
       - JSON output schemas: reference/json-schemas.md
-      - Python API: reference/api.md
+      - Python API: reference/api/index.md
       - Deprecated names: reference/deprecated.md
   - Performance: performance.md
   - Gallery: gallery/index.md

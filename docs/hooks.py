@@ -9,7 +9,9 @@ Nothing generated is committed, so nothing generated can be stale:
 - ``reference/limits.md``: ``<!-- generate: limits -->`` becomes the constants of
   ``harp_nlp/limits.py`` with their comments;
 - ``reference/json-schemas.md``: the JSON Schemas of ``harp_nlp/schemas/*.json``;
-- ``reference/api.md``: a mkdocstrings entry for every name in ``harp_nlp.__all__``;
+- ``reference/api/``: the API reference, one page per layer (``API_PAGES``: solving first), a
+  mkdocstrings entry for every name in ``harp_nlp.__all__`` under its public name, and the
+  index page's table of them (``<!-- generate: api -->``);
 - ``gallery/``: ``examples/README.md`` and one page per numbered example (its docstring, its
   figures, its source);
 - ``contributing.md`` and ``changelog.md``: the repository's CONTRIBUTING.md and CHANGELOG.md.
@@ -218,8 +220,17 @@ def json_schemas_reference() -> str:
 
 
 # -- Python API ------------------------------------------------------------------------------
-GROUPS = (("model", "The model"), ("solvers", "Solving"), ("studies", "Studies"),
-          ("planning", "Planning"), ("", "Errors, options and the rest"))
+#: The pages of the API reference, in reading order: (file stem, title, what the page holds).
+API_PAGES = (
+    ("solving", "Solving", "Read a problem, solve it, read the result: the entry points and what they return."),
+    ("planning", "Planning", "Shapes that hold the payload: plan, deploy, check, and the CasADi blocks."),
+    ("studies", "Studies", "A designer's studies: tensions, envelopes, sensitivities, sweeps, study files."),
+    ("uncertainty", "Uncertainty", "The payload when the robot's parameters are known to a tolerance."),
+    ("model", "The model", "The robot, its shapes, the joint wrenches and the contact ([the model](../../model.md))."),
+    ("errors", "Errors, constants and the rest", "The exception types, the constants, the C library and the viewer."),
+)
+#: Names placed by hand: the solving page opens with what a newcomer calls first.
+API_FIRST = {"solving": ("load_problem", "solve", "solve_batch", "Result")}
 
 
 def public(name: str) -> Any:
@@ -243,12 +254,57 @@ def _is_documented_object(obj: Any) -> bool:
     return inspect.isclass(obj) or inspect.isroutine(obj) or inspect.ismodule(obj)
 
 
-def api_path(name: str) -> str:
-    """The dotted path where ``harp_nlp.<name>`` is defined (what mkdocstrings renders)."""
+def _definition(name: str) -> str:
+    """The dotted path where ``harp_nlp.<name>`` is defined."""
     obj = public(name)
     if inspect.ismodule(obj):
         return obj.__name__
     return f"{obj.__module__}.{obj.__qualname__}"
+
+
+def is_alias(name: str) -> bool:
+    """Whether ``harp_nlp.<name>`` is defined under another name (``solve_batch`` is
+    ``payload_batch``)."""
+    return _definition(name).rsplit(".", 1)[-1] != name
+
+
+def api_path(name: str) -> str:
+    """What mkdocstrings renders for ``harp_nlp.<name>``, which is also the entry's anchor: the
+    definition, or for an alias the public path itself, so that its heading and signature show
+    the public name (an alias is imported in ``harp_nlp/__init__.py``, where griffe finds it)."""
+    return f"harp_nlp.{name}" if is_alias(name) else _definition(name)
+
+
+def api_layer(name: str) -> str:
+    """The API page of ``harp_nlp.<name>``: one of ``API_PAGES``, by the module defining it."""
+    for page, first in API_FIRST.items():
+        if name in first:
+            return page
+    obj = public(name)
+    if not _is_documented_object(obj):
+        return "errors"                                      # the constants' table
+    module = _definition(name)
+    for prefix, page in (("harp_nlp.model.uncertainty", "uncertainty"),
+                         ("harp_nlp.studies.uncertainty", "uncertainty"),
+                         ("harp_nlp.solvers.", "solving"), ("harp_nlp.options.", "solving"),
+                         ("harp_nlp.planning.", "planning"), ("harp_nlp.studies.", "studies"),
+                         ("harp_nlp.model.", "model")):
+        if module.startswith(prefix) or module == prefix.rstrip("."):
+            return page
+    return "errors"
+
+
+def api_pages() -> dict[str, list[str]]:
+    """Page stem -> the public names it documents, in reading order (constants excluded)."""
+    out: dict[str, list[str]] = {stem: list(API_FIRST.get(stem, ())) for stem, _, _ in API_PAGES}
+    for name in public_names():
+        if _is_documented_object(public(name)) and name not in out[api_layer(name)]:
+            out[api_layer(name)].append(name)
+    return out
+
+
+def constant_names() -> list[str]:
+    return [n for n in public_names() if not _is_documented_object(public(n))]
 
 
 def _constant_comment(module: str, name: str) -> str:
@@ -293,35 +349,54 @@ def _modules() -> list[str]:
     return out
 
 
-def api_reference() -> str:
-    """A mkdocstrings entry for each public class, function and module of ``harp_nlp``, grouped
-    by layer; the constants in a table."""
+def constant_value(value: Any) -> str:
+    """A constant as the table shows it: its repr, except that a table of functions (``METHODS``)
+    shows its keys, not ``<function _nlp at 0x...>``."""
+    if isinstance(value, dict) and any(callable(v) for v in value.values()):
+        return "{" + ", ".join(f"{k!r}: ..." for k in value) + "}"
+    return repr(value)
+
+
+def _entry(name: str) -> list[str]:
+    lines = []
+    if not is_alias(name):                          # an alias's own anchor is harp_nlp.NAME
+        lines += [f'<span id="harp_nlp.{name}"></span>', ""]
+    lines += [f"::: {api_path(name)}", "    options:", f"      heading: \"harp_nlp.{name}\"",
+              f"      toc_label: \"{name}\""]
+    if inspect.ismodule(public(name)):              # its members with entries of their own: once
+        shown = [n for n in public_names() if n != name and _is_documented_object(public(n))
+                 and _definition(n).rsplit(".", 1)[0] == api_path(name)]
+        lines.append("      filters: " + json.dumps(["!^_"] + [f"!^{n}$" for n in shown]))
+    return lines + [""]
+
+
+def api_page(stem: str) -> str:
+    """The Markdown of one API page: a mkdocstrings entry per name; the last page also has the
+    constants' table."""
     import harp_nlp
 
-    groups: dict[str, list[str]] = {g: [] for g, _ in GROUPS}
-    constants = []
-    for name in public_names():
-        obj = public(name)
-        if not _is_documented_object(obj):
-            constants.append(name)
-            continue
-        path = api_path(name)
-        layer = path.split(".")[1] if path.count(".") >= 2 else ""
-        groups[layer if layer in groups else ""].append(name)
-    lines = ["Every public name of `harp_nlp` (`harp_nlp.__all__`), generated from its docstring. "
-             "Import them from the package itself: `harp_nlp.solve`, `harp_nlp.Problem`, ...", ""]
-    for layer, title in GROUPS:
-        if not groups[layer]:
-            continue
-        lines += [f"## {title}", ""]
-        for name in groups[layer]:
-            lines += [f"::: {api_path(name)}", "    options:", f"      heading: \"harp_nlp.{name}\"", ""]
-    lines += ["## Constants", "", "| name | value | defined in | meaning |", "|---|---|---|---|"]
-    for name in constants:
-        value = getattr(harp_nlp, name)
-        module = _constant_module(name)
-        lines.append(f"| <span id=\"harp_nlp.{name}\"></span>`harp_nlp.{name}` | `{_cell(repr(value))}` | "
-                     f"`{module}` | {_cell(_constant_comment(module, name))} |")
+    title, intro = next((t, i) for s, t, i in API_PAGES if s == stem)
+    lines = [f"# {title}", "", intro, ""]
+    for name in api_pages()[stem]:
+        lines += _entry(name)
+    if stem == "errors":
+        lines += ["## Constants", "", "| name | value | defined in | meaning |", "|---|---|---|---|"]
+        for name in constant_names():
+            module = _constant_module(name)
+            lines.append(f"| <span id=\"harp_nlp.{name}\"></span>`harp_nlp.{name}` | "
+                         f"`{_cell(constant_value(getattr(harp_nlp, name)))}` | `{module}` | "
+                         f"{_cell(_constant_comment(module, name))} |")
+    return "\n".join(lines) + "\n"
+
+
+def api_index() -> str:
+    """The API reference's first page: each page, what it holds and its names, linked."""
+    pages = api_pages()
+    lines = ["| page | what it holds | names |", "|---|---|---|"]
+    for stem, title, intro in API_PAGES:
+        names = pages[stem] + (constant_names() if stem == "errors" else [])
+        links = ", ".join(f"[`{n}`]({stem}.md#harp_nlp.{n})" for n in names)
+        lines.append(f"| [{title}]({stem}.md) | {_cell(intro)} | {links} |")
     return "\n".join(lines) + "\n"
 
 
@@ -372,10 +447,11 @@ GENERATED = {
     "contributing.md": lambda: _root_links((ROOT / "CONTRIBUTING.md").read_text(), depth=0),
     "changelog.md": lambda: _root_links((ROOT / "CHANGELOG.md").read_text(), depth=0),
     "gallery/index.md": gallery_index,
+    **{f"reference/api/{stem}.md": (lambda stem=stem: api_page(stem)) for stem, _, _ in API_PAGES},
 }
 #: Markers of the committed pages, and what replaces each when the site is built.
 MARKERS = {"cli": cli_reference, "limits": limits_reference, "problem-file": problem_file_reference,
-           "json-schemas": json_schemas_reference, "api": api_reference}
+           "json-schemas": json_schemas_reference, "api": api_index}
 
 
 def pages() -> dict[str, str]:
@@ -386,12 +462,29 @@ def pages() -> dict[str, str]:
     return out
 
 
+API_INDEX = "reference/api/index.md"
+
+
+def _api_nav(nav: list) -> None:
+    """The nav entry of the API index (``Python API: reference/api/index.md``) becomes a section:
+    the index, then one entry per page of ``API_PAGES``."""
+    for i, entry in enumerate(nav):
+        if not isinstance(entry, dict):
+            continue
+        for title, value in entry.items():
+            if value == API_INDEX:
+                nav[i] = {title: [API_INDEX] + [{t: f"reference/api/{s}.md"} for s, t, _ in API_PAGES]}
+            elif isinstance(value, list):
+                _api_nav(value)
+
+
 def on_config(config, **kwargs):
     nav = config.get("nav") or []
     for i, entry in enumerate(nav):
         if isinstance(entry, dict) and "Gallery" in entry:
             nav[i] = {"Gallery": ["gallery/index.md"] + [{_title(ex): f"gallery/{ex.stem}.md"}
                                                          for ex in examples()]}
+    _api_nav(nav)
     return config
 
 
@@ -411,5 +504,46 @@ def on_page_markdown(markdown, page, config, files, **kwargs):
 ROLE = re.compile(r":(?:py:)?(?:func|class|meth|data|mod|attr|exc|obj):(?=<code)")
 
 
+#: A reference written as plain text, as docstrings do (``docs/model.md §8.5``): the file, and
+#: the section number if any.
+REFERENCE = re.compile(r"docs/(?P<path>[\w/.-]+?\.md)(?P<section> §(?P<number>\d+(?:\.\d+)*))?")
+#: What a reference must not be rewritten inside: code blocks, links, and tags themselves.
+_KEEP = re.compile(r"<pre\b.*?</pre>|<a\b.*?</a>|<[^>]*>", re.S)
+
+
+def section_anchor(path: str, number: str) -> str | None:
+    """The anchor of the heading ``## N. Title`` / ``### N.M Title`` of ``docs/<path>``, as the toc
+    extension makes it; None if there is no such section."""
+    from markdown.extensions.toc import slugify
+
+    for line in (ROOT / "docs" / path).read_text().splitlines():
+        m = re.match(rf"^#+ {re.escape(number)}\.?\s+(.*)$", line)
+        if m:
+            return slugify(re.sub(r"[`*]", "", f"{number}{'' if '.' in number else '.'} {m.group(1)}"), "-")
+    return None
+
+
+def link_references(html: str, page_url: str, urls: dict[str, str]) -> str:
+    """Plain-text references to the manual's pages (``docs/model.md §7``) in rendered HTML made
+    links, outside code blocks and links; ``urls`` maps a page's source path to its URL. A
+    reference to a missing page or section is left as it is (the docs test finds it)."""
+    from mkdocs.utils import get_relative_url
+
+    def link(m: re.Match) -> str:
+        url = urls.get(m["path"])
+        anchor = section_anchor(m["path"], m["number"]) if m["number"] else ""
+        if url is None or anchor is None:
+            return m[0]
+        href = get_relative_url(url, page_url) + (f"#{anchor}" if anchor else "")
+        return f'<a href="{href}">{m[0]}</a>'
+
+    out, pos = [], 0
+    for keep in _KEEP.finditer(html):
+        out += [REFERENCE.sub(link, html[pos:keep.start()]), keep[0]]
+        pos = keep.end()
+    return "".join(out + [REFERENCE.sub(link, html[pos:])])
+
+
 def on_page_content(html, page, config, files, **kwargs):
-    return ROLE.sub("", html)
+    urls = {f.src_uri: f.url for f in files.documentation_pages()}
+    return link_references(ROLE.sub("", html), page.url, urls)

@@ -113,19 +113,85 @@ def _text(page: Path) -> str:
     return re.sub(r"<[^>]+>", "", page.read_text())
 
 
-def test_every_public_name_has_a_docstring_and_is_on_the_api_page(site):
+def _api_page(site: Path, stem: str) -> Path:
+    return site / "reference" / "api" / stem / "index.html"
+
+
+def test_every_public_name_has_a_docstring_and_is_on_one_api_page(site):
     import html
 
-    page = site / "reference" / "api" / "index.html"
-    ids, text = _parse(page).ids, html.unescape(_text(page))
+    pages = hooks.api_pages()
+    placed = [n for names in pages.values() for n in names] + hooks.constant_names()
+    assert sorted(placed) == sorted(harp_nlp.__all__), "each public name on exactly one page"
     for name in harp_nlp.__all__:
         obj = hooks.public(name)
+        stem = hooks.api_layer(name)
+        page = _api_page(site, stem)
+        ids, text = _parse(page).ids, html.unescape(_text(page))
         if inspect.isclass(obj) or inspect.isroutine(obj) or inspect.ismodule(obj):
             assert (inspect.getdoc(obj) or "").strip(), f"harp_nlp.{name} has no docstring"
-            assert hooks.api_path(name) in ids, f"harp_nlp.{name} is not on the API page"
-        else:
-            assert f"harp_nlp.{name}" in ids, f"the constant harp_nlp.{name} is not on the API page"
+            assert hooks.api_path(name) in ids, f"harp_nlp.{name} is not on the API page {stem}"
+        assert f"harp_nlp.{name}" in ids, f"harp_nlp.{name} has no public anchor on the API page {stem}"
         assert f"harp_nlp.{name}" in text
+
+
+def test_the_api_reference_is_a_page_per_layer_solving_first(site):
+    """Issue 23: one ~56,000 px page that opened with ContactState became a page per layer; the
+    solving page opens with what a newcomer calls first."""
+    stems = [stem for stem, _, _ in hooks.API_PAGES]
+    assert stems == ["solving", "planning", "studies", "uncertainty", "model", "errors"]
+    assert hooks.api_pages()["solving"][:4] == ["load_problem", "solve", "solve_batch", "Result"]
+    index = _parse(site / "reference" / "api" / "index.html")
+    for stem in stems:
+        assert _api_page(site, stem).exists(), stem
+        assert f"{stem}/" in index.hrefs, f"the API index does not link {stem}"
+    layers = {stem: [hooks.api_layer(n) for n in names] for stem, names in hooks.api_pages().items()}
+    assert all(set(v) <= {stem} for stem, v in layers.items())
+    assert hooks.api_layer("plan_shape") == "planning" and hooks.api_layer("Robot") == "model"
+    assert hooks.api_layer("sample_payload") == "uncertainty" and hooks.api_layer("HarpError") == "errors"
+
+
+def _headings_and_signatures(page: Path) -> dict[str, tuple[str, str | None]]:
+    """Each mkdocstrings entry of a built page: anchor -> (heading text, its signature's text or
+    None when the entry shows none)."""
+    import html
+
+    text = page.read_text()
+    heads = list(re.finditer(r'<h\d id="([^"]+)" class="doc doc-heading">(.*?)</h\d>', text, re.S))
+    out = {}
+    for i, h in enumerate(heads):
+        after = text[h.end():heads[i + 1].start() if i + 1 < len(heads) else len(text)]
+        sig = re.match(r'\s*<div class="doc-signature highlight"><pre><span></span><code>(.*?)</code>', after, re.S)
+        labels = r"<small.*?</small>|<[^>]+>"                 # the labels (dataclass), the tags
+        heading = html.unescape(re.sub(labels, "", h.group(2), flags=re.S)).replace("¶", "").strip()
+        out[h.group(1)] = (heading, html.unescape(re.sub(r"<[^>]+>", "", sig.group(1))) if sig else None)
+    return out
+
+
+def test_api_headings_and_signatures_carry_the_public_names(site):
+    """Issue 23: the heading harp_nlp.solve_batch sat over the signature payload_batch(...)."""
+    aliases = [n for n in harp_nlp.__all__ if hooks._is_documented_object(hooks.public(n)) and hooks.is_alias(n)]
+    assert {"solve_batch", "solve_contact", "compute_joint_wrenches"} <= set(aliases)
+    for stem, names in hooks.api_pages().items():
+        entries = _headings_and_signatures(_api_page(site, stem))
+        for name in names:
+            heading, signature = entries[hooks.api_path(name)]
+            assert heading == f"harp_nlp.{name}", (stem, name, heading)
+            obj = hooks.public(name)
+            if inspect.isroutine(obj):
+                assert signature is not None, (stem, name)
+            if signature is not None:
+                assert signature.startswith(f"{name}("), (stem, name, signature[:60])
+    solve_batch = _headings_and_signatures(_api_page(site, "solving"))["harp_nlp.solve_batch"][1]
+    assert "payload_batch" not in solve_batch and "\n    robot: Robot," in solve_batch   # black: one a line
+
+
+def test_the_constants_table_shows_values_not_object_addresses(site):
+    text = _text(_api_page(site, "errors"))
+    assert "harp_nlp.METHODS" in text and " at 0x" not in text
+    for name in harp_nlp.METHODS:
+        assert repr(name) in hooks.constant_value(harp_nlp.METHODS)
+    assert hooks.constant_value(harp_nlp.STATUSES) == repr(harp_nlp.STATUSES)
 
 
 def _public_objects():
@@ -507,7 +573,7 @@ def test_the_readme_is_a_front_door():
     assert all(step in ci for step in steps), ".ci/run runs the README's test command"
     assert ci.index(steps[-1]) > ci.index(steps[0]), "in the README's order"
     for page in ("docs/getting-started.md", "docs/reference/limits.md", "docs/guide/planning.md",
-                 "docs/reference/cli.md", "docs/reference/api.md", "CONTRIBUTING.md", "CHANGELOG.md"):
+                 "docs/reference/cli.md", "docs/reference/api/index.md", "CONTRIBUTING.md", "CHANGELOG.md"):
         assert f"]({page}" in readme, page
 
 
