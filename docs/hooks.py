@@ -437,9 +437,10 @@ def gallery_index() -> str:
 
 
 def _root_links(text: str, depth: int) -> str:
-    """Links written from the repository root (``docs/model.md``), made relative to a page
-    ``depth`` folders below the site root."""
-    return re.sub(r"\]\(docs/", "](" + "../" * depth, text)
+    """Links written from the repository root (``docs/model.md``), or from a folder beside
+    ``docs/`` (``../docs/model.md``), made relative to a page ``depth`` folders below the site
+    root."""
+    return re.sub(r"\]\((?:\.\./)?docs/", "](" + "../" * depth, text)
 
 
 # -- the hooks ---------------------------------------------------------------------------------

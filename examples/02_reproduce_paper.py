@@ -52,8 +52,10 @@ rows, fig6 = [], {}
 for name, file, paper in SHAPES:
     sweep = sweep_tensions(harp_nlp.load_problem(ROOT / file), LEVELS)
     fig6[name] = [r["payload"] for r in sweep]
-    rows.append([name] + [f"{P:.3f}" for P in fig6[name]] + [paper, f"{sweep[-1]['weakest_link']}"])
-table(["shape"] + [f"T={t}" for t in LEVELS] + ["paper at 35 N", "weakest link at 35 N"], rows)
+    # the headline first (the paper's numbers are at 35 N), then the lower tensions
+    rows.append([name, f"{fig6[name][-1]:.3f}", paper, f"{sweep[-1]['weakest_link']}"]
+                + [f"{P:.3f}" for P in fig6[name][:-1]])
+table(["shape", f"T={LEVELS[-1]}", "paper at 35 N", "weakest link at 35 N"] + [f"T={t}" for t in LEVELS[:-1]], rows)
 
 print("Table II / Fig. 7 - T2 = T3 = T1 + 5 N: payload [N], and its gain over equal tensions,"
       " all at T1 + 5 and all at T1\n")

@@ -323,9 +323,13 @@ FENCE = re.compile(r"^(?P<mark>(?:<!-- (?P<note>[^>]*) -->\n)?)```(?P<lang>[\w-]
                    re.M | re.S)
 
 
+def blocks_of(text: str):
+    """(language, body, note) of every fenced block of Markdown text, in order."""
+    return [(m["lang"], m["body"], m["note"] or "") for m in FENCE.finditer(text)]
+
+
 def blocks(path: Path):
-    """(language, body, note) of every fenced block of a Markdown file, in order."""
-    return [(m["lang"], m["body"], m["note"] or "") for m in FENCE.finditer(path.read_text())]
+    return blocks_of(path.read_text())
 
 
 @pytest.fixture
@@ -363,6 +367,113 @@ def test_few_blocks_are_marked_not_to_run():
     marked = [(d.name, note) for d in DOCUMENTS for lang, _, note in blocks(d) if note.startswith("no-")]
     assert len(marked) <= 4, marked
     assert all(len(note) > len("no-run: ") + 10 for _, note in marked), "say why"
+
+
+# -- the prose -------------------------------------------------------------------------------
+#: Every Markdown file the site renders or GitHub shows on its own.
+PROSE = [*DOCUMENTS, ROOT / "CONTRIBUTING.md", ROOT / "CHANGELOG.md", ROOT / "examples" / "README.md"]
+MAX_WORDS = 150
+#: What is not a prose paragraph: headings, tables, list items, HTML, admonition titles, maths.
+NOT_PROSE = re.compile(r"^(?:[|#<]|[-*+] |\d+\. |!!!|\?\?\?|\$\$)")
+FENCED = re.compile(r"^ *```.*?^ *```|<!--.*?-->", re.M | re.S)
+
+
+def prose_paragraphs(text: str) -> list[str]:
+    """The prose paragraphs of Markdown text (blocks between blank lines, code, lists and tables
+    aside), each as one line."""
+    out = []
+    for block in re.split(r"\n\s*\n", FENCED.sub("\n\n", text)):
+        lines = [line.strip() for line in block.splitlines() if line.strip()]
+        end = next((i for i, line in enumerate(lines) if NOT_PROSE.match(line)), len(lines))
+        if end:                                           # the prose before a list or table
+            out.append(" ".join(lines[:end]))
+    return out
+
+
+def test_no_prose_paragraph_is_longer_than_150_words():
+    """Issue 23: the paper page had an 829-word paragraph, the C library page 470 words."""
+    texts = {str(p.relative_to(ROOT)): p.read_text() for p in PROSE}
+    texts |= {f"(generated) {path}": text for path, text in hooks.pages().items()}
+    long = [f"{where}: {len(p.split())} words: {p[:70]}..." for where, text in texts.items()
+            for p in prose_paragraphs(text) if len(p.split()) > MAX_WORDS]
+    assert not long, "\n".join(long)
+
+
+def test_the_paragraph_counter_can_fail():
+    words = " ".join(["word"] * 151)
+    assert [len(p.split()) for p in prose_paragraphs(f"# Title\n\n{words}\n\nshort one\n")] == [151, 2]
+    assert prose_paragraphs(f"- {words}\n\n| {words} |\n\n```text\n{words}\n```\n") == []
+    assert prose_paragraphs(f"Two words\n- {words}\n") == ["Two words"]
+    assert len(prose_paragraphs(f"!!! note\n\n    {words}\n")[0].split()) == 151   # an admonition's body
+
+
+#: ``pip install`` and what it installs, in the prose and the code blocks.
+PIP_INSTALL = re.compile(r"pip install ((?:[^`\n&;#]|\\\n)*)")
+
+
+def install_lines(text: str) -> list[str]:
+    return [m[0].strip() for m in PIP_INSTALL.finditer(text)]
+
+
+def test_install_lines_install_from_the_clone():
+    """Issue 23: the viewer and Dask guides said ``pip install 'harp-nlp[view]'``, as if there
+    were a release on a package index. Every install line installs the clone (``.``), with the
+    extra it needs, and fits a code block at 1280 px (80 characters)."""
+    texts = {str(p.relative_to(ROOT)): p.read_text() for p in PROSE}
+    texts |= {f"(generated) {path}": text for path, text in hooks.pages().items()}
+    wrong, wide = [], []
+    for where, text in texts.items():
+        for line in install_lines(text):
+            packages = [a.strip("'\"") for a in line.split()[2:] if not a.startswith("-")]
+            if not packages or not all(re.fullmatch(r"\.(?:\[[\w,]+\])?", a) for a in packages):
+                wrong.append(f"{where}: {line}")
+        for _, body, _ in blocks_of(text):
+            wide += [f"{where}: {line}" for line in body.splitlines() if "pip install" in line and len(line) > 80]
+    assert not wrong, wrong
+    assert not wide, wide
+
+
+def test_the_install_check_can_fail():
+    assert install_lines("run `pip install 'harp-nlp[view]'`") == ["pip install 'harp-nlp[view]'"]
+    assert install_lines("```sh\npip install -e '.[test]' && pytest\n```") == ["pip install -e '.[test]'"]
+
+
+#: A reference to a page of the manual written as text, not as a link.
+UNLINKED = re.compile(r"(?<![/\w])docs/[\w/.-]+\.md\b")
+
+
+def unlinked_references(text: str) -> list[str]:
+    """``docs/...md`` references outside links and code blocks (a link's text or target is fine)."""
+    text = FENCED.sub("", text)
+    text = re.sub(r"\[[^\]]*\]\([^)]*\)", "", text)           # [text](target)
+    return UNLINKED.findall(text)
+
+
+def test_references_to_the_manuals_pages_are_links():
+    """Issue 23: 39 references like "docs/model.md §7" were plain text. In the Markdown pages
+    each is a link; in the built site (the docstrings of the API pages too) none is left plain."""
+    sources = [p for p in PROSE if p.name != "CHANGELOG.md"]       # the changelog: its history
+    plain = [f"{p.relative_to(ROOT)}: {r}" for p in sources for r in unlinked_references(p.read_text())]
+    assert not plain, plain
+
+
+def test_the_built_site_links_every_reference_to_its_pages(site):
+    plain = []
+    for page in site.rglob("*.html"):
+        html = page.read_text()
+        article = re.search(r"<article\b.*?</article>", html, re.S)
+        body = re.sub(r"<pre\b.*?</pre>|<a\b.*?</a>|<[^>]*>", "", article[0] if article else "", flags=re.S)
+        plain += [f"{page.relative_to(site)}: {m}" for m in re.findall(r"docs/[\w/.-]+\.md(?: §[\d.]+)?", body)]
+    assert not plain, plain[:20]
+
+
+def test_the_reference_checks_can_fail():
+    assert unlinked_references("the defaults of docs/model.md §7, and") == ["docs/model.md"]
+    assert unlinked_references("the [defaults](model.md#7-default) and [docs/model.md](docs/model.md)") == []
+    urls = {"model.md": "model/"}
+    html = hooks.link_references("<p>see docs/model.md §7 and docs/nope.md</p>", "reference/api/model/", urls)
+    assert '<a href="../../../model/#7-default-robot-the-papers-prototype">docs/model.md §7</a>' in html
+    assert "and docs/nope.md</p>" in html                                  # no such page: left plain
 
 
 # -- console samples ---------------------------------------------------------------------------
