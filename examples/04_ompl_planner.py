@@ -1,6 +1,6 @@
 """OMPL plans a HARP's change of shape while it holds a load; harp_nlp is its validity checker.
 
-    pip install 'harp-nlp[planning]'         # OMPL's Python bindings (the `ompl` package)
+    pip install '.[planning]'                # OMPL's Python bindings (the `ompl` package)
     python examples/04_ompl_planner.py [--time 5] [--plot path.png]
 
 The path it finds is docs/figures/ompl_path.png (drawn by examples/08_make_planning_figures.py).
@@ -60,7 +60,7 @@ def ompl():
         from ompl import base as ob, geometric as og, util as ou
     except ImportError:
         raise harp_nlp.errors.MissingDependencyError(
-            "the OMPL planner needs OMPL's Python bindings: pip install 'harp-nlp[planning]'") from None
+            "the OMPL planner needs OMPL's Python bindings: pip install '.[planning]' in the clone") from None
     return ob, og, ou
 
 

@@ -78,7 +78,7 @@ class SolverError(HarpError, RuntimeError):
 class MissingDependencyError(HarpError, RuntimeError):
     """An optional dependency is not installed (matplotlib for plots, pyarrow, Dask, OMPL).
 
-    Its message names the extra to install, e.g. ``pip install 'harp-nlp[cluster]'``; the CLI
+    Its message names the extra to install, e.g. ``pip install '.[cluster]'`` (in the clone); the CLI
     prints it on one line and exits with status 1.
 
     Examples

@@ -415,6 +415,14 @@ def install_lines(text: str) -> list[str]:
     return [m[0].strip() for m in PIP_INSTALL.finditer(text)]
 
 
+def installs_the_clone(line: str) -> bool:
+    """Whether ``pip install ...`` installs the clone (``.``, ``'.[view]'``) and names no release
+    of the package (``harp-nlp``, ``'harp_nlp[view]>=0.1'``)."""
+    args = [a.strip("'\"") for a in line.split()[2:] if not a.startswith("-")]
+    release = any(re.fullmatch(r"harp[-_]nlp(?:\[[\w,]+\])?(?:[<>=!~].*)?", a, re.I) for a in args)
+    return bool(args) and re.fullmatch(r"\.(?:\[[\w,]+\])?", args[0]) is not None and not release
+
+
 def test_install_lines_install_from_the_clone():
     """Issue 23: the viewer and Dask guides said ``pip install 'harp-nlp[view]'``, as if there
     were a release on a package index. Every install line installs the clone (``.``), with the
@@ -424,11 +432,11 @@ def test_install_lines_install_from_the_clone():
     wrong, wide = [], []
     for where, text in texts.items():
         for line in install_lines(text):
-            packages = [a.strip("'\"") for a in line.split()[2:] if not a.startswith("-")]
-            if not packages or not all(re.fullmatch(r"\.(?:\[[\w,]+\])?", a) for a in packages):
+            if not installs_the_clone(line):
                 wrong.append(f"{where}: {line}")
-        for _, body, _ in blocks_of(text):
-            wide += [f"{where}: {line}" for line in body.splitlines() if "pip install" in line and len(line) > 80]
+        for lang, body, _ in blocks_of(text):
+            if lang in ("sh", "bash", "console", "text", ""):      # shell blocks (not sources)
+                wide += [f"{where}: {line}" for line in body.splitlines() if "pip install" in line and len(line) > 80]
     assert not wrong, wrong
     assert not wide, wide
 
@@ -436,6 +444,9 @@ def test_install_lines_install_from_the_clone():
 def test_the_install_check_can_fail():
     assert install_lines("run `pip install 'harp-nlp[view]'`") == ["pip install 'harp-nlp[view]'"]
     assert install_lines("```sh\npip install -e '.[test]' && pytest\n```") == ["pip install -e '.[test]'"]
+    assert installs_the_clone("pip install -e '.[test]'") and installs_the_clone("pip install '.[view]' in the clone")
+    assert not installs_the_clone("pip install 'harp-nlp[view]'") and not installs_the_clone("pip install harp_nlp")
+    assert not installs_the_clone("pip install . harp-nlp==0.1") and not installs_the_clone("pip install")
 
 
 #: A reference to a page of the manual written as text, not as a link.
@@ -678,7 +689,8 @@ def test_each_examples_figures_are_on_its_page():
 def test_the_readme_is_a_front_door():
     readme = (ROOT / "README.md").read_text()
     assert len(readme.splitlines()) <= 200
-    command = re.search(r"^(python3 -m venv .*pytest -q)$", readme, re.M).group(1)   # the last such line
+    # the test command, on two lines so that it fits a code block at 1280 px
+    command = " && ".join(re.search(r"^(python3 -m venv .*)\n(pip install .*pytest -q)$", readme, re.M).groups())
     ci = " ".join((ROOT / ".ci" / "run").read_text().split())
     steps = [" ".join(step.split()) for step in command.split("&&")]
     assert all(step in ci for step in steps), ".ci/run runs the README's test command"

@@ -161,7 +161,7 @@ def test_bad_options_get_one_line_and_exit_2(capsys, tmp_path, monkeypatch, argv
 def test_parquet_without_pyarrow_says_which_extra(capsys, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "pyarrow", None)
     code, out, err = run(capsys, "study", write(tmp_path, GRID, "s.yaml"), "--out", tmp_path / "r.parquet")
-    assert code == 1 and "harp-nlp[parquet]" in err and len(err.strip().splitlines()) == 1
+    assert code == 1 and "pip install '.[parquet]'" in err and len(err.strip().splitlines()) == 1
 
 
 def test_chunks_are_sized_for_the_target():

@@ -26,7 +26,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="results: .parquet (pyarrow) or .csv")
     where = s.add_mutually_exclusive_group()
     where.add_argument("--workers", type=count(1, 1024), metavar="N",
-                       help="start a local Dask cluster of N worker processes (needs harp-nlp[cluster])")
+                       help="start a local Dask cluster of N worker processes (needs the cluster extra)")
     where.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on an existing Dask cluster, e.g. tcp://10.0.0.5:8786")
     s.add_argument("--connect-timeout", type=_seconds, default=5.0, metavar="S",

@@ -266,8 +266,8 @@ def _pyarrow():
         import pyarrow
         import pyarrow.parquet  # noqa: F401
     except ImportError:
-        raise MissingDependencyError("Parquet output needs pyarrow: pip install 'harp-nlp[parquet]' "
-                                     "(or write .csv)") from None
+        raise MissingDependencyError("Parquet output needs pyarrow: pip install '.[parquet]' in "
+                                     "harp_nlp's clone (or write .csv)") from None
     return pyarrow
 
 
@@ -330,7 +330,7 @@ def _distributed():
         from distributed import Client, LocalCluster
     except ImportError:
         raise MissingDependencyError("--workers and --scheduler need Dask: pip install "
-                                     "'harp-nlp[cluster]'") from None
+                                     "'.[cluster]' in harp_nlp's clone") from None
     return Client, LocalCluster
 
 
