@@ -443,11 +443,46 @@ def _root_links(text: str, depth: int) -> str:
     return re.sub(r"\]\((?:\.\./)?docs/", "](" + "../" * depth, text)
 
 
+# -- the logo ------------------------------------------------------------------------------
+LOGO_PROBLEM = ROOT / "problems" / "vertical_s.yaml"
+LOGO_HEIGHTS = 4.0        #: the logo draws heights 4 × (the ±3° S would look straight at 48 px)
+
+
+def logo_svg(problem_file: Path = LOGO_PROBLEM) -> str:
+    """The site's logo and favicon, drawn as the snake figures are (``harp-nlp plot``): the
+    vertical S seen from the side (heights ×``LOGO_HEIGHTS``), its links coloured by friction utilisation at its payload
+    (viridis), the weakest joint ringed in red. Computed by the model when the site is built."""
+    import numpy as np
+    from matplotlib import cm, colors
+
+    import harp_nlp
+    from harp_nlp.model.kinematics import link_origins
+    from harp_nlp.studies.plots import utilisation
+
+    problem = harp_nlp.load_problem(problem_file)
+    result = harp_nlp.solve(problem, method="closed-form")
+    util = np.minimum(utilisation(problem, result.payload), 1.0)
+    origins = link_origins(problem.shape.phi, problem.shape.theta, problem.robot.link_length)
+    xz = origins[:, [0, 2]]                                          # O_0 (the base) .. O_n
+    lo, hi = xz.min(axis=0), xz.max(axis=0)
+    scale = 38.0 / (hi - lo)[0]
+    pts = [(5 + (x - lo[0]) * scale, 24 - LOGO_HEIGHTS * (z - (lo[1] + hi[1]) / 2) * scale) for x, z in xz]
+    out = ['<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 48 48" width="48" height="48">']
+    for i, ((x0, y0), (x1, y1)) in enumerate(zip(pts, pts[1:])):
+        colour = colors.to_hex(cm.viridis(util[i]))
+        out.append(f'<line x1="{x0:.2f}" y1="{y0:.2f}" x2="{x1:.2f}" y2="{y1:.2f}" stroke="{colour}" '
+                   'stroke-width="3.6" stroke-linecap="round"/>')
+    wx, wy = pts[result.weakest_link - 1]                           # joint i: the origin of link i-1
+    out.append(f'<circle cx="{wx:.2f}" cy="{wy:.2f}" r="3.6" fill="none" stroke="#e53935" stroke-width="1.5"/>')
+    return "\n".join(out + ["</svg>", ""])
+
+
 # -- the hooks ---------------------------------------------------------------------------------
 GENERATED = {
     "contributing.md": lambda: _root_links((ROOT / "CONTRIBUTING.md").read_text(), depth=0),
     "changelog.md": lambda: _root_links((ROOT / "CHANGELOG.md").read_text(), depth=0),
     "gallery/index.md": gallery_index,
+    "assets/logo.svg": logo_svg,
     **{f"reference/api/{stem}.md": (lambda stem=stem: api_page(stem)) for stem, _, _ in API_PAGES},
 }
 #: Markers of the committed pages, and what replaces each when the site is built.

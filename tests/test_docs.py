@@ -87,6 +87,23 @@ def test_the_site_builds_strictly_with_every_page(site):
         assert (site / "gallery" / ex.stem / "index.html").exists(), ex.name
 
 
+def test_the_site_has_a_repository_link_a_light_dark_toggle_and_the_snake_as_logo(site):
+    """Issue 23: the site had no repository link, no theme toggle, no favicon and no logo."""
+    home = (site / "index.html").read_text()
+    assert re.search(r'<a href="https?://[^"]+" title="Go to repository" class="md-source"', home)
+    palette = re.search(r'data-md-component="palette">(.*?)</form>', home, re.S).group(1)
+    assert 'data-md-color-scheme="default"' in palette and 'data-md-color-scheme="slate"' in palette
+    assert '<link rel="icon" href="assets/logo.svg">' in home and '<img src="assets/logo.svg"' in home
+    logo = (site / "assets" / "logo.svg").read_text()
+    problem = harp_nlp.load_problem(hooks.LOGO_PROBLEM)
+    assert logo.count("<line ") == problem.robot.links, "one stroke a link"
+    util = re.findall(r'stroke="(#[0-9a-f]{6})"', logo)
+    assert len(set(util)) > 5, "coloured by utilisation"
+    ring = re.search(r'<circle cx="([\d.]+)"', logo)
+    joint = harp_nlp.solve(problem, method="closed-form").weakest_link        # 11 on the vertical S
+    assert ring and f'x1="{ring.group(1)}"' in logo.split("<line ")[joint], "the weakest joint ringed"
+
+
 def test_no_internal_link_or_anchor_is_broken(site):
     pages = {p: _parse(p) for p in site.rglob("*.html")}
     broken = []
