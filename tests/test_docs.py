@@ -443,7 +443,7 @@ def installs_the_clone(line: str) -> bool:
 def test_install_lines_install_from_the_clone():
     """Issue 23: the viewer and Dask guides said ``pip install 'harp-nlp[view]'``, as if there
     were a release on a package index. Every install line installs the clone (``.``), with the
-    extra it needs, and fits a code block at 1280 px (80 characters)."""
+    extra it needs, and fits a code block at 1280 px (80 characters: Material shows 83 there)."""
     texts = {str(p.relative_to(ROOT)): p.read_text() for p in PROSE}
     texts |= {f"(generated) {path}": text for path, text in hooks.pages().items()}
     wrong, wide = [], []
@@ -649,7 +649,8 @@ SMALL = {
     "12_tendon_friction_figure": ["OUT/tendon_friction.png"],
 }
 #: Examples that another test runs, and which test.
-ELSEWHERE = {"04_ompl_planner": "tests/test_planning_ompl.py", "11_viewer_screenshot": "tests/test_view.py"}
+ELSEWHERE = {"04_ompl_planner": "tests/test_planning_ompl.py", "11_viewer_screenshot": "tests/test_view.py",
+             "13_manual_screenshots": "tests/test_docs.py"}
 
 
 def test_every_example_is_numbered_documented_and_run():
@@ -692,6 +693,35 @@ def test_example_runs(stem, scratch, capsys, monkeypatch):
         assert (scratch / "tendon_friction.png").stat().st_size > 10_000
     if stem == "08_make_planning_figures":
         assert (scratch / "deploy_vertical_s.png").stat().st_size > 10_000
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", path
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def test_the_screenshots_example_takes_the_viewer_and_three_manual_pages(site, tmp_path, monkeypatch):
+    """Issue 23: the home page's screenshots are made by ``examples/13_manual_screenshots.py``,
+    here on the site this file built; each is the page at 1280 × 800, the viewer showing its payload."""
+    pytest.importorskip("playwright.sync_api")
+    pytest.importorskip("viser")
+    if not Path("/usr/bin/chromium").exists():
+        pytest.skip("no /usr/bin/chromium")
+    import runpy
+
+    path = ROOT / "examples" / "13_manual_screenshots.py"
+    monkeypatch.setattr(sys, "argv", [str(path), "--site", str(site), "--out", str(tmp_path)])
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    runpy.run_path(str(path), run_name="__main__")
+    shots = sorted(p.name for p in tmp_path.glob("screenshot_*.png"))
+    assert shots == ["screenshot_api.png", "screenshot_getting_started.png", "screenshot_solving.png",
+                     "screenshot_viewer.png"]
+    home = (ROOT / "docs" / "index.md").read_text()
+    for name in shots:
+        assert _png_size(tmp_path / name) == (1280, 800), name
+        assert (tmp_path / name).stat().st_size > 20_000, f"{name}: a blank page"
+        assert f"(figures/{name})" in home and (ROOT / "docs" / "figures" / name).exists(), name
 
 
 def test_each_examples_figures_are_on_its_page():
