@@ -424,6 +424,29 @@ def test_the_paragraph_counter_can_fail():
     assert len(prose_paragraphs(f"!!! note\n\n    {words}\n")[0].split()) == 151   # an admonition's body
 
 
+#: Words a guide page may say before its first example.
+OPENING_WORDS = 120
+#: Guide pages whose examples another test runs (C, not Python), and which.
+RUN_ELSEWHERE = {"c-library.md": "tests/test_clib.py"}     # the C program of its Compile section
+
+
+def test_each_guide_page_opens_with_what_it_does_and_an_example():
+    """Issue 23: each guide page says what the reader can do and shows an example before the
+    discussion; the page runs (a Python block or a console sample the tests check)."""
+    checked = {d for d, _, _ in samples()}
+    late, unchecked = [], []
+    for page in sorted((ROOT / "docs" / "guide").glob("*.md")):
+        text = page.read_text()
+        first = FENCE.search(text)
+        opening = FENCED.sub("", text[:first.start()] if first else text)
+        if not first or len(re.sub(r"[#|`*]", " ", opening).split()) > OPENING_WORDS:
+            late.append(page.name)
+        if not _runnable(page) and page not in checked and page.name not in RUN_ELSEWHERE:
+            unchecked.append(page.name)
+    assert not late, f"no example in the first {OPENING_WORDS} words: {late}"
+    assert not unchecked, f"nothing on the page is run by the tests: {unchecked}"
+
+
 #: ``pip install`` and what it installs, in the prose and the code blocks.
 PIP_INSTALL = re.compile(r"pip install ((?:[^`\n&;#]|\\\n)*)")
 
