@@ -9,7 +9,15 @@
 - every console sample (a ``text`` block with ``$ harp-nlp ...`` lines) is run and its lines
   are found, in order, in the real output: the words equal, the numbers equal to the digits
   shown (times, which vary, excepted); ``...`` skips lines;
-- every numbered example runs (small where it is long) and its figures are on its page.
+- every numbered example runs (small where it is long) and its figures are on its page;
+- the API reference is a page per layer (solving first), its headings and signatures under the
+  public names (``harp_nlp.solve_batch`` over ``solve_batch(...)``), its constants shown as values
+  (issue 23);
+- the prose (issue 23): no paragraph over 150 words, each guide page opening with an example,
+  install lines from the clone (``pip install '.[view]'``, within 80 characters), every
+  reference to a page of the manual a link (in the Markdown and in the built site);
+- the site has a repository link, a light/dark toggle, and the snake as logo and favicon, and
+  the home page's screenshots come from ``examples/13_manual_screenshots.py``.
 """
 from __future__ import annotations
 
