@@ -715,6 +715,8 @@ def test_example_runs(stem, scratch, capsys, monkeypatch):
         paper = (ROOT / "docs" / "paper.md").read_text()
         rows = [line for line in run.stdout.splitlines() if line.startswith("|")]
         assert rows and all(row in paper for row in rows), [r for r in rows if r not in paper][:3]
+        # issue 23: the headline (35 N, the paper's numbers) first, not behind a sideways scroll
+        assert rows[0].startswith("| shape | T=35 | paper at 35 N | weakest link at 35 N | T=5 |"), rows[0]
     if stem == "06_make_measurements":        # the shipped example data are what it makes
         for name in ("measurements.csv", "measurements_tendon_friction.csv"):
             assert (scratch / name).read_text() == (ROOT / "examples" / name).read_text(), name
