@@ -55,7 +55,7 @@ plugins:
             show_source: false
             show_signature_annotations: true
             separate_signature: true
-            line_length: 88          # black (the docs extra) breaks longer signatures, one parameter a line
+            line_length: 80          # black (the docs extra) breaks longer signatures: 80 fit at 1280 px
             members_order: source
             filters: ["!^_"]
             heading_level: 3
