@@ -14,7 +14,11 @@ Nothing generated is committed, so nothing generated can be stale:
   index page's table of them (``<!-- generate: api -->``);
 - ``gallery/``: ``examples/README.md`` and one page per numbered example (its docstring, its
   figures, its source);
-- ``contributing.md`` and ``changelog.md``: the repository's CONTRIBUTING.md and CHANGELOG.md.
+- ``contributing.md`` and ``changelog.md``: the repository's CONTRIBUTING.md and CHANGELOG.md;
+- ``assets/logo.svg``: the site's logo and favicon, the vertical S drawn by the model.
+
+Every page's plain-text references to the manual's pages (``docs/model.md §7``, as docstrings
+write them) become links when the site is built (``link_references``).
 
 ``tests/test_docs.py`` imports this file and checks the generated text as well as the site.
 """
