@@ -489,6 +489,17 @@ def test_install_lines_install_from_the_clone():
     assert not wide, wide
 
 
+def test_the_built_site_installs_from_the_clone_only(site):
+    """No built page names a release to install, the generated ones (docstrings, CLI help)
+    included: ``harp-nlp[view]``, ``pip install harp_nlp``."""
+    import html
+
+    release = re.compile(r"harp[-_]nlp\[[\w,]+\]|pip install (?:-\S+ )*['\"]?harp[-_]nlp\b", re.I)
+    wrong = [f"{page.relative_to(site)}: {m}" for page in site.rglob("*.html")
+             for m in release.findall(html.unescape(_text(page)))]
+    assert not wrong, wrong[:10]
+
+
 def test_the_install_check_can_fail():
     assert install_lines("run `pip install 'harp-nlp[view]'`") == ["pip install 'harp-nlp[view]'"]
     assert install_lines("```sh\npip install -e '.[test]' && pytest\n```") == ["pip install -e '.[test]'"]
