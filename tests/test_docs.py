@@ -17,7 +17,7 @@
   install lines from the clone (``pip install '.[view]'``, within 80 characters), every
   reference to a page of the manual a link (in the Markdown and in the built site);
 - the site has a repository link, a light/dark toggle, and the snake as logo and favicon, and
-  the home page's screenshots come from ``examples/13_manual_screenshots.py``.
+  the home page's screenshots come from ``examples/14_manual_screenshots.py``.
 """
 from __future__ import annotations
 
@@ -692,7 +692,7 @@ SMALL = {
 }
 #: Examples that another test runs, and which test.
 ELSEWHERE = {"04_ompl_planner": "tests/test_planning_ompl.py", "11_viewer_screenshot": "tests/test_view.py",
-             "13_manual_screenshots": "tests/test_docs.py"}
+             "14_manual_screenshots": "tests/test_docs.py"}
 
 
 def test_every_example_is_numbered_documented_and_run():
@@ -746,7 +746,7 @@ def _png_size(path: Path) -> tuple[int, int]:
 
 
 def test_the_screenshots_example_takes_the_viewer_and_three_manual_pages(site, tmp_path, monkeypatch):
-    """Issue 23: the home page's screenshots are made by ``examples/13_manual_screenshots.py``,
+    """Issue 23: the home page's screenshots are made by ``examples/14_manual_screenshots.py``,
     here on the site this file built; each is the page at 1280 × 800, the viewer showing its payload."""
     pytest.importorskip("playwright.sync_api")
     pytest.importorskip("viser")
@@ -754,7 +754,7 @@ def test_the_screenshots_example_takes_the_viewer_and_three_manual_pages(site, t
         pytest.skip("no /usr/bin/chromium")
     import runpy
 
-    path = ROOT / "examples" / "13_manual_screenshots.py"
+    path = ROOT / "examples" / "14_manual_screenshots.py"
     monkeypatch.setattr(sys, "argv", [str(path), "--site", str(site), "--out", str(tmp_path)])
     monkeypatch.setattr(sys, "path", list(sys.path))
     runpy.run_path(str(path), run_name="__main__")

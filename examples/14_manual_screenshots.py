@@ -1,6 +1,6 @@
 """The home page's screenshots: the viewer and three pages of this manual, as a reader meets them at 1280 × 800.
 
-    python examples/13_manual_screenshots.py [--site DIR] [--out DIR]
+    python examples/14_manual_screenshots.py [--site DIR] [--out DIR]
 
 Builds the manual (`mkdocs build --strict`, the `docs` extra) into a scratch folder, or takes
 one already built (`--site`), serves it on a free loopback port and opens Getting started, the
