@@ -9,7 +9,15 @@
 - every console sample (a ``text`` block with ``$ harp-nlp ...`` lines) is run and its lines
   are found, in order, in the real output: the words equal, the numbers equal to the digits
   shown (times, which vary, excepted); ``...`` skips lines;
-- every numbered example runs (small where it is long) and its figures are on its page.
+- every numbered example runs (small where it is long) and its figures are on its page;
+- the API reference is a page per layer (solving first), its headings and signatures under the
+  public names (``harp_nlp.solve_batch`` over ``solve_batch(...)``), its constants shown as values
+  (issue 23);
+- the prose (issue 23): no paragraph over 150 words, each guide page opening with an example,
+  install lines from the clone (``pip install '.[view]'``, within 80 characters), every
+  reference to a page of the manual a link (in the Markdown and in the built site);
+- the site has a repository link, a light/dark toggle, and the snake as logo and favicon, and
+  the home page's screenshots come from ``examples/14_manual_screenshots.py``.
 """
 from __future__ import annotations
 
@@ -87,6 +95,23 @@ def test_the_site_builds_strictly_with_every_page(site):
         assert (site / "gallery" / ex.stem / "index.html").exists(), ex.name
 
 
+def test_the_site_has_a_repository_link_a_light_dark_toggle_and_the_snake_as_logo(site):
+    """Issue 23: the site had no repository link, no theme toggle, no favicon and no logo."""
+    home = (site / "index.html").read_text()
+    assert re.search(r'<a href="https?://[^"]+" title="Go to repository" class="md-source"', home)
+    palette = re.search(r'data-md-component="palette">(.*?)</form>', home, re.S).group(1)
+    assert 'data-md-color-scheme="default"' in palette and 'data-md-color-scheme="slate"' in palette
+    assert '<link rel="icon" href="assets/logo.svg">' in home and '<img src="assets/logo.svg"' in home
+    logo = (site / "assets" / "logo.svg").read_text()
+    problem = harp_nlp.load_problem(hooks.LOGO_PROBLEM)
+    assert logo.count("<line ") == problem.robot.links, "one stroke a link"
+    util = re.findall(r'stroke="(#[0-9a-f]{6})"', logo)
+    assert len(set(util)) > 5, "coloured by utilisation"
+    ring = re.search(r'<circle cx="([\d.]+)"', logo)
+    joint = harp_nlp.solve(problem, method="closed-form").weakest_link        # 11 on the vertical S
+    assert ring and f'x1="{ring.group(1)}"' in logo.split("<line ")[joint], "the weakest joint ringed"
+
+
 def test_no_internal_link_or_anchor_is_broken(site):
     pages = {p: _parse(p) for p in site.rglob("*.html")}
     broken = []
@@ -113,19 +138,85 @@ def _text(page: Path) -> str:
     return re.sub(r"<[^>]+>", "", page.read_text())
 
 
-def test_every_public_name_has_a_docstring_and_is_on_the_api_page(site):
+def _api_page(site: Path, stem: str) -> Path:
+    return site / "reference" / "api" / stem / "index.html"
+
+
+def test_every_public_name_has_a_docstring_and_is_on_one_api_page(site):
     import html
 
-    page = site / "reference" / "api" / "index.html"
-    ids, text = _parse(page).ids, html.unescape(_text(page))
+    pages = hooks.api_pages()
+    placed = [n for names in pages.values() for n in names] + hooks.constant_names()
+    assert sorted(placed) == sorted(harp_nlp.__all__), "each public name on exactly one page"
     for name in harp_nlp.__all__:
         obj = hooks.public(name)
+        stem = hooks.api_layer(name)
+        page = _api_page(site, stem)
+        ids, text = _parse(page).ids, html.unescape(_text(page))
         if inspect.isclass(obj) or inspect.isroutine(obj) or inspect.ismodule(obj):
             assert (inspect.getdoc(obj) or "").strip(), f"harp_nlp.{name} has no docstring"
-            assert hooks.api_path(name) in ids, f"harp_nlp.{name} is not on the API page"
-        else:
-            assert f"harp_nlp.{name}" in ids, f"the constant harp_nlp.{name} is not on the API page"
+            assert hooks.api_path(name) in ids, f"harp_nlp.{name} is not on the API page {stem}"
+        assert f"harp_nlp.{name}" in ids, f"harp_nlp.{name} has no public anchor on the API page {stem}"
         assert f"harp_nlp.{name}" in text
+
+
+def test_the_api_reference_is_a_page_per_layer_solving_first(site):
+    """Issue 23: one ~56,000 px page that opened with ContactState became a page per layer; the
+    solving page opens with what a newcomer calls first."""
+    stems = [stem for stem, _, _ in hooks.API_PAGES]
+    assert stems == ["solving", "planning", "studies", "uncertainty", "model", "errors"]
+    assert hooks.api_pages()["solving"][:4] == ["load_problem", "solve", "solve_batch", "Result"]
+    index = _parse(site / "reference" / "api" / "index.html")
+    for stem in stems:
+        assert _api_page(site, stem).exists(), stem
+        assert f"{stem}/" in index.hrefs, f"the API index does not link {stem}"
+    layers = {stem: [hooks.api_layer(n) for n in names] for stem, names in hooks.api_pages().items()}
+    assert all(set(v) <= {stem} for stem, v in layers.items())
+    assert hooks.api_layer("plan_shape") == "planning" and hooks.api_layer("Robot") == "model"
+    assert hooks.api_layer("sample_payload") == "uncertainty" and hooks.api_layer("HarpError") == "errors"
+
+
+def _headings_and_signatures(page: Path) -> dict[str, tuple[str, str | None]]:
+    """Each mkdocstrings entry of a built page: anchor -> (heading text, its signature's text or
+    None when the entry shows none)."""
+    import html
+
+    text = page.read_text()
+    heads = list(re.finditer(r'<h\d id="([^"]+)" class="doc doc-heading">(.*?)</h\d>', text, re.S))
+    out = {}
+    for i, h in enumerate(heads):
+        after = text[h.end():heads[i + 1].start() if i + 1 < len(heads) else len(text)]
+        sig = re.match(r'\s*<div class="doc-signature highlight"><pre><span></span><code>(.*?)</code>', after, re.S)
+        labels = r"<small.*?</small>|<[^>]+>"                 # the labels (dataclass), the tags
+        heading = html.unescape(re.sub(labels, "", h.group(2), flags=re.S)).replace("¶", "").strip()
+        out[h.group(1)] = (heading, html.unescape(re.sub(r"<[^>]+>", "", sig.group(1))) if sig else None)
+    return out
+
+
+def test_api_headings_and_signatures_carry_the_public_names(site):
+    """Issue 23: the heading harp_nlp.solve_batch sat over the signature payload_batch(...)."""
+    aliases = [n for n in harp_nlp.__all__ if hooks._is_documented_object(hooks.public(n)) and hooks.is_alias(n)]
+    assert {"solve_batch", "solve_contact", "compute_joint_wrenches"} <= set(aliases)
+    for stem, names in hooks.api_pages().items():
+        entries = _headings_and_signatures(_api_page(site, stem))
+        for name in names:
+            heading, signature = entries[hooks.api_path(name)]
+            assert heading == f"harp_nlp.{name}", (stem, name, heading)
+            obj = hooks.public(name)
+            if inspect.isroutine(obj):
+                assert signature is not None, (stem, name)
+            if signature is not None:
+                assert signature.startswith(f"{name}("), (stem, name, signature[:60])
+    solve_batch = _headings_and_signatures(_api_page(site, "solving"))["harp_nlp.solve_batch"][1]
+    assert "payload_batch" not in solve_batch and "\n    robot: Robot," in solve_batch   # black: one a line
+
+
+def test_the_constants_table_shows_values_not_object_addresses(site):
+    text = _text(_api_page(site, "errors"))
+    assert "harp_nlp.METHODS" in text and " at 0x" not in text
+    for name in harp_nlp.METHODS:
+        assert repr(name) in hooks.constant_value(harp_nlp.METHODS)
+    assert hooks.constant_value(harp_nlp.STATUSES) == repr(harp_nlp.STATUSES)
 
 
 def _public_objects():
@@ -257,9 +348,13 @@ FENCE = re.compile(r"^(?P<mark>(?:<!-- (?P<note>[^>]*) -->\n)?)```(?P<lang>[\w-]
                    re.M | re.S)
 
 
+def blocks_of(text: str):
+    """(language, body, note) of every fenced block of Markdown text, in order."""
+    return [(m["lang"], m["body"], m["note"] or "") for m in FENCE.finditer(text)]
+
+
 def blocks(path: Path):
-    """(language, body, note) of every fenced block of a Markdown file, in order."""
-    return [(m["lang"], m["body"], m["note"] or "") for m in FENCE.finditer(path.read_text())]
+    return blocks_of(path.read_text())
 
 
 @pytest.fixture
@@ -297,6 +392,158 @@ def test_few_blocks_are_marked_not_to_run():
     marked = [(d.name, note) for d in DOCUMENTS for lang, _, note in blocks(d) if note.startswith("no-")]
     assert len(marked) <= 4, marked
     assert all(len(note) > len("no-run: ") + 10 for _, note in marked), "say why"
+
+
+# -- the prose -------------------------------------------------------------------------------
+#: Every Markdown file the site renders or GitHub shows on its own.
+PROSE = [*DOCUMENTS, ROOT / "CONTRIBUTING.md", ROOT / "CHANGELOG.md", ROOT / "examples" / "README.md"]
+MAX_WORDS = 150
+#: What is not a prose paragraph: headings, tables, list items, HTML, admonition titles, maths.
+NOT_PROSE = re.compile(r"^(?:[|#<]|[-*+] |\d+\. |!!!|\?\?\?|\$\$)")
+FENCED = re.compile(r"^ *```.*?^ *```|<!--.*?-->", re.M | re.S)
+
+
+def prose_paragraphs(text: str) -> list[str]:
+    """The prose paragraphs of Markdown text (blocks between blank lines, code, lists and tables
+    aside), each as one line."""
+    out = []
+    for block in re.split(r"\n\s*\n", FENCED.sub("\n\n", text)):
+        lines = [line.strip() for line in block.splitlines() if line.strip()]
+        end = next((i for i, line in enumerate(lines) if NOT_PROSE.match(line)), len(lines))
+        if end:                                           # the prose before a list or table
+            out.append(" ".join(lines[:end]))
+    return out
+
+
+def test_no_prose_paragraph_is_longer_than_150_words():
+    """Issue 23: the paper page had an 829-word paragraph, the C library page 470 words."""
+    texts = {str(p.relative_to(ROOT)): p.read_text() for p in PROSE}
+    texts |= {f"(generated) {path}": text for path, text in hooks.pages().items()}
+    long = [f"{where}: {len(p.split())} words: {p[:70]}..." for where, text in texts.items()
+            for p in prose_paragraphs(text) if len(p.split()) > MAX_WORDS]
+    assert not long, "\n".join(long)
+
+
+def test_the_paragraph_counter_can_fail():
+    words = " ".join(["word"] * 151)
+    assert [len(p.split()) for p in prose_paragraphs(f"# Title\n\n{words}\n\nshort one\n")] == [151, 2]
+    assert prose_paragraphs(f"- {words}\n\n| {words} |\n\n```text\n{words}\n```\n") == []
+    assert prose_paragraphs(f"Two words\n- {words}\n") == ["Two words"]
+    assert len(prose_paragraphs(f"!!! note\n\n    {words}\n")[0].split()) == 151   # an admonition's body
+
+
+#: Words a guide page may say before its first example.
+OPENING_WORDS = 120
+#: Guide pages whose examples another test runs (C, not Python), and which.
+RUN_ELSEWHERE = {"c-library.md": "tests/test_clib.py"}     # the C program of its Compile section
+
+
+def test_each_guide_page_opens_with_what_it_does_and_an_example():
+    """Issue 23: each guide page says what the reader can do and shows an example before the
+    discussion; the page runs (a Python block or a console sample the tests check)."""
+    checked = {d for d, _, _ in samples()}
+    late, unchecked = [], []
+    for page in sorted((ROOT / "docs" / "guide").glob("*.md")):
+        text = page.read_text()
+        first = FENCE.search(text)
+        opening = FENCED.sub("", text[:first.start()] if first else text)
+        if not first or len(re.sub(r"[#|`*]", " ", opening).split()) > OPENING_WORDS:
+            late.append(page.name)
+        if not _runnable(page) and page not in checked and page.name not in RUN_ELSEWHERE:
+            unchecked.append(page.name)
+    assert not late, f"no example in the first {OPENING_WORDS} words: {late}"
+    assert not unchecked, f"nothing on the page is run by the tests: {unchecked}"
+
+
+#: ``pip install`` and what it installs, in the prose and the code blocks.
+PIP_INSTALL = re.compile(r"pip install ((?:[^`\n&;#]|\\\n)*)")
+
+
+def install_lines(text: str) -> list[str]:
+    return [m[0].strip() for m in PIP_INSTALL.finditer(text)]
+
+
+def installs_the_clone(line: str) -> bool:
+    """Whether ``pip install ...`` installs the clone (``.``, ``'.[view]'``) and names no release
+    of the package (``harp-nlp``, ``'harp_nlp[view]>=0.1'``)."""
+    args = [a.strip("'\"") for a in line.split()[2:] if not a.startswith("-")]
+    release = any(re.fullmatch(r"harp[-_]nlp(?:\[[\w,]+\])?(?:[<>=!~].*)?", a, re.I) for a in args)
+    return bool(args) and re.fullmatch(r"\.(?:\[[\w,]+\])?", args[0]) is not None and not release
+
+
+def test_install_lines_install_from_the_clone():
+    """Issue 23: the viewer and Dask guides said ``pip install 'harp-nlp[view]'``, as if there
+    were a release on a package index. Every install line installs the clone (``.``), with the
+    extra it needs, and fits a code block at 1280 px (80 characters: Material shows 83 there)."""
+    texts = {str(p.relative_to(ROOT)): p.read_text() for p in PROSE}
+    texts |= {f"(generated) {path}": text for path, text in hooks.pages().items()}
+    wrong, wide = [], []
+    for where, text in texts.items():
+        for line in install_lines(text):
+            if not installs_the_clone(line):
+                wrong.append(f"{where}: {line}")
+        for lang, body, _ in blocks_of(text):
+            if lang in ("sh", "bash", "console", "text", ""):      # shell blocks (not sources)
+                wide += [f"{where}: {line}" for line in body.splitlines() if "pip install" in line and len(line) > 80]
+    assert not wrong, wrong
+    assert not wide, wide
+
+
+def test_the_built_site_installs_from_the_clone_only(site):
+    """No built page names a release to install, the generated ones (docstrings, CLI help)
+    included: ``harp-nlp[view]``, ``pip install harp_nlp``."""
+    import html
+
+    release = re.compile(r"harp[-_]nlp\[[\w,]+\]|pip install (?:-\S+ )*['\"]?harp[-_]nlp\b", re.I)
+    wrong = [f"{page.relative_to(site)}: {m}" for page in site.rglob("*.html")
+             for m in release.findall(html.unescape(_text(page)))]
+    assert not wrong, wrong[:10]
+
+
+def test_the_install_check_can_fail():
+    assert install_lines("run `pip install 'harp-nlp[view]'`") == ["pip install 'harp-nlp[view]'"]
+    assert install_lines("```sh\npip install -e '.[test]' && pytest\n```") == ["pip install -e '.[test]'"]
+    assert installs_the_clone("pip install -e '.[test]'") and installs_the_clone("pip install '.[view]' in the clone")
+    assert not installs_the_clone("pip install 'harp-nlp[view]'") and not installs_the_clone("pip install harp_nlp")
+    assert not installs_the_clone("pip install . harp-nlp==0.1") and not installs_the_clone("pip install")
+
+
+#: A reference to a page of the manual written as text, not as a link.
+UNLINKED = re.compile(r"(?<![/\w])docs/[\w/.-]+\.md\b")
+
+
+def unlinked_references(text: str) -> list[str]:
+    """``docs/...md`` references outside links and code blocks (a link's text or target is fine)."""
+    text = FENCED.sub("", text)
+    text = re.sub(r"\[[^\]]*\]\([^)]*\)", "", text)           # [text](target)
+    return UNLINKED.findall(text)
+
+
+def test_references_to_the_manuals_pages_are_links():
+    """Issue 23: 39 references like "docs/model.md §7" were plain text. In the Markdown pages
+    each is a link; in the built site (the docstrings of the API pages too) none is left plain."""
+    sources = [p for p in PROSE if p.name != "CHANGELOG.md"]       # the changelog: its history
+    plain = [f"{p.relative_to(ROOT)}: {r}" for p in sources for r in unlinked_references(p.read_text())]
+    assert not plain, plain
+
+
+def test_the_built_site_links_every_reference_to_its_pages(site):
+    plain = []
+    for page in site.rglob("*.html"):
+        html = page.read_text()
+        article = re.search(r"<article\b.*?</article>", html, re.S)
+        body = re.sub(r"<pre\b.*?</pre>|<a\b.*?</a>|<[^>]*>", "", article[0] if article else "", flags=re.S)
+        plain += [f"{page.relative_to(site)}: {m}" for m in re.findall(r"docs/[\w/.-]+\.md(?: §[\d.]+)?", body)]
+    assert not plain, plain[:20]
+
+
+def test_the_reference_checks_can_fail():
+    assert unlinked_references("the defaults of docs/model.md §7, and") == ["docs/model.md"]
+    assert unlinked_references("the [defaults](model.md#7-default) and [docs/model.md](docs/model.md)") == []
+    urls = {"model.md": "model/"}
+    html = hooks.link_references("<p>see docs/model.md §7 and docs/nope.md</p>", "reference/api/model/", urls)
+    assert '<a href="../../../model/#7-default-robot-the-papers-prototype">docs/model.md §7</a>' in html
+    assert "and docs/nope.md</p>" in html                                  # no such page: left plain
 
 
 # -- console samples ---------------------------------------------------------------------------
@@ -444,7 +691,8 @@ SMALL = {
     "12_tendon_friction_figure": ["OUT/tendon_friction.png"],
 }
 #: Examples that another test runs, and which test.
-ELSEWHERE = {"04_ompl_planner": "tests/test_planning_ompl.py", "11_viewer_screenshot": "tests/test_view.py"}
+ELSEWHERE = {"04_ompl_planner": "tests/test_planning_ompl.py", "11_viewer_screenshot": "tests/test_view.py",
+             "14_manual_screenshots": "tests/test_docs.py"}
 
 
 def test_every_example_is_numbered_documented_and_run():
@@ -478,6 +726,8 @@ def test_example_runs(stem, scratch, capsys, monkeypatch):
         paper = (ROOT / "docs" / "paper.md").read_text()
         rows = [line for line in run.stdout.splitlines() if line.startswith("|")]
         assert rows and all(row in paper for row in rows), [r for r in rows if r not in paper][:3]
+        # issue 23: the headline (35 N, the paper's numbers) first, not behind a sideways scroll
+        assert rows[0].startswith("| shape | T=35 | paper at 35 N | weakest link at 35 N | T=5 |"), rows[0]
     if stem == "06_make_measurements":        # the shipped example data are what it makes
         for name in ("measurements.csv", "measurements_tendon_friction.csv"):
             assert (scratch / name).read_text() == (ROOT / "examples" / name).read_text(), name
@@ -487,6 +737,35 @@ def test_example_runs(stem, scratch, capsys, monkeypatch):
         assert (scratch / "tendon_friction.png").stat().st_size > 10_000
     if stem == "08_make_planning_figures":
         assert (scratch / "deploy_vertical_s.png").stat().st_size > 10_000
+
+
+def _png_size(path: Path) -> tuple[int, int]:
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", path
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def test_the_screenshots_example_takes_the_viewer_and_three_manual_pages(site, tmp_path, monkeypatch):
+    """Issue 23: the home page's screenshots are made by ``examples/14_manual_screenshots.py``,
+    here on the site this file built; each is the page at 1280 × 800, the viewer showing its payload."""
+    pytest.importorskip("playwright.sync_api")
+    pytest.importorskip("viser")
+    if not Path("/usr/bin/chromium").exists():
+        pytest.skip("no /usr/bin/chromium")
+    import runpy
+
+    path = ROOT / "examples" / "14_manual_screenshots.py"
+    monkeypatch.setattr(sys, "argv", [str(path), "--site", str(site), "--out", str(tmp_path)])
+    monkeypatch.setattr(sys, "path", list(sys.path))
+    runpy.run_path(str(path), run_name="__main__")
+    shots = sorted(p.name for p in tmp_path.glob("screenshot_*.png"))
+    assert shots == ["screenshot_api.png", "screenshot_getting_started.png", "screenshot_solving.png",
+                     "screenshot_viewer.png"]
+    home = (ROOT / "docs" / "index.md").read_text()
+    for name in shots:
+        assert _png_size(tmp_path / name) == (1280, 800), name
+        assert (tmp_path / name).stat().st_size > 20_000, f"{name}: a blank page"
+        assert f"(figures/{name})" in home and (ROOT / "docs" / "figures" / name).exists(), name
 
 
 def test_each_examples_figures_are_on_its_page():
@@ -501,13 +780,14 @@ def test_each_examples_figures_are_on_its_page():
 def test_the_readme_is_a_front_door():
     readme = (ROOT / "README.md").read_text()
     assert len(readme.splitlines()) <= 200
-    command = re.search(r"^(python3 -m venv .*pytest -q)$", readme, re.M).group(1)   # the last such line
+    # the test command, on two lines so that it fits a code block at 1280 px
+    command = " && ".join(re.search(r"^(python3 -m venv .*)\n(pip install .*pytest -q)$", readme, re.M).groups())
     ci = " ".join((ROOT / ".ci" / "run").read_text().split())
     steps = [" ".join(step.split()) for step in command.split("&&")]
     assert all(step in ci for step in steps), ".ci/run runs the README's test command"
     assert ci.index(steps[-1]) > ci.index(steps[0]), "in the README's order"
     for page in ("docs/getting-started.md", "docs/reference/limits.md", "docs/guide/planning.md",
-                 "docs/reference/cli.md", "docs/reference/api.md", "CONTRIBUTING.md", "CHANGELOG.md"):
+                 "docs/reference/cli.md", "docs/reference/api/index.md", "CONTRIBUTING.md", "CHANGELOG.md"):
         assert f"]({page}" in readme, page
 
 
