@@ -69,7 +69,7 @@ __all__ = [
     "ProblemError", "Result", "Robot", "Sensitivity", "Shape", "SolverError", "Spec", "StudyRun",
     "TensionOptimum", "Uncertainty", "ValidityChecker", "WarmStart",
     "add_hold_constraints", "c_include", "certify_hold", "compute_joint_wrenches", "differentiate_payload",
-    "get_solver", "guarantee_payload", "load_problem", "optimize_tensions", "plan_deployment",
+    "get_solver", "guarantee_payload", "load_problem", "matlab_toolbox", "optimize_tensions", "plan_deployment",
     "plan_shape", "run_study", "sample_payload", "shapes", "solve", "solve_batch", "solve_contact",
     "solve_many", "sweep_directions", "sweep_tensions", "view",
 ]
@@ -92,6 +92,27 @@ def c_include() -> str:
     """
     import os
     return os.path.join(os.path.dirname(os.path.abspath(__file__)), "c")
+
+
+def matlab_toolbox() -> str:
+    """The installed folder of the MATLAB/Octave toolbox on the C library (``build_harp.m``,
+    the MEX gateway ``harp_payload_mex.c`` and the package folder ``+harp``,
+    docs/guide/matlab.md), for MATLAB's and Octave's ``addpath``.
+
+    Returns
+    -------
+    str
+        An absolute path; ``build_harp(OUTDIR)`` compiles ``harp.payload`` from it (and from
+        :func:`c_include`'s files) into ``OUTDIR`` and leaves it untouched.
+
+    Examples
+    --------
+    >>> import os, harp_nlp
+    >>> sorted(os.listdir(os.path.join(harp_nlp.matlab_toolbox(), "+harp")))
+    ['load_default.m', 'problem.m', 'robot_default.m']
+    """
+    import os
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "matlab")
 
 
 def __getattr__(name: str) -> Any:

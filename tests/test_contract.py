@@ -274,7 +274,7 @@ def test_common_number_helpers_replace_the_planning_copies():
 VERBS = ("add", "certify", "compute", "differentiate", "get", "guarantee", "load", "optimize", "plan",
          "run", "sample", "solve", "sweep", "view")
 #: accessors the issues named, kept as named (like numpy.get_include): the naming rule's one exception
-ACCESSORS = ("c_include",)
+ACCESSORS = ("c_include", "matlab_toolbox")
 
 
 def test_public_functions_are_verb_phrases_and_old_names_warn_once():
