@@ -229,32 +229,36 @@ void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[])
     harp_load_default(&l);
     read_load(load, &l);
 
-    int rc = harp_check(&r, &l);              /* the robot and load alone: nothing allocated yet */
+    /* the robot and load checks first (links <= HARP_MAX_LINKS, tendons <= HARP_MAX_TENDONS):
+     * nothing is allocated for sizes the library refuses. The segment tensions come row-major
+     * (n x K) into `rows`: a stack buffer for the usual sizes, mxMalloc beyond (freed by MATLAB
+     * and Octave on an error too). */
     mxArray *per_link = NULL, *segments = NULL;
+    double stack[4096], *rows = stack;
     harp_result out;
     memset(&out, 0, sizeof out);
+    int rc = harp_check(&r, &l);
     if (rc == 0) {
         per_link = mxCreateDoubleMatrix(1, n, mxREAL);
         segments = mxCreateDoubleMatrix(n, K, mxREAL);
+        if (n * K > 4096) rows = mxMalloc(n * K * sizeof(double));
         out.per_link = mxGetPr(per_link);
-        out.tendon_tensions = mxGetPr(segments);   /* row-major n x K: transposed below */
+        out.tendon_tensions = rows;
         rc = harp_payload(&r, &l, phi, theta, tensions, &out);
     }
     if (rc < 0) {
         const char *message = harp_strerror(rc);
         char ident[96];
         refusal_id(message, ident, sizeof ident);
+        if (rows != stack) mxFree(rows);
         if (per_link) mxDestroyArray(per_link);
         if (segments) mxDestroyArray(segments);
         mexErrMsgIdAndTxt(ident, "%s", message);
     }
-    /* C's [i K + k] to MATLAB's column-major (i, k) = [i + k n], through per-joint rows */
-    const double *t = mxGetPr(segments);
-    mxArray *shaped = mxCreateDoubleMatrix(n, K, mxREAL);
-    double *dst = mxGetPr(shaped);
+    double *dst = mxGetPr(segments);            /* C's [i K + k] to column-major (i, k) = [i + k n] */
     for (size_t i = 0; i < n; i++)
-        for (size_t k = 0; k < K; k++) dst[i + k * n] = t[i * K + k];
-    mxDestroyArray(segments);
+        for (size_t k = 0; k < K; k++) dst[i + k * n] = rows[i * K + k];
+    if (rows != stack) mxFree(rows);
 
     mxArray *result = mxCreateStructMatrix(1, 1, (int)COUNT(RESULT_FIELDS), (const char **)RESULT_FIELDS);
     mxSetField(result, 0, "payload", mxCreateDoubleScalar(out.payload));
@@ -264,6 +268,6 @@ void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[])
     mxSetField(result, 0, "binding", mxCreateString(out.binding >= 0 && out.binding < (int)COUNT(BINDING_WORDS)
                                                     ? BINDING_WORDS[out.binding] : other));
     mxSetField(result, 0, "per_link", per_link);
-    mxSetField(result, 0, "tendon_tensions", shaped);
+    mxSetField(result, 0, "tendon_tensions", segments);
     plhs[0] = result;
 }
