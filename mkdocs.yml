@@ -70,6 +70,7 @@ nav:
       - Python API tour: guide/python-api.md
       - Reading the JSON output: guide/json.md
       - From C and C++: guide/c-library.md
+      - From MATLAB and Octave: guide/matlab.md
       - The viewer: guide/viewer.md
   - The model: model.md
   - The paper reproduced: paper.md

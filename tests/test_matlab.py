@@ -361,3 +361,53 @@ def test_harp_problem_round_trips_the_solve_json(path, built):
 def test_harp_problem_refuses_json_without_a_problem(built):
     run = octave("try, harp.problem('{\"payload\": 1}'); catch e, printf('%s|%s\\n', e.identifier, e.message); end", built)
     assert run.stdout.strip() == "harp:problem|harp.problem: no problem object (with shape and tensions) in the JSON"
+
+
+# -- the guide page --------------------------------------------------------------------------
+GUIDE = ROOT / "docs" / "guide" / "matlab.md"
+
+
+def test_the_guides_matlab_blocks_print_what_the_page_shows(built, tmp_path):
+    """Every ``matlab`` block of docs/guide/matlab.md runs in Octave (in order, in one session,
+    in a scratch folder: the first builds harp.payload there) and prints the lines of the
+    ``text`` block after it, numbers to the digits shown (tests/test_docs.py's matcher)."""
+    import sys
+
+    from test_docs import blocks, sample_mismatch
+
+    found = blocks(GUIDE)
+    pairs = [(body, found[i + 1][1]) for i, (lang, body, _) in enumerate(found)
+             if lang == "matlab" and i + 1 < len(found) and found[i + 1][0] == "text"]
+    assert len(pairs) == 2
+    marker = "disp('--- next block ---');"
+    script = tmp_path / "guide.m"
+    script.write_text("\n".join(body + "\n" + marker for body, _ in pairs) + "\n")
+    env = dict(os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
+    run = subprocess.run([OCTAVE, "--no-gui", "--norc", "--no-history", str(script)], capture_output=True,
+                         text=True, timeout=300, cwd=tmp_path, env=env, stdin=subprocess.DEVNULL)
+    assert run.returncode == 0, run.stderr[-3000:]
+    outputs = run.stdout.split("--- next block ---\n")[:-1]
+    assert (tmp_path / "+harp" / "payload.mex").is_file()      # build_harp(): the current folder
+    for (body, shown), actual in zip(pairs, outputs):
+        problem = sample_mismatch(shown.splitlines(), [line for line in actual.splitlines() if line.strip()])
+        assert problem is None, f"{body}\n{problem}\nthe output:\n{actual}"
+
+
+def test_the_guides_field_tables_are_the_defaults(built):
+    """The default column of the robot and load tables is harp.robot_default() and
+    harp.load_default(), field by field and in that order (the struct's)."""
+    rows = [line.split("|")[1:3] for line in GUIDE.read_text().splitlines() if line.startswith("| `")]
+    table = {name.strip().strip("`"): value.strip().strip("`") for name, value in rows}
+    run = octave("r = harp.robot_default(); l = harp.load_default(); s = {r, l};"
+                 " for j = 1:2, f = fieldnames(s{j}); for i = 1:numel(f), v = s{j}.(f{i});"
+                 " if ischar(v), t = ['''' v '''']; else t = sprintf('%.17g ', v); end;"
+                 " printf('%s=%s\\n', f{i}, strtrim(t)); end; end", built)
+    assert run.returncode == 0, run.stderr
+    fields = [line.split("=", 1) for line in run.stdout.strip().splitlines()]
+    documented = [name for name in table if name in dict(fields)]
+    assert documented == [name for name, _ in fields]
+    numbers = lambda text: [float(x) for x in text.strip("[]").split()]  # noqa: E731
+    for name, value in fields:
+        shown = table[name]
+        same = shown == value if value.startswith("'") else numbers(shown) == numbers(value)
+        assert same, (name, shown, value)
