@@ -14,6 +14,7 @@
     harp-nlp uncertainty FILE [--samples N] [--require-payload F] [...] [--json] [--plot F]
     harp-nlp study STUDY.yaml --out RESULTS [--plot F [--map X,Y]] [--json]
     harp-nlp view FILE [--port 8080] [--host 127.0.0.1] [--open] [--obstacle X,Y,Z,R ...]   (the view extra)
+    harp-nlp ros2 FILE [--name N] [--frame-id F] [--require-payload F] [--method M] [--ros-args ...]   (the ros extra)
     harp-nlp schema [COMMAND]
 
 One flag means one thing: --json JSON on stdout, --csv FILE a table, --plot FILE a figure,
@@ -34,11 +35,11 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import HarpError, ProblemError, SolverError, printable
-from . import bench, measure, planning, schema, solve, studies, study, uncertainty, view
+from . import bench, measure, planning, ros2, schema, solve, studies, study, uncertainty, view
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK, flush_deprecations, is_option_error, start_clock
 
 #: The command families, in the order ``--help`` lists them.
-FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study, view, schema)
+FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study, view, ros2, schema)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
