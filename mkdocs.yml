@@ -71,6 +71,7 @@ nav:
       - Reading the JSON output: guide/json.md
       - From C and C++: guide/c-library.md
       - From MATLAB and Octave: guide/matlab.md
+      - From ROS 2: guide/ros2.md
       - The viewer: guide/viewer.md
   - The model: model.md
   - The paper reproduced: paper.md

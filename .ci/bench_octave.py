@@ -91,7 +91,8 @@ def main() -> None:
     assert abs(payload - want) <= 1e-12 * want, (payload, want)
     o, c = min(octave_times), min(c_times)
     om, cm = statistics.median(octave_times), statistics.median(c_times)
-    print(f"20 links, {CALLS} calls a round, {ROUNDS} rounds alternating; payload {payload:.4f} N (= solve_batch)")
+    print(f"20 links, {CALLS} calls a round, {ROUNDS} rounds alternating; payload {payload:.4f} N (= solve_batch); "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"  Octave harp.payload  {o * 1e6:.2f} us per call (median {om * 1e6:.2f})")
     print(f"  C harp_payload       {c * 1e6:.2f} us per call (median {cm * 1e6:.2f})")
     paired = sorted(a / b for a, b in zip(octave_times, c_times))

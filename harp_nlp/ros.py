@@ -23,7 +23,7 @@ The node (its topics and services are private, ``~/``, under the node's name):
   0..1, and a red sphere on the weakest joint, in the frame of the ``frame_id`` parameter) for
   the latest shape, at most ``marker_rate`` times a second: a MarkerArray of 21 markers costs
   several milliseconds to build and serialise in rclpy, ten times the payload's latency
-  budget, and RViz needs no more;
+  budget, and RViz needs no more (and none while nobody subscribes);
 - parameters ``frame_id`` (``"harp_base"``), ``require_payload`` (N, 0.0), ``method``
   (``"closed-form"``, the C library through :func:`harp_nlp.solve_batch`; or any of
   :data:`harp_nlp.METHODS`) and ``marker_rate`` (Hz, 10.0; read when the node starts);
@@ -288,7 +288,7 @@ def _node_class() -> type:
             self._stale = True
 
         def _on_marker_timer(self) -> None:
-            if self._stale and self.last is not None:
+            if self._stale and self.last is not None and self._markers.get_subscription_count():
                 self._stale = False
                 self._markers.publish(self.markers(self.problem, self.last))
 

@@ -342,3 +342,21 @@ def test_harp_nlp_ros2_runs_a_node_until_sigint(graph, tmp_path):
         graph.probe.destroy_publisher(pub)
     assert proc.returncode == 0, err
     assert out.startswith(f"harp-nlp ros2: {STRAIGHT}: node /harp_cli, 20 links") and "stopped" in err
+
+
+@needs_ros
+def test_the_guides_python_block_runs_and_prints_the_straight_snake(tmp_path):
+    """docs/guide/ros2.md's example (marked not to run by tests/test_docs.py, which runs without
+    the ros extra too) runs here, in a process of its own, and prints what its comment says."""
+    import re
+
+    from test_docs import blocks
+
+    found = [body for lang, body, note in blocks(ROOT / "docs" / "guide" / "ros2.md") if lang == "python"]
+    assert len(found) == 1
+    (tmp_path / "problems").symlink_to(ROOT / "problems")
+    (tmp_path / "example.py").write_text(found[0])
+    run = subprocess.run([sys.executable, "example.py"], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr[-3000:]
+    shown = re.search(r"# (payload [\d.]+ N)", found[0]).group(1)
+    assert run.stdout.strip() == shown == "payload 1.8700 N"
