@@ -411,3 +411,45 @@ def test_the_guides_field_tables_are_the_defaults(built):
         shown = table[name]
         same = shown == value if value.startswith("'") else numbers(shown) == numbers(value)
         assert same, (name, shown, value)
+
+
+def test_random_hostile_inputs_never_crash_octave_and_every_error_is_harps(built):
+    """3000 calls with fields and arguments drawn from a pool of wrong and edge values (empty,
+    NaN, Inf, huge, text, integers, cells, structs, complex, sparse, logical, matrices, 1001
+    joints, 65 tendons): each returns a result or raises an error with a harp: identifier, and
+    Octave is still running at the end."""
+    run = octave("""
+rand('seed', 26);
+pool = {[], NaN, Inf, -Inf, -1, 0, 1e-12, 1e300, 'text', int8(3), {1}, struct(), [0.1 0.2 0.3], ones(2, 2), 1i, ...
+        true, sparse(1), 0.01, 35, [0 0 -1], [1 2 3 4], 'worst', single(0.5)};
+names = {'links', 'link_length', 'tendon_radius', 'channel_length', 'contact_radius', 'ring_radius', ...
+         'friction', 'link_mass', 'com', 'tendon_angles_deg', 'max_bend_deg', 'tendon_friction', 'direction', ...
+         'point', 'gravity', 'tendon_state', 'load_cap', 'bogus'};
+ok = 0; bad = 0; other = {};
+for i = 1:3000
+  n = [1 2 5 20 0 1001](randi(6)); K = [3 3 4 2 65](randi(5));
+  phi = 0.05 * randn(1, n); theta = randn(1, n); T = 20 * rand(1, K);
+  if rand < 0.2, phi = pool{randi(numel(pool))}; end
+  if rand < 0.1, T = pool{randi(numel(pool))}; end
+  robot = struct(); load = struct();
+  for j = 1:randi(4)
+    v = pool{randi(numel(pool))}; f = names{randi(numel(names))};
+    if rand < 0.5, robot.(f) = v; else, load.(f) = v; end
+  end
+  try
+    if rand < 0.5, r = harp.payload(phi, theta, T, robot, load); else, r = harp.payload(phi, theta, T, robot); end
+    ok = ok + isstruct(r);
+  catch e
+    if strncmp(e.identifier, 'harp:', 5), bad = bad + 1; else, other{end + 1} = [e.identifier ' ' e.message]; end
+  end
+end
+printf('%d %d %d\\n', ok, bad, numel(other));
+for k = 1:min(5, numel(other)), printf('%s\\n', other{k}); end
+r = harp.payload(zeros(1, 20), zeros(1, 20), [35 35 35]); printf('alive %.4f\\n', r.payload);
+""", built)
+    assert run.returncode == 0, run.stderr[-3000:]
+    lines = run.stdout.strip().splitlines()
+    ok, bad, other = (int(x) for x in lines[0].split())
+    assert other == 0, lines[1:]
+    assert ok + bad == 3000 and ok > 50 and bad > 1000
+    assert lines[-1] == "alive 1.8700"
