@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import harp_nlp
-from harp_nlp import Options, ProblemError, Robot, payload_batch
+from harp_nlp import Options, ProblemError, Robot, solve_batch
 from harp_nlp.model.contact import BINDINGS, holds
 from harp_nlp.model.wrench import joint_wrenches
 from harp_nlp.solvers import kernel
@@ -32,7 +32,7 @@ from conftest import ROOT
 HERE = Path(__file__).resolve().parent
 CC = os.environ.get("CC", "cc")
 WARN = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
-CODES = {name: i for i, name in enumerate(BINDINGS)} | {"slips unloaded": 3, "": 4}
+CODES = {name: i for i, name in enumerate(BINDINGS)} | {"": 4}   # "": unbounded
 
 
 def _compile(out: Path, *flags: str) -> subprocess.CompletedProcess:
@@ -119,7 +119,7 @@ def _numpy(monkeypatch, s: dict) -> dict:
     """payload_batch by the numpy closed form alone (the statement of record)."""
     with monkeypatch.context() as m:
         m.setattr(kernel, "_lib", None)
-        return payload_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"], gravity=s["g"],
+        return solve_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"], gravity=s["g"],
                              load_point=s["point"])
 
 
@@ -139,7 +139,7 @@ def _agree(monkeypatch, scenarios, rows) -> dict:
     with the same unbounded and zero joints, weakest link and binding. Where a joint differs,
     the C payload must pass the exact test and the numpy one fail it (numpy's rim octic in
     expanded form can lose the crossing: the C library bisects the exact test there)."""
-    stats = {"links": 0, "inf": 0, "zero": 0, "finite": 0, "numpy_wrong": 0, "max_rel": 0.0}
+    stats = {"links": 0, "inf": 0, "zero": 0, "finite": 0, "numpy_wrong": 0, "max_rel": 0.0, "zero_snakes": 0}
     for s, row in zip(scenarios, rows):
         ref = _numpy(monkeypatch, s)
         n = s["robot"].links
@@ -162,10 +162,9 @@ def _agree(monkeypatch, scenarios, rows) -> dict:
         if stats["numpy_wrong"] == 0 or np.array_equal(per, want):
             assert row[1] == ref["payload"][0] or abs(row[1] - ref["payload"][0]) <= 1e-10 * ref["payload"][0]
             assert int(row[2]) == ref["weakest_link"][0]
-            code = CODES[ref["binding"][0]]
-            if ref["payload"][0] == 0 and int(row[3]) == 3:        # slips unloaded: numpy says 0 N
-                code = 3
-            assert int(row[3]) == code, (row[:4], ref["binding"][0])
+            # one word (issue 22): at a payload of 0 the constraint that fails unloaded, as Python's
+            assert int(row[3]) == CODES[ref["binding"][0]], (row[:4], ref["binding"][0])
+            stats["zero_snakes"] += ref["payload"][0] == 0
     return stats
 
 
@@ -178,11 +177,12 @@ def test_c_library_agrees_with_the_numpy_closed_form_per_link(programs, monkeypa
     stats = _agree(monkeypatch, scenarios, rows)
     # every kind of joint is there, and numpy is rarely the one that is off
     assert stats["inf"] > 100 and stats["zero"] > 100 and stats["finite"] > 2000, stats
+    assert stats["zero_snakes"] > 20, stats                 # their bindings compared too
     assert stats["numpy_wrong"] <= 2e-3 * stats["links"], stats
     print("agreement:", stats)
     # the kernel in this Python is the same C: the same numbers
     for s, row in list(zip(scenarios, rows))[:50]:
-        got = payload_batch(s["robot"], s["phi"], s["theta"], s["T"], s["u"], gravity=s["g"], load_point=s["point"])
+        got = solve_batch(s["robot"], s["phi"], s["theta"], s["T"], s["u"], gravity=s["g"], load_point=s["point"])
         np.testing.assert_allclose(got["per_link"][0], row[4:4 + s["robot"].links], rtol=1e-13)
     if programs["asan"] is None:
         pytest.skip(f"no sanitizer runtime: {programs['asan_why']}")
@@ -302,17 +302,17 @@ def _with(field, value):
     return s, fields
 
 
-def _raw_case(s, f, state=0, load_cap=1e3, max_bend=np.inf, tendon_friction=0.0) -> str:
+def _raw_case(s, f, state=0, load_cap=1e3, max_bend=np.inf, tendon_friction=0.0, want_tensions=0) -> str:
     n = f["links"] if 0 <= f["links"] <= 1001 else 0
     phi, theta = (list(s["phi"]) * 400)[:n], (list(s["theta"]) * 400)[:n]
     nums = [f["links"], f["K"], state, load_cap, max_bend, f["link_length"], f["tendon_radius"],
             f["channel_length"], f["contact_radius"], f["ring_radius"], f["friction"], f["link_mass"],
             tendon_friction, *f["com"], len(f["angles"]), *f["angles"], *s["u"], *s["point"], *s["g"],
-            n, *phi, n, *theta, len(s["T"]), *s["T"], 0]
+            n, *phi, n, *theta, len(s["T"]), *s["T"], want_tensions]
     return " ".join(repr(float(x)) for x in nums)
 
 
-NAN, INF = float("nan"), float("inf")
+NAN, INF, DBL_MAX = float("nan"), float("inf"), sys.float_info.max
 ROBOT_FAULTS = [  # (C field, value, Python Robot keyword and value, expected code)
     ("links", 0, ("links", 0), -2), ("links", 1001, ("links", 1001), -2), ("links", -3, ("links", -3), -2),
     ("link_length", NAN, ("link_length", NAN), -4), ("link_length", 1e-10, ("link_length", 1e-10), -4),
@@ -327,6 +327,9 @@ ROBOT_FAULTS = [  # (C field, value, Python Robot keyword and value, expected co
     ("angles", [0.0, NAN, 1.0], ("tendon_angles_deg", (0, NAN, 60)), -14),
     ("angles", [0.0, 1.0, 0.0], ("tendon_angles_deg", (0, 60, 0)), -15),
     ("angles", [0.0, 1.0, 2 * np.pi], ("tendon_angles_deg", (0, 60, 360)), -15),
+    # across the wrap (issue 22): 0 and 360 - 6e-12 deg are 6e-12 deg apart, as Python compares
+    ("angles", [0.0, 1.0, np.deg2rad(360 - 6e-12)], ("tendon_angles_deg", (0, 60, 360 - 6e-12)), -15),
+    ("angles", [np.deg2rad(-3e-12), 1.0, np.deg2rad(3e-12)], ("tendon_angles_deg", (-3e-12, 60, 3e-12)), -15),
 ]
 
 
@@ -371,29 +374,127 @@ def test_c_refuses_every_load_and_shape_python_refuses(programs):
         args = dict(phi=s["phi"][None], theta=s["theta"][None], tensions=s["T"], directions=s["u"],
                     gravity=s["g"], load_point=s["point"])
         with pytest.raises(ProblemError) as e:
-            payload_batch(s["robot"], **args)
+            solve_batch(s["robot"], **args)
         assert e.value.key.startswith(key)
         _, f = _with("links", 4)
         cases.append(_raw_case(s, f))
         want.append(code)
     s, f = _with("links", 4)
     for kw, code in (({"state": 3}, -20), ({"state": -1}, -20), ({"load_cap": 0.0}, -21),
-                     ({"load_cap": INF}, -21), ({"load_cap": NAN}, -21), ({"max_bend": 0.0}, -26),
+                     ({"load_cap": INF}, -21), ({"load_cap": NAN}, -21), ({"load_cap": DBL_MAX}, -21),
+                     ({"load_cap": 1.0000001e6}, -21), ({"max_bend": 0.0}, -26),
                      ({"max_bend": 0.01}, -24), ({"tendon_friction": -0.1}, -12), ({"tendon_friction": NAN}, -12)):
         cases.append(_raw_case(s, f, **kw))
         want.append(code)
-    for bad in (0.0, INF, NAN):                                 # as Options refuses them
+    for bad in (0.0, INF, NAN, DBL_MAX, 1.0000001e6):            # as Options refuses them
         with pytest.raises(ProblemError):
             Options(load_cap=bad)
     with pytest.raises(ProblemError):                             # and the joint limit
         Robot(links=4, max_bend_deg=0.0)
     with pytest.raises(ProblemError, match="beyond robot.max_bend_deg"):
-        payload_batch(Robot(links=4, max_bend_deg=np.degrees(0.01)), s["phi"][None], s["theta"][None], s["T"], s["u"])
+        solve_batch(Robot(links=4, max_bend_deg=np.degrees(0.01)), s["phi"][None], s["theta"][None], s["T"], s["u"])
     for program in (programs["plain"], programs["asan"]):
         if program is None:
             continue
         got = [int(r[0]) for r in _run(program, f"{len(cases)}\n" + "\n".join(cases))]
         assert got == want
+
+
+def test_out_and_its_arrays_are_left_as_they_were_on_every_nonzero_code(programs):
+    """Issue 22: on HARP_ENUMERIC the library wrote NaN into per_link (and the tensions into
+    tendon_tensions) before it knew. The driver fills out and both arrays with a mark and
+    reports whether a refused call changed any of them: every robot, load and shape refusal,
+    and the calls that end in HARP_ENUMERIC today (tendon friction far past the capstan's range,
+    released and worst; a load cap of DBL_MAX, now refused in the check)."""
+    cases = []
+    for field, value, _, code in ROBOT_FAULTS:
+        cases.append(_raw_case(*_with(field, value), want_tensions=1))
+    for what, value, _, code in LOAD_FAULTS:
+        s = _base()
+        s[what] = np.asarray(value, float)
+        cases.append(_raw_case(s, _with("links", 4)[1], want_tensions=1))
+    s, f = _with("links", 4)
+    numeric = [dict(tendon_friction=1e3, state=1), dict(tendon_friction=1e3, state=2), dict(load_cap=DBL_MAX),
+               dict(load_cap=2e6, state=2, tendon_friction=0.1)]
+    cases += [_raw_case(s, f, want_tensions=1, **kw) for kw in numeric]
+    for program in (programs["plain"], programs["asan"]):
+        if program is None:
+            continue
+        rows = _run(program, f"{len(cases)}\n" + "\n".join(cases))
+        assert len(rows) == len(cases)
+        assert [r for r in rows if r[0] < 0 and r[1] != 0] == [], "out written on a nonzero code"
+        assert all(r[0] < 0 and len(r) == 2 for r in rows), rows
+        assert {int(r[0]) for r in rows[-len(numeric):]} >= {-21}
+
+
+def test_tensions_are_those_of_a_call_without_per_link_in_every_state(programs):
+    """harp_payload writes tendon_tensions in a second pass (issue 22, out left alone until the
+    payloads are whole): the same payloads with and without the tensions asked for, and the
+    tensions of each state the capstan model's (pulled below, released above T e^0 = T at the
+    first joint's segment, worst within the box)."""
+    s, f = _with("links", 4)
+    cases = [_raw_case(s, f, state=st, tendon_friction=mu, want_tensions=w)
+             for st in (0, 1, 2) for mu in (0.0, 0.2) for w in (0, 1)]
+    rows = _run(programs["plain"], f"{len(cases)}\n" + "\n".join(cases))
+    n, K = 4, 3
+    for plain, with_t in zip(rows[::2], rows[1::2]):
+        assert plain == with_t[:4 + n]                       # payload, link, binding, per_link
+    T = {(st, mu): np.array(rows[2 * (2 * st + (mu > 0)) + 1][4 + n:]).reshape(n, K)   # the w = 1 rows
+         for st in (0, 1, 2) for mu in (0.0, 0.2)}
+    for st in (0, 1, 2):
+        np.testing.assert_array_equal(T[st, 0.0], np.full((n, K), 20.0))   # frictionless: T_k everywhere
+    assert (T[0, 0.2] < 20.0).all() and (T[1, 0.2] > 20.0).all()           # W > 0 at every joint
+    assert ((T[2, 0.2] >= T[0, 0.2] * (1 - 1e-12)) & (T[2, 0.2] <= T[1, 0.2] * (1 + 1e-12))).all()
+
+
+def test_one_tendon_on_the_axis_is_three_at_a_nanometre(programs, monkeypatch):
+    """A central tendon (tendon_radius 0, from 1 tendon: an inner snake's) is accepted, and its
+    payload is the numpy closed form's for three tendons of a third of its tension each at
+    1e-9 m from the axis (their moments differ by 1e-9 m x the tension); bent, in every state."""
+    rng = np.random.default_rng(22)
+    cases, refs = [], []
+    for k in range(6):
+        s = _base()
+        s["phi"], s["theta"] = np.deg2rad(rng.uniform(-6, 6, 4)), rng.uniform(-np.pi, np.pi, 4)
+        s["robot"] = Robot(links=4, tendon_radius=1e-9, tendon_friction=0.1)
+        s["T"] = np.full(3, 20.0)
+        with monkeypatch.context() as m:
+            m.setattr(kernel, "_lib", None)
+            refs.append(payload_batch(s["robot"], s["phi"][None], s["theta"][None], s["T"], s["u"],
+                                      tendon_state=STATES[k % 3])["per_link"][0])
+        for K in (1, 3):                                    # one at 3T; three at T, all on the axis
+            s1, f = dict(s), _with("links", 4)[1]
+            f.update(K=K, tendon_radius=0.0, angles=list(s["robot"].tendon_angles)[:K])
+            s1["T"] = np.full(K, 60.0 / K)
+            cases.append(_raw_case(s1, f, state=k % 3, tendon_friction=0.1))
+    rows = _run(programs["plain"], f"{len(cases)}\n" + "\n".join(cases))
+    for ref, one, three in zip(refs, rows[::2], rows[1::2]):
+        assert one[0] == 0 and three[0] == 0
+        np.testing.assert_allclose(one[4:], three[4:], rtol=1e-12)
+        np.testing.assert_allclose(one[4:], ref, rtol=1e-6)
+    s, f = _with("links", 4)
+    f.update(K=1, angles=[0.0])                                  # off the axis: still 3 or more
+    assert _run(programs["plain"], "1\n" + _raw_case(dict(s, T=np.array([60.0])), f))[0][0] == -3
+
+
+def test_the_headers_limits_are_harp_nlps():
+    """harp_payload.h's HARP_MAX_LINKS, _TENDONS and _LOAD_CAP are harp_nlp.limits' (the C
+    library refuses what Python refuses: a load cap beyond 1e6 included, issue 22)."""
+    from harp_nlp import limits
+
+    header = (Path(harp_nlp.c_include()) / "harp_payload.h").read_text()
+    got = {m[1]: float(m[2]) for m in re.finditer(r"#define HARP_MAX_(\w+) (\S+)", header)}
+    assert got["LINKS"] == limits.MAX_LINKS and got["TENDONS"] == limits.MAX_TENDONS
+    assert got["LOAD_CAP"] == limits.MAX_LOAD_CAP == Options(load_cap=limits.MAX_LOAD_CAP).load_cap
+
+
+def test_strerror_of_int_min_is_defined_under_ubsan(programs):
+    """Issue 22: harp_strerror negated its code, and -INT_MIN overflows (UBSan stopped there).
+    The driver's self test asks for INT_MIN and INT_MAX; under -fsanitize=undefined with
+    -fno-sanitize-recover any overflow ends the program before "selftest ok"."""
+    if programs["asan"] is None:
+        pytest.skip(f"no sanitizer runtime: {programs['asan_why']}")
+    assert _run(programs["asan"], "0") == []
 
 
 def test_every_code_has_a_message_naming_its_field():
@@ -414,11 +515,11 @@ def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(mon
     p = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
     rng = np.random.default_rng(162)
     phis, thetas = np.deg2rad(rng.uniform(-8, 8, (300, 20))), rng.uniform(-np.pi, np.pi, (300, 20))
-    checker = harp_nlp.ValidityChecker(p, 1.0, max_bend_deg=7.0)
+    checker = harp_nlp.ValidityChecker(p, require_payload=1.0, max_bend_deg=7.0)
     valid, payload = checker.batch(phis, thetas)
     with monkeypatch.context() as m:                              # the numpy closed form alone
         m.setattr(kernel, "_lib", None)
-        slow = harp_nlp.ValidityChecker(p, 1.0, max_bend_deg=7.0)
+        slow = harp_nlp.ValidityChecker(p, require_payload=1.0, max_bend_deg=7.0)
         ref_valid = [slow(a, b) for a, b in zip(phis, thetas)]
         ref = [slow.payload(a, b) for a, b in zip(phis, thetas)]
     beyond = np.abs(phis).max(axis=1) > np.deg2rad(7.0)
@@ -430,23 +531,23 @@ def test_validity_checker_and_one_snake_payload_batch_equal_the_general_path(mon
     assert checker.calls == 600
     # one snake through payload_batch: the same dict as the general path's
     for k in range(5):
-        fast = payload_batch(p.robot, phis[k], thetas[k], p.tensions, p.load_direction)
-        general = payload_batch(p.robot, phis[k:k + 2], thetas[k:k + 2], p.tensions, p.load_direction)
+        fast = solve_batch(p.robot, phis[k], thetas[k], p.tensions, p.load_direction)
+        general = solve_batch(p.robot, phis[k:k + 2], thetas[k:k + 2], p.tensions, p.load_direction)
         np.testing.assert_allclose(fast["per_link"][0], general["per_link"][0], rtol=1e-14)
         assert fast["weakest_link"][0] == general["weakest_link"][0] and fast["binding"][0] == general["binding"][0]
     # bad shapes still get the general path's ProblemError, naming the key
     bad = phis[0].copy()
     bad[3] = np.nan
     with pytest.raises(ProblemError) as e:
-        payload_batch(p.robot, bad, thetas[0], p.tensions, p.load_direction)
+        solve_batch(p.robot, bad, thetas[0], p.tensions, p.load_direction)
     assert e.value.key == "phi[0][3]"
     with pytest.raises(ProblemError) as e:
-        harp_nlp.ValidityChecker(p, 1.0)(bad, thetas[0])
+        harp_nlp.ValidityChecker(p, require_payload=1.0)(bad, thetas[0])
     assert e.value.key == "phi[0][3]"
     with pytest.raises(ProblemError) as e:
-        payload_batch(p.robot, phis[0], thetas[0], p.tensions, (0, 0, 0))
+        solve_batch(p.robot, phis[0], thetas[0], p.tensions, (0, 0, 0))
     assert e.value.key == "directions[0]"
-    assert harp_nlp.ValidityChecker(p, 1.0).vector(list(phis[0]), [0.0] * 20) in (True, False)   # lists work
+    assert harp_nlp.ValidityChecker(p, require_payload=1.0).vector(list(phis[0]), [0.0] * 20) in (True, False)   # lists work
 
 
 @pytest.fixture(scope="module")
@@ -578,7 +679,7 @@ def test_the_readmes_c_example_compiles_as_shown_and_prints_the_python_payload(t
         ref = _numpy(monkeypatch, s)                                 # the statement of record
         if ref["payload"][0] == 0:
             assert got == f"payload 0 N: joint {ref['weakest_link'][0]} slips under the snake's own weight, " \
-                          "without a load\n", got
+                          f"without a load ({ref['binding'][0]})\n", got
             continue
         m = re.match(r"payload ([\d.]+) N, joint (\d+) slips first \((.*)\)", got)
         assert m, got
@@ -662,7 +763,7 @@ def test_the_library_is_thread_safe(monkeypatch):
     robot = replace(Robot(), tendon_friction=0.1)
     jobs = [(np.deg2rad(rng.uniform(-10, 10, (400, 20))), rng.uniform(-np.pi, np.pi, (400, 20)), state)
             for state in STATES * 2]
-    run = lambda j: payload_batch(robot, j[0], j[1], (20, 25, 30), (0, 0.3, -1), tendon_state=j[2])["per_link"]  # noqa: E731
+    run = lambda j: solve_batch(robot, j[0], j[1], (20, 25, 30), (0, 0.3, -1), tendon_state=j[2])["per_link"]  # noqa: E731
     alone = [run(j) for j in jobs]
     with ThreadPoolExecutor(4) as pool:
         together = list(pool.map(run, jobs))
@@ -702,7 +803,7 @@ def test_pip_install_leaves_a_clone_clean(tmp_path):
                             text=True, check=True).stdout
     assert status == ""
     site = tmp_path / "site" / "harp_nlp"
-    assert (site / "c" / "harp_payload.h").is_file() and (site / "c" / "harp_payload.c").is_file()
+    assert all((site / "c" / f).is_file() for f in ("harp_payload.h", "harp_payload.c", "CMakeLists.txt"))
     assert list((site / "solvers").glob("_kernel*.so")) or shutil.which(CC.split()[0]) is None
 
 
@@ -719,10 +820,93 @@ def test_the_tests_import_the_installed_package():
     assert Path(harp_nlp.c_include()).resolve() == where / "c"
 
 
+# -- the CMake target -------------------------------------------------------------------------------
+PACKAGE_FLAGS = ("-O3", "-fno-math-errno", "-fno-trapping-math")   # setup.py's, harp_payload.h's
+
+
+CONSUMER = """cmake_minimum_required(VERSION 3.13)
+project(consumer C)
+if(USE_INSTALLED)
+  find_package(harp_payload 0.1 CONFIG REQUIRED)
+else()
+  add_subdirectory(${HARP_C_INCLUDE} harp_payload)
+endif()
+add_executable(payload ${EXAMPLE})
+target_link_libraries(payload PRIVATE harp_payload::harp_payload)
+"""
+
+
+def test_every_documented_compile_line_has_the_package_flags():
+    """Issue 22: the README's line (-O2 alone) ran at a third of the package's speed. Each `cc`
+    line shown to a user (README, the C guide, the header, examples/c/payload.c) carries
+    setup.py's flags, and none -ffast-math; .ci/bench_readme_c_line.py times the README's."""
+    setup = re.search(r"extra_compile_args=\[(.*?)\]", (ROOT / "setup.py").read_text()).group(1)
+    assert all(f'"{f}"' in setup for f in PACKAGE_FLAGS), setup
+    for path in ("README.md", "docs/guide/c-library.md", "harp_nlp/c/harp_payload.h", "examples/c/payload.c"):
+        text = (ROOT / path).read_text().replace("\\\n", " ")
+        lines = [line for line in text.splitlines() if re.search(r"\bcc -std=c99\b.*harp_payload\.c", line)]
+        assert lines, path
+        for line in lines:
+            assert all(f in line.split() for f in PACKAGE_FLAGS) and "-ffast-math" not in line, (path, line)
+
+
+def _cmake(*args: str) -> str:
+    out = subprocess.run(["cmake", *args], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, (args, out.stdout[-2000:], out.stderr[-2000:])
+    return out.stdout
+
+
+def test_the_cmake_target_builds_the_c_example_by_add_subdirectory_and_after_install(tmp_path):
+    """Issue 22: harp_nlp/c/CMakeLists.txt (shipped in harp_nlp.c_include()) gives the target
+    harp_payload::harp_payload with the package's flags whatever the build type (they come after
+    CMAKE_C_FLAGS_RELWITHDEBINFO's -O2), to a project that adds the folder and to one that finds it
+    installed; both build examples/c/payload.c, which prints the README's payload."""
+    missing = [t for t in ("cmake", CC.split()[0]) if shutil.which(t) is None]
+    if missing:
+        pytest.skip(f"the CMake target's test needs {' and '.join(missing)}")
+    import json
+    from importlib import metadata
+
+    inc = Path(harp_nlp.c_include())
+    before = sorted(os.listdir(inc))
+    version = re.search(r"project\(harp_payload VERSION ([\d.]+)", (inc / "CMakeLists.txt").read_text()).group(1)
+    assert version == metadata.version("harp-nlp")
+    readme = (ROOT / "README.md").read_text()
+    shown = re.search(r"prints `(.*?)`", readme[readme.index("## From C and C++"):]).group(1)
+    (tmp_path / "consumer").mkdir()
+    (tmp_path / "consumer" / "CMakeLists.txt").write_text(CONSUMER)
+    common = [f"-DEXAMPLE={ROOT / 'examples' / 'c' / 'payload.c'}", "-DCMAKE_BUILD_TYPE=RelWithDebInfo",
+              f"-DCMAKE_C_COMPILER={shutil.which(CC.split()[0])}"]
+    # 1. add_subdirectory(c_include())
+    sub = tmp_path / "sub"
+    _cmake("-S", str(tmp_path / "consumer"), "-B", str(sub), f"-DHARP_C_INCLUDE={inc}",
+           "-DCMAKE_EXPORT_COMPILE_COMMANDS=ON", *common)
+    _cmake("--build", str(sub))
+    line = next(c["command"] for c in json.loads((sub / "compile_commands.json").read_text())
+                if c["file"].endswith("harp_payload.c")).split()
+    assert all(f in line for f in PACKAGE_FLAGS) and "-ffast-math" not in line, line
+    assert [f for f in line if f.startswith("-O")][-2:] == ["-O2", "-O3"], line   # RelWithDebInfo's, then ours
+    # 2. cmake --install, then find_package
+    lib, prefix = tmp_path / "lib", tmp_path / "prefix"
+    _cmake("-S", str(inc), "-B", str(lib), *common[1:])
+    _cmake("--build", str(lib))
+    _cmake("--install", str(lib), "--prefix", str(prefix))
+    assert (prefix / "include" / "harp_payload.h").is_file()
+    found = tmp_path / "found"
+    _cmake("-S", str(tmp_path / "consumer"), "-B", str(found), "-DUSE_INSTALLED=ON", f"-DCMAKE_PREFIX_PATH={prefix}",
+           *common)
+    _cmake("--build", str(found))
+    for build in (sub, found):
+        out = subprocess.run([str(build / "payload")], capture_output=True, text=True, timeout=60)
+        assert out.returncode == 0 and out.stdout.strip() == shown, out
+    assert sorted(os.listdir(inc)) == before                   # nothing written beside the sources
+
+
 # -- the OMPL C++ example ---------------------------------------------------------------------------
 def _ompl_cpp_build(cache_dir: Path) -> Path:
-    """examples/ompl_cpp built with cmake in ``cache_dir`` (kept between runs: a rebuild is make's
-    "up to date"), or a skip naming what is missing."""
+    """examples/ompl_cpp built with cmake in ``cache_dir`` (the test's own directory: the suite
+    needs no pytest cache plugin, so it runs under ``-p no:cacheprovider``), or a skip naming
+    what is missing."""
     missing = [t for t in ("cmake", "c++") if shutil.which(t) is None]
     if missing:
         pytest.skip(f"the OMPL C++ example needs {' and '.join(missing)} (.ci/run installs them)")
@@ -739,11 +923,11 @@ def _ompl_cpp_build(cache_dir: Path) -> Path:
     return cache_dir / "harp_ompl"
 
 
-def test_ompl_cpp_example_plans_a_path_every_state_of_which_python_confirms(request, tmp_path, monkeypatch):
+def test_ompl_cpp_example_plans_a_path_every_state_of_which_python_confirms(tmp_path, monkeypatch):
     from harp_nlp.planning import blocks
     from harp_nlp.planning.validity import chain_origins, segment_clearance
 
-    program = _ompl_cpp_build(Path(request.config.cache.mkdir("harp_ompl_cpp")))
+    program = _ompl_cpp_build(tmp_path / "build")
     spec = __import__("importlib.util").util.spec_from_file_location(
         "write_problem", ROOT / "examples" / "ompl_cpp" / "write_problem.py")
     writer = __import__("importlib.util").util.module_from_spec(spec)
@@ -771,7 +955,7 @@ def test_ompl_cpp_example_plans_a_path_every_state_of_which_python_confirms(requ
         a, b = row[1:1 + n], row[1 + n:]
         phi, theta = np.hypot(a, b), np.arctan2(b, a)
         assert phi.max() <= np.deg2rad(limit) * (1 + 1e-12)
-        ref = payload_batch(problem.robot, phi, theta, problem.tensions, problem.load_direction,
+        ref = solve_batch(problem.robot, phi, theta, problem.tensions, problem.load_direction,
                             gravity=problem.gravity, load_point=problem.load_point)["payload"][0]
         assert ref == pytest.approx(row[0], rel=1e-10) and ref >= need
         O = chain_origins(phi, theta, problem.robot.link_length)
@@ -783,8 +967,10 @@ def test_bench_reports_the_c_library_python_checks_and_their_ratios():
 
     if not kernel.available():
         pytest.skip("the compiled kernel is not built")
+    from harp_nlp.planning.bench import time_checker
+
     b = bench.bench_batch(snakes=30, repeat=2)
-    c = b["c_library"]
+    c = time_checker(b["c_library"])
     assert 0 < c["c_per_snake_s"] and 0 < c["checker_per_call_s"] and 0 < c["payload_batch_one_s"]
     assert c["checker_vs_c"] == pytest.approx(c["checker_per_call_s"] / c["c_per_snake_s"])
     assert c["payload_batch_vs_c"] == pytest.approx(c["payload_batch_one_s"] / c["c_per_snake_s"])

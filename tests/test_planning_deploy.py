@@ -27,7 +27,7 @@ def separate(problem: Problem, k: int) -> Problem:
 @pytest.mark.parametrize("file", ["vertical_s.yaml", "nonplanar.yaml"])
 def test_every_depth_agrees_with_a_separate_nlp_solve(file):
     problem = harp_nlp.load_problem(ROOT / "problems" / file)
-    dep = harp_nlp.deployment(problem)
+    dep = harp_nlp.plan_deployment(problem)
     assert [d.depth for d in dep.depths] == list(range(1, 21))
     payloads = []
     for d in dep.depths:
@@ -44,7 +44,7 @@ def test_every_depth_agrees_with_a_separate_nlp_solve(file):
 
 def test_required_payload_least_tensions_per_depth():
     problem = harp_nlp.load_problem(VERTICAL_S)
-    dep = harp_nlp.deployment(problem, require_payload=1.5)
+    dep = harp_nlp.plan_deployment(problem, require_payload=1.5)
     assert dep.feasible
     for d in dep.depths:
         assert harp_nlp.solve(separate(problem, d.depth).with_tensions(d.tensions), "closed-form").payload \
@@ -81,10 +81,10 @@ def test_cli_deploy_json_csv_and_plot(capsys, tmp_path):
     (["--require-payload", "-1"], "--require-payload: expected a finite number >= 0"),
     (["--require-payload", "x"], "--require-payload: expected a finite number >= 0"),
     (["--require-payload", "1", "--tension-max", "-3"], "--tension-max: expected a finite number >= 0"),
-    (["--plot", "/nonexistent/d.png"], "--plot: cannot write"),
+    (["--plot", "{missing}/d.png"], "--plot: cannot write"),
 ])
-def test_bad_deploy_options_one_line_exit_2(capsys, argv, words):
-    code = main(["deploy", VERTICAL_S, *argv])
+def test_bad_deploy_options_one_line_exit_2(capsys, tmp_path, argv, words):
+    code = main(["deploy", VERTICAL_S, *[a.replace("{missing}", str(tmp_path / "missing")) for a in argv]])
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
     assert err.startswith("harp-nlp deploy: error: ") and words in err, err

@@ -44,7 +44,7 @@ def test_plan_beats_the_best_of_200_random_shapes_pulled_onto_the_target(target)
     robot = problem.robot
     phi, theta = random_pulled_shapes(robot, np.array(target), 200, np.random.default_rng(0))
     assert len(phi) >= 50                                   # a real baseline, not a handful
-    base = harp_nlp.payload_batch(robot, phi, theta, np.tile(problem.tensions, (len(phi), 1)),
+    base = harp_nlp.solve_batch(robot, phi, theta, np.tile(problem.tensions, (len(phi), 1)),
                                   np.tile(problem.load_direction, (len(phi), 1)))["payload"]
     plan = harp_nlp.plan_shape(problem, target)
     assert plan.payload > base.max() * 1.1
@@ -105,9 +105,9 @@ def test_deployable_plan_holds_itself_at_every_depth():
     free = harp_nlp.plan_shape(problem, target)
     plan = harp_nlp.plan_shape(problem, target, deployable=True)
     assert plan.deployable and plan.tip_error <= 1e-6
-    shallow = [d.payload for d in harp_nlp.deployment(free.problem).depths[:-1]]
+    shallow = [d.payload for d in harp_nlp.plan_deployment(free.problem).depths[:-1]]
     assert max(shallow) == 0.0                               # every depth slips unloaded
-    depths = harp_nlp.deployment(plan.problem).depths
+    depths = harp_nlp.plan_deployment(plan.problem).depths
     assert all(d.payload > 0 for d in depths)
     assert depths[-1].payload == plan.payload and free.payload * (1 - 1e-3) < plan.payload <= free.payload
 
@@ -138,10 +138,10 @@ def test_cli_plan_out_file_solves_back_to_the_same_payload(capsys, tmp_path):
     (["--target", "0.1,0,0", "--tip-axis", "0,0,0"], "--tip-axis: must not be the zero vector"),
     (["--target", "0.1,0,0", "--tension-min", "5"], "--tension-min: maximising the payload over tensions needs tension_max"),
     (["--target", "0.1,0,0", "--tension-min", "5", "--tension-max", "2"], "--tension-max: must be >= tension_min"),
-    (["--target", "0.1,0,0", "--out", "/nonexistent/p.yaml"], "--out: cannot write"),
+    (["--target", "0.1,0,0", "--out", "{missing}/p.yaml"], "--out: cannot write"),
 ])
-def test_bad_plan_options_one_line_exit_2(capsys, argv, words):
-    code = main(["plan", STRAIGHT, *argv])
+def test_bad_plan_options_one_line_exit_2(capsys, tmp_path, argv, words):
+    code = main(["plan", STRAIGHT, *[a.replace("{missing}", str(tmp_path / "missing")) for a in argv]])
     out, err = capsys.readouterr()
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
     assert err.startswith("harp-nlp plan: error: ") and words in err, err     # the option's fault, not the file's
