@@ -129,8 +129,7 @@ def _reference(case: dict, monkeypatch) -> dict:
     segments = np.array([link.tendon_tensions if link.tendon_tensions is not None else problem.tensions
                          for link in result.links], dtype=float)
     weakest = result.weakest
-    binding = ("unbounded" if weakest is None else "slips unloaded" if weakest.status == "slips unloaded"
-               else weakest.binding)
+    binding = "unbounded" if weakest is None else weakest.binding      # at payload 0: what fails unloaded
     return {"payload": math.inf if weakest is None else weakest.payload,
             "weakest_link": 0 if weakest is None else weakest.link, "binding": binding,
             "per_link": per_link, "tendon_tensions": segments.ravel()}
@@ -279,6 +278,14 @@ REFUSED_ARRAYS = [
     ("zeros(1, 4), zeros(1, 4), 20 * ones(1, 65)", "harp:tendons", "[3, 64]"),
     ("zeros(1, 1001), zeros(1, 1001), [20 20 20]", "harp:links", "robot.links: must be a whole number in [1, 1000]"),
     ("[0 0.1 0 0], zeros(1, 4), [20 20 20], struct('max_bend_deg', 5)", "harp:phi", "beyond robot.max_bend"),
+    # the load's cap (Options.load_cap in Python, not a problem key): > 0 and <= 1e6 (limits.MAX_LOAD_CAP)
+    (GOOD + ", struct(), struct('load_cap', 0)", "harp:load_cap", "load.load_cap: must be > 0 and <= 1e6"),
+    (GOOD + ", struct(), struct('load_cap', 2e6)", "harp:load_cap", "load.load_cap: must be > 0 and <= 1e6"),
+    (GOOD + ", struct(), struct('load_cap', NaN)", "harp:load_cap", "load.load_cap: must be > 0 and <= 1e6"),
+    # two tendons at the same angle across 0/360 deg
+    (GOOD + ", struct('tendon_angles_deg', [0.5 120 360.5])", "harp:tendon_angles_deg", "two tendons at the same angle"),
+    (GOOD + ", struct('tendon_angles_deg', [0 120 359.99999999995])", "harp:tendon_angles_deg",
+     "two tendons at the same angle"),
 ]
 
 

@@ -15,8 +15,9 @@
  * [-link_length/2, 0, 0] of the link_length given.
  *
  * The result r is a struct with the JSON output's words: payload (N, Inf when unbounded),
- * weakest_link (1-based, 0 when unbounded), binding ('force slip', 'torsion slip', 'lift-off',
- * 'slips unloaded', 'unbounded'), per_link (1 x n, N) and tendon_tensions (n x K, N).
+ * weakest_link (1-based, 0 when unbounded), binding ('force slip', 'torsion slip', 'lift-off'
+ * or 'unbounded'; at payload 0, the constraint that fails unloaded, as the JSON's binding),
+ * per_link (1 x n, N) and tendon_tensions (n x K, N).
  *
  * Errors: mexErrMsgIdAndTxt with the identifier harp:FIELD (harp:friction, harp:phi, ...) and
  * one line naming the field. The C library's refusals carry harp_strerror's message, and their
