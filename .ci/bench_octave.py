@@ -2,7 +2,8 @@
 (docs/guide/matlab.md, "Speed"; the issue's target: within 3x).
 
 Builds the MEX with the toolbox's build_harp into a temporary folder and a C program with the
-same library sources and flags as mkoctfile's (-O2), then alternates the two sides in one
+same library sources and flags as build_harp's (the C library's own,
+-O3 -fno-math-errno -fno-trapping-math), then alternates the two sides in one
 Octave session (the C program run by system() between Octave's rounds, so both see the same
 load of the machine), ROUNDS rounds of CALLS calls each, on one shape (a 20-link snake bent up to 8 deg, 3 tendons at 35 N,
 default robot and load), and prints each side's best and median time per call and their
@@ -23,6 +24,7 @@ import numpy as np
 import harp_nlp
 
 CALLS, ROUNDS = 20000, 7
+FLAGS = ("-O3", "-fno-math-errno", "-fno-trapping-math")   # the C library's own, as build_harp's
 C_PROGRAM = r"""
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
@@ -71,7 +73,7 @@ def main() -> None:
         (d / "bench.c").write_text(C_PROGRAM.replace("@PHI@", nums(phi)).replace("@THETA@", nums(theta))
                                    % (CALLS, CALLS))
         cc = os.environ.get("CC", "cc")
-        subprocess.run([cc, "-std=c99", "-O2", f"-I{inc}", str(d / "bench.c"), os.path.join(inc, "harp_payload.c"),
+        subprocess.run([cc, "-std=c99", *FLAGS, f"-I{inc}", str(d / "bench.c"), os.path.join(inc, "harp_payload.c"),
                         "-lm", "-o", str(d / "bench")], check=True, timeout=300)
         octave = shutil.which("octave-cli")
         if octave is None:

@@ -28,14 +28,21 @@ function mexfile = build_harp(outdir)
   end
   gateway = fullfile(here, 'harp_payload_mex.c');
   library = fullfile(csrc, 'harp_payload.c');
+  % the C library's own flags (harp_nlp.c_include(), its CMakeLists.txt): without the last
+  % two it runs at half speed; never -ffast-math, which the library refuses
+  flags = {'-O3', '-fno-math-errno', '-fno-trapping-math'};
   if exist('OCTAVE_VERSION', 'builtin')
     mexfile = fullfile(target, 'payload.mex');
-    [out, status] = mkoctfile('--mex', ['-I' csrc], '-O2', '-o', mexfile, gateway, library, '-lm');
+    [out, status] = mkoctfile('--mex', ['-I' csrc], flags{:}, '-o', mexfile, gateway, library, '-lm');
     if status ~= 0
       error('harp:build', 'build_harp: mkoctfile failed (%d): %s', status, out);
     end
   else
-    mex(['-I' csrc], '-outdir', target, '-output', 'payload', gateway, library, '-lm');
+    optim = {};
+    if ~ispc                                        % gcc or clang; MSVC keeps mex's own /O2
+      optim = {['COPTIMFLAGS=' strjoin(flags, ' ') ' -DNDEBUG']};
+    end
+    mex(['-I' csrc], optim{:}, '-outdir', target, '-output', 'payload', gateway, library, '-lm');
     mexfile = fullfile(target, ['payload.' mexext]);
   end
   clear('harp.payload');                            % a rebuilt file is loaded again
