@@ -7,7 +7,8 @@ same library sources and flags as build_harp's (the C library's own,
 Octave session (the C program run by system() between Octave's rounds, so both see the same
 load of the machine), ROUNDS rounds of CALLS calls each, on one shape (a 20-link snake bent up to 8 deg, 3 tendons at 35 N,
 default robot and load), and prints each side's best and median time per call and their
-ratios. Run it on a quiet core: `taskset -c 0 python .ci/bench_octave.py`.
+ratios; and, in the same rounds, a MEX that takes the same arguments and returns the same
+struct without computing anything (Octave's own cost of such a call). Run it on a quiet core: `taskset -c 0 python .ci/bench_octave.py`.
 """
 from __future__ import annotations
 
@@ -50,14 +51,33 @@ int main(void) {
     return 0;
 }
 """
+#: Octave's own cost of such a call: a MEX in a package of its own that takes the same
+#: arguments and returns the same struct (1x20 per_link, 20x3 tendon_tensions) without any
+#: computation
+NULL_MEX = r"""
+#include "mex.h"
+static const char *const FIELDS[] = {"payload", "weakest_link", "binding", "per_link", "tendon_tensions"};
+void mexFunction(int nlhs, mxArray *plhs[], int nrhs, const mxArray *prhs[]) {
+    mxArray *r = mxCreateStructMatrix(1, 1, 5, FIELDS);
+    (void)nlhs; (void)prhs;
+    if (nrhs != 3) mexErrMsgIdAndTxt("null:args", "three arguments");
+    mxSetField(r, 0, "payload", mxCreateDoubleScalar(0.0));
+    mxSetField(r, 0, "weakest_link", mxCreateDoubleScalar(1.0));
+    mxSetField(r, 0, "binding", mxCreateString("force slip"));
+    mxSetField(r, 0, "per_link", mxCreateDoubleMatrix(1, 20, mxREAL));
+    mxSetField(r, 0, "tendon_tensions", mxCreateDoubleMatrix(20, 3, mxREAL));
+    plhs[0] = r;
+}
+"""
 OCTAVE = """
 addpath('{toolbox}'); addpath('{out}');
 phi = [{phi}]; theta = [{theta}]; T = [35 35 35];
 r = harp.payload(phi, theta, T);
 for k = 1:{rounds}
   t = tic; for i = 1:{calls}, r = harp.payload(phi, theta, T); end; o = toc(t) / {calls};
+  t = tic; for i = 1:{calls}, z = harpnull.payload(phi, theta, T); end; z = toc(t) / {calls};
   [status, c] = system('{program}');
-  printf('%.9g %s', o, c);
+  printf('%.9g %.9g %s', o, z, c);
 end
 printf('payload %.17g\\n', r.payload);
 """
@@ -79,7 +99,11 @@ def main() -> None:
         if octave is None:
             sys.exit("no octave-cli: apt-get install octave liboctave-dev")
         build = d / "build.m"
-        build.write_text(f"addpath('{harp_nlp.matlab_toolbox()}'); build_harp('{d}');\n")
+        (d / "null.c").write_text(NULL_MEX)
+        (d / "+harpnull").mkdir()
+        build.write_text(f"addpath('{harp_nlp.matlab_toolbox()}'); build_harp('{d}');\n"
+                         f"mkoctfile('--mex', {', '.join(repr(f) for f in FLAGS)}, '-o', "
+                         f"'{d / '+harpnull' / 'payload.mex'}', '{d / 'null.c'}');\n")
         subprocess.run([octave, "--no-gui", "--norc", str(build)], check=True, timeout=300, capture_output=True)
         script = d / "bench.m"
         script.write_text(OCTAVE.format(toolbox=harp_nlp.matlab_toolbox(), out=d, phi=nums(phi), theta=nums(theta),
@@ -88,7 +112,8 @@ def main() -> None:
                              timeout=1800, check=True)
     lines = run.stdout.strip().splitlines()
     payload = float(lines[-1].split()[1])
-    octave_times, c_times = zip(*((float(a), float(b)) for a, b in (line.split() for line in lines[:-1])))
+    octave_times, null_times, c_times = zip(*((float(a), float(z), float(b))
+                                              for a, z, b in (line.split() for line in lines[:-1])))
     want = harp_nlp.solve_batch(harp_nlp.Robot(), phi[None], theta[None], [35.0] * 3, [0, 0, -1.0])["payload"][0]
     assert abs(payload - want) <= 1e-12 * want, (payload, want)
     o, c = min(octave_times), min(c_times)
@@ -97,6 +122,8 @@ def main() -> None:
           f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"  Octave harp.payload  {o * 1e6:.2f} us per call (median {om * 1e6:.2f})")
     print(f"  C harp_payload       {c * 1e6:.2f} us per call (median {cm * 1e6:.2f})")
+    print(f"  Octave, a MEX that only returns the struct  {min(null_times) * 1e6:.2f} us per call "
+          f"(median {statistics.median(null_times) * 1e6:.2f}): Octave's own cost of the call")
     paired = sorted(a / b for a, b in zip(octave_times, c_times))
     print(f"  ratio                {o / c:.2f} (min / min), {om / cm:.2f} (median / median), "
           f"{statistics.median(paired):.2f} (median of the {ROUNDS} rounds' ratios); target <= 3")
