@@ -22,7 +22,8 @@ from .keys import children
 from .reader import load_yaml, read_text
 from .robot import Robot
 from .shapes import Shape
-from .tendons import PULLED, check_state
+from .inner import DEFAULT_INNER_TENSION, BOTH, OUTER, check_locked
+from .tendons import PULLED, WORST, check_state
 from .uncertainty import Uncertainty
 from .wrench import JointWrench, joint_wrenches
 
@@ -85,6 +86,10 @@ class Problem:
     uncertainty: Uncertainty | None = None
     #: ``pulled`` (default), ``released`` or ``worst``: the tendons' friction state (docs/model.md §8)
     tendon_state: str = PULLED
+    #: T' (N), the inner snake's central cable (docs/model.md §9.1); None: 30 N with robot.inner
+    inner_tension: float | None = None
+    #: ``outer`` (default), ``inner`` or ``both``: which snake is locked (docs/model.md §9.2)
+    locked: str = OUTER
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -118,15 +123,60 @@ class Problem:
         set_("gravity", check.numbers(self.gravity, "gravity", length=3))
         set_("name", check.text(self.name, "name"))
         check_state(self.tendon_state)
+        inner = self.robot.inner
+        check_locked(self.locked, inner)
+        if self.inner_tension is not None:
+            if inner is None:
+                raise ProblemError("needs a robot.inner block (the inner snake)", key="inner_tension")
+            set_("inner_tension", check.number(self.inner_tension, "inner_tension", nonnegative=True))
+        elif inner is not None:
+            set_("inner_tension", DEFAULT_INNER_TENSION)
+        if inner is not None:
+            inner.robot(self.robot)                       # its channel against the pitch
+        if self.locked == BOTH and self.tendon_state == WORST:
+            raise ProblemError("worst is not modelled with both snakes locked (choose pulled or "
+                               "released)", key="tendon_state")
         if self.uncertainty is not None:
             if not isinstance(self.uncertainty, Uncertainty):
                 raise ProblemError("expected an Uncertainty", key="uncertainty")
             self.uncertainty.check(self.tensions)
 
     def wrenches(self) -> JointWrench:
-        """F0, F1, M0, M1 of every joint (docs/model.md §3)."""
-        return joint_wrenches(self.robot, self.shape.phi, self.shape.theta, self.tensions,
-                              self.load_direction, self.gravity, self.load_point, self.tendon_state)
+        """F0, F1, M0, M1 of every joint (docs/model.md §3); with ``robot.inner``, of the locked
+        single-snake state (§9.2), whose contact is :attr:`carrier`'s."""
+        if self.robot.inner is None:
+            return joint_wrenches(self.robot, self.shape.phi, self.shape.theta, self.tensions,
+                                  self.load_direction, self.gravity, self.load_point, self.tendon_state)
+        if self.locked == BOTH:
+            raise ProblemError("both snakes locked have two contacts per joint: see Problem.shared_parts",
+                               key="locked")
+        from .states import locked_wrenches
+        return locked_wrenches(self.robot, self.locked, self.shape.phi, self.shape.theta, self.tensions,
+                               self.inner_tension, self.load_direction, self.gravity, self.load_point,
+                               self.tendon_state)
+
+    def shared_parts(self):
+        """The ``both`` state's three wrench parts (:class:`~.states.SharedParts`, §9.2)."""
+        from .states import shared_parts
+        return shared_parts(self.robot, self.shape.phi, self.shape.theta, self.tensions, self.inner_tension,
+                            self.load_direction, self.gravity, self.load_point, self.tendon_state)
+
+    @property
+    def carrier(self) -> Robot:
+        """The robot whose contact carries the load in a single-snake state: the outer robot, or
+        in ``inner`` the inner snake as a :class:`Robot` (one central tendon)."""
+        from .inner import INNER
+        return self.robot.inner.robot(self.robot) if self.locked == INNER else self.robot
+
+    @property
+    def carrier_tensions(self) -> tuple[float, ...]:
+        """The carrier's tendon tensions (N): :attr:`tensions`, or ``(inner_tension,)``."""
+        from .inner import INNER
+        return (self.inner_tension,) if self.locked == INNER else self.tensions
+
+    def with_locked(self, locked: str) -> "Problem":
+        """The same problem in another locked state (docs/model.md §9.2)."""
+        return replace(self, locked=locked)
 
     def with_tensions(self, tensions: Any) -> "Problem":
         """The same problem with other tendon tensions (one number sets all of them)."""
@@ -148,6 +198,10 @@ class Problem:
             out["uncertainty"] = self.uncertainty.to_dict()
         if self.tendon_state != PULLED:                    # the default: files stay as they were
             out["tendon_state"] = self.tendon_state
+        if self.robot.inner is not None:
+            out["inner_tension"] = self.inner_tension
+        if self.locked != OUTER:
+            out["locked"] = self.locked
         return out
 
     @classmethod
@@ -166,6 +220,7 @@ class Problem:
                    gravity=data.get("gravity", DEFAULT_GRAVITY),
                    name=data.get("name", ""),
                    tendon_state=data.get("tendon_state", PULLED),
+                   inner_tension=data.get("inner_tension"), locked=data.get("locked", OUTER),
                    uncertainty=Uncertainty.from_dict(data["uncertainty"]) if "uncertainty" in data else None)
 
     def save(self, path: str | os.PathLike) -> Path:

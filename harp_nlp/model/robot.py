@@ -12,6 +12,7 @@ import numpy as np
 
 from . import _checks as check
 from ..errors import ProblemError
+from .inner import InnerSnake
 from .keys import children
 from ..limits import MAX_LINKS, MAX_TENDONS
 
@@ -56,9 +57,12 @@ class Robot:
     com : sequence of 3 float, optional
         Each link's centre of mass in its own frame; None means [-L/2, 0, 0].
     tendon_angles_deg : sequence of float
-        a_k, degrees (eq. 1), at least 3 tendons, no two at one angle.
+        a_k, degrees (eq. 1), at least 3 tendons, no two at one angle; or one central tendon
+        (one angle) with ``tendon_radius = 0`` (docs/model.md §9.1).
     max_bend_deg : float, optional
         The joint limit |phi_i|, degrees: shapes beyond it are refused (default: no limit).
+    inner : InnerSnake or mapping, optional
+        The inner snake (``robot.inner``, docs/model.md §9); None: the outer snake alone.
 
     Raises
     ------
@@ -85,13 +89,18 @@ class Robot:
     tendon_angles_deg: tuple[float, ...] = (-90.0, 30.0, 150.0)   #: a_k, eq. (1)
     max_bend_deg: float | None = None    #: joint limit |phi_i|, deg; None: no limit
     tendon_friction: float = 0.0         #: mu_t, tendon-channel friction (docs/model.md §8)
+    inner: InnerSnake | None = None      #: the inner snake (docs/model.md §9); None: none
     _com: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
         set_("links", check.integer(self.links, "robot.links", minimum=1, maximum=MAX_LINKS))
+        central = self.tendon_radius == 0 and not isinstance(self.tendon_radius, bool)
         for name in ("link_length", "tendon_radius", "channel_length", "contact_radius",
                      "ring_radius", "friction"):
+            if name == "tendon_radius" and central:          # one central tendon (§9.1)
+                set_(name, check.number(self.tendon_radius, "robot.tendon_radius", nonnegative=True))
+                continue
             set_(name, check.number(getattr(self, name), f"robot.{name}", positive=True))
             if name != "friction" and getattr(self, name) < MIN_LENGTH:
                 raise ProblemError(f"must be at least {MIN_LENGTH:g} m, got {getattr(self, name):g}",
@@ -103,8 +112,13 @@ class Robot:
                 f"must be < link_length ({self.link_length:g} m), got {self.channel_length:g} m:"
                 " the free tendon segment between links would have no length",
                 key="robot.channel_length")
-        angles = check.numbers(self.tendon_angles_deg, "robot.tendon_angles_deg", min_length=3,
-                               max_length=MAX_TENDONS)
+        angles = check.numbers(self.tendon_angles_deg, "robot.tendon_angles_deg", max_length=MAX_TENDONS)
+        if central and len(angles) != 1:
+            raise ProblemError(f"tendon_radius 0 is one central tendon: expected one angle, got {len(angles)}",
+                               key="robot.tendon_angles_deg")
+        if not central and len(angles) < 3:
+            raise ProblemError(f"expected at least 3 tendons, got {len(angles)} (one central tendon "
+                               "needs tendon_radius: 0)", key="robot.tendon_angles_deg")
         set_("tendon_angles_deg", angles)
         if coincident_tendons(angles):
             raise ProblemError("two tendons at the same angle", key="robot.tendon_angles_deg")
@@ -116,6 +130,8 @@ class Robot:
         else:
             set_("_com", np.array([-self.link_length / 2, 0.0, 0.0]))
         self._com.setflags(write=False)
+        if self.inner is not None:
+            set_("inner", InnerSnake.of(self.inner))
 
     # -- derived quantities ------------------------------------------------------------
     @property
@@ -151,7 +167,10 @@ class Robot:
             if not f.init:
                 continue
             value = getattr(self, f.name)
-            if f.name in ("com", "max_bend_deg") and value is None:
+            if f.name in ("com", "max_bend_deg", "inner") and value is None:
+                continue
+            if f.name == "inner":
+                out["inner"] = value.to_dict()
                 continue
             if f.name == "tendon_friction" and value == 0:      # the default: files stay as they were
                 continue

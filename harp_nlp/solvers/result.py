@@ -123,6 +123,10 @@ class Result:
     name: str = ""
     tendon_state: str = "pulled"           #: docs/model.md §8
     tendon_friction: float = 0.0           #: mu_t
+    #: the locked state (docs/model.md §9.2) where the robot has an inner snake; None: none
+    locked: str | None = None
+    #: in ``both``: the larger of the s = 1 and s = 0 payloads (N; None: unbounded or failed)
+    payload_single: float | None = None
 
     def __post_init__(self) -> None:
         self.time_s = float(self.time_s)
@@ -173,7 +177,7 @@ class Result:
                     d.pop(k)
             d.update(l.extra)
             links.append(d)
-        return {
+        out = {
             "name": self.name,
             "method": self.method,
             "status": self.status,
@@ -186,6 +190,11 @@ class Result:
             "tendon_friction": self.tendon_friction,
             "links": links,
         }
+        if self.locked is not None:                  # a robot with an inner snake (§9)
+            out["locked"] = self.locked
+            if self.locked == "both":
+                out["payload_single"] = self.payload_single
+        return out
 
 
 def link_results(links: Any, payloads: Any, state: Any, robot: Any, wrench: Any,

@@ -18,6 +18,8 @@ from ..options import Options
 from ..model.problem import Problem
 from .result import LinkResult, Result
 from ..model.robot import Robot
+from ..model.inner import BOTH
+from ..model.states import locked_wrenches
 from ..model.wrench import JointWrench, joint_wrenches, wraps_of
 from .closed_form import resolve_worst
 from .nlp import STACK, WarmStart, check_warm_start
@@ -132,24 +134,29 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
     handle = check_warm_start(warm_start)
     if handle is not None and method != "nlp":
         raise ProblemError(f"applies to method='nlp' only, not {method!r}", key="warm_start")
+    if problem.robot.inner is not None and problem.locked == BOTH:
+        from .both import solve_both
+        return solve_both(problem, method, options)
     s = get_solver(method, options)
     start = time.perf_counter()
     wrench = problem_wrenches(problem, options)
+    robot = problem.carrier
     if handle is None:
-        links = s.solve(wrench, problem.robot)
+        links = s.solve(wrench, robot)
     else:
-        links = s.solve(wrench, problem.robot, warm_start=handle)
+        links = s.solve(wrench, robot, warm_start=handle)
     elapsed = time.perf_counter() - start
     label_tendons(links, wrench, problem)
     return Result(links=links, method=method, time_s=elapsed, name=problem.name,
-                  tendon_state=problem.tendon_state, tendon_friction=problem.robot.tendon_friction)
+                  tendon_state=problem.tendon_state, tendon_friction=robot.tendon_friction,
+                  locked=None if problem.robot.inner is None else problem.locked)
 
 
 def problem_wrenches(problem: Problem, options: Options = Options()) -> JointWrench:
     """The joint wrenches that every solver solves for ``problem``: §3 with the segment tensions
     of its tendon state (docs/model.md §8), the ``worst`` state's found by the closed-form box
     search (§8.5)."""
-    return resolve_worst(_finite(problem.wrenches()), problem.robot, options)
+    return resolve_worst(_finite(problem.wrenches()), problem.carrier, options)
 
 
 def label_tendons(links: list[LinkResult], wrench: JointWrench, problem: Problem) -> None:
@@ -158,8 +165,8 @@ def label_tendons(links: list[LinkResult], wrench: JointWrench, problem: Problem
     if t is not None:
         T, W = t.tensions, t.wraps
     else:                                     # no friction: T_k all along, wraps for the record
-        W = wraps_of(problem.robot, problem.shape.phi, problem.shape.theta)
-        T = np.broadcast_to(np.asarray(problem.tensions, dtype=float), W.shape)
+        W = wraps_of(problem.carrier, problem.shape.phi, problem.shape.theta)
+        T = np.broadcast_to(np.asarray(problem.carrier_tensions, dtype=float), W.shape)
     Wd = np.degrees(W)
     for l in links:
         l.tendon_tensions = [float(x) for x in T[l.link - 1]]
@@ -212,6 +219,13 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
     for k, p in enumerate(problems):
         if not isinstance(p, Problem):
             raise ProblemError(f"expected a Problem, got {type(p).__name__}", key=f"problems[{k}]")
+    both = {k: solve(p, method, options) for k, p in enumerate(problems)
+            if p.robot.inner is not None and p.locked == BOTH}        # two contacts: one by one
+    rest = [k for k in range(len(problems)) if k not in both]
+    if both:
+        done = solve_many([problems[k] for k in rest], method, options, stack) if rest else []
+        out = dict(both, **dict(zip(rest, done)))
+        return [out[k] for k in range(len(problems))]
     s = get_solver(method, options)
     start = time.perf_counter()
     links: list[list[LinkResult] | None] = [None] * len(problems)
@@ -234,7 +248,8 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
         for j, k in enumerate(members):
             label_tendons(links[k], w[j * n:(j + 1) * n], problems[k])
     return [Result(links=l, method=method, time_s=share, name=p.name, tendon_state=p.tendon_state,
-                   tendon_friction=p.robot.tendon_friction) for l, p in zip(links, problems)]
+                   tendon_friction=p.carrier.tendon_friction,
+                   locked=None if p.robot.inner is None else p.locked) for l, p in zip(links, problems)]
 
 
 def _finite(wrench: JointWrench, where: str = "") -> JointWrench:
@@ -246,16 +261,21 @@ def _finite(wrench: JointWrench, where: str = "") -> JointWrench:
 def _by_robot(problems: Sequence[Problem], options: Options = Options()) -> list[tuple[Robot, list[int], JointWrench]]:
     """The problems grouped by robot: (robot, indices, the joint wrenches of all its problems,
     one after the other, arrays (B n, 3)), computed in one vectorised call per robot."""
-    members: dict[tuple[Robot, str], list[int]] = {}
+    members: dict[tuple[Robot, str, str], list[int]] = {}
     for k, p in enumerate(problems):
-        members.setdefault((p.robot, p.tendon_state), []).append(k)
+        members.setdefault((p.robot, p.tendon_state, p.locked), []).append(k)
     groups = []
-    for (robot, state), ks in members.items():
+    for (outer, state, locked), ks in members.items():
         ps = [problems[k] for k in ks]
         stacked = lambda attr: np.array([getattr(p, attr) for p in ps], dtype=float)  # noqa: E731
-        w = joint_wrenches(robot, np.array([p.shape.phi for p in ps]), np.array([p.shape.theta for p in ps]),
-                           stacked("tensions"), stacked("load_direction"), stacked("gravity"),
-                           stacked("load_point"), state)
+        phi, theta = np.array([p.shape.phi for p in ps]), np.array([p.shape.theta for p in ps])
+        if outer.inner is None:
+            w = joint_wrenches(outer, phi, theta, stacked("tensions"), stacked("load_direction"),
+                               stacked("gravity"), stacked("load_point"), state)
+        else:
+            w = locked_wrenches(outer, locked, phi, theta, stacked("tensions"), stacked("inner_tension"),
+                                stacked("load_direction"), stacked("gravity"), stacked("load_point"), state)
+        robot = ps[0].carrier
         for j, k in enumerate(ks):
             _finite(w[j], f"problem {k}: ")
         w = w.referenced(robot.contact_radius)          # each snake's own scale floor, kept

@@ -1,0 +1,111 @@
+"""The joint wrenches of the locked states of the whole HARP (docs/model.md §9.2).
+
+:func:`locked_wrenches` is the joint wrench of a single-snake state (``outer``: the outer snake
+carries the inner links' weights; ``inner``: the inner snake carries the outer links' weights)
+and :func:`shared_parts` the three parts of the ``both`` state (each snake's own tendons and the
+shared rest), all from the one statement of eqs. 6-11, :func:`~.wrench.joint_wrenches`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from .inner import INNER, OUTER
+from .robot import Robot
+from .wrench import JointWrench, TendonLoads, joint_wrenches
+
+
+def _passenger(robot: Robot, phi: np.ndarray, theta: np.ndarray, direction: Any, gravity: Any,
+               load_point: Any) -> JointWrench:
+    """The loose snake's weights as a wrench (§3 at tension 0, no tendon friction)."""
+    loose = replace(robot, tendon_friction=0.0)
+    zero = np.zeros(np.shape(phi)[:-1] + (robot.tendons,))
+    return joint_wrenches(loose, phi, theta, zero, direction, gravity, load_point)
+
+
+def carried(w: JointWrench, extra: JointWrench, contact_radius: float) -> JointWrench:
+    """The wrench ``w`` of a carrier with the unloaded wrench ``extra`` (another snake's weights)
+    added, its scale floor recomputed (docs/model.md §3) and, in an unresolved ``worst`` state,
+    the weights added to the rest of the box's wrench (§8.5)."""
+    F0, M0 = w.F0 + extra.F0, w.M0 + extra.M0
+    t = w.tendons
+    if t is not None and t.rest_force is not None:
+        t = TendonLoads(t.tensions, t.wraps, t.friction, t.state, t.resolved, t.upper, t.unit_force,
+                        t.unit_moment, t.rest_force + extra.F0, t.rest_moment + extra.M0)
+    own = np.maximum(np.linalg.norm(F0, axis=-1), np.linalg.norm(M0, axis=-1) / contact_radius)
+    ref = np.broadcast_to(own.max(axis=-1, keepdims=True), own.shape)
+    return JointWrench(F0, w.F1, M0, w.M1, w.frame, reference=ref, tendons=t)
+
+
+def locked_wrenches(robot: Robot, locked: str, phi: Any, theta: Any, tensions: Any,
+                    inner_tension: Any, direction: Any, gravity: Any = (0.0, 0.0, -9.81),
+                    load_point: Any = (0.0, 0.0, 0.0), tendon_state: str = "pulled") -> JointWrench:
+    """The joint wrench of a single-snake state (docs/model.md §9.2), vectorised as
+    :func:`~.wrench.joint_wrenches` (``inner_tension`` (...,) N).
+
+    Without ``robot.inner`` this is :func:`~.wrench.joint_wrenches` itself (today's model). In
+    ``outer`` the outer snake carries the inner links' weights; in ``inner`` the inner snake
+    (its central cable at ``inner_tension``) carries the outer links' weights, at each link's own
+    centre of mass. The carrier's contact is :func:`carrier`'s.
+    """
+    phi = np.asarray(phi, dtype=float)
+    if robot.inner is None:
+        return joint_wrenches(robot, phi, theta, tensions, direction, gravity, load_point, tendon_state)
+    inner = robot.inner.robot(robot)
+    if locked == OUTER:
+        own = joint_wrenches(robot, phi, theta, tensions, direction, gravity, load_point, tendon_state)
+        return carried(own, _passenger(inner, phi, theta, direction, gravity, load_point), robot.contact_radius)
+    if locked == INNER:
+        T = np.asarray(inner_tension, dtype=float)[..., None]
+        own = joint_wrenches(inner, phi, theta, T, direction, gravity, load_point, tendon_state)
+        return carried(own, _passenger(robot, phi, theta, direction, gravity, load_point), inner.contact_radius)
+    raise ValueError(f"locked={locked!r} has two contacts: see shared_parts")
+
+
+def carrier(robot: Robot, locked: str) -> Robot:
+    """The robot whose contact carries a single-snake state: the outer, or the inner as a Robot."""
+    return robot.inner.robot(robot) if locked == INNER else robot
+
+
+@dataclass(frozen=True, eq=False)
+class SharedParts:
+    """The three parts of the ``both`` state's joint wrenches (docs/model.md §9.2), arrays
+    (..., n, 3): ``outer`` the outer tendons' wrench (its F1, M1 the unit load's), ``inner`` the
+    central cable's, ``rest`` both snakes' weights (F0, M0) and the load (F1, M1)."""
+
+    outer: JointWrench
+    inner: JointWrench
+    rest: JointWrench
+
+    def contacts(self, share: Any) -> tuple[JointWrench, JointWrench]:
+        """The two contacts' affine wrenches at outer share ``share`` (broadcast against the
+        joints): outer W^o + s R(F), inner W' + (1 - s) R(F)."""
+        s = np.asarray(share, dtype=float)[..., None]
+        r = self.rest
+
+        def part(own: JointWrench, k: np.ndarray) -> JointWrench:
+            F0, M0 = own.F0 + k * r.F0, own.M0 + k * r.M0
+            F1, M1 = k * r.F1, k * r.M1
+            F0, F1, M0, M1 = np.broadcast_arrays(F0, F1, M0, M1)
+            frame = np.broadcast_to(r.frame, F0.shape[:-1] + (3, 3))
+            return JointWrench(F0, F1, M0, M1, frame)
+
+        return part(self.outer, s), part(self.inner, 1.0 - s)
+
+
+def shared_parts(robot: Robot, phi: Any, theta: Any, tensions: Any, inner_tension: Any,
+                 direction: Any, gravity: Any = (0.0, 0.0, -9.81), load_point: Any = (0.0, 0.0, 0.0),
+                 tendon_state: str = "pulled") -> SharedParts:
+    """The ``both`` state's parts (:class:`SharedParts`), each from §3's one statement."""
+    phi = np.asarray(phi, dtype=float)
+    inner = robot.inner.robot(robot)
+    massless = lambda r: replace(r, link_mass=0.0)  # noqa: E731
+    T = np.asarray(inner_tension, dtype=float)[..., None]
+    outer_own = joint_wrenches(massless(robot), phi, theta, tensions, direction, gravity, load_point, tendon_state)
+    inner_own = joint_wrenches(massless(inner), phi, theta, T, direction, gravity, load_point, tendon_state)
+    go = _passenger(robot, phi, theta, direction, gravity, load_point)
+    gi = _passenger(inner, phi, theta, direction, gravity, load_point)
+    rest = JointWrench(go.F0 + gi.F0, go.F1, go.M0 + gi.M0, go.M1, go.frame)
+    return SharedParts(outer_own, inner_own, rest)
