@@ -17,7 +17,11 @@ try:
     import harp_nlp
 except ImportError as e:                                   # pragma: no cover
     raise SystemExit(f"the tests need harp_nlp installed (pip install '.[test]', or -e): {e}") from None
-PROBLEM_FILES = sorted((ROOT / "problems").glob("*.yaml"))
+#: The shipped problems of the outer snake alone (docs/model.md §1-8), which the solver tests take
+#: with every method and the batch; the whole HARP's example (problems/harp_gait.yaml, with an
+#: inner snake, docs/model.md §9) has its own tests (tests/test_harp.py).
+HARP_FILES = [ROOT / "problems" / "harp_gait.yaml"]
+PROBLEM_FILES = sorted(p for p in (ROOT / "problems").glob("*.yaml") if p not in HARP_FILES)
 
 
 @pytest.fixture(params=PROBLEM_FILES, ids=[p.stem for p in PROBLEM_FILES])

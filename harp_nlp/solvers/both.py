@@ -117,6 +117,20 @@ def certify(parts: SharedParts, outer: Robot, inner: Robot, share: np.ndarray, l
     return out
 
 
+def certify_share(parts: SharedParts, outer: Robot, inner: Robot, share: np.ndarray, load: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`certify` at ``share``, and where that fails at the nearer end of [0, 1] if the share
+    is within 1e-6 of it (IPOPT stops within its tolerance of a bound): (share, load or NaN)."""
+    good = certify(parts, outer, inner, share, load)
+    end = np.round(share)
+    near = np.isnan(good) & (np.abs(share - end) <= 1e-6)
+    if near.any():
+        snapped = certify(parts, outer, inner, end, load)
+        use = near & ~np.isnan(snapped)
+        share, good = np.where(use, end, share), np.where(use, snapped, good)
+    return share, good
+
+
 def utilisation(state, robot: Robot) -> np.ndarray:
     """max(F_f / (mu_f F_N), |M_t| / (mu_m F_N)) of a contact state (inf where F_N = 0 under a wrench)."""
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -158,6 +172,18 @@ class BothNLP:
             self._built[m] = (self._built[m], np.tile(np.r_[one[0], one[0]], m), np.tile(np.r_[one[1], one[1]], m))
         return self._built[m]
 
+    def solve_rows(self, p: np.ndarray, x0: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, cap: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
+        """The rows in one IPOPT call, and each row alone if that call fails (so that a failure is
+        reported where it is): x (m, NX), success, status and iterations per row."""
+        m = p.shape[0]
+        x, ok, status, it = self.run(p, x0, s_lo, s_hi, cap)
+        if ok or m == 1:
+            return x, np.full(m, ok), [status] * m, np.full(m, it)
+        rows = [self.run(p[k:k + 1], x0[k:k + 1], s_lo[k:k + 1], s_hi[k:k + 1], cap[k:k + 1]) for k in range(m)]
+        return (np.concatenate([r[0] for r in rows]), np.array([r[1] for r in rows]),
+                [r[2] for r in rows], np.array([r[3] for r in rows]))
+
     def run(self, p: np.ndarray, x0: np.ndarray, s_lo: np.ndarray, s_hi: np.ndarray, cap: np.ndarray
             ) -> tuple[np.ndarray, bool, str, int]:
         """One IPOPT call on m joints: (x (m, NX), success, status, iterations)."""
@@ -170,6 +196,11 @@ class BothNLP:
         st = solver.stats()
         return (np.asarray(sol["x"]).reshape(m, NX), bool(st["success"]), str(st["return_status"]),
                 int(st["iter_count"]))
+
+
+def _subset(parts: SharedParts, joints: np.ndarray) -> SharedParts:
+    """The parts of the joints at 0-based indices ``joints``."""
+    return SharedParts(parts.outer.take(joints), parts.inner.take(joints), parts.rest.take(joints))
 
 
 def _scaled(parts: SharedParts, outer: Robot, inner: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -271,25 +302,50 @@ def solve_both(problem: Problem, method: str = "nlp", options: Options = Options
         hi = np.full(n, 1.0 if fixed is None else 1.0 - fixed)
         starts = [s_best] if fixed is not None else [np.ones(n), np.zeros(n), s_best]
         loads = [F_best] if fixed is not None else [ends[0], ends[1], F_best]
-        certified = np.zeros(n, dtype=bool)
+        # a joint that no share of a dense grid holds unloaded slips unloaded: not sent to IPOPT
+        grid = np.array([1.0 - fixed]) if fixed is not None else np.linspace(1.0, 0.0, DENSE)
+        held = holds_both(parts, outer, inner, grid[:, None], 0.0).any(axis=0)
         statuses[:] = ""
+        # a contact with no wrench of its own (no cable, no weight of its own: W = 0 exactly) is
+        # homogeneous in its share, and its program degenerate (n is free where it carries
+        # nothing); such joints take the closed-form search, as the one-contact NLP's
+        # homogeneous joints take the closed form (docs/model.md §9.3)
+        lone = parts.outer.homogeneous() | parts.inner.homogeneous()
+        certified = np.zeros(n, dtype=bool)
+        todo = np.flatnonzero(held & ~lone)
+        if (held & lone).any():
+            hs, hF = _refine(parts, outer, inner, grid, np.argmax(share_payloads(parts, outer, inner, grid,
+                                                                                   options), axis=0), options)
+            hF = np.where(np.isinf(hF), np.inf, certify(parts, outer, inner, hs, np.where(np.isfinite(hF), hF, 0.0)))
+            keep = held & lone
+            cand_s.append(np.where(keep, hs, 1.0))
+            cand_F.append(np.where(keep, hF, np.nan))
+            statuses[keep] = "closed form (a contact with no wrench of its own)"
+            certified |= keep & ~np.isnan(hF)
         for s0, F0 in zip(starts, loads):
-            x, ok, status, it = nlp.run(p, _start(parts, outer, inner, s0, F0, f, lam, cap), lo, hi, cap)
-            iterations += it
-            statuses = np.where(statuses == "", status, statuses)
-            if not ok:
-                continue
-            s = np.clip(x[:, 8], lo, hi)
-            sig = np.clip(x[:, 9], 0.0, None)
-            unbounded = sig >= cap * (1 - 1e-9)
-            F = f * sig / (lam * (1.0 - np.minimum(sig, 1 - 1e-16)))
-            good = certify(parts, outer, inner, s, np.where(unbounded, 0.0, F))
-            good = np.where(unbounded & holds_both(parts, outer, inner, s, options.load_cap * f), np.inf, good)
-            certified |= np.isfinite(good) | np.isinf(good)
-            statuses = np.where(np.isfinite(good) | np.isinf(good), status, statuses)
-            cand_s.append(s)
+            s, good = np.full(n, np.nan), np.full(n, np.nan)
+            if todo.size:
+                x0 = _start(parts, outer, inner, s0, F0, f, lam, cap)
+                x, ok, status, it = nlp.solve_rows(p[todo], x0[todo], lo[todo], hi[todo], cap[todo])
+                iterations[todo] += it
+                st = np.array(status, dtype=object)
+                statuses[todo] = np.where(statuses[todo] == "", st, statuses[todo])
+                s[todo] = np.clip(x[:, 8], lo[todo], hi[todo])
+                sig = np.clip(x[:, 9], 0.0, None)
+                unbounded = sig >= cap[todo] * (1 - 1e-9)
+                F = f[todo] * sig / (lam[todo] * (1.0 - np.minimum(sig, 1 - 1e-16)))
+                sub = _subset(parts, todo)
+                s[todo], c = certify_share(sub, outer, inner, s[todo], np.where(unbounded, 0.0, F))
+                c = np.where(unbounded, np.where(holds_both(sub, outer, inner, s[todo], options.load_cap * f[todo]),
+                                                 np.inf, np.nan), c)
+                good[todo] = np.where(ok, c, np.nan)
+                won = ~np.isnan(good[todo])
+                certified[todo] |= won
+                statuses[todo] = np.where(won, st, statuses[todo])
+            cand_s.append(np.where(np.isnan(s), 1.0, s))
             cand_F.append(good)
-        failed = ~certified & holds_both(parts, outer, inner, shares[:, None], 0.0).any(axis=0)
+        failed = held & ~certified
+        statuses = np.where(statuses == "", "slips unloaded at every share: not sent to IPOPT", statuses)
         nlp.iterations = int(iterations.max()) if n else 0
     S, Fs = np.array(cand_s), np.array(cand_F)
     pick = np.argmax(np.where(np.isnan(Fs), -np.inf, Fs), axis=0)

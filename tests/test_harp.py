@@ -1,0 +1,245 @@
+"""The whole HARP (docs/model.md §9): the inner snake, the locked states and the share.
+
+The reference here is written from docs/model.md alone: the loop-by-loop wrench of
+tests/reference.py (eqs. 6-11) for each snake, the other snake's weights added as §9.2 says,
+and the contact of §4.2-4.3 from the plain quadratic formula, with a bisection on it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import harp_nlp
+from harp_nlp import Problem, Robot, shapes, solve
+from harp_nlp.errors import ProblemError
+from harp_nlp.cli.main import main
+
+import reference
+
+GAIT = "problems/harp_gait.yaml"
+#: docs/model.md §9.1's assumed inner snake, as the table states it
+DOC_INNER = dict(contact_radius=3.0e-3, ring_radius=2.4e-3, friction=0.58, link_mass=0.25e-3,
+                 channel_length=6.0e-3)
+
+
+def doc_inner_robot(outer: Robot, **inner) -> SimpleNamespace:
+    """The inner snake as the reference's robot: one central tendon at radius 0 (§9.1)."""
+    d = {**DOC_INNER, **inner}
+    return SimpleNamespace(link_length=outer.link_length, tendon_radius=0.0, tendon_angles_deg=[0.0],
+                           channel_length=d["channel_length"], link_mass=d["link_mass"],
+                           center_of_mass=np.array([-outer.link_length / 2, 0, 0]),
+                           contact_radius=d["contact_radius"], ring_radius=d["ring_radius"],
+                           friction=d["friction"])
+
+
+def ref_state_wrench(p: Problem, locked: str, F: float, inner: SimpleNamespace):
+    """(F_i, M_i) of each joint in a single-snake state, from the reference (§9.2)."""
+    args = (p.shape.phi, p.shape.theta)
+    tail = (p.load_direction, p.gravity, p.load_point, F)
+    rest = (p.load_direction, p.gravity, p.load_point, 0.0)
+    if locked == "outer":
+        own = reference.wrench_at(p.robot, *args, p.tensions, *tail)
+        other = reference.wrench_at(inner, *args, [0.0], *rest)
+    else:
+        own = reference.wrench_at(inner, *args, [p.inner_tension], *tail)
+        other = reference.wrench_at(p.robot, *args, [0.0] * p.robot.tendons, *rest)
+    return [(a[0] + b[0], a[1] + b[1]) for a, b in zip(own, other)]
+
+
+def ref_holds(F, M, c, axis) -> bool:
+    """§4.2-4.3 from the plain quadratic formula: F_N^2 is q's non-negative root."""
+    ro, mu, mum = c.contact_radius, c.friction, c.friction * c.ring_radius
+    FF, MM, FM = F @ F, M @ M, F @ M
+    b = MM - ro**2 * FF
+    v = (-b + math.sqrt(b * b + 4 * ro**2 * FM**2)) / (2 * ro**2)
+    FN = math.sqrt(max(v, 0.0))
+    if FN <= 0:
+        return FF == 0 and MM == 0
+    Ff = math.sqrt(max(FF - v, 0.0))
+    Mt = FM / FN
+    n = (-ro * FN * F - np.cross(M, F) - (Mt / ro) * M) / (ro * FF + Mt**2 / ro)
+    return Ff <= mu * FN * (1 + 1e-12) and abs(Mt) <= mum * FN * (1 + 1e-12) and n @ axis > 0
+
+
+def ref_payload(holds_at, hi: float) -> float:
+    """The first slip of ``holds_at`` (a grid of 4000 loads on [0, hi], then bisection)."""
+    grid = np.linspace(0.0, hi, 4001)
+    ok = [holds_at(x) for x in grid]
+    if all(ok):
+        return math.inf
+    k = ok.index(False)
+    if k == 0:
+        return 0.0
+    a, b = grid[k - 1], grid[k]
+    for _ in range(80):
+        m = 0.5 * (a + b)
+        a, b = (m, b) if holds_at(m) else (a, m)
+    return a
+
+
+def random_problem(rng, n: int, locked: str) -> Problem:
+    joints = np.c_[rng.uniform(-3, 3, n), rng.uniform(-180, 180, n)]
+    u = rng.normal(size=3)
+    return Problem.from_dict({
+        "robot": {"links": n, "inner": {}}, "shape": {"joints_deg": joints.tolist()},
+        "tensions": rng.uniform(10, 40, 3).tolist(), "inner_tension": float(rng.uniform(10, 60)),
+        "load": {"direction": (u / np.linalg.norm(u)).tolist()}, "locked": locked})
+
+
+@pytest.mark.parametrize("locked", ["outer", "inner"])
+def test_single_states_agree_with_an_independent_derivation(locked):
+    rng = np.random.default_rng(24)
+    for _ in range(4):
+        p = random_problem(rng, int(rng.integers(2, 6)), locked)
+        inner = doc_inner_robot(p.robot)
+        w = p.wrenches()
+        for F in (0.0, 1.0):
+            Fi, Mi = w.at(F)
+            for i, (Fr, Mr) in enumerate(ref_state_wrench(p, locked, F, inner)):
+                scale = max(np.linalg.norm(Fr), np.linalg.norm(Mr) / p.carrier.contact_radius)
+                assert np.abs(Fi[i] - Fr).max() <= 1e-9 * scale
+                assert np.abs(Mi[i] - Mr).max() <= 1e-9 * scale * p.carrier.contact_radius
+        contact = p.robot if locked == "outer" else inner
+        r = solve(p, "closed-form")
+        nlp = solve(p, "nlp")
+        W0, W1 = ref_state_wrench(p, locked, 0.0, inner), ref_state_wrench(p, locked, 1.0, inner)
+        for link, other in zip(r.links, nlp.links):
+            i = link.link - 1
+            axis = w.frame[i][:, 0]
+            (F0, M0), (F1, M1) = W0[i], W1[i]          # affine in the load (§3)
+            ref = ref_payload(lambda x: ref_holds(F0 + x * (F1 - F0), M0 + x * (M1 - M0), contact, axis),
+                              hi=4 * (link.payload if math.isfinite(link.limit) and link.payload > 0 else 50.0))
+            if math.isfinite(ref):
+                assert link.payload == pytest.approx(ref, rel=1e-9, abs=1e-12)
+                assert other.payload == pytest.approx(ref, rel=1e-8, abs=1e-10)
+
+
+def test_the_inner_states_solvers_agree():
+    p = harp_nlp.load_problem(GAIT).with_locked("inner")
+    a, b, c = (solve(p, m) for m in ("closed-form", "nlp", "bisection"))
+    assert b.payload == pytest.approx(a.payload, rel=1e-8) and c.payload == pytest.approx(a.payload, rel=1e-9)
+    assert a.weakest_link == b.weakest_link == c.weakest_link
+    s = solve(p, "sweep")
+    assert a.payload - 0.05 <= s.payload <= a.payload + 1e-9
+
+
+def _both_random(rng, n: int) -> Problem:
+    return random_problem(rng, n, "both")
+
+
+def test_both_answers_are_certified_and_maximal_on_random_problems():
+    rng = np.random.default_rng(7)
+    from harp_nlp.solvers.both import holds_both
+    for _ in range(6):
+        p = _both_random(rng, int(rng.integers(2, 6)))
+        r = solve(p)
+        assert r.locked == "both" and r.status == "solved"
+        parts, outer, inner = p.shared_parts(), p.robot, p.robot.inner.robot(p.robot)
+        share = np.array([l.extra.get("outer_share", 1.0) for l in r.links])
+        loads = np.array([l.payload if l.payload is not None else 0.0 for l in r.links])
+        assert holds_both(parts, outer, inner, share, loads)[np.array([l.status == "solved" for l in r.links])].all()
+        if r.payload_single is not None and r.payload is not None:
+            assert r.payload_single <= r.payload * (1 + 1e-12)
+        if r.payload:                           # no share holds the weakest joint at 1.001 x payload
+            i = r.weakest_link - 1
+            dense = np.linspace(0.0, 1.0, 2001)
+            wo, wi = parts.contacts(dense[:, None] * np.ones(parts.rest.joints))
+            axis = parts.rest.frame[i][:, 0]
+            F = 1.001 * r.payload
+            held = [ref_holds(*(x[k] for x in wo.joint(i).at(F)), outer, axis)
+                    and ref_holds(*(x[k] for x in wi.joint(i).at(F)), inner, axis) for k in range(dense.size)]
+            assert not any(held)
+
+
+def test_both_nlp_agrees_with_the_closed_form_search():
+    p = harp_nlp.load_problem(GAIT)
+    a, b = solve(p, "nlp"), solve(p, "closed-form")
+    assert a.payload == pytest.approx(b.payload, rel=1e-8)
+    for x, y in zip(a.links, b.links):
+        assert x.payload == pytest.approx(y.payload, rel=1e-8)
+        assert x.extra["outer_share"] == pytest.approx(y.extra["outer_share"], abs=1e-6)
+    assert b.payload_single == pytest.approx(solve(p.with_locked("outer"), "closed-form").payload, rel=1e-12)
+
+
+def test_no_inner_tension_and_no_inner_mass_both_equals_outer(shipped):
+    p = dataclasses.replace(shipped, robot=dataclasses.replace(shipped.robot, inner={"link_mass": 0.0}),
+                            inner_tension=0.0)
+    both, outer = solve(p.with_locked("both")), solve(p.with_locked("outer"), "closed-form")
+    today = solve(shipped, "closed-form")
+    assert outer.payload == pytest.approx(today.payload, rel=1e-12)     # a weightless inner adds nothing
+    assert both.payload == pytest.approx(outer.payload, rel=1e-8)
+    assert both.payload_single == pytest.approx(outer.payload, rel=1e-12)
+
+
+def test_a_straight_inner_snake_with_its_cable_holds_itself():
+    p = Problem.from_dict({"robot": {"link_mass": 0.0, "inner": {}}, "shape": {"straight": True},
+                           "tensions": [0, 0, 0], "locked": "inner"})
+    w = p.wrenches()
+    inner = doc_inner_robot(p.robot)
+    for i in range(p.robot.links):
+        F, M = w.at(0.0)
+        assert ref_holds(F[i], M[i], inner, w.frame[i][:, 0])
+    assert all(l.status == "solved" and l.payload > 0 for l in solve(p, "closed-form").links)
+    # and without its cable it does not: its own weight opens the base joint
+    slack = dataclasses.replace(p, inner_tension=0.0)
+    assert solve(slack, "closed-form").links[0].status == "slips unloaded"
+
+
+def test_load_share_fixes_the_share():
+    p = harp_nlp.load_problem(GAIT)
+    fixed = dataclasses.replace(p, robot=dataclasses.replace(p.robot, inner={"load_share": 0.2}))
+    r = solve(fixed)
+    assert all(l.extra["outer_share"] == pytest.approx(0.8, abs=1e-12) for l in r.links)
+    from harp_nlp.solvers.both import share_payloads
+    P = share_payloads(fixed.shared_parts(), fixed.robot, fixed.robot.inner.robot(fixed.robot), np.array([0.8]))
+    assert r.payload == pytest.approx(P.min(), rel=1e-8)
+    assert r.payload <= solve(p).payload * (1 + 1e-9)          # a fixed share is one of the free ones
+
+
+def test_without_an_inner_block_nothing_changes(capsys):
+    assert main(["solve", "problems/vertical_s.yaml", "--json", "--method", "closed-form"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert "locked" not in out and "payload_single" not in out
+    assert not {"inner_tension", "locked"} & set(out["problem"]) and "inner" not in out["problem"]["robot"]
+    assert all("outer_share" not in l for l in out["links"])
+    p = harp_nlp.load_problem("problems/vertical_s.yaml")
+    assert p.to_dict() == harp_nlp.load_problem("problems/vertical_s.yaml").to_dict()
+    assert p.inner_tension is None and p.locked == "outer"
+
+
+@pytest.mark.parametrize("extra, key", [
+    ({"locked": "inner"}, "locked"), ({"locked": "both"}, "locked"), ({"locked": "up"}, "locked"),
+    ({"inner_tension": 5}, "inner_tension"),
+    ({"robot": {"inner": {"friction": -1}}}, "robot.inner.friction"),
+    ({"robot": {"inner": {"frictoin": 1}}}, "robot.inner.frictoin"),
+    ({"robot": {"inner": {"load_share": 1.5}}}, "robot.inner.load_share"),
+    ({"robot": {"inner": {"channel_length": 0.01}}}, "robot.inner.channel_length"),
+    ({"robot": {"inner": {}}, "inner_tension": -1}, "inner_tension"),
+    ({"robot": {"tendon_radius": 0}}, "robot.tendon_angles_deg"),
+    ({"robot": {"tendon_angles_deg": [0]}, "tensions": [1]}, "robot.tendon_angles_deg"),
+    ({"robot": {"inner": {}}, "locked": "both", "tendon_state": "worst"}, "tendon_state"),
+])
+def test_bad_values_name_their_key(extra, key, tmp_path, capsys):
+    data = {"shape": {"straight": True}, "tensions": [10, 10, 10], **extra}
+    with pytest.raises(ProblemError) as e:
+        Problem.from_dict(data)
+    assert e.value.key == key
+    f = tmp_path / "bad.yaml"
+    f.write_text(json.dumps(data))
+    assert main(["solve", str(f)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and key in err[0]
+
+
+def test_a_central_tendon_is_a_robot(tmp_path):
+    robot = Robot(links=3, tendon_radius=0.0, tendon_angles_deg=[0.0], link_mass=0.0)
+    p = Problem(robot=robot, shape=shapes.straight(3), tensions=(20.0,))
+    w = p.wrenches()
+    assert np.allclose(w.F0, [-20.0, 0, 0], rtol=0, atol=1e-12) and np.abs(w.M0).max() <= 1e-15   # along the axis
+    assert solve(p, "closed-form").payload == pytest.approx(solve(p, "bisection").payload, rel=1e-9)
+    assert harp_nlp.load_problem(p.save(tmp_path / "central.yaml")).robot == robot
