@@ -243,3 +243,22 @@ def test_a_central_tendon_is_a_robot(tmp_path):
     assert np.allclose(w.F0, [-20.0, 0, 0], rtol=0, atol=1e-12) and np.abs(w.M0).max() <= 1e-15   # along the axis
     assert solve(p, "closed-form").payload == pytest.approx(solve(p, "bisection").payload, rel=1e-9)
     assert harp_nlp.load_problem(p.save(tmp_path / "central.yaml")).robot == robot
+
+
+@pytest.mark.parametrize("locked", ["outer", "inner", "both"])
+def test_solve_json_of_each_state_validates_and_the_report_names_it(locked, capsys):
+    import jsonschema
+    from harp_nlp.cli.schema import load_schema
+
+    assert main(["solve", GAIT, "--json", "--locked", locked]) == 0
+    out = json.loads(capsys.readouterr().out)
+    jsonschema.validate(out, load_schema("solve"))
+    assert out["locked"] == locked and out["problem"]["locked"] == locked
+    assert ("payload_single" in out) == (locked == "both")
+    if locked == "both":
+        assert out["payload_single"] <= out["payload"]
+        assert all({"outer_share", "outer_utilisation", "inner_utilisation"} <= set(l) for l in out["links"])
+    assert main(["solve", GAIT, "--locked", locked]) == 0
+    header = capsys.readouterr().out.splitlines()[2]
+    assert header.startswith("  state: ") and {"outer": "outer snake locked", "inner": "inner snake locked",
+                                                 "both": "both snakes locked"}[locked] in header

@@ -88,6 +88,25 @@ def with_tendon_state(problem: Problem, args: argparse.Namespace) -> Problem:
     return problem if state is None else dataclasses.replace(problem, tendon_state=state)
 
 
+def add_locked(parser: argparse.ArgumentParser) -> None:
+    """``--locked``: override the problem file's ``locked`` (docs/model.md §9.2)."""
+    from ..model.inner import LOCKED_STATES
+    parser.add_argument("--locked", choices=LOCKED_STATES, default=None,
+                        help="which snake is locked: outer (the file's default), inner, or both "
+                        "(inner and both need the file's robot.inner block)")
+
+
+def with_locked(problem: Problem, args: argparse.Namespace, file: str) -> Problem:
+    """``problem`` with the ``--locked`` of ``args``, where given; a refusal names the option."""
+    locked = getattr(args, "locked", None)
+    if locked is None:
+        return problem
+    try:
+        return dataclasses.replace(problem, locked=locked)
+    except ProblemError as e:
+        raise ProblemError(e.message, key="--locked", file=file) from None
+
+
 def with_tensions(problem: Problem, values, file: str, option: str) -> Problem:
     """``problem`` with tensions from a command-line option; bad values name file and option."""
     try:

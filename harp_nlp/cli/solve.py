@@ -10,8 +10,8 @@ from ..model.problem import Problem, load_problem
 from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import differentiate_payload
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_tendon_state, add_vector, figure, fmt_list,
-                     num, print_json, with_tendon_state, with_tensions)
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, add_vector, figure,
+                     fmt_list, num, print_json, with_locked, with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="also d payload / d (tensions, friction, joint angles) at the weakest link")
     s.add_argument("--json", action="store_true", help="print one JSON object")
     add_tendon_state(s)
+    add_locked(s)
     s.set_defaults(run=_solve)
     f = sub.add_parser("plot", help="the snake, its utilisation and per-link payloads")
     f.add_argument("file")
@@ -35,16 +36,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_alias(f, "--out", plot)
     f.add_argument("--method", choices=list(METHODS), default="nlp")
     add_tendon_state(f)
+    add_locked(f)
     f.set_defaults(run=_plot)
 
 
 def _solve(args: argparse.Namespace) -> int:
-    problem = with_tendon_state(load_problem(args.file), args)
+    problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
     if args.tensions is not None:
         problem = with_tensions(problem, args.tensions, args.file, "--tensions")
     result = solve(problem, method=args.method)
     sens = None
-    if (args.sensitivities and result.bounded and result.weakest.status == "solved"
+    if (args.sensitivities and result.locked != "both" and result.bounded and result.weakest.status == "solved"
             and result.weakest.payload > 0):
         sens = differentiate_payload(problem, "closed-form" if args.method == "closed-form" else "nlp",
                                      result=result)
@@ -65,7 +67,7 @@ def _plot(args: argparse.Namespace) -> int:
 
     if args.plot is None:
         raise OptionError("required: the figure to write (.png, .pdf or .svg)", "--plot")
-    problem = with_tendon_state(load_problem(args.file), args)
+    problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
     result = solve(problem, args.method)
     print(plots.snake(problem, result, args.plot))
     return EXIT_FAILED if result.status == FAILED else EXIT_OK
@@ -97,6 +99,20 @@ def tendon_clause(problem: Problem) -> str:
     return f"; tendons {problem.tendon_state}, mu_t = {mu:g}"
 
 
+def inner_clause(problem: Problem) -> str:
+    """The header line of the inner snake and the locked state (docs/model.md §9), or "" where
+    the robot has none (so that outer-only reports read as they always did)."""
+    inner = problem.robot.inner
+    if inner is None:
+        return ""
+    what = {"outer": "the outer snake locked (the inner loose)", "inner": "the inner snake locked (the outer loose)",
+            "both": "both snakes locked"}[problem.locked]
+    share = "" if inner.load_share is None else f", inner share fixed at {inner.load_share:g}"
+    return (f"\n  state: {what}; inner snake r_o = {inner.contact_radius * 1e3:g} mm,"
+            f" mu_f = {inner.friction:g}, mu_m = {inner.friction * inner.ring_radius * 1e3:.3g} mm,"
+            f" central cable {problem.inner_tension:g} N{share}")
+
+
 def report(result: Result, problem: Problem, file: str = "") -> str:
     """The human-readable report of a solve: linear in the joints (the weakest link is found
     once), and one line per row whatever the name holds (control characters escaped)."""
@@ -107,7 +123,8 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
         printable(problem.name) + (f"  ({printable(file)})" if file else ""),
         f"  robot: {r.links} links, L = {r.link_length * 1e3:g} mm, r_o = {r.contact_radius * 1e3:g} mm,"
         f" mu_f = {r.friction:g}, mu_m = {r.torsion_friction * 1e3:.3g} mm;"
-        f" tensions {fmt_list(problem.tensions)} N; load along [{u}]" + tendon_clause(problem),
+        f" tensions {fmt_list(problem.tensions)} N; load along [{u}]" + tendon_clause(problem)
+        + inner_clause(problem),
     ]
     if result.status == FAILED:
         failed = [l.link for l in result.links if l.status == FAILED]
@@ -117,11 +134,17 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
     else:
         lines.append(f"payload       {weakest.payload:.4f} N")
         lines.append(f"weakest link  {weakest.link} ({weakest.binding})")
+    if result.locked == "both":
+        single = "unbounded or unknown" if result.payload_single is None else f"{result.payload_single:.4f} N"
+        lines.append(f"one snake     {single} (payload_single: the better of one snake carrying everything)")
     lines.append(f"solved by     {result.method}, {len(result.links)} joints in "
                  f"{result.time_s * 1e3:.1f} ms")
     lines.append("")
     lines.append(" link  payload[N]  binding        F_N[N]   F_f[N]  M_t[mN·m]  alpha[°]  beta[°]"
                  "  gamma[°]  status")
+    both = result.locked == "both"
+    if both:
+        lines[-1] += "  share  use_o  use_i"
     for l in result.links:
         pay = "unbounded" if l.status == UNBOUNDED else num(l.payload, "10.4f")
         mark = " <" if l is weakest else ""
@@ -129,5 +152,7 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
             f" {l.link:4d}  {pay:>10}  {l.binding or '-':<12} {num(l.F_N, '8.3f')} "
             f"{num(l.F_f, '8.3f')} {num(None if l.M_t is None else l.M_t * 1e3, '10.3f')} "
             f"{num(l.alpha_deg, '9.2f')} {num(l.beta_deg, '8.2f')} {num(l.gamma_deg, '9.2f')}"
-            f"  {l.status}{'' if l.solver_status is None else ' (' + l.solver_status + ')'}{mark}")
+            f"  {l.status}{'' if l.solver_status is None else ' (' + l.solver_status + ')'}{mark}"
+            + (f"  {num(l.extra.get('outer_share'), '5.3f')}  {num(l.extra.get('outer_utilisation'), '5.3f')}"
+               f"  {num(l.extra.get('inner_utilisation'), '5.3f')}" if both else ""))
     return "\n".join(lines)
