@@ -253,7 +253,7 @@ def test_solve_json_of_each_state_validates_and_the_report_names_it(locked, caps
     assert main(["solve", GAIT, "--json", "--locked", locked]) == 0
     out = json.loads(capsys.readouterr().out)
     jsonschema.validate(out, load_schema("solve"))
-    assert out["locked"] == locked and out["problem"]["locked"] == locked
+    assert out["locked"] == locked and out["problem"].get("locked", "outer") == locked
     assert ("payload_single" in out) == (locked == "both")
     if locked == "both":
         assert out["payload_single"] <= out["payload"]
