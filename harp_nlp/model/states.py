@@ -17,12 +17,28 @@ from .robot import Robot
 from .wrench import JointWrench, TendonLoads, joint_wrenches
 
 
-def _passenger(robot: Robot, phi: np.ndarray, theta: np.ndarray, direction: Any, gravity: Any,
-               load_point: Any) -> JointWrench:
-    """The loose snake's weights as a wrench (§3 at tension 0, no tendon friction)."""
-    loose = replace(robot, tendon_friction=0.0)
+def _passenger(robot: Robot, links: int, rows: int, phi: np.ndarray, theta: np.ndarray, direction: Any,
+               gravity: Any, load_point: Any) -> JointWrench:
+    """The loose snake's weights as an unloaded wrench on ``rows`` joints (§3 at tension 0, no
+    tendon friction): its ``links`` links' weights, cut to the carrier's joints, or zero at the
+    carrier's joints beyond its own (the gait's partly advanced snakes, docs/model.md §9.4)."""
+    loose = _cut(replace(robot, tendon_friction=0.0), links)
     zero = np.zeros(np.shape(phi)[:-1] + (robot.tendons,))
-    return joint_wrenches(loose, phi, theta, zero, direction, gravity, load_point)
+    w = joint_wrenches(loose, phi[..., :links], theta[..., :links], zero, direction, gravity, load_point)
+    if links >= rows:
+        return w.take(np.arange(rows))
+    pad = lambda a: np.concatenate([a, np.zeros(a.shape[:-2] + (rows - links, 3))], axis=-2)  # noqa: E731
+    return JointWrench(pad(w.F0), pad(w.F1), pad(w.M0), pad(w.M1), w.frame)
+
+
+def _cut(robot: Robot, links: int) -> Robot:
+    """``robot`` with ``links`` links (the same robot where it has them)."""
+    return robot if robot.links == links else replace(robot, links=links)
+
+
+def _counts(phi: np.ndarray, outer_links: int | None, inner_links: int | None) -> tuple[int, int]:
+    n = phi.shape[-1]
+    return (n if outer_links is None else outer_links), (n if inner_links is None else inner_links)
 
 
 def carried(w: JointWrench, extra: JointWrench, contact_radius: float) -> JointWrench:
@@ -41,26 +57,35 @@ def carried(w: JointWrench, extra: JointWrench, contact_radius: float) -> JointW
 
 def locked_wrenches(robot: Robot, locked: str, phi: Any, theta: Any, tensions: Any,
                     inner_tension: Any, direction: Any, gravity: Any = (0.0, 0.0, -9.81),
-                    load_point: Any = (0.0, 0.0, 0.0), tendon_state: str = "pulled") -> JointWrench:
+                    load_point: Any = (0.0, 0.0, 0.0), tendon_state: str = "pulled",
+                    outer_links: int | None = None, inner_links: int | None = None) -> JointWrench:
     """The joint wrench of a single-snake state (docs/model.md §9.2), vectorised as
     :func:`~.wrench.joint_wrenches` (``inner_tension`` (...,) N).
 
     Without ``robot.inner`` this is :func:`~.wrench.joint_wrenches` itself (today's model). In
     ``outer`` the outer snake carries the inner links' weights; in ``inner`` the inner snake
     (its central cable at ``inner_tension``) carries the outer links' weights, at each link's own
-    centre of mass. The carrier's contact is :func:`carrier`'s.
+    centre of mass. The carrier's contact is :func:`carrier`'s. ``outer_links`` and
+    ``inner_links`` (default: every joint of the shape) are the gait's partly advanced snakes
+    (§9.4): the carrier's joints are its own, the load acts on its distal link, and the loose
+    snake's links hang on it wherever they are.
     """
-    phi = np.asarray(phi, dtype=float)
+    phi, theta = np.asarray(phi, dtype=float), np.asarray(theta, dtype=float)
     if robot.inner is None:
         return joint_wrenches(robot, phi, theta, tensions, direction, gravity, load_point, tendon_state)
+    no, ni = _counts(phi, outer_links, inner_links)
     inner = robot.inner.robot(robot)
     if locked == OUTER:
-        own = joint_wrenches(robot, phi, theta, tensions, direction, gravity, load_point, tendon_state)
-        return carried(own, _passenger(inner, phi, theta, direction, gravity, load_point), robot.contact_radius)
+        own = joint_wrenches(_cut(robot, no), phi[..., :no], theta[..., :no], tensions, direction, gravity,
+                             load_point, tendon_state)
+        extra = _passenger(inner, ni, no, phi, theta, direction, gravity, load_point)
+        return carried(own, extra, robot.contact_radius)
     if locked == INNER:
         T = np.asarray(inner_tension, dtype=float)[..., None]
-        own = joint_wrenches(inner, phi, theta, T, direction, gravity, load_point, tendon_state)
-        return carried(own, _passenger(robot, phi, theta, direction, gravity, load_point), inner.contact_radius)
+        own = joint_wrenches(_cut(inner, ni), phi[..., :ni], theta[..., :ni], T, direction, gravity,
+                             load_point, tendon_state)
+        extra = _passenger(robot, no, ni, phi, theta, direction, gravity, load_point)
+        return carried(own, extra, inner.contact_radius)
     raise ValueError(f"locked={locked!r} has two contacts: see shared_parts")
 
 
@@ -97,15 +122,24 @@ class SharedParts:
 
 def shared_parts(robot: Robot, phi: Any, theta: Any, tensions: Any, inner_tension: Any,
                  direction: Any, gravity: Any = (0.0, 0.0, -9.81), load_point: Any = (0.0, 0.0, 0.0),
-                 tendon_state: str = "pulled") -> SharedParts:
-    """The ``both`` state's parts (:class:`SharedParts`), each from §3's one statement."""
-    phi = np.asarray(phi, dtype=float)
+                 tendon_state: str = "pulled", outer_links: int | None = None,
+                 inner_links: int | None = None) -> SharedParts:
+    """The ``both`` state's parts (:class:`SharedParts`), each from §3's one statement, on the
+    outer snake's joints; ``inner_links`` >= ``outer_links`` (the gait's advanced inner snake,
+    §9.4): the load then acts on the inner's distal link, and the inner's joints beyond the outer's
+    are the inner snake's alone (:func:`locked_wrenches` in ``inner``)."""
+    phi, theta = np.asarray(phi, dtype=float), np.asarray(theta, dtype=float)
+    no, ni = _counts(phi, outer_links, inner_links)
+    if ni < no:
+        raise ValueError("both locked with the outer snake ahead of the inner is not a state of the gait")
     inner = robot.inner.robot(robot)
-    massless = lambda r: replace(r, link_mass=0.0)  # noqa: E731
+    massless = lambda r, k: replace(r, link_mass=0.0, links=k)  # noqa: E731
     T = np.asarray(inner_tension, dtype=float)[..., None]
-    outer_own = joint_wrenches(massless(robot), phi, theta, tensions, direction, gravity, load_point, tendon_state)
-    inner_own = joint_wrenches(massless(inner), phi, theta, T, direction, gravity, load_point, tendon_state)
-    go = _passenger(robot, phi, theta, direction, gravity, load_point)
-    gi = _passenger(inner, phi, theta, direction, gravity, load_point)
-    rest = JointWrench(go.F0 + gi.F0, go.F1, go.M0 + gi.M0, go.M1, go.frame)
+    outer_own = joint_wrenches(massless(robot, no), phi[..., :no], theta[..., :no], tensions, direction,
+                               gravity, load_point, tendon_state)
+    inner_own = joint_wrenches(massless(inner, ni), phi[..., :ni], theta[..., :ni], T, direction, gravity,
+                               load_point, tendon_state).take(np.arange(no))
+    go = _passenger(robot, no, no, phi, theta, direction, gravity, load_point)
+    gi = _passenger(inner, ni, no, phi, theta, direction, gravity, load_point)
+    rest = JointWrench(go.F0 + gi.F0, inner_own.F1, go.M0 + gi.M0, inner_own.M1, inner_own.frame)
     return SharedParts(outer_own, inner_own, rest)

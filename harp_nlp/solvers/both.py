@@ -17,7 +17,7 @@ closed-form holding test (:func:`holds_both`); the largest certified candidate i
 joint that holds unloaded but has no certified IPOPT answer is ``failed``, with no number.
 
 ``method="closed-form"`` is the cross-check: the closed-form first slip of both contacts on a
-dense grid of shares (:data:`DENSE` shares), refined by golden section about the best one.
+dense grid of shares (:data:`DENSE` shares), zoomed in about the best one (:func:`_refine`).
 """
 from __future__ import annotations
 
@@ -44,6 +44,7 @@ if TYPE_CHECKING:
 NX, NP = 10, 32                  #: variables and parameters per joint
 SCAN = 21                        #: shares of the coarse scan that chooses the third start
 DENSE = 201                      #: shares of the closed-form search (method="closed-form")
+ZOOM, ZOOM_ROUNDS = 41, 9        #: the search's zoom about its best share: 41 shares, 9 grids, each 1/20 of the last
 BACK_OFF = (0.0, 1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6)   #: relative steps below an answer to certify
 METHODS = ("nlp", "closed-form")
 
@@ -83,7 +84,9 @@ def contact_payload(w: JointWrench, robot: Robot, options: Options) -> np.ndarra
     """The closed-form first slip (N) of one contact's affine wrench ``w`` (any leading axes):
     a contact whose wrench does not depend on the load (a share of 0) holds every load or none."""
     fixed = ~(w.F1 != 0).any(axis=-1) & ~(w.M1 != 0).any(axis=-1)
-    out = np.where(holds(w, robot, np.zeros(fixed.shape)), np.inf, 0.0)
+    out = np.empty(fixed.shape)
+    if fixed.any():
+        out[fixed] = np.where(holds(w[fixed], robot, np.zeros(int(fixed.sum()))), np.inf, 0.0)
     if (~fixed).any():
         out[~fixed] = first_slip(w[~fixed], robot, options)[0]
     return out
@@ -94,7 +97,13 @@ def share_payloads(parts: SharedParts, outer: Robot, inner: Robot, shares: np.nd
     """The closed-form payload (N) of every joint at each share: (len(shares), n), the smaller
     of the two contacts' first slips (a joint that slips unloaded at that share: 0)."""
     s = np.asarray(shares, dtype=float)[:, None]                   # (S, 1) against the joints
-    wo, wi = parts.contacts(np.broadcast_to(s, (s.shape[0], parts.rest.joints)))
+    return share_payloads_grid(parts, outer, inner, np.broadcast_to(s, (s.shape[0], parts.rest.joints)), options)
+
+
+def share_payloads_grid(parts: SharedParts, outer: Robot, inner: Robot, shares: np.ndarray,
+                        options: Options = Options()) -> np.ndarray:
+    """:func:`share_payloads` with a share per row and joint, ``shares`` (S, n)."""
+    wo, wi = parts.contacts(shares)
     return np.minimum(contact_payload(wo, outer, options), contact_payload(wi, inner, options))
 
 
@@ -275,11 +284,27 @@ def solve_both(problem: Problem, method: str = "nlp", options: Options = Options
                            key="method")
     start = time.perf_counter()
     outer, inner = problem.robot, problem.robot.inner.robot(problem.robot)
-    parts = problem.shared_parts()
+    links, ends = solve_parts(problem.shared_parts(), outer, inner, method, options, problem.robot.inner.load_share)
+    single = single_payload(ends)
+    return Result(links=links, method=method, time_s=time.perf_counter() - start, name=problem.name,
+                  tendon_state=problem.tendon_state, tendon_friction=outer.tendon_friction,
+                  locked=BOTH, payload_single=single)
+
+
+def single_payload(ends: np.ndarray) -> float | None:
+    """``payload_single`` (N) from the joints' s = 1 and s = 0 payloads ``ends`` (2, n): the larger
+    of the two snake payloads (None where it is unbounded)."""
+    single = max(float(ends[0].min()), float(ends[1].min())) if ends.shape[1] else np.inf
+    return single if np.isfinite(single) else None
+
+
+def solve_parts(parts: SharedParts, outer: Robot, inner: Robot, method: str = "nlp",
+                options: Options = Options(), fixed: float | None = None
+                ) -> tuple[list[LinkResult], np.ndarray]:
+    """The both-locked joints of ``parts`` (docs/model.md §9.3): their link records, and their
+    closed-form payloads at s = 1 and s = 0, (2, n) N. ``fixed``: the inner's fixed share."""
     n = parts.rest.joints
-    fixed = problem.robot.inner.load_share
     ends = share_payloads(parts, outer, inner, np.array([1.0, 0.0]), options)     # s = 1, s = 0
-    single = max(float(ends[0].min()), float(ends[1].min()))
     if fixed is not None:
         shares = np.array([1.0 - fixed])
     else:
@@ -353,38 +378,28 @@ def solve_both(problem: Problem, method: str = "nlp", options: Options = Options
     payload = Fs[pick, np.arange(n)]
     payload = np.where(np.isnan(payload), 0.0, payload)
     unloaded = ~holds_both(parts, outer, inner, share, 0.0)
-    links = _links(parts, outer, inner, share, payload, failed, unloaded, list(statuses), iterations)
-    elapsed = time.perf_counter() - start
-    result = Result(links=links, method=method, time_s=elapsed, name=problem.name,
-                    tendon_state=problem.tendon_state, tendon_friction=outer.tendon_friction,
-                    locked=BOTH, payload_single=single if np.isfinite(single) else None)
-    return result
+    return _links(parts, outer, inner, share, payload, failed, unloaded, list(statuses), iterations), ends
 
 
 def _refine(parts: SharedParts, outer: Robot, inner: Robot, shares: np.ndarray, best: np.ndarray,
-            options: Options, steps: int = 40) -> tuple[np.ndarray, np.ndarray]:
-    """Golden section on each joint's payload over the grid cell about its best share."""
+            options: Options, rounds: int = ZOOM_ROUNDS) -> tuple[np.ndarray, np.ndarray]:
+    """Each joint's best share, zoomed in about its best grid share: ``rounds`` grids of
+    :data:`ZOOM` shares over the cell about the best so far, each 1/20 of the last (every grid in
+    one vectorised closed-form call): (share, payload) per joint."""
     n = best.size
-    h = shares[0] - shares[1] if shares.size > 1 else 0.0
-    a = np.clip(shares[best] - h, 0.0, 1.0)
-    b = np.clip(shares[best] + h, 0.0, 1.0)
-    g = (np.sqrt(5.0) - 1) / 2
-    P = lambda s: share_payloads_at(parts, outer, inner, s, options)  # noqa: E731
-    x1, x2 = b - g * (b - a), a + g * (b - a)
-    p1, p2 = P(x1), P(x2)
-    for _ in range(steps):
-        left = p1 >= p2                             # the maximum lies in [a, x2]
-        a, b = np.where(left, a, x1), np.where(left, x2, b)
-        n1 = np.where(left, b - g * (b - a), x2)
-        n2 = np.where(left, x1, a + g * (b - a))
-        new = P(np.where(left, n1, n2))
-        p1, p2 = np.where(left, new, p2), np.where(left, p1, new)
-        x1, x2 = n1, n2
     s0 = shares[best]
-    p0 = P(s0)
-    take = np.maximum(p1, p2) > p0
-    s = np.where(take, np.where(p1 >= p2, x1, x2), s0)
-    return s, np.where(take, np.maximum(p1, p2), p0)
+    p0 = share_payloads_at(parts, outer, inner, s0, options)
+    h = abs(shares[0] - shares[1]) if shares.size > 1 else 0.0
+    t = np.linspace(-1.0, 1.0, ZOOM)[:, None]
+    for _ in range(rounds):
+        grid = np.clip(s0 + h * t, 0.0, 1.0)                           # (ZOOM, n)
+        P = share_payloads_grid(parts, outer, inner, grid, options)
+        k = np.argmax(P, axis=0)
+        better = P[k, np.arange(n)] > p0
+        s0 = np.where(better, grid[k, np.arange(n)], s0)
+        p0 = np.where(better, P[k, np.arange(n)], p0)
+        h /= 20.0
+    return s0, p0
 
 
 def share_payloads_at(parts: SharedParts, outer: Robot, inner: Robot, share: np.ndarray,
