@@ -262,3 +262,63 @@ def test_solve_json_of_each_state_validates_and_the_report_names_it(locked, caps
     header = capsys.readouterr().out.splitlines()[2]
     assert header.startswith("  state: ") and {"outer": "outer snake locked", "inner": "inner snake locked",
                                                  "both": "both snakes locked"}[locked] in header
+
+
+# -- the gait -----------------------------------------------------------------------------------
+@pytest.mark.parametrize("method", ["closed-form", "nlp"])
+def test_the_gaits_full_depth_entries_equal_solve(method):
+    from harp_nlp.planning.gait import walk_gait
+
+    p = Problem.from_dict({"robot": {"links": 6, "inner": {}}, "shape": {"arc": {"bend_deg": 2.0}},
+                           "tensions": [20, 20, 20], "inner_tension": 40.0})
+    g = walk_gait(p, method=method)
+    assert len(g.steps) == 6 * 6 - 4
+    assert [s.step for s in g.steps[:6]] == [1, 2, 3, 4, 5, 6]
+    full = [s for s in g.steps if s.outer_links == s.inner_links == 6]
+    assert sorted(s.locked for s in full) == ["both", "inner", "outer"]
+    for s in full:
+        r = solve(p.with_locked(s.locked), method)
+        assert s.payload == r.payload and s.weakest_link == r.weakest_link and s.binding == r.binding
+        assert s.payload_single == (r.payload_single if s.locked == "both" else None)
+    # a state of the gait with the snakes level is the file's problem cut to that depth
+    from harp_nlp.planning.deploy import depth_problem
+    for s in g.steps:
+        if s.outer_links == s.inner_links and s.locked != "both":
+            cut = depth_problem(p, s.outer_links).with_locked(s.locked)
+            assert s.payload == pytest.approx(solve(cut, method).payload, rel=1e-12)
+    assert g.steps[g.weakest].payload == min(s.payload for s in g.steps)
+
+
+def test_the_advanced_inner_link_is_the_inner_snakes_alone():
+    """At step 4 (both locked, the inner one link ahead) the inner's joint beyond the outer
+    carries its load alone: its payload is the inner state's joint there."""
+    from harp_nlp.planning.gait import step_result
+
+    p = harp_nlp.load_problem(GAIT)
+    both = step_result(p, "both", 5, 6)
+    inner = step_result(p, "inner", 5, 6)
+    assert len(both.links) == 6 and "outer_share" not in both.links[5].extra
+    assert both.links[5].payload == inner.links[5].payload
+    assert all(l.payload >= inner.links[l.link - 1].payload * (1 - 1e-9) for l in both.links)
+
+
+def test_gait_cli_json_csv_plot_and_requirement(tmp_path, capsys):
+    import csv
+    import jsonschema
+    from harp_nlp.cli.schema import load_schema
+
+    f = tmp_path / "g.yaml"
+    f.write_text(json.dumps({"robot": {"links": 4, "inner": {}}, "shape": {"arc": {"bend_deg": 2.0}},
+                             "tensions": [20, 20, 20]}))
+    assert main(["gait", str(f), "--json", "--csv", str(tmp_path / "g.csv"), "--plot", str(tmp_path / "g.png")]) == 0
+    out = json.loads(capsys.readouterr().out)
+    jsonschema.validate(out, load_schema("gait"))
+    rows = list(csv.DictReader(open(tmp_path / "g.csv")))
+    assert len(rows) == len(out["steps"]) == 20 and (tmp_path / "g.png").stat().st_size > 0
+    assert float(rows[3]["payload"]) == out["steps"][3]["payload"]
+    least = out["steps"][out["weakest"]]["payload"]
+    assert main(["gait", str(f), "--require-payload", str(least * 1.01)]) == 1
+    assert "do not hold" in capsys.readouterr().err
+    assert main(["gait", str(f), "--require-payload", str(least * 0.99)]) == 0
+    assert main(["gait", "problems/straight.yaml"]) == 2          # no inner snake
+    assert "robot.inner" in capsys.readouterr().err

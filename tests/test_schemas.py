@@ -42,6 +42,7 @@ CASES = [
     ("envelope", ["problems/vertical_s.yaml", "--sphere", "12"]),
     ("plan", ["problems/straight.yaml", "--target", "0.15,0,-0.05"]),
     ("deploy", ["problems/straight.yaml"]),
+    ("gait", ["problems/harp_gait.yaml"]),
     ("deploy", ["problems/vertical_s.yaml", "--require-payload", "1.5", "--tension-max", "35"]),
     ("validate", [DATA, "--method", "closed-form"]),
     ("calibrate", [DATA]),                           # its rows of straight.yaml (run_json)

@@ -403,7 +403,7 @@ HEADER = HEADER_KEYS
 #: The schema version of each command's JSON (harp_nlp/schemas/CMD.json). A number goes up when
 #: a key changes meaning or disappears; adding an optional key does not change it.
 SCHEMA_VERSIONS = {c: 1 for c in ("solve", "bench", "optimize", "tension-sweep", "envelope", "plan",
-                                  "deploy", "validate", "calibrate", "uncertainty", "study")}
+                                  "deploy", "validate", "calibrate", "uncertainty", "study", "gait")}
 
 _STARTED = [time.perf_counter()]
 

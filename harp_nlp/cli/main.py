@@ -9,6 +9,7 @@
     harp-nlp plot FILE --plot FIG.png
     harp-nlp plan FILE --target X,Y,Z [--tip-axis D] [--obstacle X,Y,Z,R ...] [--require-payload F] [--out PLAN.yaml]
     harp-nlp deploy FILE [--require-payload F] [--json] [--csv F|-] [--plot F]
+    harp-nlp gait FILE [--method closed-form|nlp] [--require-payload F] [--json] [--csv F|-] [--plot F]
     harp-nlp validate DATA.csv [--method M] [--json] [--plot PNG]
     harp-nlp calibrate DATA.csv [--ring-radius] [--tendon-friction] [--json]
     harp-nlp uncertainty FILE [--samples N] [--require-payload F] [...] [--json] [--plot F]
@@ -34,11 +35,11 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import HarpError, ProblemError, SolverError, printable
-from . import bench, measure, planning, schema, solve, studies, study, uncertainty, view
+from . import bench, gait, measure, planning, schema, solve, studies, study, uncertainty, view
 from .common import EXIT_FAILED, EXIT_INPUT, EXIT_OK, flush_deprecations, is_option_error, start_clock
 
 #: The command families, in the order ``--help`` lists them.
-FAMILIES = (solve, bench, studies, planning, measure, uncertainty, study, view, schema)
+FAMILIES = (solve, bench, studies, planning, gait, measure, uncertainty, study, view, schema)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -100,3 +100,31 @@ def payload_by_depth(dep, path: str | os.PathLike, title: str | None = None) -> 
     ax.legend(lines, [x.get_label() for x in lines], loc="center right", fontsize=8)
     ax.set_title(title or f"{dep.name}: follow-the-leader deployment", fontsize=10)
     return _finish(fig, None, path)
+
+
+def gait_payloads(gait, path: str | os.PathLike, title: str | None = None) -> str:
+    """Payload against depth for the six steps of the gait (docs/model.md §9.4), one line per
+    step, the weakest step circled; a requirement as a dashed line."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7.2, 4.6))
+    styles = {"both": "-", "outer": "--", "inner": ":"}
+    for number in range(1, 7):
+        rows = [s for s in gait.steps if s.step == number]
+        if not rows:
+            continue
+        k = np.array([s.inner_links for s in rows])
+        pay = np.array([np.nan if s.payload is None else s.payload for s in rows])
+        ax.plot(k, pay, styles[rows[0].locked], marker="o", ms=3,
+                label=f"{number}. {rows[0].action} ({rows[0].locked} locked)")
+    if gait.weakest is not None:
+        w = gait.steps[gait.weakest]
+        ax.plot([w.inner_links], [w.payload], "o", ms=12, mfc="none", mec="red", mew=2,
+                label=f"weakest: step {w.step} at {w.outer_links}/{w.inner_links} links, {w.payload:.3f} N")
+    if gait.require_payload:
+        ax.axhline(gait.require_payload, color="k", lw=1, ls="-.", label=f"required {gait.require_payload:g} N")
+    ax.set(xlabel="inner snake's links (depth)", ylabel="payload [N]")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="upper right")
+    ax.set_title(title or f"{gait.name}: the follow-the-leader gait", fontsize=10)
+    return _finish(fig, None, path)
