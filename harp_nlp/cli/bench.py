@@ -53,7 +53,14 @@ def _bench(args: argparse.Namespace) -> int:
     files = args.files or sorted(glob.glob("problems/*.yaml"))
     if not files:
         raise OptionError("no problem files given and ./problems has none", "FILES")
-    problems = [load_problem(f) for f in files]
+    loaded = [load_problem(f) for f in files]
+    # the whole HARP's files (robot.inner) get their own rows: both locked against the outer
+    # snake, and the gait; the method rows, the batch and the rest take the outer-only files
+    harp = [p for p in loaded if p.robot.inner is not None]
+    problems = [p for p in loaded if p.robot.inner is None]
+    if not problems:
+        raise OptionError("needs a problem file of the outer snake alone (no robot.inner) for the method"
+                          " rows", "FILES")
     tty = sys.stderr.isatty() and not args.json
     progress = (lambda msg: print(f"\r\033[K{msg}", end="", file=sys.stderr, flush=True)) if tty \
         else (lambda msg: None)
@@ -72,6 +79,9 @@ def _bench(args: argparse.Namespace) -> int:
             raise OptionError(f"must be > 0 (0 skips), got {args.tendon_friction:g}", "--tendon-friction")
         progress(f"tendon friction {args.tendon_friction:g}")
         report_["tendon_friction"] = bench.bench_tendon_friction(problems, args.tendon_friction)
+    if harp:
+        progress("the whole HARP: both locked, gait")
+        report_["harp"] = [bench_harp(p, args.repeat) for p in harp]
     if args.startup:
         progress(f"start-up, {args.startup} runs")
         straight = [f for f in files if os.path.basename(f) == "straight.yaml"]
@@ -84,5 +94,50 @@ def _bench(args: argparse.Namespace) -> int:
         print_json("bench", {"files": list(files), **report_}, name=problems[0].name if one else None,
                    file=files[0] if one else None)
     else:
-        print(bench.table(report_))
+        print(bench.table(report_) + "".join(harp_table(r) for r in report_.get("harp", [])))
     return EXIT_OK
+
+
+#: The whole HARP's targets (issue 24): both locked at most 10 x the outer-only NLP per snake,
+#: and a 20-link gait within 3 s on one core
+HARP_TARGETS = {"both_vs_outer": 10.0, "gait_s": 3.0}
+
+
+def bench_harp(problem, repeat: int = 20) -> dict:
+    """Both locked against the outer snake alone, by the NLP, per snake (minimum of ``repeat``
+    warm calls each, alternating, in this run), and one gait by the closed form and by the NLP."""
+    import time
+
+    from ..planning.gait import walk_gait
+    from ..solvers.solve import solve
+
+    outer, both = problem.with_locked("outer"), problem.with_locked("both")
+    solve(outer), solve(both)                                      # build both programs, unmeasured
+    t_outer, t_both = [], []
+    for _ in range(max(repeat // 4, 3)):
+        for p, out in ((outer, t_outer), (both, t_both)):
+            start = time.perf_counter()
+            solve(p)
+            out.append(time.perf_counter() - start)
+    start = time.perf_counter()
+    gait = walk_gait(problem)
+    gait_s = time.perf_counter() - start
+    start = time.perf_counter()
+    walk_gait(problem, method="nlp")
+    gait_nlp_s = time.perf_counter() - start
+    ratio = min(t_both) / min(t_outer)
+    return {"problem": problem.name, "links": problem.robot.links, "outer_nlp_ms": min(t_outer) * 1e3,
+            "both_nlp_ms": min(t_both) * 1e3, "both_vs_outer": ratio, "gait_steps": len(gait.steps),
+            "gait_closed_form_s": gait_s, "gait_nlp_s": gait_nlp_s,
+            "targets_met": {"both_vs_outer": ratio <= HARP_TARGETS["both_vs_outer"],
+                            "gait_s": gait_s <= HARP_TARGETS["gait_s"]}}
+
+
+def harp_table(r: dict) -> str:
+    """The whole HARP's rows of the bench's text table."""
+    ok = lambda key: "met" if r["targets_met"][key] else "NOT met"  # noqa: E731
+    return (f"\n\nthe whole HARP, {r['problem']} ({r['links']} links), NLP per snake (min of alternating calls):"
+            f"\n  both locked {r['both_nlp_ms']:.1f} ms against the outer snake alone {r['outer_nlp_ms']:.1f} ms"
+            f" = {r['both_vs_outer']:.2f} x (target <= {HARP_TARGETS['both_vs_outer']:g}: {ok('both_vs_outer')})"
+            f"\n  gait, {r['gait_steps']} steps: closed form {r['gait_closed_form_s']:.2f} s (target <="
+            f" {HARP_TARGETS['gait_s']:g} s: {ok('gait_s')}), NLP {r['gait_nlp_s']:.2f} s")

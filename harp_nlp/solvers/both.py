@@ -118,11 +118,17 @@ def certify(parts: SharedParts, outer: Robot, inner: Robot, share: np.ndarray, l
             ) -> np.ndarray:
     """The largest of ``load (1 - b)``, b in :data:`BACK_OFF`, at which both contacts hold with
     ``share`` (per joint), or NaN where none does (the answer is not certified)."""
-    out = np.full(np.shape(load), np.nan)
-    for b in reversed(BACK_OFF):
-        F = load * (1.0 - b)
-        ok = holds_both(parts, outer, inner, share, F)
-        out = np.where(ok, F, out)
+    load = np.asarray(load, dtype=float)
+    share = np.broadcast_to(np.asarray(share, dtype=float), load.shape)
+    out = np.full(load.shape, np.nan)
+    todo = np.arange(load.size)
+    for b in BACK_OFF:                      # the smallest step first: most answers hold at once
+        F = load[todo] * (1.0 - b)
+        ok = holds_both(_subset(parts, todo), outer, inner, share[todo], F)
+        out[todo[ok]] = F[ok]
+        todo = todo[~ok]
+        if not todo.size:
+            break
     return out
 
 
