@@ -35,7 +35,8 @@ def main() -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    files = sorted((ROOT / "problems").glob("*.yaml"))
+    files = [f for f in sorted((ROOT / "problems").glob("*.yaml"))      # the outer snake alone (§1-8)
+             if harp_nlp.load_problem(f).robot.inner is None]
     fig, axes = plt.subplots(2, 3, figsize=(12, 6.5), sharex=True)
     for ax, f in zip(axes.ravel(), files):
         p = harp_nlp.load_problem(f)

@@ -32,6 +32,7 @@ from .solvers.solve import METHODS, get_solver, solve, solve_many
 from .model.wrench import JointWrench
 from .model.wrench import joint_wrenches as compute_joint_wrenches
 from .model.tendons import PULLED, RELEASED, TENDON_STATES, WORST
+from .model.inner import LOCKED_STATES, InnerSnake
 from .deprecations import FUNCTIONS as _RENAMED
 
 __version__ = "0.1.0"
@@ -50,6 +51,8 @@ _LAZY = {
     **{name: (".planning", name) for name in ("Deployment", "Obstacle", "Plan", "PlanError",
                                               "ValidityChecker", "plan_shape")},
     "plan_deployment": (".planning", "plan_deployment"),
+    "Gait": (".planning.gait", "Gait"),
+    "walk_gait": (".planning.gait", "walk_gait"),
     "certify_hold": (".planning", "certify_hold"),
     "add_hold_constraints": (".planning", "add_hold_constraints"),
     "PayloadDistribution": (".studies.uncertainty", "PayloadDistribution"),
@@ -68,6 +71,7 @@ __all__ = [
     "MissingDependencyError", "Obstacle", "Options", "PayloadDistribution", "Plan", "PlanError", "Problem",
     "ProblemError", "Result", "Robot", "Sensitivity", "Shape", "SolverError", "Spec", "StudyRun",
     "TensionOptimum", "Uncertainty", "ValidityChecker", "WarmStart",
+    "Gait", "InnerSnake", "LOCKED_STATES", "walk_gait",
     "add_hold_constraints", "c_include", "certify_hold", "compute_joint_wrenches", "differentiate_payload",
     "get_solver", "guarantee_payload", "load_problem", "optimize_tensions", "plan_deployment",
     "plan_shape", "run_study", "sample_payload", "shapes", "solve", "solve_batch", "solve_contact",

@@ -442,6 +442,7 @@ SMALL = {
     "09_bench_planning": ["--repeat", "1", "--checks", "100", "--targets", "0"],
     "10_bench_uncertainty": ["--monte-carlo", "--repeat", "1"],
     "12_tendon_friction_figure": ["OUT/tendon_friction.png"],
+    "13_harp_gait_figure": ["OUT/harp_gait.png"],
 }
 #: Examples that another test runs, and which test.
 ELSEWHERE = {"04_ompl_planner": "tests/test_planning_ompl.py", "11_viewer_screenshot": "tests/test_view.py"}
@@ -485,6 +486,11 @@ def test_example_runs(stem, scratch, capsys, monkeypatch):
         assert (scratch / "snake_straight.png").stat().st_size > 10_000
     if stem == "12_tendon_friction_figure":
         assert (scratch / "tendon_friction.png").stat().st_size > 10_000
+    if stem == "13_harp_gait_figure":                # the guide's table is what it prints
+        assert (scratch / "harp_gait.png").stat().st_size > 10_000
+        guide = (ROOT / "docs" / "guide" / "harp.md").read_text()
+        rows = [line for line in run.stdout.splitlines() if line.startswith("|")]
+        assert rows and all(row in guide for row in rows), [r for r in rows if r not in guide][:3]
     if stem == "08_make_planning_figures":
         assert (scratch / "deploy_vertical_s.png").stat().st_size > 10_000
 
