@@ -85,6 +85,16 @@ class Gait:
         closed-form or nlp.
     time_s : float
         Seconds.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.Problem(robot=harp_nlp.Robot(links=3, inner={}), tensions=(20, 20, 20))
+    >>> g = harp_nlp.walk_gait(p)
+    >>> [(s.step, s.locked, s.outer_links, s.inner_links) for s in g.steps[:3]]
+    [(1, 'both', 1, 1), (2, 'outer', 1, 1), (3, 'outer', 1, 2)]
+    >>> g.holds
+    True
     """
 
     name: str
