@@ -182,7 +182,7 @@ def _deploy(args: argparse.Namespace) -> int:
     if args.json:
         print_json("deploy", dep.to_dict(), name=dep.name, file=f)
     elif csv_out != "-":
-        print(deploy_report(dep, f))
+        print(deploy_report(dep, f, problem.robot.inner is not None))
     if not dep.feasible:
         bad = [d.depth for d in dep.depths if d.tensions is None or d.status == "failed"]
         what = "hold the shape" if require is None else f"hold {require:g} N"
@@ -212,7 +212,7 @@ def _blank(x):
     return "" if x is None else x
 
 
-def deploy_report(dep, file: str) -> str:
+def deploy_report(dep, file: str, inner: bool = False) -> str:
     """The human-readable report of a deployment."""
     req = dep.require_payload
     lines = [f"{printable(dep.name)}  ({printable(file)}): follow-the-leader deployment, {plural(len(dep.depths), 'depth')}",
@@ -222,6 +222,9 @@ def deploy_report(dep, file: str) -> str:
     if req is not None:
         lines.append(f"  holding {req:g} N: most demanding depth {dep.most_demanding_depth}")
     lines.append(f"  time          {dep.time_s:.3f} s")
+    if inner:
+        lines.append("  the outer snake locked at every depth (the inner loose in it); every step of the"
+                     f" gait, state by state: harp-nlp gait {printable(file)}")
     lines.append("")
     head = " depth  payload[N]  weakest  binding"
     if req is not None:

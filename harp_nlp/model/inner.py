@@ -121,3 +121,11 @@ def check_locked(locked: Any, inner: InnerSnake | None) -> str:
         raise ProblemError(f"{locked!r} needs a robot.inner block (the inner snake; every key of it "
                            "is optional)", key="locked")
     return locked
+
+
+def outer_only(robot: "Robot", what: str) -> None:
+    """Refuse a whole HARP (``robot.inner``) where ``what`` models the outer snake alone."""
+    if robot.inner is not None:
+        raise ProblemError(f"{what} models the outer snake alone and does not take the inner snake yet: "
+                           "remove robot.inner, or use solve, plot, tension-sweep, envelope, deploy or gait",
+                           key="robot.inner")

@@ -174,6 +174,20 @@ class Problem:
         from .inner import INNER
         return (self.inner_tension,) if self.locked == INNER else self.tensions
 
+    def single_snake(self) -> "Problem":
+        """The single-snake state of a whole HARP as a problem of one snake (docs/model.md §9.2):
+        :func:`~.states.state_robot` with the carrier's tensions; the problem itself where the robot
+        has no ``robot.inner``. For the one-snake solvers (the batch closed form, the C library,
+        the validity check, the envelope)."""
+        if self.robot.inner is None:
+            return self
+        if self.locked == BOTH:
+            raise ProblemError("both snakes locked have two contacts per joint, which this one-snake "
+                               "solver does not model (use solve or gait)", key="locked")
+        from .states import state_robot
+        return replace(self, robot=state_robot(self.robot, self.locked), tensions=self.carrier_tensions,
+                       inner_tension=None, locked=OUTER, uncertainty=None)
+
     def with_locked(self, locked: str) -> "Problem":
         """The same problem in another locked state (docs/model.md §9.2)."""
         return replace(self, locked=locked)

@@ -143,3 +143,26 @@ def shared_parts(robot: Robot, phi: Any, theta: Any, tensions: Any, inner_tensio
     gi = _passenger(inner, ni, no, phi, theta, direction, gravity, load_point)
     rest = JointWrench(go.F0 + gi.F0, inner_own.F1, go.M0 + gi.M0, inner_own.M1, inner_own.frame)
     return SharedParts(outer_own, inner_own, rest)
+
+
+def state_robot(robot: Robot, locked: str = OUTER) -> Robot:
+    """The single-snake state ``locked`` of a whole HARP (both snakes at every link) as one snake:
+    the carrier (the outer robot, or the inner as a :class:`Robot`) with the passenger's link
+    mass added at the pair's mass-weighted centre of mass, and no ``robot.inner``.
+
+    The nested links share their frames (docs/model.md §9.1) and the passenger's cables are
+    slack, so the weights of §3 are linear in ``m com`` per link: this robot's wrench is
+    :func:`locked_wrenches`'s (tested to 1e-12). It is what every one-snake solver takes (the
+    closed form's batch, the C library, the planner's validity check, the studies) in ``outer``
+    and ``inner``; with the carrier's tensions (``Problem.carrier_tensions``).
+    """
+    if robot.inner is None:
+        return robot
+    if locked not in (OUTER, INNER):
+        raise ValueError(f"locked={locked!r} has two contacts: see shared_parts")
+    inner = robot.inner.robot(robot)
+    carrier, passenger = (robot, inner) if locked == OUTER else (inner, robot)
+    m = carrier.link_mass + passenger.link_mass
+    com = None if m == 0 else tuple(float(x) for x in (carrier.link_mass * carrier.center_of_mass
+                                                        + passenger.link_mass * passenger.center_of_mass) / m)
+    return replace(carrier, link_mass=m, com=com, inner=None)

@@ -32,6 +32,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..limits import MAX_DEPLOY_TENSION_LINKS
 from ..model import shapes
+from ..model.inner import OUTER
 from ..model.problem import Problem
 from ..options import Options
 from ..solvers.result import SLIPS_UNLOADED
@@ -173,6 +174,14 @@ def plan_deployment(problem: Problem, require_payload: float | None = None, tens
         if tension_max < tension_min:
             raise ProblemError(f"must be >= tension_min ({tension_min:g} N), got {tension_max:g}",
                                key="tension_max")
+    if problem.robot.inner is not None:
+        # deploy keeps its meaning, the outer snake locked at every depth (the inner loose in it,
+        # docs/model.md §9.2); the whole cycle, state by state, is walk_gait's
+        if require_payload is not None:
+            raise ProblemError("finding tensions per depth models the outer snake alone; with "
+                               "robot.inner, gait --require-payload checks every step of the cycle",
+                               key="require_payload")
+        problem = problem.with_locked(OUTER)
     n = problem.robot.links
     if require_payload is not None and n > MAX_DEPLOY_TENSION_LINKS:
         raise ProblemError(f"finds tensions for snakes of at most {MAX_DEPLOY_TENSION_LINKS} links (one "

@@ -60,6 +60,7 @@ from ..errors import HarpError, ProblemError
 from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 from ..model.kinematics import link_frames as np_link_frames
 from ..model.problem import Problem
+from ..model.inner import outer_only
 from ..model.tendons import PULLED, WORST, box_vertices
 from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
@@ -302,6 +303,7 @@ class _Spec:
 
         if not isinstance(problem, Problem):
             raise ProblemError("expected a Problem", key="problem")
+        outer_only(problem.robot, "the planner")
         robot = problem.robot
         limit = MAX_DEPLOYABLE_LINKS if deployable else MAX_PLAN_LINKS
         if robot.links > limit:                     # the program grows as n^2.5 (n^3 deployable)

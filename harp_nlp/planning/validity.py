@@ -119,7 +119,9 @@ class ValidityChecker:
         self.__post_init__()
 
     def __post_init__(self) -> None:
-        p = self.problem
+        # a whole HARP in a single-snake state: the carrier with the passenger's weights (the
+        # payload's robot; the obstacle test keeps the outer snake's radius)
+        p = self._snake = self.problem.single_snake()
         self._obstacles = np.asarray(self.obstacles, dtype=float).reshape(-1, 4)
         self._need = float(self.require_payload) * (1.0 + self.margin)
         limit = self.max_bend_deg if self.max_bend_deg is not None else p.robot.max_bend_deg
@@ -161,7 +163,7 @@ class ValidityChecker:
         return out if out.__class__ is int else out[0]
 
     def _general(self, phi: Any, theta: Any) -> float:
-        out = payload_batch(self.problem.robot, np.asarray(phi, float)[None], np.asarray(theta, float)[None],
+        out = payload_batch(self._snake.robot, np.asarray(phi, float)[None], np.asarray(theta, float)[None],
                             tendon_state=self.problem.tendon_state, **self._args)
         return float(out["payload"][0])
 
@@ -193,7 +195,7 @@ class ValidityChecker:
         payload = np.full(len(phis), np.nan)
         rows = np.flatnonzero(ok)
         if rows.size:
-            payload[rows] = payload_batch(p.robot, phis[rows], thetas[rows], tendon_state=p.tendon_state,
+            payload[rows] = payload_batch(self._snake.robot, phis[rows], thetas[rows], tendon_state=p.tendon_state,
                                           **self._args)["payload"]
         return ok & (payload >= self._need), payload
 

@@ -49,6 +49,8 @@ from ..limits import MAX_BATCH_JOINTS
 from ..model import _checks as check
 from ..model.batch import RobotBatch, array, at_least, robot_batch, within
 from ..model.contact import BINDINGS, dot, contact_state, holds, normal_force_squared
+from ..model.inner import OUTER, outer_only
+from ..model.states import state_robot
 from . import kernel
 from ..options import Options
 from .result import SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_results
@@ -486,7 +488,9 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     Parameters
     ----------
     robot : Robot
-        The robot; its links and tendon count are every problem's.
+        The robot; its links and tendon count are every problem's. A whole HARP (``robot.inner``)
+        is solved in the ``outer`` state (:func:`~harp_nlp.model.states.state_robot`; pass
+        ``state_robot(robot, "inner")`` and the central cable's tension for the ``inner`` state).
     phi, theta : numpy.ndarray
         Joint angles, (B, n), rad, n = robot.links.
     tensions : numpy.ndarray
@@ -533,6 +537,10 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     >>> out["payload"].round(4).tolist(), out["weakest_link"].tolist()
     ([1.87, 2.1516], [1, 1])
     """
+    if getattr(robot, "inner", None) is not None:  # a whole HARP: the outer state as one snake (§9.2)
+        if params:
+            outer_only(robot, "solve_batch with params")
+        robot = state_robot(robot, OUTER)
     if (params is None and chunk == 256 and robot.__class__ is Robot and kernel.available()
             and tendon_state in kernel.STATE_CODES):
         one = _one_snake(robot, phi, theta, tensions, directions, gravity, load_point, options, tendon_state)

@@ -32,6 +32,7 @@ from ..model import _checks as check
 from ..model import shapes
 from ..model.batch import PER_PROBLEM
 from ..model.problem import Problem, load_problem
+from ..model.inner import outer_only
 from ..model.reader import load_yaml, read_text
 from ..model.robot import MIN_LENGTH
 from ..solvers.closed_form import payload_batch
@@ -283,6 +284,10 @@ def study_from_dict(data: Any, base_dir: Path = Path("."), file: str = "") -> St
             base = load_problem(path)
         except ProblemError as e:
             raise ProblemError(f"base problem {name}: {e}", key="problem") from None
+    try:
+        outer_only(base.robot, "a study")
+    except ProblemError as e:
+        raise ProblemError(f"base problem: {e.message}", key="problem") from None
     vary = data["vary"]
     if not isinstance(vary, Mapping) or not vary:
         raise ProblemError("expected a mapping of keys to values (at least one key)", key="vary")

@@ -148,6 +148,7 @@ def sweep_directions(problem: Problem, directions: np.ndarray, angles: np.ndarra
 
 def _payloads(problem: Problem, U: np.ndarray) -> dict[str, np.ndarray]:
     B = len(U)
+    problem = problem.single_snake()          # a whole HARP: its locked single-snake state (§9.2)
     return payload_batch(problem.robot, np.tile(problem.shape.phi, (B, 1)),
                          np.tile(problem.shape.theta, (B, 1)), np.tile(problem.tensions, (B, 1)),
                          U, gravity=problem.gravity, load_point=problem.load_point,

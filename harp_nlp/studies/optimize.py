@@ -36,6 +36,7 @@ import numpy as np
 
 from ..solvers.closed_form import ClosedForm
 from ..model.contact import contact_state
+from ..model.inner import outer_only
 from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
 from ..errors import ProblemError
 from ..model import _checks as check
@@ -147,6 +148,7 @@ class TensionOptimum:
 def tension_basis(problem: Problem, directions: np.ndarray) -> dict[str, np.ndarray]:
     """The affine pieces: unit-tension wrenches A_F, A_M (K, n, 3), gravity G_F, G_M (n, 3),
     per-direction load wrenches F1, M1 (D, n, 3) and the socket axes (n, 3)."""
+    outer_only(problem.robot, "the tension optimisation")
     r, s = problem.robot, problem.shape
     K = r.tendons
     unit = joint_wrenches(r, np.tile(s.phi, (K, 1)), np.tile(s.theta, (K, 1)), np.eye(K),

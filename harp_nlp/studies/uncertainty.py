@@ -28,6 +28,7 @@ from ..errors import ProblemError, deprecated
 from ..limits import MAX_BATCH_JOINTS, MAX_BOX_DIMENSIONS, MAX_BOX_JOINTS, MAX_SAMPLE_VALUES, MAX_SAMPLES
 from ..model import _checks as check
 from ..model.problem import Problem
+from ..model.inner import outer_only
 from ..model.reader import read_text
 from ..model.shapes import Shape
 from ..model.uncertainty import ROBOT_PARAMETERS, Spec, Uncertainty
@@ -76,6 +77,7 @@ class Input:
 
 def inputs(problem: Problem, uncertainty: Uncertainty | None = None) -> list[Input]:
     """The scalar inputs of ``uncertainty`` (default: the problem's block), in draw order."""
+    outer_only(problem.robot, "the uncertainty study")
     unc = problem.uncertainty if uncertainty is None else uncertainty
     if not unc:
         raise ProblemError("no uncertain parameters: add an 'uncertainty:' block to the file, or an "
