@@ -322,3 +322,115 @@ def test_gait_cli_json_csv_plot_and_requirement(tmp_path, capsys):
     assert main(["gait", str(f), "--require-payload", str(least * 0.99)]) == 0
     assert main(["gait", "problems/straight.yaml"]) == 2          # no inner snake
     assert "robot.inner" in capsys.readouterr().err
+
+
+# -- the inner cable's tendon friction, the single-snake states as one snake, the other commands --
+def _turn(u, v) -> float:
+    return math.atan2(np.linalg.norm(np.cross(u, v)), u @ v)
+
+
+def ref_central_segment_tensions(p: Problem, T: float, mu_t: float, d: float, sign: float = -1.0) -> list[float]:
+    """docs/model.md §8.1-8.3 for a central cable (p = 0, p' = [d, 0, 0]), from the reference's frames:
+    the turns at each exit and entry, their sum up to joint i, and T exp(sign mu_t W_i)."""
+    Ts = reference.frames(p.shape.phi, p.shape.theta, p.robot.link_length)
+    out, wrap = [], 0.0
+    for i in range(1, p.robot.links + 1):
+        a, b = reference.point(Ts[i], [0, 0, 0]), reference.point(Ts[i - 1], [d, 0, 0])
+        s = a - b
+        wrap += _turn(Ts[i - 1][:3, 0], s)                        # the exit turn of link i-1
+        out.append(T * math.exp(sign * mu_t * wrap))
+        wrap += _turn(s, Ts[i][:3, 0])                            # the entry turn of link i
+    return out
+
+
+@pytest.mark.parametrize("state, sign", [("pulled", -1.0), ("released", 1.0)])
+def test_the_inner_cables_tendon_friction_is_section_8_with_its_own_turns(state, sign):
+    rng = np.random.default_rng(8)
+    for _ in range(3):
+        n = int(rng.integers(3, 8))
+        joints = np.c_[rng.uniform(-4, 4, n), rng.uniform(-180, 180, n)]
+        p = Problem.from_dict({"robot": {"links": n, "inner": {"tendon_friction": 0.15}},
+                               "shape": {"joints_deg": joints.tolist()}, "tensions": [20, 20, 20],
+                               "inner_tension": 45.0, "locked": "inner", "tendon_state": state})
+        inner = doc_inner_robot(p.robot)
+        Ti = ref_central_segment_tensions(p, 45.0, 0.15, 6.0e-3, sign)
+        assert min(Ti) < 45.0 * 0.99 if sign < 0 else max(Ti) > 45.0 * 1.01       # the friction acts
+        w = p.wrenches()
+        for F in (0.0, 1.0):
+            Fi, Mi = w.at(F)
+            for i in range(n):
+                own = reference.wrench_at(inner, p.shape.phi, p.shape.theta, [Ti[i]], p.load_direction,
+                                          p.gravity, p.load_point, F)[i]
+                other = reference.wrench_at(p.robot, p.shape.phi, p.shape.theta, [0.0] * 3, p.load_direction,
+                                            p.gravity, p.load_point, 0.0)[i]
+                Fr, Mr = own[0] + other[0], own[1] + other[1]
+                scale = max(np.linalg.norm(Fr), np.linalg.norm(Mr) / inner.contact_radius)
+                assert np.abs(Fi[i] - Fr).max() <= 1e-9 * scale
+                assert np.abs(Mi[i] - Mr).max() <= 1e-9 * scale * inner.contact_radius
+        # the outer state: the inner cable is slack, so its friction changes nothing
+        outer = p.with_locked("outer")
+        plain = dataclasses.replace(outer, robot=dataclasses.replace(outer.robot, inner={}))
+        assert solve(outer, "closed-form").payload == pytest.approx(solve(plain, "closed-form").payload, rel=1e-12)
+
+
+@pytest.mark.parametrize("locked", ["outer", "inner"])
+def test_the_single_snake_states_as_one_snake_for_every_one_snake_solver(locked):
+    from harp_nlp.model.states import state_robot
+    from harp_nlp.model.wrench import joint_wrenches
+
+    rng = np.random.default_rng(25)
+    for _ in range(3):
+        p = random_problem(rng, int(rng.integers(3, 9)), locked)
+        one = p.single_snake()
+        assert one.robot == state_robot(p.robot, locked) and one.robot.inner is None
+        a = p.wrenches()
+        b = joint_wrenches(one.robot, p.shape.phi, p.shape.theta, one.tensions, p.load_direction,
+                           p.gravity, p.load_point)
+        scale = max(np.abs(a.F0).max(), np.abs(a.M0).max() / p.carrier.contact_radius)
+        assert np.abs(a.F0 - b.F0).max() <= 1e-12 * scale and np.abs(a.F1 - b.F1).max() <= 1e-12
+        assert np.abs(a.M0 - b.M0).max() <= 1e-12 * scale * p.carrier.contact_radius
+        assert np.abs(a.M1 - b.M1).max() <= 1e-12 * p.carrier.contact_radius
+        ref = solve(p, "closed-form")
+        phi, theta = p.shape.phi[None], p.shape.theta[None]
+        T = np.asarray(one.tensions)
+        c = harp_nlp.solve_batch(one.robot, phi, theta, T, p.load_direction)             # the C library if built
+        numpy = harp_nlp.solve_batch(one.robot, phi, theta, T, p.load_direction, chunk=7)   # the general path
+        checker = harp_nlp.ValidityChecker(p, require_payload=0.0)
+        env = harp_nlp.sweep_directions(p, np.asarray(p.load_direction)[None], refine=False)
+        for got in (c["payload"][0], numpy["payload"][0], checker.payload(p.shape.phi, p.shape.theta),
+                    env.payload[0]):
+            assert got == pytest.approx(ref.payload, rel=1e-9)
+        assert c["weakest_link"][0] == ref.weakest_link
+        if locked == "outer":                     # a robot with robot.inner: the outer state
+            direct = harp_nlp.solve_batch(p.robot, phi, theta, np.asarray(p.tensions), p.load_direction)
+            assert direct["payload"][0] == pytest.approx(ref.payload, rel=1e-9)
+    with pytest.raises(ProblemError) as e:
+        random_problem(rng, 3, "both").single_snake()
+    assert e.value.key == "locked"
+
+
+@pytest.mark.parametrize("args", [["optimize", GAIT, "--tension-max", "40"],
+                                  ["uncertainty", GAIT, "--friction-normal", "0.58,0.03"],
+                                  ["plan", GAIT, "--target", "0.02,0,0.08"],
+                                  ["envelope", GAIT], ["deploy", GAIT, "--require-payload", "0.1"]])
+def test_what_the_other_commands_do_with_a_whole_harp(args, capsys):
+    """The one-snake studies and the planner refuse robot.inner in one line (exit 2); envelope
+    refuses locked: both (two contacts) and takes outer and inner."""
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and ("robot.inner" in err[0] or "locked" in err[0] or "--require-payload" in err[0])
+
+
+def test_deploy_is_the_outer_state_and_points_to_gait(capsys):
+    from harp_nlp.planning.deploy import depth_problem
+
+    p = harp_nlp.load_problem(GAIT)                       # locked: both in the file
+    assert main(["deploy", GAIT, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for d in (out["depths"][0], out["depths"][-1]):
+        cut = depth_problem(p, d["depth"]).with_locked("outer")
+        assert d["payload"] == pytest.approx(solve(cut, "closed-form").payload, rel=1e-12)
+    assert main(["deploy", GAIT]) == 0
+    assert f"harp-nlp gait {GAIT}" in capsys.readouterr().out
+    assert main(["deploy", "problems/vertical_s.yaml"]) == 0
+    assert "gait" not in capsys.readouterr().out
