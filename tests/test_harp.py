@@ -434,3 +434,27 @@ def test_deploy_is_the_outer_state_and_points_to_gait(capsys):
     assert f"harp-nlp gait {GAIT}" in capsys.readouterr().out
     assert main(["deploy", "problems/vertical_s.yaml"]) == 0
     assert "gait" not in capsys.readouterr().out
+
+
+def test_tension_sweep_and_envelope_take_locked(capsys):
+    import jsonschema
+    from harp_nlp.cli.schema import load_schema
+
+    p = harp_nlp.load_problem(GAIT)
+    for locked in ("outer", "both"):
+        assert main(["tension-sweep", GAIT, "--levels", "15", "--method", "closed-form", "--json",
+                     "--locked", locked]) == 0
+        out = json.loads(capsys.readouterr().out)
+        jsonschema.validate(out, load_schema("tension-sweep"))
+        want = solve(p.with_locked(locked).with_tensions(15.0), "closed-form").payload
+        assert out["sweeps"][0]["rows"][0]["payload"] == pytest.approx(want, rel=1e-12)
+    assert main(["tension-sweep", GAIT, "--locked", "inner"]) == 2      # its outer cables are slack
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    assert main(["envelope", GAIT, "--locked", "inner", "--sphere", "50", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    jsonschema.validate(out, load_schema("envelope"))
+    inner = p.with_locked("inner")
+    env = out["envelopes"][0]
+    u, got = np.asarray(env["directions"][7]), env["payloads"][7]
+    want = solve(dataclasses.replace(inner, load_direction=tuple(u)), "closed-form").payload
+    assert got == pytest.approx(want, rel=1e-9)

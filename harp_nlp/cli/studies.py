@@ -13,9 +13,9 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, fmt_list, fmt_payload,
-                     figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
-                     with_tensions)
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_locked, add_tendon_state, add_vector, count, fmt_list,
+                     fmt_payload, figure, nonnegative, one_stdout, output, print_json, progress, vector, with_locked,
+                     with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,6 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--json", action="store_true")
     t.add_argument("--plot", type=figure, metavar="PNG")
     add_tendon_state(t)
+    add_locked(t)
     t.set_defaults(run=_tension_sweep)
 
     e = sub.add_parser("envelope", help="payload against load direction")
@@ -63,6 +64,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--json", action="store_true")
     e.add_argument("--plot", type=figure, metavar="PNG", help="polar plot (needs --plane)")
     add_tendon_state(e)
+    add_locked(e)
     e.set_defaults(run=_envelope)
 
 
@@ -110,8 +112,11 @@ def _tension_sweep(args: argparse.Namespace) -> int:
         raise ProblemError(f"{len(args.files)} files x {len(args.levels)} levels is more than "
                            f"{MAX_LEVELS} solves, the limit of one sweep", key="--levels")
     csv_out = one_stdout(args.csv, args.json)
-    problems = [with_tendon_state(load_problem(f), args) for f in args.files]
+    problems = [with_locked(with_tendon_state(load_problem(f), args), args, f) for f in args.files]
     for f, p in zip(args.files, problems):
+        if p.robot.inner is not None and p.locked == "inner":
+            raise ProblemError("the outer cables are slack with the inner snake locked: sweeping their "
+                               "tensions changes nothing (choose outer or both)", key="locked", file=f)
         if args.offsets is not None and len(args.offsets) != p.robot.tendons:
             raise OptionError(f"expected {p.robot.tendons} offsets (the tendons of {f}), got "
                               f"{len(args.offsets)}", "--offsets")
@@ -163,7 +168,7 @@ def _tension_sweep(args: argparse.Namespace) -> int:
 def _envelope(args: argparse.Namespace) -> int:
     from ..studies.envelope import plane_directions, sphere_directions, sweep_directions
 
-    problem = with_tendon_state(load_problem(args.file), args)
+    problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
     if args.plot and not args.plane:
         raise OptionError("the polar plot needs --plane", "--plot")
     if args.plane:
