@@ -117,6 +117,8 @@ def test_single_states_agree_with_an_independent_derivation(locked):
             if math.isfinite(ref):
                 assert link.payload == pytest.approx(ref, rel=1e-9, abs=1e-12)
                 assert other.payload == pytest.approx(ref, rel=1e-8, abs=1e-10)
+            else:                                 # holds to 4 x its payload: unbounded, or the search's end
+                assert link.status == "unbounded" and other.status == "unbounded"
 
 
 def test_the_inner_states_solvers_agree():
@@ -143,6 +145,15 @@ def test_both_answers_are_certified_and_maximal_on_random_problems():
         share = np.array([l.extra.get("outer_share", 1.0) for l in r.links])
         loads = np.array([l.payload if l.payload is not None else 0.0 for l in r.links])
         assert holds_both(parts, outer, inner, share, loads)[np.array([l.status == "solved" for l in r.links])].all()
+        wo, wi = parts.contacts(share)                      # and by the tests' own closed form
+        for l in r.links:
+            i = l.link - 1
+            axis = parts.rest.frame[i][:, 0]
+            if l.status == "solved":
+                assert ref_holds(*(x[i] for x in wo.at(l.payload)), outer, axis)
+                assert ref_holds(*(x[i] for x in wi.at(l.payload)), inner, axis)
+                assert 0.0 <= l.extra["outer_share"] <= 1.0
+                assert max(l.extra["outer_utilisation"], l.extra["inner_utilisation"]) <= 1 + 1e-9
         if r.payload_single is not None and r.payload is not None:
             assert r.payload_single <= r.payload * (1 + 1e-12)
         if r.payload:                           # no share holds the weakest joint at 1.001 x payload
@@ -154,6 +165,11 @@ def test_both_answers_are_certified_and_maximal_on_random_problems():
             held = [ref_holds(*(x[k] for x in wo.joint(i).at(F)), outer, axis)
                     and ref_holds(*(x[k] for x in wi.joint(i).at(F)), inner, axis) for k in range(dense.size)]
             assert not any(held)
+            # every joint's own payload is maximal too (the package's vectorised test, the same grid)
+            solved = np.array([l.status == "solved" for l in r.links])
+            above = np.where(solved, 1.001 * loads, 0.0)
+            held_all = holds_both(parts, outer, inner, dense[:, None] * np.ones(parts.rest.joints), above)
+            assert not held_all[:, solved].any()
 
 
 def test_both_nlp_agrees_with_the_closed_form_search():
