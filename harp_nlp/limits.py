@@ -51,3 +51,9 @@ MAX_PLAN_OBSTACLE_LINKS_SQUARED = 8000
 #: Links of a ``deploy --require-payload`` (one tension program per depth, each over the full
 #: snake's joints: n^2 joint solves in all; 100 links take about 10 s, 1000 would take hours).
 MAX_DEPLOY_TENSION_LINKS = 100
+#: Links of a ``gait`` (6 n - 4 steps, each over its locked joints: about 3 n^2 joint solves, the
+#: both-locked ones each a search over the share): by the closed form 20 links take about 1-4 s
+#: and 100 links 30 s on one shared core; by the NLP (three IPOPT calls per both-locked step)
+#: about 3-4 x the closed form's time.
+MAX_GAIT_LINKS = 200
+MAX_GAIT_NLP_LINKS = 50

@@ -474,3 +474,30 @@ def test_tension_sweep_and_envelope_take_locked(capsys):
     u, got = np.asarray(env["directions"][7]), env["payloads"][7]
     want = solve(dataclasses.replace(inner, load_direction=tuple(u)), "closed-form").payload
     assert got == pytest.approx(want, rel=1e-9)
+
+
+def test_the_bench_rows_of_the_whole_harp_validate():
+    import jsonschema
+    from harp_nlp.cli.bench import bench_harp, harp_table
+    from harp_nlp.cli.schema import load_schema
+
+    p = Problem.from_dict({"robot": {"links": 4, "inner": {}}, "shape": {"arc": {"bend_deg": 2.0}},
+                           "tensions": [20, 20, 20]})
+    r = bench_harp(p, repeat=4)
+    jsonschema.validate(r, load_schema("bench")["properties"]["harp"]["items"])
+    assert r["both_vs_outer"] == pytest.approx(r["both_nlp_ms"] / r["outer_nlp_ms"], rel=1e-12)
+    assert r["gait_steps"] == 6 * 4 - 4
+    for key in ("outer_nlp", "both_nlp", "gait_closed_form", "gait_nlp"):
+        unit = "_ms" if key.endswith("nlp") and not key.startswith("gait") else "_s"
+        assert 0 < r[key + unit] <= r[key + "_median" + unit]
+    assert f"{r['both_vs_outer']:.2f} x" in harp_table(r)
+
+
+@pytest.mark.parametrize("links, method", [(201, "closed-form"), (51, "nlp")])
+def test_the_gait_is_bounded(links, method, tmp_path, capsys):
+    f = tmp_path / "long.yaml"
+    f.write_text(json.dumps({"robot": {"links": links, "inner": {}}, "shape": {"straight": True},
+                             "tensions": [20, 20, 20]}))
+    assert main(["gait", str(f), "--method", method]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "robot.links" in err[0] and str(links) in err[0]

@@ -104,8 +104,10 @@ HARP_TARGETS = {"both_vs_outer": 10.0, "gait_s": 3.0}
 
 
 def bench_harp(problem, repeat: int = 20) -> dict:
-    """Both locked against the outer snake alone, by the NLP, per snake (minimum of ``repeat``
-    warm calls each, alternating, in this run), and one gait by the closed form and by the NLP."""
+    """Both locked against the outer snake alone, by the NLP, per snake (minimum and median of
+    ``repeat // 4`` (at least 3) warm calls each, alternating, in this run), and the gait by the
+    closed form and by the NLP (minimum and median of 3 alternating runs each)."""
+    import statistics
     import time
 
     from ..planning.gait import walk_gait
@@ -119,16 +121,21 @@ def bench_harp(problem, repeat: int = 20) -> dict:
             start = time.perf_counter()
             solve(p)
             out.append(time.perf_counter() - start)
-    start = time.perf_counter()
-    gait = walk_gait(problem)
-    gait_s = time.perf_counter() - start
-    start = time.perf_counter()
-    walk_gait(problem, method="nlp")
-    gait_nlp_s = time.perf_counter() - start
+    t_gait, t_gait_nlp = [], []
+    for _ in range(3):                                              # min and median of 3 each
+        for method, out in (("closed-form", t_gait), ("nlp", t_gait_nlp)):
+            start = time.perf_counter()
+            gait = walk_gait(problem, method=method)
+            out.append(time.perf_counter() - start)
+    gait_s = min(t_gait)
     ratio = min(t_both) / min(t_outer)
     return {"problem": problem.name, "links": problem.robot.links, "outer_nlp_ms": min(t_outer) * 1e3,
             "both_nlp_ms": min(t_both) * 1e3, "both_vs_outer": ratio, "gait_steps": len(gait.steps),
-            "gait_closed_form_s": gait_s, "gait_nlp_s": gait_nlp_s,
+            "outer_nlp_median_ms": statistics.median(t_outer) * 1e3,
+            "both_nlp_median_ms": statistics.median(t_both) * 1e3,
+            "gait_closed_form_s": gait_s, "gait_nlp_s": min(t_gait_nlp),
+            "gait_closed_form_median_s": statistics.median(t_gait),
+            "gait_nlp_median_s": statistics.median(t_gait_nlp),
             "targets_met": {"both_vs_outer": ratio <= HARP_TARGETS["both_vs_outer"],
                             "gait_s": gait_s <= HARP_TARGETS["gait_s"]}}
 
@@ -138,6 +145,8 @@ def harp_table(r: dict) -> str:
     ok = lambda key: "met" if r["targets_met"][key] else "NOT met"  # noqa: E731
     return (f"\n\nthe whole HARP, {r['problem']} ({r['links']} links), NLP per snake (min of alternating calls):"
             f"\n  both locked {r['both_nlp_ms']:.1f} ms against the outer snake alone {r['outer_nlp_ms']:.1f} ms"
-            f" = {r['both_vs_outer']:.2f} x (target <= {HARP_TARGETS['both_vs_outer']:g}: {ok('both_vs_outer')})"
-            f"\n  gait, {r['gait_steps']} steps: closed form {r['gait_closed_form_s']:.2f} s (target <="
-            f" {HARP_TARGETS['gait_s']:g} s: {ok('gait_s')}), NLP {r['gait_nlp_s']:.2f} s")
+            f" = {r['both_vs_outer']:.2f} x (target <= {HARP_TARGETS['both_vs_outer']:g}: {ok('both_vs_outer')});"
+            f" medians {r['both_nlp_median_ms']:.1f} and {r['outer_nlp_median_ms']:.1f} ms"
+            f"\n  gait, {r['gait_steps']} steps: closed form {r['gait_closed_form_s']:.2f} s (median"
+            f" {r['gait_closed_form_median_s']:.2f} s; target <= {HARP_TARGETS['gait_s']:g} s: {ok('gait_s')}),"
+            f" NLP {r['gait_nlp_s']:.2f} s (median {r['gait_nlp_median_s']:.2f} s)")

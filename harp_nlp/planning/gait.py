@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ProblemError
+from ..limits import MAX_GAIT_LINKS, MAX_GAIT_NLP_LINKS
 from ..model.inner import BOTH, INNER, OUTER
 from ..model.problem import Problem
 from ..model.states import locked_wrenches, shared_parts
@@ -142,7 +143,8 @@ def walk_gait(problem: Problem, require_payload: float = 0.0, method: str = "clo
     Raises
     ------
     ProblemError
-        Without ``robot.inner``, with a negative requirement or an unknown method.
+        Without ``robot.inner``, with a negative requirement or an unknown method, or beyond
+        ``MAX_GAIT_LINKS`` links (``MAX_GAIT_NLP_LINKS`` by the NLP).
 
     Examples
     --------
@@ -159,8 +161,12 @@ def walk_gait(problem: Problem, require_payload: float = 0.0, method: str = "clo
     require_payload = check.number(require_payload, "require_payload", nonnegative=True)
     if method not in METHODS:
         raise ProblemError(f"must be one of {', '.join(METHODS)}, got {method!r}", key="method")
-    start = time.perf_counter()
     n = problem.robot.links
+    limit = MAX_GAIT_NLP_LINKS if method == "nlp" else MAX_GAIT_LINKS
+    if n > limit:                                   # about 3 n^2 joint solves
+        raise ProblemError(f"walks snakes of at most {limit} links{' by the NLP' if method == 'nlp' else ''}"
+                           f" (about 3 n^2 joint solves); this robot has {n}", key="robot.links")
+    start = time.perf_counter()
     steps = []
     for k in range(1, n + 1):
         for number, action, locked, advanced in STEPS:
