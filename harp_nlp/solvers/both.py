@@ -102,7 +102,7 @@ def share_payloads(parts: SharedParts, outer: Robot, inner: Robot, shares: np.nd
 
 def share_payloads_grid(parts: SharedParts, outer: Robot, inner: Robot, shares: np.ndarray,
                         options: Options = Options()) -> np.ndarray:
-    """:func:`share_payloads` with a share per row and joint, ``shares`` (S, n)."""
+    """:func:`share_payloads` with a share per row and joint, ``shares`` (S, n), or per joint (n,)."""
     wo, wi = parts.contacts(shares)
     return np.minimum(contact_payload(wo, outer, options), contact_payload(wi, inner, options))
 
@@ -394,7 +394,7 @@ def _refine(parts: SharedParts, outer: Robot, inner: Robot, shares: np.ndarray, 
     one vectorised closed-form call): (share, payload) per joint."""
     n = best.size
     s0 = shares[best]
-    p0 = share_payloads_at(parts, outer, inner, s0, options)
+    p0 = share_payloads_grid(parts, outer, inner, s0, options)     # each joint at its own share
     h = abs(shares[0] - shares[1]) if shares.size > 1 else 0.0
     t = np.linspace(-1.0, 1.0, ZOOM)[:, None]
     for _ in range(rounds):
@@ -406,13 +406,6 @@ def _refine(parts: SharedParts, outer: Robot, inner: Robot, shares: np.ndarray, 
         p0 = np.where(better, P[k, np.arange(n)], p0)
         h /= 20.0
     return s0, p0
-
-
-def share_payloads_at(parts: SharedParts, outer: Robot, inner: Robot, share: np.ndarray,
-                      options: Options = Options()) -> np.ndarray:
-    """The closed-form payload (N) of each joint at its own share ``share`` (n,)."""
-    wo, wi = parts.contacts(share)
-    return np.minimum(contact_payload(wo, outer, options), contact_payload(wi, inner, options))
 
 
 def _links(parts: SharedParts, outer: Robot, inner: Robot, share: np.ndarray, payload: np.ndarray,
