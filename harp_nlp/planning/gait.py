@@ -167,28 +167,54 @@ def walk_gait(problem: Problem, require_payload: float = 0.0, method: str = "clo
         raise ProblemError(f"walks snakes of at most {limit} links{' by the NLP' if method == 'nlp' else ''}"
                            f" (about 3 n^2 joint solves); this robot has {n}", key="robot.links")
     start = time.perf_counter()
+    plan = [(number, action, locked, no, ni) for k in range(1, n + 1) for number, action, locked, advanced in STEPS
+            for no, ni in [((k, k), (k, k + 1), (k + 1, k + 1))[advanced]] if ni <= n]
+    # by the closed form, every both-locked step's joints in one search (the NLP: step by step,
+    # so that each full-depth entry is solve's own IPOPT call)
+    shared = _both_at_once(problem, [(no, ni) for _, _, locked, no, ni in plan if locked == BOTH], options) \
+        if method == "closed-form" else {}
     steps = []
-    for k in range(1, n + 1):
-        for number, action, locked, advanced in STEPS:
-            no, ni = (k, k) if advanced == 0 else (k, k + 1) if advanced == 1 else (k + 1, k + 1)
-            if ni > n:
-                continue
-            r = step_result(problem, locked, no, ni, method, options)
-            weakest = r.weakest
-            status = (weakest.status if weakest is not None and weakest.status == SLIPS_UNLOADED else r.status)
-            steps.append(GaitStep(no, ni, number, action, locked, r.payload, r.bounded, r.weakest_link,
-                                  r.binding, status, r.payload_single if locked == BOTH else None,
-                                  None if r.payload is None else r.payload - require_payload))
+    for number, action, locked, no, ni in plan:
+        r = step_result(problem, locked, no, ni, method, options, shared.get((no, ni)) if locked == BOTH else None)
+        weakest = r.weakest
+        status = (weakest.status if weakest is not None and weakest.status == SLIPS_UNLOADED else r.status)
+        steps.append(GaitStep(no, ni, number, action, locked, r.payload, r.bounded, r.weakest_link,
+                              r.binding, status, r.payload_single if locked == BOTH else None,
+                              None if r.payload is None else r.payload - require_payload))
     ranked = [(s.payload, j) for j, s in enumerate(steps) if s.bounded]
     failed = any(s.status == FAILED for s in steps)
     weakest = None if failed or not ranked else min(ranked)[1]
     return Gait(problem.name, steps, weakest, require_payload, method, time.perf_counter() - start)
 
 
+def _both_at_once(problem: Problem, counts: list[tuple[int, int]], options: Options
+                  ) -> dict[tuple[int, int], tuple[list[LinkResult], np.ndarray]]:
+    """The both-locked joints of every step in ``counts`` (outer, inner links) by one closed-form
+    search over the share (the joints decouple, docs/model.md §9.2; each joint's numbers are its
+    own): per step, its link records (numbered from 1) and its s = 1 and s = 0 payloads."""
+    from ..solvers.both import concat_parts, solve_parts
+
+    if not counts:
+        return {}
+    p, robot = problem, problem.robot
+    parts = [shared_parts(robot, p.shape.phi, p.shape.theta, p.tensions, p.inner_tension, p.load_direction,
+                          p.gravity, p.load_point, p.tendon_state, no, ni) for no, ni in counts]
+    links, ends = solve_parts(concat_parts(parts), robot, robot.inner.robot(robot), "closed-form", options,
+                              robot.inner.load_share)
+    out, at = {}, 0
+    for (no, ni), q in zip(counts, parts):
+        m = q.rest.joints
+        out[(no, ni)] = ([replace(l, link=l.link - at) for l in links[at:at + m]], ends[:, at:at + m])
+        at += m
+    return out
+
+
 def step_result(problem: Problem, locked: str, outer_links: int, inner_links: int,
-                method: str = "closed-form", options: Options = Options()) -> Result:
+                method: str = "closed-form", options: Options = Options(),
+                both: tuple[list[LinkResult], np.ndarray] | None = None) -> Result:
     """The payload of ``problem`` in state ``locked`` with the outer snake at ``outer_links`` and
-    the inner at ``inner_links`` links of its shape (at full depth: :func:`harp_nlp.solve`)."""
+    the inner at ``inner_links`` links of its shape (at full depth: :func:`harp_nlp.solve`);
+    ``both``: the both-locked joints' records and end payloads, already solved (:func:`_both_at_once`)."""
     from ..solvers.both import single_payload, solve_parts
 
     p, robot = problem, problem.robot
@@ -198,8 +224,10 @@ def step_result(problem: Problem, locked: str, outer_links: int, inner_links: in
     inner = robot.inner.robot(robot)
     start = time.perf_counter()
     if locked == BOTH:
-        parts = shared_parts(*args, **tail)
-        links, ends = solve_parts(parts, robot, inner, method, options, robot.inner.load_share)
+        if both is None:
+            parts = shared_parts(*args, **tail)
+            both = solve_parts(parts, robot, inner, method, options, robot.inner.load_share)
+        links, ends = both
         if inner_links > outer_links:                 # the inner's joints ahead: the inner's alone
             ahead = _single(problem, INNER, outer_links, inner_links, method, options)[outer_links:]
             links = links + ahead

@@ -218,6 +218,17 @@ def _subset(parts: SharedParts, joints: np.ndarray) -> SharedParts:
     return SharedParts(parts.outer.take(joints), parts.inner.take(joints), parts.rest.take(joints))
 
 
+def concat_parts(parts: list[SharedParts]) -> SharedParts:
+    """Several problems' parts as one set of joints, one after the other (the joints decouple,
+    docs/model.md §9.2: the gait's both-locked steps in one closed-form search)."""
+    def join(ws: list[JointWrench]) -> JointWrench:
+        cat = lambda name, axis: np.concatenate([getattr(w, name) for w in ws], axis=axis)  # noqa: E731
+        return JointWrench(cat("F0", -2), cat("F1", -2), cat("M0", -2), cat("M1", -2), cat("frame", -3))
+
+    return SharedParts(join([q.outer for q in parts]), join([q.inner for q in parts]),
+                       join([q.rest for q in parts]))
+
+
 def _scaled(parts: SharedParts, outer: Robot, inner: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per joint: the parameter rows (n, NP), f_s and lambda (N and 1)."""
     ro = outer.contact_radius
