@@ -501,3 +501,11 @@ def test_the_gait_is_bounded(links, method, tmp_path, capsys):
     assert main(["gait", str(f), "--method", method]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "robot.links" in err[0] and str(links) in err[0]
+
+
+def test_locked_without_an_inner_block_on_the_command_line(capsys):
+    """docs/guide/harp.md's sample: the option named, the file named, one line, exit status 2."""
+    assert main(["solve", "problems/straight.yaml", "--locked", "both"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["harp-nlp solve: error: --locked: 'both' needs a robot.inner block (the inner snake; "
+                   "every key of it is optional) (problems/straight.yaml)"]
