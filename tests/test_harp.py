@@ -236,7 +236,7 @@ def test_without_an_inner_block_nothing_changes(capsys):
     ({"robot": {"inner": {"load_share": 1.5}}}, "robot.inner.load_share"),
     ({"robot": {"inner": {"channel_length": 0.01}}}, "robot.inner.channel_length"),
     ({"robot": {"inner": {}}, "inner_tension": -1}, "inner_tension"),
-    ({"robot": {"tendon_radius": 0}}, "robot.tendon_angles_deg"),
+    ({"robot": {"tendon_radius": 0}}, "robot.tendon_radius"),
     ({"robot": {"tendon_angles_deg": [0]}, "tensions": [1]}, "robot.tendon_angles_deg"),
     ({"robot": {"inner": {}}, "locked": "both", "tendon_state": "worst"}, "tendon_state"),
 ])

@@ -113,9 +113,9 @@ class Robot:
                 " the free tendon segment between links would have no length",
                 key="robot.channel_length")
         angles = check.numbers(self.tendon_angles_deg, "robot.tendon_angles_deg", max_length=MAX_TENDONS)
-        if central and len(angles) != 1:
-            raise ProblemError(f"tendon_radius 0 is one central tendon: expected one angle, got {len(angles)}",
-                               key="robot.tendon_angles_deg")
+        if central and len(angles) != 1:         # the likelier slip is the radius: name it
+            raise ProblemError(f"must be > 0 with {len(angles)} tendons, got 0 (0 is one central tendon, "
+                               "with one angle in robot.tendon_angles_deg)", key="robot.tendon_radius")
         if not central and len(angles) < 3:
             raise ProblemError(f"expected at least 3 tendons, got {len(angles)} (one central tendon "
                                "needs tendon_radius: 0)", key="robot.tendon_angles_deg")
