@@ -272,7 +272,7 @@ def test_common_number_helpers_replace_the_planning_copies():
 
 # -- B: the API's names -----------------------------------------------------------------------
 VERBS = ("add", "certify", "compute", "differentiate", "get", "guarantee", "load", "optimize", "plan",
-         "run", "sample", "solve", "sweep", "view")
+         "run", "sample", "solve", "sweep", "view", "walk")   # walk_gait: the gait, step by step
 #: accessors the issues named, kept as named (like numpy.get_include): the naming rule's one exception
 ACCESSORS = ("c_include",)
 
