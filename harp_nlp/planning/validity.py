@@ -53,8 +53,9 @@ class ValidityChecker:
     ``problem``'s robot, tensions and load, in the shape (phi, theta) (rad, n each), holds the
     load and keeps clear of every obstacle.
 
-    The payload is the closed form's (``solve_batch`` on one snake); the obstacle test uses
-    exact capsule-sphere distances.
+    The payload is the closed form's (``solve_batch`` on one snake; a whole HARP in its locked
+    single-snake state, :meth:`Problem.single_snake`, ``both`` refused); the obstacle test uses
+    exact capsule-sphere distances, with the outer snake's radius.
 
     Parameters
     ----------

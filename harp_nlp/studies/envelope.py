@@ -95,7 +95,8 @@ def sweep_directions(problem: Problem, directions: np.ndarray, angles: np.ndarra
     Parameters
     ----------
     problem : Problem
-        The robot, shape and tensions (its own load direction is not used).
+        The robot, shape and tensions (its own load direction is not used); a whole HARP in its
+        locked single-snake state (:meth:`Problem.single_snake`; ``both`` is refused).
     directions : numpy.ndarray
         Unit load directions, (D, 3): ``sphere_directions(count)`` or the second half of
         ``plane_directions(plane, count)`` from :mod:`harp_nlp.studies.envelope`.
