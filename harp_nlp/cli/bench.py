@@ -53,8 +53,15 @@ def _bench(args: argparse.Namespace) -> int:
     files = args.files or sorted(glob.glob("problems/*.yaml"))
     if not files:
         raise OptionError("no problem files given and ./problems has none", "FILES")
-    problems = [load_problem(f) for f in files]
-    _check_tendon_friction(args.tendon_friction, problems)          # before any timing
+    loaded = [load_problem(f) for f in files]
+    _check_tendon_friction(args.tendon_friction, loaded)            # before any timing
+    # the whole HARP's files (robot.inner) get their own rows: both locked against the outer
+    # snake, and the gait; the method rows, the batch and the rest take the outer-only files
+    harp = [p for p in loaded if p.robot.inner is not None]
+    problems = [p for p in loaded if p.robot.inner is None]
+    if not problems:
+        raise OptionError("needs a problem file of the outer snake alone (no robot.inner) for the method"
+                          " rows", "FILES")
     tty = sys.stderr.isatty() and not args.json
     progress = (lambda msg: print(f"\r\033[K{msg}", end="", file=sys.stderr, flush=True)) if tty \
         else (lambda msg: None)
@@ -73,6 +80,9 @@ def _bench(args: argparse.Namespace) -> int:
     if args.tendon_friction:
         progress(f"tendon friction {args.tendon_friction:g}")
         report_["tendon_friction"] = bench.bench_tendon_friction(problems, args.tendon_friction)
+    if harp:
+        progress("the whole HARP: both locked, gait")
+        report_["harp"] = [bench_harp(p, args.repeat) for p in harp]
     if args.startup:
         progress(f"start-up, {args.startup} runs")
         straight = [f for f in files if os.path.basename(f) == "straight.yaml"]
@@ -85,7 +95,7 @@ def _bench(args: argparse.Namespace) -> int:
         print_json("bench", {"files": list(files), **report_}, name=problems[0].name if one else None,
                    file=files[0] if one else None)
     else:
-        print(bench.table(report_))
+        print(bench.table(report_) + "".join(harp_table(r) for r in report_.get("harp", [])))
     return EXIT_OK
 
 
@@ -104,3 +114,55 @@ def _check_tendon_friction(mu: float, problems) -> None:
             replace(robot, tendon_friction=mu)
         except ProblemError as e:
             raise OptionError(e.message, "--tendon-friction") from None
+#: The whole HARP's targets (issue 24): both locked at most 10 x the outer-only NLP per snake,
+#: and a 20-link gait within 3 s on one core
+HARP_TARGETS = {"both_vs_outer": 10.0, "gait_s": 3.0}
+
+
+def bench_harp(problem, repeat: int = 20) -> dict:
+    """Both locked against the outer snake alone, by the NLP, per snake (minimum and median of
+    ``repeat // 4`` (at least 3) warm calls each, alternating, in this run), and the gait by the
+    closed form and by the NLP (minimum and median of 3 alternating runs each)."""
+    import statistics
+    import time
+
+    from ..planning.gait import walk_gait
+    from ..solvers.solve import solve
+
+    outer, both = problem.with_locked("outer"), problem.with_locked("both")
+    solve(outer), solve(both)                                      # build both programs, unmeasured
+    t_outer, t_both = [], []
+    for _ in range(max(repeat // 4, 3)):
+        for p, out in ((outer, t_outer), (both, t_both)):
+            start = time.perf_counter()
+            solve(p)
+            out.append(time.perf_counter() - start)
+    t_gait, t_gait_nlp = [], []
+    for _ in range(3):                                              # min and median of 3 each
+        for method, out in (("closed-form", t_gait), ("nlp", t_gait_nlp)):
+            start = time.perf_counter()
+            gait = walk_gait(problem, method=method)
+            out.append(time.perf_counter() - start)
+    gait_s = min(t_gait)
+    ratio = min(t_both) / min(t_outer)
+    return {"problem": problem.name, "links": problem.robot.links, "outer_nlp_ms": min(t_outer) * 1e3,
+            "both_nlp_ms": min(t_both) * 1e3, "both_vs_outer": ratio, "gait_steps": len(gait.steps),
+            "outer_nlp_median_ms": statistics.median(t_outer) * 1e3,
+            "both_nlp_median_ms": statistics.median(t_both) * 1e3,
+            "gait_closed_form_s": gait_s, "gait_nlp_s": min(t_gait_nlp),
+            "gait_closed_form_median_s": statistics.median(t_gait),
+            "gait_nlp_median_s": statistics.median(t_gait_nlp),
+            "targets_met": {"both_vs_outer": ratio <= HARP_TARGETS["both_vs_outer"],
+                            "gait_s": gait_s <= HARP_TARGETS["gait_s"]}}
+
+
+def harp_table(r: dict) -> str:
+    """The whole HARP's rows of the bench's text table."""
+    ok = lambda key: "met" if r["targets_met"][key] else "NOT met"  # noqa: E731
+    return (f"\n\nthe whole HARP, {r['problem']} ({r['links']} links), NLP per snake (min of alternating calls):"
+            f"\n  both locked {r['both_nlp_ms']:.1f} ms against the outer snake alone {r['outer_nlp_ms']:.1f} ms"
+            f" = {r['both_vs_outer']:.2f} x (target <= {HARP_TARGETS['both_vs_outer']:g}: {ok('both_vs_outer')});"
+            f" medians {r['both_nlp_median_ms']:.1f} and {r['outer_nlp_median_ms']:.1f} ms"
+            f"\n  gait, {r['gait_steps']} steps: closed form {r['gait_closed_form_s']:.2f} s (median"
+            f" {r['gait_closed_form_median_s']:.2f} s; target <= {HARP_TARGETS['gait_s']:g} s: {ok('gait_s')}),"
+            f" NLP {r['gait_nlp_s']:.2f} s (median {r['gait_nlp_median_s']:.2f} s)")

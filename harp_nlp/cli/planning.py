@@ -184,7 +184,7 @@ def _deploy(args: argparse.Namespace) -> int:
     if args.json:
         print_json("deploy", {**dep.to_dict(), **tendon_keys(problem)}, name=dep.name, file=f)
     elif csv_out != "-":
-        print(deploy_report(dep, f, tendon_clause(problem)))
+        print(deploy_report(dep, f, tendon_clause(problem), problem.robot.inner is not None))
     if not dep.success:
         print(f"harp-nlp: error: {dep.reason}" + nothing_written(csv_out, plot), file=sys.stderr)
         return EXIT_FAILED
@@ -207,8 +207,9 @@ def _deploy_csv(rows: list[dict], K: int, tensions: bool, path: str) -> None:
             w.writerow([d["depth"], *csv_payload(d)] + extra)
 
 
-def deploy_report(dep, file: str, tendons: str = "") -> str:
-    """The human-readable report of a deployment (``tendons``: :func:`.common.tendon_clause`)."""
+def deploy_report(dep, file: str, tendons: str = "", inner: bool = False) -> str:
+    """The human-readable report of a deployment (``tendons``: :func:`.common.tendon_clause`;
+    ``inner``: the robot has an inner snake, and the report points to ``gait``)."""
     req = dep.require_payload
     lines = [f"{printable(dep.name)}  ({printable(file)}): follow-the-leader deployment, "
              f"{plural(len(dep.depths), 'depth')}{tendons}",
@@ -218,6 +219,9 @@ def deploy_report(dep, file: str, tendons: str = "") -> str:
     if req is not None:
         lines.append(f"  holding {req:g} N: most demanding depth {dep.most_demanding_depth}")
     lines.append(f"  time          {dep.time_s:.3f} s")
+    if inner:
+        lines.append("  the outer snake locked at every depth (the inner loose in it); every step of the"
+                     f" gait, state by state: harp-nlp gait {printable(file)}")
     lines.append("")
     head = " depth  payload[N]  weakest  binding"
     if req is not None:

@@ -59,6 +59,7 @@ import numpy as np
 from ..errors import HarpError, ProblemError
 from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 from ..model.kinematics import link_frames as np_link_frames
+from ..model.inner import outer_only
 from ..model.problem import Problem, expect_problem
 from ..model.tendons import PULLED, WORST, box_vertices
 from ..model.wrench import joint_wrenches as np_joint_wrenches
@@ -311,7 +312,9 @@ class _Spec:
               deployable=False):
         from ..model import _checks as check
 
-        robot = expect_problem(problem).robot
+        problem = expect_problem(problem)
+        outer_only(problem.robot, "the planner")
+        robot = problem.robot
         limit = MAX_DEPLOYABLE_LINKS if deployable else MAX_PLAN_LINKS
         if robot.links > limit:                     # the program grows as n^2.5 (n^3 deployable)
             raise ProblemError(f"plans snakes of at most {limit} links{' (deployable)' if deployable else ''}"

@@ -91,8 +91,9 @@ class ValidityChecker:
     ``problem``'s robot, tensions and load, in the shape (phi, theta) (rad, n each), holds the
     load and keeps clear of every obstacle.
 
-    The payload is the closed form's (``solve_batch`` on one snake); the obstacle test uses
-    exact capsule-sphere distances.
+    The payload is the closed form's (``solve_batch`` on one snake; a whole HARP in its locked
+    single-snake state, :meth:`Problem.single_snake`, ``both`` refused); the obstacle test uses
+    exact capsule-sphere distances, with the outer snake's radius.
 
     Parameters
     ----------
@@ -164,9 +165,12 @@ class ValidityChecker:
         self.clearance = check.number(self.clearance, "clearance", nonnegative=True)
         if self.max_bend_deg is not None:
             self.max_bend_deg = check.number(self.max_bend_deg, "max_bend_deg", positive=True)
-        rows = check_obstacles(self.obstacles, p.robot.contact_radius)
+        rows = check_obstacles(self.obstacles, p.robot.contact_radius)   # the outer snake's radius
         self._obstacles = np.array([[*c, r] for c, r in rows], dtype=float).reshape(-1, 4)
         self._need = self.require_payload * (1.0 + self.margin)
+        # a whole HARP in a single-snake state: the carrier with the passenger's weights (the
+        # payload's robot)
+        p = self._snake = p.single_snake()
         limit = self.max_bend_deg if self.max_bend_deg is not None else p.robot.max_bend_deg
         self._limit = np.inf if limit is None else np.deg2rad(limit)
         self._args = dict(tensions=np.asarray(p.tensions, float)[None], directions=np.asarray(p.load_direction)[None],
@@ -206,7 +210,7 @@ class ValidityChecker:
         return out if out.__class__ is int else out[0]
 
     def _general(self, phi: Any, theta: Any) -> float:
-        out = payload_batch(self.problem.robot, _angles(phi, "phi")[None], _angles(theta, "theta")[None],
+        out = payload_batch(self._snake.robot, _angles(phi, "phi")[None], _angles(theta, "theta")[None],
                             tendon_state=self.problem.tendon_state, **self._args)
         return float(out["payload"][0])
 
@@ -239,7 +243,7 @@ class ValidityChecker:
         payload = np.full(len(phis), np.nan)
         rows = np.flatnonzero(ok)
         if rows.size:
-            payload[rows] = payload_batch(p.robot, phis[rows], thetas[rows], tendon_state=p.tendon_state,
+            payload[rows] = payload_batch(self._snake.robot, phis[rows], thetas[rows], tendon_state=p.tendon_state,
                                           **self._args)["payload"]
         return ok & (payload >= self._need), payload
 

@@ -95,7 +95,8 @@ def sweep_directions(problem: Problem, directions: np.ndarray, angles: np.ndarra
     Parameters
     ----------
     problem : Problem
-        The robot, shape and tensions (its own load direction is not used).
+        The robot, shape and tensions (its own load direction is not used); a whole HARP in its
+        locked single-snake state (:meth:`Problem.single_snake`; ``both`` is refused).
     directions : numpy.ndarray
         Unit load directions, (D, 3): ``sphere_directions(count)`` or the second half of
         ``plane_directions(plane, count)`` from :mod:`harp_nlp.studies.envelope`.
@@ -148,6 +149,7 @@ def sweep_directions(problem: Problem, directions: np.ndarray, angles: np.ndarra
 
 def _payloads(problem: Problem, U: np.ndarray) -> dict[str, np.ndarray]:
     B = len(U)
+    problem = problem.single_snake()          # a whole HARP: its locked single-snake state (§9.2)
     return payload_batch(problem.robot, np.tile(problem.shape.phi, (B, 1)),
                          np.tile(problem.shape.theta, (B, 1)), np.tile(problem.tensions, (B, 1)),
                          U, gravity=problem.gravity, load_point=problem.load_point,
