@@ -420,7 +420,8 @@ def test_the_json_guide_runs_and_shows_what_the_code_prints(capsys, monkeypatch)
     exec(compile(blocks[0], "json.md", "exec"), {})
     printed = capsys.readouterr().out.strip()
     assert f"prints `{printed}`" in page
-    sample = re.search(r"\$ harp-nlp solve problems/straight.yaml --method closed-form --json\n(.*?)\n```", page, re.S)[1]
+    # the page's last sample is the whole line (its opening one elides keys with "...")
+    sample = re.findall(r"\$ harp-nlp solve problems/straight.yaml --method closed-form --json\n(.*?)\n```", page, re.S)[-1]
     code, out, _ = run(capsys, "solve", "problems/straight.yaml", "--method", "closed-form", "--json")
     real = json.loads(out)
     shown = sample.replace('"time_s": ...', '"time_s": 0').replace("[...]", "[]").replace("{...}", "{}")

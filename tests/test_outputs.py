@@ -231,3 +231,17 @@ def test_uncertainty_accepts_tendon_friction_from_zero_and_blames_options_not_th
     assert code == 2 and err.startswith("harp-nlp uncertainty: error: --param: ") and "straight.yaml" not in err
     code, out, err = run(capsys, "uncertainty", STRAIGHT, "--friction-normal", "-0.1,0.01")
     assert code == 2 and err.startswith("harp-nlp uncertainty: error: --friction-normal: "), err
+
+
+def test_a_gait_that_does_not_hold_writes_no_file_and_names_the_tendons(capsys, tmp_path):
+    """gait (issue 24), merged after issue 22 D and E: a gait that does not hold the requirement
+    (exit 1) writes neither its CSV nor its plot, and its JSON names tendon_state and mu_t."""
+    table, figure = tmp_path / "existing.csv", tmp_path / "gait.png"
+    table.write_text("kept\n")
+    gait = str(ROOT / "problems" / "harp_gait.yaml")
+    code, out, err = run(capsys, "gait", gait, "--require-payload", "1e3", "--csv", table, "--plot", figure)
+    assert code == 1 and len(err.strip().splitlines()) == 1 and "nothing written to" in err
+    assert table.read_text() == "kept\n" and not figure.exists()
+    code, out, _ = run(capsys, "gait", gait, "--json")
+    doc = json.loads(out)
+    assert code == 0 and doc["tendon_state"] == "pulled" and doc["tendon_friction"] == 0.0

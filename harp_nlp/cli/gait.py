@@ -9,8 +9,8 @@ import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, checked_output, fmt_payload, one_stdout, output,
-                     parse_number, plural, print_json, with_tendon_state, add_tendon_state)
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, fmt_payload, nothing_written,
+                     one_stdout, output, parse_number, plural, print_json, tendon_clause, tendon_keys, with_tendon_state)
 
 _CSV_FILE = output(".csv", "-")
 COLUMNS = ("outer_links", "inner_links", "step", "action", "locked", "payload", "margin", "weakest_link",
@@ -50,34 +50,36 @@ def _gait(args: argparse.Namespace) -> int:
         gait = walk_gait(problem, require_payload=require, method=args.method)
     except ProblemError as e:
         raise e.with_file(f) from None
-    if plot:
+    if plot and gait.holds:                   # a failing command writes no file (stdout still reports)
         from ..planning import plots
         plots.gait_payloads(gait, plot)
     rows = gait.to_dict()["steps"]
-    if csv_out:
+    if csv_out == "-" or (csv_out and gait.holds):
         with (contextlib.nullcontext(sys.stdout) if csv_out == "-" else open(csv_out, "w", newline="")) as stream:
             w = csv.writer(stream, lineterminator="\n")
             w.writerow(COLUMNS)
             for r in rows:
                 w.writerow(["" if r[c] is None else r[c] for c in COLUMNS])
     if args.json:
-        print_json("gait", gait.to_dict(), name=gait.name, file=f)
+        print_json("gait", {**gait.to_dict(), **tendon_keys(problem)}, name=gait.name, file=f)
     elif csv_out != "-":
-        print(report(gait, f))
+        print(report(gait, f, tendon_clause(problem)))
     if not gait.holds:
         bad = [s for s in gait.steps if s.status == "failed" or (s.bounded and s.payload < require)]
         first = bad[0]
         print(f"harp-nlp: error: {plural(len(bad), 'step')} of the gait do not "
               f"{'hold ' + format(require, 'g') + ' N' if require else 'hold the robot'}: the first is step "
-              f"{first.step} ({first.action}) at {first.outer_links}/{first.inner_links} links", file=sys.stderr)
+              f"{first.step} ({first.action}) at {first.outer_links}/{first.inner_links} links" + nothing_written(csv_out, plot),
+              file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
 
 
-def report(gait, file: str) -> str:
-    """The human-readable report: the weakest step, then the weakest of each step over the depths."""
+def report(gait, file: str, tendons: str = "") -> str:
+    """The human-readable report: the weakest step, then the weakest of each step over the depths
+    (``tendons``: :func:`.common.tendon_clause`)."""
     lines = [f"{printable(gait.name)}  ({printable(file)}): follow-the-leader gait, "
-             f"{plural(len(gait.steps), 'step')} (six a depth, medsnake's order), {gait.method}"]
+             f"{plural(len(gait.steps), 'step')} (six a depth, medsnake's order), {gait.method}{tendons}"]
     if gait.weakest is None:
         lines.append("  weakest       none (every step unbounded, or a solve failed)")
     else:
