@@ -15,6 +15,13 @@ MAX_YAML_DEPTH = 32
 MAX_LINKS = 1000
 #: Tendons of one robot.
 MAX_TENDONS = 64
+#: Tendon-channel friction mu_t (``robot.tendon_friction``; docs/model.md §8.6): a tendon in a
+#: polymer or metal channel has mu_t of about 0.05-0.3, and no dry pair exceeds about 1.
+MAX_TENDON_FRICTION = 2.0
+#: The capstan exponent mu_t W_{k,i} of any tendon at any joint, refused before exp is taken: a
+#: tension ratio e^20 = 4.9e8 along one tendon (the pulled tendon's far end carries 2e-9 of its
+#: base tension), far past any real snake (a +-3 deg vertical S at mu_t = 0.3: 1.8).
+MAX_CAPSTAN_EXPONENT = 20.0
 #: Joints of one closed-form batch call (problems x links), and so of a study chunk.
 MAX_BATCH_JOINTS = 20_000_000
 #: Load directions of one envelope.

@@ -945,6 +945,7 @@ typedef struct {
     int binding;                    /* FORCE_SLIP.. at the weakest joint's payload, NO_BINDING */
     int holds;                      /* the weakest joint holds unloaded */
     int flagged;                    /* some joint not computed (FLAG_NUMPY) */
+    int capstan;                    /* refused: a mu_t W_{k,i} beyond HARP_MAX_CAPSTAN_EXPONENT */
 } Out;
 
 static inline void joint_at(const Snake *s, const double *R, const double *O, const double *P,
@@ -1079,6 +1080,28 @@ static inline void turns(const double *Ri, const double *Rp, const double *seg, 
     double sgm[3] = {-seg[0], -seg[1], -seg[2]}, xp[3] = {Rp[0], Rp[3], Rp[6]}, xi[3] = {Ri[0], Ri[3], Ri[6]};
     *out_turn = turn_angle(xp, sgm);
     *in_turn = turn_angle(sgm, xi);
+}
+
+/* whether every capstan exponent mu_t W_{k,i} is within HARP_MAX_CAPSTAN_EXPONENT (docs/model.md
+ * §8.6, tendons.check_capstan), checked before any exp is taken. Each turn is at most pi, so
+ * mu_t 2 pi n within the limit needs no wraps; else the wraps of every tendon, joint by joint. */
+static int capstan_ok(const Snake *s, const double *R, const double *O)
+{
+    const int n = s->n, K = s->K;
+    const double *rob = s->rob, *ca = rob + ROBOT_FIXED, *sa = rob + ROBOT_FIXED + K, mut = rob[10];
+    if (mut * (2.0 * M_PI_HARP) * n <= HARP_MAX_CAPSTAN_EXPONENT) return 1;
+    for (int k = 0; k < K; k++) {
+        double w = 0.0;
+        for (int i = 0; i < n; i++) {
+            double A[3], seg[3], out_turn, in_turn;
+            tendon_segment(R + 9 * (i + 1), R + 9 * i, O + 3 * (i + 1), O + 3 * i, rob[1], rob[2], ca[k], sa[k],
+                           A, seg);
+            turns(R + 9 * (i + 1), R + 9 * i, seg, &out_turn, &in_turn);
+            w += out_turn + in_turn;
+            if (!(mut * (w - in_turn) <= HARP_MAX_CAPSTAN_EXPONENT)) return 0;
+        }
+    }
+    return 1;
 }
 
 /* joint i's (0-based) wrench parts per newton of each segment tension (tendons.TendonLoads):
@@ -1315,6 +1338,12 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
     double *R = work, *O = work + 9 * (n + 1), *S = work + 12 * (n + 1), *F0s = work + 15 * (n + 1),
            *M0s = work + 18 * (n + 1);
     frames(n, L, phi, theta, R, 0, O);
+    if (mut != 0.0 && !capstan_ok(s, R, O)) {           /* refused: nothing computed */
+        out->capstan = out->flagged = 1;
+        out->weakest = -1;
+        if (out->flags) memset(out->flags, FLAG_NUMPY, (size_t)n);
+        return;
+    }
     double P[3], weight[3];
     const double *Rn = R + 9 * n;
     for (int a = 0; a < 3; a++) {
@@ -1532,7 +1561,7 @@ static const char *const messages[] = {
     "robot.channel_length: must be < link_length: the free tendon segment between links would have no length",
     "robot.friction: must be finite, > 0 and <= 1e12",
     "robot.link_mass: must be finite, >= 0 and <= 1e12",
-    "robot.tendon_friction: must be finite, >= 0 and <= 1e12",
+    "robot.tendon_friction: must be finite, >= 0 and <= 2 (HARP_MAX_TENDON_FRICTION)",
     "robot.com: must be finite, each <= 1e12 m",
     "robot.tendon_angles: must be finite, each <= 1e12 deg",
     "robot.tendon_angles: two tendons at the same angle",
@@ -1548,6 +1577,7 @@ static const char *const messages[] = {
     "tensions: must be finite, >= 0 and <= 1e12 N",
     "robot.max_bend: must be > 0 (INFINITY: no limit)",
     "internal: an intermediate was not finite",
+    "robot.tendon_friction: a capstan exponent mu_t W_{k,i} of the shape is beyond HARP_MAX_CAPSTAN_EXPONENT (20)",
 };
 
 const char *harp_strerror(int code)
@@ -1574,7 +1604,7 @@ int harp_check(const harp_robot *rb, const harp_load *ld)
     if (!(rb->channel_length < rb->link_length)) return HARP_ECHANNEL_TOO_LONG;
     if (!(rb->friction > 0 && rb->friction <= HARP_MAX_MAGNITUDE)) return HARP_EFRICTION;
     if (!(rb->link_mass >= 0 && rb->link_mass <= HARP_MAX_MAGNITUDE)) return HARP_ELINK_MASS;
-    if (!(rb->tendon_friction >= 0 && rb->tendon_friction <= HARP_MAX_MAGNITUDE)) return HARP_ETENDON_FRICTION;
+    if (!(rb->tendon_friction >= 0 && rb->tendon_friction <= HARP_MAX_TENDON_FRICTION)) return HARP_ETENDON_FRICTION;
     for (int a = 0; a < 3; a++)
         if (!bounded(rb->com[a])) return HARP_ECOM;
     if (!(rb->max_bend > 0)) return HARP_EMAX_BEND;                 /* INFINITY passes */
@@ -1653,8 +1683,9 @@ int harp_payload(const harp_robot *robot, const harp_load *load, const double *p
     for (int a = 0; a < 3; a++) u[a] = load->direction[a] / nu;
     robot_row(robot, row);
     Snake s = {row, n, K, load->tendon_state, load->load_cap, 0};
-    Out o = {out->per_link ? out->per_link : per, NULL, out->tendon_tensions, NULL, -1, NO_BINDING, 1, 0};
+    Out o = {out->per_link ? out->per_link : per, NULL, out->tendon_tensions, NULL, -1, NO_BINDING, 1, 0, 0};
     snake_core(&s, phi, theta, tensions, u, load->gravity, load->point, work, &o);
+    if (o.capstan) return HARP_ECAPSTAN;               /* refused before anything was written */
     if (o.flagged) return HARP_ENUMERIC;
     double best = o.weakest >= 0 ? o.per_link[o.weakest] : INFINITY;
     out->payload = best;

@@ -35,6 +35,9 @@ extern "C" {
 #define HARP_MAX_MAGNITUDE 1e12  /* |any input| (SI units), as harp_nlp's problem files */
 #define HARP_MAX_ANGLE 1e6       /* |phi_i|, |theta_i|, rad (harp_nlp.model.shapes.MAX_ANGLE) */
 #define HARP_MIN_LENGTH 1e-9     /* m: every length at least this */
+#define HARP_MAX_TENDON_FRICTION 2.0     /* mu_t (harp_nlp.limits.MAX_TENDON_FRICTION) */
+#define HARP_MAX_CAPSTAN_EXPONENT 20.0   /* mu_t W_{k,i} (harp_nlp.limits.MAX_CAPSTAN_EXPONENT):
+                                            a tension ratio e^20 = 4.9e8 along one tendon */
 
 /* tendon states (docs/model.md §8): the segment tensions T_k exp(sigma mu_t W_{k,i}) */
 enum { HARP_PULLED = 0, HARP_RELEASED = 1, HARP_WORST = 2 };
@@ -62,7 +65,7 @@ enum {
     HARP_ECHANNEL_TOO_LONG = -9,   /* channel_length >= link_length */
     HARP_EFRICTION = -10,          /* friction not finite and > 0 */
     HARP_ELINK_MASS = -11,         /* link_mass not finite and >= 0 */
-    HARP_ETENDON_FRICTION = -12,   /* tendon_friction not finite and >= 0 */
+    HARP_ETENDON_FRICTION = -12,   /* tendon_friction not in [0, HARP_MAX_TENDON_FRICTION] */
     HARP_ECOM = -13,               /* com not finite */
     HARP_ETENDON_ANGLES = -14,     /* a tendon angle not finite */
     HARP_ECOINCIDENT = -15,        /* two tendons at the same angle (to 1e-9 deg) */
@@ -77,7 +80,9 @@ enum {
     HARP_EBEND = -24,              /* a |phi_i| beyond robot.max_bend (the joint limit) */
     HARP_ETENSIONS = -25,          /* a tension not finite, negative or beyond 1e12 */
     HARP_EMAX_BEND = -26,          /* robot.max_bend not > 0 (INFINITY: no limit) */
-    HARP_ENUMERIC = -27            /* an intermediate not finite (not reached by checked input) */
+    HARP_ENUMERIC = -27,           /* an intermediate not finite (not reached by checked input) */
+    HARP_ECAPSTAN = -28            /* a mu_t W_{k,i} of the shape beyond HARP_MAX_CAPSTAN_EXPONENT
+                                      (checked before exp is taken; out is left as it was) */
 };
 
 typedef struct {

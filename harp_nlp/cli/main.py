@@ -58,10 +58,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _run(argv: Sequence[str] | None) -> int:
     parser = _parser()
-    command = "harp-nlp"
+    command, source = "harp-nlp", None
     try:
         args = parser.parse_args(_values_not_options(sys.argv[1:] if argv is None else list(argv)))
         command = f"harp-nlp {args.command}"
+        source = getattr(args, "file", None) or getattr(args, "study", None)    # errors found late (a shape)
         start_clock()
         return args.run(args)
     except _UsageError as e:
@@ -75,6 +76,8 @@ def _run(argv: Sequence[str] | None) -> int:
             where = f" ({e.file})" if e.file else ""
             print(printable(f"{command}: error: {e.key}: {e.message}{where}"), file=sys.stderr)
         else:                                # a file is: harp-nlp: error: FILE: KEY: ...
+            if not e.file and isinstance(source, str):       # capstan exponent, say
+                e = e.with_file(source)
             print(f"harp-nlp: error: {e}", file=sys.stderr)
         return EXIT_INPUT
     except SolverError as e:

@@ -15,6 +15,7 @@ import numpy as np
 
 from . import _checks as check
 from ..errors import ProblemError
+from ..limits import MAX_TENDON_FRICTION
 from .robot import MIN_LENGTH, Robot, coincident_tendons
 
 #: Robot fields that ``params`` may give per problem, and the trailing shape of each.
@@ -81,6 +82,8 @@ def robot_batch(robot: Robot, params: Any, B: int) -> RobotBatch:
             at_least(a, key, MIN_LENGTH, f"must be at least {MIN_LENGTH:g} m, got {{}}")
         if name in ("link_mass", "tendon_friction"):
             at_least(a, key, 0.0, "must be >= 0, got {}")
+        if name == "tendon_friction":
+            at_most(a, key, MAX_TENDON_FRICTION, f"must be <= {MAX_TENDON_FRICTION:g} (the limit), got {{}}")
         values[name] = a
     get = lambda k: values.get(k, np.full(B, getattr(robot, k)))  # noqa: E731
     L, d = get("link_length"), get("channel_length")
@@ -151,6 +154,12 @@ def positive(a: np.ndarray, key: str) -> None:
 
 def at_least(a: np.ndarray, key: str, low: float, message: str) -> None:
     bad = a < low
+    if bad.any():
+        raise ProblemError(message.format(f"{a[bad][0]:g}"), key=_at(key, bad))
+
+
+def at_most(a: np.ndarray, key: str, high: float, message: str) -> None:
+    bad = a > high
     if bad.any():
         raise ProblemError(message.format(f"{a[bad][0]:g}"), key=_at(key, bad))
 

@@ -13,7 +13,7 @@ import numpy as np
 from . import _checks as check
 from ..errors import ProblemError
 from .keys import children
-from ..limits import MAX_LINKS, MAX_TENDONS
+from ..limits import MAX_LINKS, MAX_TENDON_FRICTION, MAX_TENDONS
 
 
 MIN_LENGTH = 1e-9        #: m: shorter lengths are not a robot (and underflow the moments)
@@ -98,6 +98,10 @@ class Robot:
                                    key=f"robot.{name}")
         set_("link_mass", check.number(self.link_mass, "robot.link_mass", nonnegative=True))
         set_("tendon_friction", check.number(self.tendon_friction, "robot.tendon_friction", nonnegative=True))
+        if self.tendon_friction > MAX_TENDON_FRICTION:
+            raise ProblemError(f"must be <= {MAX_TENDON_FRICTION:g} (the limit: channel friction"
+                               f" coefficients are below about 1), got {self.tendon_friction:g}",
+                               key="robot.tendon_friction")
         if self.channel_length >= self.link_length:
             raise ProblemError(
                 f"must be < link_length ({self.link_length:g} m), got {self.channel_length:g} m:"

@@ -72,11 +72,31 @@ def tendon_wraps(entry: np.ndarray, exit_: np.ndarray, rotations: np.ndarray) ->
     return np.cumsum(out_turn + in_turn, axis=-2) - in_turn
 
 
+def check_capstan(wraps: np.ndarray, tendon_friction: Any, key: str = "robot.tendon_friction") -> None:
+    """A ProblemError naming ``key`` if a capstan exponent mu_t W_{k,i} (wraps (..., n, K) rad,
+    tendon_friction a number or one per problem) is beyond :data:`~harp_nlp.limits.MAX_CAPSTAN_EXPONENT`
+    (docs/model.md §8.6): checked before any exp is taken, so that no tension overflows."""
+    from ..errors import ProblemError
+    from ..limits import MAX_CAPSTAN_EXPONENT
+
+    mu = np.asarray(tendon_friction).real
+    exponent = mu[..., None, None] * np.asarray(wraps).real
+    if exponent.size and not exponent.max() <= MAX_CAPSTAN_EXPONENT:
+        at = np.unravel_index(int(np.argmax(exponent)), exponent.shape)
+        where = (f"problem {at[0]}, " if exponent.ndim > 2 else "") + f"joint {at[-2] + 1}, tendon {at[-1] + 1}"
+        raise ProblemError(f"the capstan exponent mu_t W = {exponent[at]:.4g} ({where}: "
+                           f"{float(np.asarray(wraps).real[at]):.4g} rad of wrap) is beyond "
+                           f"{MAX_CAPSTAN_EXPONENT:g}, the limit (a tension ratio e^{MAX_CAPSTAN_EXPONENT:g}"
+                           " along one tendon): lower the tendon friction or bend the snake less", key=key)
+
+
 def segment_tensions(tensions: np.ndarray, wraps: np.ndarray, tendon_friction: Any,
                      state: str) -> np.ndarray:
     """T_{k,i} = T_k exp(sigma mu_t W_{k,i}), (..., n, K), for ``pulled`` (sigma = -1) or
     ``released`` (+1). tensions (..., K) N; wraps (..., n, K) rad; tendon_friction a number or
-    one per problem (the leading axes)."""
+    one per problem (the leading axes). A ProblemError where mu_t W is beyond the limit
+    (:func:`check_capstan`)."""
+    check_capstan(wraps, tendon_friction)
     mu = np.asarray(tendon_friction)[..., None, None]
     return tensions[..., None, :] * np.exp(SIGN[state] * mu * wraps)
 
