@@ -58,3 +58,8 @@ MAX_PLAN_OBSTACLE_LINKS_SQUARED = 8000
 #: Links of a ``deploy --require-payload`` (one tension program per depth, each over the full
 #: snake's joints: n^2 joint solves in all; 100 links take about 10 s, 1000 would take hours).
 MAX_DEPLOY_TENSION_LINKS = 100
+#: Tendons of a tension program (``optimize``, ``deploy --require-payload``) in the ``worst``
+#: tendon state: the program holds the box search's minimisers, and where a joint slips unloaded
+#: every vertex the search visits (2K + 2), so its size grows with K (16 tendons, 20 links:
+#: maximise 3 s, require 55 s; 64 ran past 150 s).
+MAX_WORST_TENDONS = 16

@@ -185,3 +185,93 @@ def test_the_c_library_refuses_the_bound_and_the_exponent_leaving_out_as_it_was(
             assert t_last == pytest.approx(35 * np.exp(2.0 * W[-1, 0]), rel=1e-9)
         assert seen[6.0, 2.0, state][:2] == (capstan, 1)             # mu_t W = 24: refused, out untouched
         assert seen[3.0, 100.0, state][:2] == (friction, 1)          # mu_t beyond 2
+
+
+# -- B: the worst state inside the programs costs one wrench set, not one per vertex ----------------
+def with_tendons(problem: harp_nlp.Problem, K: int, mu: float = 0.05) -> harp_nlp.Problem:
+    angles = tuple(float(a) for a in np.arange(K) * 360.0 / K - 90.0)
+    robot = replace(problem.robot, tendon_angles_deg=angles, tendon_friction=mu)
+    return replace(problem, robot=robot, tensions=(35.0,) * K, tendon_state="worst")
+
+
+def test_the_worst_tension_program_holds_the_searched_minimiser_not_every_vertex():
+    # on main: 2K + 2 = 130 cases per joint for 64 tendons (past 120 s and 1.37 GB)
+    from harp_nlp.studies.optimize import tension_basis
+
+    p = with_tendons(harp_nlp.load_problem(VERTICAL_S), 64)
+    U = np.array([[0, 0, -1.0], [0, 1.0, 0]])
+    basis = tension_basis(p, U)
+    assert len(basis["cases"]) <= len(U) + 2                    # the two far corners, then the minimisers
+    # each case is the box search's minimiser: at the problem's tensions it is the worst wrench
+    for d, u in enumerate(U):
+        q = replace(p, load_direction=tuple(u))
+        w = harp_nlp.solvers.solve.problem_wrenches(q)
+        A_F, A_M = basis["cases"][2 + d]
+        T = np.asarray(q.tensions)
+        F0 = np.einsum("k,kni->ni", T, A_F) + basis["G_F"]
+        M0 = np.einsum("k,kni->ni", T, A_M) + basis["G_M"]
+        assert np.allclose(F0, w.F0, rtol=1e-12, atol=1e-12) and np.allclose(M0, w.M0, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("K", [3, 16])
+def test_optimize_in_the_worst_state_is_certified_and_below_pulled(K):
+    p = with_tendons(harp_nlp.load_problem(VERTICAL_S), K)
+    best = harp_nlp.optimize_tensions(p, 0.0, 35.0)
+    assert best.success
+    worst = harp_nlp.solve(p.with_tensions(best.tensions), "closed-form").payload
+    assert best.payload == worst
+    start = harp_nlp.solve(p, "closed-form").payload            # equal tensions: a feasible point
+    assert worst >= start * (1 - 1e-6)
+    pulled = harp_nlp.optimize_tensions(replace(p, tendon_state="pulled"), 0.0, 35.0)
+    assert worst <= pulled.payload * (1 + 1e-6)                  # the worst case holds less
+    need = harp_nlp.optimize_tensions(p, 0.0, require_payload=0.5 * worst)
+    assert need.success
+    assert harp_nlp.solve(p.with_tensions(need.tensions), "closed-form").payload >= 0.5 * worst
+
+
+def test_a_worst_plan_program_is_the_size_of_a_pulled_one():
+    # on main: 8 wrench sets per joint (2^K vertices), 8x the constraints (168 s, 1.94 GB, failed)
+    from harp_nlp.planning import plan as planning
+
+    from harp_nlp.planning.deploy import depth_problem
+
+    p = depth_problem(vertical_s(0.05, 3.0, "worst"), 6)
+    sizes = {}
+    for state in ("pulled", "worst"):
+        q = replace(p, tendon_state=state)
+        spec = planning._Spec.check(q, (0.045, 0, -0.01), None, 1e-6, None, None, None, [], None, False)
+        _, prog, _ = planning._Planner(spec.key(), harp_nlp.Options()).nlp((0.0, 0.5, 1.0))
+        sizes[state] = prog.bounds()["lbg"].size
+    assert sizes["worst"] == sizes["pulled"]
+
+
+def test_the_worst_state_is_refused_up_front_where_its_programs_have_no_bound(tmp_path, capsys):
+    # on main: plan --deployable passed 7.45 GB at 120 s, deploy --require-payload 70 s to past 120 s,
+    # optimize with 64 tendons past 120 s and 1.37 GB
+    p = vertical_s(0.1, 3.0, "worst")
+    with pytest.raises(ProblemError) as e:
+        harp_nlp.plan_shape(p, (0.15, 0, -0.05), deployable=True)
+    assert e.value.key == "tendon_state"
+    with pytest.raises(ProblemError) as e:
+        harp_nlp.plan_deployment(p, require_payload=1.0)
+    assert e.value.key == "tendon_state"
+    with pytest.raises(ProblemError) as e:
+        harp_nlp.optimize_tensions(with_tendons(p, 17), 0.0, 35.0)
+    assert e.value.key == "tendon_state" and "16 tendons" in str(e.value)
+    f = write(tmp_path / "p.yaml", p)
+    for argv in (["plan", f, "--target", "0.15,0,-0.05", "--deployable"], ["deploy", f, "--require-payload", "1"],
+                 ["optimize", write(tmp_path / "k.yaml", with_tendons(p, 64)), "--tension-max", "35"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "tendon-state" in err[0].replace("_", "-"), err
+    # the pulled state is not refused: the deployment still runs
+    assert harp_nlp.plan_deployment(replace(p, tendon_state="pulled"), require_payload=1.0).depths
+
+
+def test_a_worst_plan_is_certified_by_the_full_box_search():
+    p = vertical_s(0.02, 3.0, "worst")
+    plan = harp_nlp.plan_shape(p, (0.15, 0, -0.05))
+    again = harp_nlp.solve(plan.problem, "closed-form")
+    assert plan.payload == pytest.approx(again.payload, rel=1e-12) and again.payload > 0
+    assert again.payload <= harp_nlp.solve(replace(plan.problem, tendon_state="pulled"), "closed-form").payload
+    assert plan.tip_error < 1e-6

@@ -157,7 +157,7 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
                       gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0),
                       chart: str = "angles", frames: tuple[list, list] | None = None,
                       tendon_state: str = "pulled", vertex: Sequence[int] | None = None,
-                      smoothing=None) -> SymbolicWrench:
+                      smoothing=None, exponents=None) -> SymbolicWrench:
     """The joint wrenches of docs/model.md §3 (the corrected eqs. 6-11) on CasADi symbols:
     the same quantities as :func:`harp_nlp.joint_wrenches`. Any of the shape, the tensions
     (K), the load direction (a unit vector, not normalised here), gravity and the load point
@@ -166,7 +166,10 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
     With ``robot.tendon_friction`` > 0 the segment crossing joint i carries
     T_k exp(sigma_k mu_t W_{k,i}) (§8), with the wraps W from :func:`smooth_angle`: sigma = -1
     for ``pulled``, +1 for ``released``; ``vertex`` (0/1 per tendon, 1: released) picks one
-    vertex of the ``worst`` state's box (:func:`add_hold_constraints` holds at every vertex).
+    vertex of the ``worst`` state's box (:func:`add_hold_constraints` holds at every vertex);
+    ``exponents`` (n x K, symbols or numbers in [-1, 1]) instead gives each joint's and tendon's
+    s_{k,i} of T_k exp(s_{k,i} mu_t W_{k,i}): a point of the box that follows the shape (the
+    planners' ``worst`` state, fixed per outer iteration at the box search's minimiser).
     ``smoothing``: the e of :func:`smooth_angle` (default :data:`SMOOTH_ANGLE`)."""
     from ..model.tendons import SIGN, WORST
     R, O = link_frames(u, v, robot.link_length, chart) if frames is None else frames
@@ -175,11 +178,15 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
     K = robot.tendons
     if T.shape[0] != K:
         raise ValueError(f"expected {K} tensions, got {T.shape[0]}")
-    if vertex is None:
-        if tendon_state == WORST:
-            raise ValueError("the worst state has one wrench per vertex of its box: give vertex=")
-        vertex = [1 if SIGN[tendon_state] > 0 else 0] * K
-    sigma = [1.0 if x else -1.0 for x in vertex]
+    if exponents is not None:
+        sigma = lambda i, k: exponents[i, k]               # noqa: E731 - joint i (0-based), tendon k
+    else:
+        if vertex is None:
+            if tendon_state == WORST:
+                raise ValueError("the worst state has one wrench per vertex of its box: give vertex= or exponents=")
+            vertex = [1 if SIGN[tendon_state] > 0 else 0] * K
+        signs = [1.0 if x else -1.0 for x in vertex]
+        sigma = lambda i, k: signs[k]                      # noqa: E731
     d, g, p = _column(direction), _column(gravity), _column(load_point)
     entry, exit_ = tendon_points(robot)
     entry, exit_, com = ca.DM(entry.T), ca.DM(exit_.T), ca.DM(robot.center_of_mass)
@@ -196,7 +203,7 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
             for k in range(K):
                 s = a[:, k] - b[:, k]
                 W[k] = W[k] + smooth_angle(R[i - 1][:, 0], s, smoothing)      # the exit turn of link i-1
-                scale[i - 1][k] = ca.exp(sigma[k] * mu * W[k])
+                scale[i - 1][k] = ca.exp(sigma(i - 1, k) * mu * W[k])
                 W[k] = W[k] + smooth_angle(s, R[i][:, 0], smoothing)          # the entry turn of link i
     F0, M0, M1, axis = [], [], [], []
     com_sum = ca.DM.zeros(3, 1)
@@ -229,11 +236,15 @@ def joint_wrenches(*args, **kwargs) -> SymbolicWrench:
 
 def state_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0), gravity=(0.0, 0.0, -9.81),
                    load_point=(0.0, 0.0, 0.0), chart: str = "angles", frames=None,
-                   tendon_state: str = "pulled", smoothing=None) -> list[SymbolicWrench]:
+                   tendon_state: str = "pulled", smoothing=None, exponents=None) -> list[SymbolicWrench]:
     """The wrenches a program must hold for ``tendon_state``: one, or in ``worst`` with tendon
-    friction one per vertex of the box (:func:`harp_nlp.model.tendons.box_vertices`; the
-    closed-form certificate then searches the whole box, docs/model.md §8.5)."""
+    friction one per vertex of the box (:func:`harp_nlp.model.tendons.box_vertices`), or with
+    ``exponents`` (n x K, :func:`symbolic_wrenches`) the one at those points of the box; the
+    closed-form certificate then searches the whole box (docs/model.md §8.5)."""
     from ..model.tendons import WORST, box_vertices
+    if tendon_state == WORST and exponents is not None and robot.tendon_friction > 0:
+        return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames,
+                                  smoothing=smoothing, exponents=exponents)]
     if tendon_state != WORST:
         return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames, tendon_state,
                                   smoothing=smoothing)]

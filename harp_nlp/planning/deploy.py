@@ -19,7 +19,8 @@ certified only when its closed-form payload is >= the requirement. A depth it do
 handed to :func:`harp_nlp.optimize_tensions` itself. A requirement above what any tensions up to
 ``tension_max`` can hold at some depth (:func:`harp_nlp.studies.optimize.payload_bound`) is
 refused before any program is built, and snakes beyond ``MAX_DEPLOY_TENSION_LINKS`` links are
-refused (limits.py).
+refused (limits.py), as is the ``worst`` tendon state with tendon friction (one program per depth
+against the box search runs past every limit: decided for issue 22).
 """
 from __future__ import annotations
 
@@ -33,6 +34,7 @@ from ..errors import ProblemError
 from ..limits import MAX_DEPLOY_TENSION_LINKS
 from ..model import shapes
 from ..model.problem import Problem
+from ..model.tendons import WORST
 from ..options import Options
 from ..solvers.result import SLIPS_UNLOADED
 from ..solvers.solve import solve
@@ -177,6 +179,13 @@ def plan_deployment(problem: Problem, require_payload: float | None = None, tens
     if require_payload is not None and n > MAX_DEPLOY_TENSION_LINKS:
         raise ProblemError(f"finds tensions for snakes of at most {MAX_DEPLOY_TENSION_LINKS} links (one "
                            f"tension program per depth); this robot has {n}", key="require_payload")
+    if require_payload is not None and problem.tendon_state == WORST and problem.robot.tendon_friction > 0:
+        # one tension program per depth, each re-solved against the box search's minimisers:
+        # past 100 s for 3 tendons on 20 links (main: 70 s for 16 tendons), so refused up front
+        raise ProblemError("finds tensions in the pulled or released tendon state only: the worst state's"
+                           " tension program per depth runs past every limit (docs/reference/limits.md);"
+                           " find the tensions of the full snake with optimize, then run deploy without"
+                           " --require-payload", key="tendon_state")
     depths, extra = [], {}
     hopeless = [] if require_payload is None else _hopeless(problem, require_payload, tension_max)
     if hopeless:

@@ -60,10 +60,11 @@ from ..errors import HarpError, ProblemError
 from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 from ..model.kinematics import link_frames as np_link_frames
 from ..model.problem import Problem
-from ..model.tendons import PULLED, WORST, box_vertices
+from ..model.tendons import PULLED, WORST
 from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
-from ..solvers.solve import solve
+from ..solvers.closed_form import resolve_worst
+from ..solvers.solve import problem_wrenches, solve
 from . import blocks as B
 from ._cache import keep_room
 from .deploy import depth_problem
@@ -91,6 +92,9 @@ WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.warm_start_bound_push": 1e-
         "ipopt.warm_start_mult_bound_push": 1e-9, "ipopt.warm_start_slack_bound_push": 1e-9,
         "ipopt.mu_init": 1e-6}
 MAX_ROUNDS = 6              #: certification rounds per guess
+#: ``worst``: a round whose box-search exponents s_{k,i} (``_worst_exponents``) moved by more than
+#: this at its solution is solved again at the new ones before a sample load is added
+EXPONENT_MOVED = 1e-3
 CONSERVATIVE = 1e-7         #: relative friction reduction in the program
 CLEARANCE_SLACK = 1e-7      #: m, extra clearance the program keeps beyond the exact one
 AXIS_TOLERANCE_DEG = 1e-4     #: deg, allowed angle between the tip axis and the requested one
@@ -307,6 +311,13 @@ class _Spec:
         if robot.links > limit:                     # the program grows as n^2.5 (n^3 deployable)
             raise ProblemError(f"plans snakes of at most {limit} links{' (deployable)' if deployable else ''}"
                                f", the limit of one program; this robot has {robot.links}", key="robot.links")
+        if deployable and problem.tendon_state == WORST and robot.tendon_friction > 0:
+            # every depth against its own box minimiser, re-solved as they move: 148 s, 1.7 GB and
+            # no plan on the 20-link vertical S at mu_t = 0.1 (pulled: 40 s), so refused up front
+            raise ProblemError("a deployable plan holds the pulled or released tendon state only: in worst every"
+                               " depth's program runs past the limits (docs/reference/limits.md); plan"
+                               " --deployable in pulled, then check the plan with deploy --tendon-state worst",
+                               key="tendon_state")
         target = np.array(check.numbers(target, "target", length=3))
         axis = None
         if tip_axis is not None:
@@ -490,8 +501,10 @@ class _Planner:
             u, g = prog.parameter(3, name="direction"), prog.parameter(3, name="gravity")
             friction = r.tendon_friction > 0
             e = prog.parameter(1, name="smoothing") if friction else None      # smooth_angle's e
+            worst = friction and self.tendon_state == WORST       # the box's minimiser, fixed per round
+            s = [prog.parameter(k, K, name=f"exponents_{k}") if worst else None for k in range(n + 1)]
             w = B.state_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames,
-                                 tendon_state=self.tendon_state, smoothing=e)
+                                 tendon_state=self.tendon_state, smoothing=e, exponents=s[n])
             hold = B.add_hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
                                           force_scale=1.0, conservative=CONSERVATIVE,
                                           wrench=[_scaled(x, S) for x in w])
@@ -500,7 +513,7 @@ class _Planner:
                 for k in range(1, n):
                     wk = B.state_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
                                           "vector", frames=(R[:k + 1], O[:k + 1]), tendon_state=self.tendon_state,
-                                          smoothing=e)
+                                          smoothing=e, exponents=s[k])
                     B.add_hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
                                            force_scale=1.0, conservative=CONSERVATIVE,
                                            wrench=[_scaled(x, S) for x in wk])
@@ -509,6 +522,8 @@ class _Planner:
             solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective), opts)
             par.update(S=S, T=T if not self.free else t, Fs=Fs, F=F if not self.maximise else f,
                        u=u, g=g, q=q, contacts=hold.contacts)
+            if worst:
+                par["exponents"] = s[1:] if self.deployable else s[n:]
             if friction:                              # the second, warm-started solve (SMOOTH_START)
                 par["smoothing"] = e
                 par["warm"] = ca.nlpsol(f"harp_plan_{len(fractions)}_warm", "ipopt", prog.nlp(objective),
@@ -595,6 +610,7 @@ class _Planner:
         Fs = 2.0 ** np.round(np.log2(max(guess_load, 1e-3 * S, 1e-6)))
         fractions = (0.0, 0.5, 1.0)
         q, T, load = q0, T0, guess_load
+        fresh = None                          # worst: the exponents at the last solution
         for rounds in range(1, MAX_ROUNDS + 1):
             solver, prog, par = self.nlp(fractions)
             values = self._geometry_values(spec)
@@ -603,6 +619,10 @@ class _Planner:
                 values["T"] = T0
             if spec.require is not None:
                 values["F"] = spec.require
+            if "exponents" in par:            # worst: the box search's minimiser at (q, T), fixed
+                used = fresh if fresh is not None else _worst_exponents(_problem_at(problem, q, T), spec.deployable)
+                for s_k, value in zip(par["exponents"], used):
+                    prog.set_value(s_k, value)
             if spec.free_tensions:
                 prog.set_bounds(par["T"], spec.t_lo / S, spec.t_hi / S)
             if spec.require is None:
@@ -639,6 +659,10 @@ class _Planner:
             cert = B.certify_hold(planned, load, options=self.options)     # the closed form
             if cert.holds or cert.next_fraction is None:
                 break
+            if "exponents" in par:            # worst: the minimiser moved with the shape? again, with it
+                fresh = _worst_exponents(planned, spec.deployable)
+                if max(float(np.abs(a - b).max()) for a, b in zip(fresh, used)) > EXPONENT_MOVED:
+                    continue
             fractions = tuple(sorted(set(fractions) | {round(cert.next_fraction, 12)}))
         out.update(self._report(spec, planned, cert, q, T, load))
         out["deploys"] = _deploys(planned) if spec.deployable else None
@@ -715,15 +739,32 @@ def _deploys(planned: Problem) -> bool:
 
 
 def _numeric_state_wrenches(r, phi, theta, T, problem: Problem) -> list:
-    """The numpy wrenches of :func:`blocks.state_wrenches`, in its order (the contact guesses)."""
+    """The numpy wrenches of the plan's :func:`blocks.state_wrenches`, in its order (the contact
+    guesses): in ``worst``, the one at the box search's minimiser (:func:`_worst_exponents`)."""
     args = (problem.load_direction, problem.gravity, problem.load_point)
     state = problem.tendon_state
     if state != WORST or r.tendon_friction == 0:
         return [np_joint_wrenches(r, phi, theta, T, *args, tendon_state=PULLED if state == WORST else state)]
-    w = np_joint_wrenches(r, phi, theta, T, *args, tendon_state=WORST)
-    lo, hi = w.tendons.tensions, w.tendons.upper
-    return [np_joint_wrenches(r, phi, theta, T, *args, segment_tensions=np.where(v == 1, hi, lo))
-            for v in box_vertices(r.tendons)]
+    return [resolve_worst(np_joint_wrenches(r, phi, theta, T, *args, tendon_state=WORST), r)]
+
+
+def _worst_exponents(planned: Problem, deployable: bool) -> list[np.ndarray]:
+    """The exponents s_{k,i} in [-1, 1] of T_{k,i} = T_k exp(s mu_t W_{k,i}) at the ``worst``
+    state's minimising tensions T* (the closed-form box search, docs/model.md §8.5) of
+    ``planned`` (k x K), and with ``deployable`` of every depth 1..n in order: the points of the
+    box that a plan's program holds in one round (the certificate then searches the whole box).
+    Where T_k = 0 or W_{k,i} = 0 any s gives the same tension: -1."""
+    n = planned.robot.links
+    out = []
+    for k in range(1, n + 1) if deployable else (n,):
+        p = depth_problem(planned, k) if k < n else planned
+        t = problem_wrenches(p).tendons
+        T = np.asarray(p.tensions, float)
+        x = t.friction[..., None] * t.wraps
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = np.log(t.tensions / T) / x
+        out.append(np.clip(np.where((x > 0) & (T > 0) & np.isfinite(s), s, -1.0), -1.0, 1.0))
+    return out
 
 
 def _scaled(w: B.SymbolicWrench, S) -> B.SymbolicWrench:

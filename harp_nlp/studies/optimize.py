@@ -38,6 +38,7 @@ from ..solvers.closed_form import ClosedForm
 from ..model.contact import contact_state
 from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
 from ..errors import ProblemError
+from ..limits import MAX_WORST_TENDONS
 from ..model import _checks as check
 from ..options import Options
 from ..model.problem import Problem
@@ -45,6 +46,9 @@ from ..solvers.result import Result
 from ..model.tendons import WORST, box_vertices
 from ..model.wrench import joint_wrenches
 
+#: ``worst``: the most vertex cases (box_vertices, 2K + 2 beyond 6 tendons) a program adds where
+#: a joint slips unloaded at every point of its box (the minimiser then says nothing): K <= 16
+MAX_VERTEX_CASES = 2 * MAX_WORST_TENDONS + 2
 MAXIMISE, TOTAL, LARGEST = "max payload", "min total tension", "min largest tension"
 MAX_ROUNDS = 8
 #: load directions of one tension program (each multiplies its size)
@@ -158,20 +162,53 @@ def tension_basis(problem: Problem, directions: np.ndarray) -> dict[str, np.ndar
     load = joint_wrenches(r, np.tile(s.phi, (D, 1)), np.tile(s.theta, (D, 1)), np.zeros((D, K)),
                           directions, np.zeros(3), problem.load_point)
     cases = [(unit.F0, unit.M0)]
+    out = {"A_F": unit.F0, "A_M": unit.M0, "G_F": grav.F0, "G_M": grav.M0,
+           "F1": load.F1, "M1": load.M1, "axis": grav.axis, "cases": cases, "factors": []}
     if problem.tendon_state == WORST and r.tendon_friction > 0:
-        # every vertex of each joint's box (docs/model.md §8.5): tendon k at T_k e^{-/+ mu_t W}
-        # (still linear in T); the certificate searches the whole box
-        W = unit.tendons.wraps[0]                                          # (n, K), any row
-        cases = []
-        for v in box_vertices(K):
-            factor = np.exp(np.where(v == 1, 1.0, -1.0) * r.tendon_friction * W)       # (n, K)
-            seg = np.eye(K)[:, None, :] * factor[None]                                  # (K, n, K)
-            w = joint_wrenches(r, np.tile(s.phi, (K, 1)), np.tile(s.theta, (K, 1)), np.eye(K),
-                               np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point,
-                               segment_tensions=seg)
-            cases.append((w.F0, w.M0))
-    return {"A_F": unit.F0, "A_M": unit.M0, "G_F": grav.F0, "G_M": grav.M0,
-            "F1": load.F1, "M1": load.M1, "axis": grav.axis, "cases": cases}
+        # the box search's minimising tensions (docs/model.md §8.5) at the problem's tensions,
+        # as fixed factors T*_{k,i} / T_k (still linear in T), one case per direction; rounds
+        # add the factors at the program's tensions, and the certificate searches the whole box
+        out["wraps"] = unit.tendons.wraps[0]                               # (n, K), any row
+        out["cases"] = []
+        T = np.asarray(problem.tensions, float)
+        for sigma in (-1.0, 1.0):                 # pulled and released: the box's two far corners
+            add_box_point(out, problem, np.exp(sigma * r.tendon_friction * out["wraps"]))
+        for u in directions:
+            add_worst_case(out, problem, T, u)
+    return out
+
+
+def add_worst_case(basis: dict, problem: Problem, T: np.ndarray, direction: Any) -> bool:
+    """Add to ``basis["cases"]`` the unit-tension wrenches at the worst state's minimising
+    tensions T* (the closed-form box search, docs/model.md §8.5, at base tensions ``T`` and load
+    ``direction``), as the fixed factors T*_{k,i} / T_k (e^{-mu_t W} where T_k = 0); False if
+    those factors are a case already."""
+    from ..solvers.solve import problem_wrenches
+
+    r, s = problem.robot, problem.shape
+    K = r.tendons
+    at = replace(problem.with_tensions(list(T)), load_direction=tuple(direction))
+    Tstar = problem_wrenches(at).tendons.tensions                                        # (n, K)
+    low = np.exp(-r.tendon_friction * basis["wraps"])
+    factor = np.where(T > 0, Tstar / np.where(T > 0, T, 1.0), low)
+    return add_box_point(basis, problem, factor)
+
+
+def add_box_point(basis: dict, problem: Problem, factor: np.ndarray) -> bool:
+    """Add to ``basis["cases"]`` the unit-tension wrenches with segment tensions
+    T_{k,i} = T_k ``factor``_{i,k} (n x K, within [e^{-mu_t W}, e^{+mu_t W}]); False if
+    ``factor`` is a case already."""
+    r, s = problem.robot, problem.shape
+    K = r.tendons
+    if any(np.allclose(factor, f, rtol=1e-9, atol=0.0) for f in basis["factors"]):
+        return False
+    seg = np.eye(K)[:, None, :] * factor[None]                                          # (K, n, K)
+    w = joint_wrenches(r, np.tile(s.phi, (K, 1)), np.tile(s.theta, (K, 1)), np.eye(K),
+                       np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point,
+                       segment_tensions=seg)
+    basis["factors"].append(factor)
+    basis["cases"].append((w.F0, w.M0))
+    return True
 
 
 def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: float | None = None,
@@ -239,6 +276,10 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
             raise ProblemError("a direction is the zero vector", key="direction")
     U = U / np.linalg.norm(U, axis=1, keepdims=True)
     D = len(U)
+    if problem.tendon_state == WORST and robot.tendon_friction > 0 and K > MAX_WORST_TENDONS:
+        raise ProblemError(f"the worst tendon state's tension program takes at most {MAX_WORST_TENDONS} tendons"
+                           f" (its cases grow with the box's vertices, 2K + 2), got {K}: use pulled or"
+                           " released, or fewer tendons", key="tendon_state")
     maximise = require_payload is None
     if maximise and tension_max is None and budget is None:
         raise ProblemError("maximising the payload needs tension_max or budget (or give require_payload)",
@@ -297,8 +338,17 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
                 Topt, results, per = Traised, raised, [r.payload for r in raised]
                 common["extra"]["raised"] = True
                 break
-        # hold just past the first slip too, and solve again
+        # hold just past the first slip too (and, in worst, at the minimising tensions there)
         fractions = sorted(set(fractions) | {min(1.0, (p + 1e-3 * (load - p)) / load) for p in short})
+        if "wraps" in basis:
+            for u in U:
+                add_worst_case(basis, problem, Topt, u)
+            if min(short) <= 0.0 and len(box_vertices(K)) <= MAX_VERTEX_CASES:
+                # slips unloaded: every point of the box ties at 0 and the minimiser says nothing,
+                # so hold the search's vertices as well (docs/model.md §8.5)
+                for v in box_vertices(K):
+                    add_box_point(basis, problem, np.exp(np.where(v == 1, 1.0, -1.0) * robot.tendon_friction
+                                                         * basis["wraps"]))
         T0 = Topt
     else:
         if not maximise:                      # just short: raise the tensions along themselves
