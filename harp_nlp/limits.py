@@ -63,3 +63,7 @@ MAX_DEPLOY_TENSION_LINKS = 100
 #: every vertex the search visits (2K + 2), so its size grows with K (16 tendons, 20 links:
 #: maximise 3 s, require 55 s; 64 ran past 150 s).
 MAX_WORST_TENDONS = 16
+#: Joints (solves x links) one command solves with ``--method sweep`` (``tension-sweep``,
+#: ``validate``): the paper's 0.05 N sweep costs about 0.3 s per joint (the 20-link vertical S:
+#: 6 s a solve), so 10 solves of 20 links take about a minute; beyond, refused up front.
+MAX_SWEEP_JOINTS = 200

@@ -275,3 +275,17 @@ def test_a_worst_plan_is_certified_by_the_full_box_search():
     assert plan.payload == pytest.approx(again.payload, rel=1e-12) and again.payload > 0
     assert again.payload <= harp_nlp.solve(replace(plan.problem, tendon_state="pulled"), "closed-form").payload
     assert plan.tip_error < 1e-6
+
+
+def test_the_sweep_method_is_refused_beyond_its_joints_before_any_solve(capsys):
+    # on main: tension-sweep --method sweep with 100 levels and validate --method sweep ran past 120 s
+    from harp_nlp.limits import MAX_SWEEP_JOINTS
+
+    levels = ",".join(f"{5 + 0.5 * i:g}" for i in range(100))
+    data = ROOT / "examples" / "measurements.csv"
+    for argv in (["tension-sweep", str(VERTICAL_S), "--levels", levels, "--method", "sweep"],
+                 ["validate", str(data), "--method", "sweep"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"more than {MAX_SWEEP_JOINTS}" in err[0] and "sweep" in err[0], err
+    assert 100 * 20 > MAX_SWEEP_JOINTS                    # the 100 levels of 20 links

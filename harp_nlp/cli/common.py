@@ -430,3 +430,15 @@ def print_json(command: str, body: dict, *, name: str | None, file: str | None,
     """Print ``body`` under :func:`wrap_json` as one line of JSON (no NaN: None stands for it)."""
     print(json.dumps(wrap_json(command, body, name=name, file=file, time_s=time_s), allow_nan=False,
                      default=float))
+
+
+def check_sweep_joints(method: str, joints: int, what: str, key: str) -> None:
+    """Refuse ``--method sweep`` beyond :data:`~harp_nlp.limits.MAX_SWEEP_JOINTS` joints
+    (solves x links) before any solve: one sweep solve of 20 links takes about 6 s."""
+    from ..errors import ProblemError
+    from ..limits import MAX_SWEEP_JOINTS
+
+    if method == "sweep" and joints > MAX_SWEEP_JOINTS:
+        raise ProblemError(f"{what} is {joints} joints for the sweep method, more than {MAX_SWEEP_JOINTS}"
+                           " (about 0.3 s each, docs/reference/limits.md): use closed-form, nlp or bisection,"
+                           " or fewer", key=key)

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 
 from ..solvers.solve import METHODS
-from .common import EXIT_FAILED, EXIT_OK, figure, print_json
+from .common import EXIT_FAILED, EXIT_OK, check_sweep_joints, figure, print_json
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,6 +31,7 @@ def _validate(args: argparse.Namespace) -> int:
     from ..studies import validation
 
     ms = validation.read_measurements(args.data)
+    check_sweep_joints(args.method, sum(m.problem.robot.links for m in ms), f"{len(ms)} experiments", "--method")
     tab = validation.table(ms, validation.predict(ms, args.method))
     if args.plot:
         from ..studies import plots

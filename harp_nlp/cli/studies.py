@@ -13,7 +13,7 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, fmt_list, fmt_payload,
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, check_sweep_joints, count, fmt_list, fmt_payload,
                      figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
                      with_tensions)
 
@@ -111,6 +111,8 @@ def _tension_sweep(args: argparse.Namespace) -> int:
                            f"{MAX_LEVELS} solves, the limit of one sweep", key="--levels")
     csv_out = one_stdout(args.csv, args.json)
     problems = [with_tendon_state(load_problem(f), args) for f in args.files]
+    check_sweep_joints(args.method, len(args.levels) * sum(p.robot.links for p in problems),
+                       f"{len(args.files)} file(s) x {len(args.levels)} levels", "--levels")
     for f, p in zip(args.files, problems):
         if args.offsets is not None and len(args.offsets) != p.robot.tendons:
             raise OptionError(f"expected {p.robot.tendons} offsets (the tendons of {f}), got "
