@@ -397,7 +397,7 @@ def test_kernel_first_slips_agree_with_numpy_with_friction():
 def test_optimize_tensions_in_the_worst_state_is_certified():
     p = with_friction(load_problem(ROOT / "problems" / "vertical_s.yaml"), 0.05, "worst")
     best = harp_nlp.optimize_tensions(p, 2.0, 35.0)
-    assert best.success and best.extra["rounds"] == 1
+    assert best.success and best.extra["rounds"] <= 2     # the minimisers, then those at the answer (issue 22 B)
     worst = solve(p.with_tensions(best.tensions), "closed-form").payload
     assert best.payload == worst and worst == pytest.approx(best.nlp_payload, rel=1e-6)
     pulled = harp_nlp.optimize_tensions(with_friction(p, 0.05, "pulled"), 2.0, 35.0)
