@@ -18,6 +18,13 @@ MAX_TENDONS = 64
 #: ``Options.load_cap`` (and the C library's ``load.load_cap``): a joint that holds a million
 #: times its own wrench counts as unbounded; beyond this the scaled loads leave double range.
 MAX_LOAD_CAP = 1e6
+#: Tendon-channel friction mu_t (``robot.tendon_friction``; docs/model.md §8.6): a tendon in a
+#: polymer or metal channel has mu_t of about 0.05-0.3, and no dry pair exceeds about 1.
+MAX_TENDON_FRICTION = 2.0
+#: The capstan exponent mu_t W_{k,i} of any tendon at any joint, refused before exp is taken: a
+#: tension ratio e^20 = 4.9e8 along one tendon (the pulled tendon's far end carries 2e-9 of its
+#: base tension), far past any real snake (a +-3 deg vertical S at mu_t = 0.3: 1.8).
+MAX_CAPSTAN_EXPONENT = 20.0
 #: Joints of one closed-form batch call (problems x links), and so of a study chunk.
 MAX_BATCH_JOINTS = 20_000_000
 #: Load directions of one envelope.
@@ -60,3 +67,12 @@ MAX_DEPLOY_TENSION_LINKS = 100
 #: about 3-4 x the closed form's time.
 MAX_GAIT_LINKS = 200
 MAX_GAIT_NLP_LINKS = 50
+#: Tendons of a tension program (``optimize``, ``deploy --require-payload``) in the ``worst``
+#: tendon state: the program holds the box search's minimisers, and where a joint slips unloaded
+#: every vertex the search visits (2K + 2), so its size grows with K (16 tendons, 20 links:
+#: maximise 3 s, require 55 s; 64 ran past 150 s).
+MAX_WORST_TENDONS = 16
+#: Joints (solves x links) one command solves with ``--method sweep`` (``tension-sweep``,
+#: ``validate``): the paper's 0.05 N sweep costs about 0.3 s per joint (the 20-link vertical S:
+#: 6 s a solve), so 10 solves of 20 links take about a minute; beyond, refused up front.
+MAX_SWEEP_JOINTS = 200

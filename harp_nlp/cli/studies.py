@@ -12,10 +12,10 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_locked, add_tendon_state, add_vector, count, csv_payload,
-                     fmt_list, fmt_payload, figure, nonnegative, nothing_written, one_stdout, option_names, output,
-                     print_json, progress, tendon_clause, tendon_keys, vector, with_locked, with_tendon_state,
-                     with_tensions)
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_locked, add_tendon_state, add_vector, check_sweep_joints,
+                     count, csv_payload, fmt_list, fmt_payload, figure, nonnegative, nothing_written, one_stdout,
+                     option_names, output, print_json, progress, tendon_clause, tendon_keys, vector, with_locked,
+                     with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -115,6 +115,8 @@ def _tension_sweep(args: argparse.Namespace) -> int:
                            f"{MAX_LEVELS} solves, the limit of one sweep", key="--levels")
     csv_out = one_stdout(args.csv, args.json)
     problems = [with_locked(with_tendon_state(load_problem(f), args), args, f) for f in args.files]
+    check_sweep_joints(args.method, len(args.levels) * sum(p.robot.links for p in problems),
+                       f"{len(args.files)} file(s) x {len(args.levels)} levels", "--levels")
     for f, p in zip(args.files, problems):
         if p.robot.inner is not None and p.locked == "inner":
             raise ProblemError("the outer cables are slack with the inner snake locked: sweeping their "
