@@ -365,19 +365,8 @@ def test_cli_tendon_state_and_zero_friction(tmp_path, capsys):
     assert "tendon_state: must be one of" in capsys.readouterr().err
 
 
-def test_the_guide_example_prints_what_the_guide_shows(capsys):
-    """docs/guide/tendon-friction.md: its Python block, run, prints its 'prints' block."""
-    text = (ROOT / "docs" / "guide" / "tendon-friction.md").read_text()
-    code = text.split("```python\n")[1].split("```")[0]
-    shown = text.split("prints\n\n")[1].split("\n\n")[0]
-    import os
-    cwd = os.getcwd()
-    os.chdir(ROOT)
-    try:
-        exec(compile(code, "tendon-friction.md", "exec"), {})
-    finally:
-        os.chdir(cwd)
-    assert capsys.readouterr().out.splitlines() == [line[4:] for line in shown.splitlines()]
+# docs/guide/tendon-friction.md's opening example (a pycon block since issue 23) runs as a doctest
+# in tests/test_docs.py, with every other block of the manual.
 
 
 def test_kernel_first_slips_agree_with_numpy_with_friction():
