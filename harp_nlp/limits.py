@@ -57,3 +57,10 @@ MAX_DEPLOY_TENSION_LINKS = 100
 #: about 3-4 x the closed form's time.
 MAX_GAIT_LINKS = 200
 MAX_GAIT_NLP_LINKS = 50
+#: A study or an uncertainty run of a whole HARP (``robot.inner``) with both snakes locked: its
+#: scenarios are grouped by robot, and each group's joints go through one closed-form search over
+#: the share (docs/model.md §9.3), about 40 ms a group plus about 60 us a joint on one core. At
+#: most MAX_BOTH_ROBOTS distinct robots (about 20 s) and MAX_BOTH_JOINTS joints in all (about 30 s).
+#: The single-snake states go through the batch closed form, as an outer-only study does.
+MAX_BOTH_ROBOTS = 500
+MAX_BOTH_JOINTS = 400_000

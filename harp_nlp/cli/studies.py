@@ -176,16 +176,21 @@ def _envelope(args: argparse.Namespace) -> int:
     else:
         angles, U = None, sphere_directions(args.sphere)
     cases = [problem]
+    if args.compare_tensions and problem.robot.inner is not None and problem.locked == "inner":
+        raise OptionError("the outer cables are slack with the inner snake locked: comparing their "
+                          "tensions changes nothing (choose --locked outer)", "--compare-tensions")
     if args.compare_tensions:
         cases.append(with_tensions(problem, args.compare_tensions, args.file, "--compare-tensions"))
     bar = progress(sys.stderr.isatty() and not args.json, "envelope")
+    # the carrier's cables: in the inner state the central cable, the outer ones being slack (§9.2)
+    cables = "inner cable T" if problem.robot.inner is not None and problem.locked == "inner" else "T"
     envs = []
     for i, p in enumerate(cases):
         envs.append(sweep_directions(p, U, angles))
         bar((i + 1) / len(cases))
     if args.plot:
         from ..studies import plots
-        plots.polar_envelope([(f"T = {fmt_list(e.tensions)} N", e) for e in envs], args.plane, args.plot)
+        plots.polar_envelope([(f"{cables} = {fmt_list(e.tensions)} N", e) for e in envs], args.plane, args.plot)
     if args.json:
         print_json("envelope", {"plane": args.plane, "envelopes": [e.to_dict() for e in envs]},
                    name=problem.name, file=args.file)
@@ -194,7 +199,7 @@ def _envelope(args: argparse.Namespace) -> int:
         print(f"{printable(problem.name)}  ({printable(args.file)}): payload over {where}")
         for e in envs:
             fin = e.payload[np.isfinite(e.payload)]
-            print(f"  T = {fmt_list(e.tensions)} N: weakest direction [{', '.join(f'{x:.4f}' for x in e.weakest_direction)}]"
+            print(f"  {cables} = {fmt_list(e.tensions)} N: weakest direction [{', '.join(f'{x:.4f}' for x in e.weakest_direction)}]"
                   f" holds {e.weakest_payload:.4f} N; strongest sampled "
                   f"{fin.max() if fin.size else float('nan'):.4f} N; unbounded in {int((~np.isfinite(e.payload)).sum())}")
     return EXIT_OK

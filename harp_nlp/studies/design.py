@@ -32,7 +32,6 @@ from ..model import _checks as check
 from ..model import shapes
 from ..model.batch import PER_PROBLEM
 from ..model.problem import Problem, load_problem
-from ..model.inner import outer_only
 from ..model.reader import load_yaml, read_text
 from ..model.robot import MIN_LENGTH
 from ..solvers.closed_form import payload_batch
@@ -45,8 +44,12 @@ ROBOT_KEYS = tuple(f"robot.{k}" for k, trail in PER_PROBLEM.items() if trail == 
 #: Shape generator arguments a study may vary: ``shape.FORM.ARG``.
 SHAPE_ARGS = {"arc": ("bend_deg", "direction_deg"), "s_curve": ("bend_deg", "direction_deg", "split"),
               "helix": ("bend_deg", "twist_deg", "direction_deg")}
+#: The inner snake's fields a study of a whole HARP may vary (docs/model.md §9.1), and its cable.
+INNER_KEYS = ("robot.inner.contact_radius", "robot.inner.ring_radius", "robot.inner.friction",
+              "robot.inner.link_mass", "robot.inner.com", "robot.inner.channel_length",
+              "robot.inner.tendon_friction", "robot.inner.load_share", "inner_tension")
 #: Keys whose values are 3-vectors.
-VECTOR_KEYS = ("load.direction", "load.point", "gravity")
+VECTOR_KEYS = ("load.direction", "load.point", "gravity", "robot.inner.com")
 #: Scenarios per block of a random design's draws.
 BLOCK = 65536
 #: The result columns after the varied keys.
@@ -173,6 +176,10 @@ class Study:
         inf unbounded), weakest_link (1-based, 0 unbounded) and binding, by the batch closed form."""
         vals = self.values(start, stop)
         B = stop - start
+        if self.problem.robot.inner is not None:          # a whole HARP: each row in its locked state
+            from .whole import whole_payloads
+            res = whole_payloads([_scenario(self.problem, {k: v[b] for k, v in vals.items()}) for b in range(B)])
+            return {**vals, **res}
         args = batch_arguments(self.problem, vals, B)
         states = np.asarray(vals.get("tendon_state", [self.problem.tendon_state] * B), dtype=object)
         payload, weakest, binding = np.empty(B), np.empty(B, dtype=np.int64), np.empty(B, dtype=object)
@@ -222,7 +229,8 @@ def batch_arguments(base: Problem, vals: Mapping[str, Any], B: int) -> dict[str,
             phi[b], theta[b] = cache[label]
     vec = lambda key, default: (np.asarray(vals[key], dtype=float) if key in vals  # noqa: E731
                                 else np.broadcast_to(np.asarray(default, dtype=float), (B, 3)))
-    params = {k[len("robot."):]: np.asarray(v, dtype=float) for k, v in vals.items() if k.startswith("robot.")}
+    params = {k[len("robot."):]: np.asarray(v, dtype=float) for k, v in vals.items()
+              if k.startswith("robot.") and not k.startswith("robot.inner.")}
     return {"phi": phi, "theta": theta, "tensions": tensions,
             "directions": vec("load.direction", base.load_direction),
             "gravity": vec("gravity", base.gravity), "load_point": vec("load.point", base.load_point),
@@ -242,13 +250,20 @@ def _shape(base: Problem, vals: Mapping[str, Any]) -> shapes.Shape:
 
 
 def _scenario(base: Problem, vals: Mapping[str, Any]) -> Problem:
-    """One scenario as a Problem (the per-problem counterpart of :func:`batch_arguments`)."""
+    """One scenario as a Problem (the per-problem counterpart of :func:`batch_arguments`); a whole
+    HARP keeps its ``robot.inner`` (with the varied ``robot.inner.*`` set), ``inner_tension`` and
+    ``locked``."""
     a = batch_arguments(base, {k: ([v] if isinstance(v, (dict, str)) else np.asarray([v])) for k, v in vals.items()}, 1)
     robot = replace(base.robot, **{k: float(v[0]) for k, v in a.get("params", {}).items()})
-    return Problem(robot=robot, shape=shapes.Shape.from_radians(a["phi"][0], a["theta"][0]),
+    inner = {k[len("robot.inner."):]: (tuple(map(float, v)) if k == "robot.inner.com" else float(v))
+             for k, v in vals.items() if k.startswith("robot.inner.")}
+    if inner:
+        robot = replace(robot, inner=replace(robot.inner, **inner))
+    extra = {"inner_tension": float(vals["inner_tension"])} if "inner_tension" in vals else {}
+    return replace(base, robot=robot, shape=shapes.Shape.from_radians(a["phi"][0], a["theta"][0]),
                    tensions=tuple(a["tensions"][0]), load_direction=tuple(a["directions"][0]),
                    load_point=tuple(a["load_point"][0]), gravity=tuple(a["gravity"][0]), name=base.name,
-                   tendon_state=vals.get("tendon_state", base.tendon_state))
+                   tendon_state=vals.get("tendon_state", base.tendon_state), uncertainty=None, **extra)
 
 
 # -- the study file ----------------------------------------------------------------------
@@ -284,10 +299,6 @@ def study_from_dict(data: Any, base_dir: Path = Path("."), file: str = "") -> St
             base = load_problem(path)
         except ProblemError as e:
             raise ProblemError(f"base problem {name}: {e}", key="problem") from None
-    try:
-        outer_only(base.robot, "a study")
-    except ProblemError as e:
-        raise ProblemError(f"base problem: {e.message}", key="problem") from None
     vary = data["vary"]
     if not isinstance(vary, Mapping) or not vary:
         raise ProblemError("expected a mapping of keys to values (at least one key)", key="vary")
@@ -326,7 +337,10 @@ def _axis(key: str, value: Any, base: Problem) -> Axis:
     where = f"vary.{key}"
     K = base.robot.tendons
     known = (*ROBOT_KEYS, "tensions", *(f"T{k + 1}" for k in range(K)), "shape", "tendon_state",
-             *(f"shape.{f}.{a}" for f, args in SHAPE_ARGS.items() for a in args), *VECTOR_KEYS)
+             *(f"shape.{f}.{a}" for f, args in SHAPE_ARGS.items() for a in args), *VECTOR_KEYS, *INNER_KEYS)
+    if key in INNER_KEYS and base.robot.inner is None:
+        raise ProblemError(f"varying '{key}' needs a robot.inner block in the base problem (the inner "
+                           "snake; every key of it is optional)", key=where)
     if key not in known:
         import difflib
         near = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
@@ -430,9 +444,11 @@ def _check_value(key: str, x: float, base: Problem, where: str) -> None:
         if key in ("robot.link_length", "robot.channel_length"):
             if check.number(x, key, positive=True) < MIN_LENGTH:
                 raise ProblemError(f"must be at least {MIN_LENGTH:g} m", key=key)
+        elif key.startswith("robot.inner."):              # the inner's own check, and d' < L
+            replace(base.robot.inner, **{key[len("robot.inner."):]: x}).robot(base.robot)
         elif key.startswith("robot."):
             replace(base.robot, **{key[len("robot."):]: x})
-        elif key == "tensions" or key.startswith("T"):
+        elif key in ("tensions", "inner_tension") or key.startswith("T"):
             check.number(x, key, nonnegative=True)
         else:                                               # shape.FORM.ARG: the shape, and the joint limit
             replace(base, shape=_shape(base, {key: x}))
@@ -458,6 +474,8 @@ def _check_combinations(axes: tuple[Axis, ...], base: Problem) -> None:
 
     d_hi = span("robot.channel_length", base.robot.channel_length)[1]
     L_lo = span("robot.link_length", base.robot.link_length)[0]
+    if base.robot.inner is not None:              # the inner's channel too (docs/model.md §9.1)
+        d_hi = max(d_hi, span("robot.inner.channel_length", base.robot.inner.channel_length)[1])
     if d_hi >= L_lo:
         key = "robot.channel_length" if "robot.channel_length" in get else "robot.link_length"
         raise ProblemError(f"channel_length (up to {d_hi:g} m) must stay below link_length (from {L_lo:g} m) "

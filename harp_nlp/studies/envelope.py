@@ -49,7 +49,8 @@ class Envelope:
     weakest_payload : float
         N, at most the sample's minimum.
     tensions : list of float
-        N.
+        N, the carrier's cables: the outer tensions, or in the ``inner`` state the central
+        cable's ``[inner_tension]`` (the outer cables are slack there).
     angles : numpy.ndarray or None
         For a plane, the directions' angles, rad.
 
@@ -144,7 +145,7 @@ def sweep_directions(problem: Problem, directions: np.ndarray, angles: np.ndarra
         if res.fun < best:
             best_u, best = to_u(res.x), float(res.fun)
     return Envelope(directions, out["payload"], out["weakest_link"], out["binding"],
-                    np.asarray(best_u), best, list(problem.tensions), angles)
+                    np.asarray(best_u), best, list(problem.carrier_tensions), angles)
 
 
 def _payloads(problem: Problem, U: np.ndarray) -> dict[str, np.ndarray]:
