@@ -10,7 +10,7 @@ from ..errors import ProblemError, printable
 from ..limits import MAX_SAMPLES
 from ..model.problem import load_problem
 from ..model.uncertainty import KINDS, PARAMETERS, Spec, Uncertainty
-from .common import (EXIT_OK, OptionError, add_alias, add_tendon_state, count, figure, nonnegative, numbers, plural,
+from .common import (EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, with_locked, count, figure, nonnegative, numbers, plural,
                      print_json, with_tendon_state)
 
 #: --seed: a whole number in [0, 2^32 - 1] (numpy's generators take any; this is the usual range,
@@ -73,6 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     u.add_argument("--json", action="store_true")
     u.add_argument("--plot", type=figure, metavar="PNG", help="histogram with quantiles, and weakest links")
     add_tendon_state(u)
+    add_locked(u)
     u.set_defaults(run=_run)
 
 
@@ -122,7 +123,7 @@ def _one_distribution_each(args: argparse.Namespace) -> None:
 def _run(args: argparse.Namespace) -> int:
     from ..studies.uncertainty import check_box_size, guarantee_payload, inputs, sample_payload
 
-    problem = with_tendon_state(load_problem(args.file), args)
+    problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
     unc, calib = _block(args, problem)
     try:
         problem = replace(problem, uncertainty=unc)
@@ -168,9 +169,11 @@ def _n(x: float | None, se: float | None = None, unit: str = " N") -> str:
 
 
 def report(problem, file: str, dist, guaranteed, calib, why: str = "") -> str:
-    """The text report of ``harp-nlp uncertainty``."""
+    """The text report of ``harp-nlp uncertainty`` (a whole HARP: its state line, as ``solve``'s)."""
+    from .solve import inner_clause
+
     lines = [f"{printable(problem.name)}  ({printable(file)}): {plural(dist.samples, 'sample')}, seed {dist.seed}, "
-             "batch closed form",
+             "batch closed form" + inner_clause(problem),
              f"  uncertain     {problem.uncertainty.describe()}"]
     if calib is not None:
         lines.append(f"  friction from {printable(calib.file)} (calibrate): {calib.spec.a:.4f} ± {calib.spec.b:.4f}"

@@ -36,8 +36,17 @@ KINDS = ("normal", "uniform", "interval")
 #: Robot fields that may be uncertain (one value per sample), and the least value each may take.
 ROBOT_PARAMETERS = {"friction": 0.0, "contact_radius": MIN_LENGTH, "ring_radius": MIN_LENGTH,
                     "tendon_radius": MIN_LENGTH, "link_mass": 0.0, "tendon_friction": 0.0}
-#: Every key the block accepts, in the order its inputs are drawn.
-PARAMETERS = (*ROBOT_PARAMETERS, "tensions", "joint_angles_deg")
+#: The inner snake's fields and its central cable (a whole HARP, docs/model.md §9: they need a
+#: ``robot.inner`` block), the values themselves (SI; ``inner_tension`` in N, not an error), and
+#: the least value each may take. ``inner.load_share`` also stays <= 1 and takes bounded specs only.
+INNER_PARAMETERS = {"inner.contact_radius": MIN_LENGTH, "inner.ring_radius": MIN_LENGTH, "inner.friction": 0.0,
+                    "inner.link_mass": 0.0, "inner.channel_length": MIN_LENGTH, "inner.tendon_friction": 0.0,
+                    "inner.load_share": 0.0, "inner_tension": 0.0}
+#: Every key the block accepts, in the order its inputs are drawn (the inner ones after the
+#: outer robot's, so that a block without them draws as it always did).
+PARAMETERS = (*ROBOT_PARAMETERS, *INNER_PARAMETERS, "tensions", "joint_angles_deg")
+#: Least values: a strict bound (> low) for these, >= low for the rest.
+_STRICT = ("friction", "inner.friction")
 #: Largest joint-angle error (deg): beyond it the tolerance is not a tolerance.
 MAX_ANGLE_ERROR_DEG = 90.0
 
@@ -281,14 +290,18 @@ def _check_range(name: str, spec: Spec, key: str) -> None:
     where = f"{key}.{spec.kind}"
     if spec.relative and name != "tensions":
         raise ProblemError("relative is only for tensions", key=f"{key}.relative")
-    if name in ROBOT_PARAMETERS:
-        low = ROBOT_PARAMETERS[name]
+    if name in ROBOT_PARAMETERS or name in INNER_PARAMETERS:
+        low = {**ROBOT_PARAMETERS, **INNER_PARAMETERS}[name]
         value = spec.a
-        strict = name != "link_mass"
+        strict = name in _STRICT
         if (value <= low) if (strict and low == 0.0) else (value < low):
             what = "mean" if spec.kind == "normal" else "lo"
             bound = "> 0" if strict and low == 0.0 else f">= {low:g}"
-            raise ProblemError(f"{what} must be {bound} (a {name.replace('_', ' ')}), got {value:g}", key=where)
+            raise ProblemError(f"{what} must be {bound} (a {name.replace('_', ' ').replace('.', ' ')}), "
+                               f"got {value:g}", key=where)
+    if name == "inner.load_share" and (spec.kind == "normal" or spec.b > 1):
+        raise ProblemError("a share is within [0, 1]: give {interval: [lo, hi]} or {uniform: [lo, hi]} "
+                           "with hi <= 1", key=where)
     if name == "joint_angles_deg" and not max(abs(spec.a), abs(spec.b)) <= MAX_ANGLE_ERROR_DEG:
         raise ProblemError(f"errors beyond {MAX_ANGLE_ERROR_DEG:g} deg are not a tolerance", key=where)
     if name == "tensions" and spec.relative and spec.kind != "normal" and spec.a < -1:

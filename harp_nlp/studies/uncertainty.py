@@ -28,10 +28,9 @@ from ..errors import ProblemError, deprecated
 from ..limits import MAX_BATCH_JOINTS, MAX_BOX_DIMENSIONS, MAX_BOX_JOINTS, MAX_SAMPLE_VALUES, MAX_SAMPLES
 from ..model import _checks as check
 from ..model.problem import Problem
-from ..model.inner import outer_only
 from ..model.reader import read_text
 from ..model.shapes import Shape
-from ..model.uncertainty import ROBOT_PARAMETERS, Spec, Uncertainty
+from ..model.uncertainty import INNER_PARAMETERS, ROBOT_PARAMETERS, Spec, Uncertainty
 from ..model.tendons import WORST
 from ..solvers.closed_form import payload_batch
 
@@ -39,7 +38,7 @@ from ..solvers.closed_form import payload_batch
 QUANTILES = (5, 50, 95)
 #: Parameters whose increase never lowers the payload (docs/guide/uncertainty.md: the contact state does not depend
 #: on them, and every no-slip condition relaxes as they grow); their box minimum is at lo.
-MONOTONE = ("friction", "ring_radius")
+MONOTONE = ("friction", "ring_radius", "inner.friction", "inner.ring_radius")
 
 
 @dataclass(frozen=True)
@@ -77,7 +76,6 @@ class Input:
 
 def inputs(problem: Problem, uncertainty: Uncertainty | None = None) -> list[Input]:
     """The scalar inputs of ``uncertainty`` (default: the problem's block), in draw order."""
-    outer_only(problem.robot, "the uncertainty study")
     unc = problem.uncertainty if uncertainty is None else uncertainty
     if not unc:
         raise ProblemError("no uncertain parameters: add an 'uncertainty:' block to the file, or an "
@@ -85,7 +83,16 @@ def inputs(problem: Problem, uncertainty: Uncertainty | None = None) -> list[Inp
     unc.check(problem.tensions)
     out: list[Input] = []
     for name, spec in unc.items():
-        if name in ROBOT_PARAMETERS:
+        if name in INNER_PARAMETERS:
+            if problem.robot.inner is None:
+                raise ProblemError("needs a robot.inner block (the inner snake; every key of it is optional)",
+                                   key=f"uncertainty.{name}")
+            if name == "inner.channel_length" and spec.bounded and spec.range[1] >= problem.robot.link_length:
+                raise ProblemError(f"hi must be < robot.link_length ({problem.robot.link_length:g} m)",
+                                   key=f"uncertainty.{name}.{spec.kind}")
+            low = INNER_PARAMETERS[name]
+            out.append(Input(name, name, spec, low=np.nextafter(low, 1.0) if name == "inner.friction" else low))
+        elif name in ROBOT_PARAMETERS:
             low = ROBOT_PARAMETERS[name]
             out.append(Input(name, name, spec, low=np.nextafter(low, 1.0) if name == "friction" else low))
         elif name == "tensions":
@@ -125,6 +132,10 @@ def evaluate(problem: Problem, ins: list[Input], X: np.ndarray, rows: int | None
     B, n = X.shape[0], problem.robot.links
     rows = rows or max(1, 2_000_000 // n)
     out = {"payload": np.empty(B), "weakest_link": np.empty(B, dtype=int), "binding": np.empty(B, dtype=object)}
+    if problem.robot.inner is not None:         # a whole HARP: each sample in the problem's locked state
+        from .whole import whole_payloads
+        res = whole_payloads(sample_problems(problem, X, ins))
+        return {k: res[k] for k in out}
     for s in range(0, B, rows):
         r = batch_arguments(problem, ins, X[s:s + rows])
         res = payload_batch(problem.robot, r.pop("phi"), r.pop("theta"), r.pop("tensions"),
@@ -172,14 +183,23 @@ def perturbed_angles(problem: Problem, errors_deg: np.ndarray) -> tuple[np.ndarr
 
 
 def sample_problems(problem: Problem, X: np.ndarray, ins: list[Input]) -> list[Problem]:
-    """The rows of X as :class:`Problem` objects (for checks with the per-problem solvers)."""
-    r = batch_arguments(problem, ins, np.atleast_2d(X))
+    """The rows of X as :class:`Problem` objects (for checks with the per-problem solvers; a whole
+    HARP's samples, with ``inner.*`` set in ``robot.inner`` and ``inner_tension`` in the problem)."""
+    X = np.atleast_2d(X)
+    r = batch_arguments(problem, ins, X)
     params = r.get("params", {})
+    inner = [(j, x.name) for j, x in enumerate(ins) if x.group in INNER_PARAMETERS]
     out = []
     for b in range(len(r["tensions"])):
         robot = replace(problem.robot, **{k: float(v[b]) for k, v in params.items()})
+        extra = {}
+        for j, name in inner:
+            if name == "inner_tension":
+                extra["inner_tension"] = float(X[b, j])
+            else:
+                robot = replace(robot, inner=replace(robot.inner, **{name[len("inner."):]: float(X[b, j])}))
         out.append(replace(problem, robot=robot, shape=Shape.from_radians(r["phi"][b], r["theta"][b]),
-                           tensions=tuple(r["tensions"][b]), uncertainty=None))
+                           tensions=tuple(r["tensions"][b]), uncertainty=None, **extra))
     return out
 
 
