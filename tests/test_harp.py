@@ -430,8 +430,9 @@ def test_the_single_snake_states_as_one_snake_for_every_one_snake_solver(locked)
                                   ["plan", GAIT, "--target", "0.02,0,0.08"],
                                   ["envelope", GAIT], ["deploy", GAIT, "--require-payload", "0.1"]])
 def test_what_the_other_commands_do_with_a_whole_harp(args, capsys):
-    """The one-snake studies and the planner refuse robot.inner in one line (exit 2); envelope
-    refuses locked: both (two contacts) and takes outer and inner."""
+    """One line and exit 2: optimize refuses robot.inner; uncertainty with both locked and a robot
+    parameter per sample is beyond MAX_BOTH_ROBOTS at the default samples; plan refuses locked: both
+    without --deployable; envelope refuses both (two contacts); deploy's --require-payload."""
     assert main(args) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and ("robot.inner" in err[0] or "locked" in err[0] or "--require-payload" in err[0])

@@ -94,3 +94,39 @@ def test_envelope_in_the_inner_state_reports_the_central_cable(capsys):
     assert json.loads(capsys.readouterr().out)["envelopes"][0]["tensions"] == [20.0, 20.0, 20.0]
     assert main(["envelope", GAIT, "--locked", "inner", "--compare-tensions", "5,5,5"]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_plan_of_a_whole_harp_is_the_outer_state_and_refuses_the_others(capsys):
+    from harp_nlp.planning.plan import PlanError, plan_shape
+
+    p = _small("outer")
+    plan = plan_shape(p, (0.066, 0.0, -0.01))
+    assert plan.problem.robot.inner == p.robot.inner and plan.problem.inner_tension == p.inner_tension
+    r = solve(plan.problem, "closed-form")                  # the file's problem, outer locked
+    assert plan.payload == pytest.approx(r.payload, rel=1e-12) and plan.gait is None
+    alone = plan_shape(p.single_snake(), (0.066, 0.0, -0.01))   # the carrier's own plan
+    assert plan.payload == pytest.approx(alone.payload, rel=1e-9)
+    for locked in ("inner", "both"):
+        with pytest.raises(ProblemError) as e:
+            plan_shape(p.with_locked(locked), (0.066, 0.0, -0.01))
+        assert e.value.key == "locked"
+    assert main(["plan", GAIT, "--target", "0.15,0,-0.05"]) == 2          # the file is locked: both
+    assert "--deployable" in capsys.readouterr().err
+    try:                                                    # deployable: every step of the gait
+        d = plan_shape(p.with_locked("both"), (0.066, 0.0, -0.01), deployable=True)
+    except PlanError as e:
+        assert "gait step" in str(e)
+    else:
+        g = harp_nlp.walk_gait(d.problem)
+        assert g.holds and d.gait["holds"] and d.gait["payload"] == g.steps[g.weakest].payload
+        assert d.payload == pytest.approx(solve(d.problem, "closed-form").payload, rel=1e-12)
+
+
+def test_a_gait_step_that_slips_unloaded_does_not_hold():
+    """Regression: Gait.holds took a step that slips unloaded (payload 0) as holding 0 N."""
+    p = dataclasses.replace(_small("both", 4), robot=dataclasses.replace(
+        _small("both", 4).robot, inner=dataclasses.replace(_small("both", 4).robot.inner, friction=0.05)))
+    g = harp_nlp.walk_gait(p)
+    slips = [s for s in g.steps if s.status == "slips unloaded"]
+    assert slips and all(s.payload == 0.0 for s in slips)
+    assert not g.holds

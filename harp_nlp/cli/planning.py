@@ -14,7 +14,7 @@ import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, fmt_list, fmt_payload,
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_locked, add_tendon_state, with_locked, checked_output, fmt_list, fmt_payload,
                      one_stdout, output, parse_number, parse_numbers, plural, print_json, warn_deprecated,
                      with_tendon_state)
 
@@ -45,6 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true")
     p.add_argument("--plot", metavar="FIG.png", help="the planned snake, target and obstacles")
     add_tendon_state(p)
+    add_locked(p)
     p.set_defaults(run=_plan)
 
     d = sub.add_parser("deploy", help="payload at every depth of a follow-the-leader deployment",
@@ -106,7 +107,7 @@ def _plan(args: argparse.Namespace) -> int:
             raise OptionError(f"the radius must be > 0, got {ob[3]:g}", f"--obstacle #{k}")
         obstacles.append(ob)
     out, plot = checked_output(args.out, "--out", _PLAN_FILE), checked_output(args.plot, "--plot")
-    problem = with_tendon_state(load_problem(f), args)
+    problem = with_locked(with_tendon_state(load_problem(f), args), args, f)
     try:
         plan = plan_shape(problem, target, tip_axis=axis, tolerance=tol, require_payload=require,
                           tension_min=t_lo, tension_max=t_hi, obstacles=obstacles, max_bend_deg=bend,
@@ -140,6 +141,10 @@ def plan_report(plan, name: str, file: str) -> str:
              "  guesses       " + "; ".join(
                  f"{g['name']}: " + (fmt_payload(g['payload']) if g['status'] in ('Solve_Succeeded', 'Solved_To_Acceptable_Level')
                                      else g['status']) for g in plan.guesses) + f"  (best: {plan.guess})"]
+    if plan.gait is not None:
+        g = plan.gait
+        lines.append(f"  gait          {g['steps']} steps hold; weakest step {g['step']} ({g['action']}, {g['locked']} "
+                     f"locked) at {g['outer_links']}/{g['inner_links']} links: {fmt_payload(g['payload'])}")
     if plan.clearance is not None:
         lines.append(f"  clearance     {plan.clearance * 1e3:.3f} mm (closest link surface to an obstacle)")
     lines.append(f"  time          {plan.time_s:.2f} s")

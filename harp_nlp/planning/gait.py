@@ -108,8 +108,9 @@ class Gait:
 
     @property
     def holds(self) -> bool:
-        """Every step solved and held ``require_payload``."""
-        return all(s.status != FAILED and (not s.bounded or s.payload >= self.require_payload)
+        """Every step solved and held ``require_payload`` (a step that slips unloaded does not hold,
+        even at a requirement of 0: its payload 0 is no load held)."""
+        return all(s.status not in (FAILED, SLIPS_UNLOADED) and (not s.bounded or s.payload >= self.require_payload)
                    for s in self.steps)
 
     def to_dict(self) -> dict[str, Any]:

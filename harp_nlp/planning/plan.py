@@ -60,7 +60,7 @@ from ..errors import HarpError, ProblemError
 from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 from ..model.kinematics import link_frames as np_link_frames
 from ..model.problem import Problem
-from ..model.inner import outer_only
+from ..model.inner import OUTER
 from ..model.tendons import PULLED, WORST, box_vertices
 from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
@@ -193,6 +193,9 @@ class Plan:
     rounds: int
     time_s: float
     deployable: bool = False          #: planned (and checked) to hold itself at every depth
+    #: a whole HARP planned deployable: the gait's weakest step on the plan (walk_gait, closed form):
+    #: step, action, locked, outer_links, inner_links, payload, margin, holds; None otherwise
+    gait: dict[str, Any] | None = None
     #: not in the JSON: ``iterations``, IPOPT's iterations per guess (all solves and rounds)
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -295,6 +298,7 @@ class _Spec:
     obstacles: list[Obstacle]
     max_bend: float                   # rad
     deployable: bool = False
+    whole: Problem | None = None      # a whole HARP (robot.inner): the file's problem; ``problem`` its carrier
 
     @classmethod
     def check(cls, problem, target, tip_axis, tolerance, require, t_lo, t_hi, obstacles, max_bend_deg,
@@ -303,7 +307,14 @@ class _Spec:
 
         if not isinstance(problem, Problem):
             raise ProblemError("expected a Problem", key="problem")
-        outer_only(problem.robot, "the planner")
+        whole = None
+        if problem.robot.inner is not None:         # a whole HARP: the program plans the outer state
+            if problem.locked != OUTER and not deployable:
+                raise ProblemError(f"the planner's program has one contact per joint: it plans a whole HARP "
+                                   f"in the outer-locked state, or with deployable every step of the gait; "
+                                   f"locked: {problem.locked} is not planned (use --locked outer, or --deployable)",
+                                   key="locked")
+            whole, problem = problem, problem.with_locked(OUTER).single_snake()
         robot = problem.robot
         limit = MAX_DEPLOYABLE_LINKS if deployable else MAX_PLAN_LINKS
         if robot.links > limit:                     # the program grows as n^2.5 (n^3 deployable)
@@ -349,7 +360,7 @@ class _Spec:
         if robot.max_bend_deg is not None:                 # never beyond the robot's own limit
             limit = min(limit, robot.max_bend_deg)
         return cls(problem, target, axis, tolerance, require, lo, hi, free, obs, np.deg2rad(limit),
-                   bool(deployable))
+                   bool(deployable), whole)
 
     def key(self) -> tuple:
         return (self.problem.robot, self.axis is not None, len(self.obstacles), self.free_tensions,
@@ -394,7 +405,7 @@ class _Spec:
                     objective=MAXIMISE if self.require is None else MIN_TENSION,
                     program_load=best["load"], require_payload=self.require, guess=best["name"],
                     guesses=guesses, clearance=best["clearance"], rounds=best["rounds"],
-                    time_s=elapsed, deployable=self.deployable,
+                    time_s=elapsed, deployable=self.deployable, gait=best.get("gait"),
                     extra={"iterations": {r["name"]: r.get("iterations", 0) for r in results}})
 
 
@@ -643,11 +654,18 @@ class _Planner:
                 break
             fractions = tuple(sorted(set(fractions) | {round(cert.next_fraction, 12)}))
         out.update(self._report(spec, planned, cert, q, T, load))
-        out["deploys"] = _deploys(planned) if spec.deployable else None
+        out["gait"] = None
+        if spec.whole is not None:
+            out.update(_whole(spec, out, cert.holds))
+        else:
+            out["deploys"] = _deploys(planned) if spec.deployable else None
         out["ok"] = (out["reached"] and out["clear"] and (spec.require is None or cert.holds)
                      and out["deploys"] is not False)
         if out["deploys"] is False:
-            out["status"] += "; a shallower depth slips unloaded"
+            out["status"] += ("; a shallower depth slips unloaded" if out["gait"] is None else
+                              f"; gait step {out['gait']['step']} ({out['gait']['action']}) at "
+                              f"{out['gait']['outer_links']}/{out['gait']['inner_links']} links "
+                              + ("slips unloaded" if out["gait"]["payload"] == 0 else f"holds {out['gait']['payload']:.4g} N"))
         if not out["reached"]:
             out["status"] += f"; tip {out['tip_error']:.3g} m from the target"
         elif not out["clear"]:
@@ -706,6 +724,29 @@ class _Planner:
                 "clear": clearance is None or clearance >= 0, "clearance": clearance,
                 "payload": cert.payload, "weakest_link": cert.weakest_link,
                 "binding": cert.binding, "total": float(np.sum(T)), "load": load}
+
+
+def _whole(spec: _Spec, out: dict[str, Any], certified: bool) -> dict[str, Any]:
+    """A whole HARP's plan (docs/guide/harp.md): the planned shape and tensions in the file's
+    problem (its ``robot.inner``, ``inner_tension`` and ``locked``), its payload in the file's
+    ``locked`` state by the closed form, and, deployable, the gait on it: every step of the medsnake
+    cycle at every depth must hold the requirement (0: itself), by :func:`walk_gait`'s closed form.
+    The gait (about 1.3 s on 20 links) runs only on a candidate that is otherwise a plan."""
+    from .gait import walk_gait
+
+    carrier = out["problem"]
+    planned = replace(spec.whole, shape=carrier.shape, tensions=carrier.tensions, name=carrier.name)
+    res = {"problem": planned, "deploys": None}
+    if spec.whole.locked != OUTER:               # the file's state (outer: the carrier's, the same numbers)
+        r = solve(planned, "closed-form")
+        res.update(payload=r.payload, weakest_link=r.weakest_link, binding=r.binding)
+    if spec.deployable and out["reached"] and out["clear"] and (spec.require is None or certified):
+        g = walk_gait(planned, require_payload=spec.require or 0.0, method="closed-form")
+        w = g.steps[g.weakest] if g.weakest is not None else None
+        res["deploys"] = g.holds
+        res["gait"] = {"holds": g.holds, "steps": len(g.steps), **({} if w is None else {
+            k: getattr(w, k) for k in ("step", "action", "locked", "outer_links", "inner_links", "payload", "margin")})}
+    return res
 
 
 def _deploys(planned: Problem) -> bool:
