@@ -32,6 +32,8 @@ MAX_SAMPLE_VALUES = 10_000_000
 #: Links of a snake that ``plan`` shapes (one IPOPT program over every joint: 20 s and 0.6 GB
 #: at 60 links, growing as n^2.5), and of a ``--deployable`` plan (every depth held: n^2/2
 #: joints; 7 s and 0.3 GB at 20 links, 70 s and 1.9 GB at 40).
+#: A whole HARP's deployable plan also walks the gait (closed form, about 3 n^2 joint solves) on
+#: each guess that is otherwise a plan: at most 3 gaits, 1.3-2.6 s each at 20 links.
 MAX_PLAN_LINKS = 60
 MAX_DEPLOYABLE_LINKS = 30
 #: Uncertain inputs of one guaranteed payload (the box's dimensions; a 20-link snake's joint
