@@ -42,6 +42,8 @@ MAX_SAMPLE_VALUES = 10_000_000
 #: Links of a snake that ``plan`` shapes (one IPOPT program over every joint: 20 s and 0.6 GB
 #: at 60 links, growing as n^2.5), and of a ``--deployable`` plan (every depth held: n^2/2
 #: joints; 7 s and 0.3 GB at 20 links, 70 s and 1.9 GB at 40).
+#: A whole HARP's deployable plan also walks the gait (closed form, about 3 n^2 joint solves) on
+#: each guess that is otherwise a plan: at most 3 gaits, 1.3-2.6 s each at 20 links.
 MAX_PLAN_LINKS = 60
 MAX_DEPLOYABLE_LINKS = 30
 #: Uncertain inputs of one guaranteed payload (the box's dimensions; a 20-link snake's joint
@@ -76,3 +78,10 @@ MAX_WORST_TENDONS = 16
 #: ``validate``): the paper's 0.05 N sweep costs about 0.3 s per joint (the 20-link vertical S:
 #: 6 s a solve), so 10 solves of 20 links take about a minute; beyond, refused up front.
 MAX_SWEEP_JOINTS = 200
+#: A study or an uncertainty run of a whole HARP (``robot.inner``) with both snakes locked: its
+#: scenarios are grouped by robot, and each group's joints go through one closed-form search over
+#: the share (docs/model.md §9.3), about 40 ms a group plus about 60 us a joint on one core. At
+#: most MAX_BOTH_ROBOTS distinct robots (about 20 s) and MAX_BOTH_JOINTS joints in all (about 30 s).
+#: The single-snake states go through the batch closed form, as an outer-only study does.
+MAX_BOTH_ROBOTS = 500
+MAX_BOTH_JOINTS = 400_000
