@@ -51,3 +51,13 @@ MAX_PLAN_OBSTACLE_LINKS_SQUARED = 8000
 #: Links of a ``deploy --require-payload`` (one tension program per depth, each over the full
 #: snake's joints: n^2 joint solves in all; 100 links take about 10 s, 1000 would take hours).
 MAX_DEPLOY_TENSION_LINKS = 100
+#: The viewer's number boxes (``harp-nlp view``) accept these closed ranges; a value outside
+#: gets a message naming the field and is not solved. Tendon tensions and the load, N:
+VIEW_FORCE_N = (0.0, 1000.0)
+#: Link-to-link friction mu_f (> 0; the paper calibrates 0.58), and tendon friction mu_t from 0:
+VIEW_FRICTION = (0.01, 2.0)
+#: Link length, channel length, the contact, ring and tendon radii, m (the paper's prototype:
+#: 4.95 to 8.5 mm), and the load point's coordinates in the last link's frame, in either sign:
+VIEW_LENGTH_M = (1e-4, 1.0)
+#: Link mass, kg:
+VIEW_LINK_MASS_KG = (0.0, 1.0)

@@ -16,21 +16,24 @@ import socket
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import replace
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
 from ..errors import HarpError, ProblemError
-from ..model.problem import Problem
-from . import scene
+from ..model.problem import Problem, load_problem
+from . import page, scene
 from .design import Control, Design, Readout
 
 _TENDON, _LOAD, _GRAVITY, _WEAK = (60, 60, 60), (220, 20, 60), (70, 110, 220), (255, 0, 0)
 _PLANNED = (230, 120, 200)
 #: One NLP or plan at a time in the process: the built IPOPT programs are shared by every tab.
 _HEAVY = threading.Lock()
-#: Where the target gizmo starts, in snake lengths: within reach, below the straight snake's tip.
-TARGET = np.array([0.9, 0.1, -0.3])
+#: Where the target gizmo starts, in snake lengths: within reach, beside and below the middle of
+#: the straight snake, clear of its tip and of the load arrow hanging from it.
+TARGET = np.array([0.55, 0.4, -0.4])
 
 
 class Viewer:
@@ -42,6 +45,10 @@ class Viewer:
 
         _check_host(host)
         self.problem, self.file = problem, file
+        #: The open list: the problem files in the folder of ``file`` (the shipped problems for
+        #: ``harp-nlp view problems/NAME.yaml``); none without a file.
+        self.folder = Path(file).parent if file not in ("", "-") else None
+        self.files = sorted(p.name for p in self.folder.glob("*.yaml")) if self.folder else []
         self.obstacles = [tuple(float(x) for x in o) for o in obstacles]
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
@@ -87,95 +94,144 @@ class Viewer:
 
 
 class Session:
-    """One tab: its :class:`Design`, widgets, scene nodes and worker thread."""
+    """One tab: its :class:`Design`, widgets, scene nodes and worker thread.
+
+    Every redraw leaves the scene as a fresh tab opened on the same design would draw it
+    (:meth:`scene_state` is what tests compare): a shape, link count or geometry change redraws
+    the snake from nothing, the weakest-link marker is removed when there is no weakest link,
+    and a plan is dropped (its pink snake removed) when it fails or the design changes.
+    """
 
     def __init__(self, viewer: Viewer, client: Any):
         self.viewer, self.client = viewer, client
         self.design = Design(viewer.problem)
-        try:
-            self.design.load = round(self.design.readout().payload or 0.0, 2)
-        except HarpError:                             # refresh() will show the message
-            self.design.load = 0.0
+        self._start_load()
         self.lock = threading.RLock()
         self.worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="harp-view")
         self.generation = 0
         self.widgets: dict[str, Any] = {}
-        self.shape_folder: Any = None
+        self.boxes: dict[str, Any] = {}
+        self.folders: list[Any] = []
         self.closed = False
         self.last: Readout | None = None
         self.update_ms: list[float] = []
         self.drawn: dict[str, dict[str, Any]] = {}
         self.gravity: tuple[float, ...] | None = None
+        self.invalid: dict[str, str] = {}             #: control key -> its message
+        self.errors: list[str] = []                   #: messages not tied to one box (a solve, a file)
+        self.readout_text = ""
+        self.planned: Any = None
+
+    def _start_load(self) -> None:
+        try:
+            self.design.load = round(self.design.readout().payload or 0.0, 2)
+        except HarpError:                             # refresh() will show the message
+            self.design.load = 0.0
+
+    @property
+    def name(self) -> str:
+        return self.design.problem.name or self.viewer.file or "problem"
 
     # -- layout -----------------------------------------------------------------------------
     def start(self) -> None:
         gui, c = self.client.gui, self.client
         with self.lock:
-            name = self.design.problem.name or self.viewer.file or "problem"
-            gui.add_markdown(f"**harp-nlp view** · {html.escape(name)}")
-            self.readout_html = gui.add_html("")
-            self.message_html = gui.add_html("")
-            self.chart_html = gui.add_html("")
-            self.legend_html = gui.add_html(_legend())
-            groups: dict[str, list[Control]] = {}
-            for ctl in self.design.controls():
-                groups.setdefault(ctl.group, []).append(ctl)
-            for group in ("tensions", "load", "robot", "method"):
-                if group in groups:
-                    with gui.add_folder(group):
-                        for ctl in groups[group]:
-                            self._add(ctl)
-            self.shape_folder = gui.add_folder("shape")
-            self._build_shape()
-            with gui.add_folder("plan to a target"):
+            self.header_html = gui.add_html("", order=0)
+            self.title_html = gui.add_html(page.STYLE + page.title_setter(self.name), order=1)
+            self.chart_html = gui.add_html("", order=2)
+            self.legend_html = gui.add_html(page.legend(), order=3)
+            with gui.add_folder("file", order=4):
+                self.undo_button = gui.add_button("Undo", disabled=True)
+                self.undo_button.on_click(lambda _: self._undo())
+                self.reset_button = gui.add_button("Reset to file")
+                self.reset_button.on_click(lambda _: self._reset())
+                if self.viewer.files:
+                    self.open_menu = gui.add_dropdown("open", options=[_SHIPPED_PROMPT, *self.viewer.files],
+                                                      initial_value=_SHIPPED_PROMPT)
+                    self.open_menu.on_update(lambda e: self._open_listed(e))
+                self.upload = gui.add_upload_button("Open a problem file…", mime_type=".yaml,.yml,.json")
+                self.upload.on_upload(lambda e: self._open_upload(e.target.value))
+                self.save_button = gui.add_button("Save problem")
+                self.save_button.on_click(lambda _: self._save())
+                self.picture_button = gui.add_button("Save picture")
+                self.picture_button.on_click(lambda _: self._picture())
+            self._build_controls()
+            with gui.add_folder("plan to a target", order=_PLAN_ORDER):
                 self.plan_button = gui.add_button("plan")
                 self.plan_button.on_click(lambda _: self._plan())
                 self.adopt_button = gui.add_button("use the planned shape", disabled=True)
                 self.adopt_button.on_click(lambda _: self._adopt())
                 self.plan_html = gui.add_html("<small>drag the target gizmo, then press plan</small>")
-            self.save_button = gui.add_button("Save problem")
-            self.save_button.on_click(lambda _: self._save())
             L = self.design.problem.robot.length
             self.target = c.scene.add_transform_controls("/target", scale=0.25 * L, disable_rotations=True,
                                                          position=TARGET * L)
-            c.scene.add_grid("/grid", width=2 * L, height=2 * L, cell_size=0.01, position=(0.5 * L, 0, -0.3 * L))
             for k, ob in enumerate(self.viewer.obstacles):
                 c.scene.add_icosphere(f"/obstacles/{k}", radius=ob[3], color=(230, 100, 0), opacity=0.5,
                                       position=ob[:3])
-            g = np.asarray(self.design.problem.gravity)
-            self._gravity(g)
             c.camera.position = (0.5 * L, -1.3 * L, 0.5 * L)
             c.camera.look_at = (0.5 * L, 0.0, 0.0)
             c.camera.up_direction = (0.0, 0.0, 1.0)
             self.refresh()
 
+    def _build_controls(self) -> None:
+        """(Re)build every control folder from the design's rows, in their places."""
+        for folder in self.folders:
+            folder.remove()
+        self.folders, self.widgets, self.boxes = [], {}, {}
+        groups: dict[str, list[Control]] = {}
+        for ctl in self.design.controls():
+            groups.setdefault(ctl.group, []).append(ctl)
+        for k, group in enumerate(("tensions", "load", "robot", "design", "shape", "joints", "method")):
+            if group in groups:
+                title = {"design": "design (robot geometry)", "joints": "shape: joint angles"}.get(group, group)
+                folder = self.client.gui.add_folder(title, order=_CONTROLS_ORDER + k)
+                self.folders.append(folder)
+                with folder:
+                    for ctl in groups[group]:
+                        self._add(ctl)
+
     def _add(self, ctl: Control) -> None:
         gui = self.client.gui
-        if ctl.kind == "slider":
-            integer = ctl.step == 1 and float(ctl.value).is_integer() and ctl.key == "shape.split"
-            cast = int if integer else float
-            w = gui.add_slider(ctl.label, min=cast(ctl.low), max=cast(ctl.high), step=cast(ctl.step),
-                               initial_value=cast(ctl.value))
+        if ctl.kind in ("slider", "number"):            # a validated number box; a slider under it
+            box = gui.add_text(ctl.label, initial_value=_text(ctl.value), hint=ctl.hint)
+            box.on_update(lambda e, key=ctl.key: e.client is not None and self.change(key, e.target.value))
+            self.boxes[ctl.key] = box
+            if ctl.kind == "number":
+                self.widgets[ctl.key] = box
+                return
+            cast = int if ctl.integer else float
+            w = gui.add_slider("", min=cast(ctl.low), max=cast(ctl.high), step=cast(ctl.step),
+                               initial_value=cast(min(max(ctl.value, ctl.low), ctl.high)), hint=ctl.hint)
+            w.on_update(lambda e, key=ctl.key, step=ctl.step:
+                        e.client is not None and self.change(key, e.target.value, step))
         elif ctl.kind == "dropdown":
             w = gui.add_dropdown(ctl.label, options=list(ctl.options), initial_value=str(ctl.value))
+            w.on_update(lambda e, key=ctl.key: e.client is not None and self.change(key, e.target.value))
         elif ctl.kind == "checkbox":
             w = gui.add_checkbox(ctl.label, initial_value=bool(ctl.value))
+            w.on_update(lambda e, key=ctl.key: e.client is not None and self.change(key, e.target.value))
         else:
-            w = gui.add_text(ctl.label, initial_value=str(ctl.value))
-        step = ctl.step if ctl.kind == "slider" else None
-        w.on_update(lambda event, key=ctl.key, step=step: self.change(key, event.target.value, step))
+            w = gui.add_text(ctl.label, initial_value=str(ctl.value), hint=ctl.hint or None)
+            w.on_update(lambda e, key=ctl.key: e.client is not None and self.change(key, e.target.value))
         self.widgets[ctl.key] = w
 
-    def _build_shape(self) -> None:
-        for key in [k for k in self.widgets if k.startswith("shape.")]:
-            self.widgets.pop(key).remove()
-        with self.shape_folder:
-            for ctl in self.design.shape_controls():
-                self._add(ctl)
+    def _sync(self, typed: str | None = None) -> None:
+        """Widgets to the design's values (not the box being typed in); a slider's span grows
+        to a value typed beyond it. Server-side assignments do not call back (``e.client`` is None)."""
+        for ctl in self.design.controls():
+            box, w = self.boxes.get(ctl.key), self.widgets.get(ctl.key)
+            if box is not None and ctl.key != typed:
+                box.value = _text(ctl.value)
+            if w is not None and w is not box and ctl.kind == "slider":
+                if ctl.high > w.max:
+                    w.max = ctl.high
+                w.value = min(max(ctl.value, w.min), w.max)
+            elif w is not None and box is None and ctl.key != typed and ctl.kind in ("dropdown", "checkbox"):
+                w.value = ctl.value
 
     # -- changes ----------------------------------------------------------------------------
     def change(self, key: str, value: Any, step: float | None = None) -> None:
-        """One widget's new value: apply, solve with the closed form, redraw."""
+        """One widget's new value: apply, solve with the closed form, show the number, redraw."""
         start = time.perf_counter()
         if step is not None:                          # the slider's own grid: 35.5, not 35.50000001
             value = round(float(value), max(0, -math.floor(math.log10(step))) + 1)
@@ -185,29 +241,47 @@ class Session:
             try:
                 relayout = self.design.set(key, value)
             except ProblemError as e:
-                self._message(str(e))
+                self.invalid[key] = str(e)
+                self._header()
                 return
+            self.invalid.pop(key, None)
+            self._drop_plan()
             if relayout:
-                self._build_shape()
-            self._message("")
+                self._build_controls()
+            else:
+                self._sync(typed=key if step is None else None)
             self.refresh()
             self.update_ms.append(1e3 * (time.perf_counter() - start))
             del self.update_ms[:-200]
 
+    def _changed_wholesale(self) -> None:
+        """After undo, reset or open: every widget anew, the scene redrawn."""
+        self.invalid.clear()
+        self._drop_plan()
+        self._build_controls()
+        self.title_html.content = page.STYLE + page.title_setter(self.name)
+        self.refresh()
+
     def refresh(self) -> None:
-        """Closed form now; the NLP afterwards on the worker when it is the method."""
+        """Closed form now (the number is sent first, the scene after it); the NLP afterwards
+        on the worker when it is the method."""
         self.generation += 1
+        self.undo_button.disabled = not self.design.undo_stack
         try:
             r = self.design.readout()
         except HarpError as e:
-            self._message(str(e))
+            self.errors = [str(e)]
+            self._header()
             return
+        self.errors = []
         self.last = r
-        self._draw(r)
         self._show(r, "closed form")
+        self.client.flush()                           # the readout in a GUI-only batch: shown at once
+        self._draw(r)
         if self.design.method == "nlp":
             gen = self.generation
-            self.readout_html.content += "<div><small>NLP (IPOPT) running…</small></div>"
+            self.readout_text += "<div><small>NLP (IPOPT) running…</small></div>"
+            self._header()
             self.worker.submit(self._nlp, gen)
 
     def _nlp(self, gen: int) -> None:
@@ -217,35 +291,87 @@ class Session:
         except HarpError as e:
             with self.lock:
                 if gen == self.generation and not self.closed:
-                    self._message(f"NLP: {e}")
+                    self.errors = [f"NLP: {e}"]
+                    self._header()
             return
         with self.lock:
             if gen == self.generation and not self.closed:
-                self._draw(r)
                 self._show(r, "NLP (IPOPT)")
+                self._draw(r)
 
-    def _message(self, text: str) -> None:
-        self.message_html.content = (f'<div id="harp-message" style="color:#c00">{html.escape(text)}</div>'
-                                     if text else "")
+    def _header(self) -> None:
+        messages = [*self.invalid.values(), *self.errors]
+        if self.invalid:
+            messages.append("not solved: the design keeps its last valid value")
+        self.header_html.content = page.header(self.name, self.readout_text, messages)
+
+    def _show(self, r: Readout, label: str) -> None:
+        res = r.result
+        self.readout_text = page.readout(r.payload_text(), res.payload is not None, label, res.weakest_link,
+                                         res.binding, r.load, 1e3 * r.time_s)
+        self._header()
+        self.chart_html.content = page.bars(res.per_link, res.weakest_link)
+
+    # -- undo, reset, open ------------------------------------------------------------------
+    def _undo(self) -> None:
+        with self.lock:
+            if self.design.undo():
+                self._changed_wholesale()
+
+    def _reset(self) -> None:
+        with self.lock:
+            self.design.reset()
+            self._changed_wholesale()
+
+    def open(self, problem: Problem) -> None:
+        """Edit another problem in this tab (what the open list and the upload do)."""
+        with self.lock:
+            self.design.open(problem)
+            self._start_load()
+            self._changed_wholesale()
+
+    def _open_listed(self, event: Any) -> None:
+        name = event.target.value
+        if event.client is None or name == _SHIPPED_PROMPT:
+            return
+        try:
+            problem = load_problem(self.viewer.folder / name)
+        except ProblemError as e:
+            with self.lock:
+                self.errors = [str(e)]
+                self._header()
+            return
+        self.open(problem)
+        event.target.value = _SHIPPED_PROMPT
+
+    def _open_upload(self, upload: Any) -> None:
+        try:
+            problem = problem_from_bytes(upload.content, upload.name)
+        except ProblemError as e:
+            with self.lock:
+                self.errors = [str(e)]
+                self._header()
+            return
+        self.open(problem)
 
     # -- drawing ----------------------------------------------------------------------------
     def _draw(self, r: Readout, prefix: str = "/snake", colours: np.ndarray | None = None,
               problem: Problem | None = None) -> None:
-        """Send what changed: link colours always, the shape's nodes only when it moved."""
+        """Send what changed: link colours always; the snake from nothing when its geometry
+        changed; the weakest-link marker whenever the weakest link did (removed when none)."""
         s = self.client.scene
         problem = self.design.problem if problem is None else problem
-        rgb = scene.viridis(r.utilisation) if colours is None else colours
+        rgb = scene.colours(r.utilisation) if colours is None else colours
         drawn = self.drawn.setdefault(prefix, {})
         key = (problem.shape.phi.tobytes(), problem.shape.theta.tobytes(), problem.load_point,
-               problem.load_direction, problem.robot.link_length, problem.robot.contact_radius,
-               problem.robot.tendon_radius, problem.robot.channel_length)
+               problem.load_direction, problem.robot, problem.gravity)
         weak = r.result.weakest_link
         with self.client.atomic():
             if drawn.get("key") != key:
+                s.remove_by_name(prefix)
                 g = scene.geometry(problem)
-                n = len(g.origins) - 1
                 links = []
-                for i in range(n):                       # link i spans O_{i-1} .. O_i
+                for i in range(len(g.origins) - 1):      # link i spans O_{i-1} .. O_i
                     a, b = g.origins[i], g.origins[i + 1]
                     links.append(s.add_cylinder(
                         f"{prefix}/link{i + 1}", radius=g.contact_radius, height=g.link_length,
@@ -261,49 +387,63 @@ class Session:
                     s.add_arrows("/snake/load", points=np.array([[g.tip, g.tip + u]], dtype=np.float32),
                                  colors=_LOAD, shaft_radius=0.0008, head_radius=0.002, head_length=0.005)
                     s.add_label("/snake/load/label", "load", position=tuple(g.tip + u))
-                drawn.update(key=key, links=links, rgb=rgb.copy(), origins=g.origins, weak=None)
+                    self._frame(problem)
+                drawn.clear()
+                drawn.update(key=key, links=links, rgb=rgb.copy(), origins=g.origins, weak=_NOTHING)
             else:
                 for handle, old, new in zip(drawn["links"], drawn["rgb"], rgb):
                     if (old != new).any():
                         handle.color = tuple(int(x) for x in new)
                 drawn["rgb"] = rgb.copy()
-            if prefix == "/snake" and drawn.get("weak", 0) != weak:
+            if prefix == "/snake" and drawn["weak"] != weak:
+                if drawn["weak"] not in (_NOTHING, None):
+                    s.remove_by_name("/snake/weakest")
                 drawn["weak"] = weak
                 if weak is not None:
                     R = problem.robot.contact_radius
                     s.add_icosphere("/snake/weakest", radius=1.35 * R, color=_WEAK, wireframe=True,
                                     cast_shadow=False, receive_shadow=False,
                                     position=tuple(drawn["origins"][weak - 1]))
-                    s.add_label("/snake/weakest/label", f"weakest: joint {weak}", position=(0.0, 0.0, 2.0 * R))
-                else:
-                    s.remove_by_name("/snake/weakest")
+                    s.add_label("/snake/weakest/label", f"weakest link {weak}", position=(0.0, 0.0, 2.0 * R))
 
-    def _gravity(self, g: np.ndarray) -> None:
-        if self.gravity == tuple(g):
-            return
-        self.gravity = tuple(g)
-        self.client.scene.remove_by_name("/gravity")
-        L = self.design.problem.robot.length
+    def _frame(self, problem: Problem) -> None:
+        """The world axes and base marker at the base, a scale bar and the grid under the snake,
+        the gravity arrow: all sized by the snake's length."""
+        s, L = self.client.scene, problem.robot.length
+        s.remove_by_name("/frame")
+        s.add_frame("/frame/axes", axes_length=0.15 * L, axes_radius=0.004 * L, origin_radius=0.008 * L)
+        s.add_label("/frame/axes/label", "x y z (m)", position=(0.0, 0.0, 0.17 * L))
+        s.add_box("/frame/base", color=(90, 90, 90), dimensions=(0.02 * L, 0.12 * L, 0.12 * L),
+                  position=(-0.01 * L, 0.0, 0.0), cast_shadow=False, receive_shadow=False)
+        s.add_label("/frame/base/label", "base", position=(0.0, 0.0, -0.08 * L))
+        bar = scene.scale_bar(L)
+        y, z = -0.25 * L, -0.3 * L
+        s.add_line_segments("/frame/scale", points=np.array([[[0.0, y, z], [bar, y, z]]], dtype=np.float32),
+                            colors=(0, 0, 0), thickness=0.002 * L)
+        s.add_label("/frame/scale/label", f"{1e3 * bar:g} mm", position=(bar / 2, y, z))
+        s.add_grid("/frame/grid", width=2 * L, height=2 * L, cell_size=scene.scale_bar(L) / 2,
+                   position=(0.5 * L, 0, z))
+        g = np.asarray(problem.gravity)
         norm = float(np.linalg.norm(g))
         if norm > 0:
             base = np.array([0.0, 0.3 * L, 0.3 * L])
-            self.client.scene.add_arrows("/gravity", points=np.array([[base, base + 0.2 * L * g / norm]],
-                                                                      dtype=np.float32),
-                                         colors=_GRAVITY, shaft_radius=0.0008, head_radius=0.002, head_length=0.005)
-            self.client.scene.add_label("/gravity/label", f"g = {norm:.3g} m/s²", position=tuple(base))
+            s.add_arrows("/frame/gravity", points=np.array([[base, base + 0.2 * L * g / norm]], dtype=np.float32),
+                         colors=_GRAVITY, shaft_radius=0.0008, head_radius=0.002, head_length=0.005)
+            s.add_label("/frame/gravity/label", f"g = {norm:.3g} m/s²", position=tuple(base))
 
-    def _show(self, r: Readout, label: str) -> None:
-        res = r.result
-        weak = "-" if res.weakest_link is None else str(res.weakest_link)
-        self.readout_html.content = (
-            '<div style="font-size:0.95em;line-height:1.5">'
-            f'<div><b>payload</b> <span id="harp-payload" style="font-size:1.3em">{r.payload_text()}</span>'
-            f'{" N" if res.payload is not None else ""} <small>({label})</small></div>'
-            f'<div>weakest link <b id="harp-weakest">{weak}</b>, binding <b id="harp-binding">'
-            f'{html.escape(res.binding or "-")}</b></div>'
-            f'<div><small>colours at {r.load:.3f} N · solved in {1e3 * r.time_s:.2f} ms</small></div></div>')
-        self.chart_html.content = _bars(res.per_link, res.weakest_link)
-        self._gravity(np.asarray(self.design.problem.gravity))
+    def scene_state(self) -> dict[str, tuple]:
+        """Every scene node this tab's server holds, with what it draws (kind, pose, colour,
+        geometry): equal for two tabs exactly when they draw the same scene."""
+        out = {}
+        for name, handle in list(self.client.scene._handle_from_node_name.items()):
+            impl = handle._impl
+            if impl.removed:
+                continue
+            props = {k: (v.tobytes() if isinstance(v, np.ndarray) else v)
+                     for k, v in vars(impl.props).items()}
+            out[name] = (type(impl.props).__name__, tuple(np.round(impl.position, 12)),
+                         tuple(np.round(impl.wxyz, 12)), impl.visible, repr(sorted(props.items())))
+        return out
 
     # -- plan, save -------------------------------------------------------------------------
     def _plan(self) -> None:
@@ -311,9 +451,10 @@ class Session:
         self.plan_html.content = f"<small>planning to {_vec(target)} m…</small>"
         self.plan_button.disabled = True
         design = Design(self.design.problem)                # a copy: the sliders may move meanwhile
-        self.worker.submit(self._run_plan, design, target)
+        gen = self.generation
+        self.worker.submit(self._run_plan, design, target, gen)
 
-    def _run_plan(self, design: Design, target: tuple[float, ...]) -> None:
+    def _run_plan(self, design: Design, target: tuple[float, ...], gen: int) -> None:
         try:
             with _HEAVY:
                 plan = design.plan(target, self.viewer.obstacles)
@@ -328,39 +469,113 @@ class Session:
             if self.closed:
                 return
             self.plan_button.disabled = False
+            if gen != self.generation:                      # the design changed meanwhile
+                plan, text = None, '<div id="harp-plan">plan dropped: the design changed meanwhile</div>'
             self.plan_html.content = text
-            self.planned = plan
-            self.adopt_button.disabled = plan is None
+            self._drop_plan(keep_text=True)
             if plan is not None:
+                self.planned = plan
+                self.adopt_button.disabled = False
                 n = plan.problem.robot.links
                 self._draw(Readout(_closed(plan.problem), 0.0, np.zeros(n), 0.0), prefix="/planned",
                            colours=np.tile(_PLANNED, (n, 1)).astype(np.uint8), problem=plan.problem)
 
+    def _drop_plan(self, keep_text: bool = False) -> None:
+        """No plan: the pink snake removed, "use the planned shape" off."""
+        if self.planned is None and "/planned" not in self.drawn:
+            return
+        self.planned = None
+        self.client.scene.remove_by_name("/planned")
+        self.drawn.pop("/planned", None)
+        self.adopt_button.disabled = True
+        if not keep_text:
+            self.plan_html.content = "<small>drag the target gizmo, then press plan</small>"
+
     def _adopt(self) -> None:
         with self.lock:
-            plan = getattr(self, "planned", None)
+            plan = self.planned
             if plan is None:
                 return
             self.design.adopt(plan.problem)
-            self.client.scene.remove_by_name("/planned")
-            self.drawn.pop("/planned", None)
-            for key, ctl in {c.key: c for c in self.design.controls()}.items():
-                if key in self.widgets and not key.startswith("shape."):
-                    self.widgets[key].value = ctl.value
-            self._build_shape()
-            self.refresh()
+            self._changed_wholesale()
 
     def _save(self) -> None:
         with self.lock:
             text = self.design.problem_yaml()
-            name = re.sub(r"[^A-Za-z0-9_.-]+", "_", self.design.problem.name or "problem").strip("_") or "problem"
-        self.client.send_file_download(f"{name}.yaml", text.encode(), save_immediately=True)
+        self.client.send_file_download(f"{_file_name(self.name)}.yaml", text.encode(), save_immediately=True)
+
+    def _picture(self) -> None:
+        """The canvas as a PNG download, at the browser's canvas size."""
+        from PIL import Image
+
+        try:
+            w, h = _canvas_size(self.client)
+            image = self.client.get_render(height=h, width=w, transport_format="png", timeout=30)
+        except Exception as e:  # noqa: BLE001 - a tab that closed or never answered: say so
+            with self.lock:
+                self.errors = [f"Save picture: the browser gave no picture ({type(e).__name__})"]
+                self._header()
+            return
+        out = io.BytesIO()
+        Image.fromarray(np.asarray(image)).save(out, format="PNG")
+        self.client.send_file_download(f"{_file_name(self.name)}.png", out.getvalue(), save_immediately=True)
 
     def close(self) -> None:
         with self.lock:
             self.closed = True
             self.widgets.clear()
+            self.boxes.clear()
         self.worker.shutdown(wait=False, cancel_futures=True)
+
+
+def problem_from_bytes(data: bytes, name: str) -> Problem:
+    """A problem file's bytes (an upload) read as :func:`~harp_nlp.load_problem` reads a file:
+    bounded, YAML 1.2, named after the file's stem; a :class:`ProblemError` naming ``name``."""
+    from ..limits import MAX_FILE_BYTES
+    from ..model.reader import load_yaml
+
+    if len(data) > MAX_FILE_BYTES:
+        raise ProblemError(f"larger than {MAX_FILE_BYTES} bytes, the limit for an input file", file=name)
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise ProblemError(f"not UTF-8 text (byte {e.start})", file=name) from None
+    doc = load_yaml(text, name)
+    if doc is None:
+        raise ProblemError("the file is empty", file=name)
+    try:
+        problem = Problem.from_dict(doc)
+    except ProblemError as e:
+        raise e.with_file(name) from None
+    return problem if isinstance(doc, dict) and "name" in doc else replace(problem, name=Path(name).stem)
+
+
+def _canvas_size(client: Any) -> tuple[int, int]:
+    """The browser's canvas size, px (viser's camera reports the aspect; height from its
+    image_height where known, else 720)."""
+    cam = client.camera
+    h = int(getattr(cam, "image_height", 0) or 720)
+    w = int(getattr(cam, "image_width", 0) or round(h * float(cam.aspect)))
+    return w, h
+
+
+def _file_name(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("_") or "problem"
+
+
+def _text(value: Any) -> str:
+    """A number box's text: ``35``, ``0.58``, ``0.0085`` (what ``{:g}`` would not round)."""
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    return repr(float(value)).removesuffix(".0")
+
+
+#: The open list's first entry (nothing chosen).
+_SHIPPED_PROMPT = "(choose a problem)"
+#: Where the control folders and the plan folder sit in the panel (viser's ``order``).
+_CONTROLS_ORDER, _PLAN_ORDER = 10, 50
+#: The weakest-link marker's state before anything is drawn (None: drawn as "no weakest link").
+_NOTHING = object()
 
 
 def _check_host(host: str) -> None:
@@ -383,30 +598,3 @@ def _vec(v: Sequence[float]) -> str:
     return "(" + ", ".join(f"{x:.4f}" for x in v) + ")"
 
 
-def _legend() -> str:
-    """The viridis scale 0..1 as an HTML gradient (the figures' colour bar)."""
-    stops = ", ".join(f"rgb({r},{g},{b}) {100 * t:.0f}%"
-                      for t, (r, g, b) in zip(np.linspace(0, 1, 6), scene.viridis(np.linspace(0, 1, 6))))
-    return ('<div style="font-size:0.8em">friction utilisation max(F_f/μ_f F_N, |M_t|/μ_m F_N)'
-            f'<div style="height:10px;background:linear-gradient(to right, {stops})"></div>'
-            '<div style="display:flex;justify-content:space-between"><span>0</span><span>0.5</span>'
-            '<span>1 (slips)</span></div><span style="color:#c00">○</span> weakest joint</div>')
-
-
-def _bars(per_link: Sequence[float], weakest: int | None) -> str:
-    """Per-joint payloads as an SVG bar chart (unbounded joints hatched grey, weakest red)."""
-    v = np.asarray(per_link, dtype=float)
-    finite = np.isfinite(v)
-    top = float(v[finite].max()) if finite.any() else 1.0
-    top = top if top > 0 else 1.0
-    W, H, n = 300, 90, len(v)
-    w = W / n
-    rects = []
-    for i, x in enumerate(v):
-        h = H if not np.isfinite(x) else H * max(x, 0.0) / top
-        colour = "#ddd" if not np.isfinite(x) else ("#e00" if i + 1 == weakest else "#3b75af")
-        title = "unbounded" if not np.isfinite(x) else f"{x:.4f} N"
-        rects.append(f'<rect x="{i * w + 0.5:.1f}" y="{H - h:.1f}" width="{max(w - 1, 0.5):.1f}" '
-                     f'height="{h:.1f}" fill="{colour}"><title>joint {i + 1}: {title}</title></rect>')
-    return (f'<div style="font-size:0.8em">per-joint payload (max {top:.3g} N; red: weakest)</div>'
-            f'<svg id="harp-bars" viewBox="0 0 {W} {H}" width="100%" height="{H}">{"".join(rects)}</svg>')

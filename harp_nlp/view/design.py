@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from .. import limits
 from ..errors import ProblemError
 from ..model import shapes
 from ..model.problem import Problem
@@ -33,6 +34,18 @@ VIEW_METHODS = ("closed-form", "nlp")
 FORM_DEFAULTS = {"arc": {"bend_deg": 3.0, "direction_deg": 0.0},
                  "s_curve": {"bend_deg": 3.0, "direction_deg": 0.0},
                  "helix": {"bend_deg": 3.0, "twist_deg": 18.0, "direction_deg": 0.0}}
+
+#: The range of a typed angle (bend, direction, twist, joint angles, tendon angles), deg.
+ANGLE_DEG = (-360.0, 360.0)
+
+#: The robot's lengths in the "design" folder: (field, label).
+_DESIGN_LENGTHS = (("link_length", "link length [m]"), ("channel_length", "channel length [m]"),
+                   ("contact_radius", "contact radius r_o [m]"), ("ring_radius", "ring radius r_c [m]"),
+                   ("tendon_radius", "tendon radius r [m]"))
+
+#: Page keys that a problem file names otherwise.
+_FILE_KEYS = {"load_direction": "load.direction", "load_point": "load.point"}
+
 
 def _has(cls: type, name: str) -> bool:
     return name in {f.name for f in fields(cls)}
@@ -59,8 +72,11 @@ _PROBLEM_CHOICES: tuple[tuple[str, str, tuple[str, ...]], ...] = (
 class Control:
     """One widget of the page: ``key`` is what :meth:`Design.set` receives.
 
-    ``kind`` is ``"slider"`` (``low``/``high``/``step``), ``"dropdown"`` (``options``),
-    ``"text"`` (comma-separated numbers) or ``"checkbox"``; ``group`` the folder it sits in.
+    ``kind`` is ``"slider"`` (a slider over ``low``..``high`` in ``step``s, with a number box
+    under it), ``"number"`` (a number box alone), ``"dropdown"`` (``options``), ``"text"``
+    (comma-separated numbers) or ``"checkbox"``; ``group`` the folder it sits in. ``name`` is
+    the field in messages (``T1: not a number``); ``valid`` the closed range a typed value must
+    fall in (the limits table, :mod:`harp_nlp.limits`; None: any finite number), in ``unit``.
     """
 
     key: str
@@ -72,6 +88,17 @@ class Control:
     high: float = 1.0
     step: float = 1.0
     options: tuple[str, ...] = ()
+    name: str = ""
+    valid: tuple[float, float] | None = None
+    unit: str = ""
+    integer: bool = False
+
+    @property
+    def hint(self) -> str:
+        """The range shown on hover, e.g. ``0 to 1000 N``."""
+        if self.valid is None:
+            return self.name
+        return f"{self.name}: {_range(self.valid, self.unit)}"
 
 
 @dataclass
@@ -96,36 +123,84 @@ class Readout:
         return "unbounded" if p is None else f"{p:.4f}"
 
 
+@dataclass(frozen=True)
+class State:
+    """What one undo step restores: the problem and the page-only settings."""
+
+    problem: Problem
+    method: str
+    load: float
+    at_payload: bool
+
+
+#: Undo steps kept per tab.
+UNDO_DEPTH = 100
+
+
 @dataclass
 class Design:
-    """The problem on the page and the page-only settings (load, method)."""
+    """The problem on the page and the page-only settings (load, method), with an undo stack
+    and the file's problem to reset to.
+
+    Every :meth:`set` that changes something is one undo step, except that consecutive changes
+    of one control merge into one (typing ``50`` in a box sends ``5`` then ``50``; one undo
+    goes back to the value before the ``5``).
+    """
 
     problem: Problem
     method: str = "closed-form"
     load: float = 0.0                #: N, the load slider
     at_payload: bool = True          #: colour at the payload (else at ``load``)
-    history: list[str] = field(default_factory=list)
+    original: Problem | None = None  #: what "Reset to file" restores (default: ``problem``)
+    undo_stack: list[State] = field(default_factory=list)
+    _last_key: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.original is None:
+            self.original = self.problem
 
     # -- controls ---------------------------------------------------------------------------
     def controls(self) -> list[Control]:
         """Every widget, in page order: tensions, load, robot, problem choices, shape, method."""
         p, r = self.problem, self.problem.robot
+        force = limits.VIEW_FORCE_N
         out = []
         for k, (t, a) in enumerate(zip(p.tensions, r.tendon_angles_deg)):
             out.append(Control(f"tensions[{k}]", f"T{k + 1} ({a:g}°) [N]", "slider", t, "tensions",
-                               0.0, max(100.0, math.ceil(t)), 0.5))
-        out += [Control("load", "load F [N]", "slider", self.load, "load", 0.0,
-                        max(10.0, math.ceil(self.load)), 0.01),
+                               0.0, _span(100.0, t), 0.5, name=f"T{k + 1}", valid=force, unit="N"))
+        out += [Control("load", "load F [N]", "slider", self.load, "load", 0.0, _span(10.0, self.load), 0.01,
+                        name="load F", valid=force, unit="N"),
                 Control("at_payload", "colour at the payload", "checkbox", self.at_payload, "load"),
-                Control("load_direction", "load direction", "text", _csv(p.load_direction), "load"),
-                Control("gravity", "gravity [m/s²]", "text", _csv(p.gravity), "load")]
+                Control("load_direction", "load direction", "text", _csv(p.load_direction), "load",
+                        name="load direction"),
+                Control("load_point", "load point [m]", "text", _csv(p.load_point), "load", name="load point",
+                        valid=(-limits.VIEW_LENGTH_M[1], limits.VIEW_LENGTH_M[1]), unit="m"),
+                Control("gravity", "gravity [m/s²]", "text", _csv(p.gravity), "load", name="gravity")]
         for name, label, lo, hi, step in _ROBOT_SLIDERS:
             v = getattr(r, name)
-            out.append(Control(f"robot.{name}", label, "slider", v, "robot", lo, max(hi, v), step))
+            valid = limits.VIEW_FRICTION if name == "friction" else (0.0, limits.VIEW_FRICTION[1])
+            out.append(Control(f"robot.{name}", label, "slider", v, "robot", lo, _span(hi, v), step,
+                               name=label, valid=valid))
         for name, label, options in _PROBLEM_CHOICES:
             out.append(Control(name, label, "dropdown", getattr(p, name), "robot", options=options))
+        out += self.design_controls()
         out += self.shape_controls()
         out.append(Control("method", "method", "dropdown", self.method, "method", options=VIEW_METHODS))
+        return out
+
+    def design_controls(self) -> list[Control]:
+        """The robot's geometry (folder "design"): number boxes in SI units, ranges from the
+        limits table."""
+        r = self.problem.robot
+        out = [Control("robot.links", "links", "number", r.links, "design", name="links",
+                       valid=(1, limits.MAX_LINKS), integer=True)]
+        for name, label in _DESIGN_LENGTHS:
+            out.append(Control(f"robot.{name}", label, "number", getattr(r, name), "design", name=label.split(" [")[0],
+                               valid=limits.VIEW_LENGTH_M, unit="m"))
+        out += [Control("robot.link_mass", "link mass [kg]", "number", r.link_mass, "design", name="link mass",
+                        valid=limits.VIEW_LINK_MASS_KG, unit="kg"),
+                Control("robot.tendon_angles_deg", "tendon angles [°]", "text", _csv(r.tendon_angles_deg), "design",
+                        name="tendon angles", valid=ANGLE_DEG, unit="°")]
         return out
 
     def shape_controls(self) -> list[Control]:
@@ -136,52 +211,75 @@ class Design:
         if form == "joints_deg":
             for i, (phi, theta) in enumerate(args):
                 out += [Control(f"shape.joints_deg[{i}][0]", f"φ{i + 1} [°]", "slider", phi, "joints",
-                                -max(limit, abs(phi)), max(limit, abs(phi)), 0.1),
+                                -max(limit, abs(phi)), max(limit, abs(phi)), 0.1, name=f"φ{i + 1}",
+                                valid=ANGLE_DEG, unit="°"),
                         Control(f"shape.joints_deg[{i}][1]", f"θ{i + 1} [°]", "slider", theta, "joints",
-                                min(-180.0, theta), max(180.0, theta), 1.0)]
+                                min(-180.0, theta), max(180.0, theta), 1.0, name=f"θ{i + 1}",
+                                valid=ANGLE_DEG, unit="°")]
             return out
         if form == "straight":
             return out
         for name, value in args.items():
             if name == "split":
-                out.append(Control("shape.split", "split (joints bent +)", "slider", value, "shape", 0, n, 1))
+                out.append(Control("shape.split", "split (joints bent +)", "slider", value, "shape", 0, n, 1,
+                                   name="split", valid=(0, n), integer=True))
             elif name == "bend_deg":
                 out.append(Control("shape.bend_deg", "bend [°]", "slider", value, "shape",
-                                   -max(limit, abs(value)), max(limit, abs(value)), 0.1))
+                                   -max(limit, abs(value)), max(limit, abs(value)), 0.1, name="bend",
+                                   valid=ANGLE_DEG, unit="°"))
             else:
                 label = {"direction_deg": "direction [°]", "twist_deg": "twist [°/joint]"}[name]
                 out.append(Control(f"shape.{name}", label, "slider", value, "shape",
-                                   min(-180.0, value), max(180.0, value), 1.0))
+                                   min(-180.0, value), max(180.0, value), 1.0, name=label.split(" [")[0],
+                                   valid=ANGLE_DEG, unit="°"))
         return out
 
     # -- changes ----------------------------------------------------------------------------
+    def control(self, key: str) -> Control | None:
+        """The row of ``key`` (None: a key without a row)."""
+        return next((c for c in self.controls() if c.key == key), None)
+
     def set(self, key: str, value: Any) -> bool:
-        """Apply one control's value; return whether the controls' layout changed (a new shape
-        form). A bad value raises :class:`ProblemError` naming ``key`` and changes nothing."""
+        """Apply one control's value (a number, or the text of its box); return whether the
+        controls' layout changed (a new shape form, link count or tendon count). A bad value
+        raises :class:`ProblemError` naming the field (``T1: not a number``) and changes nothing."""
+        before = self.state()
+        relayout = self._apply(key, value)
+        if self.state() != before:
+            if key != self._last_key or not self.undo_stack:
+                self._push(before)
+            self._last_key = key
+        return relayout
+
+    def _apply(self, key: str, value: Any) -> bool:
         p = self.problem
+        ctl = self.control(key)
         try:
+            if ctl is not None and ctl.kind in ("slider", "number"):
+                value = parse_number(ctl, value)
             if key.startswith("tensions["):
                 k = int(key[len("tensions["):-1])
                 t = list(p.tensions)
-                t[k] = _number(value)
+                t[k] = value
                 self.problem = replace(p, tensions=tuple(t))
             elif key == "load":
-                load = _number(value)
-                if not load >= 0:
-                    raise ProblemError(f"must be >= 0, got {value!r}")
-                self.load = load
+                self.load = _number(value)
             elif key == "at_payload":
                 self.at_payload = bool(value)
             elif key == "method":
                 if value not in VIEW_METHODS:
                     raise ProblemError(f"choose from {', '.join(VIEW_METHODS)}, got {value!r}")
                 self.method = value
-            elif key in ("load_direction", "gravity"):
+            elif key in ("load_direction", "gravity", "load_point"):
                 try:
-                    v = _numbers(value, 3)
+                    v = _numbers(value, 3, ctl.valid if ctl else None, ctl.unit if ctl else "")
                 except ProblemError as e:             # named as the problem file names it
-                    raise ProblemError(e.message, key={"load_direction": "load.direction"}.get(key, key)) from None
+                    raise ProblemError(e.message, key=_FILE_KEYS.get(key, key)) from None
                 self.problem = replace(p, **{key: v})
+            elif key == "robot.links":
+                return self._set_links(int(value))
+            elif key == "robot.tendon_angles_deg":
+                return self._set_angles(value, ctl)
             elif key.startswith("robot."):
                 robot = replace(p.robot, **{key[len("robot."):]: _number(value)})
                 self.problem = replace(p, robot=robot)
@@ -198,6 +296,70 @@ class Design:
         except (TypeError, ValueError) as e:
             raise ProblemError(str(e), key=key) from None
         return False
+
+    def _set_links(self, n: int) -> bool:
+        """Another link count: the shape's form kept (its parameters; ``joints_deg`` cut or
+        padded with straight joints, ``split`` at most ``n``)."""
+        p = self.problem
+        if n == p.robot.links:
+            return False
+        (form, args), = p.shape.spec.items()
+        if form == "joints_deg":
+            rows = [list(r) for r in args][:n]
+            args = rows + [[0.0, 0.0]] * (n - len(rows))
+        elif isinstance(args, dict) and "split" in args:
+            args = dict(args, split=min(int(args["split"]), n))
+        robot = replace(p.robot, links=n)
+        self.problem = replace(p, robot=robot, shape=shapes.from_dict({form: args}, n))
+        return True
+
+    def _set_angles(self, text: Any, ctl: Control | None) -> bool:
+        """New tendon angles: a tendon added takes the last tendon's tension, one removed drops
+        its tension."""
+        p = self.problem
+        valid = ctl.valid if ctl else None
+        angles = _numbers(text, None, valid, "°")
+        if not 3 <= len(angles) <= limits.MAX_TENDONS:
+            raise ProblemError(f"expected 3 to {limits.MAX_TENDONS} angles (the limit), got {len(angles)}")
+        t = list(p.tensions[:len(angles)])
+        t += [t[-1]] * (len(angles) - len(t))
+        self.problem = replace(p, robot=replace(p.robot, tendon_angles_deg=angles), tensions=tuple(t))
+        return len(angles) != len(p.tensions) or angles != p.robot.tendon_angles_deg
+
+    # -- undo, reset, open ------------------------------------------------------------------
+    def state(self) -> State:
+        return State(self.problem, self.method, self.load, self.at_payload)
+
+    def _push(self, state: State) -> None:
+        self.undo_stack.append(state)
+        del self.undo_stack[:-UNDO_DEPTH]
+
+    def _restore(self, state: State) -> None:
+        self.problem, self.method, self.load, self.at_payload = (state.problem, state.method, state.load,
+                                                                 state.at_payload)
+        self._last_key = None
+
+    def undo(self) -> bool:
+        """Go back one change (False: nothing to undo)."""
+        if not self.undo_stack:
+            return False
+        self._restore(self.undo_stack.pop())
+        return True
+
+    def reset(self) -> None:
+        """Back to the file's problem (itself one undo step)."""
+        self.open(self.original, keep_original=True)
+
+    def open(self, problem: Problem, keep_original: bool = False) -> None:
+        """Edit another problem (an opened or uploaded file: it becomes what reset restores);
+        one undo step. The load slider starts at the new payload."""
+        if not isinstance(problem, Problem):
+            raise ProblemError(f"expected a Problem, got {type(problem).__name__}", key="problem")
+        self._push(self.state())
+        self.problem = problem
+        if not keep_original:
+            self.original = problem
+        self._last_key = None
 
     def _shape_with(self, name: str, value: Any) -> shapes.Shape:
         (form, args), = self.problem.shape.spec.items()
@@ -237,8 +399,10 @@ class Design:
         return plan_shape(self.problem, tuple(float(x) for x in target), obstacles=obstacles)
 
     def adopt(self, problem: Problem) -> None:
-        """Take a planned problem (its shape and tensions) as the design."""
+        """Take a planned problem (its shape and tensions) as the design (one undo step)."""
+        self._push(self.state())
         self.problem = problem
+        self._last_key = None
 
     # -- answers ----------------------------------------------------------------------------
     def readout(self, method: str = "closed-form") -> Readout:
@@ -262,15 +426,58 @@ def _number(value: Any) -> float:
     return x
 
 
-def _numbers(text: Any, length: int) -> tuple[float, ...]:
+def parse_number(ctl: Control, value: Any) -> float | int:
+    """The value of a number box or slider: text as Python reads a number (``1e9``, ``-0.5``),
+    in ``ctl.valid``; a :class:`ProblemError` naming ``ctl.name`` otherwise
+    (``T1: not a number``, ``friction μ_f: 19 is above the maximum 2``)."""
+    name = ctl.name or ctl.key
+    if isinstance(value, bool):
+        raise ProblemError("not a number", key=name)
+    try:
+        x = float(str(value).strip()) if isinstance(value, str) else float(value)
+    except (TypeError, ValueError):
+        x = math.nan
+    if not math.isfinite(x):
+        raise ProblemError("not a number", key=name)
+    if ctl.integer:
+        if not x.is_integer():
+            raise ProblemError(f"not a whole number: {value}", key=name)
+        x = int(x)
+    if ctl.valid is not None:
+        lo, hi = ctl.valid
+        if x < lo:
+            raise ProblemError(f"{_g(x)} is below the minimum {_range(ctl.valid, ctl.unit)}", key=name)
+        if x > hi:
+            raise ProblemError(f"{_g(x)} is above the maximum {_range(ctl.valid, ctl.unit)}", key=name)
+    return x
+
+
+def _numbers(text: Any, length: int | None, valid: tuple[float, float] | None = None,
+             unit: str = "") -> tuple[float, ...]:
     parts = str(text).replace(" ", "").strip("[]()").split(",")
     try:
         v = tuple(float(s) for s in parts)
     except ValueError:
         v = ()
-    if len(v) != length or not all(math.isfinite(x) for x in v):
-        raise ProblemError(f"expected {length} comma-separated numbers, got {str(text)!r}")
+    what = f"{length} comma-separated numbers" if length else "comma-separated numbers"
+    if (length and len(v) != length) or not v or not all(math.isfinite(x) for x in v):
+        raise ProblemError(f"expected {what}, got {str(text)!r}")
+    if valid is not None and not all(valid[0] <= x <= valid[1] for x in v):
+        raise ProblemError(f"each must be in {_range(valid, unit)}, got {str(text)!r}")
     return v
+
+
+def _g(x: float) -> str:
+    return f"{x:g}"
+
+
+def _range(valid: tuple[float, float], unit: str) -> str:
+    return f"{_g(valid[0])} to {_g(valid[1])}{' ' + unit if unit else ''}"
+
+
+def _span(default: float, value: float) -> float:
+    """A slider's upper end: ``default``, or above the value typed in its box."""
+    return float(max(default, math.ceil(value)))
 
 
 def _csv(v: Any) -> str:

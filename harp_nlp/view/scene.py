@@ -48,6 +48,10 @@ def segments(polylines: np.ndarray) -> np.ndarray:
 
 
 _LUT: list[np.ndarray] = []
+#: The colour of a joint whose utilisation exceeds 1 (it slips, or lifts off): outside viridis.
+SLIP = (230, 0, 180)
+#: Utilisation above 1 + this is slipping (at the payload the weakest joint is at 1 to rounding).
+SLIP_TOLERANCE = 1e-6
 
 
 def viridis(values: np.ndarray) -> np.ndarray:
@@ -58,6 +62,21 @@ def viridis(values: np.ndarray) -> np.ndarray:
         _LUT.append((np.asarray(colormaps["viridis"](np.linspace(0, 1, 256)))[:, :3] * 255).astype(np.uint8))
     v = np.clip(np.nan_to_num(np.asarray(values, dtype=float), nan=1.0, posinf=1.0), 0.0, 1.0)
     return _LUT[0][np.rint(v * 255).astype(int)]
+
+
+def colours(utilisation: np.ndarray) -> np.ndarray:
+    """RGB 0..255 of each link: viridis over 0..1, :data:`SLIP` above 1 (a slipping or
+    lifted-off joint, NaN included)."""
+    u = np.asarray(utilisation, dtype=float)
+    rgb = viridis(u).copy()
+    rgb[~(u <= 1.0 + SLIP_TOLERANCE)] = SLIP
+    return rgb
+
+
+def scale_bar(length: float) -> float:
+    """A round length (1, 2 or 5 times a power of ten, m) of about a quarter of ``length``."""
+    k = 10.0 ** np.floor(np.log10(length / 4))
+    return float(max(m * k for m in (1, 2, 5) if m * k <= length / 4 * 1.0000001))
 
 
 def quaternion_z_to(direction: np.ndarray) -> np.ndarray:
