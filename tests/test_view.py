@@ -43,14 +43,115 @@ def _cli_payload(path: Path) -> float:
 def test_design_refuses_bad_values_and_keeps_its_state():
     d = Design(load_problem(STRAIGHT))
     before = d.readout().payload
-    for key, value in (("load_direction", "0,0,0"), ("load_direction", "1,2"), ("tensions[1]", -3),
-                       ("robot.friction", 0), ("gravity", "a,b,c"), ("load", float("nan")),
-                       ("shape.form", "spiral"), ("method", "guess")):
+    for key, value, field in (("load_direction", "0,0,0", "load.direction"), ("load_direction", "1,2", "load.direction"),
+                              ("tensions[1]", -3, "T2"), ("robot.friction", 0, "friction μ_f"),
+                              ("gravity", "a,b,c", "gravity"), ("load", float("nan"), "load F"),
+                              ("shape.form", "spiral", "shape.form"), ("method", "guess", "method")):
         with pytest.raises(ProblemError) as e:
             d.set(key, value)
-        assert str(e.value).split(":")[0] in (key, key.split("[")[0], "load.direction", "tensions",
-                                              "robot.friction"), str(e.value)
+        assert str(e.value).startswith(f"{field}: "), str(e.value)
     assert d.readout().payload == before                     # nothing changed
+    assert d.undo_stack == []
+
+
+@pytest.mark.parametrize("key, text, message", [
+    ("tensions[0]", "abc", "T1: not a number"),
+    ("tensions[0]", "NaN", "T1: not a number"),
+    ("tensions[0]", "", "T1: not a number"),
+    ("tensions[0]", "1e9", "T1: 1e+09 N is above the range 0 to 1000 N"),
+    ("robot.friction", "19", "friction μ_f: 19 is above the range 0.01 to 2"),
+    ("robot.links", "2.5", "links: not a whole number: 2.5"),
+    ("robot.links", "1001", "links: 1001 is above the range 1 to 1000"),
+    ("robot.contact_radius", "-0.001", "contact radius r_o: -0.001 m is below the range 0.0001 to 1 m"),
+    ("robot.link_mass", "inf", "link mass: not a number"),
+])
+def test_number_box_refuses_a_bad_value_naming_the_field(key, text, message):
+    """Regression (issue 23): the slider's own box emptied ``abc`` and read ``1e9`` as 19; every
+    number box is now parsed and checked against the limits table before anything is solved."""
+    d = Design(load_problem(STRAIGHT))
+    before = d.state()
+    with pytest.raises(ProblemError) as e:
+        d.set(key, text)
+    assert str(e.value) == message
+    assert d.state() == before
+
+
+def test_number_boxes_take_what_a_slider_cannot_reach():
+    """Tensions past the old 100 N slider end, and 1e2 as 100: the closed form's payload."""
+    p = load_problem(STRAIGHT)
+    d = Design(p)
+    d.set("tensions[1]", "250")
+    d.set("tensions[2]", "1e2")
+    assert d.problem.tensions == (35.0, 250.0, 100.0)
+    assert d.readout().payload == solve(p.with_tensions([35, 250, 100]), method="closed-form").payload
+    assert {c.key: c for c in d.controls()}["tensions[1]"].high >= 250     # the slider's span follows
+
+
+def test_undo_merges_one_control_s_keystrokes_and_reset_goes_back_to_the_file():
+    p = load_problem(STRAIGHT)
+    d = Design(p)
+    for text in ("5", "50"):                                 # typing 50: two values, one step
+        d.set("tensions[1]", text)
+    d.set("robot.friction", 0.3)
+    assert len(d.undo_stack) == 2
+    assert d.undo() and d.problem.robot.friction == p.robot.friction and d.problem.tensions[1] == 50
+    assert d.undo() and d.problem == p
+    assert not d.undo()
+    d.set("robot.links", 12)
+    d.reset()
+    assert d.problem == p and d.undo() and d.problem.robot.links == 12       # reset is a step too
+    other = load_problem(ROOT / "problems" / "nonplanar.yaml")
+    d.open(other)
+    d.set("tensions[0]", 10)
+    d.reset()                                                # reset: to the file last opened
+    assert d.problem == other
+
+
+def _closed(problem) -> float | None:
+    return solve(problem, method="closed-form").payload
+
+
+NONPLANAR = ROOT / "problems" / "nonplanar.yaml"
+#: The designer's controls: (key, text typed, the problem it makes from problems/nonplanar.yaml:
+#: bent, so that the channel length counts, and twisted, so that a 1 mm ring makes torsion bind).
+DESIGNER = [
+    ("robot.links", "12", lambda p: replace(p, robot=replace(p.robot, links=12),
+                                            shape=harp_nlp.shapes.helix(12, bend_deg=3, twist_deg=18))),
+    ("robot.link_length", "0.01", lambda p: replace(p, robot=replace(p.robot, link_length=0.01))),
+    ("robot.channel_length", "0.005", lambda p: replace(p, robot=replace(p.robot, channel_length=0.005))),
+    ("robot.contact_radius", "0.007", lambda p: replace(p, robot=replace(p.robot, contact_radius=0.007))),
+    ("robot.ring_radius", "0.001", lambda p: replace(p, robot=replace(p.robot, ring_radius=0.001))),
+    ("robot.tendon_radius", "0.004", lambda p: replace(p, robot=replace(p.robot, tendon_radius=0.004))),
+    ("robot.link_mass", "0.01", lambda p: replace(p, robot=replace(p.robot, link_mass=0.01))),
+    ("robot.tendon_angles_deg", "-80,30,150", lambda p: replace(p, robot=replace(p.robot, tendon_angles_deg=(-80, 30, 150)))),
+    ("load_point", "0,0.002,0", lambda p: replace(p, load_point=(0.0, 0.002, 0.0))),
+]
+
+
+@pytest.mark.parametrize("key, text, make", DESIGNER, ids=[k for k, _, _ in DESIGNER])
+def test_designer_control_gives_the_closed_form_of_the_problem_it_makes(key, text, make):
+    p = load_problem(NONPLANAR)
+    d = Design(p)
+    d.set(key, text)
+    expected = make(p)
+    assert d.problem.to_dict() == expected.to_dict()
+    assert d.readout().payload == _closed(expected) != _closed(p)
+
+
+def test_links_keep_the_shape_form_and_tendon_count_follows_the_angles():
+    vs = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    d = Design(vs)
+    assert d.set("robot.links", "8") is True                 # a new layout: the shape's rows
+    assert d.problem.shape.spec == {"s_curve": {"bend_deg": 3.0, "direction_deg": 0.0, "split": 8}}
+    assert d.readout().payload == _closed(replace(vs, robot=replace(vs.robot, links=8),
+                                                  shape=harp_nlp.shapes.s_curve(8, bend_deg=3, direction_deg=0,
+                                                                                split=8)))
+    assert d.set("robot.tendon_angles_deg", "0,90,180,270") is True
+    assert d.problem.tensions == (*vs.tensions, vs.tensions[-1])
+    assert [c.label for c in d.controls() if c.group == "tensions"] == [
+        "T1 (0°) [N]", "T2 (90°) [N]", "T3 (180°) [N]", "T4 (270°) [N]"]
+    with pytest.raises(ProblemError, match="tendon angles: expected 3 to 64 angles"):
+        d.set("robot.tendon_angles_deg", "0,90")
 
 
 def test_design_tension_change_is_the_closed_form_at_that_tension():

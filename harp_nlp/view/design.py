@@ -318,9 +318,13 @@ class Design:
         its tension."""
         p = self.problem
         valid = ctl.valid if ctl else None
-        angles = _numbers(text, None, valid, "°")
+        try:
+            angles = _numbers(text, None, valid, "°")
+        except ProblemError as e:
+            raise ProblemError(e.message, key="tendon angles") from None
         if not 3 <= len(angles) <= limits.MAX_TENDONS:
-            raise ProblemError(f"expected 3 to {limits.MAX_TENDONS} angles (the limit), got {len(angles)}")
+            raise ProblemError(f"expected 3 to {limits.MAX_TENDONS} angles (the limit), got {len(angles)}",
+                               key="tendon angles")
         t = list(p.tensions[:len(angles)])
         t += [t[-1]] * (len(angles) - len(t))
         self.problem = replace(p, robot=replace(p.robot, tendon_angles_deg=angles), tensions=tuple(t))
@@ -429,7 +433,7 @@ def _number(value: Any) -> float:
 def parse_number(ctl: Control, value: Any) -> float | int:
     """The value of a number box or slider: text as Python reads a number (``1e9``, ``-0.5``),
     in ``ctl.valid``; a :class:`ProblemError` naming ``ctl.name`` otherwise
-    (``T1: not a number``, ``friction μ_f: 19 is above the maximum 2``)."""
+    (``T1: not a number``, ``friction μ_f: 19 is above the range 0.01 to 2``)."""
     name = ctl.name or ctl.key
     if isinstance(value, bool):
         raise ProblemError("not a number", key=name)
@@ -446,9 +450,11 @@ def parse_number(ctl: Control, value: Any) -> float | int:
     if ctl.valid is not None:
         lo, hi = ctl.valid
         if x < lo:
-            raise ProblemError(f"{_g(x)} is below the minimum {_range(ctl.valid, ctl.unit)}", key=name)
+            raise ProblemError(f"{_g(x)}{' ' + ctl.unit if ctl.unit else ''} is below the range "
+                               f"{_range(ctl.valid, ctl.unit)}", key=name)
         if x > hi:
-            raise ProblemError(f"{_g(x)} is above the maximum {_range(ctl.valid, ctl.unit)}", key=name)
+            raise ProblemError(f"{_g(x)}{' ' + ctl.unit if ctl.unit else ''} is above the range "
+                               f"{_range(ctl.valid, ctl.unit)}", key=name)
     return x
 
 
