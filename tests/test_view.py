@@ -29,6 +29,7 @@ STRAIGHT = ROOT / "problems" / "straight.yaml"
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
 WAIT_MS = 20_000                       #: bound of every wait on the page
+VIEWPORT = {"width": 1280, "height": 800}      #: the window of issue 23's readout and latency
 
 
 def _cli_payload(path: Path) -> float:
@@ -276,7 +277,7 @@ def test_ctrl_c_stops_the_server_cleanly():
 # -- in the browser ----------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def viewer():
-    v = harp_nlp.view(load_problem(STRAIGHT), port=0, block=False)
+    v = harp_nlp.view(load_problem(STRAIGHT), port=0, block=False, file=str(STRAIGHT))
     yield v
     v.stop()
 
@@ -288,7 +289,7 @@ def browser():
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
     with sync_api.sync_playwright() as pw:
         b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        context = b.new_context(viewport={"width": 900, "height": 640}, accept_downloads=True)
+        context = b.new_context(viewport=VIEWPORT, accept_downloads=True)
         yield context                                    # tabs of one window share the page's cache
         b.close()
 
@@ -499,6 +500,234 @@ def test_method_nlp_on_demand_replaces_the_readout(page):
     assert page.inner_text("#harp-weakest") == str(nlp.weakest_link)
     _choose(page, "method", "closed-form")
     page.wait_for_function("() => document.body.innerText.includes('(closed form)')")
+
+
+def _session(viewer):
+    """The module page's session (the first tab of the module's viewer)."""
+    return viewer.sessions[min(viewer.sessions)]
+
+
+def _box(page, label: str):
+    """The number box labelled ``label`` (every slider has one above it)."""
+    return _text_box(page, label)
+
+
+def _type(page, label: str, text: str) -> None:
+    box = _box(page, label)
+    box.fill(text)
+    box.press("Tab")
+
+
+def _reset(page) -> None:
+    page.get_by_role("button", name="Reset to file").click()
+
+
+def _header_in_view(page) -> None:
+    """The readout (and the message, when there is one) inside the window and on top."""
+    for selector in ("#harp-payload", "#harp-message"):
+        if page.locator(selector).count() == 0:
+            continue
+        box = page.locator(selector).bounding_box()
+        assert box is not None and box["x"] >= 0 and box["y"] >= 0, (selector, box)
+        assert box["x"] + box["width"] <= VIEWPORT["width"] and box["y"] + box["height"] <= VIEWPORT["height"], box
+        on_top = page.evaluate("([x, y, s]) => document.querySelector(s).contains(document.elementFromPoint(x, y))",
+                               [box["x"] + 2, box["y"] + box["height"] / 2, selector])
+        assert on_top, f"{selector} is covered"
+
+
+def test_tab_title_names_the_problem(page):
+    assert page.title() == "harp-nlp view · straight snake, equal tensions"
+
+
+def test_bad_number_shows_a_message_naming_the_field_and_solves_nothing(page, viewer):
+    """Regression (issue 23): ``abc`` and ``NaN`` were emptied silently, ``1e9`` read as 19, an
+    out-of-range friction solved while typing."""
+    session, shown = _session(viewer), _payload(page)
+    for label, text, message in (("T1 (-90°) [N]", "abc", "T1: not a number"),
+                                 ("T1 (-90°) [N]", "NaN", "T1: not a number"),
+                                 ("T1 (-90°) [N]", "1e9", "T1: 1e+09 N is above the range 0 to 1000 N"),
+                                 ("friction μ_f", "19", "friction μ_f: 19 is above the range 0.01 to 2")):
+        before = session.generation
+        box = _box(page, label)
+        box.fill(text)
+        page.wait_for_function("m => (document.querySelector('#harp-message') || {}).textContent?.includes(m)",
+                               arg=message)
+        _header_in_view(page)
+        assert session.generation == before and _payload(page) == shown       # nothing solved
+        assert box.input_value() == text                                      # the box keeps what was typed
+        box.fill(_text_of(session, label))
+        page.wait_for_function("() => !document.querySelector('#harp-message')")
+    problem = _page_problem(page)
+    _type(page, "T1 (-90°) [N]", "150")                                      # past the old 100 N end
+    expected = _closed_form(problem.with_tensions([150, *problem.tensions[1:]]))
+    assert _shows(page, expected) == expected
+    assert float(_sliders(page).nth(0).get_attribute("aria-valuenow")) == 150
+    _type(page, "T1 (-90°) [N]", f"{problem.tensions[0]:g}")
+    assert _shows(page, _closed_form(problem)) == _closed_form(problem)
+
+
+def _text_of(session, label: str) -> str:
+    from harp_nlp.view.app import _text
+
+    ctl = next(c for c in session.design.controls() if c.label == label)
+    return _text(ctl.value)
+
+
+def test_designer_controls_on_the_page_show_the_closed_form(page):
+    """Each new control typed on the page (problems/nonplanar.yaml opened from the list): the
+    closed form of the problem it makes, the readout in sight at 1280 x 800; Undo takes it back."""
+    p = load_problem(NONPLANAR)
+    labels = {c.key: c.label for c in Design(p).controls()}
+    try:
+        _choose(page, "open", "nonplanar.yaml")
+        assert _shows(page, _closed_form(p)) == _closed_form(p)
+        for key, text, make in DESIGNER:
+            _type(page, labels[key], text)
+            expected = _closed_form(make(p))
+            assert _shows(page, expected) == expected, key
+            _header_in_view(page)
+            page.get_by_role("button", name="Undo").click()
+            assert _shows(page, _closed_form(p)) == _closed_form(p), key
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
+
+
+def test_readout_stays_in_view_after_every_control(page, viewer):
+    """Regression (issue 23): the readout sat at the top of the scrolling panel. Every control
+    is edited in turn (the panel scrolls to it); the readout stays inside the window."""
+    session = _session(viewer)
+    try:
+        for ctl in session.design.controls():
+            if ctl.kind in ("slider", "number") or ctl.kind == "text":
+                box = _box(page, ctl.label)
+                box.scroll_into_view_if_needed()
+                old = box.input_value()
+                box.fill(old + "0" if ctl.kind == "text" else old)     # bad text for a vector: a message
+                box.press("Tab")
+                _header_in_view(page)
+                box.fill(old)
+                box.press("Tab")
+            elif ctl.kind == "dropdown" and ctl.key != "method":
+                _choose(page, ctl.label, str(ctl.value))
+            elif ctl.kind == "checkbox":
+                page.get_by_role("checkbox", name=ctl.label).click()
+                page.get_by_role("checkbox", name=ctl.label).click()
+            _header_in_view(page)
+        page.get_by_role("button", name="plan", exact=True).scroll_into_view_if_needed()
+        _header_in_view(page)
+    finally:
+        _reset(page)
+
+
+def _fresh_scene(browser, problem) -> dict:
+    """The scene a new tab draws for ``problem`` (a viewer of its own)."""
+    v = harp_nlp.view(problem, port=0, block=False)
+    try:
+        p = _open(browser, v)
+        try:
+            s = _session(v)
+            with s.lock:
+                return s.scene_state()
+        finally:
+            p.close()
+    finally:
+        v.stop()
+
+
+def _same_as_fresh(browser, session) -> None:
+    with session.lock:
+        mine = session.scene_state()
+        problem = session.design.problem
+    fresh = _fresh_scene(browser, problem)
+    mine.pop("/target"), fresh.pop("/target")                # where the user dragged the gizmo
+    assert sorted(mine) == sorted(fresh), set(mine) ^ set(fresh)
+    assert mine == fresh, [k for k in mine if mine[k] != fresh[k]]
+
+
+def test_scene_equals_a_fresh_page_after_unbounded_plans_and_edits(page, viewer, browser):
+    """Regression (issue 23): the weakest-link marker stayed when the payload became unbounded,
+    and the pink planned snake when a later plan failed."""
+    session = _session(viewer)
+    box = _text_box(page, "load direction")
+    try:
+        box.fill("-1,0,0")                                   # along the straight snake: unbounded
+        box.press("Enter")
+        assert _shows(page, "unbounded") == "unbounded"
+        assert page.inner_text("#harp-weakest") == "-"
+        assert "max 1 N" not in page.inner_text("#harp-bars-caption")
+        _same_as_fresh(browser, session)
+        box.fill("0,0,-1")
+        box.press("Enter")
+        page.wait_for_function("() => document.querySelector('#harp-weakest').textContent === '1'")
+        _same_as_fresh(browser, session)
+        page.get_by_role("button", name="plan", exact=True).click()
+        page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent?.startsWith('planned')",
+                               timeout=60_000)
+        with session.lock:
+            assert "/planned" in session.scene_state()
+        session.target.position = (3 * load_problem(STRAIGHT).robot.length, 0.0, 0.0)   # out of reach
+        page.get_by_role("button", name="plan", exact=True).click()
+        page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent?.startsWith('no plan')",
+                               timeout=60_000)
+        _same_as_fresh(browser, session)
+        for label, text in (("links", "12"), ("tendon angles [°]", "-90,0,90,180"), ("T4 (180°) [N]", "20"),
+                            ("contact radius r_o [m]", "0.005")):
+            _type(page, label, text)
+            page.wait_for_function("() => !document.querySelector('#harp-message')")
+        _choose(page, "shape", "arc")
+        _type(page, "bend [°]", "4")
+        page.get_by_role("button", name="Undo").click()      # back to the 3° bend
+        expected = _closed_form(session.design.problem)
+        assert _shows(page, expected) == expected
+        _same_as_fresh(browser, session)
+    finally:
+        from harp_nlp.view.app import TARGET
+        session.target.position = tuple(TARGET * load_problem(STRAIGHT).robot.length)
+        _reset(page)
+
+
+def test_open_a_shipped_problem_upload_one_undo_and_reset(page, viewer, tmp_path):
+    vs = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    try:
+        _choose(page, "open", "vertical_s.yaml")
+        assert _shows(page, _closed_form(vs)) == _closed_form(vs)
+        page.wait_for_function("() => document.title === 'harp-nlp view · vertical S, equal tensions'")
+        _type(page, "T2 (30°) [N]", "20")
+        assert _shows(page, _closed_form(vs.with_tensions([35, 20, 35]))) == _closed_form(vs.with_tensions([35, 20, 35]))
+        _reset(page)                                         # to the file last opened
+        assert _shows(page, _closed_form(vs)) == _closed_form(vs)
+        page.get_by_role("button", name="Undo").click()      # the reset undone
+        assert _shows(page, _closed_form(vs.with_tensions([35, 20, 35]))) == _closed_form(vs.with_tensions([35, 20, 35]))
+        mine = replace(vs, tensions=(30.0, 31.0, 32.0), name="uploaded")
+        mine.save(tmp_path / "mine.yaml")
+        with page.expect_file_chooser() as chooser:
+            page.get_by_role("button", name="Open a problem file…").click()
+        chooser.value.set_files(str(tmp_path / "mine.yaml"))
+        assert _shows(page, _closed_form(mine)) == _closed_form(mine)
+        (tmp_path / "bad.yaml").write_text("robot: {friction: -1}\nshape: {straight: true}\ntensions: [1, 1, 1]\n")
+        with page.expect_file_chooser() as chooser:
+            page.get_by_role("button", name="Open a problem file…").click()
+        chooser.value.set_files(str(tmp_path / "bad.yaml"))
+        page.wait_for_function("() => (document.querySelector('#harp-message') || {}).textContent"
+                               "?.includes('bad.yaml: robot.friction: must be > 0')")
+        assert _payload(page) == _closed_form(mine)          # still the last good problem
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
+
+
+def test_save_picture_downloads_the_canvas_as_png(page, tmp_path):
+    from PIL import Image
+
+    with page.expect_download() as info:
+        page.get_by_role("button", name="Save picture").click()
+    assert info.value.suggested_filename.endswith(".png")
+    info.value.save_as(tmp_path / "shot.png")
+    img = Image.open(tmp_path / "shot.png")
+    assert img.format == "PNG" and min(img.size) > 100
+    pixels = np.asarray(img.convert("RGB"), dtype=float)
+    assert pixels.std() > 10                                 # the snake, not a blank frame
 
 
 def test_plan_button_shows_the_certified_plan_and_its_shape_can_be_used(page, viewer):

@@ -92,6 +92,6 @@ def bars(per_link: Sequence[float], weakest: int | None) -> str:
     axis = f'<line x1="0" y1="{H + 0.5}" x2="{W}" y2="{H + 0.5}" stroke="#444" stroke-width="1"/>'
     caption = (f"per-joint payload (max {top:.3g} N; red: weakest)" if finite.any() and top > 0
                else "per-joint payload: every joint unbounded")
-    return (f'<div style="font-size:0.8em">{caption}</div>'
+    return (f'<div id="harp-bars-caption" style="font-size:0.8em">{caption}</div>'
             f'<svg id="harp-bars" viewBox="0 0 {W} {H + pad}" width="100%" height="{H + pad}">'
             f'{"".join(rects)}{axis}{labels}</svg><div style="font-size:0.75em;text-align:center">joint</div>')
