@@ -1,7 +1,7 @@
 """The viewer's latency: key press on a tension slider to the new payload text, in headless
 Chromium with software WebGL (SwiftShader), at three window sizes; and the server's share.
 
-    python examples/13_viewer_latency.py [PRESSES]
+    python .ci/viewer_latency.py [PRESSES]
 
 For each window it serves problems/straight.yaml on a free loopback port, opens the page, and
 presses ArrowLeft/ArrowRight on the T1 slider PRESSES times (default 20), each once the scene
