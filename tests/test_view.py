@@ -237,8 +237,8 @@ def test_view_without_viser_is_one_line_naming_the_extra(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "viser", None)          # import viser raises ImportError
     assert main(["view", str(STRAIGHT)]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "harp-nlp[view]" in err
-    with pytest.raises(harp_nlp.MissingDependencyError, match=r"harp-nlp\[view\]"):
+    assert len(err.splitlines()) == 1 and "'.[view]'" in err
+    with pytest.raises(harp_nlp.MissingDependencyError, match=r"\.\[view\]"):
         harp_nlp.view(load_problem(STRAIGHT), block=False)
 
 

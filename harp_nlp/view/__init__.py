@@ -1,7 +1,7 @@
 """``harp_nlp.view(problem)``: the interactive 3D designer in the browser (viser), the Python
 side of ``harp-nlp view FILE`` (docs/guide/viewer.md).
 
-Needs the ``view`` extra (``pip install 'harp-nlp[view]'``). The top layer: it imports the
+Needs the ``view`` extra (``pip install '.[view]'`` in a clone). The top layer: it imports the
 model, solvers and planning; nothing in the package imports it.
 
     >>> import harp_nlp
@@ -22,7 +22,7 @@ from ..errors import MissingDependencyError, ProblemError
 from ..model.problem import Problem
 
 #: The one line printed when viser is missing.
-MISSING = "the viewer needs viser: pip install 'harp-nlp[view]'"
+MISSING = "the viewer needs viser: pip install '.[view]' in a clone of harp_nlp (the view extra)"
 DEFAULT_HOST, DEFAULT_PORT = "127.0.0.1", 8080
 
 
