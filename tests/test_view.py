@@ -233,6 +233,42 @@ def test_geometry_tendons_sit_at_the_tendon_radius_of_a_straight_snake():
         assert rotated == pytest.approx(np.array(d) / np.linalg.norm(d))
 
 
+def test_slipping_joints_are_coloured_apart_from_the_viridis_scale():
+    from harp_nlp.view.scene import SLIP, colours, viridis
+
+    u = np.array([0.0, 0.5, 1.0, 1.0 + 1e-9, 1.2, np.inf, np.nan])
+    rgb = colours(u)
+    assert (rgb[:4] == viridis(u[:4])).all()                 # 1 to rounding: the weakest at the payload
+    assert (rgb[4:] == SLIP).all() and not (viridis(np.linspace(0, 1, 256)) == SLIP).all(axis=1).any()
+
+
+def test_scale_bar_is_a_round_quarter_of_the_snake():
+    from harp_nlp.view.scene import scale_bar
+
+    assert [scale_bar(L) for L in (0.17, 1.0, 0.04, 0.2)] == [0.02, 0.2, 0.01, 0.05]
+
+
+def test_bar_chart_has_a_joint_axis_and_no_scale_when_every_joint_is_unbounded():
+    from harp_nlp.view.page import bars
+
+    chart = bars([1.0, 2.0, np.inf, 4.0], weakest=1)
+    assert "max 4 N" in chart and all(f">{k}</text>" in chart for k in (1, 2, 4)) and ">joint<" in chart
+    unbounded = bars([np.inf] * 20, weakest=None)
+    assert "every joint unbounded" in unbounded and " N;" not in unbounded
+
+
+def test_target_gizmo_starts_clear_of_the_tip_and_the_load_arrow():
+    """Regression (issue 23): it started 0.17 snake lengths from the load arrow's head, inside
+    the gizmo's own 0.25-length arrows."""
+    from harp_nlp.view.app import TARGET
+
+    for name in ("straight", "vertical_s", "horizontal_s", "nonplanar"):
+        p = load_problem(ROOT / "problems" / f"{name}.yaml")
+        g, L = geometry(p), p.robot.length
+        arrow = g.tip + np.linspace(0, 1, 101)[:, None] * 0.2 * L * np.asarray(p.load_direction)
+        assert np.linalg.norm(arrow - TARGET * L, axis=1).min() > 0.25 * L, name
+
+
 def test_view_without_viser_is_one_line_naming_the_extra(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "viser", None)          # import viser raises ImportError
     assert main(["view", str(STRAIGHT)]) == 2
@@ -671,8 +707,13 @@ def test_scene_equals_a_fresh_page_after_unbounded_plans_and_edits(page, viewer,
         page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent?.startsWith('no plan')",
                                timeout=60_000)
         _same_as_fresh(browser, session)
+        with session.lock:
+            state = session.scene_state()
+        assert "'weakest link 1'" in state["/snake/weakest/label"][-1]            # the page's wording
+        assert {"/frame/axes", "/frame/base", "/frame/scale", "/frame/gravity"} <= set(state)
         for label, text in (("links", "12"), ("tendon angles [°]", "-90,0,90,180"), ("T4 (180°) [N]", "20"),
-                            ("contact radius r_o [m]", "0.005")):
+                            ("contact radius r_o [m]", "0.005"), ("friction μ_f", "0.3"), ("gravity [m/s²]", "0,-9.81,0"),
+                            ("load point [m]", "0,0.003,0"), ("ring radius r_c [m]", "0.001")):
             _type(page, label, text)
             page.wait_for_function("() => !document.querySelector('#harp-message')")
         _choose(page, "shape", "arc")

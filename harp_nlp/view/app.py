@@ -225,6 +225,8 @@ class Session:
             if w is not None and w is not box and ctl.kind == "slider":
                 if ctl.high > w.max:
                     w.max = ctl.high
+                if ctl.low < w.min:
+                    w.min = ctl.low
                 w.value = min(max(ctl.value, w.min), w.max)
             elif w is not None and box is None and ctl.key != typed and ctl.kind in ("dropdown", "checkbox"):
                 w.value = ctl.value
