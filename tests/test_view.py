@@ -492,33 +492,21 @@ def test_two_tabs_at_once_and_a_closed_tab_frees_its_session(browser, viewer, pa
     assert not new & set(viewer.sessions)
 
 
-def test_update_latency_from_key_press_to_readout(page, viewer):
-    """A key press on a tension slider to the readout's new payload, timed inside the page
-    (keydown dispatched and the change observed in the same clock): printed, and loosely
-    bounded, the machine being shared. The server's share (apply + closed form + scene) is
-    each session's ``update_ms``."""
-    timed = """async () => {
-        const shown = document.querySelector('#harp-payload').textContent;
-        const thumb = document.querySelectorAll('[role=slider]')[0];
-        thumb.focus();
-        const changed = new Promise(resolve => {
-            const watch = new MutationObserver(() => {
-                const now = document.querySelector('#harp-payload');
-                if (now && now.textContent !== shown) { watch.disconnect(); resolve(performance.now()); }
-            });
-            watch.observe(document.body, {subtree: true, childList: true, characterData: true});
-            setTimeout(() => { watch.disconnect(); resolve(NaN); }, 10000);
-        });
-        const t0 = performance.now();
-        thumb.dispatchEvent(new KeyboardEvent('keydown', {key: 'ArrowLeft', bubbles: true}));
-        return (await changed) - t0;
-    }"""
-    times = [page.evaluate(timed) for _ in range(10)]
+def test_latency_script_sees_each_key_press_reach_the_readout(page, viewer):
+    """.ci/viewer_latency.py's timing (keydown to the readout's new text, in the page) on this
+    page: every press is seen, and the readout then shows the closed form at the new T1. No
+    bound on the time (performance is the script's, quoted in the viewer guide, not a test's)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("latency", ROOT / ".ci" / "viewer_latency.py")
+    latency = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(latency)
+    before = _page_problem(page)
+    times = [page.evaluate(latency.PRESS, "ArrowLeft") for _ in range(4)]      # T1 - 2 N (step 0.5)
     assert all(math.isfinite(t) for t in times), times
-    server = [ms for s in viewer.sessions.values() for ms in s.update_ms[-10:]]
-    print(f"\nkey press -> readout in the page: median {np.median(times):.1f} ms, max {max(times):.1f} ms; "
-          f"server (apply + closed form + scene): median {np.median(server):.2f} ms")
-    assert np.median(times) < 1000
+    expected = _closed_form(before.with_tensions([before.tensions[0] - 2, *before.tensions[1:]]))
+    assert _shows(page, expected) == expected
+    assert len(_session(viewer).update_ms) >= 4                 # the server's share, timed per change
 
 
 def _choose(page, label: str, option: str) -> None:
@@ -778,7 +766,8 @@ def test_plan_button_shows_the_certified_plan_and_its_shape_can_be_used(page, vi
     problem = _page_problem(page)
     plan = harp_nlp.plan_shape(problem, TARGET * problem.robot.length)
     page.get_by_role("button", name="plan", exact=True).click()
-    page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent", timeout=60_000)
+    page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent?.startsWith('planned')",
+                           timeout=60_000)
     text = page.inner_text("#harp-plan")
     assert f"payload {plan.payload:.4f} N" in text, text
     page.get_by_role("button", name="use the planned shape").click()

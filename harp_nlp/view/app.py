@@ -18,7 +18,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -161,7 +161,7 @@ class Session:
                 self.plan_button.on_click(lambda _: self._plan())
                 self.adopt_button = gui.add_button("use the planned shape", disabled=True)
                 self.adopt_button.on_click(lambda _: self._adopt())
-                self.plan_html = gui.add_html("<small>drag the target gizmo, then press plan</small>")
+                self.plan_html = gui.add_html(_PLAN_PROMPT)
             L = self.design.problem.robot.length
             self.target = c.scene.add_transform_controls("/target", scale=0.25 * L, disable_rotations=True,
                                                          position=TARGET * L)
@@ -336,19 +336,16 @@ class Session:
         name = event.target.value
         if event.client is None or name == _SHIPPED_PROMPT:
             return
-        try:
-            problem = load_problem(self.viewer.folder / name)
-        except ProblemError as e:
-            with self.lock:
-                self.errors = [str(e)]
-                self._header()
-            return
-        self.open(problem)
+        self._open_file(lambda: load_problem(self.viewer.folder / name))
         event.target.value = _SHIPPED_PROMPT
 
     def _open_upload(self, upload: Any) -> None:
+        self._open_file(lambda: problem_from_upload(upload.content, upload.name))
+
+    def _open_file(self, read: Callable[[], Problem]) -> None:
+        """Open what ``read`` returns; a bad file is a message naming it (the design stays)."""
         try:
-            problem = problem_from_bytes(upload.content, upload.name)
+            problem = read()
         except ProblemError as e:
             with self.lock:
                 self.errors = [str(e)]
@@ -484,14 +481,13 @@ class Session:
 
     def _drop_plan(self, keep_text: bool = False) -> None:
         """No plan: the pink snake removed, "use the planned shape" off."""
-        if self.planned is None and "/planned" not in self.drawn:
-            return
-        self.planned = None
-        self.client.scene.remove_by_name("/planned")
-        self.drawn.pop("/planned", None)
-        self.adopt_button.disabled = True
-        if not keep_text:
-            self.plan_html.content = "<small>drag the target gizmo, then press plan</small>"
+        if self.planned is not None or "/planned" in self.drawn:
+            self.planned = None
+            self.client.scene.remove_by_name("/planned")
+            self.drawn.pop("/planned", None)
+            self.adopt_button.disabled = True
+        if not keep_text:                                   # "no plan: ..." was for the old design too
+            self.plan_html.content = _PLAN_PROMPT
 
     def _adopt(self) -> None:
         with self.lock:
@@ -530,26 +526,20 @@ class Session:
         self.worker.shutdown(wait=False, cancel_futures=True)
 
 
-def problem_from_bytes(data: bytes, name: str) -> Problem:
-    """A problem file's bytes (an upload) read as :func:`~harp_nlp.load_problem` reads a file:
-    bounded, YAML 1.2, named after the file's stem; a :class:`ProblemError` naming ``name``."""
-    from ..limits import MAX_FILE_BYTES
-    from ..model.reader import load_yaml
+def problem_from_upload(data: bytes, name: str) -> Problem:
+    """An uploaded problem file, read by :func:`~harp_nlp.load_problem` (bounded, YAML 1.2,
+    named after the file's stem) from a scratch copy; a :class:`ProblemError` names ``name``."""
+    import tempfile
 
-    if len(data) > MAX_FILE_BYTES:
-        raise ProblemError(f"larger than {MAX_FILE_BYTES} bytes, the limit for an input file", file=name)
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as e:
-        raise ProblemError(f"not UTF-8 text (byte {e.start})", file=name) from None
-    doc = load_yaml(text, name)
-    if doc is None:
-        raise ProblemError("the file is empty", file=name)
-    try:
-        problem = Problem.from_dict(doc)
-    except ProblemError as e:
-        raise e.with_file(name) from None
-    return problem if isinstance(doc, dict) and "name" in doc else replace(problem, name=Path(name).stem)
+    safe = _file_name(Path(name).name)
+    with tempfile.TemporaryDirectory(prefix="harp-view-") as tmp:
+        path = Path(tmp) / safe
+        path.write_bytes(data)
+        try:
+            problem = load_problem(path)
+        except ProblemError as e:
+            raise e.with_file(name) from None
+    return problem if problem.name != path.stem else replace(problem, name=Path(name).stem)
 
 
 def _canvas_size(client: Any) -> tuple[int, int]:
@@ -572,6 +562,8 @@ def _text(value: Any) -> str:
     return repr(float(value)).removesuffix(".0")
 
 
+#: The plan folder's text before any plan.
+_PLAN_PROMPT = "<small>drag the target gizmo, then press plan</small>"
 #: The open list's first entry (nothing chosen).
 _SHIPPED_PROMPT = "(choose a problem)"
 #: Where the control folders and the plan folder sit in the panel (viser's ``order``).
