@@ -546,17 +546,30 @@ def _reset(page) -> None:
     page.get_by_role("button", name="Reset to file").click()
 
 
-def _header_in_view(page) -> None:
-    """The readout (and the message, when there is one) inside the window and on top."""
-    for selector in ("#harp-payload", "#harp-message"):
-        if page.locator(selector).count() == 0:
-            continue
-        box = page.locator(selector).bounding_box()
-        assert box is not None and box["x"] >= 0 and box["y"] >= 0, (selector, box)
-        assert box["x"] + box["width"] <= VIEWPORT["width"] and box["y"] + box["height"] <= VIEWPORT["height"], box
-        on_top = page.evaluate("([x, y, s]) => document.querySelector(s).contains(document.elementFromPoint(x, y))",
-                               [box["x"] + 2, box["y"] + box["height"] / 2, selector])
-        assert on_top, f"{selector} is covered"
+#: In the page, at one instant: each of the readout and the message (when there is one) as
+#: [left, top, right, bottom] and whether it is on top at its own middle; null: no readout.
+_HEADER_BOXES = """() => {
+    if (!document.querySelector('#harp-payload')) return null;
+    const out = {};
+    for (const s of ['#harp-payload', '#harp-message']) {
+        const el = document.querySelector(s);
+        if (!el) continue;
+        const r = el.getBoundingClientRect();
+        const hit = document.elementFromPoint(r.left + 2, (r.top + r.bottom) / 2);
+        out[s] = [r.left, r.top, r.right, r.bottom, r.width > 0 && r.height > 0 && el.contains(hit)];
+    }
+    return out;
+}"""
+
+
+def _header_in_view(page, what: str = "") -> None:
+    """The readout (and the message, when there is one) inside the window and on top, read in
+    one evaluation (the header is re-rendered on every answer)."""
+    page.wait_for_function(_HEADER_BOXES)                    # the header's html present
+    boxes = page.evaluate(_HEADER_BOXES)
+    for selector, (left, top, right, bottom, on_top) in boxes.items():
+        inside = left >= 0 and top >= 0 and right <= VIEWPORT["width"] and bottom <= VIEWPORT["height"]
+        assert inside and on_top, (what, selector, boxes)
 
 
 def test_tab_title_names_the_problem(page):
@@ -629,7 +642,7 @@ def test_readout_stays_in_view_after_every_control(page, viewer):
                 old = box.input_value()
                 box.fill(old + "0" if ctl.kind == "text" else old)     # bad text for a vector: a message
                 box.press("Tab")
-                _header_in_view(page)
+                _header_in_view(page, ctl.key)
                 box.fill(old)
                 box.press("Tab")
             elif ctl.kind == "dropdown" and ctl.key != "method":
@@ -637,7 +650,7 @@ def test_readout_stays_in_view_after_every_control(page, viewer):
             elif ctl.kind == "checkbox":
                 page.get_by_role("checkbox", name=ctl.label).click()
                 page.get_by_role("checkbox", name=ctl.label).click()
-            _header_in_view(page)
+            _header_in_view(page, ctl.key)
         page.get_by_role("button", name="plan", exact=True).scroll_into_view_if_needed()
         _header_in_view(page)
     finally:
