@@ -510,9 +510,20 @@ def test_latency_script_sees_each_key_press_reach_the_readout(page, viewer):
 
 
 def _choose(page, label: str, option: str) -> None:
-    """Pick ``option`` in viser's dropdown (a Mantine Select) of the row ``label``."""
-    page.get_by_role("combobox", name=label, exact=True).click()
-    page.get_by_role("option", name=option, exact=True).click()
+    """Pick ``option`` in viser's dropdown (a Mantine Select) of the row ``label``; for "open",
+    once the page holds the new problem's controls."""
+    def pick():
+        page.get_by_role("combobox", name=label, exact=True).click()
+        page.get_by_role("option", name=option, exact=True).click()
+    _rebuilding(page, pick) if label == "open" else pick()
+
+
+def _rebuilding(page, act) -> None:
+    """Do ``act`` (open, reset, undo: the server rebuilds every control) and wait until the
+    page has dropped the old controls, so that the next edit reaches a new one."""
+    old = _text_box(page, "load direction").element_handle()
+    act()
+    page.wait_for_function("el => !el.isConnected", arg=old)
 
 
 def test_method_nlp_on_demand_replaces_the_readout(page):
@@ -543,7 +554,11 @@ def _type(page, label: str, text: str) -> None:
 
 
 def _reset(page) -> None:
-    page.get_by_role("button", name="Reset to file").click()
+    _rebuilding(page, page.get_by_role("button", name="Reset to file").click)
+
+
+def _undo(page) -> None:
+    _rebuilding(page, page.get_by_role("button", name="Undo").click)
 
 
 #: In the page, at one instant: each of the readout and the message (when there is one) as
@@ -623,7 +638,7 @@ def test_designer_controls_on_the_page_show_the_closed_form(page):
             expected = _closed_form(make(p))
             assert _shows(page, expected) == expected, key
             _header_in_view(page)
-            page.get_by_role("button", name="Undo").click()
+            _undo(page)
             assert _shows(page, _closed_form(p)) == _closed_form(p), key
     finally:
         _choose(page, "open", "straight.yaml")
@@ -719,7 +734,7 @@ def test_scene_equals_a_fresh_page_after_unbounded_plans_and_edits(page, viewer,
             page.wait_for_function("() => !document.querySelector('#harp-message')")
         _choose(page, "shape", "arc")
         _type(page, "bend [°]", "4")
-        page.get_by_role("button", name="Undo").click()      # back to the 3° bend
+        _undo(page)                                          # back to the 3° bend
         expected = _closed_form(session.design.problem)
         assert _shows(page, expected) == expected
         _same_as_fresh(browser, session)
@@ -727,6 +742,46 @@ def test_scene_equals_a_fresh_page_after_unbounded_plans_and_edits(page, viewer,
         from harp_nlp.view.app import TARGET
         session.target.position = tuple(TARGET * load_problem(STRAIGHT).robot.length)
         _reset(page)
+
+
+def test_scene_equals_a_fresh_page_after_each_change_that_keeps_the_geometry(page, viewer, browser):
+    """The changes that only recolour (a tension, friction) and those that replace the design
+    (reset, open), each compared with a fresh page: on problems/vertical_s.yaml T1 = 10 N
+    moves the weakest link from 11 to 1 without a redraw of the snake, and drops a plan."""
+    session = _session(viewer)
+    vs = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    weakest = "() => document.querySelector('#harp-weakest').textContent"
+    try:
+        _choose(page, "open", "vertical_s.yaml")
+        assert _shows(page, _closed_form(vs)) == _closed_form(vs)
+        assert page.evaluate(weakest) == str(solve(vs, method="closed-form").weakest_link) == "11"
+        _same_as_fresh(browser, session)
+        page.get_by_role("button", name="plan", exact=True).click()
+        page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent?.startsWith('planned')",
+                               timeout=60_000)
+        with session.lock:
+            assert "/planned" in session.scene_state()
+        for label, text, tensions in (("T1 (-90°) [N]", "10", (10, 35, 35)), ("T2 (30°) [N]", "80", (10, 80, 35))):
+            with session.lock:
+                key = session.drawn["/snake"]["key"]
+            _type(page, label, text)
+            expected = vs.with_tensions(list(tensions))
+            assert _shows(page, _closed_form(expected)) == _closed_form(expected)
+            assert page.evaluate(weakest) == str(solve(expected, method="closed-form").weakest_link)
+            with session.lock:
+                assert session.drawn["/snake"]["key"] == key         # recoloured, not redrawn
+            _same_as_fresh(browser, session)
+        _type(page, "friction μ_f", "0.3")
+        slipping = _closed_form(replace(expected, robot=replace(vs.robot, friction=0.3)))
+        assert _shows(page, slipping) == slipping
+        _same_as_fresh(browser, session)
+        _reset(page)
+        assert _shows(page, _closed_form(vs)) == _closed_form(vs)
+        _same_as_fresh(browser, session)
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
+    _same_as_fresh(browser, session)
 
 
 def test_open_a_shipped_problem_upload_one_undo_and_reset(page, viewer, tmp_path):
@@ -739,7 +794,7 @@ def test_open_a_shipped_problem_upload_one_undo_and_reset(page, viewer, tmp_path
         assert _shows(page, _closed_form(vs.with_tensions([35, 20, 35]))) == _closed_form(vs.with_tensions([35, 20, 35]))
         _reset(page)                                         # to the file last opened
         assert _shows(page, _closed_form(vs)) == _closed_form(vs)
-        page.get_by_role("button", name="Undo").click()      # the reset undone
+        _undo(page)                                          # the reset undone
         assert _shows(page, _closed_form(vs.with_tensions([35, 20, 35]))) == _closed_form(vs.with_tensions([35, 20, 35]))
         mine = replace(vs, tensions=(30.0, 31.0, 32.0), name="uploaded")
         mine.save(tmp_path / "mine.yaml")
