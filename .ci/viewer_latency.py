@@ -1,7 +1,7 @@
 """The viewer's latency: key press on a tension slider to the new payload text, in headless
 Chromium with software WebGL (SwiftShader), at three window sizes; and the server's share.
 
-    python .ci/viewer_latency.py [PRESSES]
+    python .ci/viewer_latency.py [PRESSES] [--one-message]
 
 For each window it serves problems/straight.yaml on a free loopback port, opens the page, and
 presses ArrowLeft/ArrowRight on the T1 slider PRESSES times (default 20), each once the scene
@@ -11,6 +11,10 @@ inside the page from the keydown to the readout's new text (a MutationObserver o
 the readout and scene sent (apply + closed form + utilisation + messages). Prints one line per
 window; docs/guide/viewer.md ("Speed") quotes them. Not a test: the figures depend on the
 machine.
+
+``--one-message`` measures the order before issue 23 for comparison: the readout and the
+scene's changes sent in one message (the session's flush between them skipped), so that the
+page shows the number only with the redrawn scene.
 """
 from __future__ import annotations
 
@@ -64,6 +68,23 @@ def measure(browser, size: tuple[int, int], presses: int) -> tuple[list[float], 
         viewer.stop()
 
 
+def one_message() -> None:
+    """Send the readout with the scene (no flush between them): the order before issue 23."""
+    from harp_nlp.view import app
+
+    refresh = app.Session.refresh
+
+    def unflushed(self) -> None:
+        flush = self.client.flush
+        self.client.flush = lambda: None
+        try:
+            refresh(self)
+        finally:
+            self.client.flush = flush
+
+    app.Session.refresh = unflushed
+
+
 def main(presses: int = 20) -> list[str]:
     from playwright.sync_api import sync_playwright
 
@@ -83,4 +104,6 @@ def main(presses: int = 20) -> list[str]:
 
 
 if __name__ == "__main__":
-    main(*(int(a) for a in sys.argv[1:2]))
+    if "--one-message" in sys.argv:
+        one_message()
+    main(*(int(a) for a in sys.argv[1:] if a.isdigit()))
