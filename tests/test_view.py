@@ -672,6 +672,13 @@ def test_readout_stays_in_view_after_every_control(page, viewer):
         _reset(page)
 
 
+def _plan(page, outcome: str) -> None:
+    """Press plan and wait (bounded: an IPOPT run) for the plan text to start with ``outcome``."""
+    page.get_by_role("button", name="plan", exact=True).click()
+    page.wait_for_function("o => (document.querySelector('#harp-plan') || {}).textContent?.startsWith(o)",
+                           arg=outcome, timeout=60_000)
+
+
 def _fresh_scene(browser, problem) -> dict:
     """The scene a new tab draws for ``problem`` (a viewer of its own)."""
     v = harp_nlp.view(problem, port=0, block=False)
@@ -713,15 +720,11 @@ def test_scene_equals_a_fresh_page_after_unbounded_plans_and_edits(page, viewer,
         box.press("Enter")
         page.wait_for_function("() => document.querySelector('#harp-weakest').textContent === '1'")
         _same_as_fresh(browser, session)
-        page.get_by_role("button", name="plan", exact=True).click()
-        page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent?.startsWith('planned')",
-                               timeout=60_000)
+        _plan(page, "planned")
         with session.lock:
             assert "/planned" in session.scene_state()
         session.target.position = (3 * load_problem(STRAIGHT).robot.length, 0.0, 0.0)   # out of reach
-        page.get_by_role("button", name="plan", exact=True).click()
-        page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent?.startsWith('no plan')",
-                               timeout=60_000)
+        _plan(page, "no plan")
         _same_as_fresh(browser, session)
         with session.lock:
             state = session.scene_state()
@@ -756,9 +759,7 @@ def test_scene_equals_a_fresh_page_after_each_change_that_keeps_the_geometry(pag
         assert _shows(page, _closed_form(vs)) == _closed_form(vs)
         assert page.evaluate(weakest) == str(solve(vs, method="closed-form").weakest_link) == "11"
         _same_as_fresh(browser, session)
-        page.get_by_role("button", name="plan", exact=True).click()
-        page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent?.startsWith('planned')",
-                               timeout=60_000)
+        _plan(page, "planned")
         with session.lock:
             assert "/planned" in session.scene_state()
         for label, text, tensions in (("T1 (-90°) [N]", "10", (10, 35, 35)), ("T2 (30°) [N]", "80", (10, 80, 35))):
@@ -833,9 +834,7 @@ def test_plan_button_shows_the_certified_plan_and_its_shape_can_be_used(page, vi
 
     problem = _page_problem(page)
     plan = harp_nlp.plan_shape(problem, TARGET * problem.robot.length)
-    page.get_by_role("button", name="plan", exact=True).click()
-    page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent?.startsWith('planned')",
-                           timeout=60_000)
+    _plan(page, "planned")
     text = page.inner_text("#harp-plan")
     assert f"payload {plan.payload:.4f} N" in text, text
     page.get_by_role("button", name="use the planned shape").click()
