@@ -29,6 +29,7 @@ STRAIGHT = ROOT / "problems" / "straight.yaml"
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-sandbox"]
 WAIT_MS = 20_000                       #: bound of every wait on the page
+VIEWPORT = {"width": 1280, "height": 800}      #: the window of issue 23's readout and latency
 
 
 def _cli_payload(path: Path) -> float:
@@ -43,14 +44,115 @@ def _cli_payload(path: Path) -> float:
 def test_design_refuses_bad_values_and_keeps_its_state():
     d = Design(load_problem(STRAIGHT))
     before = d.readout().payload
-    for key, value in (("load_direction", "0,0,0"), ("load_direction", "1,2"), ("tensions[1]", -3),
-                       ("robot.friction", 0), ("gravity", "a,b,c"), ("load", float("nan")),
-                       ("shape.form", "spiral"), ("method", "guess")):
+    for key, value, field in (("load_direction", "0,0,0", "load.direction"), ("load_direction", "1,2", "load.direction"),
+                              ("tensions[1]", -3, "T2"), ("robot.friction", 0, "friction μ_f"),
+                              ("gravity", "a,b,c", "gravity"), ("load", float("nan"), "load F"),
+                              ("shape.form", "spiral", "shape.form"), ("method", "guess", "method")):
         with pytest.raises(ProblemError) as e:
             d.set(key, value)
-        assert str(e.value).split(":")[0] in (key, key.split("[")[0], "load.direction", "tensions",
-                                              "robot.friction"), str(e.value)
+        assert str(e.value).startswith(f"{field}: "), str(e.value)
     assert d.readout().payload == before                     # nothing changed
+    assert d.undo_stack == []
+
+
+@pytest.mark.parametrize("key, text, message", [
+    ("tensions[0]", "abc", "T1: not a number"),
+    ("tensions[0]", "NaN", "T1: not a number"),
+    ("tensions[0]", "", "T1: not a number"),
+    ("tensions[0]", "1e9", "T1: 1e+09 N is above the range 0 to 1000 N"),
+    ("robot.friction", "19", "friction μ_f: 19 is above the range 0.01 to 2"),
+    ("robot.links", "2.5", "links: not a whole number: 2.5"),
+    ("robot.links", "1001", "links: 1001 is above the range 1 to 1000"),
+    ("robot.contact_radius", "-0.001", "contact radius r_o: -0.001 m is below the range 0.0001 to 1 m"),
+    ("robot.link_mass", "inf", "link mass: not a number"),
+])
+def test_number_box_refuses_a_bad_value_naming_the_field(key, text, message):
+    """Regression (issue 23): the slider's own box emptied ``abc`` and read ``1e9`` as 19; every
+    number box is now parsed and checked against the limits table before anything is solved."""
+    d = Design(load_problem(STRAIGHT))
+    before = d.state()
+    with pytest.raises(ProblemError) as e:
+        d.set(key, text)
+    assert str(e.value) == message
+    assert d.state() == before
+
+
+def test_number_boxes_take_what_a_slider_cannot_reach():
+    """Tensions past the old 100 N slider end, and 1e2 as 100: the closed form's payload."""
+    p = load_problem(STRAIGHT)
+    d = Design(p)
+    d.set("tensions[1]", "250")
+    d.set("tensions[2]", "1e2")
+    assert d.problem.tensions == (35.0, 250.0, 100.0)
+    assert d.readout().payload == solve(p.with_tensions([35, 250, 100]), method="closed-form").payload
+    assert {c.key: c for c in d.controls()}["tensions[1]"].high >= 250     # the slider's span follows
+
+
+def test_undo_merges_one_control_s_keystrokes_and_reset_goes_back_to_the_file():
+    p = load_problem(STRAIGHT)
+    d = Design(p)
+    for text in ("5", "50"):                                 # typing 50: two values, one step
+        d.set("tensions[1]", text)
+    d.set("robot.friction", 0.3)
+    assert len(d.undo_stack) == 2
+    assert d.undo() and d.problem.robot.friction == p.robot.friction and d.problem.tensions[1] == 50
+    assert d.undo() and d.problem == p
+    assert not d.undo()
+    d.set("robot.links", 12)
+    d.reset()
+    assert d.problem == p and d.undo() and d.problem.robot.links == 12       # reset is a step too
+    other = load_problem(ROOT / "problems" / "nonplanar.yaml")
+    d.open(other)
+    d.set("tensions[0]", 10)
+    d.reset()                                                # reset: to the file last opened
+    assert d.problem == other
+
+
+def _closed(problem) -> float | None:
+    return solve(problem, method="closed-form").payload
+
+
+NONPLANAR = ROOT / "problems" / "nonplanar.yaml"
+#: The designer's controls: (key, text typed, the problem it makes from problems/nonplanar.yaml:
+#: bent, so that the channel length counts, and twisted, so that a 1 mm ring makes torsion bind).
+DESIGNER = [
+    ("robot.links", "12", lambda p: replace(p, robot=replace(p.robot, links=12),
+                                            shape=harp_nlp.shapes.helix(12, bend_deg=3, twist_deg=18))),
+    ("robot.link_length", "0.01", lambda p: replace(p, robot=replace(p.robot, link_length=0.01))),
+    ("robot.channel_length", "0.005", lambda p: replace(p, robot=replace(p.robot, channel_length=0.005))),
+    ("robot.contact_radius", "0.007", lambda p: replace(p, robot=replace(p.robot, contact_radius=0.007))),
+    ("robot.ring_radius", "0.001", lambda p: replace(p, robot=replace(p.robot, ring_radius=0.001))),
+    ("robot.tendon_radius", "0.004", lambda p: replace(p, robot=replace(p.robot, tendon_radius=0.004))),
+    ("robot.link_mass", "0.01", lambda p: replace(p, robot=replace(p.robot, link_mass=0.01))),
+    ("robot.tendon_angles_deg", "-80,30,150", lambda p: replace(p, robot=replace(p.robot, tendon_angles_deg=(-80, 30, 150)))),
+    ("load_point", "0,0.002,0", lambda p: replace(p, load_point=(0.0, 0.002, 0.0))),
+]
+
+
+@pytest.mark.parametrize("key, text, make", DESIGNER, ids=[k for k, _, _ in DESIGNER])
+def test_designer_control_gives_the_closed_form_of_the_problem_it_makes(key, text, make):
+    p = load_problem(NONPLANAR)
+    d = Design(p)
+    d.set(key, text)
+    expected = make(p)
+    assert d.problem.to_dict() == expected.to_dict()
+    assert d.readout().payload == _closed(expected) != _closed(p)
+
+
+def test_links_keep_the_shape_form_and_tendon_count_follows_the_angles():
+    vs = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    d = Design(vs)
+    assert d.set("robot.links", "8") is True                 # a new layout: the shape's rows
+    assert d.problem.shape.spec == {"s_curve": {"bend_deg": 3.0, "direction_deg": 0.0, "split": 8}}
+    assert d.readout().payload == _closed(replace(vs, robot=replace(vs.robot, links=8),
+                                                  shape=harp_nlp.shapes.s_curve(8, bend_deg=3, direction_deg=0,
+                                                                                split=8)))
+    assert d.set("robot.tendon_angles_deg", "0,90,180,270") is True
+    assert d.problem.tensions == (*vs.tensions, vs.tensions[-1])
+    assert [c.label for c in d.controls() if c.group == "tensions"] == [
+        "T1 (0°) [N]", "T2 (90°) [N]", "T3 (180°) [N]", "T4 (270°) [N]"]
+    with pytest.raises(ProblemError, match="tendon angles: expected 3 to 64 angles"):
+        d.set("robot.tendon_angles_deg", "0,90")
 
 
 def test_design_tension_change_is_the_closed_form_at_that_tension():
@@ -131,12 +233,48 @@ def test_geometry_tendons_sit_at_the_tendon_radius_of_a_straight_snake():
         assert rotated == pytest.approx(np.array(d) / np.linalg.norm(d))
 
 
+def test_slipping_joints_are_coloured_apart_from_the_viridis_scale():
+    from harp_nlp.view.scene import SLIP, colours, viridis
+
+    u = np.array([0.0, 0.5, 1.0, 1.0 + 1e-9, 1.2, np.inf, np.nan])
+    rgb = colours(u)
+    assert (rgb[:4] == viridis(u[:4])).all()                 # 1 to rounding: the weakest at the payload
+    assert (rgb[4:] == SLIP).all() and not (viridis(np.linspace(0, 1, 256)) == SLIP).all(axis=1).any()
+
+
+def test_scale_bar_is_a_round_quarter_of_the_snake():
+    from harp_nlp.view.scene import scale_bar
+
+    assert [scale_bar(L) for L in (0.17, 1.0, 0.04, 0.2)] == [0.02, 0.2, 0.01, 0.05]
+
+
+def test_bar_chart_has_a_joint_axis_and_no_scale_when_every_joint_is_unbounded():
+    from harp_nlp.view.page import bars
+
+    chart = bars([1.0, 2.0, np.inf, 4.0], weakest=1)
+    assert "max 4 N" in chart and all(f">{k}</text>" in chart for k in (1, 2, 4)) and ">joint<" in chart
+    unbounded = bars([np.inf] * 20, weakest=None)
+    assert "every joint unbounded" in unbounded and " N;" not in unbounded
+
+
+def test_target_gizmo_starts_clear_of_the_tip_and_the_load_arrow():
+    """Regression (issue 23): it started 0.17 snake lengths from the load arrow's head, inside
+    the gizmo's own 0.25-length arrows."""
+    from harp_nlp.view.app import TARGET
+
+    for name in ("straight", "vertical_s", "horizontal_s", "nonplanar"):
+        p = load_problem(ROOT / "problems" / f"{name}.yaml")
+        g, L = geometry(p), p.robot.length
+        arrow = g.tip + np.linspace(0, 1, 101)[:, None] * 0.2 * L * np.asarray(p.load_direction)
+        assert np.linalg.norm(arrow - TARGET * L, axis=1).min() > 0.25 * L, name
+
+
 def test_view_without_viser_is_one_line_naming_the_extra(monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "viser", None)          # import viser raises ImportError
     assert main(["view", str(STRAIGHT)]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "harp-nlp[view]" in err
-    with pytest.raises(harp_nlp.MissingDependencyError, match=r"harp-nlp\[view\]"):
+    assert len(err.splitlines()) == 1 and "'.[view]'" in err
+    with pytest.raises(harp_nlp.MissingDependencyError, match=r"\.\[view\]"):
         harp_nlp.view(load_problem(STRAIGHT), block=False)
 
 
@@ -175,7 +313,7 @@ def test_ctrl_c_stops_the_server_cleanly():
 # -- in the browser ----------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def viewer():
-    v = harp_nlp.view(load_problem(STRAIGHT), port=0, block=False)
+    v = harp_nlp.view(load_problem(STRAIGHT), port=0, block=False, file=str(STRAIGHT))
     yield v
     v.stop()
 
@@ -187,7 +325,7 @@ def browser():
     sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed")
     with sync_api.sync_playwright() as pw:
         b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        context = b.new_context(viewport={"width": 900, "height": 640}, accept_downloads=True)
+        context = b.new_context(viewport=VIEWPORT, accept_downloads=True)
         yield context                                    # tabs of one window share the page's cache
         b.close()
 
@@ -354,39 +492,38 @@ def test_two_tabs_at_once_and_a_closed_tab_frees_its_session(browser, viewer, pa
     assert not new & set(viewer.sessions)
 
 
-def test_update_latency_from_key_press_to_readout(page, viewer):
-    """A key press on a tension slider to the readout's new payload, timed inside the page
-    (keydown dispatched and the change observed in the same clock): printed, and loosely
-    bounded, the machine being shared. The server's share (apply + closed form + scene) is
-    each session's ``update_ms``."""
-    timed = """async () => {
-        const shown = document.querySelector('#harp-payload').textContent;
-        const thumb = document.querySelectorAll('[role=slider]')[0];
-        thumb.focus();
-        const changed = new Promise(resolve => {
-            const watch = new MutationObserver(() => {
-                const now = document.querySelector('#harp-payload');
-                if (now && now.textContent !== shown) { watch.disconnect(); resolve(performance.now()); }
-            });
-            watch.observe(document.body, {subtree: true, childList: true, characterData: true});
-            setTimeout(() => { watch.disconnect(); resolve(NaN); }, 10000);
-        });
-        const t0 = performance.now();
-        thumb.dispatchEvent(new KeyboardEvent('keydown', {key: 'ArrowLeft', bubbles: true}));
-        return (await changed) - t0;
-    }"""
-    times = [page.evaluate(timed) for _ in range(10)]
+def test_latency_script_sees_each_key_press_reach_the_readout(page, viewer):
+    """.ci/viewer_latency.py's timing (keydown to the readout's new text, in the page) on this
+    page: every press is seen, and the readout then shows the closed form at the new T1. No
+    bound on the time (performance is the script's, quoted in the viewer guide, not a test's)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("latency", ROOT / ".ci" / "viewer_latency.py")
+    latency = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(latency)
+    before = _page_problem(page)
+    times = [page.evaluate(latency.PRESS, "ArrowLeft") for _ in range(4)]      # T1 - 2 N (step 0.5)
     assert all(math.isfinite(t) for t in times), times
-    server = [ms for s in viewer.sessions.values() for ms in s.update_ms[-10:]]
-    print(f"\nkey press -> readout in the page: median {np.median(times):.1f} ms, max {max(times):.1f} ms; "
-          f"server (apply + closed form + scene): median {np.median(server):.2f} ms")
-    assert np.median(times) < 1000
+    expected = _closed_form(before.with_tensions([before.tensions[0] - 2, *before.tensions[1:]]))
+    assert _shows(page, expected) == expected
+    assert len(_session(viewer).update_ms) >= 4                 # the server's share, timed per change
 
 
 def _choose(page, label: str, option: str) -> None:
-    """Pick ``option`` in viser's dropdown (a Mantine Select) of the row ``label``."""
-    page.get_by_role("combobox", name=label, exact=True).click()
-    page.get_by_role("option", name=option, exact=True).click()
+    """Pick ``option`` in viser's dropdown (a Mantine Select) of the row ``label``; for "open",
+    once the page holds the new problem's controls."""
+    def pick():
+        page.get_by_role("combobox", name=label, exact=True).click()
+        page.get_by_role("option", name=option, exact=True).click()
+    _rebuilding(page, pick) if label == "open" else pick()
+
+
+def _rebuilding(page, act) -> None:
+    """Do ``act`` (open, reset, undo: the server rebuilds every control) and wait until the
+    page has dropped the old controls, so that the next edit reaches a new one."""
+    old = _text_box(page, "load direction").element_handle()
+    act()
+    page.wait_for_function("el => !el.isConnected", arg=old)
 
 
 def test_method_nlp_on_demand_replaces_the_readout(page):
@@ -400,14 +537,304 @@ def test_method_nlp_on_demand_replaces_the_readout(page):
     page.wait_for_function("() => document.body.innerText.includes('(closed form)')")
 
 
+def _session(viewer):
+    """The module page's session (the first tab of the module's viewer)."""
+    return viewer.sessions[min(viewer.sessions)]
+
+
+def _box(page, label: str):
+    """The number box labelled ``label`` (every slider has one above it)."""
+    return _text_box(page, label)
+
+
+def _type(page, label: str, text: str) -> None:
+    box = _box(page, label)
+    box.fill(text)
+    box.press("Tab")
+
+
+def _reset(page) -> None:
+    _rebuilding(page, page.get_by_role("button", name="Reset to file").click)
+
+
+def _undo(page) -> None:
+    _rebuilding(page, page.get_by_role("button", name="Undo").click)
+
+
+#: In the page, at one instant: each of the readout and the message (when there is one) as
+#: [left, top, right, bottom] and whether it is on top at its own middle; null: no readout.
+_HEADER_BOXES = """() => {
+    if (!document.querySelector('#harp-payload')) return null;
+    const out = {};
+    for (const s of ['#harp-payload', '#harp-message']) {
+        const el = document.querySelector(s);
+        if (!el) continue;
+        const r = el.getBoundingClientRect();
+        const hit = document.elementFromPoint(r.left + 2, (r.top + r.bottom) / 2);
+        out[s] = [r.left, r.top, r.right, r.bottom, r.width > 0 && r.height > 0 && el.contains(hit)];
+    }
+    return out;
+}"""
+
+
+def _header_in_view(page, what: str = "") -> None:
+    """The readout (and the message, when there is one) inside the window and on top, read in
+    one evaluation (the header is re-rendered on every answer)."""
+    page.wait_for_function(_HEADER_BOXES)                    # the header's html present
+    boxes = page.evaluate(_HEADER_BOXES)
+    for selector, (left, top, right, bottom, on_top) in boxes.items():
+        inside = left >= 0 and top >= 0 and right <= VIEWPORT["width"] and bottom <= VIEWPORT["height"]
+        assert inside and on_top, (what, selector, boxes)
+
+
+def test_tab_title_names_the_problem(page):
+    assert page.title() == "harp-nlp view · straight snake, equal tensions"
+
+
+def test_bad_number_shows_a_message_naming_the_field_and_solves_nothing(page, viewer):
+    """Regression (issue 23): ``abc`` and ``NaN`` were emptied silently, ``1e9`` read as 19, an
+    out-of-range friction solved while typing."""
+    session, shown = _session(viewer), _payload(page)
+    for label, text, message in (("T1 (-90°) [N]", "abc", "T1: not a number"),
+                                 ("T1 (-90°) [N]", "NaN", "T1: not a number"),
+                                 ("T1 (-90°) [N]", "1e9", "T1: 1e+09 N is above the range 0 to 1000 N"),
+                                 ("friction μ_f", "19", "friction μ_f: 19 is above the range 0.01 to 2")):
+        before = session.generation
+        box = _box(page, label)
+        box.fill(text)
+        page.wait_for_function("m => (document.querySelector('#harp-message') || {}).textContent?.includes(m)",
+                               arg=message)
+        _header_in_view(page)
+        assert session.generation == before and _payload(page) == shown       # nothing solved
+        assert box.input_value() == text                                      # the box keeps what was typed
+        box.fill(_text_of(session, label))
+        page.wait_for_function("() => !document.querySelector('#harp-message')")
+    problem = _page_problem(page)
+    _type(page, "T1 (-90°) [N]", "150")                                      # past the old 100 N end
+    expected = _closed_form(problem.with_tensions([150, *problem.tensions[1:]]))
+    assert _shows(page, expected) == expected
+    assert float(_sliders(page).nth(0).get_attribute("aria-valuenow")) == 150
+    _type(page, "T1 (-90°) [N]", f"{problem.tensions[0]:g}")
+    assert _shows(page, _closed_form(problem)) == _closed_form(problem)
+
+
+def _text_of(session, label: str) -> str:
+    from harp_nlp.view.app import _text
+
+    ctl = next(c for c in session.design.controls() if c.label == label)
+    return _text(ctl.value)
+
+
+def test_designer_controls_on_the_page_show_the_closed_form(page):
+    """Each new control typed on the page (problems/nonplanar.yaml opened from the list): the
+    closed form of the problem it makes, the readout in sight at 1280 x 800; Undo takes it back."""
+    p = load_problem(NONPLANAR)
+    labels = {c.key: c.label for c in Design(p).controls()}
+    try:
+        _choose(page, "open", "nonplanar.yaml")
+        assert _shows(page, _closed_form(p)) == _closed_form(p)
+        for key, text, make in DESIGNER:
+            _type(page, labels[key], text)
+            expected = _closed_form(make(p))
+            assert _shows(page, expected) == expected, key
+            _header_in_view(page)
+            _undo(page)
+            assert _shows(page, _closed_form(p)) == _closed_form(p), key
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
+
+
+def test_readout_stays_in_view_after_every_control(page, viewer):
+    """Regression (issue 23): the readout sat at the top of the scrolling panel. Every control
+    is edited in turn (the panel scrolls to it); the readout stays inside the window."""
+    session = _session(viewer)
+    try:
+        for ctl in session.design.controls():
+            if ctl.kind in ("slider", "number") or ctl.kind == "text":
+                box = _box(page, ctl.label)
+                box.scroll_into_view_if_needed()
+                old = box.input_value()
+                box.fill(old + "0" if ctl.kind == "text" else old)     # bad text for a vector: a message
+                box.press("Tab")
+                _header_in_view(page, ctl.key)
+                box.fill(old)
+                box.press("Tab")
+            elif ctl.kind == "dropdown" and ctl.key != "method":
+                _choose(page, ctl.label, str(ctl.value))
+            elif ctl.kind == "checkbox":
+                page.get_by_role("checkbox", name=ctl.label).click()
+                page.get_by_role("checkbox", name=ctl.label).click()
+            _header_in_view(page, ctl.key)
+        page.get_by_role("button", name="plan", exact=True).scroll_into_view_if_needed()
+        _header_in_view(page)
+    finally:
+        _reset(page)
+
+
+def _plan(page, outcome: str) -> None:
+    """Press plan and wait (bounded: an IPOPT run) for the plan text to start with ``outcome``."""
+    page.get_by_role("button", name="plan", exact=True).click()
+    page.wait_for_function("o => (document.querySelector('#harp-plan') || {}).textContent?.startsWith(o)",
+                           arg=outcome, timeout=60_000)
+
+
+def _fresh_scene(browser, problem) -> dict:
+    """The scene a new tab draws for ``problem`` (a viewer of its own)."""
+    v = harp_nlp.view(problem, port=0, block=False)
+    try:
+        p = _open(browser, v)
+        try:
+            s = _session(v)
+            with s.lock:
+                return s.scene_state()
+        finally:
+            p.close()
+    finally:
+        v.stop()
+
+
+def _same_as_fresh(browser, session) -> None:
+    with session.lock:
+        mine = session.scene_state()
+        problem = session.design.problem
+    fresh = _fresh_scene(browser, problem)
+    mine.pop("/target"), fresh.pop("/target")                # where the user dragged the gizmo
+    assert sorted(mine) == sorted(fresh), set(mine) ^ set(fresh)
+    assert mine == fresh, [k for k in mine if mine[k] != fresh[k]]
+
+
+def test_scene_equals_a_fresh_page_after_unbounded_plans_and_edits(page, viewer, browser):
+    """Regression (issue 23): the weakest-link marker stayed when the payload became unbounded,
+    and the pink planned snake when a later plan failed."""
+    session = _session(viewer)
+    box = _text_box(page, "load direction")
+    try:
+        box.fill("-1,0,0")                                   # along the straight snake: unbounded
+        box.press("Enter")
+        assert _shows(page, "unbounded") == "unbounded"
+        assert page.inner_text("#harp-weakest") == "-"
+        assert "max 1 N" not in page.inner_text("#harp-bars-caption")
+        _same_as_fresh(browser, session)
+        box.fill("0,0,-1")
+        box.press("Enter")
+        page.wait_for_function("() => document.querySelector('#harp-weakest').textContent === '1'")
+        _same_as_fresh(browser, session)
+        _plan(page, "planned")
+        with session.lock:
+            assert "/planned" in session.scene_state()
+        session.target.position = (3 * load_problem(STRAIGHT).robot.length, 0.0, 0.0)   # out of reach
+        _plan(page, "no plan")
+        _same_as_fresh(browser, session)
+        with session.lock:
+            state = session.scene_state()
+        assert "'weakest link 1'" in state["/snake/weakest/label"][-1]            # the page's wording
+        assert {"/frame/axes", "/frame/base", "/frame/scale", "/frame/gravity"} <= set(state)
+        for label, text in (("links", "12"), ("tendon angles [°]", "-90,0,90,180"), ("T4 (180°) [N]", "20"),
+                            ("contact radius r_o [m]", "0.005"), ("friction μ_f", "0.3"), ("gravity [m/s²]", "0,-9.81,0"),
+                            ("load point [m]", "0,0.003,0"), ("ring radius r_c [m]", "0.001")):
+            _type(page, label, text)
+            page.wait_for_function("() => !document.querySelector('#harp-message')")
+        _choose(page, "shape", "arc")
+        _type(page, "bend [°]", "4")
+        _undo(page)                                          # back to the 3° bend
+        expected = _closed_form(session.design.problem)
+        assert _shows(page, expected) == expected
+        _same_as_fresh(browser, session)
+    finally:
+        from harp_nlp.view.app import TARGET
+        session.target.position = tuple(TARGET * load_problem(STRAIGHT).robot.length)
+        _reset(page)
+
+
+def test_scene_equals_a_fresh_page_after_each_change_that_keeps_the_geometry(page, viewer, browser):
+    """The changes that only recolour (a tension, friction) and those that replace the design
+    (reset, open), each compared with a fresh page: on problems/vertical_s.yaml T1 = 10 N
+    moves the weakest link from 11 to 1 without a redraw of the snake, and drops a plan."""
+    session = _session(viewer)
+    vs = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    weakest = "() => document.querySelector('#harp-weakest').textContent"
+    try:
+        _choose(page, "open", "vertical_s.yaml")
+        assert _shows(page, _closed_form(vs)) == _closed_form(vs)
+        assert page.evaluate(weakest) == str(solve(vs, method="closed-form").weakest_link) == "11"
+        _same_as_fresh(browser, session)
+        _plan(page, "planned")
+        with session.lock:
+            assert "/planned" in session.scene_state()
+        for label, text, tensions in (("T1 (-90°) [N]", "10", (10, 35, 35)), ("T2 (30°) [N]", "80", (10, 80, 35))):
+            with session.lock:
+                key = session.drawn["/snake"]["key"]
+            _type(page, label, text)
+            expected = vs.with_tensions(list(tensions))
+            assert _shows(page, _closed_form(expected)) == _closed_form(expected)
+            assert page.evaluate(weakest) == str(solve(expected, method="closed-form").weakest_link)
+            with session.lock:
+                assert session.drawn["/snake"]["key"] == key         # recoloured, not redrawn
+            _same_as_fresh(browser, session)
+        _type(page, "friction μ_f", "0.3")
+        slipping = _closed_form(replace(expected, robot=replace(vs.robot, friction=0.3)))
+        assert _shows(page, slipping) == slipping
+        _same_as_fresh(browser, session)
+        _reset(page)
+        assert _shows(page, _closed_form(vs)) == _closed_form(vs)
+        _same_as_fresh(browser, session)
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
+    _same_as_fresh(browser, session)
+
+
+def test_open_a_shipped_problem_upload_one_undo_and_reset(page, viewer, tmp_path):
+    vs = load_problem(ROOT / "problems" / "vertical_s.yaml")
+    try:
+        _choose(page, "open", "vertical_s.yaml")
+        assert _shows(page, _closed_form(vs)) == _closed_form(vs)
+        page.wait_for_function("() => document.title === 'harp-nlp view · vertical S, equal tensions'")
+        _type(page, "T2 (30°) [N]", "20")
+        assert _shows(page, _closed_form(vs.with_tensions([35, 20, 35]))) == _closed_form(vs.with_tensions([35, 20, 35]))
+        _reset(page)                                         # to the file last opened
+        assert _shows(page, _closed_form(vs)) == _closed_form(vs)
+        _undo(page)                                          # the reset undone
+        assert _shows(page, _closed_form(vs.with_tensions([35, 20, 35]))) == _closed_form(vs.with_tensions([35, 20, 35]))
+        mine = replace(vs, tensions=(30.0, 31.0, 32.0), name="uploaded")
+        mine.save(tmp_path / "mine.yaml")
+        with page.expect_file_chooser() as chooser:
+            page.get_by_role("button", name="Open a problem file…").click()
+        chooser.value.set_files(str(tmp_path / "mine.yaml"))
+        assert _shows(page, _closed_form(mine)) == _closed_form(mine)
+        (tmp_path / "bad.yaml").write_text("robot: {friction: -1}\nshape: {straight: true}\ntensions: [1, 1, 1]\n")
+        with page.expect_file_chooser() as chooser:
+            page.get_by_role("button", name="Open a problem file…").click()
+        chooser.value.set_files(str(tmp_path / "bad.yaml"))
+        page.wait_for_function("() => (document.querySelector('#harp-message') || {}).textContent"
+                               "?.includes('bad.yaml: robot.friction: must be > 0')")
+        assert _payload(page) == _closed_form(mine)          # still the last good problem
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
+
+
+def test_save_picture_downloads_the_canvas_as_png(page, tmp_path):
+    from PIL import Image
+
+    with page.expect_download() as info:
+        page.get_by_role("button", name="Save picture").click()
+    assert info.value.suggested_filename.endswith(".png")
+    info.value.save_as(tmp_path / "shot.png")
+    img = Image.open(tmp_path / "shot.png")
+    assert img.format == "PNG" and min(img.size) > 100
+    pixels = np.asarray(img.convert("RGB"), dtype=float)
+    assert pixels.std() > 10                                 # the snake, not a blank frame
+
+
 def test_plan_button_shows_the_certified_plan_and_its_shape_can_be_used(page, viewer):
     """Last: the tab then holds the planned shape, which _page_problem does not read."""
     from harp_nlp.view.app import TARGET
 
     problem = _page_problem(page)
     plan = harp_nlp.plan_shape(problem, TARGET * problem.robot.length)
-    page.get_by_role("button", name="plan", exact=True).click()
-    page.wait_for_function("() => (document.querySelector('#harp-plan') || {}).textContent", timeout=60_000)
+    _plan(page, "planned")
     text = page.inner_text("#harp-plan")
     assert f"payload {plan.payload:.4f} N" in text, text
     page.get_by_role("button", name="use the planned shape").click()
