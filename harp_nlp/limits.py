@@ -51,3 +51,6 @@ MAX_PLAN_OBSTACLE_LINKS_SQUARED = 8000
 #: Links of a ``deploy --require-payload`` (one tension program per depth, each over the full
 #: snake's joints: n^2 joint solves in all; 100 links take about 10 s, 1000 would take hours).
 MAX_DEPLOY_TENSION_LINKS = 100
+#: Contacts of one problem (``contacts:``): the whole-snake program has 3 unknowns per contact
+#: and 18 parameters per contact and joint (20 links, 3 contacts: ~30 ms an IPOPT call).
+MAX_CONTACTS = 16

@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..limits import MAX_LINKS, MAX_TENDONS
+from ..limits import MAX_CONTACTS, MAX_LINKS, MAX_TENDONS
 
 #: The default of a key that has none: the file must give it.
 REQUIRED = "required"
@@ -146,6 +146,16 @@ KEYS: tuple[Key, ...] = (
     Key("tendon_state", "text", "pulled", "", "pulled | released | worst",
         "the tendons' friction state: pulled (last tightened), released (last slackened), or "
         "worst (the least payload over every tension the sticking tendons can hold; docs/model.md §8)"),
+    Key("contacts", "list of mappings", None, "", f"at most {MAX_CONTACTS} entries",
+        "supports from the environment along the body (docs/model.md §3.2); none: no contact"),
+    Key("contacts.link", "integer", REQUIRED, "", "1 .. links", "k, the link the support touches"),
+    Key("contacts.point", "list of 3 numbers", [0.0, 0.0, 0.0], "m", "",
+        "where it touches, in link k's frame (as load.point)"),
+    Key("contacts.normal", "list of 3 numbers", REQUIRED, "", "not zero",
+        "n, world frame, from the environment into the robot (normalised)"),
+    Key("contacts.friction", "number", 0.0, "", ">= 0", "mu_e, the support's Coulomb friction"),
+    Key("contacts.max_force", "number", REQUIRED, "N", ">= 0",
+        "the most normal force the support can push with (required: docs/model.md §3.2)"),
 )
 
 _BY_PATH = {k.path: k for k in KEYS}

@@ -22,6 +22,7 @@ from .keys import children
 from .reader import load_yaml, read_text
 from .robot import Robot
 from .shapes import Shape
+from .body_contacts import BodyContact, check_contacts
 from .inner import DEFAULT_INNER_TENSION, BOTH, OUTER, check_locked
 from .tendons import PULLED, WORST, check_state
 from .uncertainty import Uncertainty
@@ -60,6 +61,10 @@ class Problem:
     uncertainty : harp_nlp.model.uncertainty.Uncertainty, optional
         Which parameters are uncertain, for :func:`harp_nlp.sample_payload` and
         :func:`harp_nlp.guarantee_payload`.
+    contacts : sequence of BodyContact or of mappings, optional
+        Supports along the body (docs/model.md §3.2), each with a required ``max_force``;
+        solved by the whole-snake program (:func:`harp_nlp.solve`). Not with ``robot.inner``
+        nor with ``tendon_state="worst"``.
 
     Raises
     ------
@@ -90,6 +95,8 @@ class Problem:
     inner_tension: float | None = None
     #: ``outer`` (default), ``inner`` or ``both``: which snake is locked (docs/model.md §9.2)
     locked: str = OUTER
+    #: supports along the body (docs/model.md §3.2), :class:`~.body_contacts.BodyContact`; none: ()
+    contacts: tuple[BodyContact, ...] = ()
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -136,6 +143,12 @@ class Problem:
         if self.locked == BOTH and self.tendon_state == WORST:
             raise ProblemError("worst is not modelled with both snakes locked (choose pulled or "
                                "released)", key="tendon_state")
+        set_("contacts", check_contacts(self.contacts, n))
+        if self.contacts and inner is not None:
+            raise ProblemError("are modelled on the outer snake alone (no robot.inner)", key="contacts")
+        if self.contacts and self.tendon_state == WORST:
+            raise ProblemError("worst is not modelled with contacts (choose pulled or released)",
+                               key="tendon_state")
         if self.uncertainty is not None:
             if not isinstance(self.uncertainty, Uncertainty):
                 raise ProblemError("expected an Uncertainty", key="uncertainty")
@@ -174,6 +187,10 @@ class Problem:
         from .inner import INNER
         return (self.inner_tension,) if self.locked == INNER else self.tensions
 
+    def without_contacts(self) -> "Problem":
+        """The same problem without its contacts: the unsupported problem (docs/model.md §3.2)."""
+        return replace(self, contacts=())
+
     def with_locked(self, locked: str) -> "Problem":
         """The same problem in another locked state (docs/model.md §9.2)."""
         return replace(self, locked=locked)
@@ -202,6 +219,8 @@ class Problem:
             out["inner_tension"] = self.inner_tension
         if self.locked != OUTER:
             out["locked"] = self.locked
+        if self.contacts:
+            out["contacts"] = [c.to_dict() for c in self.contacts]
         return out
 
     @classmethod
@@ -221,6 +240,7 @@ class Problem:
                    name=data.get("name", ""),
                    tendon_state=data.get("tendon_state", PULLED),
                    inner_tension=data.get("inner_tension"), locked=data.get("locked", OUTER),
+                   contacts=data.get("contacts"),
                    uncertainty=Uncertainty.from_dict(data["uncertainty"]) if "uncertainty" in data else None)
 
     def save(self, path: str | os.PathLike) -> Path:
