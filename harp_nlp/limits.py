@@ -51,3 +51,6 @@ MAX_PLAN_OBSTACLE_LINKS_SQUARED = 8000
 #: Links of a ``deploy --require-payload`` (one tension program per depth, each over the full
 #: snake's joints: n^2 joint solves in all; 100 links take about 10 s, 1000 would take hours).
 MAX_DEPLOY_TENSION_LINKS = 100
+#: Known point loads of one problem (``loads:``), and so of the C library's array: each adds a
+#: term to every joint it reaches (the closed-form batch with 3 loads costs ~1.1x without).
+MAX_LOADS = 64

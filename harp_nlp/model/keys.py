@@ -11,7 +11,7 @@ Examples
 --------
 >>> from harp_nlp.model.keys import children, key
 >>> children("load")
-('direction', 'point')
+('direction', 'point', 'link')
 >>> key("robot.friction").default
 0.58
 """
@@ -125,7 +125,16 @@ KEYS: tuple[Key, ...] = (
     Key("load.direction", "list of 3 numbers", [0.0, 0.0, -1.0], "", "not zero",
         "u, the load's direction in the world frame (normalised)"),
     Key("load.point", "list of 3 numbers", [0.0, 0.0, 0.0], "m", "",
-        "where the load acts, in the distal link's frame"),
+        "where the load acts, in the frame of link load.link"),
+    Key("load.link", "integer", "links", "", "1 .. links",
+        "the link the payload acts on (docs/model.md §3.1); default the distal link n"),
+    Key("loads", "list of mappings", None, "", "at most 64 entries",
+        "known point loads on any link (docs/model.md §3.1); none: no known load"),
+    Key("loads.link", "integer", REQUIRED, "", "1 .. links", "k, the link the load acts on"),
+    Key("loads.point", "list of 3 numbers", [0.0, 0.0, 0.0], "m", "",
+        "p, where it acts, in link k's frame (as load.point)"),
+    Key("loads.force", "list of 3 numbers", REQUIRED, "N", "", "f, the force, world frame"),
+    Key("loads.moment", "list of 3 numbers", [0.0, 0.0, 0.0], "N m", "", "m, a pure moment, world frame"),
     Key("gravity", "list of 3 numbers", [0.0, 0.0, -9.81], "m/s^2", "", "g, in the world frame"),
     Key("uncertainty", "mapping", None, "", "",
         "uncertain parameters, for harp-nlp uncertainty (docs/guide/uncertainty.md)"),

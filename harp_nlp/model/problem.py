@@ -23,6 +23,7 @@ from .reader import load_yaml, read_text
 from .robot import Robot
 from .shapes import Shape
 from .inner import DEFAULT_INNER_TENSION, BOTH, OUTER, check_locked
+from .loads import BodyLoads, PointLoad, check_loads
 from .tendons import PULLED, WORST, check_state
 from .uncertainty import Uncertainty
 from .wrench import JointWrench, joint_wrenches
@@ -52,7 +53,11 @@ class Problem:
     load_direction : sequence of 3 float
         The load's direction in the world frame (normalised); default [0, 0, -1].
     load_point : sequence of 3 float
-        Where the load acts, m, in the distal link's frame; default its origin.
+        Where the load acts, m, in the frame of link ``load_link``; default its origin.
+    load_link : int, optional
+        The link the payload acts on, 1..n (docs/model.md §3.1); None: the distal link n.
+    loads : sequence of PointLoad (or of mappings as in a file), optional
+        Known point loads on any link (docs/model.md §3.1).
     gravity : sequence of 3 float
         m/s^2, default [0, 0, -9.81].
     name : str
@@ -90,6 +95,10 @@ class Problem:
     inner_tension: float | None = None
     #: ``outer`` (default), ``inner`` or ``both``: which snake is locked (docs/model.md §9.2)
     locked: str = OUTER
+    #: the link the payload acts on (1..n); None: the distal link (docs/model.md §3.1)
+    load_link: int | None = None
+    #: known point loads on any link (docs/model.md §3.1)
+    loads: tuple[PointLoad, ...] = ()
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -121,6 +130,9 @@ class Problem:
         set_("load_direction", tuple(float(x) for x in u / norm))
         set_("load_point", check.numbers(self.load_point, "load.point", length=3))
         set_("gravity", check.numbers(self.gravity, "gravity", length=3))
+        if self.load_link is not None:
+            set_("load_link", check.integer(self.load_link, "load.link", minimum=1, maximum=n))
+        set_("loads", check_loads(self.loads, n))
         set_("name", check.text(self.name, "name"))
         check_state(self.tendon_state)
         inner = self.robot.inner
@@ -141,12 +153,23 @@ class Problem:
                 raise ProblemError("expected an Uncertainty", key="uncertainty")
             self.uncertainty.check(self.tensions)
 
+    @property
+    def payload_link(self) -> int:
+        """The link the payload acts on: :attr:`load_link`, or the distal link n."""
+        return self.robot.links if self.load_link is None else self.load_link
+
+    @property
+    def body_loads(self) -> BodyLoads | None:
+        """The known loads as solver arrays (None: no known load)."""
+        return BodyLoads.of(self.loads)
+
     def wrenches(self) -> JointWrench:
         """F0, F1, M0, M1 of every joint (docs/model.md §3); with ``robot.inner``, of the locked
         single-snake state (§9.2), whose contact is :attr:`carrier`'s."""
         if self.robot.inner is None:
             return joint_wrenches(self.robot, self.shape.phi, self.shape.theta, self.tensions,
-                                  self.load_direction, self.gravity, self.load_point, self.tendon_state)
+                                  self.load_direction, self.gravity, self.load_point, self.tendon_state,
+                                  load_link=self.load_link, loads=self.body_loads)
         if self.locked == BOTH:
             raise ProblemError("both snakes locked have two contacts per joint: see Problem.shared_parts",
                                key="locked")
@@ -194,6 +217,10 @@ class Problem:
             "load": {"direction": list(self.load_direction), "point": list(self.load_point)},
             "gravity": list(self.gravity),
         }
+        if self.load_link is not None:
+            out["load"]["link"] = self.load_link
+        if self.loads:
+            out["loads"] = [p.to_dict() for p in self.loads]
         if self.uncertainty is not None:
             out["uncertainty"] = self.uncertainty.to_dict()
         if self.tendon_state != PULLED:                    # the default: files stay as they were
@@ -216,7 +243,8 @@ class Problem:
                    shape=shapes.from_dict(data["shape"], robot.links),
                    tensions=data["tensions"],
                    load_direction=load.get("direction", DEFAULT_DIRECTION),
-                   load_point=load.get("point", (0.0, 0.0, 0.0)),
+                   load_point=load.get("point", (0.0, 0.0, 0.0)), load_link=load.get("link"),
+                   loads=data.get("loads"),
                    gravity=data.get("gravity", DEFAULT_GRAVITY),
                    name=data.get("name", ""),
                    tendon_state=data.get("tendon_state", PULLED),

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kinematics import _real_or_complex, link_frames, tendon_points, to_world
+from .loads import BodyLoads, apply, force_map, known_wrench
 from .robot import Robot
 from .tendons import PULLED, RELEASED, TENDON_STATES, WORST, tendon_wraps
 from .tendons import segment_tensions as segment_tensions_of
@@ -159,6 +160,11 @@ class JointWrench:
         """The first two leading axes (problems, joints) merged into one."""
         return self._map(lambda a, core: a.reshape((-1,) + a.shape[2:]))
 
+    def unreached(self) -> np.ndarray:
+        """Joints the payload does not reach (F1 = M1 = 0: beyond ``load.link``, docs/model.md
+        §3.1): their wrench does not depend on the load, so they hold every load or none."""
+        return ~(self.F1 != 0).any(axis=-1) & ~(self.M1 != 0).any(axis=-1)
+
     def homogeneous(self) -> np.ndarray:
         """Joints whose unloaded wrench vanishes exactly (F0 = M0 = 0): their contact problem
         is homogeneous in the load, so they hold every load or none (docs/model.md §5)."""
@@ -209,7 +215,8 @@ def wraps_of(robot: Robot, phi: np.ndarray, theta: np.ndarray) -> np.ndarray:
 def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray,
                    direction: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                    load_point: np.ndarray = (0.0, 0.0, 0.0), tendon_state: str = PULLED,
-                   segment_tensions: np.ndarray | None = None) -> JointWrench:
+                   segment_tensions: np.ndarray | None = None, load_link: int | None = None,
+                   loads: BodyLoads | None = None) -> JointWrench:
     """The affine joint wrenches of docs/model.md §3 (eqs. 6-11, corrected), vectorised over
     leading batch axes, with the segment tensions of §8 where ``robot.tendon_friction`` > 0.
 
@@ -231,7 +238,7 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     gravity : numpy.ndarray, optional
         (..., 3), m/s^2; default [0, 0, -9.81].
     load_point : numpy.ndarray, optional
-        Where the load acts, (..., 3), m, in the distal link's frame; default its origin.
+        Where the load acts, (..., 3), m, in link ``load_link``'s frame; default its origin.
     tendon_state : {"pulled", "released", "worst"}
         With ``robot.tendon_friction`` > 0 (docs/model.md §8): the segment tensions
         T_{k,i} = T_k exp(-/+ mu_t W_{k,i}) of ``pulled`` or ``released``, or ``worst``: the pulled
@@ -239,6 +246,11 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     segment_tensions : numpy.ndarray, optional
         (..., n, K) N, given tensions of the segment crossing each joint (then ``tensions`` and the
         state only label the result).
+    load_link : int, optional
+        The link the payload acts on, 1..n (docs/model.md §3.1); default n, the distal link. The
+        joints beyond it get F1 = M1 = 0.
+    loads : harp_nlp.model.loads.BodyLoads, optional
+        Known point loads (§3.1), added to F0 and M0 of every joint they reach.
 
     Returns
     -------
@@ -270,7 +282,7 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     seg = b - a
     norm = np.sqrt((seg * seg).sum(axis=-1, keepdims=True))
     mu = np.asarray(getattr(robot, "tendon_friction", 0.0))
-    loads = None
+    tendon_loads = None
     if segment_tensions is None and not (mu != 0).any():
         tau = tensions[..., None, :, None] * seg / norm          # frictionless: T_k everywhere
     else:
@@ -280,7 +292,7 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
                  else segment_tensions_of(tensions, W, mu, state))
         tau = T_seg[..., None] * seg / norm
         per_joint = np.broadcast_to(mu[..., None], W.shape[:-1])
-        loads = TendonLoads(T_seg, W, per_joint, tendon_state)
+        tendon_loads = TendonLoads(T_seg, W, per_joint, tendon_state)
     tendon_moment = np.cross(a - centre[..., None, :], tau).sum(axis=-2)
 
     # gravity on links j = i..n: reverse cumulative sums of count and of com position
@@ -289,20 +301,25 @@ def joint_wrenches(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: n
     com_sum = np.flip(np.cumsum(np.flip(com, axis=-2), axis=-2), axis=-2)
     weight = np.asarray(robot.link_mass)[..., None, None] * g
 
-    point = org[..., -1:, :] + (rot[..., -1:, :, :] @ _real_or_complex(load_point)[..., None, :, None])[..., 0]
-    F1 = np.broadcast_to(u, centre.shape)
-    F0 = tau.sum(axis=-2) + count * weight
-    M0 = tendon_moment + np.cross(com_sum - count * centre, weight)
+    k = n if load_link is None else load_link
+    F1, M1 = apply(force_map(rot, org, k, _real_or_complex(load_point)), u[..., 0, :])
+    rest_F = count * weight
+    rest_M = np.cross(com_sum - count * centre, weight)
+    if loads is not None:                                          # §3.1: known loads, in F0, M0
+        F_known, M_known = known_wrench(rot, org, loads)
+        rest_F, rest_M = rest_F + F_known, rest_M + M_known
+    F0 = tau.sum(axis=-2) + rest_F
+    M0 = tendon_moment + rest_M
     ro = np.asarray(robot.contact_radius)[..., None]
     own = np.maximum(np.linalg.norm(F0, axis=-1), np.linalg.norm(M0, axis=-1) / ro)   # real also for complex steps
-    if loads is not None and tendon_state == WORST and segment_tensions is None:
+    if tendon_loads is not None and tendon_state == WORST and segment_tensions is None:
         unit = seg / norm
-        rest_F, rest_M = count * weight, np.cross(com_sum - count * centre, weight)
-        loads = TendonLoads(loads.tensions, loads.wraps, loads.friction, WORST, False,
-                            upper=segment_tensions_of(tensions, loads.wraps, mu, RELEASED),
-                            unit_force=unit, unit_moment=np.cross(a - centre[..., None, :], unit),
-                            rest_force=np.broadcast_to(rest_F, F0.shape), rest_moment=rest_M)
-    return JointWrench(F0=F0, F1=F1, M0=M0, M1=np.cross(point - centre, F1), frame=rot[..., :-1, :, :],
-                       reference=np.broadcast_to(own.max(axis=-1, keepdims=True), own.shape), tendons=loads)
+        t = tendon_loads
+        tendon_loads = TendonLoads(t.tensions, t.wraps, t.friction, WORST, False,
+                                   upper=segment_tensions_of(tensions, t.wraps, mu, RELEASED),
+                                   unit_force=unit, unit_moment=np.cross(a - centre[..., None, :], unit),
+                                   rest_force=np.broadcast_to(rest_F, F0.shape), rest_moment=rest_M)
+    return JointWrench(F0=F0, F1=F1, M0=M0, M1=M1, frame=rot[..., :-1, :, :],
+                       reference=np.broadcast_to(own.max(axis=-1, keepdims=True), own.shape), tendons=tendon_loads)
 
 
