@@ -51,6 +51,9 @@ MAX_PLAN_OBSTACLE_LINKS_SQUARED = 8000
 #: Links of a ``deploy --require-payload`` (one tension program per depth, each over the full
 #: snake's joints: n^2 joint solves in all; 100 links take about 10 s, 1000 would take hours).
 MAX_DEPLOY_TENSION_LINKS = 100
+#: Known point loads of one problem (``loads:``), and so of the C library's array: each adds a
+#: term to every joint it reaches (the closed-form batch with 3 loads costs ~1.1x without).
+MAX_LOADS = 64
 #: Contacts of one problem (``contacts:``): the whole-snake program has 3 unknowns per contact
 #: and 18 parameters per contact and joint (20 links, 3 contacts: ~30 ms an IPOPT call).
 MAX_CONTACTS = 16
