@@ -30,6 +30,8 @@ from . import _checks as check
 from ..errors import ProblemError
 from ..limits import MAX_CONTACTS
 from .keys import children
+from .kinematics import link_frames
+from .loads import force_map
 
 #: The keys of one entry of the ``contacts:`` list.
 ENTRY_KEYS = children("contacts")
@@ -120,3 +122,14 @@ def in_cone(force: np.ndarray, contacts: tuple[BodyContact, ...], rtol: float = 
     mu = np.array([c.friction for c in contacts])
     slack = rtol * cap
     return (fn >= -slack) & (fn <= cap + slack) & (ft <= mu * np.maximum(fn, 0.0) + slack)
+
+
+def contact_maps(contacts: tuple[BodyContact, ...], phi: np.ndarray, theta: np.ndarray,
+                 link_length: float) -> np.ndarray:
+    """(C, n, 6, 3): each contact's linear map from its world force to every joint's [F_i; M_i]
+    (moments about c_i = O_{i-1}; zero beyond its link), :func:`~.loads.force_map`'s term of
+    eqs. 6-11 (docs/model.md §3.1-3.2)."""
+    rot, org = link_frames(np.asarray(phi, dtype=float), np.asarray(theta, dtype=float), link_length)
+    if not contacts:
+        return np.zeros((0, rot.shape[-3] - 1, 6, 3))
+    return force_map(rot, org, np.array([c.link for c in contacts]), np.array([c.point for c in contacts]))

@@ -36,3 +36,19 @@ CONTACT_UB = np.full(8, np.inf)
 #: Bounds of the constraints of one contact
 CONTACT_LBG = np.zeros(N_EQUALITIES + N_INEQUALITIES)
 CONTACT_UBG = np.r_[np.zeros(N_EQUALITIES), np.full(N_INEQUALITIES, np.inf)]
+
+#: The rows of :func:`contact_constraints` kept once force equilibrium (rows 0-2) and
+#: n . f_t = 0 (row 7, implied by |n| = 1) are solved in closed form
+KEPT_ROWS = [3, 4, 5, 6, 8, 9, 10, 11]
+#: Bounds of :func:`joint_rows`: the kept rows, then F_N >= 0
+JOINT_LBG = np.r_[CONTACT_LBG[KEPT_ROWS], 0.0]
+JOINT_UBG = np.r_[CONTACT_UBG[KEPT_ROWS], np.inf]
+
+
+def joint_rows(n, Mt, F, M, mu_f, mu_m, axis) -> list:
+    """One joint's contact as the rows IPOPT sees, for the unknowns n (3) and M_t balancing the
+    wrench (F, M) (units where r_o = 1): f_t = -(F + F_N n) and F_N = -n . F solved in closed
+    form, then the kept rows of :func:`contact_constraints` and F_N (docs/model.md §6.1)."""
+    FN = -ca.dot(n, F)
+    g = contact_constraints(ca.vertcat(n, -(F + FN * n), FN, Mt), F, M, mu_f, mu_m, axis)
+    return [g[k] for k in KEPT_ROWS] + [FN]

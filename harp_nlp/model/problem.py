@@ -22,7 +22,7 @@ from .keys import children
 from .reader import load_yaml, read_text
 from .robot import Robot
 from .shapes import Shape
-from .body_contacts import BodyContact, check_contacts
+from .body_contacts import BodyContact, check_contacts, contact_maps
 from .inner import DEFAULT_INNER_TENSION, BOTH, OUTER, check_locked
 from .loads import BodyLoads, PointLoad, check_loads
 from .tendons import PULLED, WORST, check_state
@@ -190,6 +190,11 @@ class Problem:
         return locked_wrenches(self.robot, self.locked, self.shape.phi, self.shape.theta, self.tensions,
                                self.inner_tension, self.load_direction, self.gravity, self.load_point,
                                self.tendon_state)
+
+    def contact_maps(self) -> np.ndarray:
+        """(C, n, 6, 3): each contact's map from its world force to every joint's wrench
+        (:func:`~.body_contacts.contact_maps`, docs/model.md §3.2)."""
+        return contact_maps(self.contacts, self.shape.phi, self.shape.theta, self.robot.link_length)
 
     def shared_parts(self):
         """The ``both`` state's three wrench parts (:class:`~.states.SharedParts`, §9.2)."""

@@ -59,7 +59,7 @@ def both_program() -> tuple[Any, Any, Any, Any]:
     """
     import casadi as ca
 
-    from ..model.constraints import contact_constraints
+    from ..model.constraints import joint_rows
 
     x, p = ca.SX.sym("x", NX), ca.SX.sym("p", NP)
     s, sig = x[8], x[9]
@@ -68,9 +68,7 @@ def both_program() -> tuple[Any, Any, Any, Any]:
     rho, axis = p[24], p[29:32]
 
     def one(n, Mt, F, M, mu_f, mu_m):
-        FN = -ca.dot(n, F)
-        g = contact_constraints(ca.vertcat(n, -(F + FN * n), FN, Mt), F, M, mu_f, mu_m, axis)
-        return [g[k] for k in _KEPT] + [FN]
+        return joint_rows(n, Mt, F, M, mu_f, mu_m, axis)
 
     Fo = (1 - sig) * (WoF + s * GF) + sig * s * UF
     Mo = (1 - sig) * (WoM + s * GM) + sig * s * UM

@@ -127,6 +127,14 @@ class Result:
     locked: str | None = None
     #: in ``both``: the larger of the s = 1 and s = 0 payloads (N; None: unbounded or failed)
     payload_single: float | None = None
+    #: with contacts (docs/model.md §3.2): the same problem's payload without them (N; None:
+    #: unbounded or failed), the contacts, their certified forces (None: no certified answer),
+    #: the ``require_payload`` answer (:class:`~.supported.RequiredSupport`) and a note on failure
+    payload_unsupported: float | None = None
+    contacts: tuple = ()
+    contact_forces: list | None = None
+    required: Any = None
+    support_note: str = ""
 
     def __post_init__(self) -> None:
         self.time_s = float(self.time_s)
@@ -194,6 +202,14 @@ class Result:
             out["locked"] = self.locked
             if self.locked == "both":
                 out["payload_single"] = self.payload_single
+        if self.contacts:                             # contacts along the body (§3.2)
+            out["payload_unsupported"] = self.payload_unsupported
+            out["contact_forces"] = (None if self.contact_forces is None
+                                     else [f.to_dict() for f in self.contact_forces])
+            if self.support_note:
+                out["support_note"] = self.support_note
+            if self.required is not None:
+                out.update(self.required.to_dict())
         return out
 
 

@@ -98,7 +98,7 @@ def get_solver(method: str = "nlp", options: Options = Options()) -> Solver:
 
 
 def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
-          warm_start: WarmStart | None = None) -> Result:
+          warm_start: WarmStart | None = None, require_payload: float | None = None) -> Result:
     """The payload of every joint and of the snake (docs/model.md §5).
 
     Parameters
@@ -112,6 +112,9 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
     warm_start : WarmStart, optional
         NLP only: a handle that the caller keeps for one sequence of nearby problems; each solve
         starts from the previous solution held by that handle. ``warm_start=True`` is refused.
+    require_payload : float, optional
+        With ``contacts:`` only: also the least total normal force over the contacts that holds
+        this load (N), ``Result.required`` (docs/model.md §3.2).
 
     Returns
     -------
@@ -134,6 +137,14 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
     handle = check_warm_start(warm_start)
     if handle is not None and method != "nlp":
         raise ProblemError(f"applies to method='nlp' only, not {method!r}", key="warm_start")
+    if problem.contacts:                                # contacts along the body (§3.2)
+        if handle is not None:
+            raise ProblemError("does not apply to a problem with contacts", key="warm_start")
+        from .supported import solve_supported
+        return solve_supported(problem, method, options, require_payload)
+    if require_payload is not None:
+        raise ProblemError("applies to a problem with contacts: only (see harp_nlp.deploy and "
+                           "optimize_tensions for tensions)", key="require_payload")
     if problem.robot.inner is not None and problem.locked == BOTH:
         from .both import solve_both
         return solve_both(problem, method, options)
@@ -220,7 +231,7 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
         if not isinstance(p, Problem):
             raise ProblemError(f"expected a Problem, got {type(p).__name__}", key=f"problems[{k}]")
     both = {k: solve(p, method, options) for k, p in enumerate(problems)
-            if p.robot.inner is not None and p.locked == BOTH}        # two contacts: one by one
+            if p.contacts or (p.robot.inner is not None and p.locked == BOTH)}   # one by one
     rest = [k for k in range(len(problems)) if k not in both]
     if both:
         done = solve_many([problems[k] for k in rest], method, options, stack) if rest else []
