@@ -235,7 +235,7 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
     rest = [k for k in range(len(problems)) if k not in both]
     if both:
         done = solve_many([problems[k] for k in rest], method, options, stack) if rest else []
-        out = dict(both, **dict(zip(rest, done)))
+        out = {**both, **dict(zip(rest, done))}
         return [out[k] for k in range(len(problems))]
     s = get_solver(method, options)
     start = time.perf_counter()
