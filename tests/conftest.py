@@ -21,7 +21,10 @@ except ImportError as e:                                   # pragma: no cover
 #: with every method and the batch; the whole HARP's example (problems/harp_gait.yaml, with an
 #: inner snake, docs/model.md §9) has its own tests (tests/test_harp.py).
 HARP_FILES = [ROOT / "problems" / "harp_gait.yaml"]
-PROBLEM_FILES = sorted(p for p in (ROOT / "problems").glob("*.yaml") if p not in HARP_FILES)
+#: The shipped problems with contacts along the body (docs/model.md §3.2): the whole-snake
+#: program's own tests (tests/test_body_contacts.py)
+CONTACT_FILES = [ROOT / "problems" / "resting_on_tissue.yaml"]
+PROBLEM_FILES = sorted(p for p in (ROOT / "problems").glob("*.yaml") if p not in HARP_FILES + CONTACT_FILES)
 
 
 @pytest.fixture(params=PROBLEM_FILES, ids=[p.stem for p in PROBLEM_FILES])

@@ -207,3 +207,38 @@ def test_solve_many_takes_contacts_one_by_one_and_require_payload_needs_contacts
     with pytest.raises(harp_nlp.ProblemError) as e:
         harp_nlp.solve(p.without_contacts(), require_payload=1.0)
     assert e.value.key == "require_payload"
+
+
+# -- the command line ---------------------------------------------------------------------------
+def _tissue() -> str:
+    from pathlib import Path
+    return str(Path(__file__).resolve().parents[1] / "problems" / "resting_on_tissue.yaml")
+
+
+def _cli(argv, capsys):
+    from harp_nlp.cli.main import main
+    code = main(argv)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_cli_reports_contacts_and_no_contacts_gives_the_unsupported_payload(capsys):
+    import json
+    code, out, _ = _cli(["solve", _tissue(), "--json"], capsys)
+    d = json.loads(out)
+    assert code == 0 and d["payload"] > d["payload_unsupported"] > 0 and len(d["contact_forces"]) == 3
+    code, out, _ = _cli(["solve", _tissue(), "--no-contacts", "--json"], capsys)
+    bare = json.loads(out)
+    assert code == 0 and bare["payload"] == d["payload_unsupported"] and "contact_forces" not in bare
+    code, out, _ = _cli(["solve", _tissue()], capsys)
+    assert "payload_unsupported" in out and "link  10  mu_e 0.3  max 0.5 N" in out
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["plan", "TISSUE", "--target", "0.15,0,-0.05"], "contacts: planning with contacts"),
+    (["solve", "TISSUE", "--no-contacts", "--require-payload", "1"], "--require-payload"),
+    (["solve", "TISSUE", "--require-payload", "-1"], "--require-payload"),
+])
+def test_cli_refusals_are_one_line_with_status_2(argv, words, capsys):
+    code, out, err = _cli([a.replace("TISSUE", _tissue()) for a in argv], capsys)
+    assert code == 2 and words in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err

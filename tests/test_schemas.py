@@ -32,6 +32,8 @@ CASES = [
     ("solve", ["problems/straight.yaml", "--sensitivities"]),
     ("solve", ["problems/nonplanar.yaml", "--method", "bisection", "--sensitivities"]),
     ("solve", ["problems/straight.yaml", "--method", "closed-form", "--tensions", "0,0,0"]),
+    ("solve", ["problems/resting_on_tissue.yaml", "--require-payload", "2.2"]),
+    ("solve", ["problems/resting_on_tissue.yaml", "--require-payload", "9"]),      # none exist
     ("optimize", ["problems/straight.yaml", "--tension-max", "35"]),
     ("optimize", ["problems/vertical_s.yaml", "--require-payload", "1", "--tension-max", "35",
                   "--direction", "0,0,-1", "--direction", "1,0,0"]),

@@ -27,6 +27,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--sensitivities", action="store_true",
                    help="also d payload / d (tensions, friction, joint angles) at the weakest link")
     s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("--require-payload", type=float, metavar="F", default=None,
+                   help="with contacts: also the least total normal force over the contacts that "
+                   "holds F newtons (required_support) and its forces")
+    s.add_argument("--no-contacts", action="store_true",
+                   help="ignore the file's contacts: the unsupported payload")
     add_tendon_state(s)
     add_locked(s)
     s.set_defaults(run=_solve)
@@ -44,7 +49,15 @@ def _solve(args: argparse.Namespace) -> int:
     problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
     if args.tensions is not None:
         problem = with_tensions(problem, args.tensions, args.file, "--tensions")
-    result = solve(problem, method=args.method)
+    if args.no_contacts:
+        problem = problem.without_contacts()
+    if args.require_payload is not None:
+        if not problem.contacts:
+            raise OptionError("applies to a file with contacts: (and without --no-contacts)",
+                              "--require-payload")
+        if not np.isfinite(args.require_payload) or args.require_payload < 0:
+            raise OptionError(f"must be a finite load >= 0 N, got {args.require_payload:g}", "--require-payload")
+    result = solve(problem, method=args.method, require_payload=args.require_payload)
     sens = None
     if (args.sensitivities and result.locked != "both" and result.bounded and result.weakest.status == "solved"
             and result.weakest.payload > 0):
@@ -137,6 +150,8 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
     if result.locked == "both":
         single = "unbounded or unknown" if result.payload_single is None else f"{result.payload_single:.4f} N"
         lines.append(f"one snake     {single} (payload_single: the better of one snake carrying everything)")
+    if result.contacts:
+        lines += contacts_report(result)
     lines.append(f"solved by     {result.method}, {len(result.links)} joints in "
                  f"{result.time_s * 1e3:.1f} ms")
     lines.append("")
@@ -156,3 +171,29 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
             + (f"  {num(l.extra.get('outer_share'), '5.3f')}  {num(l.extra.get('outer_utilisation'), '5.3f')}"
                f"  {num(l.extra.get('inner_utilisation'), '5.3f')}" if both else ""))
     return "\n".join(lines)
+
+
+def contacts_report(result: Result) -> list[str]:
+    """The report's lines on the contacts along the body (docs/model.md §3.2)."""
+    unsupported = "unbounded or unknown" if result.payload_unsupported is None else f"{result.payload_unsupported:.4f} N"
+    lines = [f"unsupported   {unsupported} (payload_unsupported: without the contacts; conservative)",
+             "contacts      (the payload above is a possible equilibrium: optimistic)"]
+    forces = result.contact_forces or [None] * len(result.contacts)
+    for k, (c, f) in enumerate(zip(result.contacts, forces)):
+        what = ("no certified force" if f is None else
+                f"force [{', '.join(f'{x:.4g}' for x in f.force)}] N, normal {f.normal_force:.4f} N,"
+                f" cone {f.cone_utilisation:.3f}")
+        lines.append(f"  {k + 1:2d}  link {c.link:3d}  mu_e {c.friction:g}  max {c.max_force:g} N  {what}")
+    if result.support_note:
+        lines.append(f"  note: {result.support_note}")
+    req = result.required
+    if req is not None:
+        if req.total is None:
+            lines.append(f"required support for {req.load:g} N: {req.status}: {req.message}")
+        else:
+            lines.append(f"required support for {req.load:g} N: {req.total:.4f} N in all (least total "
+                         f"normal force){'; ' + req.message if req.message else ''}")
+            for k, f in enumerate(req.forces):
+                lines.append(f"  {k + 1:2d}  normal {f.normal_force:.4f} N, force "
+                             f"[{', '.join(f'{x:.4g}' for x in f.force)}] N, cone {f.cone_utilisation:.3f}")
+    return lines

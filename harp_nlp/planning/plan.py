@@ -265,6 +265,9 @@ def plan_shape(problem: Problem, target: Sequence[float], tip_axis: Sequence[flo
     (3.8042, 20)
     """
     start = time.perf_counter()
+    if isinstance(problem, Problem) and problem.contacts:
+        raise ProblemError("planning with contacts (choosing where to lean) is not modelled: remove "
+                           "the file's contacts: to plan without them", key="contacts")
     spec = _Spec.check(problem, target, tip_axis, tolerance, require_payload, tension_min,
                        tension_max, obstacles, max_bend_deg, deployable)
     spec.reachable()
