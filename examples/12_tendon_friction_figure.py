@@ -36,7 +36,7 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     files = [f for f in sorted((ROOT / "problems").glob("*.yaml"))      # the outer snake alone (§1-8)
-             if harp_nlp.load_problem(f).robot.inner is None]
+             if harp_nlp.load_problem(f).robot.inner is None and not harp_nlp.load_problem(f).contacts]
     fig, axes = plt.subplots(2, 3, figsize=(12, 6.5), sharex=True)
     for ax, f in zip(axes.ravel(), files):
         p = harp_nlp.load_problem(f)

@@ -25,7 +25,7 @@ def table() -> list[str]:
             " both locked [N] | both / outer locked |", "|---|---|---|---|---|---|---|"]
     for f in sorted((ROOT / "problems").glob("*.yaml")):
         p = harp_nlp.load_problem(f)
-        if p.robot.inner is not None:
+        if p.robot.inner is not None or p.contacts:     # the outer snake alone, no support
             continue
         alone = harp_nlp.solve(p).payload
         q = dataclasses.replace(p, robot=dataclasses.replace(p.robot, inner={}), inner_tension=30.0)

@@ -55,6 +55,8 @@ CASES = [
                "--batch", "0", "--many", "1", "--stacks", "1", "--many-repeat", "1", "--startup", "0"]),
     ("bench", ["problems/straight.yaml", "--repeat", "1", "--sweep-repeat", "1", "--methods", "closed-form",
                "--batch", "50", "--memory", "20", "--many", "0", "--startup", "0"]),   # batch, C library, memory
+    ("bench", ["problems/resting_on_tissue.yaml", "problems/straight.yaml", "--repeat", "4", "--sweep-repeat", "1",
+               "--methods", "closed-form", "--batch", "0", "--many", "0", "--startup", "0"]),   # the contacts row
     *[("study", [f]) for f in STUDIES],
 ]
 

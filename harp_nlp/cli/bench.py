@@ -6,6 +6,8 @@ import glob
 import os
 import sys
 
+import numpy as np
+
 from ..model.problem import load_problem
 from ..studies.bench import METHODS as BENCH_METHODS
 from .common import EXIT_OK, OptionError, add_vector, choice, count, print_json
@@ -57,7 +59,9 @@ def _bench(args: argparse.Namespace) -> int:
     # the whole HARP's files (robot.inner) get their own rows: both locked against the outer
     # snake, and the gait; the method rows, the batch and the rest take the outer-only files
     harp = [p for p in loaded if p.robot.inner is not None]
-    problems = [p for p in loaded if p.robot.inner is None]
+    # the files with contacts along the body: the whole-snake program against the outer-only NLP
+    supported = [p for p in loaded if p.contacts]
+    problems = [p for p in loaded if p.robot.inner is None and not p.contacts]
     if not problems:
         raise OptionError("needs a problem file of the outer snake alone (no robot.inner) for the method"
                           " rows", "FILES")
@@ -82,6 +86,9 @@ def _bench(args: argparse.Namespace) -> int:
     if harp:
         progress("the whole HARP: both locked, gait")
         report_["harp"] = [bench_harp(p, args.repeat) for p in harp]
+    if supported:
+        progress("contacts along the body")
+        report_["contacts"] = [bench_contacts(p, args.repeat) for p in supported]
     if args.startup:
         progress(f"start-up, {args.startup} runs")
         straight = [f for f in files if os.path.basename(f) == "straight.yaml"]
@@ -94,7 +101,8 @@ def _bench(args: argparse.Namespace) -> int:
         print_json("bench", {"files": list(files), **report_}, name=problems[0].name if one else None,
                    file=files[0] if one else None)
     else:
-        print(bench.table(report_) + "".join(harp_table(r) for r in report_.get("harp", [])))
+        print(bench.table(report_) + "".join(harp_table(r) for r in report_.get("harp", []))
+              + "".join(contacts_table(r) for r in report_.get("contacts", [])))
     return EXIT_OK
 
 
@@ -109,16 +117,8 @@ def bench_harp(problem, repeat: int = 20) -> dict:
     import time
 
     from ..planning.gait import walk_gait
-    from ..solvers.solve import solve
 
-    outer, both = problem.with_locked("outer"), problem.with_locked("both")
-    solve(outer), solve(both)                                      # build both programs, unmeasured
-    t_outer, t_both = [], []
-    for _ in range(max(repeat // 4, 3)):
-        for p, out in ((outer, t_outer), (both, t_both)):
-            start = time.perf_counter()
-            solve(p)
-            out.append(time.perf_counter() - start)
+    t_outer, t_both = alternate((problem.with_locked("outer"), problem.with_locked("both")), repeat)
     start = time.perf_counter()
     gait = walk_gait(problem)
     gait_s = time.perf_counter() - start
@@ -131,6 +131,48 @@ def bench_harp(problem, repeat: int = 20) -> dict:
             "gait_closed_form_s": gait_s, "gait_nlp_s": gait_nlp_s,
             "targets_met": {"both_vs_outer": ratio <= HARP_TARGETS["both_vs_outer"],
                             "gait_s": gait_s <= HARP_TARGETS["gait_s"]}}
+
+
+def alternate(problems, repeat: int = 20) -> list[list[float]]:
+    """Seconds of each problem's NLP solve, max(repeat // 4, 3) calls each, alternating (in this
+    run), after one unmeasured call each that builds the programs."""
+    import time
+
+    from ..solvers.solve import solve
+
+    for p in problems:
+        solve(p)
+    times: list[list[float]] = [[] for _ in problems]
+    for _ in range(max(repeat // 4, 3)):
+        for p, out in zip(problems, times):
+            start = time.perf_counter()
+            solve(p)
+            out.append(time.perf_counter() - start)
+    return times
+
+
+#: Contacts along the body (issue 25): the whole-snake program at most 20 x the outer-only NLP
+CONTACTS_TARGET = 20.0
+
+
+def bench_contacts(problem, repeat: int = 20) -> dict:
+    """The whole-snake program with contacts (its unsupported companion included) against the
+    outer-only NLP of the same snake without them, per snake: min and median of alternating calls."""
+    t_outer, t_with = alternate((problem.without_contacts(), problem), repeat)
+    ratio = min(t_with) / min(t_outer)
+    return {"problem": problem.name, "links": problem.robot.links, "contacts": len(problem.contacts),
+            "outer_nlp_ms": min(t_outer) * 1e3, "outer_nlp_median_ms": float(np.median(t_outer)) * 1e3,
+            "contacts_nlp_ms": min(t_with) * 1e3, "contacts_nlp_median_ms": float(np.median(t_with)) * 1e3,
+            "contacts_vs_outer": ratio, "target": CONTACTS_TARGET, "target_met": ratio <= CONTACTS_TARGET}
+
+
+def contacts_table(r: dict) -> str:
+    """The contacts' row of the bench's text table."""
+    return (f"\n\ncontacts along the body, {r['problem']} ({r['links']} links, {r['contacts']} contacts), per snake"
+            f" (min / median of alternating calls):\n  whole-snake program {r['contacts_nlp_ms']:.1f} /"
+            f" {r['contacts_nlp_median_ms']:.1f} ms against the outer-only NLP {r['outer_nlp_ms']:.1f} /"
+            f" {r['outer_nlp_median_ms']:.1f} ms = {r['contacts_vs_outer']:.2f} x (target <= {CONTACTS_TARGET:g}:"
+            f" {'met' if r['target_met'] else 'NOT met'})")
 
 
 def harp_table(r: dict) -> str:

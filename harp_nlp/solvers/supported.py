@@ -1,5 +1,5 @@
 """The payload with contacts along the body: one CasADi/IPOPT program for the whole snake
-(docs/model.md §3.2, §6.5).
+(docs/model.md §3.2).
 
 A contact force f_c (world frame) reaches every joint i <= k_c through the linear map A_{c,i} of
 :func:`harp_nlp.model.body_contacts.contact_maps`, so joint i's wrench is
