@@ -66,6 +66,7 @@ nav:
       - Design studies on Dask: guide/studies-dask.md
       - Measurements and calibration: guide/calibration.md
       - Tendon friction: guide/tendon-friction.md
+      - Loads and contacts along the body: guide/loads-and-contacts.md
       - "The whole HARP: inner snake, gait and both locked": guide/harp.md
       - Problem files: guide/problem-files.md
       - Python API tour: guide/python-api.md

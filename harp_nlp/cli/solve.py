@@ -181,7 +181,7 @@ def contacts_report(result: Result) -> list[str]:
     forces = result.contact_forces or [None] * len(result.contacts)
     for k, (c, f) in enumerate(zip(result.contacts, forces)):
         what = ("no certified force" if f is None else
-                f"force [{', '.join(f'{x:.4g}' for x in f.force)}] N, normal {f.normal_force:.4f} N,"
+                f"force {_vector(f.force)} N, normal {f.normal_force:.4f} N,"
                 f" cone {f.cone_utilisation:.3f}")
         lines.append(f"  {k + 1:2d}  link {c.link:3d}  mu_e {c.friction:g}  max {c.max_force:g} N  {what}")
     if result.support_note:
@@ -194,6 +194,12 @@ def contacts_report(result: Result) -> list[str]:
             lines.append(f"required support for {req.load:g} N: {req.total:.4f} N in all (least total "
                          f"normal force){'; ' + req.message if req.message else ''}")
             for k, f in enumerate(req.forces):
-                lines.append(f"  {k + 1:2d}  normal {f.normal_force:.4f} N, force "
-                             f"[{', '.join(f'{x:.4g}' for x in f.force)}] N, cone {f.cone_utilisation:.3f}")
+                lines.append(f"  {k + 1:2d}  normal {f.normal_force:.4f} N, force {_vector(f.force)} N,"
+                             f" cone {f.cone_utilisation:.3f}")
     return lines
+
+
+def _vector(v) -> str:
+    """[x, y, z] to 4 digits, components below 1e-12 of the vector's size shown as 0."""
+    size = max(abs(x) for x in v)
+    return "[" + ", ".join(f"{x if abs(x) > 1e-12 * size else 0.0:.4g}" for x in v) + "]"
