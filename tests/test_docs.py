@@ -443,7 +443,7 @@ SMALL = {
     "10_bench_uncertainty": ["--monte-carlo", "--repeat", "1"],
     "12_tendon_friction_figure": ["OUT/tendon_friction.png"],
     "13_harp_gait_figure": ["OUT/harp_gait.png"],
-    "14_contacts_figure": ["OUT/resting_on_tissue.png"],
+    "15_contacts_figure": ["OUT/resting_on_tissue.png"],
 }
 #: Examples that another test runs, and which test.
 ELSEWHERE = {"04_ompl_planner": "tests/test_planning_ompl.py", "11_viewer_screenshot": "tests/test_view.py"}
@@ -492,7 +492,7 @@ def test_example_runs(stem, scratch, capsys, monkeypatch):
         guide = (ROOT / "docs" / "guide" / "harp.md").read_text()
         rows = [line for line in run.stdout.splitlines() if line.startswith("|")]
         assert rows and all(row in guide for row in rows), [r for r in rows if r not in guide][:3]
-    if stem == "14_contacts_figure":                 # the guide's table is what it prints
+    if stem == "15_contacts_figure":                 # the guide's table is what it prints
         assert (scratch / "resting_on_tissue.png").stat().st_size > 10_000
         guide = (ROOT / "docs" / "guide" / "loads-and-contacts.md").read_text()
         rows = [line for line in run.stdout.splitlines() if line.startswith("|")]

@@ -2,7 +2,7 @@
 middle links (problems/resting_on_tissue.yaml) against the supports' friction mu_e, for two caps,
 beside the unsupported payload, and the table of docs/guide/loads-and-contacts.md.
 
-    python examples/14_contacts_figure.py [FIG.png]     (from the repository root; needs matplotlib)
+    python examples/15_contacts_figure.py [FIG.png]     (from the repository root; needs matplotlib)
 
 Every number comes from harp_nlp.solve: the whole-snake CasADi/IPOPT program with the contacts,
 certified by each joint's closed-form test (docs/model.md §3.2), and payload_unsupported, the
