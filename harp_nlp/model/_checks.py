@@ -100,3 +100,18 @@ def _show(value: Any) -> str:
     """A short repr, bounded however large or shared ``value`` is (never the full repr)."""
     s = _SHORT.repr(value)
     return s if len(s) <= 40 else s[:37] + "..."
+
+
+def entries(value: Any, key: str, maximum: int, what: str) -> list[tuple[str, Any]]:
+    """A file's list of entries (``loads:``, ``contacts:``): (``key[i]``, entry) pairs, at most
+    ``maximum`` of them; None: none."""
+    if value is None:
+        return []
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
+        raise ProblemError(f"expected a list of {what}, got {_show(value)}", key=key)
+    out = []
+    for i, entry in enumerate(value):
+        if i >= maximum:
+            raise ProblemError(f"more than {maximum} {what} (the limit)", key=key)
+        out.append((f"{key}[{i}]", entry))
+    return out

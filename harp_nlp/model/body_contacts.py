@@ -97,19 +97,8 @@ def _unit(value: Any, key: str) -> tuple[float, float, float]:
 
 def check_contacts(contacts: Any, links: int, key: str = "contacts") -> tuple[BodyContact, ...]:
     """A tuple of checked :class:`BodyContact` (each a BodyContact or a mapping of a file)."""
-    if contacts is None:
-        return ()
-    if isinstance(contacts, (str, bytes, dict)) or not hasattr(contacts, "__iter__"):
-        raise ProblemError(f"expected a list of contacts, got {check._show(contacts)}", key=key)
-    out = []
-    for i, entry in enumerate(contacts):
-        if i >= MAX_CONTACTS:
-            raise ProblemError(f"more than {MAX_CONTACTS} contacts (the limit)", key=key)
-        k = f"{key}[{i}]"
-        if not isinstance(entry, BodyContact):
-            entry = BodyContact.from_dict(entry, k)
-        out.append(entry.checked(links, k))
-    return tuple(out)
+    return tuple((e if isinstance(e, BodyContact) else BodyContact.from_dict(e, k)).checked(links, k)
+                 for k, e in check.entries(contacts, key, MAX_CONTACTS, "contacts"))
 
 
 def in_cone(force: np.ndarray, contacts: tuple[BodyContact, ...], rtol: float = 0.0) -> np.ndarray:

@@ -75,19 +75,8 @@ class PointLoad:
 
 def check_loads(loads: Any, links: int, key: str = "loads") -> tuple[PointLoad, ...]:
     """A tuple of checked :class:`PointLoad` (each entry a PointLoad or a mapping of a file)."""
-    if loads is None:
-        return ()
-    if isinstance(loads, (str, bytes, dict)) or not hasattr(loads, "__iter__"):
-        raise ProblemError(f"expected a list of loads, got {check._show(loads)}", key=key)
-    out = []
-    for i, entry in enumerate(loads):
-        if i >= MAX_LOADS:
-            raise ProblemError(f"more than {MAX_LOADS} loads (the limit)", key=key)
-        k = f"{key}[{i}]"
-        if not isinstance(entry, PointLoad):
-            entry = PointLoad.from_dict(entry, k)
-        out.append(entry.checked(links, k))
-    return tuple(out)
+    return tuple((e if isinstance(e, PointLoad) else PointLoad.from_dict(e, k)).checked(links, k)
+                 for k, e in check.entries(loads, key, MAX_LOADS, "loads"))
 
 
 @dataclass(frozen=True, eq=False)
