@@ -222,6 +222,10 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
     4.488
     """
     robot, K = problem.robot, problem.robot.tendons
+    if problem.contacts:
+        raise ProblemError("co-optimising the tensions with contact forces is not built yet: optimise "
+                           "the unsupported snake (remove contacts:) and solve the result with them",
+                           key="contacts")
     tension_min = check.number(tension_min, "tension_min", nonnegative=True)
     tension_max, budget, require_payload = (
         None if v is None else check.number(v, k, nonnegative=True)
