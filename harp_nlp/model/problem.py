@@ -176,13 +176,14 @@ class Problem:
         from .states import locked_wrenches
         return locked_wrenches(self.robot, self.locked, self.shape.phi, self.shape.theta, self.tensions,
                                self.inner_tension, self.load_direction, self.gravity, self.load_point,
-                               self.tendon_state)
+                               self.tendon_state, load_link=self.load_link, loads=self.body_loads)
 
     def shared_parts(self):
         """The ``both`` state's three wrench parts (:class:`~.states.SharedParts`, §9.2)."""
         from .states import shared_parts
         return shared_parts(self.robot, self.shape.phi, self.shape.theta, self.tensions, self.inner_tension,
-                            self.load_direction, self.gravity, self.load_point, self.tendon_state)
+                            self.load_direction, self.gravity, self.load_point, self.tendon_state,
+                            load_link=self.load_link, loads=self.body_loads)
 
     @property
     def carrier(self) -> Robot:

@@ -13,18 +13,21 @@ from typing import Any
 import numpy as np
 
 from .inner import INNER, OUTER
+from .loads import BodyLoads
 from .robot import Robot
 from .wrench import JointWrench, TendonLoads, joint_wrenches
 
 
 def _passenger(robot: Robot, links: int, rows: int, phi: np.ndarray, theta: np.ndarray, direction: Any,
-               gravity: Any, load_point: Any) -> JointWrench:
-    """The loose snake's weights as an unloaded wrench on ``rows`` joints (§3 at tension 0, no
-    tendon friction): its ``links`` links' weights, cut to the carrier's joints, or zero at the
-    carrier's joints beyond its own (the gait's partly advanced snakes, docs/model.md §9.4)."""
+               gravity: Any, load_point: Any, loads: BodyLoads | None = None) -> JointWrench:
+    """The loose snake's weights (and the known ``loads`` on its links) as an unloaded wrench on
+    ``rows`` joints (§3 at tension 0, no tendon friction): its ``links`` links' weights, cut to
+    the carrier's joints, or zero at the carrier's joints beyond its own (the gait's partly
+    advanced snakes, docs/model.md §9.4)."""
     loose = _cut(replace(robot, tendon_friction=0.0), links)
     zero = np.zeros(np.shape(phi)[:-1] + (robot.tendons,))
-    w = joint_wrenches(loose, phi[..., :links], theta[..., :links], zero, direction, gravity, load_point)
+    w = joint_wrenches(loose, phi[..., :links], theta[..., :links], zero, direction, gravity, load_point,
+                       loads=loads)
     if links >= rows:
         return w.take(np.arange(rows))
     pad = lambda a: np.concatenate([a, np.zeros(a.shape[:-2] + (rows - links, 3))], axis=-2)  # noqa: E731
@@ -34,6 +37,22 @@ def _passenger(robot: Robot, links: int, rows: int, phi: np.ndarray, theta: np.n
 def _cut(robot: Robot, links: int) -> Robot:
     """``robot`` with ``links`` links (the same robot where it has them)."""
     return robot if robot.links == links else replace(robot, links=links)
+
+
+def on_outer(loads: BodyLoads | None, links: int) -> BodyLoads | None:
+    """The known loads on the outer snake's first ``links`` links (docs/model.md §9.2: a tool or
+    a cable is fixed to the outer snake; on a link the gait has not yet advanced, it is absent)."""
+    if loads is None or (loads.link <= links).all():
+        return loads
+    keep = loads.link <= links
+    return BodyLoads.of(BodyLoads(loads.link[keep], loads.point[..., keep, :], loads.force[..., keep, :],
+                                  loads.moment[..., keep, :]))
+
+
+def _payload_link(load_link: int | None, links: int) -> int | None:
+    """The carrier's link the payload acts on: ``load_link`` (None: its distal link), at most its
+    own last link (the gait's partly advanced carrier, §9.4)."""
+    return None if load_link is None or load_link >= links else load_link
 
 
 def _counts(phi: np.ndarray, outer_links: int | None, inner_links: int | None) -> tuple[int, int]:
@@ -58,7 +77,8 @@ def carried(w: JointWrench, extra: JointWrench, contact_radius: float) -> JointW
 def locked_wrenches(robot: Robot, locked: str, phi: Any, theta: Any, tensions: Any,
                     inner_tension: Any, direction: Any, gravity: Any = (0.0, 0.0, -9.81),
                     load_point: Any = (0.0, 0.0, 0.0), tendon_state: str = "pulled",
-                    outer_links: int | None = None, inner_links: int | None = None) -> JointWrench:
+                    outer_links: int | None = None, inner_links: int | None = None,
+                    load_link: int | None = None, loads: BodyLoads | None = None) -> JointWrench:
     """The joint wrench of a single-snake state (docs/model.md §9.2), vectorised as
     :func:`~.wrench.joint_wrenches` (``inner_tension`` (...,) N).
 
@@ -68,23 +88,27 @@ def locked_wrenches(robot: Robot, locked: str, phi: Any, theta: Any, tensions: A
     centre of mass. The carrier's contact is :func:`carrier`'s. ``outer_links`` and
     ``inner_links`` (default: every joint of the shape) are the gait's partly advanced snakes
     (§9.4): the carrier's joints are its own, the load acts on its distal link, and the loose
-    snake's links hang on it wherever they are.
+    snake's links hang on it wherever they are. The payload acts on the carrier's link
+    ``load_link`` (§3.1; at most its last); the known ``loads`` act on the outer snake's links
+    (:func:`on_outer`), carried by whichever snake is locked.
     """
     phi, theta = np.asarray(phi, dtype=float), np.asarray(theta, dtype=float)
     if robot.inner is None:
-        return joint_wrenches(robot, phi, theta, tensions, direction, gravity, load_point, tendon_state)
+        return joint_wrenches(robot, phi, theta, tensions, direction, gravity, load_point, tendon_state,
+                              load_link=load_link, loads=loads)
     no, ni = _counts(phi, outer_links, inner_links)
     inner = robot.inner.robot(robot)
     if locked == OUTER:
         own = joint_wrenches(_cut(robot, no), phi[..., :no], theta[..., :no], tensions, direction, gravity,
-                             load_point, tendon_state)
+                             load_point, tendon_state, load_link=_payload_link(load_link, no),
+                             loads=on_outer(loads, no))
         extra = _passenger(inner, ni, no, phi, theta, direction, gravity, load_point)
         return carried(own, extra, robot.contact_radius)
     if locked == INNER:
         T = np.asarray(inner_tension, dtype=float)[..., None]
         own = joint_wrenches(_cut(inner, ni), phi[..., :ni], theta[..., :ni], T, direction, gravity,
-                             load_point, tendon_state)
-        extra = _passenger(robot, no, ni, phi, theta, direction, gravity, load_point)
+                             load_point, tendon_state, load_link=_payload_link(load_link, ni))
+        extra = _passenger(robot, no, ni, phi, theta, direction, gravity, load_point, on_outer(loads, no))
         return carried(own, extra, inner.contact_radius)
     raise ValueError(f"locked={locked!r} has two contacts: see shared_parts")
 
@@ -123,11 +147,13 @@ class SharedParts:
 def shared_parts(robot: Robot, phi: Any, theta: Any, tensions: Any, inner_tension: Any,
                  direction: Any, gravity: Any = (0.0, 0.0, -9.81), load_point: Any = (0.0, 0.0, 0.0),
                  tendon_state: str = "pulled", outer_links: int | None = None,
-                 inner_links: int | None = None) -> SharedParts:
+                 inner_links: int | None = None, load_link: int | None = None,
+                 loads: BodyLoads | None = None) -> SharedParts:
     """The ``both`` state's parts (:class:`SharedParts`), each from §3's one statement, on the
     outer snake's joints; ``inner_links`` >= ``outer_links`` (the gait's advanced inner snake,
     §9.4): the load then acts on the inner's distal link, and the inner's joints beyond the outer's
-    are the inner snake's alone (:func:`locked_wrenches` in ``inner``)."""
+    are the inner snake's alone (:func:`locked_wrenches` in ``inner``). The known ``loads``
+    (on the outer snake's links, :func:`on_outer`) are part of the shared rest, as the weights."""
     phi, theta = np.asarray(phi, dtype=float), np.asarray(theta, dtype=float)
     no, ni = _counts(phi, outer_links, inner_links)
     if ni < no:
@@ -136,10 +162,11 @@ def shared_parts(robot: Robot, phi: Any, theta: Any, tensions: Any, inner_tensio
     massless = lambda r, k: replace(r, link_mass=0.0, links=k)  # noqa: E731
     T = np.asarray(inner_tension, dtype=float)[..., None]
     outer_own = joint_wrenches(massless(robot, no), phi[..., :no], theta[..., :no], tensions, direction,
-                               gravity, load_point, tendon_state)
+                               gravity, load_point, tendon_state, load_link=_payload_link(load_link, no))
     inner_own = joint_wrenches(massless(inner, ni), phi[..., :ni], theta[..., :ni], T, direction, gravity,
-                               load_point, tendon_state).take(np.arange(no))
-    go = _passenger(robot, no, no, phi, theta, direction, gravity, load_point)
+                               load_point, tendon_state, load_link=_payload_link(load_link, ni)
+                               ).take(np.arange(no))
+    go = _passenger(robot, no, no, phi, theta, direction, gravity, load_point, on_outer(loads, no))
     gi = _passenger(inner, ni, no, phi, theta, direction, gravity, load_point)
     rest = JointWrench(go.F0 + gi.F0, inner_own.F1, go.M0 + gi.M0, inner_own.M1, inner_own.frame)
     return SharedParts(outer_own, inner_own, rest)
