@@ -815,6 +815,10 @@ static int joint_payload_at(const Joint *j, double load_cap, const Poly *pre, in
         *payload = 0.0;
         return isfinite(P->scale) ? 0 : FLAG_NUMPY;
     }
+    if (P->lever == 0.0) {                                 /* beyond the payload's link: it holds */
+        *payload = INFINITY;                               /* every load (docs/model.md §3.1) */
+        return isfinite(P->scale) ? FLAG_HOLDS : FLAG_NUMPY;
+    }
     if (!isfinite(P->load) || !isfinite(P->cap) || !isfinite(P->scale)) return FLAG_NUMPY;
     double cand[48], cap = P->cap, old[5], scale = 1.0;
     int nc = 0;
@@ -934,7 +938,43 @@ typedef struct {
     double load_cap;
     int one_by_one;                 /* 1: no block loops, every joint by itself (the benchmark's
                                        reference; the same numbers) */
+    int load_link;                  /* the payload's link, 1..n; 0: the distal link n */
+    int nloads;                     /* known point loads (docs/model.md §3.1), each LOAD_DOUBLES: */
+    const double *loads;            /* link (1..n), point[3] (its frame), force[3], moment[3] (world) */
 } Snake;
+
+#define LOAD_DOUBLES 10
+static const double ZERO3[3] = {0.0, 0.0, 0.0};
+
+/* every packed load's link in [1, n] (snake_core reads link k's pose: it must exist) */
+static inline int packed_links_ok(const double *loads, long count, int n)
+{
+    for (long q = 0; q < count; q++)
+        if (!(loads[LOAD_DOUBLES * q] >= 1 && loads[LOAD_DOUBLES * q] <= n)) return 0;
+    return 1;
+}
+
+/* the known loads' part of joint i's (0-based) wrench, added to F, M (docs/model.md §3.1,
+ * model/loads.py): every load on a link k > i adds f and (P - c) x f + m about c = O_i, with
+ * P = O_k + R_k p */
+static void add_known_loads(const Snake *s, const double *R, const double *O, int i, double *F, double *M)
+{
+    const double *c = O + 3 * i;
+    for (int l = 0; l < s->nloads; l++) {
+        const double *ld = s->loads + LOAD_DOUBLES * l, *p = ld + 1, *f = ld + 4, *m = ld + 7;
+        int k = (int)ld[0];
+        if (k <= i) continue;
+        const double *Rk = R + 9 * k, *Ok = O + 3 * k;
+        double arm[3], mo[3];
+        for (int a = 0; a < 3; a++)
+            arm[a] = (Ok[a] + (Rk[3 * a] * p[0] + Rk[3 * a + 1] * p[1] + Rk[3 * a + 2] * p[2])) - c[a];
+        cross3(arm, f, mo);
+        for (int a = 0; a < 3; a++) {
+            F[a] += f[a];
+            M[a] += mo[a] + m[a];
+        }
+    }
+}
 
 typedef struct {
     double *per_link;               /* n payloads (N); NaN where flagged */
@@ -957,8 +997,10 @@ static inline void joint_at(const Snake *s, const double *R, const double *O, co
         e[a] = Rp[3 * a];
         lever[a] = P[a] - c[a];
     }
-    cross3(lever, u, M1);
-    j->F0 = F0; j->F1 = u; j->M0 = M0; j->M1 = M1; j->e = e;
+    int reached = i < (s->load_link > 0 ? s->load_link : s->n);   /* joint i+1 <= the payload's link */
+    if (reached) cross3(lever, u, M1);
+    else M1[0] = M1[1] = M1[2] = 0.0;
+    j->F0 = F0; j->F1 = reached ? u : ZERO3; j->M0 = M0; j->M1 = M1; j->e = e;
     j->reference = ref; j->ro = s->rob[3]; j->rc = s->rob[4]; j->mu = s->rob[5];
 }
 
@@ -1110,6 +1152,7 @@ static void unit_wrench(const Snake *s, const double *R, const double *O, const 
         arm[a] = S[3 * (i + 1) + a] - count * c[a];
     }
     cross3(arm, weight, GM);
+    add_known_loads(s, R, O, i, GF, GM);
 }
 
 static void wrench_at_tensions(int K, const double *f, const double *m, const double *GF, const double *GM,
@@ -1316,9 +1359,10 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
            *M0s = work + 18 * (n + 1);
     frames(n, L, phi, theta, R, 0, O);
     double P[3], weight[3];
-    const double *Rn = R + 9 * n;
+    const int kl = s->load_link > 0 ? s->load_link : n;   /* the payload's link (docs/model.md §3.1) */
+    const double *Rn = R + 9 * kl;
     for (int a = 0; a < 3; a++) {
-        P[a] = O[3 * n + a] + (Rn[3 * a] * point[0] + Rn[3 * a + 1] * point[1] + Rn[3 * a + 2] * point[2]);
+        P[a] = O[3 * kl + a] + (Rn[3 * a] * point[0] + Rn[3 * a + 1] * point[1] + Rn[3 * a + 2] * point[2]);
         weight[a] = mass * g[a];
     }
     /* S[i] = sum_{j >= i} com_j, com_j = O_j + R_j com (links j = 1..n) */
@@ -1400,6 +1444,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
         }
         cross3(arm, weight, mo);
         for (int a = 0; a < 3; a++) M0[a] = M[a] + mo[a];
+        if (s->nloads) add_known_loads(s, R, O, i - 1, F0, M0);
         FF_max = maxp(FF_max, dot3(F0, F0));
         MM_max = maxp(MM_max, dot3(M0, M0));
     }
@@ -1455,7 +1500,7 @@ static void snake_core(const Snake *s, const double *phi, const double *theta, c
                 j.M0 = M0w;
             }
             memcpy(w, j.F0, 3 * sizeof(double));
-            memcpy(w + 3, u, 3 * sizeof(double));
+            memcpy(w + 3, j.F1, 3 * sizeof(double));
             memcpy(w + 6, j.M0, 3 * sizeof(double));
             memcpy(w + 9, M1, 3 * sizeof(double));
             memcpy(w + 12, R + 9 * i, 9 * sizeof(double));
@@ -1548,6 +1593,10 @@ static const char *const messages[] = {
     "tensions: must be finite, >= 0 and <= 1e12 N",
     "robot.max_bend: must be > 0 (INFINITY: no limit)",
     "internal: an intermediate was not finite",
+    "load_link: must be 0 (the distal link) or in [1, robot.links]",
+    "nloads: must be in [0, HARP_MAX_LOADS], with loads not NULL when > 0",
+    "loads[].link: must be in [1, robot.links]",
+    "loads[].point, .force, .moment: must be finite, each <= 1e12",
 };
 
 const char *harp_strerror(int code)
@@ -1642,17 +1691,46 @@ static int public_binding(const Out *o, double payload)
 int harp_payload(const harp_robot *robot, const harp_load *load, const double *phi, const double *theta,
                  const double *tensions, harp_result *out)
 {
+    return harp_payload_loads(robot, load, 0, NULL, 0, phi, theta, tensions, out);
+}
+
+/* the known loads packed for snake_core (LOAD_DOUBLES each), checked (0 or a code) */
+static int pack_loads(int n, int load_link, const harp_point_load *loads, int nloads, double *packed)
+{
+    if (!(load_link >= 0 && load_link <= n)) return HARP_ELOAD_LINK;
+    if (nloads < 0 || nloads > HARP_MAX_LOADS || (nloads > 0 && !loads)) return HARP_ENLOADS;
+    for (int l = 0; l < nloads; l++) {
+        const harp_point_load *p = loads + l;
+        double *q = packed + LOAD_DOUBLES * l;
+        if (!(p->link >= 1 && p->link <= n)) return HARP_ELOADS_LINK;
+        q[0] = (double)p->link;
+        for (int a = 0; a < 3; a++) {
+            if (!bounded(p->point[a]) || !bounded(p->force[a]) || !bounded(p->moment[a])) return HARP_ELOADS_VALUE;
+            q[1 + a] = p->point[a];
+            q[4 + a] = p->force[a];
+            q[7 + a] = p->moment[a];
+        }
+    }
+    return HARP_OK;
+}
+
+int harp_payload_loads(const harp_robot *robot, const harp_load *load, int load_link, const harp_point_load *loads,
+                       int nloads, const double *phi, const double *theta, const double *tensions, harp_result *out)
+{
     if (!phi || !theta || !tensions || !out) return HARP_ENULL;
     int rc = harp_check(robot, load);
     if (rc) return rc;
     const int n = robot->links, K = robot->tendons;
+    double packed[LOAD_DOUBLES * HARP_MAX_LOADS];
+    rc = pack_loads(n, load_link, loads, nloads, packed);
+    if (rc) return rc;
     rc = check_shape(n, K, robot->max_bend, phi, theta, tensions);
     if (rc) return rc;
     double row[ROBOT_FIXED + 2 * HARP_MAX_TENDONS], u[3], nu = norm3(load->direction);
     double work[WORK_PER_LINK * (HARP_MAX_LINKS + 1)], per[HARP_MAX_LINKS];
     for (int a = 0; a < 3; a++) u[a] = load->direction[a] / nu;
     robot_row(robot, row);
-    Snake s = {row, n, K, load->tendon_state, load->load_cap, 0};
+    Snake s = {row, n, K, load->tendon_state, load->load_cap, 0, load_link, nloads, packed};
     Out o = {out->per_link ? out->per_link : per, NULL, out->tendon_tensions, NULL, -1, NO_BINDING, 1, 0};
     snake_core(&s, phi, theta, tensions, u, load->gravity, load->point, work, &o);
     if (o.flagged) return HARP_ENUMERIC;

@@ -17,6 +17,8 @@
  *   double per_link[20];
  *   harp_result out = {0}; out.per_link = per_link;
  *   int rc = harp_payload(&r, &l, phi, theta, tensions, &out);   // phi, theta: links; tensions: tendons
+ *   harp_point_load cable = {12, {0, 0, 0}, {0, 0, -0.3}, {0, 0, 0}};   // 0.3 N down on link 12
+ *   rc = harp_payload_loads(&r, &l, 0, &cable, 1, phi, theta, tensions, &out);  // payload at the tip
  *   if (rc < 0) fprintf(stderr, "%s\n", harp_strerror(rc));
  *
  * Compile: cc -std=c99 -O2 -I$(python -c "import harp_nlp; print(harp_nlp.c_include())") app.c \
@@ -35,6 +37,7 @@ extern "C" {
 #define HARP_MAX_MAGNITUDE 1e12  /* |any input| (SI units), as harp_nlp's problem files */
 #define HARP_MAX_ANGLE 1e6       /* |phi_i|, |theta_i|, rad (harp_nlp.model.shapes.MAX_ANGLE) */
 #define HARP_MIN_LENGTH 1e-9     /* m: every length at least this */
+#define HARP_MAX_LOADS 64        /* known point loads of one call (harp_nlp.limits.MAX_LOADS) */
 
 /* tendon states (docs/model.md §8): the segment tensions T_k exp(sigma mu_t W_{k,i}) */
 enum { HARP_PULLED = 0, HARP_RELEASED = 1, HARP_WORST = 2 };
@@ -77,7 +80,11 @@ enum {
     HARP_EBEND = -24,              /* a |phi_i| beyond robot.max_bend (the joint limit) */
     HARP_ETENSIONS = -25,          /* a tension not finite, negative or beyond 1e12 */
     HARP_EMAX_BEND = -26,          /* robot.max_bend not > 0 (INFINITY: no limit) */
-    HARP_ENUMERIC = -27            /* an intermediate not finite (not reached by checked input) */
+    HARP_ENUMERIC = -27,           /* an intermediate not finite (not reached by checked input) */
+    HARP_ELOAD_LINK = -28,         /* load_link not 0 or in [1, robot.links] (harp_payload_loads) */
+    HARP_ENLOADS = -29,            /* nloads not in [0, HARP_MAX_LOADS], or loads NULL with nloads > 0 */
+    HARP_ELOADS_LINK = -30,        /* a loads[l].link not in [1, robot.links] */
+    HARP_ELOADS_VALUE = -31        /* a loads[l].point, .force or .moment not finite or beyond 1e12 */
 };
 
 typedef struct {
@@ -103,6 +110,15 @@ typedef struct {
     double load_cap;                /* explored up to load_cap x each joint's own wrench (1e3) */
 } harp_load;
 
+/* A known point load on one link (docs/model.md §3.1): it adds f and (P - c_i) x f + m to the
+ * wrench of every joint i <= link (c_i = O_{i-1}, P = O_link + R_link point), nothing beyond. */
+typedef struct {
+    int link;                       /* 1..links */
+    double point[3];                /* m, in that link's frame (as harp_load.point) */
+    double force[3];                /* N, world frame */
+    double moment[3];               /* N m, world frame (a pure moment; 0: none) */
+} harp_point_load;
+
 typedef struct {
     double payload;                 /* N; INFINITY when unbounded, 0 when a joint slips unloaded */
     int weakest_link;               /* 1-based; 0 when unbounded */
@@ -126,6 +142,15 @@ void harp_load_default(harp_load *load);
  * Returns 0, or a negative code for bad input (out is then left as it was). */
 int harp_payload(const harp_robot *robot, const harp_load *load, const double *phi,
                  const double *theta, const double *tensions, harp_result *out);
+
+/* harp_payload with the payload on link `load_link` (1..links; 0: the distal link, as harp_payload;
+ * load->point is then in that link's frame) and `nloads` known point loads `loads` (at most
+ * HARP_MAX_LOADS; NULL with 0). The joints beyond load_link do not feel the payload: each holds every
+ * load (per_link INFINITY) or slips unloaded (0). harp_payload(r, l, ...) is
+ * harp_payload_loads(r, l, 0, NULL, 0, ...). Returns 0 or a negative code (out then as it was). */
+int harp_payload_loads(const harp_robot *robot, const harp_load *load, int load_link,
+                       const harp_point_load *loads, int nloads, const double *phi,
+                       const double *theta, const double *tensions, harp_result *out);
 
 /* One line naming the field and what is wrong, for any code (static storage, never NULL). */
 const char *harp_strerror(int code);

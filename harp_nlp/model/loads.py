@@ -114,6 +114,34 @@ class BodyLoads:
     def __len__(self) -> int:
         return len(self.link)
 
+    def rows(self, index: Any) -> "BodyLoads":
+        """The problems ``index`` of loads whose arrays run over problems (B, L, 3)."""
+        return BodyLoads(self.link, self.point[index], self.force[index], self.moment[index])
+
+    @classmethod
+    def batch(cls, loads: Any, links: int, B: int, key: str = "loads") -> "BodyLoads | None":
+        """Known loads for B problems, checked (ProblemError naming ``key``): a sequence of
+        :class:`PointLoad` (or file mappings), shared by every problem, or a ``BodyLoads`` whose
+        point, force and moment are (L, 3) or (B, L, 3); returned with arrays (B, L, 3)."""
+        from .batch import array
+        if loads is None:
+            return None
+        if not isinstance(loads, BodyLoads):
+            return cls.of(check_loads(loads, links, key)) if B else None
+        L = len(loads.link)
+        if L > MAX_LOADS:
+            raise ProblemError(f"more than {MAX_LOADS} loads (the limit)", key=key)
+        link = np.asarray(loads.link)
+        if link.shape != (L,) or not np.issubdtype(link.dtype, np.integer):
+            raise ProblemError(f"{key}.link: expected {L} whole numbers", key=key)
+        bad = (link < 1) | (link > links)
+        if bad.any():
+            raise ProblemError(f"must be in 1 .. {links}, got {link[bad][0]}", key=f"{key}.link[{int(np.argmax(bad))}]")
+        if not L:
+            return None
+        return cls(link, *(array(getattr(loads, k), f"{key}.{k}", (B, L, 3), broadcast=True)
+                           for k in ("point", "force", "moment")))
+
     def with_force(self, force: np.ndarray) -> "BodyLoads":
         """The same loads with other forces (..., L, 3), e.g. one row per sampled problem."""
         return BodyLoads(self.link, self.point, np.asarray(force, dtype=float), self.moment)

@@ -50,22 +50,28 @@ static void release(Buf *b, int count)
 
 static const char snakes_doc[] =
     "snakes(B, n, K, rows, load_cap, state, phi, theta, T, u, g, point, robot, payload, flags, binding,\n"
-    "       wrench, tensions[, one_by_one])\n"
+    "       wrench, tensions[, one_by_one, load_link, nloads, lrows, loads])\n"
     "Payloads of B snakes of n joints and K tendons; robot has `rows` rows (1 or B) of 11 + 2K numbers;\n"
     "wrench (B, n, 22) receives the joint wrenches and tensions (B, n, K) the segment tensions, or None;\n"
-    "one_by_one: without the library's block loops (the same numbers; the benchmark's reference).";
+    "one_by_one: without the library's block loops (the same numbers; the benchmark's reference);\n"
+    "load_link: the payload's link (0: the distal link); loads: (lrows, nloads, 10) doubles, lrows 1 or B,\n"
+    "each load link, point[3], force[3], moment[3] (checked by the caller).";
 
 static PyObject *snakes(PyObject *self, PyObject *args)
 {
     (void)self;
     Py_ssize_t B, n, K, rows;
     double load_cap;
-    int state, one_by_one = 0;
-    PyObject *o[12];
-    if (!PyArg_ParseTuple(args, "nnnndiOOOOOOOOOOOO|p", &B, &n, &K, &rows, &load_cap, &state, &o[0], &o[1],
-                          &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8], &o[9], &o[10], &o[11], &one_by_one))
+    int state, one_by_one = 0, load_link = 0;
+    Py_ssize_t nloads = 0, lrows = 1;
+    PyObject *o[12], *oloads = Py_None;
+    if (!PyArg_ParseTuple(args, "nnnndiOOOOOOOOOOOO|pinnO", &B, &n, &K, &rows, &load_cap, &state, &o[0], &o[1],
+                          &o[2], &o[3], &o[4], &o[5], &o[6], &o[7], &o[8], &o[9], &o[10], &o[11], &one_by_one,
+                          &load_link, &nloads, &lrows, &oloads))
         return NULL;
-    if (B < 0 || n < 1 || n > HARP_MAX_LINKS || K < 1 || K > HARP_MAX_TENDONS || (rows != 1 && rows != B)) {
+    if (B < 0 || n < 1 || n > HARP_MAX_LINKS || K < 1 || K > HARP_MAX_TENDONS || (rows != 1 && rows != B) ||
+        load_link < 0 || load_link > n || nloads < 0 || nloads > HARP_MAX_LOADS || (lrows != 1 && lrows != B) ||
+        (nloads > 0 && oloads == Py_None)) {
         PyErr_SetString(PyExc_ValueError, "_kernel.snakes: bad sizes");
         return NULL;
     }
@@ -81,13 +87,26 @@ static PyObject *snakes(PyObject *self, PyObject *args)
         if (k >= 10 && o[k] == Py_None) continue;           /* not asked for */
         if (get(o[k], &b[k], sizes[k], fmts[k], k >= 7, names[k]) < 0) { release(b, 12); return NULL; }
     }
+    Buf lb;
+    memset(&lb, 0, sizeof lb);
+    if (nloads > 0) {
+        if (get(oloads, &lb, lrows * nloads * LOAD_DOUBLES, "d", 0, "loads") < 0) {
+            release(b, 12); release(&lb, 1); return NULL;
+        }
+        if (!packed_links_ok(D(lb), (long)(lrows * nloads), (int)n)) {
+            release(b, 12); release(&lb, 1);
+            PyErr_SetString(PyExc_ValueError, "_kernel.snakes: a load's link is not in [1, n]");
+            return NULL;
+        }
+    }
     double *work = PyMem_Malloc(sizeof(double) * WORK_PER_LINK * (size_t)(n + 1));
-    if (!work) { release(b, 12); return PyErr_NoMemory(); }
+    if (!work) { release(b, 12); release(&lb, 1); return PyErr_NoMemory(); }
     unsigned char *flags = (unsigned char *)b[8].view.buf;
     signed char *binding = (signed char *)b[9].view.buf;
     Py_BEGIN_ALLOW_THREADS
     for (Py_ssize_t s = 0; s < B; s++) {
-        Snake sn = {D(b[6]) + (rows == 1 ? 0 : s * RW), (int)n, (int)K, state, load_cap, one_by_one};
+        Snake sn = {D(b[6]) + (rows == 1 ? 0 : s * RW), (int)n, (int)K, state, load_cap, one_by_one, load_link,
+                    (int)nloads, nloads ? D(lb) + (lrows == 1 ? 0 : s * nloads * LOAD_DOUBLES) : NULL};
         Out out = {D(b[7]) + s * n, flags + s * n, b[11].held ? D(b[11]) + s * n * K : NULL,
                    b[10].held ? D(b[10]) + s * n * NWRENCH : NULL, -1, NO_BINDING, 1, 0};
         snake_core(&sn, D(b[0]) + s * n, D(b[1]) + s * n, D(b[2]) + s * K, D(b[3]) + 3 * s, D(b[4]) + 3 * s,
@@ -97,16 +116,18 @@ static PyObject *snakes(PyObject *self, PyObject *args)
     Py_END_ALLOW_THREADS
     PyMem_Free(work);
     release(b, 12);
+    release(&lb, 1);
     Py_RETURN_NONE;
 }
 
 /* -- one snake, from a context packed once -------------------------------------------------- */
-/* context (doubles): n, K, state, load_cap, max_bend, u[3], g[3], point[3], T[K], robot row */
-#define CTX_FIXED 14
+/* context (doubles): n, K, state, load_cap, max_bend, u[3], g[3], point[3], load_link, nloads, T[K],
+ * robot row, loads (nloads x 10) */
+#define CTX_FIXED 16
 
 static const char one_doc[] =
     "one(context, phi, theta[, per_link]) -> (payload, weakest_link, binding) or a negative int\n"
-    "One snake; context: bytes of 14 + 3K + 11 doubles (kernel.context). phi, theta are checked\n"
+    "One snake; context: bytes of 16 + 3K + 11 + 10 nloads doubles (kernel.context). phi, theta are checked\n"
     "(finite, within 1e6 rad and the joint limit): a negative harp_payload code where they fail.\n"
     "binding: the constraint code at the weakest joint (-1 where unbounded); per_link: n doubles.";
 
@@ -118,9 +139,11 @@ static PyObject *one(PyObject *self, PyObject *args)
     Py_buffer c, p, t, q;
     if (PyObject_GetBuffer(octx, &c, PyBUF_C_CONTIGUOUS) < 0) return NULL;
     const double *ctx = (const double *)c.buf;
-    int n = (int)ctx[0], K = (int)ctx[1];
+    int n = c.len >= (Py_ssize_t)sizeof(double) * CTX_FIXED ? (int)ctx[0] : 0, K = n ? (int)ctx[1] : 0;
+    int nl = n ? (int)ctx[15] : 0;
     if (c.len < (Py_ssize_t)sizeof(double) * CTX_FIXED || n < 1 || n > HARP_MAX_LINKS || K < 1 ||
-        K > HARP_MAX_TENDONS || c.len != (Py_ssize_t)sizeof(double) * (CTX_FIXED + K + ROBOT_FIXED + 2 * K)) {
+        K > HARP_MAX_TENDONS || nl < 0 || nl > HARP_MAX_LOADS || ctx[14] < 0 || ctx[14] > n ||
+        c.len != (Py_ssize_t)sizeof(double) * (CTX_FIXED + K + ROBOT_FIXED + 2 * K + LOAD_DOUBLES * nl)) {
         PyBuffer_Release(&c);
         PyErr_SetString(PyExc_ValueError, "_kernel.one: bad context");
         return NULL;
@@ -144,6 +167,10 @@ static PyObject *one(PyObject *self, PyObject *args)
         goto done;
     }
     const double *T = ctx + CTX_FIXED, *row = ctx + CTX_FIXED + K;
+    if (!packed_links_ok(row + ROBOT_FIXED + 2 * K, nl, n)) {
+        PyErr_SetString(PyExc_ValueError, "_kernel.one: a load's link is not in [1, n]");
+        goto done;
+    }
     int rc = check_shape(n, 0, ctx[4], (const double *)p.buf, (const double *)t.buf, T);
     if (rc) { result = PyLong_FromLong(rc); goto done; }
     double small[WORK_PER_LINK * 65], per[64], *work = small, *pl = have_q ? (double *)q.buf : per;
@@ -152,7 +179,7 @@ static PyObject *one(PyObject *self, PyObject *args)
         if (!have_q) pl = PyMem_Malloc(sizeof(double) * (size_t)n);
         if (!work || !pl) { PyErr_NoMemory(); goto freed; }
     }
-    Snake sn = {row, n, K, (int)ctx[2], ctx[3], 0};
+    Snake sn = {row, n, K, (int)ctx[2], ctx[3], 0, (int)ctx[14], nl, row + ROBOT_FIXED + 2 * K};
     Out out = {pl, NULL, NULL, NULL, -1, NO_BINDING, 1, 0};
     snake_core(&sn, (const double *)p.buf, (const double *)t.buf, T, ctx + 5, ctx + 8, ctx + 11, work, &out);
     if (out.flagged) result = PyLong_FromLong(HARP_ENUMERIC);
@@ -174,9 +201,11 @@ done:
 }
 
 static const char payload1_doc[] =
-    "payload1(row, n, K, state, load_cap, max_bend, phi, theta, T, u, g, point, per_link)\n"
+    "payload1(row, n, K, state, load_cap, max_bend, phi, theta, T, u, g, point, per_link[, load_link, nloads,\n"
+    "         loads])\n"
     "-> (payload, weakest_link, binding) or a negative harp_payload code: one snake with every\n"
-    "array input checked here (phi, theta n doubles; T K; u, g, point 3; u is normalised here).";
+    "array input checked here (phi, theta n doubles; T K; u, g, point 3; u is normalised here); loads:\n"
+    "nloads x 10 doubles (link, point, force, moment), checked by the caller.";
 
 static int doubles(PyObject *o, Py_buffer *b, Py_ssize_t n, int writable)
 {
@@ -195,20 +224,22 @@ static PyObject *payload1(PyObject *self, PyObject *args)
 {
     (void)self;
     PyObject *orow, *o[7];
-    int n, K, state;
+    int n, K, state, load_link = 0, nloads = 0;
     double load_cap, max_bend;
-    if (!PyArg_ParseTuple(args, "OiiiddOOOOOOO", &orow, &n, &K, &state, &load_cap, &max_bend, &o[0], &o[1],
-                          &o[2], &o[3], &o[4], &o[5], &o[6]))
+    PyObject *oloads = Py_None;
+    if (!PyArg_ParseTuple(args, "OiiiddOOOOOOO|iiO", &orow, &n, &K, &state, &load_cap, &max_bend, &o[0], &o[1],
+                          &o[2], &o[3], &o[4], &o[5], &o[6], &load_link, &nloads, &oloads))
         return NULL;
-    if (n < 1 || n > HARP_MAX_LINKS || K < 1 || K > HARP_MAX_TENDONS) {
+    if (n < 1 || n > HARP_MAX_LINKS || K < 1 || K > HARP_MAX_TENDONS || load_link < 0 || load_link > n ||
+        nloads < 0 || nloads > HARP_MAX_LOADS || (nloads > 0 && oloads == Py_None)) {
         PyErr_SetString(PyExc_ValueError, "_kernel.payload1: bad sizes");
         return NULL;
     }
-    Py_buffer b[8];
-    Py_ssize_t sizes[8] = {ROBOT_FIXED + 2 * K, n, n, K, 3, 3, 3, n};
-    PyObject *objs[8] = {orow, o[0], o[1], o[2], o[3], o[4], o[5], o[6]};
-    int got = 0, rc = 0;
-    for (; got < 8; got++) {
+    Py_buffer b[9];
+    Py_ssize_t sizes[9] = {ROBOT_FIXED + 2 * K, n, n, K, 3, 3, 3, n, LOAD_DOUBLES * nloads};
+    PyObject *objs[9] = {orow, o[0], o[1], o[2], o[3], o[4], o[5], o[6], oloads};
+    int got = 0, rc = 0, want = nloads > 0 ? 9 : 8;
+    for (; got < want; got++) {
         rc = doubles(objs[got], &b[got], sizes[got], got == 7);
         if (rc) break;
     }
@@ -223,6 +254,7 @@ static PyObject *payload1(PyObject *self, PyObject *args)
                      *pt = b[6].buf;
         double *per = b[7].buf, u[3];
         int code = check_shape(n, K, max_bend, phi, theta, T);
+        if (!code && nloads > 0 && !packed_links_ok((const double *)b[8].buf, nloads, n)) code = HARP_ELOADS_LINK;
         for (int a = 0; a < 3 && !code; a++) {
             if (!bounded(dir[a])) code = HARP_EDIRECTION;
             else if (!bounded(pt[a])) code = HARP_EPOINT;
@@ -236,7 +268,8 @@ static PyObject *payload1(PyObject *self, PyObject *args)
             double small[WORK_PER_LINK * 65], *work = n > 64 ? PyMem_Malloc(sizeof(double) * WORK_PER_LINK * (size_t)(n + 1)) : small;
             if (!work) result = PyErr_NoMemory();
             else {
-                Snake sn = {b[0].buf, n, K, state, load_cap, 0};
+                Snake sn = {b[0].buf, n, K, state, load_cap, 0, load_link, nloads,
+                            nloads > 0 ? (const double *)b[8].buf : NULL};
                 Out out = {per, NULL, NULL, NULL, -1, NO_BINDING, 1, 0};
                 snake_core(&sn, phi, theta, T, u, g, pt, work, &out);
                 if (work != small) PyMem_Free(work);

@@ -48,6 +48,7 @@ from ..errors import ProblemError
 from ..limits import MAX_BATCH_JOINTS
 from ..model import _checks as check
 from ..model.batch import RobotBatch, array, at_least, robot_batch, within
+from ..model.loads import BodyLoads
 from ..model.contact import BINDINGS, dot, contact_state, holds, normal_force_squared
 from . import kernel
 from ..options import Options
@@ -341,7 +342,9 @@ def first_slip(w: JointWrench, robot: Robot, options: Options = Options()
 
     Unbounded joints (no slip up to ``options.load_cap * f_s``) get inf. ``robot`` is a
     :class:`Robot` or the per-joint :class:`JointContact` of a batch of robots. The compiled
-    kernel does the joints it can (:mod:`.kernel`), this module's numpy code the others.
+    kernel does the joints it can (:mod:`.kernel`), this module's numpy code the others. A joint
+    the payload does not reach (:meth:`JointWrench.unreached`, docs/model.md §3.1) holds every
+    load (inf) or slips unloaded (0).
     """
     contact = JointContact.of(robot, w.F0.shape[:-1])
     w = w.referenced(contact.contact_radius)
@@ -359,6 +362,14 @@ def numpy_first_slip(w: JointWrench, robot: "Robot | JointContact", options: Opt
                      ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`first_slip` in numpy alone: the statement of record, and the kernel's fallback."""
     robot = JointContact.of(robot, w.F0.shape[:-1])
+    unreached = w.unreached()
+    if unreached.any():                                      # beyond the payload's link (§3.1)
+        w = w.referenced(robot.contact_radius)
+        ok0 = holds(w, robot, np.zeros(unreached.shape))
+        payload = np.where(ok0, np.inf, 0.0)
+        if (~unreached).any():
+            payload[~unreached] = numpy_first_slip(w[~unreached], robot[~unreached], options)[0]
+        return payload, ok0
     poly = Polynomials(w, robot, options.load_cap)
     t, hi = _first_failure(poly, poly.candidates())
     near = poly.may_reach_rim(np.minimum(hi, poly.cap))
@@ -478,7 +489,8 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
                   directions: np.ndarray, gravity: np.ndarray = (0.0, 0.0, -9.81),
                   load_point: np.ndarray = (0.0, 0.0, 0.0), options: Options = Options(),
                   chunk: int = 256, params: dict[str, Any] | None = None,
-                  tendon_state: str = PULLED) -> dict[str, np.ndarray]:
+                  tendon_state: str = PULLED, load_link: int | None = None,
+                  loads: Any = None) -> dict[str, np.ndarray]:
     """Closed-form payloads of B problems at once, with no loop over problems or joints (only over
     chunks of ``chunk`` problems, which bound the memory). The compiled kernel runs it where it
     is built (``harp_nlp.solvers.kernel.PATH``), the numpy code otherwise, with the same answers.
@@ -494,7 +506,7 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     directions : numpy.ndarray
         Load directions, (B, 3) or (3,) (normalised here).
     gravity, load_point : numpy.ndarray, optional
-        (3,) or (B, 3); m/s^2 and m (in the distal link's frame).
+        (3,) or (B, 3); m/s^2 and m (in link ``load_link``'s frame).
     options : Options
         Solver options (the load cap).
     chunk : int
@@ -508,6 +520,13 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     tendon_state : {"pulled", "released", "worst"}
         The tendons' friction state (docs/model.md §8); where every mu_t is 0 it changes nothing
         (the frictionless path, the compiled kernel's).
+    load_link : int, optional
+        The link the payload acts on, 1..n (docs/model.md §3.1); default n, the distal link.
+    loads : sequence of PointLoad, or BodyLoads, optional
+        Known point loads (§3.1): shared by every problem (a sequence of
+        :class:`~harp_nlp.model.loads.PointLoad` or of mappings as in a file), or a
+        :class:`~harp_nlp.model.loads.BodyLoads` whose point, force, moment are (B, L, 3), one row
+        per problem (a study's load axis, an uncertain force's samples).
 
     Returns
     -------
@@ -534,16 +553,23 @@ def payload_batch(robot: Robot, phi: np.ndarray, theta: np.ndarray, tensions: np
     ([1.87, 2.1516], [1, 1])
     """
     if (params is None and chunk == 256 and robot.__class__ is Robot and kernel.available()
-            and tendon_state in kernel.STATE_CODES):
+            and tendon_state in kernel.STATE_CODES and loads is None and load_link is None):
         one = _one_snake(robot, phi, theta, tensions, directions, gravity, load_point, options, tendon_state)
         if one is not None:                          # one snake, checked in C: no overhead
             return one
     arrays = batch_inputs(robot, phi, theta, tensions, directions, gravity, load_point)
     B, n = arrays[0].shape
+    if load_link is not None:
+        load_link = check.integer(load_link, "load_link", minimum=1, maximum=n)
+    body = BodyLoads.batch(loads, n, B)
+    if body is not None and body.force.ndim == 2:    # shared: one row for every problem
+        body = BodyLoads(body.link, *(np.broadcast_to(a, (B,) + a.shape) for a in (body.point, body.force, body.moment)))
+    along = {"load_link": load_link, "loads": body}
     robots = robot_batch(robot, params, B) if params else None
     tendon_state = check_state(tendon_state, "tendon_state")
     # the C library does the segment tensions and the worst state's box search itself
-    run = functools.partial(_batch_compiled if kernel.available() else _batch_numpy, tendon_state=tendon_state)
+    run = functools.partial(_batch_compiled if kernel.available() else _batch_numpy, tendon_state=tendon_state,
+                            **along)
     chunk = check.integer(chunk, "chunk", minimum=1)
     per_link, binding = run(robot if robots is None else robots, arrays, options, chunk)
     weakest = np.argmin(per_link, axis=1)           # the first smallest; NaN where one is, as min
@@ -575,7 +601,8 @@ def _one_snake(robot: Robot, phi: Any, theta: Any, tensions: Any, directions: An
 
 
 def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
-                 chunk: int, tendon_state: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+                 chunk: int, tendon_state: str | None = None, load_link: int | None = None,
+                 loads: BodyLoads | None = None) -> tuple[np.ndarray, np.ndarray]:
     """:func:`payload_batch` in numpy, ``chunk`` problems at a time: per-link payloads, bindings.
     With a ``tendon_state`` (tendon friction), the wrenches are numpy's, with the segment
     tensions of docs/model.md §8, and their first slips the compiled kernel's where it is built."""
@@ -584,12 +611,13 @@ def _batch_numpy(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], op
     for s in range(0, B, chunk):
         sl = slice(s, s + chunk)
         r = robot if isinstance(robot, Robot) else robot[sl]
+        on = {"load_link": load_link, "loads": None if loads is None else loads.rows(sl)}
         if tendon_state is None:
-            w = joint_wrenches(r, *(a[sl] for a in arrays))
+            w = joint_wrenches(r, *(a[sl] for a in arrays), **on)
             contact = JointContact.of(r, w.F0.shape[:-1])
             per_link[sl], _ = numpy_first_slip(w, contact, options)
         else:
-            w = joint_wrenches(r, *(a[sl] for a in arrays), tendon_state=tendon_state)
+            w = joint_wrenches(r, *(a[sl] for a in arrays), tendon_state=tendon_state, **on)
             contact = JointContact.of(r, w.F0.shape[:-1])
             w = resolve_worst(w.referenced(contact.contact_radius), contact, options)
             per_link[sl], _ = first_slip(w, contact, options)
@@ -603,7 +631,8 @@ COMPILED_CHUNK_JOINTS = 2 ** 17
 
 
 def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...], options: Options,
-                    chunk: int, tendon_state: str = PULLED) -> tuple[np.ndarray, np.ndarray]:
+                    chunk: int, tendon_state: str = PULLED, load_link: int | None = None,
+                    loads: BodyLoads | None = None) -> tuple[np.ndarray, np.ndarray]:
     """:func:`payload_batch` through the compiled kernel (the C library), ``chunk`` problems or
     ``COMPILED_CHUNK_JOINTS`` joints per call, whichever is more, segment tensions and the worst
     state's box search included. A joint the library does not finish (an intermediate not
@@ -616,11 +645,13 @@ def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...],
     K = arrays[2].shape[1]
     budget = COMPILED_CHUNK_JOINTS // (search_evaluations(K) if tendon_state == WORST else 1)
     step = max(chunk, budget // n)                    # the kernel needs no memory per snake
+    packed = None if loads is None else kernel.packed_loads(loads)
+    on = lambda rows: {"load_link": load_link, "loads": None if packed is None else packed[rows]}  # noqa: E731
     for s in range(0, B, step):
         sl = slice(s, s + step)
         rows = shared if shared is not None else kernel.robot_rows(robot[sl])
         per_link[sl], flags[sl], code[sl], _ = kernel.snakes(rows, *(a[sl] for a in arrays), options.load_cap,
-                                                             state=tendon_state)
+                                                             state=tendon_state, **on(sl))
     binding = np.asarray(("",) + BINDINGS)[code.astype(np.intp) + 1]
     hard = (flags & kernel.FLAG_NUMPY) != 0
     rows = np.unique(np.flatnonzero(hard) // n)
@@ -628,10 +659,11 @@ def _batch_compiled(robot: "Robot | RobotBatch", arrays: tuple[np.ndarray, ...],
     if rows.size and (mu != 0).any():              # the numpy code, with its segment tensions
         sub = robot if isinstance(robot, Robot) else robot[rows]
         per_link[rows], binding[rows] = _batch_numpy(sub, tuple(a[rows] for a in arrays), options, chunk,
-                                                     tendon_state)
+                                                     tendon_state, load_link,
+                                                     None if loads is None else loads.rows(rows))
     elif rows.size:                                # their wrenches, from the kernel again
         robot_rows = shared if shared is not None else kernel.robot_rows(robot[rows])
-        W = kernel.snakes(robot_rows, *(a[rows] for a in arrays), options.load_cap, wrenches=True)[3]
+        W = kernel.snakes(robot_rows, *(a[rows] for a in arrays), options.load_cap, wrenches=True, **on(rows))[3]
         hard = hard[rows]
         w = JointWrench(W[..., 0:3], W[..., 3:6], W[..., 6:9], W[..., 9:12],
                         W[..., 12:21].reshape(W.shape[:-1] + (3, 3)), reference=W[..., 21])

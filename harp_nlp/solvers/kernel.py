@@ -103,19 +103,35 @@ def robot_rows(robot: Any) -> np.ndarray:
                                 np.broadcast_to(np.sin(a), (rows, a.shape[1]))], axis=1))
 
 
+def packed_loads(loads: Any) -> np.ndarray:
+    """Known loads (:class:`~harp_nlp.model.loads.BodyLoads`, checked) packed for the C library:
+    (..., L, 10) doubles, each link, point, force, moment (harp_point_load's order)."""
+    force = np.asarray(loads.force, dtype=float)
+    lead = force.shape[:-2]
+    b = lambda a: np.broadcast_to(np.asarray(a, dtype=float), lead + a.shape[-2:])  # noqa: E731
+    link = np.broadcast_to(np.asarray(loads.link, dtype=float)[:, None], lead + (len(loads.link), 1))
+    return _c(np.concatenate([link, b(np.asarray(loads.point)), b(force), b(np.asarray(loads.moment))], axis=-1))
+
+
 def context(robot: Any, tensions: Any, direction: Any, gravity: Any, load_point: Any, load_cap: float,
-            state: str = "pulled", max_bend: float = np.inf) -> bytes:
+            state: str = "pulled", max_bend: float = np.inf, load_link: int | None = None,
+            loads: Any = None) -> bytes:
     """One snake's fixed inputs packed for :func:`one` (already checked: a :class:`Robot`,
-    tensions (K,) >= 0, a unit direction, gravity and load point (3,), the joint limit in rad)."""
+    tensions (K,) >= 0, a unit direction, gravity and load point (3,), the joint limit in rad,
+    the payload's link (None: the distal one) and the known loads, a ``BodyLoads`` or None)."""
     row = robot_rows(robot)[0]
     K = robot.tendons
-    head = [robot.links, K, STATE_CODES[state], load_cap, max_bend, *direction, *gravity, *load_point]
-    return np.concatenate([np.asarray(head, float), np.asarray(tensions, float).reshape(K), row]).tobytes()
+    packed = np.zeros((0, 10)) if loads is None else packed_loads(loads).reshape(-1, 10)
+    head = [robot.links, K, STATE_CODES[state], load_cap, max_bend, *direction, *gravity, *load_point,
+            0 if load_link is None else load_link, len(packed)]
+    return np.concatenate([np.asarray(head, float), np.asarray(tensions, float).reshape(K), row,
+                           packed.reshape(-1)]).tobytes()
 
 
 def snakes(rows: np.ndarray, phi: np.ndarray, theta: np.ndarray, tensions: np.ndarray, u: np.ndarray,
            gravity: np.ndarray, load_point: np.ndarray, load_cap: float, wrenches: bool = False,
-           state: str = "pulled", one_by_one: bool = False
+           state: str = "pulled", one_by_one: bool = False, load_link: int | None = None,
+           loads: np.ndarray | None = None
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """Kinematics, wrenches and payloads of B snakes (arrays as :func:`payload_batch` checked
     them; ``rows`` from :func:`robot_rows`): per-link payloads (B, n) (NaN where flagged),
@@ -123,14 +139,17 @@ def snakes(rows: np.ndarray, phi: np.ndarray, theta: np.ndarray, tensions: np.nd
     link) and, with ``wrenches``, the wrenches (B, n, 22): F0, F1, M0, M1, frame (row-major),
     reference (without, the kernel keeps them in its cache: memory traffic is most of a large
     batch's time). ``one_by_one``: without the library's structure-of-arrays block loops, every
-    joint by itself (the same numbers, bit for bit; the benchmark's reference)."""
+    joint by itself (the same numbers, bit for bit; the benchmark's reference). ``load_link``: the
+    payload's link (None: the distal one); ``loads``: :func:`packed_loads`, (1 or B, L, 10)."""
     B, n = phi.shape
     K = tensions.shape[1]
     payload, flags = np.empty((B, n)), np.empty((B, n), dtype=np.uint8)
     binding = np.empty(B, dtype=np.int8)
     wrench = np.empty((B, n, NWRENCH)) if wrenches else None
+    L = 0 if loads is None else loads.shape[-2]
     _lib.snakes(B, n, K, rows.shape[0], float(load_cap), STATE_CODES[state], _c(phi), _c(theta), _c(tensions),
-                _c(u), _c(gravity), _c(load_point), rows, payload, flags, binding, wrench, None, one_by_one)
+                _c(u), _c(gravity), _c(load_point), rows, payload, flags, binding, wrench, None, one_by_one,
+                0 if load_link is None else int(load_link), L, 1 if loads is None else loads.shape[0], loads)
     return payload, flags, binding, wrench
 
 
@@ -155,7 +174,8 @@ _BINDING_NAMES = ("", "force slip", "torsion slip", "lift-off")
 
 
 def one_snake(robot: Any, phi: Any, theta: Any, tensions: Any, direction: Any, gravity: Any,
-              load_point: Any, load_cap: float, state: str = "pulled", max_bend: float = np.inf
+              load_point: Any, load_cap: float, state: str = "pulled", max_bend: float = np.inf,
+              load_link: int | None = None, loads: np.ndarray | None = None
               ) -> tuple[float, int, str, np.ndarray] | None:
     """One snake of a :class:`Robot` straight through the C library, every array checked in C:
     (payload, weakest_link, binding name, per_link (n,)), or None where an input is not n / K /
@@ -163,7 +183,8 @@ def one_snake(robot: Any, phi: Any, theta: Any, tensions: Any, direction: Any, g
     n, K = robot.links, robot.tendons
     per = np.empty(n)
     out = _lib.payload1(shared_row(robot), n, K, STATE_CODES[state], load_cap, max_bend, phi, theta,
-                        tensions, direction, gravity, load_point, per)
+                        tensions, direction, gravity, load_point, per, 0 if load_link is None else int(load_link),
+                        0 if loads is None else loads.shape[-2], loads)
     if out.__class__ is int:
         return None
     return out[0], out[1], _BINDING_NAMES[out[2] + 1], per

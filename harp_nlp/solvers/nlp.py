@@ -344,8 +344,8 @@ class PayloadNLP:
 
     # -- the steps --------------------------------------------------------------------------
     def _prepare(self, wrench: JointWrench, robot: Robot) -> tuple[dict[int, LinkResult], _Scaled]:
-        """The joints decided without IPOPT (by link: slips unloaded, no unloaded wrench) and
-        the others, scaled for it."""
+        """The joints decided without IPOPT (by link: slips unloaded, beyond the payload's link,
+        no unloaded wrench) and the others, scaled for it."""
         ro = robot.contact_radius
         start = contact_state(wrench.F0, wrench.M0, ro, wrench.axis)
         holds = slip_margins(start, robot, wrench.axis).holds()
@@ -355,10 +355,14 @@ class PayloadNLP:
             for r in link_results(slipping + 1, np.zeros(slipping.size), _take(start, slipping),
                                   robot, wrench.take(slipping), [SLIPS_UNLOADED] * slipping.size):
                 results[r.link] = r
-        empty = holds & wrench.homogeneous()
+        unreached = holds & wrench.unreached()               # beyond the payload's link (§3.1)
+        for i in np.flatnonzero(unreached):
+            results[i + 1] = LinkResult(link=i + 1, status=UNBOUNDED,
+                                        solver_status="beyond the payload's link: holds every load")
+        empty = holds & ~unreached & wrench.homogeneous()
         for i in np.flatnonzero(empty):
             results[i + 1] = _homogeneous(wrench.joint(i), robot, i + 1)
-        joints = np.flatnonzero(holds & ~empty)
+        joints = np.flatnonzero(holds & ~empty & ~unreached)
         return results, _scale(wrench.take(joints), _take(start, joints), robot, joints)
 
     def _stacked(self, sc: _Scaled, warm_start: WarmStart | None,
