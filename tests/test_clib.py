@@ -68,13 +68,15 @@ def _run(program: Path, text: str) -> list[list[float]]:
 
 # -- cases -----------------------------------------------------------------------------------
 def _case(robot: Robot, phi, theta, T, u, g, point, state: int = 0, load_cap: float = 1e3,
-          max_bend: float = np.inf, tendon_friction: float = 0.0, want_tensions: int = 0) -> str:
-    """One case of tests/c/clib_cases.c's input."""
+          max_bend: float = np.inf, tendon_friction: float = 0.0, want_tensions: int = 0,
+          load_link: int = 0, loads=()) -> str:
+    """One case of tests/c/clib_cases.c's input (``loads``: PointLoads, harp_payload_loads)."""
     com = robot.center_of_mass
+    packed = [x for q in loads for x in (q.link, *q.point, *q.force, *q.moment)]
     nums = [robot.links, robot.tendons, state, load_cap, max_bend, robot.link_length, robot.tendon_radius,
             robot.channel_length, robot.contact_radius, robot.ring_radius, robot.friction, robot.link_mass,
             tendon_friction, *com, len(robot.tendon_angles), *robot.tendon_angles, *u, *point, *g,
-            len(phi), *phi, len(theta), *theta, len(T), *T, want_tensions]
+            len(phi), *phi, len(theta), *theta, len(T), *T, want_tensions, load_link, len(loads), *packed]
     return " ".join(repr(float(x)) for x in nums)
 
 
@@ -308,7 +310,7 @@ def _raw_case(s, f, state=0, load_cap=1e3, max_bend=np.inf, tendon_friction=0.0)
     nums = [f["links"], f["K"], state, load_cap, max_bend, f["link_length"], f["tendon_radius"],
             f["channel_length"], f["contact_radius"], f["ring_radius"], f["friction"], f["link_mass"],
             tendon_friction, *f["com"], len(f["angles"]), *f["angles"], *s["u"], *s["point"], *s["g"],
-            n, *phi, n, *theta, len(s["T"]), *s["T"], 0]
+            n, *phi, n, *theta, len(s["T"]), *s["T"], 0, 0, 0]
     return " ".join(repr(float(x)) for x in nums)
 
 

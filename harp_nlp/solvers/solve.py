@@ -19,6 +19,7 @@ from ..model.problem import Problem
 from .result import LinkResult, Result
 from ..model.robot import Robot
 from ..model.inner import BOTH
+from ..model.loads import BodyLoads
 from ..model.states import locked_wrenches
 from ..model.wrench import JointWrench, joint_wrenches, wraps_of
 from .closed_form import resolve_worst
@@ -261,20 +262,24 @@ def _finite(wrench: JointWrench, where: str = "") -> JointWrench:
 def _by_robot(problems: Sequence[Problem], options: Options = Options()) -> list[tuple[Robot, list[int], JointWrench]]:
     """The problems grouped by robot: (robot, indices, the joint wrenches of all its problems,
     one after the other, arrays (B n, 3)), computed in one vectorised call per robot."""
-    members: dict[tuple[Robot, str, str], list[int]] = {}
-    for k, p in enumerate(problems):
-        members.setdefault((p.robot, p.tendon_state, p.locked), []).append(k)
+    members: dict[tuple[Any, ...], list[int]] = {}
+    for k, p in enumerate(problems):                # the known loads' links and the payload's are shared
+        key = (p.robot, p.tendon_state, p.locked, p.load_link, tuple(q.link for q in p.loads))
+        members.setdefault(key, []).append(k)
     groups = []
-    for (outer, state, locked), ks in members.items():
+    for (outer, state, locked, load_link, _), ks in members.items():
         ps = [problems[k] for k in ks]
         stacked = lambda attr: np.array([getattr(p, attr) for p in ps], dtype=float)  # noqa: E731
         phi, theta = np.array([p.shape.phi for p in ps]), np.array([p.shape.theta for p in ps])
+        loads = _stacked_loads(ps)
         if outer.inner is None:
             w = joint_wrenches(outer, phi, theta, stacked("tensions"), stacked("load_direction"),
-                               stacked("gravity"), stacked("load_point"), state)
+                               stacked("gravity"), stacked("load_point"), state, load_link=load_link,
+                               loads=loads)
         else:
             w = locked_wrenches(outer, locked, phi, theta, stacked("tensions"), stacked("inner_tension"),
-                                stacked("load_direction"), stacked("gravity"), stacked("load_point"), state)
+                                stacked("load_direction"), stacked("gravity"), stacked("load_point"), state,
+                                load_link=load_link, loads=loads)
         robot = ps[0].carrier
         for j, k in enumerate(ks):
             _finite(w[j], f"problem {k}: ")
@@ -282,6 +287,15 @@ def _by_robot(problems: Sequence[Problem], options: Options = Options()) -> list
         w = resolve_worst(w, robot, options)
         groups.append((robot, ks, w.flat()))
     return groups
+
+
+def _stacked_loads(problems: Sequence[Problem]) -> BodyLoads | None:
+    """The known loads of problems whose loads are on the same links, arrays (B, L, 3)."""
+    first = problems[0].body_loads
+    if first is None:
+        return None
+    every = [p.body_loads for p in problems]
+    return BodyLoads(first.link, *(np.stack([getattr(b, k) for b in every]) for k in ("point", "force", "moment")))
 
 
 def _split(joints: list[LinkResult], members: list[int], n: int, out: list[Any]) -> None:

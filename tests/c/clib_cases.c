@@ -9,6 +9,7 @@
  *   direction[3] point[3] gravity[3]
  *   m phi_1..phi_m   m theta_1..theta_m   m T_1..T_m
  *   want_tensions (0 or 1)
+ *   load_link nloads, then per load: link point[3] force[3] moment[3]   (harp_payload_loads)
  * Each array is allocated with exactly its m entries, so a read beyond them is the sanitizer's.
  * stdout per case: rc payload weakest_link binding per_link[links] [tensions[links x tendons]]
  * (only rc where rc < 0), %.17g. Before the cases: the API's own hostile calls (NULL
@@ -70,6 +71,26 @@ static int selftest(void)
     out.per_link = NULL;
     out.tendon_tensions = NULL;
     if (harp_payload(&r, &l, phi, theta, T, &out) != 0 || !(out.payload > 0)) return 11;
+    /* harp_payload_loads: its own refusals, and no loads is harp_payload */
+    harp_point_load pl = {2, {0, 0, 0}, {0, 0, -0.1}, {0, 0, 0}};
+    double plain = out.payload;
+    if (harp_payload_loads(&r, &l, 0, NULL, 0, phi, theta, T, &out) != 0 || out.payload != plain) return 12;
+    if (harp_payload_loads(&r, &l, 5, &pl, 1, phi, theta, T, &out) != HARP_ELOAD_LINK) return 13;
+    if (harp_payload_loads(&r, &l, -1, &pl, 1, phi, theta, T, &out) != HARP_ELOAD_LINK) return 14;
+    if (harp_payload_loads(&r, &l, 0, NULL, 1, phi, theta, T, &out) != HARP_ENLOADS) return 15;
+    if (harp_payload_loads(&r, &l, 0, &pl, HARP_MAX_LOADS + 1, phi, theta, T, &out) != HARP_ENLOADS) return 16;
+    if (harp_payload_loads(&r, &l, 0, &pl, -1, phi, theta, T, &out) != HARP_ENLOADS) return 17;
+    pl.link = 5;
+    if (harp_payload_loads(&r, &l, 0, &pl, 1, phi, theta, T, &out) != HARP_ELOADS_LINK) return 18;
+    pl.link = 0;
+    if (harp_payload_loads(&r, &l, 0, &pl, 1, phi, theta, T, &out) != HARP_ELOADS_LINK) return 19;
+    pl.link = 2;
+    pl.force[1] = NAN;
+    if (harp_payload_loads(&r, &l, 0, &pl, 1, phi, theta, T, &out) != HARP_ELOADS_VALUE) return 20;
+    pl.force[1] = 0;
+    pl.moment[0] = 2e12;
+    if (harp_payload_loads(&r, &l, 0, &pl, 1, phi, theta, T, &out) != HARP_ELOADS_VALUE) return 21;
+    if (strstr(harp_strerror(HARP_ELOADS_VALUE), "loads") == NULL) return 22;
     return 0;
 }
 
@@ -111,6 +132,15 @@ int main(void)
         int np_, nt, nT;
         double *phi = array(&np_), *theta = array(&nt), *T = array(&nT);
         int want = (int)next();
+        int load_link = (int)next(), nl = (int)next();
+        harp_point_load *loads = malloc(sizeof(harp_point_load) * (size_t)(nl > 0 ? nl : 1));
+        if (!loads) exit(4);
+        for (int q = 0; q < nl; q++) {
+            loads[q].link = (int)next();
+            for (int a = 0; a < 3; a++) loads[q].point[a] = next();
+            for (int a = 0; a < 3; a++) loads[q].force[a] = next();
+            for (int a = 0; a < 3; a++) loads[q].moment[a] = next();
+        }
         int n = r.links > 0 && r.links <= HARP_MAX_LINKS ? r.links : 1, K = r.tendons > 0 ? r.tendons : 1;
         if (K > HARP_MAX_TENDONS) K = 1;
         double *per = malloc(sizeof(double) * (size_t)n), *tt = want ? malloc(sizeof(double) * (size_t)n * K) : NULL;
@@ -118,7 +148,8 @@ int main(void)
         memset(&out, 0, sizeof out);
         out.per_link = per;
         out.tendon_tensions = tt;
-        int rc = harp_payload(&r, &l, phi, theta, T, &out);
+        int rc = (load_link == 0 && nl == 0) ? harp_payload(&r, &l, phi, theta, T, &out)
+                 : harp_payload_loads(&r, &l, load_link, nl > 0 ? loads : NULL, nl, phi, theta, T, &out);
         if (rc < 0) printf("%d\n", rc);
         else {
             printf("%d %.17g %d %d", rc, out.payload, out.weakest_link, out.binding);
@@ -132,6 +163,7 @@ int main(void)
         free(T);
         free(per);
         free(tt);
+        free(loads);
     }
     return 0;
 }
