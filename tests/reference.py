@@ -36,8 +36,10 @@ def point(T: np.ndarray, p) -> np.ndarray:
     return (T @ np.r_[np.asarray(p, dtype=float), 1.0])[:3]
 
 
-def wrench_at(robot, phi, theta, tensions, u, gravity, load_point, F: float):
-    """[(F_i, M_i) for i = 1..n] at load F, summed term by term."""
+def wrench_at(robot, phi, theta, tensions, u, gravity, load_point, F: float, load_link=None, loads=()):
+    """[(F_i, M_i) for i = 1..n] at load F, summed term by term; the payload on link
+    ``load_link`` (default n) and the known ``loads`` (PointLoads) of docs/model.md §3.1: each on
+    link k reaches the joints i <= k, with its moment about c_i = O_{i-1}."""
     Ts = frames(phi, theta, robot.link_length)
     n = len(phi)
     out = []
@@ -57,8 +59,15 @@ def wrench_at(robot, phi, theta, tensions, u, gravity, load_point, F: float):
             w = robot.link_mass * np.asarray(gravity, dtype=float)
             force += w
             moment += np.cross(point(Ts[j], robot.center_of_mass) - c, w)
-        f_ext = F * np.asarray(u, dtype=float)
-        force += f_ext
-        moment += np.cross(point(Ts[n], load_point) - c, f_ext)
+        k = n if load_link is None else load_link
+        if i <= k:
+            f_ext = F * np.asarray(u, dtype=float)
+            force += f_ext
+            moment += np.cross(point(Ts[k], load_point) - c, f_ext)
+        for q in loads:
+            if i <= q.link:
+                f = np.asarray(q.force, dtype=float)
+                force += f
+                moment += np.cross(point(Ts[q.link], q.point) - c, f) + np.asarray(q.moment, dtype=float)
         out.append((force, moment))
     return out
