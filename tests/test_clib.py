@@ -797,3 +797,31 @@ def test_bench_reports_the_c_library_python_checks_and_their_ratios():
         assert b["fraction_of_avx2_bound"] == pytest.approx(b["fraction_of_bound"] / 4)
     text = bench.table({"machine": bench.machine(), "problems": [], "batch": b})
     assert "the C library (harp_payload, from C)" in text and "x C (targets <= 3)" in text
+
+
+def test_c_library_loads_and_payload_link_agree_with_the_derivation(programs):
+    """harp_payload_loads (known point loads, the payload on a middle link) against the
+    loop-by-loop derivation of docs/model.md §3.1 (tests/test_loads.py), to 1e-9 relative per
+    link; and a tip load through the array is the payload less that load."""
+    from test_loads import PROBLEMS, REL, reference_payload
+
+    cases, wants = [], []
+    for p in PROBLEMS:
+        cases.append(_case(p.robot, p.shape.phi, p.shape.theta, p.tensions, p.load_direction, p.gravity,
+                           p.load_point, load_link=p.load_link, loads=p.loads))
+        wants.append(reference_payload(p))
+    s = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
+    bare = harp_nlp.solve(s, method="closed-form").payload
+    tip = harp_nlp.model.loads.PointLoad(link=s.robot.links, point=s.load_point,
+                                         force=tuple(0.3 * bare * np.asarray(s.load_direction)))
+    cases.append(_case(s.robot, s.shape.phi, s.shape.theta, s.tensions, s.load_direction, s.gravity,
+                       s.load_point, loads=[tip]))
+    rows = _run(programs["asan"] or programs["plain"], f"{len(cases)}\n" + "\n".join(cases))
+    for row, (want, per), p in zip(rows, wants, PROBLEMS):
+        assert row[0] == 0 and abs(row[1] - want) <= REL * want, (row[:2], want)
+        got = np.array(row[4:4 + p.robot.links])
+        finite = np.isfinite(per)
+        assert np.array_equal(np.isfinite(got), finite)
+        assert np.allclose(got[finite], per[finite], rtol=REL, atol=0)
+        assert row[2] <= p.payload_link                     # the weakest is a joint the payload reaches
+    assert rows[-1][0] == 0 and abs(rows[-1][1] - 0.7 * bare) <= REL * bare
