@@ -90,6 +90,17 @@ def check_loads(loads: Any, links: int, key: str = "loads") -> tuple[PointLoad, 
     return tuple(out)
 
 
+def deployed(loads: tuple[PointLoad, ...], links: int) -> tuple[PointLoad, ...]:
+    """The loads on links 1..``links`` (a snake deployed to that depth: a load on a link not yet
+    deployed is absent, docs/model.md §3.1)."""
+    return tuple(p for p in loads if p.link <= links)
+
+
+def payload_link_at(load_link: int | None, links: int) -> int | None:
+    """``load_link`` on a snake of ``links`` links: None (the distal link) where it is beyond."""
+    return None if load_link is None or load_link >= links else load_link
+
+
 @dataclass(frozen=True, eq=False)
 class BodyLoads:
     """Known point loads as arrays for the solvers: ``link`` (L,) 1-based, shared by a batch;

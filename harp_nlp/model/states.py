@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .inner import INNER, OUTER
-from .loads import BodyLoads
+from .loads import BodyLoads, payload_link_at
 from .robot import Robot
 from .wrench import JointWrench, TendonLoads, joint_wrenches
 
@@ -47,12 +47,6 @@ def on_outer(loads: BodyLoads | None, links: int) -> BodyLoads | None:
     keep = loads.link <= links
     return BodyLoads.of(BodyLoads(loads.link[keep], loads.point[..., keep, :], loads.force[..., keep, :],
                                   loads.moment[..., keep, :]))
-
-
-def _payload_link(load_link: int | None, links: int) -> int | None:
-    """The carrier's link the payload acts on: ``load_link`` (None: its distal link), at most its
-    own last link (the gait's partly advanced carrier, §9.4)."""
-    return None if load_link is None or load_link >= links else load_link
 
 
 def _counts(phi: np.ndarray, outer_links: int | None, inner_links: int | None) -> tuple[int, int]:
@@ -100,14 +94,14 @@ def locked_wrenches(robot: Robot, locked: str, phi: Any, theta: Any, tensions: A
     inner = robot.inner.robot(robot)
     if locked == OUTER:
         own = joint_wrenches(_cut(robot, no), phi[..., :no], theta[..., :no], tensions, direction, gravity,
-                             load_point, tendon_state, load_link=_payload_link(load_link, no),
+                             load_point, tendon_state, load_link=payload_link_at(load_link, no),
                              loads=on_outer(loads, no))
         extra = _passenger(inner, ni, no, phi, theta, direction, gravity, load_point)
         return carried(own, extra, robot.contact_radius)
     if locked == INNER:
         T = np.asarray(inner_tension, dtype=float)[..., None]
         own = joint_wrenches(_cut(inner, ni), phi[..., :ni], theta[..., :ni], T, direction, gravity,
-                             load_point, tendon_state, load_link=_payload_link(load_link, ni))
+                             load_point, tendon_state, load_link=payload_link_at(load_link, ni))
         extra = _passenger(robot, no, ni, phi, theta, direction, gravity, load_point, on_outer(loads, no))
         return carried(own, extra, inner.contact_radius)
     raise ValueError(f"locked={locked!r} has two contacts: see shared_parts")
@@ -162,9 +156,9 @@ def shared_parts(robot: Robot, phi: Any, theta: Any, tensions: Any, inner_tensio
     massless = lambda r, k: replace(r, link_mass=0.0, links=k)  # noqa: E731
     T = np.asarray(inner_tension, dtype=float)[..., None]
     outer_own = joint_wrenches(massless(robot, no), phi[..., :no], theta[..., :no], tensions, direction,
-                               gravity, load_point, tendon_state, load_link=_payload_link(load_link, no))
+                               gravity, load_point, tendon_state, load_link=payload_link_at(load_link, no))
     inner_own = joint_wrenches(massless(inner, ni), phi[..., :ni], theta[..., :ni], T, direction, gravity,
-                               load_point, tendon_state, load_link=_payload_link(load_link, ni)
+                               load_point, tendon_state, load_link=payload_link_at(load_link, ni)
                                ).take(np.arange(no))
     go = _passenger(robot, no, no, phi, theta, direction, gravity, load_point, on_outer(loads, no))
     gi = _passenger(inner, ni, no, phi, theta, direction, gravity, load_point)

@@ -32,6 +32,7 @@ import numpy as np
 from ..errors import ProblemError
 from ..limits import MAX_DEPLOY_TENSION_LINKS
 from ..model import shapes
+from ..model.loads import deployed, payload_link_at
 from ..model.problem import Problem
 from ..options import Options
 from ..solvers.result import SLIPS_UNLOADED
@@ -117,14 +118,16 @@ class Deployment:
 
 
 def depth_problem(problem: Problem, depth: int) -> Problem:
-    """The deployed snake at insertion ``depth``: links 1..depth of ``problem``'s shape."""
+    """The deployed snake at insertion ``depth``: links 1..depth of ``problem``'s shape, with the
+    known loads on those links and the payload on link min(load.link, depth) (docs/model.md §3.1)."""
     n = problem.robot.links
     if not 1 <= depth <= n:
         raise ProblemError(f"must be between 1 and {n}, got {depth}", key="depth")
     s = problem.shape
     shape = s if depth == n else shapes.joints_deg(np.degrees(np.c_[s.phi[:depth], s.theta[:depth]]).tolist())
     name = f"{problem.name}, depth {depth}" if problem.name else f"depth {depth}"
-    return replace(problem, robot=replace(problem.robot, links=depth), shape=shape, name=name)
+    return replace(problem, robot=replace(problem.robot, links=depth), shape=shape, name=name,
+                   loads=deployed(problem.loads, depth), load_link=payload_link_at(problem.load_link, depth))
 
 
 def plan_deployment(problem: Problem, require_payload: float | None = None, tension_min: float = 0.0,

@@ -178,7 +178,8 @@ def step_result(problem: Problem, locked: str, outer_links: int, inner_links: in
     p, robot = problem, problem.robot
     args = (robot, p.shape.phi, p.shape.theta, p.tensions, p.inner_tension)
     tail = dict(direction=p.load_direction, gravity=p.gravity, load_point=p.load_point,
-                tendon_state=p.tendon_state, outer_links=outer_links, inner_links=inner_links)
+                tendon_state=p.tendon_state, outer_links=outer_links, inner_links=inner_links,
+                load_link=p.load_link, loads=p.body_loads)
     inner = robot.inner.robot(robot)
     start = time.perf_counter()
     if locked == BOTH:
@@ -204,7 +205,8 @@ def _single(problem: Problem, locked: str, outer_links: int, inner_links: int, m
 
     p, robot = problem, problem.robot
     w = locked_wrenches(robot, locked, p.shape.phi, p.shape.theta, p.tensions, p.inner_tension,
-                        p.load_direction, p.gravity, p.load_point, p.tendon_state, outer_links, inner_links)
+                        p.load_direction, p.gravity, p.load_point, p.tendon_state, outer_links, inner_links,
+                        load_link=p.load_link, loads=p.body_loads)
     carrier = robot if locked == OUTER else robot.inner.robot(robot)
     carrier = replace(carrier, links=outer_links if locked == OUTER else inner_links)
     w = resolve_worst(w, carrier, options)

@@ -50,7 +50,7 @@ def segment_clearance(origins: np.ndarray, obstacles: np.ndarray, contact_radius
 @dataclass(init=False)
 class ValidityChecker:
     """A sampling planner's validity check: ``checker(phi, theta)`` says whether the snake of
-    ``problem``'s robot, tensions and load, in the shape (phi, theta) (rad, n each), holds the
+    ``problem``'s robot, tensions and load (its link, and the known loads), in the shape (phi, theta) (rad, n each), holds the
     load and keeps clear of every obstacle.
 
     The payload is the closed form's (``solve_batch`` on one snake); the obstacle test uses
@@ -126,13 +126,13 @@ class ValidityChecker:
         self._limit = np.inf if limit is None else np.deg2rad(limit)
         self._args = dict(tensions=np.asarray(p.tensions, float)[None], directions=np.asarray(p.load_direction)[None],
                           gravity=np.asarray(p.gravity), load_point=np.asarray(p.load_point),
-                          options=self.options)
+                          options=self.options, load_link=p.load_link, loads=p.body_loads)
         state = getattr(p, "tendon_state", "pulled")
         u = np.asarray(p.load_direction, float)
         # the C path: the problem packed once (Problem has checked it), with the joint limit
         # (beyond it, C answers HARP_EBEND: not valid)
         self._ctx = (kernel.context(p.robot, p.tensions, u / np.linalg.norm(u), p.gravity, p.load_point,
-                                    self.options.load_cap, state, self._limit)
+                                    self.options.load_cap, state, self._limit, p.load_link, p.body_loads)
                      if kernel.available() else None)
         self._n = p.robot.links
 

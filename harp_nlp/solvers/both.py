@@ -228,7 +228,7 @@ def _scaled(parts: SharedParts, outer: Robot, inner: Robot) -> tuple[np.ndarray,
     f = np.where(f > 0, f, 1.0)
     lam = size(r.F1, r.M1)
     n = f.size
-    fc, lc = f[:, None], lam[:, None]
+    fc, lc = f[:, None], np.where(lam > 0, lam, 1.0)[:, None]      # lam = 0: beyond the payload's link
     p = np.c_[o.F0 / fc, o.M0 / (fc * ro), i.F0 / fc, i.M0 / (fc * ro), r.F0 / fc, r.M0 / (fc * ro),
               r.F1 / lc, r.M1 / (lc * ro), np.full(n, inner.contact_radius / ro),
               np.full(n, outer.friction), np.full(n, outer.torsion_friction / ro),
@@ -239,8 +239,9 @@ def _scaled(parts: SharedParts, outer: Robot, inner: Robot) -> tuple[np.ndarray,
 def _start(parts: SharedParts, outer: Robot, inner: Robot, share: np.ndarray, load: np.ndarray,
            f: np.ndarray, lam: np.ndarray, cap: np.ndarray) -> np.ndarray:
     """The start (n, NX) at ``share`` and ``load`` (N): each contact's closed-form state there."""
-    load = np.where(np.isfinite(load), load, 0.5 * cap * f / lam)
-    sig = np.minimum(lam * load / (f + lam * load), cap)
+    with np.errstate(divide="ignore", invalid="ignore"):          # lam = 0: not sent to IPOPT
+        load = np.where(np.isfinite(load), load, 0.5 * cap * f / lam)
+        sig = np.minimum(lam * load / (f + lam * load), cap)
     wo, wi = parts.contacts(share)
     F, M = wo.at(load)
     so = contact_state(F, M, outer.contact_radius, wo.axis)
@@ -342,6 +343,10 @@ def solve_parts(parts: SharedParts, outer: Robot, inner: Robot, method: str = "n
         # nothing); such joints take the closed-form search, as the one-contact NLP's
         # homogeneous joints take the closed form (docs/model.md §9.3)
         lone = parts.outer.homogeneous() | parts.inner.homogeneous()
+        # a joint beyond the payload's link (docs/model.md §3.1) holds every load or none at each
+        # share: the closed-form search decides it, as the lone ones
+        beyond = parts.rest.unreached()
+        lone = lone | beyond
         certified = np.zeros(n, dtype=bool)
         todo = np.flatnonzero(held & ~lone)
         if (held & lone).any():
@@ -351,7 +356,8 @@ def solve_parts(parts: SharedParts, outer: Robot, inner: Robot, method: str = "n
             keep = held & lone
             cand_s.append(np.where(keep, hs, 1.0))
             cand_F.append(np.where(keep, hF, np.nan))
-            statuses[keep] = "closed form (a contact with no wrench of its own)"
+            statuses[keep] = np.where(beyond[keep], "closed form (beyond the payload's link)",
+                                      "closed form (a contact with no wrench of its own)")
             certified |= keep & ~np.isnan(hF)
         for s0, F0 in zip(starts, loads):
             s, good = np.full(n, np.nan), np.full(n, np.nan)

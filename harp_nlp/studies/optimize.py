@@ -145,18 +145,19 @@ class TensionOptimum:
 
 
 def tension_basis(problem: Problem, directions: np.ndarray) -> dict[str, np.ndarray]:
-    """The affine pieces: unit-tension wrenches A_F, A_M (K, n, 3), gravity G_F, G_M (n, 3),
-    per-direction load wrenches F1, M1 (D, n, 3) and the socket axes (n, 3)."""
+    """The affine pieces: unit-tension wrenches A_F, A_M (K, n, 3), gravity and the known loads
+    G_F, G_M (n, 3) (docs/model.md §3.1), per-direction load wrenches F1, M1 (D, n, 3) on the
+    payload's link and the socket axes (n, 3)."""
     r, s = problem.robot, problem.shape
     K = r.tendons
     unit = joint_wrenches(r, np.tile(s.phi, (K, 1)), np.tile(s.theta, (K, 1)), np.eye(K),
                           np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point,
                           problem.tendon_state)     # pulled/released: still linear in T (§8.3)
     grav = joint_wrenches(r, s.phi, s.theta, np.zeros(K), problem.load_direction, problem.gravity,
-                          problem.load_point)
+                          problem.load_point, load_link=problem.load_link, loads=problem.body_loads)
     D = len(directions)
     load = joint_wrenches(r, np.tile(s.phi, (D, 1)), np.tile(s.theta, (D, 1)), np.zeros((D, K)),
-                          directions, np.zeros(3), problem.load_point)
+                          directions, np.zeros(3), problem.load_point, load_link=problem.load_link)
     cases = [(unit.F0, unit.M0)]
     if problem.tendon_state == WORST and r.tendon_friction > 0:
         # every vertex of each joint's box (docs/model.md §8.5): tendon k at T_k e^{-/+ mu_t W}
