@@ -148,6 +148,9 @@ KEYS: tuple[Key, ...] = (
         None, "N", "tensions stay >= 0", "an error added to each tension (relative: a fraction of it)"),
     Key("uncertainty.joint_angles_deg", _SPEC, None, "deg", "|error| <= 90",
         "a per-joint error about the joint's y and z axes (the mold's tolerance)"),
+    Key("uncertainty.loads", _SPEC + " (+ relative: true), or a list of one per load (null: exact)",
+        None, "N", "", "an error added to each component of a known load's force (relative: one "
+        "factor per load, f (1 + e)); needs loads"),
     Key("inner_tension", "number", 30.0, "N", ">= 0; needs robot.inner",
         "T', the inner snake's central cable (docs/model.md §9.1; medsnake: 30 N, then 60 N)"),
     Key("locked", "text", "outer", "", "outer | inner | both",

@@ -151,7 +151,7 @@ class Problem:
         if self.uncertainty is not None:
             if not isinstance(self.uncertainty, Uncertainty):
                 raise ProblemError("expected an Uncertainty", key="uncertainty")
-            self.uncertainty.check(self.tensions)
+            self.uncertainty.check(self.tensions, len(self.loads))
 
     @property
     def payload_link(self) -> int:

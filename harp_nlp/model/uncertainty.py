@@ -16,6 +16,10 @@ for the parameters
     joint_angles_deg    a per-joint error in degrees (the mold's tolerance): each joint's bend
                         vector phi_i (cos theta_i, sin theta_i) gets two independent errors,
                         about its y and z axes, each drawn from the spec
+    loads               the known loads' forces (``loads:``, docs/model.md §3.1): an error in N
+                        added to each world component of the force (three independent errors
+                        per load); with ``relative: true`` one factor per load, f (1 + e). One
+                        spec for every load, or a list of one per load (``null`` for an exact one)
 
 One value per sample is shared by every link (friction, radii, mass): the links of one robot
 are molded of one material at one size; the tensions and the joint angles are per tendon and
@@ -37,7 +41,9 @@ KINDS = ("normal", "uniform", "interval")
 ROBOT_PARAMETERS = {"friction": 0.0, "contact_radius": MIN_LENGTH, "ring_radius": MIN_LENGTH,
                     "tendon_radius": MIN_LENGTH, "link_mass": 0.0, "tendon_friction": 0.0}
 #: Every key the block accepts, in the order its inputs are drawn.
-PARAMETERS = (*ROBOT_PARAMETERS, "tensions", "joint_angles_deg")
+PARAMETERS = (*ROBOT_PARAMETERS, "tensions", "joint_angles_deg", "loads")
+#: The parameters whose spec may be one per tendon / load (a list) and relative.
+PER_ENTRY = ("tensions", "loads")
 #: Largest joint-angle error (deg): beyond it the tolerance is not a tolerance.
 MAX_ANGLE_ERROR_DEG = 90.0
 
@@ -102,7 +108,7 @@ class Spec:
                                key=key)
         for k in data:
             if k == "relative" and not relative_ok:
-                raise ProblemError("relative is only for tensions", key=f"{key}.relative")
+                raise ProblemError("relative is only for tensions and loads", key=f"{key}.relative")
             if k not in allowed:
                 raise ProblemError(f"unknown distribution '{k}' (allowed: {', '.join(allowed)})",
                                    key=f"{key}.{k}")
@@ -165,7 +171,7 @@ class Uncertainty:
             key = f"uncertainty.{name}"
             if name not in PARAMETERS:
                 raise ProblemError(_unknown(name), key=key)
-            if name == "tensions" and isinstance(spec, (tuple, list)):
+            if name in PER_ENTRY and isinstance(spec, (tuple, list)):
                 for k, s in enumerate(spec):
                     if s is not None:
                         _spec(s, f"{key}[{k}]").checked(f"{key}[{k}]")
@@ -201,9 +207,20 @@ class Uncertainty:
         spec = dict(self.specs).get("tensions")
         return spec if isinstance(spec, tuple) else (spec,) * tendons
 
-    def check(self, tensions: tuple[float, ...]) -> None:
-        """Checks that need the problem: one spec per tendon in a list, and no interval that
-        takes a tension below 0 (a tendon cannot push)."""
+    def load_specs(self, loads: int) -> tuple[Spec | None, ...]:
+        """One spec (or None) per known load."""
+        spec = dict(self.specs).get("loads")
+        return spec if isinstance(spec, tuple) else (spec,) * loads
+
+    def check(self, tensions: tuple[float, ...], loads: int = 0) -> None:
+        """Checks that need the problem: one spec per tendon (per load) in a list, a ``loads`` spec
+        only with known loads, and no interval that takes a tension below 0 (a tendon cannot push)."""
+        spec = dict(self.specs).get("loads")
+        if spec is not None and not loads:
+            raise ProblemError("the problem has no known loads (a 'loads:' list)", key="uncertainty.loads")
+        if isinstance(spec, tuple) and len(spec) != loads:
+            raise ProblemError(f"expected {loads} specs (one per load, null for an exact one), got {len(spec)}",
+                               key="uncertainty.loads")
         spec = dict(self.specs).get("tensions")
         if spec is None:
             return
@@ -229,11 +246,12 @@ class Uncertainty:
         """One line, e.g. ``friction ~ normal(0.58, 0.03); tensions + normal(0, 1) N``."""
         parts = []
         for name, spec in self.specs:
-            if name == "tensions":
+            if name in PER_ENTRY:
                 specs = spec if isinstance(spec, tuple) else (spec,)
                 text = ", ".join("exact" if s is None else s.describe() for s in specs)
                 unit = "" if all(s is None or s.relative for s in specs) else " N"
-                parts.append(f"tensions + {text}{unit}" + (" each" if not isinstance(spec, tuple) else ""))
+                what = "tensions" if name == "tensions" else "load forces"
+                parts.append(f"{what} + {text}{unit}" + (" each" if not isinstance(spec, tuple) else ""))
             elif name == "joint_angles_deg":
                 parts.append(f"joint angles + {spec.describe()} deg per joint and axis")
             else:
@@ -252,13 +270,13 @@ class Uncertainty:
             k = f"{key}.{name}"
             if name not in PARAMETERS:
                 raise ProblemError(_unknown(str(name)), key=k)
-            if name == "tensions" and isinstance(value, list):
+            if name in PER_ENTRY and isinstance(value, list):
                 if len(value) > 1000:
-                    raise ProblemError("too many specs (one per tendon)", key=k)
+                    raise ProblemError("too many specs (one per tendon or load)", key=k)
                 specs[name] = tuple(None if v is None else Spec.from_dict(v, f"{k}[{i}]", relative_ok=True)
                                     for i, v in enumerate(value))
             else:
-                specs[name] = Spec.from_dict(value, k, relative_ok=name == "tensions")
+                specs[name] = Spec.from_dict(value, k, relative_ok=name in PER_ENTRY)
         return cls(tuple(specs.items()))
 
 
@@ -279,8 +297,8 @@ def _unknown(name: str) -> str:
 def _check_range(name: str, spec: Spec, key: str) -> None:
     """A spec's numbers within the parameter's range: a normal's mean, a range's lo."""
     where = f"{key}.{spec.kind}"
-    if spec.relative and name != "tensions":
-        raise ProblemError("relative is only for tensions", key=f"{key}.relative")
+    if spec.relative and name not in PER_ENTRY:
+        raise ProblemError("relative is only for tensions and loads", key=f"{key}.relative")
     if name in ROBOT_PARAMETERS:
         low = ROBOT_PARAMETERS[name]
         value = spec.a

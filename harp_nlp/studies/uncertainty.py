@@ -80,7 +80,7 @@ def inputs(problem: Problem, uncertainty: Uncertainty | None = None) -> list[Inp
     if not unc:
         raise ProblemError("no uncertain parameters: add an 'uncertainty:' block to the file, or an "
                            "option such as --friction-normal 0.58,0.03", key="uncertainty")
-    unc.check(problem.tensions)
+    unc.check(problem.tensions, len(problem.loads))
     out: list[Input] = []
     for name, spec in unc.items():
         if name in ROBOT_PARAMETERS:
@@ -90,6 +90,15 @@ def inputs(problem: Problem, uncertainty: Uncertainty | None = None) -> list[Inp
             for k, (s, T) in enumerate(zip(unc.tension_specs(problem.robot.tendons), problem.tensions)):
                 if s is not None:
                     out.append(Input(f"T{k + 1}", name, s, shift=T, scale=T if s.relative else 1.0, low=0.0))
+        elif name == "loads":                         # docs/model.md §3.1: each known load's force
+            for l, (s, q) in enumerate(zip(unc.load_specs(len(problem.loads)), problem.loads)):
+                if s is None:
+                    continue
+                if s.relative:                        # one factor per load: f (1 + e)
+                    out.append(Input(f"loads[{l + 1}].factor", name, s, shift=1.0))
+                else:                                 # each component: f_a + e, N
+                    out += [Input(f"loads[{l + 1}].force_{ax}", name, s, shift=q.force[a])
+                            for a, ax in enumerate("xyz")]
         else:                                         # joint_angles_deg
             for i in range(problem.robot.links):
                 out += [Input(f"joint_angles_deg[{i + 1}].{ax}", name, spec) for ax in "yz"]
@@ -127,7 +136,7 @@ def evaluate(problem: Problem, ins: list[Input], X: np.ndarray, rows: int | None
         r = batch_arguments(problem, ins, X[s:s + rows])
         res = payload_batch(problem.robot, r.pop("phi"), r.pop("theta"), r.pop("tensions"),
                             problem.load_direction, problem.gravity, problem.load_point,
-                            tendon_state=problem.tendon_state, **r)
+                            tendon_state=problem.tendon_state, load_link=problem.load_link, **r)
         for k in out:
             out[k][s:s + rows] = res[k]
     out["binding"] = out["binding"].astype(str)
@@ -135,7 +144,8 @@ def evaluate(problem: Problem, ins: list[Input], X: np.ndarray, rows: int | None
 
 
 def batch_arguments(problem: Problem, ins: list[Input], X: np.ndarray) -> dict[str, Any]:
-    """``phi``, ``theta``, ``tensions`` and ``params`` of :func:`payload_batch` for the rows of X."""
+    """``phi``, ``theta``, ``tensions``, ``params`` and ``loads`` of :func:`payload_batch` for the
+    rows of X (the known loads with their sampled forces, (B, L, 3))."""
     B = X.shape[0]
     col = {x.name: j for j, x in enumerate(ins)}
     params = {x.name: X[:, j] for j, x in enumerate(ins) if x.group in ROBOT_PARAMETERS}
@@ -151,6 +161,16 @@ def batch_arguments(problem: Problem, ins: list[Input], X: np.ndarray) -> dict[s
     out: dict[str, Any] = {"phi": phi, "theta": theta, "tensions": tensions}
     if params:
         out["params"] = params
+    body = problem.body_loads
+    if body is not None:
+        force = np.tile(body.force, (B, 1, 1))
+        for l in range(len(body.link)):
+            if f"loads[{l + 1}].factor" in col:
+                force[:, l] *= X[:, col[f"loads[{l + 1}].factor"], None]
+            for a, ax in enumerate("xyz"):
+                if f"loads[{l + 1}].force_{ax}" in col:
+                    force[:, l, a] = X[:, col[f"loads[{l + 1}].force_{ax}"]]
+        out["loads"] = body.with_force(force)
     return out
 
 
@@ -176,8 +196,10 @@ def sample_problems(problem: Problem, X: np.ndarray, ins: list[Input]) -> list[P
     out = []
     for b in range(len(r["tensions"])):
         robot = replace(problem.robot, **{k: float(v[b]) for k, v in params.items()})
+        loads = problem.loads if "loads" not in r else tuple(
+            replace(q, force=tuple(r["loads"].force[b, l])) for l, q in enumerate(problem.loads))
         out.append(replace(problem, robot=robot, shape=Shape.from_radians(r["phi"][b], r["theta"][b]),
-                           tensions=tuple(r["tensions"][b]), uncertainty=None))
+                           tensions=tuple(r["tensions"][b]), uncertainty=None, loads=loads))
     return out
 
 
