@@ -126,8 +126,10 @@ class BodyLoads:
         return len(self.link)
 
     def rows(self, index: Any) -> "BodyLoads":
-        """The problems ``index`` of loads whose arrays run over problems (B, L, 3)."""
-        return BodyLoads(self.link, self.point[index], self.force[index], self.moment[index])
+        """The problems ``index`` of loads whose arrays run over problems, (B, L, 3) (an array
+        (L, 3) is every problem's)."""
+        pick = lambda a: a[index] if np.ndim(a) == 3 else a  # noqa: E731
+        return BodyLoads(self.link, pick(self.point), pick(self.force), pick(self.moment))
 
     @classmethod
     def batch(cls, loads: Any, links: int, B: int, key: str = "loads") -> "BodyLoads | None":

@@ -6,6 +6,7 @@
       robot.contact_radius: {range: [5.0e-3, 8.0e-3], steps: 7}
       robot.friction: [0.4, 0.5, 0.58, 0.7]
       tensions: {range: [5, 35], steps: 7}      # one number: every tendon at that tension
+      loads[1].force_z: {range: [-0.5, 0], steps: 6}   # a known load's force (docs/model.md §3.1)
     design: grid                                # or {random: 100000, seed: 1}
 
 Scenario ``i`` is a pure function of the study and ``i``: a grid decodes ``i`` in mixed radix
@@ -19,6 +20,7 @@ import hashlib
 import json
 import math
 import os
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -31,6 +33,7 @@ from ..limits import MAX_DIRECTIONS, MAX_STUDY_SCENARIOS
 from ..model import _checks as check
 from ..model import shapes
 from ..model.batch import PER_PROBLEM
+from ..model.loads import BodyLoads
 from ..model.problem import Problem, load_problem
 from ..model.reader import load_yaml, read_text
 from ..model.robot import MIN_LENGTH
@@ -46,6 +49,9 @@ SHAPE_ARGS = {"arc": ("bend_deg", "direction_deg"), "s_curve": ("bend_deg", "dir
               "helix": ("bend_deg", "twist_deg", "direction_deg")}
 #: Keys whose values are 3-vectors.
 VECTOR_KEYS = ("load.direction", "load.point", "gravity")
+#: A known load's force as an axis: ``loads[L].force`` (3-vectors) or one world component,
+#: ``loads[L].force_x``, ``_y``, ``_z`` (numbers, N); L is 1-based in the base's ``loads:``.
+LOAD_KEY = re.compile(r"^loads\[([0-9]+)\]\.force(?:_([xyz]))?$")
 #: Scenarios per block of a random design's draws.
 BLOCK = 65536
 #: The result columns after the varied keys.
@@ -87,7 +93,7 @@ class Axis:
             return "shape"
         if self.key == "tendon_state":
             return "state"
-        if self.key in VECTOR_KEYS:
+        if self.key in VECTOR_KEYS or self.key.endswith("].force"):
             return "vector"
         return "integer" if self.key.endswith(".split") else "number"
 
@@ -185,7 +191,10 @@ class Study:
 
 def _rows(args: dict[str, Any], rows: np.ndarray) -> dict[str, Any]:
     """payload_batch's arguments for the scenarios ``rows`` only."""
-    out = {k: np.asarray(v)[rows] for k, v in args.items() if k != "params"}
+    out = {k: np.asarray(v)[rows] for k, v in args.items() if k not in ("params", "loads", "load_link")}
+    out["load_link"] = args["load_link"]
+    if args.get("loads") is not None:
+        out["loads"] = args["loads"].rows(rows)
     if "params" in args:
         out["params"] = {k: np.asarray(v)[rows] for k, v in args["params"].items()}
     return out
@@ -225,7 +234,25 @@ def batch_arguments(base: Problem, vals: Mapping[str, Any], B: int) -> dict[str,
     return {"phi": phi, "theta": theta, "tensions": tensions,
             "directions": vec("load.direction", base.load_direction),
             "gravity": vec("gravity", base.gravity), "load_point": vec("load.point", base.load_point),
+            "load_link": base.load_link, "loads": _loads(base, vals, B),
             **({"params": params} if params else {})}
+
+
+def _loads(base: Problem, vals: Mapping[str, Any], B: int) -> BodyLoads | None:
+    """The base's known loads for B scenarios, (B, L, 3), with the varied forces set."""
+    body = base.body_loads
+    if body is None:
+        return None
+    force = np.tile(body.force, (B, 1, 1))
+    for key, v in vals.items():
+        m = LOAD_KEY.match(key)
+        if m:
+            l = int(m.group(1)) - 1
+            if m.group(2) is None:
+                force[:, l] = np.asarray(v, dtype=float)
+            else:
+                force[:, l, "xyz".index(m.group(2))] = np.asarray(v, dtype=float)
+    return body.with_force(force)
 
 
 def _shape(base: Problem, vals: Mapping[str, Any]) -> shapes.Shape:
@@ -244,10 +271,13 @@ def _scenario(base: Problem, vals: Mapping[str, Any]) -> Problem:
     """One scenario as a Problem (the per-problem counterpart of :func:`batch_arguments`)."""
     a = batch_arguments(base, {k: ([v] if isinstance(v, (dict, str)) else np.asarray([v])) for k, v in vals.items()}, 1)
     robot = replace(base.robot, **{k: float(v[0]) for k, v in a.get("params", {}).items()})
+    loads = base.loads if a["loads"] is None else tuple(
+        replace(q, force=tuple(a["loads"].force[0, l])) for l, q in enumerate(base.loads))
     return Problem(robot=robot, shape=shapes.Shape.from_radians(a["phi"][0], a["theta"][0]),
                    tensions=tuple(a["tensions"][0]), load_direction=tuple(a["directions"][0]),
                    load_point=tuple(a["load_point"][0]), gravity=tuple(a["gravity"][0]), name=base.name,
-                   tendon_state=vals.get("tendon_state", base.tendon_state))
+                   tendon_state=vals.get("tendon_state", base.tendon_state), load_link=base.load_link,
+                   loads=loads)
 
 
 # -- the study file ----------------------------------------------------------------------
@@ -321,7 +351,12 @@ def _axis(key: str, value: Any, base: Problem) -> Axis:
     where = f"vary.{key}"
     K = base.robot.tendons
     known = (*ROBOT_KEYS, "tensions", *(f"T{k + 1}" for k in range(K)), "shape", "tendon_state",
-             *(f"shape.{f}.{a}" for f, args in SHAPE_ARGS.items() for a in args), *VECTOR_KEYS)
+             *(f"shape.{f}.{a}" for f, args in SHAPE_ARGS.items() for a in args), *VECTOR_KEYS,
+             *(f"loads[{l + 1}].force{c}" for l in range(len(base.loads)) for c in ("", "_x", "_y", "_z")))
+    load = LOAD_KEY.match(key)
+    if load and key not in known:
+        raise ProblemError(f"cannot vary '{key}': the base problem has {len(base.loads)} known loads "
+                           f"(loads[1] .. loads[{len(base.loads)}])", key=where)
     if key not in known:
         import difflib
         near = difflib.get_close_matches(key, known, n=1, cutoff=0.6)
@@ -355,7 +390,7 @@ def _axis(key: str, value: Any, base: Problem) -> Axis:
                                f"vary 'shape' with a list of shapes instead", key=where)
     if key == "load.direction" and isinstance(value, Mapping) and ("sphere" in value or "plane" in value):
         return Axis(key, tuple(map(tuple, _directions(value, where).tolist())))
-    if key in VECTOR_KEYS:
+    if key in VECTOR_KEYS or (load and load.group(2) is None):
         if not isinstance(value, list) or not value:
             raise ProblemError("expected a list of [x, y, z] vectors", key=where)
         vs = tuple(check.numbers(v, f"{where}[{i}]", length=3) for i, v in enumerate(value))
@@ -429,6 +464,8 @@ def _check_value(key: str, x: float, base: Problem, where: str) -> None:
             replace(base.robot, **{key[len("robot."):]: x})
         elif key == "tensions" or key.startswith("T"):
             check.number(x, key, nonnegative=True)
+        elif LOAD_KEY.match(key):
+            check.number(x, key)
         else:                                               # shape.FORM.ARG: the shape, and the joint limit
             replace(base, shape=_shape(base, {key: x}))
     except ProblemError as e:
