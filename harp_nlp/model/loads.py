@@ -203,6 +203,17 @@ def moment_map(links: int, link: Any) -> np.ndarray:
     return np.concatenate([np.zeros_like(m), m], axis=-2)
 
 
+def chain_terms(R: list, O: list, link: int, point: Any, force: Any, moment: Any, cross, rotate) -> list:
+    """:func:`force_map` and :func:`moment_map` applied to ``force`` and ``moment``, one joint at a
+    time, for frames of any arithmetic type (CasADi symbols of a shape being planned): R, O the
+    link poses 0..n as lists, ``cross`` and ``rotate(R, p)`` that type's cross product and
+    matrix-vector product. Returns [(dF_i, dM_i)] for the joints i = 1..``link``; the joints
+    beyond get nothing (the symbolic wrenches of :mod:`harp_nlp.planning.blocks`; equal to the
+    numpy maps, tests/test_loads.py)."""
+    P = O[link] + rotate(R[link], point)
+    return [(force, cross(P - O[i - 1], force) + moment) for i in range(1, link + 1)]
+
+
 def apply(A: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(F, M) (..., n, 3) of the map ``A`` (..., n, 6, 3) applied to ``f`` (..., 3)."""
     w = (A @ f[..., None, :, None])[..., 0]

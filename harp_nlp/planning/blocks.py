@@ -42,6 +42,7 @@ from ..errors import deprecated
 from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
 from ..model.contact import ContactState, contact_state
 from ..model.kinematics import tendon_points
+from ..model.loads import chain_terms
 from ..model.robot import Robot
 from ..model.kinematics import chain, rotation_entries
 
@@ -157,7 +158,7 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
                       gravity=(0.0, 0.0, -9.81), load_point=(0.0, 0.0, 0.0),
                       chart: str = "angles", frames: tuple[list, list] | None = None,
                       tendon_state: str = "pulled", vertex: Sequence[int] | None = None,
-                      smoothing=None) -> SymbolicWrench:
+                      smoothing=None, load_link: int | None = None, loads: Sequence = ()) -> SymbolicWrench:
     """The joint wrenches of docs/model.md §3 (the corrected eqs. 6-11) on CasADi symbols:
     the same quantities as :func:`harp_nlp.joint_wrenches`. Any of the shape, the tensions
     (K), the load direction (a unit vector, not normalised here), gravity and the load point
@@ -167,7 +168,9 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
     T_k exp(sigma_k mu_t W_{k,i}) (§8), with the wraps W from :func:`smooth_angle`: sigma = -1
     for ``pulled``, +1 for ``released``; ``vertex`` (0/1 per tendon, 1: released) picks one
     vertex of the ``worst`` state's box (:func:`add_hold_constraints` holds at every vertex).
-    ``smoothing``: the e of :func:`smooth_angle` (default :data:`SMOOTH_ANGLE`)."""
+    ``smoothing``: the e of :func:`smooth_angle` (default :data:`SMOOTH_ANGLE`). ``load_link``: the
+    payload's link (default n; docs/model.md §3.1); ``loads``: known point loads as (link, point,
+    force, moment) tuples (symbols or numbers), by :func:`harp_nlp.model.loads.chain_terms`."""
     from ..model.tendons import SIGN, WORST
     R, O = link_frames(u, v, robot.link_length, chart) if frames is None else frames
     n = len(R) - 1
@@ -184,7 +187,13 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
     entry, exit_ = tendon_points(robot)
     entry, exit_, com = ca.DM(entry.T), ca.DM(exit_.T), ca.DM(robot.center_of_mass)
     weight = robot.link_mass * g
-    tip = O[n] + ca.mtimes(R[n], p)
+    k_load = n if load_link is None else int(load_link)
+    tip = O[k_load] + ca.mtimes(R[k_load], p)
+    known = [ca.DM.zeros(3, 1)] * n, [ca.DM.zeros(3, 1)] * n     # the known loads' dF_i, dM_i
+    for link, point, force, moment in loads:
+        terms = chain_terms(R, O, int(link), _column(point), _column(force), _column(moment), ca.cross, ca.mtimes)
+        for i, (dF, dM) in enumerate(terms):
+            known[0][i], known[1][i] = known[0][i] + dF, known[1][i] + dM
     coms = [O[j] + ca.mtimes(R[j], com) for j in range(1, n + 1)]
     ends = [(O[i] + ca.mtimes(R[i], entry), O[i - 1] + ca.mtimes(R[i - 1], exit_)) for i in range(1, n + 1)]
     mu = robot.tendon_friction
@@ -198,7 +207,7 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
                 W[k] = W[k] + smooth_angle(R[i - 1][:, 0], s, smoothing)      # the exit turn of link i-1
                 scale[i - 1][k] = ca.exp(sigma[k] * mu * W[k])
                 W[k] = W[k] + smooth_angle(s, R[i][:, 0], smoothing)          # the entry turn of link i
-    F0, M0, M1, axis = [], [], [], []
+    F0, F1, M0, M1, axis = [], [], [], [], []
     com_sum = ca.DM.zeros(3, 1)
     for i in range(n, 0, -1):                       # joint i, distal first (the com sums)
         c = O[i - 1]
@@ -212,12 +221,13 @@ def symbolic_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0),
             force = force + tau
             moment = moment + ca.cross(a[:, k] - c, tau)
         count = n - i + 1
-        F0.append(force + count * weight)
-        M0.append(moment + ca.cross(com_sum - count * c, weight))
-        M1.append(ca.cross(tip - c, d))
+        F0.append(force + count * weight + known[0][i - 1])
+        M0.append(moment + ca.cross(com_sum - count * c, weight) + known[1][i - 1])
+        M1.append(ca.cross(tip - c, d) if i <= k_load else ca.DM.zeros(3, 1))
+        F1.append(d if i <= k_load else ca.DM.zeros(3, 1))
         axis.append(R[i - 1][:, 0])
     cols = lambda xs: ca.horzcat(*xs[::-1])          # noqa: E731 - joints 1..n
-    return SymbolicWrench(cols(F0), ca.repmat(d, 1, n), cols(M0), cols(M1), cols(axis))
+    return SymbolicWrench(cols(F0), cols(F1), cols(M0), cols(M1), cols(axis))
 
 
 def joint_wrenches(*args, **kwargs) -> SymbolicWrench:
@@ -229,18 +239,21 @@ def joint_wrenches(*args, **kwargs) -> SymbolicWrench:
 
 def state_wrenches(robot: Robot, u, v, tensions, direction=(0.0, 0.0, -1.0), gravity=(0.0, 0.0, -9.81),
                    load_point=(0.0, 0.0, 0.0), chart: str = "angles", frames=None,
-                   tendon_state: str = "pulled", smoothing=None) -> list[SymbolicWrench]:
+                   tendon_state: str = "pulled", smoothing=None, load_link: int | None = None,
+                   loads: Sequence = ()) -> list[SymbolicWrench]:
     """The wrenches a program must hold for ``tendon_state``: one, or in ``worst`` with tendon
     friction one per vertex of the box (:func:`harp_nlp.model.tendons.box_vertices`; the
     closed-form certificate then searches the whole box, docs/model.md §8.5)."""
     from ..model.tendons import WORST, box_vertices
+    on = {"load_link": load_link, "loads": loads}
     if tendon_state != WORST:
         return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames, tendon_state,
-                                  smoothing=smoothing)]
+                                  smoothing=smoothing, **on)]
     if robot.tendon_friction == 0:
-        return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames)]
+        return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames, **on)]
     return [symbolic_wrenches(robot, u, v, tensions, direction, gravity, load_point, chart, frames,
-                              vertex=[int(x) for x in row], smoothing=smoothing) for row in box_vertices(robot.tendons)]
+                              vertex=[int(x) for x in row], smoothing=smoothing, **on)
+            for row in box_vertices(robot.tendons)]
 
 
 # -- programs: casadi.Opti or nlpsol ---------------------------------------------------------

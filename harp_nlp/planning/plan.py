@@ -61,6 +61,7 @@ from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LIN
 from ..model.kinematics import link_frames as np_link_frames
 from ..model.problem import Problem
 from ..model.tendons import PULLED, WORST, box_vertices
+from ..model.loads import BodyLoads, deployed, payload_link_at
 from ..model.wrench import joint_wrenches as np_joint_wrenches
 from ..options import Options
 from ..solvers.solve import solve
@@ -295,6 +296,13 @@ class _Spec:
     max_bend: float                   # rad
     deployable: bool = False
 
+    @property
+    def tip_point(self) -> np.ndarray:
+        """The point of the distal link that goes to the target: the load point where the payload
+        is on the distal link, else the link's origin (docs/model.md §3.1)."""
+        p = self.problem
+        return np.asarray(p.load_point if payload_link_at(p.load_link, p.robot.links) is None else (0.0, 0.0, 0.0))
+
     @classmethod
     def check(cls, problem, target, tip_axis, tolerance, require, t_lo, t_hi, obstacles, max_bend_deg,
               deployable=False):
@@ -350,19 +358,21 @@ class _Spec:
                    bool(deployable))
 
     def key(self) -> tuple:
-        return (self.problem.robot, self.axis is not None, len(self.obstacles), self.free_tensions,
-                self.require is None, self.deployable, self.problem.tendon_state)
+        p = self.problem
+        return (p.robot, self.axis is not None, len(self.obstacles), self.free_tensions,
+                self.require is None, self.deployable, p.tendon_state,
+                payload_link_at(p.load_link, p.robot.links), tuple(q.link for q in p.loads))
 
     def reachable(self) -> None:
         robot = self.problem.robot
-        reach = robot.length + float(np.linalg.norm(self.problem.load_point))
+        reach = robot.length + float(np.linalg.norm(self.tip_point))
         dist = float(np.linalg.norm(self.target))
         if dist > reach:
             raise PlanError(f"the target is {dist:.4g} m from the base, beyond the snake's reach "
                             f"({reach:.4g} m)")
         for k, o in enumerate(self.obstacles):
             gap = np.linalg.norm(self.target - np.asarray(o.centre)) - o.radius - robot.contact_radius
-            if gap < 0 and np.allclose(self.problem.load_point, 0):
+            if gap < 0 and np.allclose(self.tip_point, 0):
                 raise PlanError(f"the target lies within obstacle {k + 1} (a link there would "
                                 f"overlap it by {-gap:.3g} m)")
 
@@ -404,7 +414,7 @@ class _Planner:
 
     def __init__(self, key: tuple, options: Options):
         (self.robot, self.has_axis, self.n_obstacles, self.free, self.maximise, self.deployable,
-         self.tendon_state) = key
+         self.tendon_state, self.load_link, self.load_links) = key
         self.options = options
         # 3 tip equations (and 2 for the axis) need as many joint angles (2 per link), or IPOPT
         # refuses the program as overconstrained
@@ -490,17 +500,24 @@ class _Planner:
             u, g = prog.parameter(3, name="direction"), prog.parameter(3, name="gravity")
             friction = r.tendon_friction > 0
             e = prog.parameter(1, name="smoothing") if friction else None      # smooth_angle's e
-            w = B.state_wrenches(r, q[:n], q[n:], T, u, g, par["point"], "vector", frames=frames,
-                                 tendon_state=self.tendon_state, smoothing=e)
+            at = prog.parameter(3, name="payload_point")          # load.point, link load.link's frame
+            L = len(self.load_links)
+            known_par = prog.parameter(9, L, name="loads") if L else None    # point, force, moment
+            known = [(k, known_par[0:3, l], known_par[3:6, l], known_par[6:9, l])
+                     for l, k in enumerate(self.load_links)]
+            w = B.state_wrenches(r, q[:n], q[n:], T, u, g, at, "vector", frames=frames,
+                                 tendon_state=self.tendon_state, smoothing=e, load_link=self.load_link,
+                                 loads=known)
             hold = B.add_hold_constraints(prog, r, q[:n], q[n:], T, F, fractions=fractions,
                                           force_scale=1.0, conservative=CONSERVATIVE,
                                           wrench=[_scaled(x, S) for x in w])
             if self.deployable:                       # every shallower depth holds itself
                 R, O = frames
                 for k in range(1, n):
-                    wk = B.state_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, par["point"],
+                    wk = B.state_wrenches(replace(r, links=k), q[:k], q[n:n + k], T, u, g, at,
                                           "vector", frames=(R[:k + 1], O[:k + 1]), tendon_state=self.tendon_state,
-                                          smoothing=e)
+                                          smoothing=e, load_link=payload_link_at(self.load_link, k),
+                                          loads=[x for x in known if x[0] <= k])
                     B.add_hold_constraints(prog, r, q[:k], q[n:n + k], T, 0.0, fractions=(0.0,),
                                            force_scale=1.0, conservative=CONSERVATIVE,
                                            wrench=[_scaled(x, S) for x in wk])
@@ -508,7 +525,8 @@ class _Planner:
             opts = {**self.options.ipopt(), **IPOPT, "ipopt.max_iter": MAX_ITER if not friction else MAX_ITER_FRICTION}
             solver = ca.nlpsol(f"harp_plan_{len(fractions)}", "ipopt", prog.nlp(objective), opts)
             par.update(S=S, T=T if not self.free else t, Fs=Fs, F=F if not self.maximise else f,
-                       u=u, g=g, q=q, contacts=hold.contacts)
+                       u=u, g=g, q=q, contacts=hold.contacts, payload_point=at,
+                       **({"loads": known_par} if L else {}))
             if friction:                              # the second, warm-started solve (SMOOTH_START)
                 par["smoothing"] = e
                 par["warm"] = ca.nlpsol(f"harp_plan_{len(fractions)}_warm", "ipopt", prog.nlp(objective),
@@ -547,8 +565,7 @@ class _Planner:
         return np.asarray(sol["x"]).ravel()
 
     def _geometry_values(self, spec: _Spec) -> dict[str, Any]:
-        v = {"target": spec.target, "point": np.asarray(spec.problem.load_point),
-             "limit": spec.max_bend}
+        v = {"target": spec.target, "point": spec.tip_point, "limit": spec.max_bend}
         if self.tip_inequality:
             v["tip_tolerance"] = 0.5 * spec.tolerance / self.robot.link_length
         if self.has_axis:
@@ -598,7 +615,10 @@ class _Planner:
         for rounds in range(1, MAX_ROUNDS + 1):
             solver, prog, par = self.nlp(fractions)
             values = self._geometry_values(spec)
-            values.update(S=S, Fs=Fs, u=np.asarray(problem.load_direction), g=np.asarray(problem.gravity))
+            values.update(S=S, Fs=Fs, u=np.asarray(problem.load_direction), g=np.asarray(problem.gravity),
+                          payload_point=np.asarray(problem.load_point))
+            if problem.loads:                 # each column: point, force, moment (known_par)
+                values["loads"] = np.array([[*q.point, *q.force, *q.moment] for q in problem.loads]).T
             if not spec.free_tensions:
                 values["T"] = T0
             if spec.require is not None:
@@ -684,7 +704,7 @@ class _Planner:
 
     def _errors(self, spec: _Spec, q: np.ndarray) -> tuple[float, float | None]:
         """|tip - target| (m) and the tip axis's angle from the requested one (deg, or None)."""
-        R, tip = _tip(self.robot, q, spec.problem.load_point)
+        R, tip = _tip(self.robot, q, spec.tip_point)
         axis = None
         if spec.axis is not None:
             axis = float(np.degrees(np.arccos(np.clip(R[:, 0] @ spec.axis, -1, 1))))
@@ -696,7 +716,7 @@ class _Planner:
                                                         or out["axis_error_deg"] <= AXIS_TOLERANCE_DEG)
 
     def _report(self, spec, planned, cert: B.HoldCertificate, q, T, load) -> dict[str, Any]:
-        R, tip = _tip(self.robot, q, spec.problem.load_point)
+        R, tip = _tip(self.robot, q, spec.tip_point)
         out = {"tip": tip}
         out["tip_error"], out["axis_error_deg"] = self._errors(spec, q)
         clearance = _clearance(self.robot, q, spec.obstacles)
@@ -717,12 +737,14 @@ def _deploys(planned: Problem) -> bool:
 def _numeric_state_wrenches(r, phi, theta, T, problem: Problem) -> list:
     """The numpy wrenches of :func:`blocks.state_wrenches`, in its order (the contact guesses)."""
     args = (problem.load_direction, problem.gravity, problem.load_point)
+    on = {"load_link": payload_link_at(problem.load_link, r.links),
+          "loads": BodyLoads.of(deployed(problem.loads, r.links))}
     state = problem.tendon_state
     if state != WORST or r.tendon_friction == 0:
-        return [np_joint_wrenches(r, phi, theta, T, *args, tendon_state=PULLED if state == WORST else state)]
-    w = np_joint_wrenches(r, phi, theta, T, *args, tendon_state=WORST)
+        return [np_joint_wrenches(r, phi, theta, T, *args, tendon_state=PULLED if state == WORST else state, **on)]
+    w = np_joint_wrenches(r, phi, theta, T, *args, tendon_state=WORST, **on)
     lo, hi = w.tendons.tensions, w.tendons.upper
-    return [np_joint_wrenches(r, phi, theta, T, *args, segment_tensions=np.where(v == 1, hi, lo))
+    return [np_joint_wrenches(r, phi, theta, T, *args, segment_tensions=np.where(v == 1, hi, lo), **on)
             for v in box_vertices(r.tendons)]
 
 
