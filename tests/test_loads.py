@@ -293,3 +293,134 @@ def test_solve_batch_refuses_bad_loads():
     with pytest.raises(ProblemError, match=r"loads.force"):
         harp_nlp.solve_batch(r, z, z, [20.0] * 3, [0, 0, -1.0],
                              loads=BodyLoads(np.array([2]), np.zeros((1, 3)), np.full((3, 1, 3), np.nan), np.zeros((1, 3))))
+
+
+# -- the rest of the package ------------------------------------------------------------------
+def test_validity_checker_takes_the_loads():
+    """The C path (one snake, the loads packed in its context) and the batch both give the
+    derivation's payload."""
+    p = PROBLEMS[3]
+    want, _ = reference_payload(p)
+    checker = harp_nlp.ValidityChecker(p, require_payload=0.999 * want)
+    assert _close(checker.payload(p.shape.phi, p.shape.theta), want)
+    assert checker(p.shape.phi, p.shape.theta)
+    assert not harp_nlp.ValidityChecker(p, require_payload=1.001 * want)(p.shape.phi, p.shape.theta)
+    ok, payload = checker.batch(np.tile(p.shape.phi, (2, 1)), np.tile(p.shape.theta, (2, 1)))
+    assert ok.all() and np.allclose(payload, want, rtol=REL, atol=0)
+
+
+def _depth_by_hand(p: harp_nlp.Problem, k: int) -> harp_nlp.Problem:
+    """Depth k written out from docs/model.md §3.1: links 1..k, the loads on them, the payload
+    on link min(load.link, k)."""
+    shape = harp_nlp.shapes.from_dict({"joints_deg": np.degrees(np.c_[p.shape.phi[:k], p.shape.theta[:k]]).tolist()}, k)
+    return replace(p, robot=replace(p.robot, links=k), shape=shape, loads=[q for q in p.loads if q.link <= k],
+                   load_link=None if p.load_link >= k else p.load_link)
+
+
+def test_deploy_takes_the_loads_at_every_depth():
+    p = replace(PROBLEMS[0], loads=[PointLoad(link=3, force=(0.0, 0.05, -0.2)), PointLoad(link=6, force=(0.1, 0, 0))],
+                load_link=5)
+    d = harp_nlp.plan_deployment(p)
+    for depth in d.depths:
+        want, _ = reference_payload(_depth_by_hand(p, depth.depth))
+        assert depth.payload is not None and _close(depth.payload, want), (depth.depth, depth.payload, want)
+
+
+def test_deploy_least_tensions_hold_with_the_loads():
+    p = replace(PROBLEMS[0], loads=[PointLoad(link=6, force=(0.0, 0.0, -0.1))], load_link=5)
+    d = harp_nlp.plan_deployment(p, require_payload=0.3, tension_max=60)
+    for depth in d.depths:
+        assert depth.tensions is not None, depth
+        pk = _depth_by_hand(p, depth.depth).with_tensions(depth.tensions)
+        assert harp_nlp.solve(pk, method="closed-form").payload >= 0.3 * (1 - 1e-9), depth.depth
+
+
+def test_plan_with_the_loads_beats_the_plan_without_them():
+    """The planner holds the known loads in its program: its shape carries more, with them, than
+    the shape planned without them; its payload is the closed form's at that shape."""
+    p = harp_nlp.load_problem("problems/straight.yaml")
+    target = (0.15, 0.0, -0.05)
+    q = replace(p, loads=[PointLoad(link=12, force=(0.0, 0.4, 0.0))])
+    seen, blind = harp_nlp.plan_shape(q, target), harp_nlp.plan_shape(p, target)
+    blind_with = harp_nlp.solve(replace(blind.problem, loads=q.loads), "closed-form").payload
+    assert seen.payload > blind_with * 1.01
+    assert seen.problem.loads == q.loads
+    assert seen.payload == harp_nlp.solve(seen.problem, "closed-form").payload
+    assert _close(harp_nlp.solve(seen.problem).payload, seen.payload, 1e-8)
+
+
+def test_plan_with_the_payload_on_a_middle_link_reaches_with_the_tip():
+    p = replace(harp_nlp.load_problem("problems/straight.yaml"), load_link=12, load_point=(0.0, 0.0, 0.004))
+    target = np.array([0.15, 0.0, -0.05])
+    plan = harp_nlp.plan_shape(p, target)
+    _, O = link_frames(plan.problem.shape.phi, plan.problem.shape.theta, p.robot.link_length)
+    assert np.linalg.norm(O[-1] - target) <= 1e-6                    # the distal link's origin
+    want, _ = reference_payload(plan.problem)
+    assert _close(plan.payload, want)
+
+
+def test_uncertain_load_forces():
+    from harp_nlp.model.uncertainty import Spec, Uncertainty
+
+    p = replace(harp_nlp.load_problem("problems/straight.yaml"),
+                loads=[PointLoad(link=10, force=(0.0, 0.0, -0.3))], load_link=15)
+    g = harp_nlp.guarantee_payload(p, Uncertainty((("loads", Spec("interval", -0.1, 0.1)),)))
+    worst = replace(p, loads=[PointLoad(link=10, force=tuple(g.parameters[f"loads[1].force_{a}"] for a in "xyz"))])
+    assert _close(g.payload, reference_payload(worst)[0])
+    corners = [reference_payload(replace(p, loads=[PointLoad(link=10, force=(x, y, -0.3 + z))]))[0]
+               for x in (-0.1, 0.1) for y in (-0.1, 0.1) for z in (-0.1, 0.1)]
+    assert g.payload <= min(corners) * (1 + 1e-9)
+    rel = harp_nlp.guarantee_payload(p, Uncertainty((("loads", (Spec("uniform", -0.5, 0.5, True),)),)))
+    assert rel.parameters == {"loads[1].factor": 1.5}
+    heavier = replace(p, loads=[PointLoad(link=10, force=(0.0, 0.0, -0.45))])
+    assert _close(rel.payload, reference_payload(heavier)[0])
+    s = harp_nlp.sample_payload(p, samples=500, uncertainty=Uncertainty((("loads", Spec("normal", 0, 0.05)),)))
+    assert s.most_important == "loads" and s.std > 0
+    with pytest.raises(ProblemError, match="uncertainty.loads"):
+        harp_nlp.guarantee_payload(replace(p, loads=()), Uncertainty((("loads", Spec("interval", -0.1, 0.1)),)))
+
+
+def test_a_study_varies_a_load_force():
+    from harp_nlp.studies.design import study_from_dict
+
+    d = PROBLEMS[1].to_dict()
+    st = study_from_dict({"problem": d, "vary": {"loads[1].force_z": {"range": [-0.3, 0.1], "steps": 3},
+                                                 "loads[2].force": [[0, 0, 0], [0, 0.2, 0]]}})
+    rows = st.compute(0, st.scenarios)
+    for i, p in enumerate(st.problems(0, st.scenarios)):
+        assert p.loads[0].force[2] == rows["loads[1].force_z"][i]
+        assert _close(rows["payload"][i], reference_payload(p)[0])
+    with pytest.raises(ProblemError, match=r"vary.loads\[4\].force_z"):
+        study_from_dict({"problem": d, "vary": {"loads[4].force_z": [0.0]}})
+
+
+@pytest.mark.parametrize("locked", ["outer", "inner", "both"])
+def test_the_whole_harp_takes_the_loads(locked):
+    """With the inner snake: loads of zero change nothing, a tip load through ``loads:`` is the
+    payload less that load, and the NLP agrees with the closed form with loads on a middle link."""
+    p = harp_nlp.load_problem("problems/harp_gait.yaml").with_locked(locked)
+    bare = harp_nlp.solve(p, method="closed-form").payload
+    zero = replace(p, loads=[PointLoad(link=7, force=(0.0, 0.0, 0.0))])
+    assert harp_nlp.solve(zero, method="closed-form").payload == bare
+    F = 0.3 * bare
+    tip = replace(p, loads=[PointLoad(link=p.robot.links, point=p.load_point,
+                                      force=tuple(F * np.asarray(p.load_direction)))])
+    assert _close(harp_nlp.solve(tip, method="closed-form").payload, bare - F, 1e-6 if locked == "both" else REL)
+    mid = replace(p, loads=[PointLoad(link=6, force=(0.05, 0.0, -0.2))], load_link=9)
+    cf, nlp = (harp_nlp.solve(mid, method=m).payload for m in ("closed-form", "nlp"))
+    assert _close(nlp, cf, 1e-6 if locked == "both" else REL), (cf, nlp)
+
+
+def test_the_gait_takes_the_loads():
+    p = replace(harp_nlp.load_problem("problems/harp_gait.yaml"),
+                loads=[PointLoad(link=6, force=(0.0, 0.0, -0.1))], load_link=9)
+    g = harp_nlp.walk_gait(p)
+    n = p.robot.links
+    full = [s for s in g.steps if s.outer_links == n and s.inner_links == n]
+    assert full
+    for s in full:
+        want = harp_nlp.solve(p.with_locked(s.locked), method="closed-form").payload
+        assert s.payload is not None and _close(s.payload, want), (s, want)
+    bare = harp_nlp.walk_gait(replace(p, loads=[PointLoad(link=6, force=(0.0, 0.0, 0.0))]))
+    plain = harp_nlp.walk_gait(replace(p, loads=()))
+    assert [s.payload for s in bare.steps] == [s.payload for s in plain.steps]
