@@ -113,6 +113,18 @@ def inner_clause(problem: Problem) -> str:
             f" central cable {problem.inner_tension:g} N{share}")
 
 
+def loads_lines(problem: Problem) -> list[str]:
+    """The report's lines of the payload's link and the known loads (docs/model.md §3.1)."""
+    out = []
+    if problem.load_link is not None:
+        out.append(f"  payload on link {problem.load_link} (the joints beyond it do not carry it)")
+    for k, q in enumerate(problem.loads, 1):
+        moment = f", moment [{', '.join(f'{x:g}' for x in q.moment)}] N·m" if any(q.moment) else ""
+        out.append(f"  known load {k}: [{', '.join(f'{x:g}' for x in q.force)}] N on link {q.link} at "
+                   f"[{', '.join(f'{x * 1e3:g}' for x in q.point)}] mm{moment}")
+    return out
+
+
 def report(result: Result, problem: Problem, file: str = "") -> str:
     """The human-readable report of a solve: linear in the joints (the weakest link is found
     once), and one line per row whatever the name holds (control characters escaped)."""
@@ -126,6 +138,7 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
         f" tensions {fmt_list(problem.tensions)} N; load along [{u}]" + tendon_clause(problem)
         + inner_clause(problem),
     ]
+    lines += loads_lines(problem)
     if result.status == FAILED:
         failed = [l.link for l in result.links if l.status == FAILED]
         lines.append(f"payload       unknown: the solver failed at joint(s) {fmt_list(failed)}")

@@ -96,8 +96,9 @@ class Sweep:
         last_ok, last_z = None, None
         cap = self.options.load_cap * scale                 # the other methods' load cap
         load, last = 0.0, False
+        beyond = bool(w.unreached())                        # the load does not reach it (§3.1):
         while not last:                                     # ... the cap itself is the last step
-            last = load >= cap
+            last = load >= cap or beyond                    # one step at F = 0 decides it
             z = solve_at(load, z)
             if z is None:
                 return LinkResult(link=link, status=FAILED, iterations=counts["lm_solves"],
@@ -110,8 +111,10 @@ class Sweep:
             last_ok, last_z = load, z
             load = min(cap, load + (self.step if load < self.fine_up_to else self.growth * load))  # 1 % past 100 N
         else:
+            why = "beyond the payload's link: holds every load" if beyond else \
+                f"no slip up to the load cap, {cap:.4g} N"
             return LinkResult(link=link, status=UNBOUNDED, iterations=counts["lm_solves"],
-                              solver_status=f"sweep: no slip up to the load cap, {cap:.4g} N", extra=counts)
+                              solver_status=f"sweep: {why}", extra=counts)
         info = dict(solver_status="sweep", iterations=[counts["lm_solves"]], extra=[dict(counts)])
         if last_ok is None:                              # slips at F = 0
             F, M = w.at(0.0)
