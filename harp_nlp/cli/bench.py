@@ -69,6 +69,8 @@ def _bench(args: argparse.Namespace) -> int:
     if args.batch:
         progress(f"closed-form batch of {args.batch}")
         report_["batch"] = bench.bench_batch(args.batch)
+        progress(f"closed-form batch of {args.batch} with 3 known loads each")
+        report_["loads"] = bench.bench_loads(args.batch)
     if args.memory:
         progress(f"closed-form memory on {args.memory}")
         report_["memory"] = bench.bench_memory(args.memory)

@@ -264,6 +264,32 @@ def bench_tendon_friction(problems: Sequence[Problem], mu: float = 0.1, snakes: 
             "problems": rows}
 
 
+def bench_loads(snakes: int = 1000, loads: int = 3, seed: int = 0, repeat: int = 20,
+                robot: Robot = Robot()) -> dict[str, Any]:
+    """The closed-form batch with ``loads`` known point loads per snake (docs/model.md §3.1;
+    random links, points, forces and moments, one set per snake, as a study's or an uncertainty
+    run's rows) against the same batch without, on the same random snakes, ``repeat``
+    alternating calls each in this run: best and median, and their ratios."""
+    from ..model.loads import BodyLoads
+
+    phi, theta, T, u = _random_snakes(snakes, seed, robot)
+    rng = np.random.default_rng(seed + 1)
+    body = BodyLoads(rng.integers(1, robot.links + 1, loads), rng.normal(0, 3e-3, (snakes, loads, 3)),
+                     rng.normal(0, 0.1, (snakes, loads, 3)), rng.normal(0, 1e-4, (snakes, loads, 3)))
+    runs = {False: lambda: payload_batch(robot, phi, theta, T, u),
+            True: lambda: payload_batch(robot, phi, theta, T, u, loads=body)}
+    runs[False](), runs[True]()                                       # warm both paths
+    times: dict[bool, list[float]] = {False: [], True: []}
+    for _ in range(repeat):
+        for k in (False, True):
+            times[k].append(_timed(runs[k])[0])
+    return {"snakes": snakes, "links": robot.links, "loads": loads, "path": kernel.PATH, "repeat": repeat,
+            "without_min_s": min(times[False]), "without_median_s": statistics.median(times[False]),
+            "with_min_s": min(times[True]), "with_median_s": statistics.median(times[True]),
+            "ratio_min": min(times[True]) / min(times[False]),
+            "ratio_median": statistics.median(times[True]) / statistics.median(times[False])}
+
+
 def bench_memory(snakes: int, seed: int = 0, robot: Robot = Robot()) -> dict[str, Any]:
     """Peak memory traced while :func:`payload_batch` solves ``snakes`` random snakes."""
     args = _random_snakes(snakes, seed, robot)
@@ -397,7 +423,8 @@ def bench_startup(problem_file: str, runs: int = 10) -> dict[str, Any]:
 #: The targets of issue 11 that this benchmark checks: name -> (what, unit, bound, higher is better)
 TARGETS = {"nlp_batched_ms": ("NLP per snake, batched", "ms", 4.0, False),
            "nlp_vs_sweep": ("NLP vs the paper's sweep, batched NLP", "x", 500.0, True),
-           "closed_form_cli_s": ("harp-nlp solve straight.yaml --method closed-form, end to end", "s", 0.25, False)}
+           "closed_form_cli_s": ("harp-nlp solve straight.yaml --method closed-form, end to end", "s", 0.25, False),
+           "known_loads_vs_none": ("closed-form batch, 3 point loads per snake vs none", "x", 1.3, False)}
 
 
 def targets(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
@@ -412,6 +439,8 @@ def targets(report: dict[str, Any]) -> dict[str, dict[str, Any]]:
             values["nlp_vs_sweep"] = statistics.mean(sweeps) / values["nlp_batched_ms"]
     if report.get("startup"):
         values["closed_form_cli_s"] = report["startup"]["closed_form_cli_median_s"]
+    if report.get("loads"):
+        values["known_loads_vs_none"] = report["loads"]["ratio_median"]
     out = {}
     for key, value in values.items():
         what, unit, bound, higher = TARGETS[key]
@@ -497,6 +526,12 @@ def table(report: dict[str, Any]) -> str:
         for r in tf["problems"]:
             lines.append(f"  {r['problem']:<34.34} mu_t > 0 / mu_t = 0 {r['friction_vs_frictionless']:.2f}x,"
                          f" worst / pulled {r['worst_vs_pulled']:.1f}x (mu_t = 0: {r['frictionless_ms']:.2f} ms)")
+    if report.get("loads"):
+        ld = report["loads"]
+        lines.append(f"known point loads (docs/model.md §3.1): {ld['snakes']} random {ld['links']}-link snakes with"
+                     f" {ld['loads']} loads each against none ({ld['path']}), alternating, {ld['repeat']} calls each:"
+                     f" {ld['ratio_min']:.2f} x best, {ld['ratio_median']:.2f} x median"
+                     f" ({ld['without_min_s'] * 1e3:.1f} ms without)")
     if report.get("memory"):
         mem = report["memory"]
         lines.append(f"closed-form memory: {mem['snakes']:,} snakes, peak {mem['peak_bytes'] / 2**20:.0f} MiB"
