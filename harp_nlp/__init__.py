@@ -33,6 +33,7 @@ from .model.wrench import JointWrench
 from .model.wrench import joint_wrenches as compute_joint_wrenches
 from .model.tendons import PULLED, RELEASED, TENDON_STATES, WORST
 from .model.inner import LOCKED_STATES, InnerSnake
+from .model.loads import BodyLoads, PointLoad
 from .deprecations import FUNCTIONS as _RENAMED
 
 __version__ = "0.1.0"
@@ -71,7 +72,7 @@ __all__ = [
     "MissingDependencyError", "Obstacle", "Options", "PayloadDistribution", "Plan", "PlanError", "Problem",
     "ProblemError", "Result", "Robot", "Sensitivity", "Shape", "SolverError", "Spec", "StudyRun",
     "TensionOptimum", "Uncertainty", "ValidityChecker", "WarmStart",
-    "Gait", "InnerSnake", "LOCKED_STATES", "walk_gait",
+    "Gait", "InnerSnake", "LOCKED_STATES", "walk_gait", "BodyLoads", "PointLoad",
     "add_hold_constraints", "c_include", "certify_hold", "compute_joint_wrenches", "differentiate_payload",
     "get_solver", "guarantee_payload", "load_problem", "optimize_tensions", "plan_deployment",
     "plan_shape", "run_study", "sample_payload", "shapes", "solve", "solve_batch", "solve_contact",

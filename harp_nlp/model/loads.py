@@ -42,8 +42,31 @@ ORIGIN = (0.0, 0.0, 0.0)
 
 @dataclass(frozen=True)
 class PointLoad:
-    """A known load on one link (docs/model.md §3.1): ``force`` (N) and ``moment`` (N m) in the
-    world frame, acting at ``point`` (m) in link ``link``'s frame (1..n)."""
+    """A known load on one link (docs/model.md §3.1): one entry of a problem file's ``loads:``.
+
+    It adds ``force`` and ``(P - c_i) x force + moment`` to the wrench of every joint
+    i = 1..``link`` (c_i = O_{i-1}, P the point in the world frame), nothing beyond.
+
+    Parameters
+    ----------
+    link : int
+        The link it acts on, 1..n.
+    force : sequence of 3 float
+        N, world frame.
+    point : sequence of 3 float
+        m, in the link's frame (as ``load.point``); default its origin.
+    moment : sequence of 3 float
+        A pure moment, N m, world frame; default none.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> cable = harp_nlp.PointLoad(link=12, force=(0.0, 0.0, -0.3))
+    >>> with_cable = harp_nlp.Problem(robot=p.robot, shape=p.shape, tensions=p.tensions, loads=[cable])
+    >>> round(harp_nlp.solve(with_cable, "closed-form").payload, 4)
+    1.6901
+    """
 
     link: int
     force: tuple[float, float, float]
@@ -103,9 +126,27 @@ def payload_link_at(load_link: int | None, links: int) -> int | None:
 
 @dataclass(frozen=True, eq=False)
 class BodyLoads:
-    """Known point loads as arrays for the solvers: ``link`` (L,) 1-based, shared by a batch;
-    ``point``, ``force``, ``moment`` (..., L, 3) (link frame; world; world), the leading axes
-    those of the problems. Made by :meth:`of` from :class:`PointLoad` entries."""
+    """Known point loads as arrays for the solvers (docs/model.md §3.1), and the per-problem
+    loads of :func:`harp_nlp.solve_batch` (a study's load axis, an uncertain force's samples).
+
+    Parameters
+    ----------
+    link : numpy.ndarray
+        (L,) int, 1-based, shared by every problem of a batch.
+    point, force, moment : numpy.ndarray
+        (L, 3) or (B, L, 3): m in each link's frame; N and N m in the world frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import harp_nlp
+    >>> r = harp_nlp.Robot()
+    >>> z = np.zeros((2, r.links))
+    >>> forces = np.array([[[0.0, 0.0, -0.2]], [[0.0, 0.0, -0.5]]])       # one load, two problems
+    >>> loads = harp_nlp.BodyLoads(np.array([12]), np.zeros((1, 3)), forces, np.zeros((1, 3)))
+    >>> harp_nlp.solve_batch(r, z, z, [35.0] * 3, [0, 0, -1.0], loads=loads)["payload"].round(4).tolist()
+    [1.7501, 1.5701]
+    """
 
     link: np.ndarray
     point: np.ndarray
