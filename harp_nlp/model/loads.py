@@ -42,8 +42,31 @@ ORIGIN = (0.0, 0.0, 0.0)
 
 @dataclass(frozen=True)
 class PointLoad:
-    """A known load on one link (docs/model.md §3.1): ``force`` (N) and ``moment`` (N m) in the
-    world frame, acting at ``point`` (m) in link ``link``'s frame (1..n)."""
+    """A known load on one link (docs/model.md §3.1): one entry of a problem file's ``loads:``.
+
+    It adds ``force`` and ``(P - c_i) x force + moment`` to the wrench of every joint
+    i = 1..``link`` (c_i = O_{i-1}, P the point in the world frame), nothing beyond.
+
+    Parameters
+    ----------
+    link : int
+        The link it acts on, 1..n.
+    force : sequence of 3 float
+        N, world frame.
+    point : sequence of 3 float
+        m, in the link's frame (as ``load.point``); default its origin.
+    moment : sequence of 3 float
+        A pure moment, N m, world frame; default none.
+
+    Examples
+    --------
+    >>> import harp_nlp
+    >>> p = harp_nlp.load_problem("problems/straight.yaml")
+    >>> cable = harp_nlp.PointLoad(link=12, force=(0.0, 0.0, -0.3))
+    >>> with_cable = harp_nlp.Problem(robot=p.robot, shape=p.shape, tensions=p.tensions, loads=[cable])
+    >>> round(harp_nlp.solve(with_cable, "closed-form").payload, 4)
+    1.6901
+    """
 
     link: int
     force: tuple[float, float, float]
@@ -79,11 +102,40 @@ def check_loads(loads: Any, links: int, key: str = "loads") -> tuple[PointLoad, 
                  for k, e in check.entries(loads, key, MAX_LOADS, "loads"))
 
 
+def deployed(loads: tuple[PointLoad, ...], links: int) -> tuple[PointLoad, ...]:
+    """The loads on links 1..``links`` (a snake deployed to that depth: a load on a link not yet
+    deployed is absent, docs/model.md §3.1)."""
+    return tuple(p for p in loads if p.link <= links)
+
+
+def payload_link_at(load_link: int | None, links: int) -> int | None:
+    """``load_link`` on a snake of ``links`` links: None (the distal link) where it is beyond."""
+    return None if load_link is None or load_link >= links else load_link
+
+
 @dataclass(frozen=True, eq=False)
 class BodyLoads:
-    """Known point loads as arrays for the solvers: ``link`` (L,) 1-based, shared by a batch;
-    ``point``, ``force``, ``moment`` (..., L, 3) (link frame; world; world), the leading axes
-    those of the problems. Made by :meth:`of` from :class:`PointLoad` entries."""
+    """Known point loads as arrays for the solvers (docs/model.md §3.1), and the per-problem
+    loads of :func:`harp_nlp.solve_batch` (a study's load axis, an uncertain force's samples).
+
+    Parameters
+    ----------
+    link : numpy.ndarray
+        (L,) int, 1-based, shared by every problem of a batch.
+    point, force, moment : numpy.ndarray
+        (L, 3) or (B, L, 3): m in each link's frame; N and N m in the world frame.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import harp_nlp
+    >>> r = harp_nlp.Robot()
+    >>> z = np.zeros((2, r.links))
+    >>> forces = np.array([[[0.0, 0.0, -0.2]], [[0.0, 0.0, -0.5]]])       # one load, two problems
+    >>> loads = harp_nlp.BodyLoads(np.array([12]), np.zeros((1, 3)), forces, np.zeros((1, 3)))
+    >>> harp_nlp.solve_batch(r, z, z, [35.0] * 3, [0, 0, -1.0], loads=loads)["payload"].round(4).tolist()
+    [1.7501, 1.5701]
+    """
 
     link: np.ndarray
     point: np.ndarray
@@ -102,6 +154,36 @@ class BodyLoads:
 
     def __len__(self) -> int:
         return len(self.link)
+
+    def rows(self, index: Any) -> "BodyLoads":
+        """The problems ``index`` of loads whose arrays run over problems, (B, L, 3) (an array
+        (L, 3) is every problem's)."""
+        pick = lambda a: a[index] if np.ndim(a) == 3 else a  # noqa: E731
+        return BodyLoads(self.link, pick(self.point), pick(self.force), pick(self.moment))
+
+    @classmethod
+    def batch(cls, loads: Any, links: int, B: int, key: str = "loads") -> "BodyLoads | None":
+        """Known loads for B problems, checked (ProblemError naming ``key``): a sequence of
+        :class:`PointLoad` (or file mappings), shared by every problem, or a ``BodyLoads`` whose
+        point, force and moment are (L, 3) or (B, L, 3); returned with arrays (B, L, 3)."""
+        from .batch import array
+        if loads is None:
+            return None
+        if not isinstance(loads, BodyLoads):
+            return cls.of(check_loads(loads, links, key)) if B else None
+        L = len(loads.link)
+        if L > MAX_LOADS:
+            raise ProblemError(f"more than {MAX_LOADS} loads (the limit)", key=key)
+        link = np.asarray(loads.link)
+        if link.shape != (L,) or not np.issubdtype(link.dtype, np.integer):
+            raise ProblemError(f"{key}.link: expected {L} whole numbers", key=key)
+        bad = (link < 1) | (link > links)
+        if bad.any():
+            raise ProblemError(f"must be in 1 .. {links}, got {link[bad][0]}", key=f"{key}.link[{int(np.argmax(bad))}]")
+        if not L:
+            return None
+        return cls(link, *(array(getattr(loads, k), f"{key}.{k}", (B, L, 3), broadcast=True)
+                           for k in ("point", "force", "moment")))
 
     def with_force(self, force: np.ndarray) -> "BodyLoads":
         """The same loads with other forces (..., L, 3), e.g. one row per sampled problem."""
@@ -149,6 +231,17 @@ def moment_map(links: int, link: Any) -> np.ndarray:
     (..., n, 6, 3), the identity in rows 3-5 at joints 1..link."""
     m = reach(links, link)[..., None, None] * np.eye(3)
     return np.concatenate([np.zeros_like(m), m], axis=-2)
+
+
+def chain_terms(R: list, O: list, link: int, point: Any, force: Any, moment: Any, cross, rotate) -> list:
+    """:func:`force_map` and :func:`moment_map` applied to ``force`` and ``moment``, one joint at a
+    time, for frames of any arithmetic type (CasADi symbols of a shape being planned): R, O the
+    link poses 0..n as lists, ``cross`` and ``rotate(R, p)`` that type's cross product and
+    matrix-vector product. Returns [(dF_i, dM_i)] for the joints i = 1..``link``; the joints
+    beyond get nothing (the symbolic wrenches of :mod:`harp_nlp.planning.blocks`; equal to the
+    numpy maps, tests/test_loads.py)."""
+    P = O[link] + rotate(R[link], point)
+    return [(force, cross(P - O[i - 1], force) + moment) for i in range(1, link + 1)]
 
 
 def apply(A: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

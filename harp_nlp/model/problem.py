@@ -164,7 +164,7 @@ class Problem:
         if self.uncertainty is not None:
             if not isinstance(self.uncertainty, Uncertainty):
                 raise ProblemError("expected an Uncertainty", key="uncertainty")
-            self.uncertainty.check(self.tensions)
+            self.uncertainty.check(self.tensions, len(self.loads))
 
     @property
     def payload_link(self) -> int:
@@ -189,7 +189,7 @@ class Problem:
         from .states import locked_wrenches
         return locked_wrenches(self.robot, self.locked, self.shape.phi, self.shape.theta, self.tensions,
                                self.inner_tension, self.load_direction, self.gravity, self.load_point,
-                               self.tendon_state)
+                               self.tendon_state, load_link=self.load_link, loads=self.body_loads)
 
     def contact_maps(self) -> np.ndarray:
         """(C, n, 6, 3): each contact's map from its world force to every joint's wrench
@@ -200,7 +200,8 @@ class Problem:
         """The ``both`` state's three wrench parts (:class:`~.states.SharedParts`, §9.2)."""
         from .states import shared_parts
         return shared_parts(self.robot, self.shape.phi, self.shape.theta, self.tensions, self.inner_tension,
-                            self.load_direction, self.gravity, self.load_point, self.tendon_state)
+                            self.load_direction, self.gravity, self.load_point, self.tendon_state,
+                            load_link=self.load_link, loads=self.body_loads)
 
     @property
     def carrier(self) -> Robot:
