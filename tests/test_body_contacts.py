@@ -242,10 +242,3 @@ def test_cli_reports_contacts_and_no_contacts_gives_the_unsupported_payload(caps
 def test_cli_refusals_are_one_line_with_status_2(argv, words, capsys):
     code, out, err = _cli([a.replace("TISSUE", _tissue()) for a in argv], capsys)
     assert code == 2 and words in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
-
-
-def test_optimize_refuses_contacts_rather_than_ignoring_them():
-    p = _hanging_tip_problem(link=3, normal=(0.0, 0.0, 1.0), friction=0.3, max_force=0.2)
-    with pytest.raises(harp_nlp.ProblemError) as e:
-        harp_nlp.optimize_tensions(p, tension_max=35.0)
-    assert e.value.key == "contacts"

@@ -32,6 +32,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --require-payload: the total (default) or the largest tension")
     o.add_argument("--direction", type=vector, action="append", metavar="X,Y,Z",
                    help="load direction (repeatable; default: the file's)")
+    o.add_argument("--contacts", action="store_true",
+                   help="co-optimise the tensions with the file's contact forces (docs/model.md §3.2); "
+                        "without it a file's contacts are left out (payload_unsupported, conservative)")
     o.add_argument("--json", action="store_true")
     o.add_argument("--plot", type=figure, metavar="PNG", help="the snake at the optimal tensions")
     add_tendon_state(o)
@@ -70,9 +73,11 @@ def _optimize(args: argparse.Namespace) -> int:
     from ..studies.optimize import optimize_tensions
 
     problem = with_tendon_state(load_problem(args.file), args)
+    if args.contacts and not problem.contacts:
+        raise OptionError(f"{args.file} has no contacts: (nothing to co-optimise)", "--contacts")
     try:
         opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
-                                args.require_payload, args.direction, args.minimize)
+                                args.require_payload, args.direction, args.minimize, contacts=args.contacts)
     except ProblemError as e:                  # the API's argument names, as options
         if e.file or (e.key and "." in e.key):   # the problem's own (a file's key)
             raise (e if e.file else e.with_file(args.file)) from None
@@ -82,6 +87,7 @@ def _optimize(args: argparse.Namespace) -> int:
     if args.plot and opt.success:
         from ..studies import plots
         best = problem.with_tensions(opt.tensions)
+        best = best if args.contacts else best.without_contacts()
         plots.snake(best, solve(best), args.plot, title=f"{problem.name}: optimal tensions "
                     f"{fmt_list([round(t, 2) for t in opt.tensions])} N")
     if args.json:
@@ -100,7 +106,25 @@ def _optimize(args: argparse.Namespace) -> int:
                   f"\n  active bounds {', '.join(opt.active) or 'none'}\n"
                   f"  solver        IPOPT {opt.solver_status}, {opt.iterations} iterations,"
                   f" {opt.extra['rounds']} round(s)")
+            _print_contacts(opt)
     return EXIT_OK if opt.success else EXIT_FAILED
+
+
+def _print_contacts(opt) -> None:
+    """The report's contact lines: the co-optimised forces, or the contacts left out."""
+    if "contacts_left_out" in opt.extra:
+        print(f"  contacts      {opt.extra['contacts_left_out']} in the file, left out: this is "
+              "payload_unsupported (conservative); --contacts co-optimises them")
+        return
+    if getattr(opt, "contact_forces", None) is None:
+        return
+    print(f"  unsupported   {fmt_payload(opt.payload_unsupported)} at these tensions without the contacts; "
+          f"best start: {opt.start}\n  contacts      (the payload above is a possible equilibrium: optimistic)")
+    for u, forces in zip(opt.directions, opt.contact_forces):
+        for k, f in enumerate(forces, 1):
+            print(f"    [{', '.join(f'{x:.3g}' for x in u)}] contact {k}: force "
+                  f"[{', '.join(f'{x:.4g}' for x in f.force)}] N, normal {f.normal_force:.4g} N, "
+                  f"cone {f.cone_utilisation:.3f}")
 
 
 def _tension_sweep(args: argparse.Namespace) -> int:

@@ -267,19 +267,31 @@ def _setup(w: JointWrench, robot, maps: np.ndarray, contacts: tuple[BodyContact,
     return _Setup(joints, d, F_ref, load_cap, rows, np.array([c.friction for c in contacts]), caps, basis)
 
 
-def _holds_all(w: JointWrench, robot, maps: np.ndarray, forces: np.ndarray, load: float) -> bool:
+def holds_all(w: JointWrench, robot, maps: np.ndarray, forces: np.ndarray, load: float) -> bool:
+    """Every joint's closed-form holding test at ``load`` with the contact forces held fixed."""
     return bool(holds(supported_wrench(w, maps, forces), robot, np.full(w.joints, load)).all())
 
 
-def _certify_load(w, robot, maps, forces, load: float) -> float | None:
+def lean(w: JointWrench, robot, maps: np.ndarray, forces: np.ndarray, contacts: tuple[BodyContact, ...],
+         load: float) -> np.ndarray | None:
+    """The forces, at most 1e-6 harder (:data:`BACK_OFF`, projected), with which every joint holds
+    ``load``: IPOPT stops on the slip margin. None if none of them does."""
+    for b in BACK_OFF:
+        trial = project(forces * (1.0 + b), contacts)
+        if holds_all(w, robot, maps, trial, load):
+            return trial
+    return None
+
+
+def certify_load(w, robot, maps, forces, load: float) -> float | None:
     """The largest load (1 - b), b in BACK_OFF, at which every joint holds with ``forces``."""
     for b in BACK_OFF:
-        if _holds_all(w, robot, maps, forces, load * (1.0 - b)):
+        if holds_all(w, robot, maps, forces, load * (1.0 - b)):
             return load * (1.0 - b)
     return None
 
 
-def _link_results(w: JointWrench, robot, maps, forces, load: float, options: Options) -> list[LinkResult]:
+def link_results(w: JointWrench, robot, maps, forces, load: float, options: Options) -> list[LinkResult]:
     """Each joint's closed-form first slip above ``load`` with the forces held fixed: its link's
     payload (the joint holds from ``load`` up to it)."""
     from .closed_form import ClosedForm
@@ -350,7 +362,7 @@ def solve_supported(problem: Problem, method: str = "nlp", options: Options = Op
     found, forces = None, zero
     if ok:
         forces = project(su.forces(x), contacts)
-        found = _certify_load(w, robot, maps, forces, float(x[0]) * su.F_ref)
+        found = certify_load(w, robot, maps, forces, float(x[0]) * su.F_ref)
     if F_u is not None and (found is None or found < F_u):
         # the start (no contact force at the unsupported payload) is admissible and certified by
         # the unsupported solve: IPOPT's answer, if lower or uncertified, does not replace it
@@ -362,7 +374,7 @@ def solve_supported(problem: Problem, method: str = "nlp", options: Options = Op
     elif found == 0.0 and F_u == 0.0:
         res = result(unsupported.links, zero)            # a joint slips unloaded whatever the support
     else:
-        res = result(_link_results(w, robot, maps, forces, found, options), forces)
+        res = result(link_results(w, robot, maps, forces, found, options), forces)
     for l in res.links:
         l.iterations = iters
     res.required = (None if require_payload is None else
@@ -380,7 +392,7 @@ def _required(res: Result | None, load: float | None, w, robot, maps, contacts, 
     if w is None:
         return RequiredSupport(load, NOT_FOUND, message="the unsupported solve failed")
     zero = np.zeros((len(contacts), 3))
-    if free or _holds_all(w, robot, maps, zero, load):
+    if free or holds_all(w, robot, maps, zero, load):
         return RequiredSupport(load, FOUND, 0.0, contact_forces(zero, contacts),
                                "the snake holds the load without support")
     if res.status == FAILED:
@@ -392,11 +404,8 @@ def _required(res: Result | None, load: float | None, w, robot, maps, contacts, 
     lbx, ubx = su.bounds(level, level)
     x, ok, status, _ = nlp.run(su.p(0.0, 1.0), np.clip(su.start(w, robot, load), lbx, ubx), lbx, ubx,
                                su.joints.size, len(contacts))
-    if ok:
-        forces = project(su.forces(x), contacts)
-        for b in BACK_OFF:                        # IPOPT stops on the slip margin: lean a hair harder
-            trial = project(forces * (1.0 + b), contacts)
-            if _holds_all(w, robot, maps, trial, load):
-                records = contact_forces(trial, contacts)
-                return RequiredSupport(load, FOUND, float(sum(r.normal_force for r in records)), records)
+    trial = lean(w, robot, maps, project(su.forces(x), contacts), contacts, load) if ok else None
+    if trial is not None:
+        records = contact_forces(trial, contacts)
+        return RequiredSupport(load, FOUND, float(sum(r.normal_force for r in records)), records)
     return RequiredSupport(load, NOT_FOUND, message=f"IPOPT found no certified forces ({status})")

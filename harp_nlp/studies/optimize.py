@@ -141,6 +141,9 @@ class TensionOptimum:
         d.pop("extra")
         d["success"] = self.success
         d["reason"] = self.reason
+        if "contacts_left_out" in self.extra:        # a file's contacts, not in this program
+            d["contacts_left_out"] = self.extra["contacts_left_out"]
+            d["payload_unsupported"] = self.payload
         return d
 
 
@@ -178,7 +181,7 @@ def tension_basis(problem: Problem, directions: np.ndarray) -> dict[str, np.ndar
 def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: float | None = None,
                       budget: float | None = None, require_payload: float | None = None,
                       directions: Any = None, minimize: str = "total",
-                      options: Options = Options()) -> TensionOptimum:
+                      options: Options = Options(), contacts: bool = False) -> TensionOptimum:
     """Optimal tensions for ``problem``'s robot and shape: one IPOPT program over every joint and
     direction, with the tensions as variables (the paper's future work).
 
@@ -204,6 +207,11 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
         What to minimise with ``require_payload``.
     options : Options
         Solver options.
+    contacts : bool
+        With ``problem.contacts``: co-optimise the tensions with the contact forces
+        (:func:`~.supported_tensions.optimize_supported`, docs/model.md §3.2). False (default):
+        optimise the snake without its contacts, the conservative ``payload_unsupported``; the
+        answer says how many contacts it left out (``contacts_left_out``).
 
     Returns
     -------
@@ -222,11 +230,17 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
     >>> round(harp_nlp.optimize_tensions(p, tension_max=10).payload, 3)
     4.488
     """
+    if problem.contacts and contacts:
+        from .supported_tensions import optimize_supported
+
+        return optimize_supported(problem, tension_min, tension_max, budget, require_payload, directions,
+                                  minimize, options)
+    if problem.contacts:                  # left out, and said so: the conservative companion
+        out = optimize_tensions(problem.without_contacts(), tension_min, tension_max, budget, require_payload,
+                                directions, minimize, options)
+        out.extra["contacts_left_out"] = len(problem.contacts)
+        return out
     robot, K = problem.robot, problem.robot.tendons
-    if problem.contacts:
-        raise ProblemError("co-optimising the tensions with contact forces is not built yet: optimise "
-                           "the unsupported snake (remove contacts:) and solve the result with them",
-                           key="contacts")
     tension_min = check.number(tension_min, "tension_min", nonnegative=True)
     tension_max, budget, require_payload = (
         None if v is None else check.number(v, k, nonnegative=True)
