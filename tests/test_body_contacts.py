@@ -235,7 +235,7 @@ def test_cli_reports_contacts_and_no_contacts_gives_the_unsupported_payload(caps
 
 
 @pytest.mark.parametrize("argv, words", [
-    (["plan", "TISSUE", "--target", "0.15,0,-0.05"], "contacts: planning with contacts"),
+    (["plan", "TISSUE", "--target", "0.15,0,-0.05"], "contacts: planning does not take contacts"),
     (["solve", "TISSUE", "--no-contacts", "--require-payload", "1"], "--require-payload"),
     (["solve", "TISSUE", "--require-payload", "-1"], "--require-payload"),
 ])

@@ -63,8 +63,8 @@ def _bench(args: argparse.Namespace) -> int:
     supported = [p for p in loaded if p.contacts]
     problems = [p for p in loaded if p.robot.inner is None and not p.contacts]
     if not problems:
-        raise OptionError("needs a problem file of the outer snake alone (no robot.inner) for the method"
-                          " rows", "FILES")
+        raise OptionError("needs a problem file of the outer snake alone (no robot.inner, no contacts:) "
+                          "for the method rows", "FILES")
     tty = sys.stderr.isatty() and not args.json
     progress = (lambda msg: print(f"\r\033[K{msg}", end="", file=sys.stderr, flush=True)) if tty \
         else (lambda msg: None)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import os
@@ -185,6 +186,16 @@ class OptionError(ProblemError):
 
     def __init__(self, message: str, option: str):
         super().__init__(message, key=option)
+
+
+@contextlib.contextmanager
+def file_errors(file: str):
+    """Name ``file`` in a :class:`ProblemError` of the API that does not name one (a refusal of
+    the problem's own keys, such as ``contacts``)."""
+    try:
+        yield
+    except ProblemError as e:
+        raise (e if e.file else e.with_file(file)) from None
 
 
 def one_stdout(csv_out: str | None, json_out: bool) -> str | None:

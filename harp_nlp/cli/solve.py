@@ -10,8 +10,8 @@ from ..model.problem import Problem, load_problem
 from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import differentiate_payload
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, add_vector, figure,
-                     fmt_list, num, print_json, with_locked, with_tendon_state, with_tensions)
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, add_vector,
+                     file_errors, figure, fmt_list, num, print_json, with_locked, with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -61,8 +61,9 @@ def _solve(args: argparse.Namespace) -> int:
     sens = None
     if (args.sensitivities and result.locked != "both" and result.bounded and result.weakest.status == "solved"
             and result.weakest.payload > 0):
-        sens = differentiate_payload(problem, "closed-form" if args.method == "closed-form" else "nlp",
-                                     result=result)
+        with file_errors(args.file):
+            sens = differentiate_payload(problem, "closed-form" if args.method == "closed-form" else "nlp",
+                                         result=result)
     if args.json:
         out = {**result.to_dict(), "problem": problem.to_dict()}
         if args.sensitivities:

@@ -5,6 +5,7 @@ import argparse
 import re
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -13,8 +14,8 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, fmt_list, fmt_payload,
-                     figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, file_errors, fmt_list,
+                     fmt_payload, figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
                      with_tensions)
 
 
@@ -153,15 +154,16 @@ def _tension_sweep(args: argparse.Namespace) -> int:
         import contextlib
         import csv
         K = max(p.robot.tendons for p in problems)
+        supported = any(p.contacts for p in problems)     # contacts: also the unsupported payload
         with (contextlib.nullcontext(sys.stdout) if csv_out == "-" else open(csv_out, "w", newline="")) as f:
             w = csv.writer(f, lineterminator="\n" if csv_out == "-" else "\r\n")
             w.writerow(["problem", "level"] + [f"T{k + 1}" for k in range(K)] +
-                       ["payload", "weakest_link", "binding"])
+                       ["payload", "weakest_link", "binding"] + ["payload_unsupported"] * supported)
             for name, rows in zip(args.files, sweeps):
                 for r in rows:
                     w.writerow([name, r["level"], *r["tensions"], *[""] * (K - len(r["tensions"])),
                                 "" if r["payload"] is None else r["payload"], r["weakest_link"] or "",
-                                r["binding"] or ""])
+                                r["binding"] or ""] + [_blank(r.get("payload_unsupported"))] * supported)
     if args.plot:
         from ..studies import plots
         pattern = "equal tensions" if args.offsets is None else "T = T1 + " + fmt_list(args.offsets) + " N"
@@ -175,13 +177,23 @@ def _tension_sweep(args: argparse.Namespace) -> int:
             name=problems[0].name if one else None, file=args.files[0] if one else None)
     elif csv_out != "-":
         for f, p, rows in zip(args.files, problems, sweeps):
-            print(f"{printable(p.name)}  ({printable(f)})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
+            print(f"{printable(p.name)}  ({printable(f)})\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding"
+                  + ("  unsupported [N]" if p.contacts else ""))
             for r in rows:
                 print(f" {r['level']:9.2f}  {fmt_list([round(t, 3) for t in r['tensions']]):<22} "
                       f"{fmt_payload(r['payload']).replace(' N', ''):>11}  {r['weakest_link'] or '-':>7}"
-                      f"  {r['binding'] or '-'}")
+                      f"  {r['binding'] or '-'}"
+                      + (f"{'':{12 - len(r['binding'] or '-')}}  "
+                         f"{fmt_payload(r['payload_unsupported']).replace(' N', '')}" if p.contacts else ""))
+            if p.contacts:
+                print("  (with the file's contacts: payload is a possible equilibrium, optimistic; "
+                      "unsupported is without them)")
     failed = any(r["status"] == FAILED for rows in sweeps for r in rows)
     return EXIT_FAILED if failed else EXIT_OK
+
+
+def _blank(x: float | None) -> Any:
+    return "" if x is None else x
 
 
 def _envelope(args: argparse.Namespace) -> int:
@@ -200,7 +212,8 @@ def _envelope(args: argparse.Namespace) -> int:
     bar = progress(sys.stderr.isatty() and not args.json, "envelope")
     envs = []
     for i, p in enumerate(cases):
-        envs.append(sweep_directions(p, U, angles))
+        with file_errors(args.file):
+            envs.append(sweep_directions(p, U, angles))
         bar((i + 1) / len(cases))
     if args.plot:
         from ..studies import plots

@@ -101,6 +101,15 @@ def check_contacts(contacts: Any, links: int, key: str = "contacts") -> tuple[Bo
                  for k, e in check.entries(contacts, key, MAX_CONTACTS, "contacts"))
 
 
+def refuse_contacts(problem: Any, what: str, why: str) -> None:
+    """Raise a one-line :class:`ProblemError` (key ``contacts``) where ``problem`` has contacts
+    along the body and ``what`` does not model them, saying ``why`` (docs/model.md §3.2, the
+    table of what takes contacts). Nothing takes them silently."""
+    if getattr(problem, "contacts", ()):
+        raise ProblemError(f"{what} does not take contacts along the body ({why}): remove the file's "
+                           "contacts: for the unsupported snake", key="contacts")
+
+
 def in_cone(force: np.ndarray, contacts: tuple[BodyContact, ...], rtol: float = 0.0) -> np.ndarray:
     """Whether each force (C, 3) lies in its contact's cone and under its cap (``rtol`` of the cap)."""
     f = np.asarray(force, dtype=float)

@@ -166,7 +166,9 @@ def plan_deployment(problem: Problem, require_payload: float | None = None, tens
     3.7632
     """
     from ..model import _checks as check
+    from ..model.body_contacts import refuse_contacts
 
+    refuse_contacts(problem, "deploy", "the supports touch the anatomy, not the links, while the snake advances")
     start = time.perf_counter()
     if require_payload is not None:
         require_payload = check.number(require_payload, "require_payload", nonnegative=True)

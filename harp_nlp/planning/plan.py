@@ -59,6 +59,7 @@ import numpy as np
 from ..errors import HarpError, ProblemError
 from ..limits import MAX_DEPLOYABLE_LINKS, MAX_PLAN_LINKS, MAX_PLAN_OBSTACLE_LINKS_SQUARED, MAX_PLAN_OBSTACLES
 from ..model.kinematics import link_frames as np_link_frames
+from ..model.body_contacts import refuse_contacts
 from ..model.problem import Problem
 from ..model.tendons import PULLED, WORST, box_vertices
 from ..model.loads import BodyLoads, deployed, payload_link_at
@@ -266,9 +267,7 @@ def plan_shape(problem: Problem, target: Sequence[float], tip_axis: Sequence[flo
     (3.8042, 20)
     """
     start = time.perf_counter()
-    if isinstance(problem, Problem) and problem.contacts:
-        raise ProblemError("planning with contacts (choosing where to lean) is not modelled: remove "
-                           "the file's contacts: to plan without them", key="contacts")
+    refuse_contacts(problem, "planning", "choosing where to lean is not modelled")
     spec = _Spec.check(problem, target, tip_axis, tolerance, require_payload, tension_min,
                        tension_max, obstacles, max_bend_deg, deployable)
     spec.reachable()

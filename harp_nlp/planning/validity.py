@@ -110,6 +110,10 @@ class ValidityChecker:
             given.update(zip(given, positional))
         if given["require_payload"] is None:
             raise TypeError("ValidityChecker needs require_payload= (N, the load to hold)")
+        from ..model.body_contacts import refuse_contacts
+
+        refuse_contacts(problem, "ValidityChecker", "planning with contacts (choosing where to lean) is "
+                        "not modelled")
         self.problem = problem
         for k, v in given.items():
             setattr(self, k, v)

@@ -37,19 +37,18 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from ..errors import ProblemError
 from ..model import _checks as check
 from ..model.body_contacts import BodyContact
 from ..model.contact import contact_state, holds
 from ..model.problem import Problem
 from ..model.wrench import JointWrench
 from ..options import Options
-from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, Result
+from .result import FAILED, SLIPS_UNLOADED, SOLVED, LinkResult, Result
 
 #: relative steps below an answer at which the closed-form test may certify it
 BACK_OFF = (0.0, 1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6)

@@ -313,6 +313,13 @@ def study_from_dict(data: Any, base_dir: Path = Path("."), file: str = "") -> St
             base = load_problem(path)
         except ProblemError as e:
             raise ProblemError(f"base problem {name}: {e}", key="problem") from None
+    from ..model.body_contacts import refuse_contacts
+
+    try:
+        refuse_contacts(base, "a study", "its scenarios are solved by the closed-form batch, which has no "
+                        "contact forces")
+    except ProblemError as e:
+        raise ProblemError(f"base problem: {e}", key="problem") from None
     vary = data["vary"]
     if not isinstance(vary, Mapping) or not vary:
         raise ProblemError("expected a mapping of keys to values (at least one key)", key="vary")

@@ -124,6 +124,10 @@ def sweep_directions(problem: Problem, directions: np.ndarray, angles: np.ndarra
     >>> e.payload.shape, bool(e.weakest_payload <= e.payload.min())
     ((50,), True)
     """
+    from ..model.body_contacts import refuse_contacts
+
+    refuse_contacts(problem, "envelope", "the directions are solved by the closed-form batch, which has no "
+                    "contact forces; solve one direction with them")
     out = _payloads(problem, directions)
     i = int(np.argmin(out["payload"]))
     best_u, best = directions[i], float(out["payload"][i])

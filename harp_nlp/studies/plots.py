@@ -38,10 +38,14 @@ def _finish(fig, ax, path: str | os.PathLike, legend: bool = True) -> str:
     return str(path)
 
 
-def utilisation(problem: Problem, load: float) -> np.ndarray:
-    """max(F_f / (mu_f F_N), |M_t| / (mu_m F_N)) of every joint at ``load`` (1 = slipping)."""
+def utilisation(problem: Problem, load: float, forces: Any = None) -> np.ndarray:
+    """max(F_f / (mu_f F_N), |M_t| / (mu_m F_N)) of every joint at ``load`` (1 = slipping); with
+    contacts along the body, with their ``forces`` (C, 3; world, N) held fixed (docs/model.md §3.2)."""
     from ..solvers.solve import problem_wrenches
     w, r = problem_wrenches(problem), problem.robot          # the tendon state's wrenches (§8)
+    if forces is not None and problem.contacts:
+        from ..solvers.supported import supported_wrench
+        w = supported_wrench(w, problem.contact_maps(), np.asarray(forces, dtype=float))
     F, M = w.at(load)
     s = contact_state(F, M, r.contact_radius, w.axis)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -59,7 +63,8 @@ def snake(problem: Problem, result: Result, path: str | os.PathLike, title: str 
     r = problem.robot
     R, O = link_frames(problem.shape.phi, problem.shape.theta, r.link_length)
     load = result.payload if result.bounded else 0.0
-    util = utilisation(problem, load)
+    forces = getattr(result, "contact_forces", None)          # with contacts: the certified forces
+    util = utilisation(problem, load, None if forces is None else [f.force for f in forces])
     norm = colors.Normalize(0, 1)
     cmap = cm.viridis
     fig = plt.figure(figsize=(12, 5.2))

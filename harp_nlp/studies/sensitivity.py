@@ -173,6 +173,10 @@ def differentiate_payload(problem: Problem, method: str = "nlp", options: Option
     >>> round(float(s.d_tensions[0]), 4)       # slackening the bottom tendon raises the payload
     -0.0104
     """
+    from ..model.body_contacts import refuse_contacts
+
+    refuse_contacts(problem, "differentiate_payload (solve --sensitivities)", "the derivative of the whole-snake program "
+                    "is not built")
     if result is None:
         result = solve(problem, "closed-form" if method == "closed-form" else "nlp", options)
     link = result.weakest

@@ -195,7 +195,7 @@ def _joint_guess(problem: Problem, U: np.ndarray, start: _Candidate, load: float
     from ..solvers.solve import problem_wrenches
     from ..solvers.supported import supported_wrench
 
-    robot, ro = problem.carrier, problem.carrier.contact_radius
+    ro = problem.carrier.contact_radius
     out = []
     for d, i, lam in samples:
         bare = replace(problem.without_contacts().with_tensions(list(start.T)), load_direction=tuple(U[d]))

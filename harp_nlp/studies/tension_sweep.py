@@ -54,6 +54,8 @@ def sweep_tensions(problem: Problem, levels: Sequence[float], offsets: Sequence[
         r = solve(problem.with_tensions(T.tolist()), method)
         rows.append({"level": float(level), "tensions": T.tolist(), "payload": r.payload,
                      "weakest_link": r.weakest_link, "binding": r.binding, "status": r.status})
+        if problem.contacts:                  # the supported payload, and its conservative companion
+            rows[-1]["payload_unsupported"] = r.payload_unsupported
         progress((i + 1) / len(levels))
     return rows
 

@@ -32,6 +32,7 @@ from ..model.reader import read_text
 from ..model.shapes import Shape
 from ..model.uncertainty import ROBOT_PARAMETERS, Spec, Uncertainty
 from ..model.tendons import WORST
+from ..model.body_contacts import refuse_contacts
 from ..solvers.closed_form import payload_batch
 
 #: The quantiles reported, in percent (JSON keys "5", "50", "95").
@@ -339,6 +340,8 @@ def sample_payload(problem: Problem, samples: int = 10_000, seed: int = 0,
     >>> bool(1.71 < d.quantiles["5"] < d.quantiles["95"] < 2.07), d.samples
     (True, 2000)
     """
+    refuse_contacts(problem, "uncertainty", "each sample is solved by the closed-form batch, which has "
+                    "no contact forces")
     samples = check.integer(samples, "samples", minimum=2, maximum=MAX_SAMPLES)
     seed = check.integer(seed, "seed", minimum=0)
     if samples * problem.robot.links > MAX_BATCH_JOINTS:
@@ -598,6 +601,8 @@ def guarantee_payload(problem: Problem, uncertainty: Uncertainty | None = None, 
     >>> round(g.payload, 4), g.parameters
     (1.7117, {'friction': 0.52})
     """
+    refuse_contacts(problem, "uncertainty", "the guarantee searches the box by the closed-form batch, "
+                    "which has no contact forces")
     starts = check.integer(starts, "starts", minimum=1, maximum=64)
     candidates = check.integer(candidates, "candidates", minimum=1, maximum=1 << 16)
     unc = problem.uncertainty if uncertainty is None else uncertainty
