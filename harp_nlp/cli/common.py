@@ -188,6 +188,12 @@ class OptionError(ProblemError):
         super().__init__(message, key=option)
 
 
+def fmt_vector(v) -> str:
+    """[x, y, z] to 4 digits, components below 1e-12 of the vector's size shown as 0."""
+    size = max(abs(x) for x in v)
+    return "[" + ", ".join(f"{x if abs(x) > 1e-12 * size else 0.0:.4g}" for x in v) + "]"
+
+
 @contextlib.contextmanager
 def file_errors(file: str):
     """Name ``file`` in a :class:`ProblemError` of the API that does not name one (a refusal of

@@ -11,7 +11,7 @@ from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import differentiate_payload
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, add_vector,
-                     file_errors, figure, fmt_list, num, print_json, with_locked, with_tendon_state, with_tensions)
+                     file_errors, figure, fmt_list, fmt_vector, num, print_json, with_locked, with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -195,7 +195,7 @@ def contacts_report(result: Result) -> list[str]:
     forces = result.contact_forces or [None] * len(result.contacts)
     for k, (c, f) in enumerate(zip(result.contacts, forces)):
         what = ("no certified force" if f is None else
-                f"force {_vector(f.force)} N, normal {f.normal_force:.4f} N,"
+                f"force {fmt_vector(f.force)} N, normal {f.normal_force:.4f} N,"
                 f" cone {f.cone_utilisation:.3f}")
         lines.append(f"  {k + 1:2d}  link {c.link:3d}  mu_e {c.friction:g}  max {c.max_force:g} N  {what}")
     if result.support_note:
@@ -208,12 +208,6 @@ def contacts_report(result: Result) -> list[str]:
             lines.append(f"required support for {req.load:g} N: {req.total:.4f} N in all (least total "
                          f"normal force){'; ' + req.message if req.message else ''}")
             for k, f in enumerate(req.forces):
-                lines.append(f"  {k + 1:2d}  normal {f.normal_force:.4f} N, force {_vector(f.force)} N,"
+                lines.append(f"  {k + 1:2d}  normal {f.normal_force:.4f} N, force {fmt_vector(f.force)} N,"
                              f" cone {f.cone_utilisation:.3f}")
     return lines
-
-
-def _vector(v) -> str:
-    """[x, y, z] to 4 digits, components below 1e-12 of the vector's size shown as 0."""
-    size = max(abs(x) for x in v)
-    return "[" + ", ".join(f"{x if abs(x) > 1e-12 * size else 0.0:.4g}" for x in v) + "]"

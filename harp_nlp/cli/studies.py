@@ -15,7 +15,7 @@ from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, add_vector, count, file_errors, fmt_list,
-                     fmt_payload, figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
+                     fmt_payload, fmt_vector, figure, nonnegative, one_stdout, output, print_json, progress, vector, with_tendon_state,
                      with_tensions)
 
 
@@ -100,18 +100,19 @@ def _optimize(args: argparse.Namespace) -> int:
             print(f"{printable(problem.name)}  ({printable(args.file)})\n  objective     {opt.objective}\n"
                   f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
                   f" (total {opt.total_tension:.4g} N)\n"
-                  f"  payload       {fmt_payload(opt.payload)} (certified by the closed form)\n"
-                  f"  per direction " + "; ".join(
+                  f"  payload       {fmt_payload(opt.payload)} (certified by the closed form"
+                  + (" with the contact forces" if args.contacts else "") + ")\n"
+                  "  per direction " + "; ".join(
                       f"[{', '.join(f'{x:.3g}' for x in u)}]: {fmt_payload(q)}, weakest link {k}"
                       for u, q, k in zip(opt.directions, opt.payloads, opt.weakest_links)) +
                   f"\n  active bounds {', '.join(opt.active) or 'none'}\n"
                   f"  solver        IPOPT {opt.solver_status}, {opt.iterations} iterations,"
                   f" {opt.extra['rounds']} round(s)")
-            _print_contacts(opt)
+            _print_contacts(opt, problem)
     return EXIT_OK if opt.success else EXIT_FAILED
 
 
-def _print_contacts(opt) -> None:
+def _print_contacts(opt, problem) -> None:
     """The report's contact lines: the co-optimised forces, or the contacts left out."""
     if "contacts_left_out" in opt.extra:
         print(f"  contacts      {opt.extra['contacts_left_out']} in the file, left out: this is "
@@ -119,13 +120,13 @@ def _print_contacts(opt) -> None:
         return
     if getattr(opt, "contact_forces", None) is None:
         return
-    print(f"  unsupported   {fmt_payload(opt.payload_unsupported)} at these tensions without the contacts; "
-          f"best start: {opt.start}\n  contacts      (the payload above is a possible equilibrium: optimistic)")
+    print(f"  unsupported   {fmt_payload(opt.payload_unsupported)} at these tensions without the contacts"
+          f" (payload_unsupported; conservative)\n  found by      {opt.start}\n"
+          "  contacts      (the payload above is a possible equilibrium: optimistic)")
     for u, forces in zip(opt.directions, opt.contact_forces):
-        for k, f in enumerate(forces, 1):
-            print(f"    [{', '.join(f'{x:.3g}' for x in u)}] contact {k}: force "
-                  f"[{', '.join(f'{x:.4g}' for x in f.force)}] N, normal {f.normal_force:.4g} N, "
-                  f"cone {f.cone_utilisation:.3f}")
+        for k, (c, f) in enumerate(zip(problem.contacts, forces), 1):
+            print(f"  {k:2d}  link {c.link:3d}  direction {fmt_vector(u)}  force {fmt_vector(f.force)} N, "
+                  f"normal {f.normal_force:.4f} N, cone {f.cone_utilisation:.3f}")
 
 
 def _tension_sweep(args: argparse.Namespace) -> int:
