@@ -102,7 +102,7 @@ def test_cli_optimize_contacts_json_validates_and_the_reports_say_what_they_did(
     code, out, _ = _cli(["optimize", _tissue(), "--tension-max", "35"], capsys)
     assert code == 0 and "left out: this is payload_unsupported" in out
     code, out, _ = _cli(["optimize", _tissue(), "--tension-max", "35", "--contacts"], capsys)
-    assert code == 0 and "contact 3: force" in out and "possible equilibrium" in out
+    assert code == 0 and "link  12  direction [0, 0, -1]  force [" in out and "possible equilibrium" in out
 
 
 def test_cli_optimize_contacts_on_a_file_without_contacts_is_refused(capsys):
