@@ -57,3 +57,6 @@ MAX_LOADS = 64
 #: Contacts of one problem (``contacts:``): the whole-snake program has 3 unknowns per contact
 #: and 18 parameters per contact and joint (20 links, 3 contacts: ~30 ms an IPOPT call).
 MAX_CONTACTS = 16
+#: links x contacts x directions of one ``optimize --contacts`` program (every joint a contact
+#: reaches carries every contact's map in every direction; 50 x 16 x 5 takes ~22 s, 0.26 GB).
+MAX_SUPPORTED_OPTIMIZE = 4000

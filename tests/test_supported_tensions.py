@@ -110,3 +110,15 @@ def test_cli_optimize_contacts_on_a_file_without_contacts_is_refused(capsys):
     straight = str(Path(_tissue()).parent / "straight.yaml")
     code, out, err = _cli(["optimize", straight, "--tension-max", "35", "--contacts"], capsys)
     assert code == 2 and "--contacts" in err and "no contacts" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_co_optimisation_above_the_limit_is_refused_before_any_program():
+    from harp_nlp.limits import MAX_SUPPORTED_OPTIMIZE
+    n = 300
+    contacts = tuple(BodyContact(link=k, normal=(0.0, 0.0, 1.0), friction=0.3, max_force=0.5)
+                     for k in range(10, 10 + 14))
+    p = harp_nlp.Problem(robot=harp_nlp.Robot(links=n), tensions=(35, 35, 35), contacts=contacts)
+    assert n * len(contacts) > MAX_SUPPORTED_OPTIMIZE
+    with pytest.raises(harp_nlp.ProblemError) as e:
+        harp_nlp.optimize_tensions(p, tension_max=35.0, contacts=True)
+    assert e.value.key == "contacts" and "the limit of one co-optimisation" in str(e.value)

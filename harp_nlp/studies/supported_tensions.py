@@ -33,6 +33,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ProblemError
+from ..limits import MAX_SUPPORTED_OPTIMIZE
 from ..model.constraints import JOINT_LBG, JOINT_UBG, joint_rows
 from ..model.contact import contact_state
 from ..model.problem import Problem
@@ -214,6 +215,12 @@ def optimize_supported(problem: Problem, tension_min: float = 0.0, tension_max: 
     the arguments are :func:`.optimize.optimize_tensions`'s."""
     if not problem.contacts:
         raise ProblemError("co-optimising with contacts needs a problem with contacts:", key="contacts")
+    rows = 1 if directions is None else (len(list(directions)) if np.ndim(directions) == 2 else 1)
+    size = problem.robot.links * len(problem.contacts) * rows
+    if size > MAX_SUPPORTED_OPTIMIZE:
+        raise ProblemError(f"{problem.robot.links} links x {len(problem.contacts)} contacts x {rows} directions "
+                           f"is {size}, more than {MAX_SUPPORTED_OPTIMIZE}, the limit of one co-optimisation",
+                           key="contacts")
     bare = problem.without_contacts()
     # the unsupported optimum: checks the arguments, and is the first admissible start (f = 0)
     plain = optimize_tensions(bare, tension_min, tension_max, budget, require_payload, directions,
