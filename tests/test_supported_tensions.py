@@ -69,8 +69,12 @@ def test_require_payload_needs_no_more_tension_than_without_contacts():
     assert _holds_with(p.with_tensions(opt.tensions), forces, F).all()
 
 
-def test_a_contact_that_cannot_help_leaves_the_optimum_unchanged():
-    p = _hanging_tip_problem(link=5, normal=(0.0, 0.0, -1.0), friction=0.0, max_force=1.0)
+@pytest.mark.parametrize("contact", [
+    dict(link=5, normal=(0.0, 0.0, -1.0), friction=0.0, max_force=1.0),   # pushes along the load
+    dict(link=3, normal=(0.0, 0.0, 1.0), friction=0.4, max_force=0.0),    # no force to give
+])
+def test_a_contact_that_cannot_help_leaves_the_optimum_unchanged(contact):
+    p = _hanging_tip_problem(**contact)
     opt = harp_nlp.optimize_tensions(p, tension_max=25.0, contacts=True)
     plain = harp_nlp.optimize_tensions(p.without_contacts(), tension_max=25.0)
     assert opt.payload == pytest.approx(plain.payload, rel=1e-6)

@@ -422,6 +422,49 @@ def _raise(problem: Problem, T: np.ndarray, U: np.ndarray, F_req: float, hi: flo
     return T, results
 
 
+@dataclass
+class TensionHead:
+    """The tension program's own part, x = [T/S (K), F/S, (t)]: the variables with their start
+    and bounds, the objective, and the rows of the budget (sum T <= B) and of t >= T_k."""
+
+    T: Any
+    F: Any
+    x: list
+    x0: list
+    lbx: list
+    ubx: list
+    objective: Any
+    g: list
+    lbg: list
+    ubg: list
+
+
+def tension_head(K: int, S: float, lo: float, hi: float, budget: float | None, T0: np.ndarray,
+                 F0: float, F_fix: float | None, minimize: str, load_cap: float) -> TensionHead:
+    """:class:`TensionHead` of a program that maximises F (``F_fix`` None; F from ``F0``, scaled)
+    or holds F = ``F_fix`` (scaled) and minimises the total (``minimize="total"``) or the largest
+    tension (``"max"``, through the epigraph variable t)."""
+    T, F = ca.SX.sym("T", K), ca.SX.sym("F")
+    maximise = F_fix is None
+    h = TensionHead(T, F, [T, F], [T0 / S, [F0 if maximise else F_fix]],
+                    [np.full(K, lo / S), [0.0 if maximise else F_fix]],
+                    [np.full(K, hi / S), [load_cap if maximise else F_fix]], None, [], [], [])
+    if budget is not None:
+        h.g.append(ca.sum1(T))
+        h.lbg.append([-np.inf]), h.ubg.append([budget / S])
+    if maximise:
+        h.objective = -F
+    elif minimize == "total":
+        h.objective = ca.sum1(T)
+    else:
+        t = ca.SX.sym("t")
+        h.x.append(t), h.x0.append([T0.max() / S]), h.lbx.append([0.0]), h.ubx.append([np.inf])
+        h.objective = t
+        h.g.append(t - T)
+        h.lbg.append(np.zeros(K)), h.ubg.append(np.full(K, np.inf))
+    return h
+
+
 def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarray, lo: float,
              hi: float, budget: float | None, F_req: float | None, minimize: str,
              options: Options) -> tuple[dict, dict]:
@@ -430,8 +473,9 @@ def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarra
     K, n = basis["A_F"].shape[0], basis["A_F"].shape[1]
     D, L, V = basis["F1"].shape[0], len(fractions), len(basis["cases"])
     ro = robot.contact_radius
-    maximise = F_req is None
-    T, F = ca.SX.sym("T", K), ca.SX.sym("F")
+    F_fix = None if F_req is None else F_req / S
+    head = tension_head(K, S, lo, hi, budget, T0, 0.0, F_fix, minimize, options.load_cap)
+    T, F = head.T, head.F
     C = ca.SX.sym("C", 8, V * L * D * n)
     # a slightly conservative program (friction * (1 - 1e-7)), so that an optimum on a
     # constraint keeps strict slack in the true model and passes the certification
@@ -448,29 +492,13 @@ def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarra
                     g.append(contact_constraints(c, F0 + lam * F * ca.DM(basis["F1"][d, i]),
                                                  M0 + lam * F * ca.DM(basis["M1"][d, i]) / ro,
                                                  mu_f, mu_m, axis))
-    lbg, ubg = [np.tile(CONTACT_LBG, V * L * D * n)], [np.tile(CONTACT_UBG, V * L * D * n)]
-    if budget is not None:
-        g.append(ca.sum1(T))
-        lbg.append([-np.inf]), ubg.append([budget / S])
-    x = [T, F, ca.vec(C)]
-    F_fix = 0.0 if maximise else F_req / S
-    lbx = [np.full(K, lo / S), [0.0 if maximise else F_fix]]
-    ubx = [np.full(K, hi / S), [options.load_cap if maximise else F_fix]]
-    x0 = [T0 / S, [F_fix]]
-    if maximise:
-        objective = -F
-    elif minimize == "total":
-        objective = ca.sum1(T)
-    else:
-        t = ca.SX.sym("t")
-        x.insert(2, t)
-        objective = t
-        g.append(t - T)
-        lbg.append(np.zeros(K)), ubg.append(np.full(K, np.inf))
-        lbx.append([0.0]), ubx.append([np.inf]), x0.append([T0.max() / S])
+    g += head.g
+    lbg = [np.tile(CONTACT_LBG, V * L * D * n)] + head.lbg
+    ubg = [np.tile(CONTACT_UBG, V * L * D * n)] + head.ubg
+    x, x0, lbx, ubx = head.x + [ca.vec(C)], head.x0, head.lbx, head.ubx
     lbx.append(np.tile(CONTACT_LB, V * L * D * n)), ubx.append(np.tile(CONTACT_UB, V * L * D * n))
-    x0.append(_contact_guess(basis, T0, [lam * F_fix * S for lam in fractions], robot, S))
-    solver = ca.nlpsol("harp_tensions", "ipopt", {"x": ca.vertcat(*x), "f": objective,
+    x0.append(_contact_guess(basis, T0, [lam * (F_fix or 0.0) * S for lam in fractions], robot, S))
+    solver = ca.nlpsol("harp_tensions", "ipopt", {"x": ca.vertcat(*x), "f": head.objective,
                                                   "g": ca.vertcat(*g)}, options.ipopt())
     sol = solver(x0=np.concatenate(x0), lbx=np.concatenate(lbx), ubx=np.concatenate(ubx),
                  lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))

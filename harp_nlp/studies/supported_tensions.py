@@ -41,7 +41,8 @@ from ..options import Options
 from ..solvers.closed_form import ClosedForm
 from ..solvers.result import FAILED, Result
 from ..solvers.supported import ContactForce, certify_load, contact_forces, lean, link_results, project
-from .optimize import AIM, CONSERVATIVE, MAX_ROUNDS, TensionOptimum, certify, optimize_tensions, tension_basis
+from .optimize import (AIM, CONSERVATIVE, MAX_ROUNDS, TensionOptimum, certify, optimize_tensions, tension_basis,
+                       tension_head)
 
 NJ = 4           #: unknowns per joint and sample: n (3), M_t (docs/model.md §6.1)
 
@@ -139,7 +140,9 @@ def _program(basis: dict, problem: Problem, U: np.ndarray, S: float, fractions: 
     local = np.einsum("cnij,ckj->cnik", problem.contact_maps(), frames) * caps[:, None, None, None] * unit / S
     mu_f, mu_m = (1 - CONSERVATIVE) * robot.friction, (1 - CONSERVATIVE) * robot.torsion_friction / ro
     maximise = aim is None
-    T, F = ca.SX.sym("T", K), ca.SX.sym("F")
+    head = tension_head(K, S, lo, hi, budget, start.T, load0 / S, None if maximise else aim / S, minimize,
+                        options.load_cap)
+    T, F = head.T, head.F
     f = ca.SX.sym("f", 3 * C, D)
     samples = [(d, i, 1.0) for d in range(D) for i in range(reach)]
     samples += [(d, i, lam) for d in range(D) for i in range(reach, n) for lam in fractions]
@@ -157,32 +160,18 @@ def _program(basis: dict, problem: Problem, U: np.ndarray, S: float, fractions: 
     for d in range(D):
         for c in range(C):
             g.append(mu_e[c] ** 2 * f[3 * c, d] ** 2 - f[3 * c + 1, d] ** 2 - f[3 * c + 2, d] ** 2)
-    lbg = [np.tile(JOINT_LBG, len(samples)), np.zeros(C * D)]
-    ubg = [np.tile(JOINT_UBG, len(samples)), np.full(C * D, np.inf)]
-    if budget is not None:
-        g.append(ca.sum1(T))
-        lbg.append([-np.inf]), ubg.append([budget / S])
-    F_fix = 0.0 if maximise else aim / S
-    x, x0 = [T, F], [start.T / S, [load0 / S if maximise else F_fix]]
-    lbx = [np.full(K, lo / S), [0.0 if maximise else F_fix]]
-    ubx = [np.full(K, hi / S), [options.load_cap if maximise else F_fix]]
-    if maximise:
-        objective = -F
-    elif minimize == "total":
-        objective = ca.sum1(T)
-    else:
-        t = ca.SX.sym("t")
-        x.append(t), x0.append([start.T.max() / S]), lbx.append([0.0]), ubx.append([np.inf])
-        objective = t
-        g.append(t - T)
-        lbg.append(np.zeros(K)), ubg.append(np.full(K, np.inf))
+    g += head.g
+    lbg = [np.tile(JOINT_LBG, len(samples)), np.zeros(C * D)] + head.lbg
+    ubg = [np.tile(JOINT_UBG, len(samples)), np.full(C * D, np.inf)] + head.ubg
+    x, x0, lbx, ubx = head.x, head.x0, head.lbx, head.ubx
     lf = np.column_stack([np.zeros(C), -mu_e, -mu_e]).ravel()
     x.append(ca.vec(f)), lbx.append(np.tile(lf, D)), ubx.append(np.tile(np.column_stack(
         [np.ones(C), mu_e, mu_e]).ravel(), D))
-    x0.append((np.einsum("dcj,ckj->dck", start.forces, frames) / caps[None, :, None]).ravel())
+    x0.append((np.einsum("dcj,ckj->dck", start.forces, frames)
+               / np.where(caps > 0, caps, 1.0)[None, :, None]).ravel())          # a cap of 0: no force
     x.append(ca.vec(J)), lbx.append(np.full(NJ * len(samples), -np.inf)), ubx.append(np.full(NJ * len(samples), np.inf))
     x0.append(_joint_guess(problem, U, start, load0 if maximise else aim, samples, S))
-    solver = ca.nlpsol("harp_supported_tensions", "ipopt", {"x": ca.vertcat(*x), "f": objective,
+    solver = ca.nlpsol("harp_supported_tensions", "ipopt", {"x": ca.vertcat(*x), "f": head.objective,
                                                             "g": ca.vertcat(*g)}, options.ipopt())
     x0 = np.clip(np.concatenate(x0), np.concatenate(lbx), np.concatenate(ubx))
     sol = solver(x0=x0, lbx=np.concatenate(lbx), ubx=np.concatenate(ubx),
