@@ -95,3 +95,12 @@ VIEW_FRICTION = (0.01, 2.0)
 VIEW_LENGTH_M = (1e-4, 1.0)
 #: Link mass, kg:
 VIEW_LINK_MASS_KG = (0.0, 1.0)
+#: Known point loads of one problem (``loads:``), and so of the C library's array: each adds a
+#: term to every joint it reaches (the closed-form batch with 3 loads costs ~1.1x without).
+MAX_LOADS = 64
+#: Contacts of one problem (``contacts:``): the whole-snake program has 3 unknowns per contact
+#: and 18 parameters per contact and joint (20 links, 3 contacts: ~30 ms an IPOPT call).
+MAX_CONTACTS = 16
+#: links x contacts x directions of one ``optimize --contacts`` program (every joint a contact
+#: reaches carries every contact's map in every direction; 50 x 16 x 5 takes ~22 s, 0.26 GB).
+MAX_SUPPORTED_OPTIMIZE = 4000

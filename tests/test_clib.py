@@ -68,13 +68,15 @@ def _run(program: Path, text: str) -> list[list[float]]:
 
 # -- cases -----------------------------------------------------------------------------------
 def _case(robot: Robot, phi, theta, T, u, g, point, state: int = 0, load_cap: float = 1e3,
-          max_bend: float = np.inf, tendon_friction: float = 0.0, want_tensions: int = 0) -> str:
-    """One case of tests/c/clib_cases.c's input."""
+          max_bend: float = np.inf, tendon_friction: float = 0.0, want_tensions: int = 0,
+          load_link: int = 0, loads=()) -> str:
+    """One case of tests/c/clib_cases.c's input (``loads``: PointLoads, harp_payload_loads)."""
     com = robot.center_of_mass
+    packed = [x for q in loads for x in (q.link, *q.point, *q.force, *q.moment)]
     nums = [robot.links, robot.tendons, state, load_cap, max_bend, robot.link_length, robot.tendon_radius,
             robot.channel_length, robot.contact_radius, robot.ring_radius, robot.friction, robot.link_mass,
             tendon_friction, *com, len(robot.tendon_angles), *robot.tendon_angles, *u, *point, *g,
-            len(phi), *phi, len(theta), *theta, len(T), *T, want_tensions]
+            len(phi), *phi, len(theta), *theta, len(T), *T, want_tensions, load_link, len(loads), *packed]
     return " ".join(repr(float(x)) for x in nums)
 
 
@@ -308,7 +310,7 @@ def _raw_case(s, f, state=0, load_cap=1e3, max_bend=np.inf, tendon_friction=0.0,
     nums = [f["links"], f["K"], state, load_cap, max_bend, f["link_length"], f["tendon_radius"],
             f["channel_length"], f["contact_radius"], f["ring_radius"], f["friction"], f["link_mass"],
             tendon_friction, *f["com"], len(f["angles"]), *f["angles"], *s["u"], *s["point"], *s["g"],
-            n, *phi, n, *theta, len(s["T"]), *s["T"], want_tensions]
+            n, *phi, n, *theta, len(s["T"]), *s["T"], want_tensions, 0, 0]
     return " ".join(repr(float(x)) for x in nums)
 
 
@@ -981,3 +983,31 @@ def test_bench_reports_the_c_library_python_checks_and_their_ratios():
         assert b["fraction_of_avx2_bound"] == pytest.approx(b["fraction_of_bound"] / 4)
     text = bench.table({"machine": bench.machine(), "problems": [], "batch": b})
     assert "the C library (harp_payload, from C)" in text and "x C (targets <= 3)" in text
+
+
+def test_c_library_loads_and_payload_link_agree_with_the_derivation(programs):
+    """harp_payload_loads (known point loads, the payload on a middle link) against the
+    loop-by-loop derivation of docs/model.md §3.1 (tests/test_loads.py), to 1e-9 relative per
+    link; and a tip load through the array is the payload less that load."""
+    from test_loads import PROBLEMS, REL, reference_payload
+
+    cases, wants = [], []
+    for p in PROBLEMS:
+        cases.append(_case(p.robot, p.shape.phi, p.shape.theta, p.tensions, p.load_direction, p.gravity,
+                           p.load_point, load_link=p.load_link, loads=p.loads))
+        wants.append(reference_payload(p))
+    s = harp_nlp.load_problem(ROOT / "problems" / "straight.yaml")
+    bare = harp_nlp.solve(s, method="closed-form").payload
+    tip = harp_nlp.model.loads.PointLoad(link=s.robot.links, point=s.load_point,
+                                         force=tuple(0.3 * bare * np.asarray(s.load_direction)))
+    cases.append(_case(s.robot, s.shape.phi, s.shape.theta, s.tensions, s.load_direction, s.gravity,
+                       s.load_point, loads=[tip]))
+    rows = _run(programs["asan"] or programs["plain"], f"{len(cases)}\n" + "\n".join(cases))
+    for row, (want, per), p in zip(rows, wants, PROBLEMS):
+        assert row[0] == 0 and abs(row[1] - want) <= REL * want, (row[:2], want)
+        got = np.array(row[4:4 + p.robot.links])
+        finite = np.isfinite(per)
+        assert np.array_equal(np.isfinite(got), finite)
+        assert np.allclose(got[finite], per[finite], rtol=REL, atol=0)
+        assert row[2] <= p.payload_link                     # the weakest is a joint the payload reaches
+    assert rows[-1][0] == 0 and abs(rows[-1][1] - 0.7 * bare) <= REL * bare

@@ -34,6 +34,8 @@ CASES = [
     ("solve", ["problems/straight.yaml", "--sensitivities"]),
     ("solve", ["problems/nonplanar.yaml", "--method", "bisection", "--sensitivities"]),
     ("solve", ["problems/straight.yaml", "--method", "closed-form", "--tensions", "0,0,0"]),
+    ("solve", ["problems/resting_on_tissue.yaml", "--require-payload", "2.2"]),
+    ("solve", ["problems/resting_on_tissue.yaml", "--require-payload", "9"]),      # none exist
     ("optimize", ["problems/straight.yaml", "--tension-max", "35"]),
     ("optimize", ["problems/vertical_s.yaml", "--require-payload", "1", "--tension-max", "35",
                   "--direction", "0,0,-1", "--direction", "1,0,0"]),
@@ -55,6 +57,8 @@ CASES = [
                "--batch", "0", "--many", "1", "--stacks", "1", "--many-repeat", "1", "--startup", "0"]),
     ("bench", ["problems/straight.yaml", "--repeat", "1", "--sweep-repeat", "1", "--methods", "closed-form",
                "--batch", "50", "--memory", "20", "--many", "0", "--startup", "0"]),   # batch, C library, memory
+    ("bench", ["problems/resting_on_tissue.yaml", "problems/straight.yaml", "--repeat", "4", "--sweep-repeat", "1",
+               "--methods", "closed-form", "--batch", "0", "--many", "0", "--startup", "0"]),   # the contacts row
     *[("study", [f]) for f in STUDIES],
     # every method, and every option that adds or changes keys (issue 22 E)
     ("solve", [SMALL, "--method", "sweep"]),                         # the sweep's lm_solves, restarts

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import os
@@ -274,6 +275,22 @@ class OptionError(ProblemError):
 
     def __init__(self, message: str, option: str):
         super().__init__(message, key=option)
+
+
+def fmt_vector(v) -> str:
+    """[x, y, z] to 4 digits, components below 1e-12 of the vector's size shown as 0."""
+    size = max(abs(x) for x in v)
+    return "[" + ", ".join(f"{x if abs(x) > 1e-12 * size else 0.0:.4g}" for x in v) + "]"
+
+
+@contextlib.contextmanager
+def file_errors(file: str):
+    """Name ``file`` in a :class:`ProblemError` of the API that does not name one (a refusal of
+    the problem's own keys, such as ``contacts``)."""
+    try:
+        yield
+    except ProblemError as e:
+        raise (e if e.file else e.with_file(file)) from None
 
 
 def one_stdout(csv_out: str | None, json_out: bool) -> str | None:

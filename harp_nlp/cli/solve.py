@@ -11,9 +11,9 @@ from ..model.problem import Problem, load_problem
 from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import differentiate_payload
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, add_vector, figure,
-                     fmt_list, nothing_written, num, print_json, tendon_clause, with_locked, with_tendon_state,
-                     with_tensions)
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, add_vector,
+                     file_errors, figure, fmt_list, fmt_vector, nothing_written, num, print_json, tendon_clause,
+                     with_locked, with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -29,6 +29,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--sensitivities", action="store_true",
                    help="also d payload / d (tensions, friction, joint angles) at the weakest link")
     s.add_argument("--json", action="store_true", help="print one JSON object")
+    s.add_argument("--require-payload", type=float, metavar="F", default=None,
+                   help="with contacts: also the least total normal force over the contacts that "
+                   "holds F newtons (required_support) and its forces")
+    s.add_argument("--no-contacts", action="store_true",
+                   help="ignore the file's contacts: the unsupported payload")
     add_tendon_state(s)
     add_locked(s)
     s.set_defaults(run=_solve)
@@ -46,12 +51,21 @@ def _solve(args: argparse.Namespace) -> int:
     problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
     if args.tensions is not None:
         problem = with_tensions(problem, args.tensions, args.file, "--tensions")
-    result = solve(problem, method=args.method)
+    if args.no_contacts:
+        problem = problem.without_contacts()
+    if args.require_payload is not None:
+        if not problem.contacts:
+            raise OptionError("applies to a file with contacts: (and without --no-contacts)",
+                              "--require-payload")
+        if not np.isfinite(args.require_payload) or args.require_payload < 0:
+            raise OptionError(f"must be a finite load >= 0 N, got {args.require_payload:g}", "--require-payload")
+    result = solve(problem, method=args.method, require_payload=args.require_payload)
     sens = None
     if (args.sensitivities and result.locked != "both" and result.bounded and result.weakest.status == "solved"
             and result.weakest.payload > 0):
-        sens = differentiate_payload(problem, "closed-form" if args.method == "closed-form" else "nlp",
-                                     result=result)
+        with file_errors(args.file):
+            sens = differentiate_payload(problem, "closed-form" if args.method == "closed-form" else "nlp",
+                                         result=result)
     if args.json:
         out = {**result.to_dict(), "problem": problem.to_dict()}
         if args.sensitivities:
@@ -111,6 +125,18 @@ def inner_clause(problem: Problem) -> str:
             f" central cable {problem.inner_tension:g} N{share}")
 
 
+def loads_lines(problem: Problem) -> list[str]:
+    """The report's lines of the payload's link and the known loads (docs/model.md §3.1)."""
+    out = []
+    if problem.load_link is not None:
+        out.append(f"  payload on link {problem.load_link} (the joints beyond it do not carry it)")
+    for k, q in enumerate(problem.loads, 1):
+        moment = f", moment [{', '.join(f'{x:g}' for x in q.moment)}] N·m" if any(q.moment) else ""
+        out.append(f"  known load {k}: [{', '.join(f'{x:g}' for x in q.force)}] N on link {q.link} at "
+                   f"[{', '.join(f'{x * 1e3:g}' for x in q.point)}] mm{moment}")
+    return out
+
+
 def report(result: Result, problem: Problem, file: str = "") -> str:
     """The human-readable report of a solve: linear in the joints (the weakest link is found
     once), and one line per row whatever the name holds (control characters escaped)."""
@@ -124,6 +150,7 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
         f" tensions {fmt_list(problem.tensions)} N; load along [{u}]" + tendon_clause(problem)
         + inner_clause(problem),
     ]
+    lines += loads_lines(problem)
     if result.status == FAILED:
         failed = [l.link for l in result.links if l.status == FAILED]
         lines.append(f"payload       unknown: the solver failed at joint(s) {fmt_list(failed)}")
@@ -135,6 +162,8 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
     if result.locked == "both":
         single = "unbounded or unknown" if result.payload_single is None else f"{result.payload_single:.4f} N"
         lines.append(f"one snake     {single} (payload_single: the better of one snake carrying everything)")
+    if result.contacts:
+        lines += contacts_report(result)
     lines.append(f"solved by     {result.method}, {len(result.links)} joints in "
                  f"{result.time_s * 1e3:.1f} ms")
     lines.append("")
@@ -154,3 +183,29 @@ def report(result: Result, problem: Problem, file: str = "") -> str:
             + (f"  {num(l.extra.get('outer_share'), '5.3f')}  {num(l.extra.get('outer_utilisation'), '5.3f')}"
                f"  {num(l.extra.get('inner_utilisation'), '5.3f')}" if both else ""))
     return "\n".join(lines)
+
+
+def contacts_report(result: Result) -> list[str]:
+    """The report's lines on the contacts along the body (docs/model.md §3.2)."""
+    unsupported = "unbounded or unknown" if result.payload_unsupported is None else f"{result.payload_unsupported:.4f} N"
+    lines = [f"unsupported   {unsupported} (payload_unsupported: without the contacts; conservative)",
+             "contacts      (the payload above is a possible equilibrium: optimistic)"]
+    forces = result.contact_forces or [None] * len(result.contacts)
+    for k, (c, f) in enumerate(zip(result.contacts, forces)):
+        what = ("no certified force" if f is None else
+                f"force {fmt_vector(f.force)} N, normal {f.normal_force:.4f} N,"
+                f" cone {f.cone_utilisation:.3f}")
+        lines.append(f"  {k + 1:2d}  link {c.link:3d}  mu_e {c.friction:g}  max {c.max_force:g} N  {what}")
+    if result.support_note:
+        lines.append(f"  note: {result.support_note}")
+    req = result.required
+    if req is not None:
+        if req.total is None:
+            lines.append(f"required support for {req.load:g} N: {req.status}: {req.message}")
+        else:
+            lines.append(f"required support for {req.load:g} N: {req.total:.4f} N in all (least total "
+                         f"normal force){'; ' + req.message if req.message else ''}")
+            for k, f in enumerate(req.forces):
+                lines.append(f"  {k + 1:2d}  normal {f.normal_force:.4f} N, force {fmt_vector(f.force)} N,"
+                             f" cone {f.cone_utilisation:.3f}")
+    return lines

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -12,10 +13,10 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_locked, add_tendon_state, add_vector, check_sweep_joints,
-                     count, csv_payload, fmt_list, fmt_payload, figure, nonnegative, nothing_written, one_stdout,
-                     option_names, output, print_json, progress, tendon_clause, tendon_keys, vector, with_locked,
-                     with_tendon_state, with_tensions)
+from .common import (CSV_UNBOUNDED, EXIT_FAILED, EXIT_OK, OptionError, add_locked, add_tendon_state, add_vector,
+                     check_sweep_joints, count, csv_payload, file_errors, fmt_list, fmt_payload, fmt_vector, figure,
+                     nonnegative, nothing_written, one_stdout, option_names, output, print_json, progress,
+                     tendon_clause, tendon_keys, vector, with_locked, with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -32,6 +33,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --require-payload: the total (default) or the largest tension")
     o.add_argument("--direction", type=vector, action="append", metavar="X,Y,Z",
                    help="load direction (repeatable; default: the file's)")
+    o.add_argument("--contacts", action="store_true",
+                   help="co-optimise the tensions with the file's contact forces (docs/model.md §3.2); "
+                        "without it a file's contacts are left out (payload_unsupported, conservative)")
     o.add_argument("--json", action="store_true")
     o.add_argument("--plot", type=figure, metavar="PNG", help="the snake at the optimal tensions")
     add_tendon_state(o)
@@ -75,9 +79,12 @@ def _optimize(args: argparse.Namespace) -> int:
         raise OptionError("chooses what to minimise while holding --require-payload: give --require-payload F "
                           "too (without it the payload is maximised)", "--minimize")
     problem = with_tendon_state(load_problem(args.file), args)
+    if args.contacts and not problem.contacts:
+        raise OptionError(f"{args.file} has no contacts: (nothing to co-optimise)", "--contacts")
     try:
         opt = optimize_tensions(problem, args.tension_min, args.tension_max, args.budget,
-                                args.require_payload, args.direction, args.minimize or "total")
+                                args.require_payload, args.direction, args.minimize or "total",
+                                contacts=args.contacts)
     except ProblemError as e:                  # the API's argument names, as options
         if e.file or (e.key and "." in e.key):   # the problem's own (a file's key)
             raise (e if e.file else e.with_file(args.file)) from None
@@ -85,6 +92,7 @@ def _optimize(args: argparse.Namespace) -> int:
     if args.plot and opt.success:
         from ..studies import plots
         best = problem.with_tensions(opt.tensions)
+        best = best if args.contacts else best.without_contacts()
         plots.snake(best, solve(best), args.plot, title=f"{problem.name}: optimal tensions "
                     f"{fmt_list([round(t, 2) for t in opt.tensions])} N")
     if args.json:
@@ -97,14 +105,33 @@ def _optimize(args: argparse.Namespace) -> int:
                   f"  objective     {opt.objective}\n"
                   f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
                   f" (total {opt.total_tension:.4g} N)\n"
-                  f"  payload       {fmt_payload(opt.payload)} (certified by the closed form)\n"
-                  f"  per direction " + "; ".join(
+                  f"  payload       {fmt_payload(opt.payload)} (certified by the closed form"
+                  + (" with the contact forces" if args.contacts else "") + ")\n"
+                  "  per direction " + "; ".join(
                       f"[{', '.join(f'{x:.3g}' for x in u)}]: {fmt_payload(q)}, weakest link {k}"
                       for u, q, k in zip(opt.directions, opt.payloads, opt.weakest_links)) +
                   f"\n  active bounds {', '.join(opt.active) or 'none'}\n"
                   f"  solver        IPOPT {opt.solver_status}, {opt.iterations} iterations,"
                   f" {opt.extra['rounds']} round(s)")
+            _print_contacts(opt, problem)
     return EXIT_OK if opt.success else EXIT_FAILED
+
+
+def _print_contacts(opt, problem) -> None:
+    """The report's contact lines: the co-optimised forces, or the contacts left out."""
+    if "contacts_left_out" in opt.extra:
+        print(f"  contacts      {opt.extra['contacts_left_out']} in the file, left out: this is "
+              "payload_unsupported (conservative); --contacts co-optimises them")
+        return
+    if getattr(opt, "contact_forces", None) is None:
+        return
+    print(f"  unsupported   {fmt_payload(opt.payload_unsupported)} at these tensions without the contacts"
+          f" (payload_unsupported; conservative)\n  found by      {opt.start}\n"
+          "  contacts      (the payload above is a possible equilibrium: optimistic)")
+    for u, forces in zip(opt.directions, opt.contact_forces):
+        for k, (c, f) in enumerate(zip(problem.contacts, forces), 1):
+            print(f"  {k:2d}  link {c.link:3d}  direction {fmt_vector(u)}  force {fmt_vector(f.force)} N, "
+                  f"normal {f.normal_force:.4f} N, cone {f.cone_utilisation:.3f}")
 
 
 def _tension_sweep(args: argparse.Namespace) -> int:
@@ -139,14 +166,15 @@ def _tension_sweep(args: argparse.Namespace) -> int:
         import contextlib
         import csv
         K = max(p.robot.tendons for p in problems)
+        supported = any(p.contacts for p in problems)     # contacts: also the unsupported payload
         with (contextlib.nullcontext(sys.stdout) if csv_out == "-" else open(csv_out, "w", newline="")) as f:
             w = csv.writer(f, lineterminator="\n" if csv_out == "-" else "\r\n")
             w.writerow(["problem", "level"] + [f"T{k + 1}" for k in range(K)] +
-                       ["payload", "weakest_link", "binding"])
+                       ["payload", "weakest_link", "binding"] + ["payload_unsupported"] * supported)
             for name, rows in zip(args.files, sweeps):
                 for r in rows:
                     w.writerow([name, r["level"], *r["tensions"], *[""] * (K - len(r["tensions"])),
-                                *csv_payload(r)])
+                                *csv_payload(r)] + [_unsupported_cell(r)] * supported)
     if args.plot and not failed:
         from ..studies import plots
         pattern = "equal tensions" if args.offsets is None else "T = T1 + " + fmt_list(args.offsets) + " N"
@@ -161,17 +189,32 @@ def _tension_sweep(args: argparse.Namespace) -> int:
             name=problems[0].name if one else None, file=args.files[0] if one else None)
     elif csv_out != "-":
         for f, p, rows in zip(args.files, problems, sweeps):
-            print(f"{printable(p.name)}  ({printable(f)}){tendon_clause(p)}\n {'T1 level':>9}  {'tensions [N]':<22} {'payload [N]':>11}  weakest  binding")
+            print(f"{printable(p.name)}  ({printable(f)}){tendon_clause(p)}\n {'T1 level':>9}  {'tensions [N]':<22}"
+                  f" {'payload [N]':>11}  weakest  binding" + ("  unsupported [N]" if p.contacts else ""))
             for r in rows:
                 pay = "failed" if r["status"] == FAILED else fmt_payload(r["payload"]).replace(" N", "")
                 print(f" {r['level']:9.2f}  {fmt_list([round(t, 3) for t in r['tensions']]):<22} "
-                      f"{pay:>11}  {r['weakest_link'] or '-':>7}  {r['binding'] or '-'}")
+                      f"{pay:>11}  {r['weakest_link'] or '-':>7}  {r['binding'] or '-'}"
+                      + (f"{'':{12 - len(r['binding'] or '-')}}  "
+                         f"{fmt_payload(r['payload_unsupported']).replace(' N', '')}" if p.contacts else ""))
+            if p.contacts:
+                print("  (with the file's contacts: payload is a possible equilibrium, optimistic; "
+                      "unsupported is without them)")
     if failed:
         print(f"harp-nlp: error: the solver ({args.method}) failed at "
               + "; ".join(f"{printable(f)} level {level:g} N" for f, level in failed)
               + nothing_written(None if csv_out == "-" else csv_out, args.plot), file=sys.stderr)
         return EXIT_FAILED
     return EXIT_OK
+
+
+def _unsupported_cell(row: dict) -> Any:
+    """The ``payload_unsupported`` cell of a tension-sweep row (the CSV convention of
+    :func:`.common.csv_payload`): empty where the solve failed or the file has no contacts,
+    :data:`.common.CSV_UNBOUNDED` where unbounded."""
+    if row.get("status") == FAILED or "payload_unsupported" not in row:
+        return ""
+    return CSV_UNBOUNDED if row["payload_unsupported"] is None else row["payload_unsupported"]
 
 
 def _envelope(args: argparse.Namespace) -> int:
@@ -199,7 +242,8 @@ def _envelope(args: argparse.Namespace) -> int:
     cables = "inner cable T" if problem.robot.inner is not None and problem.locked == "inner" else "T"
     envs = []
     for i, p in enumerate(cases):
-        envs.append(sweep_directions(p, U, angles))
+        with file_errors(args.file):
+            envs.append(sweep_directions(p, U, angles))
         bar((i + 1) / len(cases))
     if args.plot:
         from ..studies import plots

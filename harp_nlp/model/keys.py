@@ -11,7 +11,7 @@ Examples
 --------
 >>> from harp_nlp.model.keys import children, key
 >>> children("load")
-('direction', 'point')
+('direction', 'point', 'link')
 >>> key("robot.friction").default
 0.58
 """
@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..limits import MAX_LINKS, MAX_TENDONS
+from ..limits import MAX_CONTACTS, MAX_LINKS, MAX_TENDONS
 
 #: The default of a key that has none: the file must give it.
 REQUIRED = "required"
@@ -125,7 +125,16 @@ KEYS: tuple[Key, ...] = (
     Key("load.direction", "list of 3 numbers", [0.0, 0.0, -1.0], "", "not zero",
         "u, the load's direction in the world frame (normalised)"),
     Key("load.point", "list of 3 numbers", [0.0, 0.0, 0.0], "m", "",
-        "where the load acts, in the distal link's frame"),
+        "where the load acts, in the frame of link load.link"),
+    Key("load.link", "integer", "links", "", "1 .. links",
+        "the link the payload acts on (docs/model.md §3.1); default the distal link n"),
+    Key("loads", "list of mappings", None, "", "at most 64 entries",
+        "known point loads on any link (docs/model.md §3.1); none: no known load"),
+    Key("loads.link", "integer", REQUIRED, "", "1 .. links", "k, the link the load acts on"),
+    Key("loads.point", "list of 3 numbers", [0.0, 0.0, 0.0], "m", "",
+        "p, where it acts, in link k's frame (as load.point)"),
+    Key("loads.force", "list of 3 numbers", REQUIRED, "N", "", "f, the force, world frame"),
+    Key("loads.moment", "list of 3 numbers", [0.0, 0.0, 0.0], "N m", "", "m, a pure moment, world frame"),
     Key("gravity", "list of 3 numbers", [0.0, 0.0, -9.81], "m/s^2", "", "g, in the world frame"),
     Key("uncertainty", "mapping", None, "", "",
         "uncertain parameters, for harp-nlp uncertainty (docs/guide/uncertainty.md)"),
@@ -148,6 +157,9 @@ KEYS: tuple[Key, ...] = (
         None, "N", "tensions stay >= 0", "an error added to each tension (relative: a fraction of it)"),
     Key("uncertainty.joint_angles_deg", _SPEC, None, "deg", "|error| <= 90",
         "a per-joint error about the joint's y and z axes (the mold's tolerance)"),
+    Key("uncertainty.loads", _SPEC + " (+ relative: true), or a list of one per load (null: exact)",
+        None, "N", "", "an error added to each component of a known load's force (relative: one "
+        "factor per load, f (1 + e)); needs loads"),
     Key("inner_tension", "number", 30.0, "N", ">= 0; needs robot.inner",
         "T', the inner snake's central cable (docs/model.md §9.1; medsnake: 30 N, then 60 N)"),
     Key("locked", "text", "outer", "", "outer | inner | both",
@@ -155,6 +167,16 @@ KEYS: tuple[Key, ...] = (
     Key("tendon_state", "text", "pulled", "", "pulled | released | worst",
         "the tendons' friction state: pulled (last tightened), released (last slackened), or "
         "worst (the least payload over every tension the sticking tendons can hold; docs/model.md §8)"),
+    Key("contacts", "list of mappings", None, "", f"at most {MAX_CONTACTS} entries",
+        "supports from the environment along the body (docs/model.md §3.2); none: no contact"),
+    Key("contacts.link", "integer", REQUIRED, "", "1 .. links", "k, the link the support touches"),
+    Key("contacts.point", "list of 3 numbers", [0.0, 0.0, 0.0], "m", "",
+        "where it touches, in link k's frame (as load.point)"),
+    Key("contacts.normal", "list of 3 numbers", REQUIRED, "", "not zero",
+        "n, world frame, from the environment into the robot (normalised)"),
+    Key("contacts.friction", "number", 0.0, "", ">= 0", "mu_e, the support's Coulomb friction"),
+    Key("contacts.max_force", "number", REQUIRED, "N", ">= 0",
+        "the most normal force the support can push with (required: docs/model.md §3.2)"),
 )
 
 _BY_PATH = {k.path: k for k in KEYS}

@@ -22,7 +22,9 @@ from .keys import children
 from .reader import load_yaml, read_text
 from .robot import Robot
 from .shapes import Shape
+from .body_contacts import BodyContact, check_contacts, contact_maps
 from .inner import DEFAULT_INNER_TENSION, BOTH, OUTER, check_locked
+from .loads import BodyLoads, PointLoad, check_loads
 from .tendons import PULLED, WORST, check_state
 from .uncertainty import Uncertainty
 from .wrench import JointWrench, joint_wrenches
@@ -52,7 +54,11 @@ class Problem:
     load_direction : sequence of 3 float
         The load's direction in the world frame (normalised); default [0, 0, -1].
     load_point : sequence of 3 float
-        Where the load acts, m, in the distal link's frame; default its origin.
+        Where the load acts, m, in the frame of link ``load_link``; default its origin.
+    load_link : int, optional
+        The link the payload acts on, 1..n (docs/model.md §3.1); None: the distal link n.
+    loads : sequence of PointLoad (or of mappings as in a file), optional
+        Known point loads on any link (docs/model.md §3.1).
     gravity : sequence of 3 float
         m/s^2, default [0, 0, -9.81].
     name : str
@@ -60,6 +66,10 @@ class Problem:
     uncertainty : harp_nlp.model.uncertainty.Uncertainty, optional
         Which parameters are uncertain, for :func:`harp_nlp.sample_payload` and
         :func:`harp_nlp.guarantee_payload`.
+    contacts : sequence of BodyContact or of mappings, optional
+        Supports along the body (docs/model.md §3.2), each with a required ``max_force``;
+        solved by the whole-snake program (:func:`harp_nlp.solve`). Not with ``robot.inner``
+        nor with ``tendon_state="worst"``.
 
     Raises
     ------
@@ -90,6 +100,12 @@ class Problem:
     inner_tension: float | None = None
     #: ``outer`` (default), ``inner`` or ``both``: which snake is locked (docs/model.md §9.2)
     locked: str = OUTER
+    #: the link the payload acts on (1..n); None: the distal link (docs/model.md §3.1)
+    load_link: int | None = None
+    #: known point loads on any link (docs/model.md §3.1)
+    loads: tuple[PointLoad, ...] = ()
+    #: supports along the body (docs/model.md §3.2), :class:`~.body_contacts.BodyContact`; none: ()
+    contacts: tuple[BodyContact, ...] = ()
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -121,6 +137,9 @@ class Problem:
         set_("load_direction", tuple(float(x) for x in u / norm))
         set_("load_point", check.numbers(self.load_point, "load.point", length=3))
         set_("gravity", check.numbers(self.gravity, "gravity", length=3))
+        if self.load_link is not None:
+            set_("load_link", check.integer(self.load_link, "load.link", minimum=1, maximum=n))
+        set_("loads", check_loads(self.loads, n))
         set_("name", check.text(self.name, "name"))
         check_state(self.tendon_state)
         inner = self.robot.inner
@@ -136,30 +155,53 @@ class Problem:
         if self.locked == BOTH and self.tendon_state == WORST:
             raise ProblemError("worst is not modelled with both snakes locked (choose pulled or "
                                "released)", key="tendon_state")
+        set_("contacts", check_contacts(self.contacts, n))
+        if self.contacts and inner is not None:
+            raise ProblemError("are modelled on the outer snake alone (no robot.inner)", key="contacts")
+        if self.contacts and self.tendon_state == WORST:
+            raise ProblemError("worst is not modelled with contacts (choose pulled or released)",
+                               key="tendon_state")
         if self.uncertainty is not None:
             if not isinstance(self.uncertainty, Uncertainty):
                 raise ProblemError("expected an Uncertainty", key="uncertainty")
-            self.uncertainty.check(self.tensions)
+            self.uncertainty.check(self.tensions, len(self.loads))
+
+    @property
+    def payload_link(self) -> int:
+        """The link the payload acts on: :attr:`load_link`, or the distal link n."""
+        return self.robot.links if self.load_link is None else self.load_link
+
+    @property
+    def body_loads(self) -> BodyLoads | None:
+        """The known loads as solver arrays (None: no known load)."""
+        return BodyLoads.of(self.loads)
 
     def wrenches(self) -> JointWrench:
         """F0, F1, M0, M1 of every joint (docs/model.md §3); with ``robot.inner``, of the locked
         single-snake state (§9.2), whose contact is :attr:`carrier`'s."""
         if self.robot.inner is None:
             return joint_wrenches(self.robot, self.shape.phi, self.shape.theta, self.tensions,
-                                  self.load_direction, self.gravity, self.load_point, self.tendon_state)
+                                  self.load_direction, self.gravity, self.load_point, self.tendon_state,
+                                  load_link=self.load_link, loads=self.body_loads)
         if self.locked == BOTH:
             raise ProblemError("both snakes locked have two contacts per joint: see Problem.shared_parts",
                                key="locked")
         from .states import locked_wrenches
         return locked_wrenches(self.robot, self.locked, self.shape.phi, self.shape.theta, self.tensions,
                                self.inner_tension, self.load_direction, self.gravity, self.load_point,
-                               self.tendon_state)
+                               self.tendon_state, load_link=self.load_link, loads=self.body_loads)
+
+    def contact_maps(self) -> np.ndarray:
+        """(C, n, 6, 3): each contact's map from its world force to every joint's wrench
+        (:func:`~.body_contacts.contact_maps`, docs/model.md §3.2)."""
+        return contact_maps(self.contacts, self.shape.phi, self.shape.theta, self.robot.link_length)
 
     def shared_parts(self):
         """The ``both`` state's three wrench parts (:class:`~.states.SharedParts`, §9.2)."""
         from .states import shared_parts
         return shared_parts(self.robot, self.shape.phi, self.shape.theta, self.tensions, self.inner_tension,
-                            self.load_direction, self.gravity, self.load_point, self.tendon_state)
+                            self.load_direction, self.gravity, self.load_point, self.tendon_state,
+                            load_link=self.load_link, loads=self.body_loads)
 
     @property
     def carrier(self) -> Robot:
@@ -187,6 +229,9 @@ class Problem:
         from .states import state_robot
         return replace(self, robot=state_robot(self.robot, self.locked), tensions=self.carrier_tensions,
                        inner_tension=None, locked=OUTER, uncertainty=None)
+    def without_contacts(self) -> "Problem":
+        """The same problem without its contacts: the unsupported problem (docs/model.md §3.2)."""
+        return replace(self, contacts=())
 
     def with_locked(self, locked: str) -> "Problem":
         """The same problem in another locked state (docs/model.md §9.2)."""
@@ -208,6 +253,10 @@ class Problem:
             "load": {"direction": list(self.load_direction), "point": list(self.load_point)},
             "gravity": list(self.gravity),
         }
+        if self.load_link is not None:
+            out["load"]["link"] = self.load_link
+        if self.loads:
+            out["loads"] = [p.to_dict() for p in self.loads]
         if self.uncertainty is not None:
             out["uncertainty"] = self.uncertainty.to_dict()
         if self.tendon_state != PULLED:                    # the default: files stay as they were
@@ -216,6 +265,8 @@ class Problem:
             out["inner_tension"] = self.inner_tension
         if self.locked != OUTER:
             out["locked"] = self.locked
+        if self.contacts:
+            out["contacts"] = [c.to_dict() for c in self.contacts]
         return out
 
     @classmethod
@@ -230,11 +281,13 @@ class Problem:
                    shape=shapes.from_dict(data["shape"], robot.links),
                    tensions=data["tensions"],
                    load_direction=load.get("direction", DEFAULT_DIRECTION),
-                   load_point=load.get("point", (0.0, 0.0, 0.0)),
+                   load_point=load.get("point", (0.0, 0.0, 0.0)), load_link=load.get("link"),
+                   loads=data.get("loads"),
                    gravity=data.get("gravity", DEFAULT_GRAVITY),
                    name=data.get("name", ""),
                    tendon_state=data.get("tendon_state", PULLED),
                    inner_tension=data.get("inner_tension"), locked=data.get("locked", OUTER),
+                   contacts=data.get("contacts"),
                    uncertainty=Uncertainty.from_dict(data["uncertainty"]) if "uncertainty" in data else None)
 
     def save(self, path: str | os.PathLike) -> Path:

@@ -34,6 +34,7 @@ from ..errors import ProblemError
 from ..limits import MAX_DEPLOY_TENSION_LINKS
 from ..model import shapes
 from ..model.inner import OUTER
+from ..model.loads import deployed, payload_link_at
 from ..model.problem import Problem
 from ..model.tendons import WORST
 from ..options import Options
@@ -139,14 +140,16 @@ class Deployment:
 
 
 def depth_problem(problem: Problem, depth: int) -> Problem:
-    """The deployed snake at insertion ``depth``: links 1..depth of ``problem``'s shape."""
+    """The deployed snake at insertion ``depth``: links 1..depth of ``problem``'s shape, with the
+    known loads on those links and the payload on link min(load.link, depth) (docs/model.md §3.1)."""
     n = problem.robot.links
     if not 1 <= depth <= n:
         raise ProblemError(f"must be between 1 and {n}, got {depth}", key="depth")
     s = problem.shape
     shape = s if depth == n else shapes.joints_deg(np.degrees(np.c_[s.phi[:depth], s.theta[:depth]]).tolist())
     name = f"{problem.name}, depth {depth}" if problem.name else f"depth {depth}"
-    return replace(problem, robot=replace(problem.robot, links=depth), shape=shape, name=name)
+    return replace(problem, robot=replace(problem.robot, links=depth), shape=shape, name=name,
+                   loads=deployed(problem.loads, depth), load_link=payload_link_at(problem.load_link, depth))
 
 
 def plan_deployment(problem: Problem, require_payload: float | None = None, tension_min: float = 0.0,
@@ -185,7 +188,9 @@ def plan_deployment(problem: Problem, require_payload: float | None = None, tens
     3.7632
     """
     from ..model import _checks as check
+    from ..model.body_contacts import refuse_contacts
 
+    refuse_contacts(problem, "deploy", "the supports touch the anatomy, not the links, while the snake advances")
     start = time.perf_counter()
     if require_payload is not None:
         require_payload = check.number(require_payload, "require_payload", nonnegative=True)

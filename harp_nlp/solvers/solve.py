@@ -20,6 +20,7 @@ from ..model.problem import Problem, expect_problem
 from .result import LinkResult, Result
 from ..model.robot import Robot
 from ..model.inner import BOTH
+from ..model.loads import BodyLoads
 from ..model.states import locked_wrenches
 from ..model.wrench import JointWrench, joint_wrenches, wraps_of
 from .closed_form import resolve_worst
@@ -99,7 +100,7 @@ def get_solver(method: str = "nlp", options: Options = Options()) -> Solver:
 
 
 def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
-          warm_start: WarmStart | None = None) -> Result:
+          warm_start: WarmStart | None = None, require_payload: float | None = None) -> Result:
     """The payload of every joint and of the snake (docs/model.md §5).
 
     Parameters
@@ -113,6 +114,9 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
     warm_start : WarmStart, optional
         NLP only: a handle that the caller keeps for one sequence of nearby problems; each solve
         starts from the previous solution held by that handle. ``warm_start=True`` is refused.
+    require_payload : float, optional
+        With ``contacts:`` only: also the least total normal force over the contacts that holds
+        this load (N), ``Result.required`` (docs/model.md §3.2).
 
     Returns
     -------
@@ -137,6 +141,14 @@ def solve(problem: Problem, method: str = "nlp", options: Options = Options(),
     handle = check_warm_start(warm_start)
     if handle is not None and method != "nlp":
         raise ProblemError(f"applies to method='nlp' only, not {method!r}", key="warm_start")
+    if problem.contacts:                                # contacts along the body (§3.2)
+        if handle is not None:
+            raise ProblemError("does not apply to a problem with contacts", key="warm_start")
+        from .supported import solve_supported
+        return solve_supported(problem, method, options, require_payload)
+    if require_payload is not None:
+        raise ProblemError("applies to a problem with contacts: only (see harp_nlp.deploy and "
+                           "optimize_tensions for tensions)", key="require_payload")
     if problem.robot.inner is not None and problem.locked == BOTH:
         from .both import solve_both
         return solve_both(problem, method, options)
@@ -225,11 +237,11 @@ def solve_many(problems: Sequence[Problem], method: str = "nlp", options: Option
                               else ""), key="problems")
     problems = [expect_problem(p, f"problems[{k}]") for k, p in enumerate(problems)]
     both = {k: solve(p, method, options) for k, p in enumerate(problems)
-            if p.robot.inner is not None and p.locked == BOTH}        # two contacts: one by one
+            if p.contacts or (p.robot.inner is not None and p.locked == BOTH)}   # one by one
     rest = [k for k in range(len(problems)) if k not in both]
     if both:
         done = solve_many([problems[k] for k in rest], method, options, stack) if rest else []
-        out = dict(both, **dict(zip(rest, done)))
+        out = {**both, **dict(zip(rest, done))}
         return [out[k] for k in range(len(problems))]
     s = get_solver(method, options)
     start = time.perf_counter()
@@ -266,20 +278,24 @@ def _finite(wrench: JointWrench, where: str = "") -> JointWrench:
 def _by_robot(problems: Sequence[Problem], options: Options = Options()) -> list[tuple[Robot, list[int], JointWrench]]:
     """The problems grouped by robot: (robot, indices, the joint wrenches of all its problems,
     one after the other, arrays (B n, 3)), computed in one vectorised call per robot."""
-    members: dict[tuple[Robot, str, str], list[int]] = {}
-    for k, p in enumerate(problems):
-        members.setdefault((p.robot, p.tendon_state, p.locked), []).append(k)
+    members: dict[tuple[Any, ...], list[int]] = {}
+    for k, p in enumerate(problems):                # the known loads' links and the payload's are shared
+        key = (p.robot, p.tendon_state, p.locked, p.load_link, tuple(q.link for q in p.loads))
+        members.setdefault(key, []).append(k)
     groups = []
-    for (outer, state, locked), ks in members.items():
+    for (outer, state, locked, load_link, _), ks in members.items():
         ps = [problems[k] for k in ks]
         stacked = lambda attr: np.array([getattr(p, attr) for p in ps], dtype=float)  # noqa: E731
         phi, theta = np.array([p.shape.phi for p in ps]), np.array([p.shape.theta for p in ps])
+        loads = _stacked_loads(ps)
         if outer.inner is None:
             w = joint_wrenches(outer, phi, theta, stacked("tensions"), stacked("load_direction"),
-                               stacked("gravity"), stacked("load_point"), state)
+                               stacked("gravity"), stacked("load_point"), state, load_link=load_link,
+                               loads=loads)
         else:
             w = locked_wrenches(outer, locked, phi, theta, stacked("tensions"), stacked("inner_tension"),
-                                stacked("load_direction"), stacked("gravity"), stacked("load_point"), state)
+                                stacked("load_direction"), stacked("gravity"), stacked("load_point"), state,
+                                load_link=load_link, loads=loads)
         robot = ps[0].carrier
         for j, k in enumerate(ks):
             _finite(w[j], f"problem {k}: ")
@@ -287,6 +303,15 @@ def _by_robot(problems: Sequence[Problem], options: Options = Options()) -> list
         w = resolve_worst(w, robot, options)
         groups.append((robot, ks, w.flat()))
     return groups
+
+
+def _stacked_loads(problems: Sequence[Problem]) -> BodyLoads | None:
+    """The known loads of problems whose loads are on the same links, arrays (B, L, 3)."""
+    first = problems[0].body_loads
+    if first is None:
+        return None
+    every = [p.body_loads for p in problems]
+    return BodyLoads(first.link, *(np.stack([getattr(b, k) for b in every]) for k in ("point", "force", "moment")))
 
 
 def _split(joints: list[LinkResult], members: list[int], n: int, out: list[Any]) -> None:

@@ -146,12 +146,16 @@ class TensionOptimum:
         d.pop("extra")
         d["success"] = self.success
         d["reason"] = self.reason
+        if "contacts_left_out" in self.extra:        # a file's contacts, not in this program
+            d["contacts_left_out"] = self.extra["contacts_left_out"]
+            d["payload_unsupported"] = self.payload
         return d
 
 
 def tension_basis(problem: Problem, directions: np.ndarray) -> dict[str, np.ndarray]:
-    """The affine pieces: unit-tension wrenches A_F, A_M (K, n, 3), gravity G_F, G_M (n, 3),
-    per-direction load wrenches F1, M1 (D, n, 3) and the socket axes (n, 3)."""
+    """The affine pieces: unit-tension wrenches A_F, A_M (K, n, 3), gravity and the known loads
+    G_F, G_M (n, 3) (docs/model.md §3.1), per-direction load wrenches F1, M1 (D, n, 3) on the
+    payload's link and the socket axes (n, 3)."""
     outer_only(problem.robot, "the tension optimisation")
     r, s = problem.robot, problem.shape
     K = r.tendons
@@ -159,10 +163,10 @@ def tension_basis(problem: Problem, directions: np.ndarray) -> dict[str, np.ndar
                           np.tile(problem.load_direction, (K, 1)), np.zeros(3), problem.load_point,
                           problem.tendon_state)     # pulled/released: still linear in T (§8.3)
     grav = joint_wrenches(r, s.phi, s.theta, np.zeros(K), problem.load_direction, problem.gravity,
-                          problem.load_point)
+                          problem.load_point, load_link=problem.load_link, loads=problem.body_loads)
     D = len(directions)
     load = joint_wrenches(r, np.tile(s.phi, (D, 1)), np.tile(s.theta, (D, 1)), np.zeros((D, K)),
-                          directions, np.zeros(3), problem.load_point)
+                          directions, np.zeros(3), problem.load_point, load_link=problem.load_link)
     cases = [(unit.F0, unit.M0)]
     out = {"A_F": unit.F0, "A_M": unit.M0, "G_F": grav.F0, "G_M": grav.M0,
            "F1": load.F1, "M1": load.M1, "axis": grav.axis, "cases": cases, "factors": []}
@@ -215,7 +219,7 @@ def add_box_point(basis: dict, problem: Problem, factor: np.ndarray) -> bool:
 def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: float | None = None,
                       budget: float | None = None, require_payload: float | None = None,
                       directions: Any = None, minimize: str = "total",
-                      options: Options = Options()) -> TensionOptimum:
+                      options: Options = Options(), contacts: bool = False) -> TensionOptimum:
     """Optimal tensions for ``problem``'s robot and shape: one IPOPT program over every joint and
     direction, with the tensions as variables (the paper's future work).
 
@@ -241,6 +245,11 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
         What to minimise with ``require_payload``.
     options : Options
         Solver options.
+    contacts : bool
+        With ``problem.contacts``: co-optimise the tensions with the contact forces
+        (:func:`~.supported_tensions.optimize_supported`, docs/model.md §3.2). False (default):
+        optimise the snake without its contacts, the conservative ``payload_unsupported``; the
+        answer says how many contacts it left out (``contacts_left_out``).
 
     Returns
     -------
@@ -259,6 +268,16 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
     >>> round(harp_nlp.optimize_tensions(p, tension_max=10).payload, 3)
     4.488
     """
+    if problem.contacts and contacts:
+        from .supported_tensions import optimize_supported
+
+        return optimize_supported(problem, tension_min, tension_max, budget, require_payload, directions,
+                                  minimize, options)
+    if problem.contacts:                  # left out, and said so: the conservative companion
+        out = optimize_tensions(problem.without_contacts(), tension_min, tension_max, budget, require_payload,
+                                directions, minimize, options)
+        out.extra["contacts_left_out"] = len(problem.contacts)
+        return out
     robot, K = problem.robot, problem.robot.tendons
     tension_min = check.number(tension_min, "tension_min", nonnegative=True)
     tension_max, budget, require_payload = (
@@ -457,6 +476,49 @@ def _raise(problem: Problem, T: np.ndarray, U: np.ndarray, F_req: float, hi: flo
     return T, results
 
 
+@dataclass
+class TensionHead:
+    """The tension program's own part, x = [T/S (K), F/S, (t)]: the variables with their start
+    and bounds, the objective, and the rows of the budget (sum T <= B) and of t >= T_k."""
+
+    T: Any
+    F: Any
+    x: list
+    x0: list
+    lbx: list
+    ubx: list
+    objective: Any
+    g: list
+    lbg: list
+    ubg: list
+
+
+def tension_head(K: int, S: float, lo: float, hi: float, budget: float | None, T0: np.ndarray,
+                 F0: float, F_fix: float | None, minimize: str, load_cap: float) -> TensionHead:
+    """:class:`TensionHead` of a program that maximises F (``F_fix`` None; F from ``F0``, scaled)
+    or holds F = ``F_fix`` (scaled) and minimises the total (``minimize="total"``) or the largest
+    tension (``"max"``, through the epigraph variable t)."""
+    T, F = ca.SX.sym("T", K), ca.SX.sym("F")
+    maximise = F_fix is None
+    h = TensionHead(T, F, [T, F], [T0 / S, [F0 if maximise else F_fix]],
+                    [np.full(K, lo / S), [0.0 if maximise else F_fix]],
+                    [np.full(K, hi / S), [load_cap if maximise else F_fix]], None, [], [], [])
+    if budget is not None:
+        h.g.append(ca.sum1(T))
+        h.lbg.append([-np.inf]), h.ubg.append([budget / S])
+    if maximise:
+        h.objective = -F
+    elif minimize == "total":
+        h.objective = ca.sum1(T)
+    else:
+        t = ca.SX.sym("t")
+        h.x.append(t), h.x0.append([T0.max() / S]), h.lbx.append([0.0]), h.ubx.append([np.inf])
+        h.objective = t
+        h.g.append(t - T)
+        h.lbg.append(np.zeros(K)), h.ubg.append(np.full(K, np.inf))
+    return h
+
+
 def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarray, lo: float,
              hi: float, budget: float | None, F_req: float | None, minimize: str,
              options: Options) -> tuple[dict, dict]:
@@ -465,8 +527,9 @@ def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarra
     K, n = basis["A_F"].shape[0], basis["A_F"].shape[1]
     D, L, V = basis["F1"].shape[0], len(fractions), len(basis["cases"])
     ro = robot.contact_radius
-    maximise = F_req is None
-    T, F = ca.SX.sym("T", K), ca.SX.sym("F")
+    F_fix = None if F_req is None else F_req / S
+    head = tension_head(K, S, lo, hi, budget, T0, 0.0, F_fix, minimize, options.load_cap)
+    T, F = head.T, head.F
     C = ca.SX.sym("C", 8, V * L * D * n)
     # a slightly conservative program (friction * (1 - 1e-7)), so that an optimum on a
     # constraint keeps strict slack in the true model and passes the certification
@@ -483,29 +546,13 @@ def _program(basis: dict, robot, S: float, fractions: list[float], T0: np.ndarra
                     g.append(contact_constraints(c, F0 + lam * F * ca.DM(basis["F1"][d, i]),
                                                  M0 + lam * F * ca.DM(basis["M1"][d, i]) / ro,
                                                  mu_f, mu_m, axis))
-    lbg, ubg = [np.tile(CONTACT_LBG, V * L * D * n)], [np.tile(CONTACT_UBG, V * L * D * n)]
-    if budget is not None:
-        g.append(ca.sum1(T))
-        lbg.append([-np.inf]), ubg.append([budget / S])
-    x = [T, F, ca.vec(C)]
-    F_fix = 0.0 if maximise else F_req / S
-    lbx = [np.full(K, lo / S), [0.0 if maximise else F_fix]]
-    ubx = [np.full(K, hi / S), [options.load_cap if maximise else F_fix]]
-    x0 = [T0 / S, [F_fix]]
-    if maximise:
-        objective = -F
-    elif minimize == "total":
-        objective = ca.sum1(T)
-    else:
-        t = ca.SX.sym("t")
-        x.insert(2, t)
-        objective = t
-        g.append(t - T)
-        lbg.append(np.zeros(K)), ubg.append(np.full(K, np.inf))
-        lbx.append([0.0]), ubx.append([np.inf]), x0.append([T0.max() / S])
+    g += head.g
+    lbg = [np.tile(CONTACT_LBG, V * L * D * n)] + head.lbg
+    ubg = [np.tile(CONTACT_UBG, V * L * D * n)] + head.ubg
+    x, x0, lbx, ubx = head.x + [ca.vec(C)], head.x0, head.lbx, head.ubx
     lbx.append(np.tile(CONTACT_LB, V * L * D * n)), ubx.append(np.tile(CONTACT_UB, V * L * D * n))
-    x0.append(_contact_guess(basis, T0, [lam * F_fix * S for lam in fractions], robot, S))
-    solver = ca.nlpsol("harp_tensions", "ipopt", {"x": ca.vertcat(*x), "f": objective,
+    x0.append(_contact_guess(basis, T0, [lam * (F_fix or 0.0) * S for lam in fractions], robot, S))
+    solver = ca.nlpsol("harp_tensions", "ipopt", {"x": ca.vertcat(*x), "f": head.objective,
                                                   "g": ca.vertcat(*g)}, options.ipopt())
     sol = solver(x0=np.concatenate(x0), lbx=np.concatenate(lbx), ubx=np.concatenate(ubx),
                  lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
