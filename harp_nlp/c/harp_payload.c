@@ -938,11 +938,12 @@ typedef struct {
     double load_cap;
     int one_by_one;                 /* 1: no block loops, every joint by itself (the benchmark's
                                        reference; the same numbers) */
-    int tensions_only;              /* 1: out->tensions alone (pulled, released: the joints' payloads
-                                       are not computed; harp_payload's second pass) */
     int load_link;                  /* the payload's link, 1..n; 0: the distal link n */
     int nloads;                     /* known point loads (docs/model.md §3.1), each LOAD_DOUBLES: */
     const double *loads;            /* link (1..n), point[3] (its frame), force[3], moment[3] (world) */
+    int tensions_only;              /* 1: out->tensions alone (pulled, released: the joints' payloads
+                                       are not computed; harp_payload's second pass). Last, so that
+                                       an initializer without it leaves it 0 */
 } Snake;
 
 #define LOAD_DOUBLES 10
@@ -1770,7 +1771,7 @@ int harp_payload_loads(const harp_robot *robot, const harp_load *load, int load_
      * the payloads into `per` first; the tensions (n K doubles, too many for the stack) by a
      * second pass, the kinematics alone in HARP_PULLED and HARP_RELEASED (the box search again
      * in HARP_WORST) */
-    Snake s = {row, n, K, load->tendon_state, load->load_cap, 0, 0, load_link, nloads, packed};
+    Snake s = {row, n, K, load->tendon_state, load->load_cap, 0, load_link, nloads, packed, 0};
     Out o = {per, NULL, NULL, NULL, -1, NO_BINDING, 1, 0, 0};
     snake_core(&s, phi, theta, tensions, u, load->gravity, load->point, work, &o);
     if (o.capstan) return HARP_ECAPSTAN;               /* refused before anything was written */

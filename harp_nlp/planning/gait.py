@@ -199,7 +199,8 @@ def _both_at_once(problem: Problem, counts: list[tuple[int, int]], options: Opti
         return {}
     p, robot = problem, problem.robot
     parts = [shared_parts(robot, p.shape.phi, p.shape.theta, p.tensions, p.inner_tension, p.load_direction,
-                          p.gravity, p.load_point, p.tendon_state, no, ni) for no, ni in counts]
+                          p.gravity, p.load_point, p.tendon_state, no, ni, load_link=p.load_link,
+                          loads=p.body_loads) for no, ni in counts]
     links, ends = solve_parts(concat_parts(parts), robot, robot.inner.robot(robot), "closed-form", options,
                               robot.inner.load_share)
     out, at = {}, 0
