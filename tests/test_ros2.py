@@ -82,7 +82,7 @@ def test_the_command_without_rclpy_says_what_to_install(monkeypatch, capsys):
     monkeypatch.setattr(ros, "why_unavailable", lambda: ros.MISSING)
     assert main(["ros2", str(STRAIGHT)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == [f"harp-nlp: error: {ros.MISSING}"] and "pip install 'harp-nlp[ros]'" in err[0]
+    assert err == [f"harp-nlp: error: {ros.MISSING}"] and "pip install '.[ros]'" in err[0]
     assert main(["ros2", str(ROOT / "problems" / "missing.yaml")]) == 2      # the file first, as every command
     assert "missing.yaml" in capsys.readouterr().err
 
