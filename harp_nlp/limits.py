@@ -95,6 +95,8 @@ VIEW_FRICTION = (0.01, 2.0)
 VIEW_LENGTH_M = (1e-4, 1.0)
 #: Link mass, kg:
 VIEW_LINK_MASS_KG = (0.0, 1.0)
+#: A contact's friction mu_e along the body (0 allowed: a frictionless support, docs/model.md §3.2):
+VIEW_CONTACT_FRICTION = (0.0, 2.0)
 #: Known point loads of one problem (``loads:``), and so of the C library's array: each adds a
 #: term to every joint it reaches (the closed-form batch with 3 loads costs ~1.1x without).
 MAX_LOADS = 64

@@ -40,9 +40,10 @@ def _finish(fig, ax, path: str | os.PathLike, legend: bool = True) -> str:
 
 def utilisation(problem: Problem, load: float, forces: Any = None) -> np.ndarray:
     """max(F_f / (mu_f F_N), |M_t| / (mu_m F_N)) of every joint at ``load`` (1 = slipping); with
-    contacts along the body, with their ``forces`` (C, 3; world, N) held fixed (docs/model.md §3.2)."""
+    contacts along the body, with their ``forces`` (C, 3; world, N) held fixed (docs/model.md §3.2);
+    of a whole HARP in a single-snake state, at the locked snake's contact (§9.2)."""
     from ..solvers.solve import problem_wrenches
-    w, r = problem_wrenches(problem), problem.robot          # the tendon state's wrenches (§8)
+    w, r = problem_wrenches(problem), problem.carrier        # the tendon state's wrenches (§8)
     if forces is not None and problem.contacts:
         from ..solvers.supported import supported_wrench
         w = supported_wrench(w, problem.contact_maps(), np.asarray(forces, dtype=float))

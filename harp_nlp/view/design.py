@@ -21,6 +21,8 @@ import yaml
 from .. import limits
 from ..errors import ProblemError
 from ..model import shapes
+from ..model.body_contacts import BodyContact
+from ..model.inner import BOTH, INNER, LOCKED_STATES, OUTER
 from ..model.problem import Problem
 from ..model.robot import Robot
 from ..solvers.result import Result
@@ -45,6 +47,16 @@ _DESIGN_LENGTHS = (("link_length", "link length [m]"), ("channel_length", "chann
 
 #: Page keys that a problem file names otherwise.
 _FILE_KEYS = {"load_direction": "load.direction", "load_point": "load.point"}
+
+#: A contact added by clicking a link (docs/guide/viewer.md, "Loads and contacts"): at the link's
+#: origin (its frame's (0, 0, 0), the convention of load.point), its normal opposite to gravity
+#: (+z without gravity), its friction mu_e and cap from the "new contact" boxes, which start at
+#: the shipped problems/resting_on_tissue.yaml's 0.3 and 0.5 N.
+NEW_CONTACT_FRICTION, NEW_CONTACT_MAX_FORCE = 0.3, 0.5
+#: Keys whose consecutive changes are separate undo steps (each click adds a contact).
+_NO_MERGE = ("add_contact",)
+#: The gait's steps per depth (docs/model.md §9.4); at the last depth only steps 1 and 2.
+GAIT_STEPS = 6
 
 
 def _has(cls: type, name: str) -> bool:
@@ -108,8 +120,12 @@ class Readout:
 
     result: Result
     load: float
-    utilisation: np.ndarray          #: per joint, max(F_f / mu_f F_N, |M_t| / mu_m F_N); inf: lift-off
+    utilisation: np.ndarray | None   #: per joint, max(F_f / mu_f F_N, |M_t| / mu_m F_N); inf: lift-off;
+                                     #: the outer snake's (None: loose, in the inner state)
     time_s: float                    #: s, solve + utilisation
+    inner_utilisation: np.ndarray | None = None   #: the inner snake's (None: none, or loose)
+    gait: Any = None                 #: the scrubber's GaitStep (None: scrubber unused or no step)
+    gait_note: str = ""              #: why there is no step, or the gait's error
 
     @property
     def payload(self) -> float | None:
@@ -153,7 +169,13 @@ class Design:
     at_payload: bool = True          #: colour at the payload (else at ``load``)
     original: Problem | None = None  #: what "Reset to file" restores (default: ``problem``)
     undo_stack: list[State] = field(default_factory=list)
+    click_adds: bool = False         #: a click on a link adds a contact there
+    new_friction: float = NEW_CONTACT_FRICTION     #: mu_e of a contact added by a click
+    new_max_force: float = NEW_CONTACT_MAX_FORCE   #: N, its cap
+    gait_depth: int = 0              #: the gait scrubber's depth (0: unused, the gait not computed)
+    gait_step: int = 1               #: its step, 1..6
     _last_key: str | None = None
+    _gait: tuple[Any, Any] | None = None          #: (problem, Gait or the error): once per design
 
     def __post_init__(self) -> None:
         if self.original is None:
@@ -183,10 +205,40 @@ class Design:
                                name=label, valid=valid))
         for name, label, options in _PROBLEM_CHOICES:
             out.append(Control(name, label, "dropdown", getattr(p, name), "robot", options=options))
+        out += self.harp_controls() if r.inner is not None else self.contact_controls()
         out += self.design_controls()
         out += self.shape_controls()
         out.append(Control("method", "method", "dropdown", self.method, "method", options=VIEW_METHODS))
         return out
+
+    def harp_controls(self) -> list[Control]:
+        """A whole HARP (folder "whole HARP"): the locked state, the central cable's tension,
+        and the gait scrubber (depth 1..n, step 1..6; docs/model.md §9.4)."""
+        p, n = self.problem, self.problem.robot.links
+        t = p.inner_tension
+        return [Control("locked", "locked state", "dropdown", p.locked, "harp", options=LOCKED_STATES),
+                Control("inner_tension", "inner cable T_i [N]", "slider", t, "harp", 0.0, _span(100.0, t), 0.5,
+                        name="inner cable", valid=limits.VIEW_FORCE_N, unit="N"),
+                Control("gait.depth", "gait depth", "slider", self.gait_depth or n, "harp", 1, n, 1,
+                        name="gait depth", valid=(1, n), integer=True),
+                Control("gait.step", "gait step", "slider", self.gait_step, "harp", 1, GAIT_STEPS, 1,
+                        name="gait step", valid=(1, GAIT_STEPS), integer=True)]
+
+    def contact_controls(self) -> list[Control]:
+        """Contacts along the body (folder "contacts"): each contact's friction mu_e (a slider)
+        and cap, then clicking a link to add one and the new contact's mu_e and cap."""
+        out, mu, force = [], limits.VIEW_CONTACT_FRICTION, limits.VIEW_FORCE_N
+        for k, c in enumerate(self.problem.contacts):
+            out += [Control(f"contacts[{k}].friction", f"contact {k + 1} (link {c.link}) μ_e", "slider", c.friction,
+                            "contacts", 0.0, _span(1.0, c.friction), 0.01, name=f"contact {k + 1} μ_e", valid=mu),
+                    Control(f"contacts[{k}].max_force", f"contact {k + 1} max force [N]", "number", c.max_force,
+                            "contacts", name=f"contact {k + 1} max force", valid=force, unit="N")]
+        return out + [
+            Control("click_adds", "click a link to add a contact", "checkbox", self.click_adds, "contacts"),
+            Control("new_contact.friction", "new contact μ_e", "number", self.new_friction, "contacts",
+                    name="new contact μ_e", valid=mu),
+            Control("new_contact.max_force", "new contact max force [N]", "number", self.new_max_force, "contacts",
+                    name="new contact max force", valid=force, unit="N")]
 
     def design_controls(self) -> list[Control]:
         """The robot's geometry (folder "design"): number boxes in SI units, ranges from the
@@ -246,7 +298,7 @@ class Design:
         before = self.state()
         relayout = self._apply(key, value)
         if self.state() != before:
-            if key != self._last_key or not self.undo_stack:
+            if key != self._last_key or not self.undo_stack or key in _NO_MERGE:
                 self._push(before)
             self._last_key = key
         return relayout
@@ -266,6 +318,28 @@ class Design:
                 self.load = _number(value)
             elif key == "at_payload":
                 self.at_payload = bool(value)
+            elif key == "click_adds":
+                self.click_adds = bool(value)
+            elif key == "new_contact.friction":
+                self.new_friction = value
+            elif key == "new_contact.max_force":
+                self.new_max_force = value
+            elif key == "add_contact":
+                return self._add_contact(int(value))
+            elif key.startswith("contacts["):
+                k, name = int(key[len("contacts["):key.index("]")]), key[key.index("].") + 2:]
+                contacts = list(p.contacts)
+                contacts[k] = replace(contacts[k], **{name: value})
+                self.problem = replace(p, contacts=tuple(contacts))
+            elif key == "gait.depth":
+                self.gait_depth = int(value)
+            elif key == "gait.step":
+                self.gait_step = int(value)
+                self.gait_depth = self.gait_depth or p.robot.links
+            elif key == "locked":
+                self.problem = replace(p, locked=value)
+            elif key == "inner_tension":
+                self.problem = replace(p, inner_tension=value)
             elif key == "method":
                 if value not in VIEW_METHODS:
                     raise ProblemError(f"choose from {', '.join(VIEW_METHODS)}, got {value!r}")
@@ -297,12 +371,25 @@ class Design:
             raise ProblemError(str(e), key=key) from None
         return False
 
+    def _add_contact(self, link: int) -> bool:
+        """A contact on ``link`` (the defaults of :data:`NEW_CONTACT_FRICTION`): at the link's
+        origin, its normal opposite to gravity (+z without gravity)."""
+        p = self.problem
+        if len(p.contacts) >= limits.MAX_CONTACTS:
+            raise ProblemError(f"at most {limits.MAX_CONTACTS} contacts (the limit)", key="contacts")
+        g = np.asarray(p.gravity, dtype=float)
+        normal = tuple(-g) if np.linalg.norm(g) > 0 else (0.0, 0.0, 1.0)
+        c = BodyContact(link=link, normal=normal, max_force=self.new_max_force, friction=self.new_friction)
+        self.problem = replace(p, contacts=(*p.contacts, c))
+        return True
+
     def _set_links(self, n: int) -> bool:
         """Another link count: the shape's form kept (its parameters; ``joints_deg`` cut or
         padded with straight joints, ``split`` at most ``n``)."""
         p = self.problem
         if n == p.robot.links:
             return False
+        self.gait_depth = min(self.gait_depth, n)
         (form, args), = p.shape.spec.items()
         if form == "joints_deg":
             rows = [list(r) for r in args][:n]
@@ -409,18 +496,106 @@ class Design:
         self._last_key = None
 
     # -- answers ----------------------------------------------------------------------------
-    def readout(self, method: str = "closed-form") -> Readout:
-        """Solve the current problem with ``method``; the utilisation at the current load."""
+    def readout(self, method: str = "closed-form", gait: bool = True) -> Readout:
+        """Solve the current problem with ``method``; the utilisation at the current load (with
+        contacts, their certified forces held fixed; in the both-locked state,
+        :func:`both_utilisation`), and the gait
+        scrubber's step once the scrubber is used (``gait=False``: only a gait already computed
+        for this design; the page computes it on its worker)."""
         start = time.perf_counter()
-        result = solve(self.problem, method=method)
+        p = self.problem
+        result = solve(p, method=method)
         load = (result.payload or 0.0) if self.at_payload else self.load
-        with np.errstate(all="ignore"):
-            util = utilisation(self.problem, load)
-        return Readout(result, load, util, time.perf_counter() - start)
+        forces = None if result.contact_forces is None else [f.force for f in result.contact_forces]
+        outer = inner = None
+        if p.robot.inner is not None and p.locked == BOTH:
+            outer, inner = both_utilisation(p, load, [l.extra.get("outer_share", 1.0) for l in result.links])
+        else:
+            with np.errstate(all="ignore"):
+                util = utilisation(p, load, forces)
+            outer, inner = (None, util) if p.locked == INNER else (util, None)
+        step, note = self.gait_entry(gait)
+        return Readout(result, load, outer, time.perf_counter() - start, inner, step, note)
+
+    @property
+    def gait_stale(self) -> bool:
+        """The scrubber is in use and the gait of this design is not computed yet."""
+        return (self.problem.robot.inner is not None and bool(self.gait_depth)
+                and (self._gait is None or self._gait[0] is not self.problem))
+
+    def gait(self) -> Any:
+        """:func:`~harp_nlp.walk_gait` of the current problem by the closed form, computed once
+        per design (a :class:`ProblemError` is kept as the answer)."""
+        if self._gait is None or self._gait[0] is not self.problem:
+            self._gait = (self.problem, walk(self.problem))
+        return self._gait[1]
+
+    def keep_gait(self, problem: Problem, answer: Any) -> None:
+        """Keep ``answer`` (:func:`walk` of ``problem``, computed elsewhere) if ``problem`` is
+        still the design's."""
+        if problem is self.problem:
+            self._gait = (problem, answer)
+
+    def gait_entry(self, compute: bool = True) -> tuple[Any, str]:
+        """The scrubber's :class:`~harp_nlp.planning.gait.GaitStep` and a note (None and why
+        where there is none; (None, "") before the scrubber is used or without an inner snake;
+        ``compute=False`` and no gait yet: (None, "computing…"))."""
+        n = self.problem.robot.links
+        if self.problem.robot.inner is None or not self.gait_depth:
+            return None, ""
+        k, s = min(self.gait_depth, n), self.gait_step
+        if k == n and s > 2:
+            return None, f"depth {n} is the last: only steps 1 and 2 (nothing is left to advance)"
+        if not compute and self.gait_stale:
+            return None, "computing…"
+        gait = self.gait()
+        if isinstance(gait, ProblemError):
+            return None, f"gait: {gait}"
+        return gait.steps[GAIT_STEPS * (k - 1) + s - 1], ""
 
     def problem_yaml(self) -> str:
         """The current problem as a problem file (what ``harp-nlp solve`` reads)."""
         return yaml.safe_dump(self.problem.to_dict(), sort_keys=False, default_flow_style=None)
+
+
+#: Shares s of the both-locked colours' scan (the closed-form search's grid, docs/model.md §9.3).
+COLOUR_SHARES = 201
+
+
+def both_utilisation(problem: Problem, load: float, own: Any = None) -> tuple[np.ndarray, np.ndarray]:
+    """Each joint's outer and inner contact utilisation at ``load`` (N) with both snakes locked,
+    at the share s_i that makes its larger utilisation least (the split of the possible-equilibrium
+    criterion, docs/model.md §9.2), of :data:`COLOUR_SHARES` in [0, 1] and ``own`` (each joint's
+    share from the solver, at its own payload: exact at the weakest joint), or
+    ``robot.inner.load_share``'s."""
+    from ..model.contact import contact_state
+    from ..solvers.both import utilisation as contact_utilisation
+
+    robot = problem.robot
+    inner = robot.inner.robot(robot)
+    fixed = robot.inner.load_share
+    n = robot.links
+    if fixed is None:
+        grid = np.broadcast_to(np.linspace(0.0, 1.0, COLOUR_SHARES)[:, None], (COLOUR_SHARES, n))
+        shares = np.vstack([grid, np.broadcast_to(np.asarray(1.0 if own is None else own, dtype=float), (1, n))])
+    else:
+        shares = np.full((1, n), 1.0 - fixed)
+    wo, wi = problem.shared_parts().contacts(shares)                   # (S, n) joints
+    with np.errstate(all="ignore"):
+        uo = contact_utilisation(contact_state(*wo.at(load), robot.contact_radius, wo.axis), robot)
+        ui = contact_utilisation(contact_state(*wi.at(load), inner.contact_radius, wi.axis), inner)
+    best = np.argmin(np.maximum(uo, ui), axis=0)
+    j = np.arange(uo.shape[1])
+    return uo[best, j], ui[best, j]
+
+
+def walk(problem: Problem) -> Any:
+    """:func:`~harp_nlp.walk_gait` by the closed form, or the :class:`ProblemError` it raises."""
+    from ..planning.gait import walk_gait
+    try:
+        return walk_gait(problem)
+    except ProblemError as e:
+        return e
 
 
 def _number(value: Any) -> float:
