@@ -19,7 +19,6 @@ from collections.abc import Sequence
 from typing import Any
 
 from ..errors import MissingDependencyError, ProblemError
-from ..model.inner import outer_only
 from ..model.problem import Problem
 
 #: The one line printed when viser is missing.
@@ -73,7 +72,6 @@ def view(problem: Problem, port: int = DEFAULT_PORT, host: str = DEFAULT_HOST, o
     """
     if not isinstance(problem, Problem):
         raise ProblemError(f"expected a Problem, got {type(problem).__name__}", key="problem")
-    outer_only(problem.robot, "the viewer")
     obstacles = [_obstacle(o, k) for k, o in enumerate(obstacles)]
     if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
         raise ProblemError(f"expected a TCP port 0..65535, got {port!r}", key="port")

@@ -25,9 +25,11 @@ import numpy as np
 from ..errors import HarpError, ProblemError
 from ..model.problem import Problem, load_problem
 from . import page, scene
-from .design import Control, Design, Readout
+from .design import Control, Design, Readout, walk
 
 _TENDON, _LOAD, _GRAVITY, _WEAK = (60, 60, 60), (220, 20, 60), (70, 110, 220), (255, 0, 0)
+#: A loose snake (its cables slack: it carries nothing), known point loads, a contact's support.
+_LOOSE, _KNOWN, _SUPPORT = (175, 175, 175), (200, 120, 20), (40, 150, 90)
 _PLANNED = (230, 120, 200)
 #: One NLP or plan at a time in the process: the built IPOPT programs are shared by every tab.
 _HEAVY = threading.Lock()
@@ -121,6 +123,8 @@ class Session:
         self.errors: list[str] = []                   #: messages not tied to one box (a solve, a file)
         self.readout_text = ""
         self.planned: Any = None
+        self.gait_pending: Problem | None = None     #: the design whose gait the worker computes
+        self.last_label = "closed form"
 
     def _start_load(self) -> None:
         try:
@@ -181,9 +185,11 @@ class Session:
         groups: dict[str, list[Control]] = {}
         for ctl in self.design.controls():
             groups.setdefault(ctl.group, []).append(ctl)
-        for k, group in enumerate(("tensions", "load", "robot", "design", "shape", "joints", "method")):
+        for k, group in enumerate(("tensions", "load", "robot", "harp", "contacts", "design", "shape", "joints",
+                                   "method")):
             if group in groups:
-                title = {"design": "design (robot geometry)", "joints": "shape: joint angles"}.get(group, group)
+                title = {"design": "design (robot geometry)", "joints": "shape: joint angles",
+                         "harp": "whole HARP: state and gait", "contacts": "contacts along the body"}.get(group, group)
                 folder = self.client.gui.add_folder(title, order=_CONTROLS_ORDER + k)
                 self.folders.append(folder)
                 with folder:
@@ -270,7 +276,7 @@ class Session:
         self.generation += 1
         self.undo_button.disabled = not self.design.undo_stack
         try:
-            r = self.design.readout()
+            r = self.design.readout(gait=False)
         except HarpError as e:
             self.errors = [str(e)]
             self._header()
@@ -280,6 +286,9 @@ class Session:
         self._show(r, "closed form")
         self.client.flush()                           # the readout in a GUI-only batch: shown at once
         self._draw(r)
+        if self.design.gait_stale and self.gait_pending is not self.design.problem:
+            self.gait_pending = self.design.problem   # the gait once per design, off the keypress
+            self.worker.submit(self._gait, self.design.problem)
         if self.design.method == "nlp":
             gen = self.generation
             self.readout_text += "<div><small>NLP (IPOPT) running…</small></div>"
@@ -301,6 +310,19 @@ class Session:
                 self._show(r, "NLP (IPOPT)")
                 self._draw(r)
 
+    def _gait(self, problem: Problem) -> None:
+        """The gait of ``problem`` (the closed form), then the readout again if it is still the design."""
+        if problem is not self.design.problem:        # the design moved on meanwhile: its own job follows
+            return
+        answer = walk(problem)
+        with self.lock:
+            if self.closed or problem is not self.design.problem:
+                return
+            self.design.keep_gait(problem, answer)
+            if self.last is not None:
+                self.last.gait, self.last.gait_note = self.design.gait_entry(compute=False)
+                self._show(self.last, self.last_label)
+
     def _header(self) -> None:
         messages = [*self.invalid.values(), *self.errors]
         if self.invalid:
@@ -308,9 +330,17 @@ class Session:
         self.header_html.content = page.header(self.name, self.readout_text, messages)
 
     def _show(self, r: Readout, label: str) -> None:
-        res = r.result
+        res, p, more = r.result, self.design.problem, ""
+        self.last, self.last_label = r, label
+        if res.contact_forces is not None or res.payload_unsupported is not None:
+            more += page.support(res.payload_unsupported, res.contact_forces or [])
+        if res.locked is not None:
+            more += page.state(res.locked, res.payload_single)
+            if self.design.gait_depth:
+                more += page.gait(min(self.design.gait_depth, p.robot.links), self.design.gait_step, r.gait,
+                                  r.gait_note)
         self.readout_text = page.readout(r.payload_text(), res.payload is not None, label, res.weakest_link,
-                                         res.binding, r.load, 1e3 * r.time_s)
+                                         res.binding, r.load, 1e3 * r.time_s, more)
         self._header()
         self.chart_html.content = page.bars(res.per_link, res.weakest_link)
 
@@ -360,23 +390,35 @@ class Session:
         changed; the weakest-link marker whenever the weakest link did (removed when none)."""
         s = self.client.scene
         problem = self.design.problem if problem is None else problem
-        rgb = scene.colours(r.utilisation) if colours is None else colours
+        n = problem.robot.links
+        rgb = _colours(r.utilisation, n) if colours is None else colours
+        irgb = _colours(r.inner_utilisation, n) if colours is None else colours
         drawn = self.drawn.setdefault(prefix, {})
         key = (problem.shape.phi.tobytes(), problem.shape.theta.tobytes(), problem.load_point,
-               problem.load_direction, problem.robot, problem.gravity)
+               problem.load_direction, problem.robot, problem.gravity, problem.load_link, problem.loads,
+               problem.contacts)
         weak = r.result.weakest_link
         with self.client.atomic():
             if drawn.get("key") != key:
                 s.remove_by_name(prefix)
                 g = scene.geometry(problem)
-                links = []
+                links, inner = [], []
                 for i in range(len(g.origins) - 1):      # link i spans O_{i-1} .. O_i
                     a, b = g.origins[i], g.origins[i + 1]
-                    links.append(s.add_cylinder(
-                        f"{prefix}/link{i + 1}", radius=g.contact_radius, height=g.link_length,
-                        color=tuple(int(x) for x in rgb[i]), opacity=0.4, cast_shadow=False,
-                        receive_shadow=False, wxyz=tuple(scene.quaternion_z_to(b - a)),
-                        position=tuple((a + b) / 2)))
+                    pose = dict(height=g.link_length, cast_shadow=False, receive_shadow=False,
+                                wxyz=tuple(scene.quaternion_z_to(b - a)), position=tuple((a + b) / 2))
+                    links.append(s.add_cylinder(f"{prefix}/link{i + 1}", radius=g.contact_radius,
+                                                color=tuple(int(x) for x in rgb[i]), opacity=0.4, **pose))
+                    if prefix == "/snake" and problem.robot.inner is None:
+                        links[-1].on_click(lambda e, link=i + 1: self._clicked(link))
+                    if problem.robot.inner is not None:   # the inner snake in its outer one (§9.1)
+                        inner.append(s.add_cylinder(f"{prefix}/inner/link{i + 1}",
+                                                    radius=problem.robot.inner.contact_radius,
+                                                    color=tuple(int(x) for x in irgb[i]), opacity=0.9, **pose))
+                if inner:                                # its central cable along the axis
+                    s.add_line_segments(f"{prefix}/inner/cable",
+                                        points=scene.segments(g.origins[None]).astype(np.float32),
+                                        colors=_TENDON, thickness=0.0004)
                 s.add_point_cloud(f"{prefix}/joints", points=g.origins[:-1].astype(np.float32),
                                   colors=(20, 20, 20), point_size=0.0015, point_shape="circle")
                 s.add_line_segments(f"{prefix}/tendons", points=scene.segments(g.tendons).astype(np.float32),
@@ -386,14 +428,23 @@ class Session:
                     s.add_arrows("/snake/load", points=np.array([[g.tip, g.tip + u]], dtype=np.float32),
                                  colors=_LOAD, shaft_radius=0.0008, head_radius=0.002, head_length=0.005)
                     s.add_label("/snake/load/label", "load", position=tuple(g.tip + u))
+                    self._known(problem, g)
                     self._frame(problem)
                 drawn.clear()
-                drawn.update(key=key, links=links, rgb=rgb.copy(), origins=g.origins, weak=_NOTHING)
+                drawn.update(key=key, links=links, rgb=rgb.copy(), inner=inner, irgb=irgb.copy(), origins=g.origins,
+                             weak=_NOTHING, forces=_NOTHING)
             else:
-                for handle, old, new in zip(drawn["links"], drawn["rgb"], rgb):
-                    if (old != new).any():
-                        handle.color = tuple(int(x) for x in new)
-                drawn["rgb"] = rgb.copy()
+                for name, handles in (("rgb", drawn["links"]), ("irgb", drawn["inner"])):
+                    for handle, old, new in zip(handles, drawn[name], rgb if name == "rgb" else irgb):
+                        if (old != new).any():
+                            handle.color = tuple(int(x) for x in new)
+                drawn["rgb"], drawn["irgb"] = rgb.copy(), irgb.copy()
+            if prefix == "/snake" and problem.contacts:
+                forces = r.result.contact_forces
+                state = None if forces is None else tuple(f.force for f in forces)
+                if drawn["forces"] != state:
+                    drawn["forces"] = state
+                    self._support(problem, forces)
             if prefix == "/snake" and drawn["weak"] != weak:
                 if drawn["weak"] not in (_NOTHING, None):
                     s.remove_by_name("/snake/weakest")
@@ -404,6 +455,50 @@ class Session:
                                     cast_shadow=False, receive_shadow=False,
                                     position=tuple(drawn["origins"][weak - 1]))
                     s.add_label("/snake/weakest/label", f"weakest link {weak}", position=(0.0, 0.0, 2.0 * R))
+
+    def _known(self, problem: Problem, g: scene.SnakeGeometry) -> None:
+        """Known point loads (arrows along their forces, 0.15 L long, labelled in N) and each
+        contact's point and normal (an arrow from the environment into the robot, labelled with
+        its mu_e and cap)."""
+        s, L = self.client.scene, g.length
+        for k, load in enumerate(problem.loads):
+            at = scene.point_on_link(g, load)
+            f = np.asarray(load.force)
+            size = float(np.linalg.norm(f))
+            if size > 0:
+                s.add_arrows(f"/snake/loads/{k}", points=np.array([[at, at + 0.15 * L * f / size]], dtype=np.float32),
+                             colors=_KNOWN, shaft_radius=0.0006, head_radius=0.0016, head_length=0.004)
+            s.add_label(f"/snake/loads/{k}/label", f"load {k + 1}: {size:.3g} N", position=tuple(at))
+        for k, c in enumerate(problem.contacts):
+            at = scene.point_on_link(g, c)
+            nrm = np.asarray(c.normal)
+            s.add_arrows(f"/snake/contacts/{k}", points=np.array([[at - 0.08 * L * nrm, at]], dtype=np.float32),
+                         colors=_SUPPORT, shaft_radius=0.0004, head_radius=0.0012, head_length=0.003)
+            s.add_label(f"/snake/contacts/{k}/label", f"contact {k + 1}",
+                        position=tuple(at - 0.08 * L * nrm))
+
+    def _support(self, problem: Problem, forces: Sequence[Any] | None) -> None:
+        """The certified contact forces: arrows ending at their points, a force at the cap
+        0.2 L long, coloured by cone utilisation (viridis; above 1 the slip colour)."""
+        s = self.client.scene
+        s.remove_by_name("/snake/support")
+        if not forces:
+            return
+        g = scene.geometry(problem)
+        for k, (c, f) in enumerate(zip(problem.contacts, forces)):
+            at, v = scene.point_on_link(g, c), np.asarray(f.force)
+            if not np.linalg.norm(v) > 0:
+                continue
+            tail = at - 0.2 * g.length * v / max(c.max_force, 1e-12)
+            rgb = scene.colours(np.array([f.cone_utilisation]))[0]
+            s.add_arrows(f"/snake/support/{k}", points=np.array([[tail, at]], dtype=np.float32),
+                         colors=tuple(int(x) for x in rgb), shaft_radius=0.0009, head_radius=0.0022,
+                         head_length=0.005)
+
+    def _clicked(self, link: int) -> None:
+        """A click on link ``link``: a contact there, where "click a link to add a contact" is on."""
+        if self.design.click_adds:
+            self.change("add_contact", link)
 
     def _frame(self, problem: Problem) -> None:
         """The world axes and base marker at the base, a scale bar and the grid under the snake,
@@ -581,6 +676,11 @@ def _check_host(host: str) -> None:
             s.bind(address[:2] if family == socket.AF_INET else address)
     except (OSError, UnicodeError) as e:
         raise ProblemError(f"cannot listen on {host!r} ({getattr(e, 'strerror', None) or e})", key="host") from None
+
+
+def _colours(utilisation: np.ndarray | None, n: int) -> np.ndarray:
+    """Each link's colour (:func:`.scene.colours`), or the loose snake's grey (None)."""
+    return np.tile(_LOOSE, (n, 1)).astype(np.uint8) if utilisation is None else scene.colours(utilisation)
 
 
 def _closed(problem: Problem):

@@ -46,14 +46,15 @@ def header(name: str, readout: str, messages: Sequence[str]) -> str:
 
 
 def readout(payload: str, unit: bool, label: str, weakest: int | None, binding: str | None,
-            load: float, ms: float) -> str:
-    """The readout's lines (payload, weakest link, binding, where the colours are)."""
+            load: float, ms: float, more: str = "") -> str:
+    """The readout's lines (payload, weakest link, binding, ``more`` (:func:`support`,
+    :func:`state`, :func:`gait`), where the colours are)."""
     weak = "-" if weakest is None else str(weakest)
     return ('<div>'
             f'<div><b>payload</b> <span id="harp-payload" style="font-size:1.3em">{payload}</span>'
             f'{" N" if unit else ""} <small>({label})</small></div>'
             f'<div>weakest link <b id="harp-weakest">{weak}</b>, binding <b id="harp-binding">'
-            f'{html.escape(binding or "-")}</b></div>'
+            f'{html.escape(binding or "-")}</b></div>{more}'
             f'<div><small>colours at {load:.3f} N · solved in {ms:.2f} ms</small></div></div>')
 
 
@@ -95,3 +96,36 @@ def bars(per_link: Sequence[float], weakest: int | None) -> str:
     return (f'<div id="harp-bars-caption" style="font-size:0.8em">{caption}</div>'
             f'<svg id="harp-bars" viewBox="0 0 {W} {H + pad}" width="100%" height="{H + pad}">'
             f'{"".join(rects)}{axis}{labels}</svg><div style="font-size:0.75em;text-align:center">joint</div>')
+
+
+def newtons(x: float | None) -> str:
+    """A payload as the readout prints it: four decimals, or ``unbounded``."""
+    return "unbounded" if x is None else f"{x:.4f}"
+
+
+def support(unsupported: float | None, forces: Sequence) -> str:
+    """With contacts: the payload without them (``#harp-unsupported``) and each contact's
+    certified force: normal force and cone utilisation (``#harp-contact-forces``)."""
+    each = "; ".join(f"{k + 1}: {f.normal_force:.3f} N, cone {f.cone_utilisation:.2f}" for k, f in enumerate(forces))
+    return (f'<div>without the contacts <b id="harp-unsupported">{newtons(unsupported)}</b>'
+            f'{"" if unsupported is None else " N"}</div>'
+            f'<div id="harp-contact-forces"><small>contact forces (f_n, cone) {html.escape(each or "-")}</small></div>')
+
+
+def state(locked: str, single: float | None) -> str:
+    """A whole HARP: the locked state (``#harp-locked``), and with both locked the payload of one
+    snake carrying everything (``#harp-single``)."""
+    alone = (f'; one snake alone <span id="harp-single">{newtons(single)}</span>{"" if single is None else " N"}'
+             if locked == "both" else "")
+    return f'<div>locked <b id="harp-locked">{html.escape(locked)}</b>{alone}</div>'
+
+
+def gait(depth: int, number: int, step, note: str) -> str:
+    """The gait scrubber's step: its payload (``#harp-gait-payload``), action, state and links;
+    or ``note`` (why there is none)."""
+    if step is None:
+        return f'<div>gait depth {depth}, step {number}: <span id="harp-gait-payload">-</span> ({html.escape(note)})</div>'
+    pay = "failed" if step.status == "failed" else newtons(step.payload)
+    return (f'<div>gait depth {depth}, step {number}: <b id="harp-gait-payload">{pay}</b>'
+            f'{" N" if step.bounded and step.status != "failed" else ""} <small>({html.escape(step.action)}, '
+            f'{step.locked} locked, outer {step.outer_links} / inner {step.inner_links} links)</small></div>')

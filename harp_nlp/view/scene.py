@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.kinematics import link_frames, tendon_points, to_world
+from ..model.loads import load_points
 from ..model.problem import Problem
 
 
@@ -40,6 +41,11 @@ def geometry(problem: Problem) -> SnakeGeometry:
     path = np.stack([a, b], axis=1).reshape(-1, r.tendons, 3)         # a0, b0, a1, b1, ...
     tip = O[-1] + R[-1] @ np.asarray(problem.load_point)
     return SnakeGeometry(R, O, np.swapaxes(path, 0, 1), tip, r.link_length, r.contact_radius)
+
+
+def point_on_link(g: SnakeGeometry, entry) -> np.ndarray:
+    """World point (m) of a contact or a known load: ``entry.point`` in link ``entry.link``'s frame."""
+    return load_points(g.rotations, g.origins, entry.link, entry.point)
 
 
 def segments(polylines: np.ndarray) -> np.ndarray:
