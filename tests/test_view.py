@@ -21,6 +21,7 @@ import pytest
 import harp_nlp
 from harp_nlp import ProblemError, load_problem, solve
 from harp_nlp.cli.main import main
+from harp_nlp.model.body_contacts import BodyContact
 from harp_nlp.view.design import Design
 from harp_nlp.view.scene import geometry, quaternion_z_to, segments
 
@@ -215,6 +216,89 @@ def test_nlp_on_demand_and_plan_to_a_target_agree_with_the_closed_form():
     assert plan.payload == solve(plan.problem, method="closed-form").payload
     with pytest.raises(harp_nlp.PlanError, match="reach"):
         d.plan([1.0, 0.0, 0.0])
+
+
+TISSUE = ROOT / "problems" / "resting_on_tissue.yaml"
+HARP = ROOT / "problems" / "harp_gait.yaml"
+
+
+def _with_contact(problem, k: int, **change):
+    contacts = list(problem.contacts)
+    contacts[k] = replace(contacts[k], **change)
+    return replace(problem, contacts=tuple(contacts))
+
+
+def test_contacts_friction_cap_and_click_give_the_supported_solve():
+    """Issue 25: the contacts' mu_e and caps are controls, a click adds a contact (at the link's
+    origin, normal against gravity, mu_e and cap from the new-contact boxes), and every readout
+    is solve's certified supported payload, payload_unsupported beside it; the colours are the
+    utilisation with the certified forces: the weakest joint at 1, none above."""
+    p = load_problem(TISSUE)
+    d = Design(p)
+    r = d.readout()
+    expected = solve(p, method="closed-form")
+    assert r.payload == expected.payload > r.result.payload_unsupported == _closed(p.without_contacts())
+    assert r.utilisation[r.result.weakest_link - 1] == pytest.approx(1.0, abs=1e-6)
+    assert np.all(r.utilisation <= 1 + 1e-6)
+    d.set("contacts[0].friction", "0.05")
+    d.set("contacts[2].max_force", "0.2")
+    changed = _with_contact(_with_contact(p, 0, friction=0.05), 2, max_force=0.2)
+    assert d.problem.to_dict() == changed.to_dict()
+    assert d.readout().payload == _closed(changed) != expected.payload
+    d.set("new_contact.friction", "0.4")
+    d.set("new_contact.max_force", "0.3")
+    assert d.set("add_contact", 16)                            # a new row of controls
+    added = replace(changed, contacts=(*changed.contacts, BodyContact(
+        link=16, normal=(0, 0, 1), friction=0.4, max_force=0.3, point=(0, 0, 0))))
+    assert d.problem.to_dict() == added.to_dict()
+    assert d.readout().payload == _closed(added) > _closed(changed)
+    d.set("add_contact", 18)                                   # each click its own undo step
+    assert d.undo() and d.problem.to_dict() == added.to_dict()
+    for key, text, message in (("contacts[0].friction", "-1", "contact 1 μ_e: -1 is below the range 0 to 2"),
+                               ("contacts[1].max_force", "abc", "contact 2 max force: not a number")):
+        with pytest.raises(ProblemError) as e:
+            d.set(key, text)
+        assert str(e.value) == message
+    assert d.problem.to_dict() == added.to_dict()
+
+
+def test_whole_harp_state_and_gait_scrubber_give_solve_and_walk_gait():
+    """Issue 24: each locked state's readout is solve's; the loose snake is drawn grey (no
+    utilisation) and the carrier's weakest joint is at 1 (in inner, at the inner contact: with
+    the outer contact it is not); the gait scrubber's full-depth steps are solve's, its other
+    steps walk_gait's, the gait computed once per design."""
+    p = load_problem(HARP)
+    d = Design(p)
+    for state in ("both", "inner", "outer"):
+        d.set("locked", state)
+        r, expected = d.readout(), solve(p.with_locked(state), method="closed-form")
+        assert r.payload == expected.payload and r.result.locked == state
+        loose = {"outer": r.inner_utilisation, "inner": r.utilisation}.get(state)
+        assert loose is None if state != "both" else (r.utilisation is not None and r.inner_utilisation is not None)
+        carrier = np.fmax(*(u for u in (r.utilisation, r.inner_utilisation) if u is not None)) \
+            if state == "both" else (r.inner_utilisation if state == "inner" else r.utilisation)
+        assert carrier[expected.weakest_link - 1] == pytest.approx(1.0, abs=1e-6), state
+        assert np.all(carrier <= 1 + 1e-6), state
+        if state == "both":
+            assert r.result.payload_single == expected.payload_single <= r.payload
+    assert d.readout().gait is None and d._gait is None          # the scrubber unused: no gait
+    n = p.robot.links
+    d.set("gait.step", 2)                                         # depth n by default
+    step = d.readout().gait
+    assert (step.outer_links, step.inner_links, step.locked) == (n, n, "outer")
+    assert step.payload == _closed(p.with_locked("outer"))
+    gait = d._gait[1]
+    d.set("gait.step", 1)
+    assert d.readout().gait.payload == _closed(p.with_locked("both")) and d._gait[1] is gait   # once per design
+    d.set("gait.depth", 5)
+    d.set("gait.step", 3)
+    step = d.readout().gait
+    assert (step.outer_links, step.inner_links, step.action) == (5, 6, "advance inner")
+    assert step.payload == harp_nlp.walk_gait(p).steps[6 * 4 + 2].payload
+    d.set("inner_tension", "60")
+    assert d.readout().gait.payload == harp_nlp.walk_gait(replace(p, inner_tension=60.0)).steps[6 * 4 + 2].payload
+    d.set("gait.depth", n)
+    assert d.readout().gait is None and "only steps 1 and 2" in d.readout().gait_note
 
 
 def test_geometry_tendons_sit_at_the_tendon_radius_of_a_straight_snake():
