@@ -869,6 +869,86 @@ def test_scene_equals_a_fresh_page_after_each_change_that_keeps_the_geometry(pag
     _same_as_fresh(browser, session)
 
 
+def _text_is(page, selector: str, expected: str) -> str:
+    """The text of ``selector`` once it is ``expected``, or after the bounded wait: what it is then."""
+    try:
+        page.wait_for_function("([s, x]) => (document.querySelector(s) || {}).textContent?.trim() === x",
+                               arg=[selector, expected], timeout=10_000)
+    except Exception:  # noqa: BLE001 - playwright's TimeoutError; the caller's assert reports it
+        pass
+    el = page.query_selector(selector)
+    return el.inner_text().strip() if el else ""
+
+
+def test_contacts_on_the_page_show_the_supported_solve_and_a_click_adds_one(page, viewer, browser):
+    """Issue 25 on the page: problems/resting_on_tissue.yaml shows solve's supported payload and
+    payload_unsupported; the mu_e slider's box and a click on a link (the link's own click
+    handler, as the canvas calls it) change the readout to solve's of the problem they make; the
+    scene then equals a fresh page's, forces and all."""
+    session, p = _session(viewer), load_problem(TISSUE)
+    try:
+        _choose(page, "open", "resting_on_tissue.yaml")
+        assert _shows(page, _closed_form(p)) == _closed_form(p)
+        assert _text_is(page, "#harp-unsupported", _closed_form(p.without_contacts())) == \
+            _closed_form(p.without_contacts())
+        with session.lock:
+            assert {"/snake/contacts/0", "/snake/support/0", "/snake/support/2"} <= set(session.scene_state())
+        _same_as_fresh(browser, session)
+        _type(page, "contact 1 (link 8) μ_e", "0.05")
+        changed = _with_contact(p, 0, friction=0.05)
+        assert _shows(page, _closed_form(changed)) == _closed_form(changed)
+        _header_in_view(page)
+        _same_as_fresh(browser, session)
+        page.get_by_role("checkbox", name="click a link to add a contact").click()
+        page.wait_for_function("() => true")
+        deadline = time.time() + 10
+        while not session.design.click_adds and time.time() < deadline:
+            time.sleep(0.05)
+        _rebuilding(page, lambda: session._clicked(16))          # a new row of controls
+        added = replace(changed, contacts=(*changed.contacts, BodyContact(link=16, normal=(0, 0, 1),
+                                                                          friction=0.3, max_force=0.5)))
+        assert _shows(page, _closed_form(added)) == _closed_form(added) != _closed_form(changed)
+        assert session.design.problem.to_dict() == added.to_dict()
+        assert _box(page, "contact 4 (link 16) μ_e").input_value() == "0.3"
+        _same_as_fresh(browser, session)
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
+
+
+def test_whole_harp_on_the_page_state_selector_and_gait_scrubber(page, viewer, browser):
+    """Issue 24 on the page: problems/harp_gait.yaml draws the inner snake; each locked state
+    shows solve's payload and the scene equals a fresh page's in that state; the gait scrubber
+    shows walk_gait's step (at full depth, solve's)."""
+    session, p = _session(viewer), load_problem(HARP)
+    n = p.robot.links
+    try:
+        _choose(page, "open", "harp_gait.yaml")
+        assert _shows(page, _closed_form(p)) == _closed_form(p)
+        single = f"{solve(p, method='closed-form').payload_single:.4f}"
+        assert _text_is(page, "#harp-single", single) == single
+        with session.lock:
+            assert {f"/snake/inner/link{n}", "/snake/inner/cable"} <= set(session.scene_state())
+        for state in ("inner", "outer", "both"):
+            _choose(page, "locked state", state)
+            expected = _closed_form(p.with_locked(state))
+            assert _shows(page, expected) == expected, state
+            assert _text_is(page, "#harp-locked", state) == state
+            _same_as_fresh(browser, session)
+        _type(page, "gait step", "2")                          # depth n: the outer-locked state
+        outer = _closed_form(p.with_locked("outer"))
+        assert _text_is(page, "#harp-gait-payload", outer) == outer
+        _type(page, "gait depth", "5")
+        _type(page, "gait step", "3")
+        step = f"{harp_nlp.walk_gait(p).steps[6 * 4 + 2].payload:.4f}"
+        assert _text_is(page, "#harp-gait-payload", step) == step
+        _header_in_view(page)
+        assert _payload(page) == _closed_form(p)              # the scrubber leaves the design alone
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
+
+
 def test_open_a_shipped_problem_upload_one_undo_and_reset(page, viewer, tmp_path):
     vs = load_problem(ROOT / "problems" / "vertical_s.yaml")
     try:
