@@ -31,7 +31,9 @@ _TENDON, _LOAD, _GRAVITY, _WEAK = (60, 60, 60), (220, 20, 60), (70, 110, 220), (
 #: A loose snake (its cables slack: it carries nothing), known point loads, a contact's support.
 _LOOSE, _KNOWN, _SUPPORT = (175, 175, 175), (200, 120, 20), (40, 150, 90)
 _PLANNED = (230, 120, 200)
-#: One NLP or plan at a time in the process: the built IPOPT programs are shared by every tab.
+#: One NLP or plan at a time in the process: the built IPOPT programs are shared by every tab
+#: (so is the whole-snake program that a closed-form readout with contacts runs: two tabs at once
+#: crashed the process in casadi).
 _HEAVY = threading.Lock()
 #: Where the target gizmo starts, in snake lengths: within reach, beside and below the middle of
 #: the straight snake, clear of its tip and of the load arrow hanging from it.
@@ -126,9 +128,14 @@ class Session:
         self.gait_pending: Problem | None = None     #: the design whose gait the worker computes
         self.last_label = "closed form"
 
+    def _readout(self) -> Readout:
+        """The closed-form readout; with contacts under :data:`_HEAVY` (an IPOPT program)."""
+        with _HEAVY if self.design.problem.contacts else contextlib.nullcontext():
+            return self.design.readout(gait=False)
+
     def _start_load(self) -> None:
         try:
-            self.design.load = round(self.design.readout().payload or 0.0, 2)
+            self.design.load = round(self._readout().payload or 0.0, 2)
         except HarpError:                             # refresh() will show the message
             self.design.load = 0.0
 
@@ -276,7 +283,7 @@ class Session:
         self.generation += 1
         self.undo_button.disabled = not self.design.undo_stack
         try:
-            r = self.design.readout(gait=False)
+            r = self._readout()
         except HarpError as e:
             self.errors = [str(e)]
             self._header()
