@@ -273,8 +273,8 @@ def test_whole_harp_state_and_gait_scrubber_give_solve_and_walk_gait():
         d.set("locked", state)
         r, expected = d.readout(), solve(p.with_locked(state), method="closed-form")
         assert r.payload == expected.payload and r.result.locked == state
-        loose = {"outer": r.inner_utilisation, "inner": r.utilisation}.get(state)
-        assert loose is None if state != "both" else (r.utilisation is not None and r.inner_utilisation is not None)
+        drawn = {"outer": (True, False), "inner": (False, True), "both": (True, True)}[state]
+        assert (r.utilisation is not None, r.inner_utilisation is not None) == drawn   # loose: grey
         carrier = np.fmax(*(u for u in (r.utilisation, r.inner_utilisation) if u is not None)) \
             if state == "both" else (r.inner_utilisation if state == "inner" else r.utilisation)
         assert carrier[expected.weakest_link - 1] == pytest.approx(1.0, abs=1e-6), state
@@ -900,7 +900,6 @@ def test_contacts_on_the_page_show_the_supported_solve_and_a_click_adds_one(page
         _header_in_view(page)
         _same_as_fresh(browser, session)
         page.get_by_role("checkbox", name="click a link to add a contact").click()
-        page.wait_for_function("() => true")
         deadline = time.time() + 10
         while not session.design.click_adds and time.time() < deadline:
             time.sleep(0.05)

@@ -22,7 +22,7 @@ from .. import limits
 from ..errors import ProblemError
 from ..model import shapes
 from ..model.body_contacts import BodyContact
-from ..model.inner import BOTH, INNER, LOCKED_STATES, OUTER
+from ..model.inner import BOTH, INNER, LOCKED_STATES
 from ..model.problem import Problem
 from ..model.robot import Robot
 from ..solvers.result import Result
