@@ -21,6 +21,7 @@ import pytest
 import harp_nlp
 from harp_nlp import ProblemError, load_problem, solve
 from harp_nlp.cli.main import main
+from harp_nlp.model.body_contacts import BodyContact
 from harp_nlp.view.design import Design
 from harp_nlp.view.scene import geometry, quaternion_z_to, segments
 
@@ -215,6 +216,89 @@ def test_nlp_on_demand_and_plan_to_a_target_agree_with_the_closed_form():
     assert plan.payload == solve(plan.problem, method="closed-form").payload
     with pytest.raises(harp_nlp.PlanError, match="reach"):
         d.plan([1.0, 0.0, 0.0])
+
+
+TISSUE = ROOT / "problems" / "resting_on_tissue.yaml"
+HARP = ROOT / "problems" / "harp_gait.yaml"
+
+
+def _with_contact(problem, k: int, **change):
+    contacts = list(problem.contacts)
+    contacts[k] = replace(contacts[k], **change)
+    return replace(problem, contacts=tuple(contacts))
+
+
+def test_contacts_friction_cap_and_click_give_the_supported_solve():
+    """Issue 25: the contacts' mu_e and caps are controls, a click adds a contact (at the link's
+    origin, normal against gravity, mu_e and cap from the new-contact boxes), and every readout
+    is solve's certified supported payload, payload_unsupported beside it; the colours are the
+    utilisation with the certified forces: the weakest joint at 1, none above."""
+    p = load_problem(TISSUE)
+    d = Design(p)
+    r = d.readout()
+    expected = solve(p, method="closed-form")
+    assert r.payload == expected.payload > r.result.payload_unsupported == _closed(p.without_contacts())
+    assert r.utilisation[r.result.weakest_link - 1] == pytest.approx(1.0, abs=1e-6)
+    assert np.all(r.utilisation <= 1 + 1e-6)
+    d.set("contacts[0].friction", "0.05")
+    d.set("contacts[2].max_force", "0.2")
+    changed = _with_contact(_with_contact(p, 0, friction=0.05), 2, max_force=0.2)
+    assert d.problem.to_dict() == changed.to_dict()
+    assert d.readout().payload == _closed(changed) != expected.payload
+    d.set("new_contact.friction", "0.4")
+    d.set("new_contact.max_force", "0.3")
+    assert d.set("add_contact", 16)                            # a new row of controls
+    added = replace(changed, contacts=(*changed.contacts, BodyContact(
+        link=16, normal=(0, 0, 1), friction=0.4, max_force=0.3, point=(0, 0, 0))))
+    assert d.problem.to_dict() == added.to_dict()
+    assert d.readout().payload == _closed(added) > _closed(changed)
+    d.set("add_contact", 18)                                   # each click its own undo step
+    assert d.undo() and d.problem.to_dict() == added.to_dict()
+    for key, text, message in (("contacts[0].friction", "-1", "contact 1 μ_e: -1 is below the range 0 to 2"),
+                               ("contacts[1].max_force", "abc", "contact 2 max force: not a number")):
+        with pytest.raises(ProblemError) as e:
+            d.set(key, text)
+        assert str(e.value) == message
+    assert d.problem.to_dict() == added.to_dict()
+
+
+def test_whole_harp_state_and_gait_scrubber_give_solve_and_walk_gait():
+    """Issue 24: each locked state's readout is solve's; the loose snake is drawn grey (no
+    utilisation) and the carrier's weakest joint is at 1 (in inner, at the inner contact: with
+    the outer contact it is not); the gait scrubber's full-depth steps are solve's, its other
+    steps walk_gait's, the gait computed once per design."""
+    p = load_problem(HARP)
+    d = Design(p)
+    for state in ("both", "inner", "outer"):
+        d.set("locked", state)
+        r, expected = d.readout(), solve(p.with_locked(state), method="closed-form")
+        assert r.payload == expected.payload and r.result.locked == state
+        drawn = {"outer": (True, False), "inner": (False, True), "both": (True, True)}[state]
+        assert (r.utilisation is not None, r.inner_utilisation is not None) == drawn   # loose: grey
+        carrier = np.fmax(*(u for u in (r.utilisation, r.inner_utilisation) if u is not None)) \
+            if state == "both" else (r.inner_utilisation if state == "inner" else r.utilisation)
+        assert carrier[expected.weakest_link - 1] == pytest.approx(1.0, abs=1e-6), state
+        assert np.all(carrier <= 1 + 1e-6), state
+        if state == "both":
+            assert r.result.payload_single == expected.payload_single <= r.payload
+    assert d.readout().gait is None and d._gait is None          # the scrubber unused: no gait
+    n = p.robot.links
+    d.set("gait.step", 2)                                         # depth n by default
+    step = d.readout().gait
+    assert (step.outer_links, step.inner_links, step.locked) == (n, n, "outer")
+    assert step.payload == _closed(p.with_locked("outer"))
+    gait = d._gait[1]
+    d.set("gait.step", 1)
+    assert d.readout().gait.payload == _closed(p.with_locked("both")) and d._gait[1] is gait   # once per design
+    d.set("gait.depth", 5)
+    d.set("gait.step", 3)
+    step = d.readout().gait
+    assert (step.outer_links, step.inner_links, step.action) == (5, 6, "advance inner")
+    assert step.payload == harp_nlp.walk_gait(p).steps[6 * 4 + 2].payload
+    d.set("inner_tension", "60")
+    assert d.readout().gait.payload == harp_nlp.walk_gait(replace(p, inner_tension=60.0)).steps[6 * 4 + 2].payload
+    d.set("gait.depth", n)
+    assert d.readout().gait is None and "only steps 1 and 2" in d.readout().gait_note
 
 
 def test_geometry_tendons_sit_at_the_tendon_radius_of_a_straight_snake():
@@ -783,6 +867,85 @@ def test_scene_equals_a_fresh_page_after_each_change_that_keeps_the_geometry(pag
         _choose(page, "open", "straight.yaml")
     assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
     _same_as_fresh(browser, session)
+
+
+def _text_is(page, selector: str, expected: str) -> str:
+    """The text of ``selector`` once it is ``expected``, or after the bounded wait: what it is then."""
+    try:
+        page.wait_for_function("([s, x]) => (document.querySelector(s) || {}).textContent?.trim() === x",
+                               arg=[selector, expected], timeout=10_000)
+    except Exception:  # noqa: BLE001 - playwright's TimeoutError; the caller's assert reports it
+        pass
+    el = page.query_selector(selector)
+    return el.inner_text().strip() if el else ""
+
+
+def test_contacts_on_the_page_show_the_supported_solve_and_a_click_adds_one(page, viewer, browser):
+    """Issue 25 on the page: problems/resting_on_tissue.yaml shows solve's supported payload and
+    payload_unsupported; the mu_e slider's box and a click on a link (the link's own click
+    handler, as the canvas calls it) change the readout to solve's of the problem they make; the
+    scene then equals a fresh page's, forces and all."""
+    session, p = _session(viewer), load_problem(TISSUE)
+    try:
+        _choose(page, "open", "resting_on_tissue.yaml")
+        assert _shows(page, _closed_form(p)) == _closed_form(p)
+        assert _text_is(page, "#harp-unsupported", _closed_form(p.without_contacts())) == \
+            _closed_form(p.without_contacts())
+        with session.lock:
+            assert {"/snake/contacts/0", "/snake/support/0", "/snake/support/2"} <= set(session.scene_state())
+        _same_as_fresh(browser, session)
+        _type(page, "contact 1 (link 8) μ_e", "0.05")
+        changed = _with_contact(p, 0, friction=0.05)
+        assert _shows(page, _closed_form(changed)) == _closed_form(changed)
+        _header_in_view(page)
+        _same_as_fresh(browser, session)
+        page.get_by_role("checkbox", name="click a link to add a contact").click()
+        deadline = time.time() + 10
+        while not session.design.click_adds and time.time() < deadline:
+            time.sleep(0.05)
+        _rebuilding(page, lambda: session._clicked(16))          # a new row of controls
+        added = replace(changed, contacts=(*changed.contacts, BodyContact(link=16, normal=(0, 0, 1),
+                                                                          friction=0.3, max_force=0.5)))
+        assert _shows(page, _closed_form(added)) == _closed_form(added) != _closed_form(changed)
+        assert session.design.problem.to_dict() == added.to_dict()
+        assert _box(page, "contact 4 (link 16) μ_e").input_value() == "0.3"
+        _same_as_fresh(browser, session)
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
+
+
+def test_whole_harp_on_the_page_state_selector_and_gait_scrubber(page, viewer, browser):
+    """Issue 24 on the page: problems/harp_gait.yaml draws the inner snake; each locked state
+    shows solve's payload and the scene equals a fresh page's in that state; the gait scrubber
+    shows walk_gait's step (at full depth, solve's)."""
+    session, p = _session(viewer), load_problem(HARP)
+    n = p.robot.links
+    try:
+        _choose(page, "open", "harp_gait.yaml")
+        assert _shows(page, _closed_form(p)) == _closed_form(p)
+        single = f"{solve(p, method='closed-form').payload_single:.4f}"
+        assert _text_is(page, "#harp-single", single) == single
+        with session.lock:
+            assert {f"/snake/inner/link{n}", "/snake/inner/cable"} <= set(session.scene_state())
+        for state in ("inner", "outer", "both"):
+            _choose(page, "locked state", state)
+            expected = _closed_form(p.with_locked(state))
+            assert _shows(page, expected) == expected, state
+            assert _text_is(page, "#harp-locked", state) == state
+            _same_as_fresh(browser, session)
+        _type(page, "gait step", "2")                          # depth n: the outer-locked state
+        outer = _closed_form(p.with_locked("outer"))
+        assert _text_is(page, "#harp-gait-payload", outer) == outer
+        _type(page, "gait depth", "5")
+        _type(page, "gait step", "3")
+        step = f"{harp_nlp.walk_gait(p).steps[6 * 4 + 2].payload:.4f}"
+        assert _text_is(page, "#harp-gait-payload", step) == step
+        _header_in_view(page)
+        assert _payload(page) == _closed_form(p)              # the scrubber leaves the design alone
+    finally:
+        _choose(page, "open", "straight.yaml")
+    assert _shows(page, _closed_form(load_problem(STRAIGHT))) == _closed_form(load_problem(STRAIGHT))
 
 
 def test_open_a_shipped_problem_upload_one_undo_and_reset(page, viewer, tmp_path):
