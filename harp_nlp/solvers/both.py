@@ -37,6 +37,7 @@ from ..options import Options
 from .closed_form import first_slip
 from .nlp import _KEPT
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, Result, link_results
+from .calls import call
 
 if TYPE_CHECKING:
     import casadi as ca
@@ -205,8 +206,7 @@ class BothNLP:
         lbx = np.tile(np.r_[np.full(8, -np.inf), 0.0, 0.0], (m, 1))
         ubx = np.tile(np.r_[np.full(8, np.inf), 1.0, 1.0], (m, 1))
         lbx[:, 8], ubx[:, 8], ubx[:, 9] = s_lo, s_hi, cap
-        sol = solver(x0=x0.ravel(), p=p.ravel(), lbx=lbx.ravel(), ubx=ubx.ravel(), lbg=lbg, ubg=ubg)
-        st = solver.stats()
+        sol, st = call(solver, x0=x0.ravel(), p=p.ravel(), lbx=lbx.ravel(), ubx=ubx.ravel(), lbg=lbg, ubg=ubg)
         return (np.asarray(sol["x"]).reshape(m, NX), bool(st["success"]), str(st["return_status"]),
                 int(st["iter_count"]))
 

@@ -61,6 +61,7 @@ from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_
 from ..model.robot import Robot
 from ..model.wrench import JointWrench
 from .closed_form import resolve_worst
+from .calls import call
 
 if TYPE_CHECKING:                  # casadi is imported where a program is built, not here
     import casadi as ca
@@ -389,15 +390,15 @@ class PayloadNLP:
         m = sc.joints.size
         if warm is not None:
             solver, bounds = self.program(m, warm=True)
-            sol = solver(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"], p=sc.p.ravel(),
-                         **self._capped(bounds, sc))
-            stats = dict(solver.stats(), warm=True)
+            sol, stats = call(solver, x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"], p=sc.p.ravel(),
+                              **self._capped(bounds, sc))
+            stats["warm"] = True
             if not stats["success"]:                 # a poor warm start: start cold instead
                 warm = None
         if warm is None:
             solver, bounds = self.program(m)
-            sol = solver(x0=sc.x0.ravel(), p=sc.p.ravel(), **self._capped(bounds, sc))
-            stats = dict(solver.stats(), warm=False)
+            sol, stats = call(solver, x0=sc.x0.ravel(), p=sc.p.ravel(), **self._capped(bounds, sc))
+            stats["warm"] = False
         self.last_stats = stats
         if self.stats_log is not None:
             self.stats_log.append(stats)

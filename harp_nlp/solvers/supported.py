@@ -49,6 +49,7 @@ from ..model.problem import Problem
 from ..model.wrench import JointWrench
 from ..options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, LinkResult, Result
+from .calls import call
 
 #: relative steps below an answer at which the closed-form test may certify it
 BACK_OFF = (0.0, 1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6)
@@ -194,8 +195,7 @@ class SupportedNLP:
     def run(self, p: np.ndarray, x0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, m: int, C: int
             ) -> tuple[np.ndarray, bool, str, int]:
         solver, lbg, ubg = self.program(m, C)
-        sol = solver(x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
-        st = solver.stats()
+        sol, st = call(solver, x0=x0, p=p, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         self.last_stats = st
         return np.asarray(sol["x"]).ravel(), bool(st["success"]), str(st["return_status"]), int(st["iter_count"])
 
