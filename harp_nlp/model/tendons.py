@@ -26,10 +26,12 @@ SIGN = {PULLED: -1.0, RELEASED: 1.0}
 
 #: The worst-case search (docs/model.md §8.5): all 2^K vertices while K <= VERTEX_TENDONS
 #: (else the 2K + 2 "one tendon different" vertices), then WORST_SWEEPS sweeps of a
-#: coordinate-wise golden-section search of WORST_GOLDEN evaluations per tendon.
+#: coordinate-wise golden-section search of WORST_GOLDEN evaluations per tendon, then a polish
+#: of POLISH_GOLDEN evaluations along each tendon whose best tension is inside its box.
 VERTEX_TENDONS = 6
 WORST_SWEEPS = 1
 WORST_GOLDEN = 8
+POLISH_GOLDEN = 16
 GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0          #: 0.6180339887498949
 
 
@@ -137,20 +139,33 @@ def box_vertices(K: int) -> np.ndarray:
     return np.vstack([np.zeros(K), np.ones(K), eye, 1.0 - eye])
 
 
-def search_evaluations(K: int, sweeps: int = WORST_SWEEPS, golden: int = WORST_GOLDEN) -> int:
-    """Closed-form evaluations of the worst-case search per joint: vertices + sweeps K golden."""
-    return len(box_vertices(K)) + sweeps * K * golden
+def search_evaluations(K: int, sweeps: int = WORST_SWEEPS, golden: int = WORST_GOLDEN,
+                       polish: int = 0) -> int:
+    """Closed-form evaluations of the worst-case search per joint: vertices + sweeps K golden,
+    and at most K ``polish`` more (the polish of step 3, only along tendons whose best tension
+    is inside its box: pass ``POLISH_GOLDEN`` for the most a joint can take)."""
+    return len(box_vertices(K)) + sweeps * K * golden + K * polish
 
 
-def search_box_minimum(payload: Callable[[np.ndarray], np.ndarray], lo: np.ndarray, hi: np.ndarray,
-                       sweeps: int = WORST_SWEEPS, golden: int = WORST_GOLDEN
+def polish_half_width(golden: int = WORST_GOLDEN) -> float:
+    """The polish interval's half width as a fraction of the box, GOLDEN^(golden - 2): the width
+    of step 2's last bracket, the product taken one factor at a time (so C gets the same bits)."""
+    h = 1.0
+    for _ in range(golden - 2):
+        h *= float(GOLDEN)
+    return h
+
+
+def search_box_minimum(payload: Callable[[np.ndarray, Any], np.ndarray], lo: np.ndarray, hi: np.ndarray,
+                       sweeps: int = WORST_SWEEPS, golden: int = WORST_GOLDEN, polish: int = POLISH_GOLDEN
                        ) -> tuple[np.ndarray, np.ndarray]:
     """The smallest payload found over each joint's tension box, and the tensions attaining it
-    (docs/model.md §8.5): deterministic, with exactly :func:`search_evaluations` evaluations per
-    joint and no tolerance.
+    (docs/model.md §8.5): deterministic, with :func:`search_evaluations` evaluations per joint
+    plus the polish's, and no tolerance.
 
-    ``payload(T)``: T (m, c, K) N -> payloads (m, c) N (inf: unbounded), one candidate tension
-    vector per joint and column; lo, hi: (m, K). Returns (T*, P*), (m, K) and (m,).
+    ``payload(T, rows)``: T (m', c, K) N -> payloads (m', c) N (inf: unbounded), one candidate
+    tension vector per joint of ``rows`` (``slice(None)``: all m joints; else an index array)
+    and column; lo, hi: (m, K). Returns (T*, P*), (m, K) and (m,).
 
     1. Vertices: P at every row of :func:`box_vertices` (one call, c = vertex count); the best is
        the first with the smallest payload (row 0, pulled, on a tie).
@@ -159,43 +174,56 @@ def search_box_minimum(payload: Callable[[np.ndarray], np.ndarray], lo: np.ndarr
        points x1 = b - g (b - a), x2 = a + g (b - a) (g = (sqrt 5 - 1)/2); keep [a, x2] if
        P(x1) < P(x2) (strict), else [x1, b]; one new point per step. The best point moves to
        an evaluated point only if its payload is strictly smaller.
+    3. Polish, for k = 0..K-1, at the joints whose best T*_k is strictly inside (lo_k, hi_k) (a
+       minimum inside the box along tendon k, which step 2 brackets only to g^(golden-2) of the
+       box): a golden section of ``polish`` evaluations on T*_k +- h (hi_k - lo_k), clipped to
+       the box, h = :func:`polish_half_width`, accepted as in step 2. It closes the bracketing
+       gap (the payload is flat at the minimum: the gap falls as the square of the bracket).
     """
     m, K = lo.shape
     corners = box_vertices(K)
     T_all = np.where(corners[None, :, :] == 1.0, hi[:, None, :], lo[:, None, :])
-    P_all = payload(T_all)
+    P_all = payload(T_all, slice(None))
     first = np.argmin(P_all, axis=1)
-    rows = np.arange(m)
-    best_T, best_P = T_all[rows, first].copy(), P_all[rows, first].copy()
+    best_T, best_P = T_all[np.arange(m), first].copy(), P_all[np.arange(m), first].copy()
 
-    def at(k: int, x: np.ndarray) -> np.ndarray:
-        T = best_T.copy()
-        T[:, k] = x
-        return payload(T[:, None, :])[:, 0]
+    def section(k: int, rows: Any, a: np.ndarray, b: np.ndarray, evaluations: int) -> None:
+        """A golden section of ``evaluations`` on T_k in [a, b] at the joints ``rows``, then
+        T*, P* moved to its strictly better points in evaluation order."""
+        def at(x: np.ndarray) -> np.ndarray:
+            T = best_T[rows].copy()
+            T[:, k] = x
+            return payload(T[:, None, :], rows)[:, 0]
 
-    def keep(k: int, x: np.ndarray, p: np.ndarray) -> None:
-        better = p < best_P
-        best_T[better, k] = x[better]
-        best_P[better] = p[better]
+        x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
+        p1, p2 = at(x1), at(x2)
+        seen = [(x1, p1), (x2, p2)]
+        for _ in range(evaluations - 2):
+            left = p1 < p2                                    # the minimum is in [a, x2]
+            a, b = np.where(left, a, x1), np.where(left, x2, b)
+            x1n = np.where(left, b - GOLDEN * (b - a), x2)
+            x2n = np.where(left, x1, a + GOLDEN * (b - a))
+            new = np.where(left, x1n, x2n)
+            p = at(new)
+            x1, x2 = x1n, x2n
+            p1, p2 = np.where(left, p, p2), np.where(left, p1, p)
+            seen.append((new, p))
+        Tk, Pk = best_T[rows, k], best_P[rows]                # copies (rows may be an index array)
+        for x, p in seen:                                     # evaluation order: deterministic
+            better = p < Pk
+            Tk, Pk = np.where(better, x, Tk), np.where(better, p, Pk)
+        best_T[rows, k], best_P[rows] = Tk, Pk
 
     for _ in range(sweeps):
         for k in range(K):
-            a, b = lo[:, k].copy(), hi[:, k].copy()
-            if not (b > a).any() or golden < 2:
-                continue
-            x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
-            p1, p2 = at(k, x1), at(k, x2)
-            seen = [(x1, p1), (x2, p2)]
-            for _ in range(golden - 2):
-                left = p1 < p2                                # the minimum is in [a, x2]
-                a, b = np.where(left, a, x1), np.where(left, x2, b)
-                x1n = np.where(left, b - GOLDEN * (b - a), x2)
-                x2n = np.where(left, x1, a + GOLDEN * (b - a))
-                new = np.where(left, x1n, x2n)
-                p = at(k, new)
-                x1, x2 = x1n, x2n
-                p1, p2 = np.where(left, p, p2), np.where(left, p1, p)
-                seen.append((new, p))
-            for x, p in seen:                                 # evaluation order: deterministic
-                keep(k, x, p)
+            if (hi[:, k] > lo[:, k]).any() and golden >= 2:
+                section(k, slice(None), lo[:, k].copy(), hi[:, k].copy(), golden)
+    if polish >= 2:
+        h = polish_half_width(golden)
+        for k in range(K):
+            inner = np.flatnonzero((best_T[:, k] > lo[:, k]) & (best_T[:, k] < hi[:, k]))
+            if inner.size:
+                half = h * (hi[inner, k] - lo[inner, k])
+                section(k, inner, np.maximum(lo[inner, k], best_T[inner, k] - half),
+                        np.minimum(hi[inner, k], best_T[inner, k] + half), polish)
     return best_T, best_P

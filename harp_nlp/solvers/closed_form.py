@@ -407,11 +407,11 @@ def resolve_worst(w: JointWrench, robot: "Robot | RobotBatch | JointContact",
     cf = JointContact(*(np.reshape(getattr(contact, k), -1) for k in ("friction", "contact_radius", "ring_radius")))
     ft = flat.tendons
 
-    def payload(T: np.ndarray) -> np.ndarray:          # T (m, c, K) -> (m, c)
+    def payload(T: np.ndarray, rows: Any) -> np.ndarray:      # T (m', c, K) -> (m', c), joints rows
         m, c = T.shape[:2]
-        F0 = ft.rest_force[:, None] + (T[..., None] * ft.unit_force[:, None]).sum(axis=-2)
-        M0 = ft.rest_moment[:, None] + (T[..., None] * ft.unit_moment[:, None]).sum(axis=-2)
-        wide = lambda a: np.broadcast_to(a[:, None], (m, c) + a.shape[1:])   # noqa: E731
+        F0 = ft.rest_force[rows, None] + (T[..., None] * ft.unit_force[rows, None]).sum(axis=-2)
+        M0 = ft.rest_moment[rows, None] + (T[..., None] * ft.unit_moment[rows, None]).sum(axis=-2)
+        wide = lambda a: np.broadcast_to(a[rows, None], (m, c) + a.shape[1:])   # noqa: E731
         wc = JointWrench(F0, wide(flat.F1), M0, wide(flat.M1), wide(flat.frame), reference=wide(flat.reference))
         cc = JointContact(*(wide(getattr(cf, k)) for k in ("friction", "contact_radius", "ring_radius")))
         return first_slip(wc, cc, options)[0]
