@@ -5,6 +5,7 @@ wrenches from tests/reference.py's loop-by-loop statics with the segment tension
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import replace
 
@@ -15,6 +16,7 @@ import harp_nlp
 from harp_nlp import Robot, load_problem, solve
 from harp_nlp.model import tendons as capstan
 from harp_nlp.model.wrench import JointWrench, joint_wrenches
+from harp_nlp.solvers import kernel
 from harp_nlp.solvers.closed_form import first_slip, resolve_worst
 
 import reference
@@ -76,16 +78,19 @@ def test_turn_angle_is_accurate_near_zero():
 
 # -- the box search --------------------------------------------------------------------------
 def test_box_search_on_a_function_with_an_interior_minimum():
-    """Golden-section refinement finds an interior minimum that no vertex has: a separable
-    bowl, exact minimum known."""
+    """Golden-section refinement and its polish find an interior minimum that no vertex has: a
+    separable bowl, exact minimum known. Every tendon ends inside its box, so each is polished."""
     lo, hi = np.array([[1.0, 2.0, 0.5]]), np.array([[3.0, 5.0, 0.9]])
     centre = np.array([2.2, 2.6, 0.7])
     f = lambda T: 1.0 + ((T - centre) ** 2).sum(axis=-1)  # noqa: E731
     calls = []
-    T, P = capstan.search_box_minimum(lambda T: calls.append(T.shape[1]) or f(T), lo, hi)
-    assert sum(calls) == capstan.search_evaluations(3) == 32
-    assert P[0] == pytest.approx(f(T)[0]) and P[0] < f(np.stack([lo, hi]))[..., 0].min()
-    assert np.allclose(T[0], centre, atol=0.03 * (hi - lo)[0])     # 0.618^6 of each interval
+    T, P = capstan.search_box_minimum(lambda T, rows: calls.append(T.shape[1]) or f(T), lo, hi)
+    assert sum(calls) == capstan.search_evaluations(3, polish=capstan.POLISH_GOLDEN) == 32 + 3 * 16
+    assert P[0] == f(T)[0] and P[0] < f(np.stack([lo, hi]))[..., 0].min()
+    # step 2 alone brackets each tension to 0.618^6 of its interval; the polish to 0.618^20
+    width = (hi - lo)[0]
+    assert np.all(np.abs(T[0] - centre) <= 2 * capstan.GOLDEN ** 20 * width)
+    assert P[0] - 1.0 <= 1e-7 * (width ** 2).sum()
 
 
 def test_box_vertices_order():
@@ -181,6 +186,93 @@ def test_worst_against_a_grid_on_random_scenarios():
             grid_min = first_slip(JointWrench(F0, rep(w.F1), M0, rep(w.M1), rep(w.frame),
                                               reference=rep(w.reference)), r)[0].min()
             assert res.links[i].limit <= grid_min * (1 + 1e-9) + 1e-12
+
+
+@functools.lru_cache(maxsize=None)
+def _interior_cases(count: int, seed: int) -> tuple:
+    """Random 3-link snakes at mu_t ~ 0.49, bends of about 5 deg (issue 22 F): the joints whose
+    searched tensions lie inside their box along some tendon (a minimum no vertex has), as
+    (problem, wrenches, joint, reported payload, reported tensions)."""
+    return tuple(_interior(count, seed))
+
+
+def _interior(count: int, seed: int):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        r = Robot(links=3, tendon_friction=float(rng.uniform(0.48, 0.50)))
+        phi = np.deg2rad(rng.uniform(4.0, 6.0, 3)) * rng.choice([-1.0, 1.0], 3)
+        theta = rng.uniform(-np.pi, np.pi, 3)
+        T, u = rng.uniform(0.5, 40.0, 3), rng.normal(size=3)
+        p = harp_nlp.Problem(robot=r, shape=harp_nlp.Shape.from_radians(phi, theta), tensions=tuple(T),
+                             load_direction=tuple(u / np.linalg.norm(u)), tendon_state="worst")
+        res = solve(p, "closed-form")
+        w = p.wrenches()
+        lo, hi = w.tendons.tensions, w.tendons.upper
+        star = np.array([link.tendon_tensions for link in res.links])
+        for i in np.flatnonzero(((star > lo) & (star < hi)).any(axis=1)):
+            yield p, w, i, res.links[i].limit, star[i]
+
+
+def test_the_polish_closes_the_gap_to_an_interior_minimum():
+    """Issue 22 F: at mu_t ~ 0.49 and bends of about 5 deg, some joints' smallest payload lies
+    inside the box, where step 2's golden section brackets it only to 0.618^6 of the box. Against
+    an independent minimisation (Nelder-Mead over the box of tension factors, from an 11^3
+    grid's best and from the reported point, on the reference statics' wrench), the polish
+    closes at least 90 % of the gap that vertices and golden sections leave, and the answer
+    stays attained: the reported tensions give the reported payload, never below the minimum."""
+    from scipy.optimize import minimize
+
+    g = np.linspace(0.0, 1.0, 11)
+    grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    gaps = []
+    for p, w, i, reported, star in _interior_cases(210, 13):
+        r = p.robot
+        ref = lambda T: reference.wrench_at(r, p.shape.phi, p.shape.theta, T, p.load_direction,  # noqa: E731
+                                            p.gravity, p.load_point, 0.0)[i]
+        base, unit = ref(np.zeros(3)), [ref(np.eye(3)[k]) for k in range(3)]
+        lo, hi = w.tendons.tensions[i], w.tendons.upper[i]
+
+        def P(Ts: np.ndarray) -> np.ndarray:              # the joint's payload at tensions (c, 3)
+            Ts = np.atleast_2d(Ts)
+            F0 = base[0] + sum(Ts[:, [k]] * (unit[k][0] - base[0]) for k in range(3))
+            M0 = base[1] + sum(Ts[:, [k]] * (unit[k][1] - base[1]) for k in range(3))
+            rep = lambda a: np.broadcast_to(a[i], (len(Ts),) + a.shape[1:])  # noqa: E731
+            return first_slip(JointWrench(F0, rep(w.F1), M0, rep(w.M1), rep(w.frame),
+                                          reference=rep(w.reference)), r)[0]
+
+        at = lambda x: float(P(lo + np.clip(x, 0.0, 1.0) * (hi - lo))[0])  # noqa: E731
+        starts = [grid[np.argmin(P(lo + grid * (hi - lo)))], (star - lo) / (hi - lo)]
+        dense = min(minimize(at, x0, method="Nelder-Mead",
+                             options=dict(xatol=1e-12, fatol=1e-18, maxiter=4000)).fun for x0 in starts)
+        # vertices and golden sections alone (steps 1-2): the answer before the polish
+        _, unpolished = capstan.search_box_minimum(lambda T, rows: P(T[0])[None], lo[None], hi[None], polish=0)
+        assert P(star)[0] == pytest.approx(reported, rel=1e-12)     # attained: its tensions give it
+        assert reported >= dense * (1 - 1e-12)                        # an upper bound on the minimum
+        gap = unpolished[0] - dense
+        if gap > 1e-9 * dense:
+            gaps.append(gap)
+            assert reported - dense <= 0.1 * gap, (reported, unpolished[0], dense)
+    assert len(gaps) >= 2 and max(gaps) > 1e-6, gaps                  # real gaps, as in the report
+
+
+@pytest.mark.skipif(not kernel.available(), reason=f"no compiled kernel: {kernel.WHY_NOT}")
+def test_the_c_library_polishes_as_the_numpy_search_does():
+    """harp_payload.c's worst_joint ports step 3: on the interior cases above, the C library's
+    payload is the numpy search's and its wrench is the one at numpy's polished tensions (the
+    wrench is affine in them, so other tensions would show)."""
+    from harp_nlp.solvers.closed_form import batch_inputs
+
+    cases = _interior_cases(210, 13)
+    assert len(cases) >= 3
+    for p, w, i, reported, star in cases:
+        arrays = batch_inputs(p.robot, p.shape.phi[None], p.shape.theta[None], np.array(p.tensions)[None],
+                              np.array(p.load_direction)[None], p.gravity, p.load_point)
+        per, _, _, wrench = kernel.snakes(kernel.robot_rows(p.robot), *arrays, 1e3, wrenches=True, state="worst")
+        assert per[0, i] == pytest.approx(reported, rel=1e-11)
+        t = w.tendons
+        F0, M0 = t.rest_force[i] + star @ t.unit_force[i], t.rest_moment[i] + star @ t.unit_moment[i]
+        assert np.abs(wrench[0, i, 0:3] - F0).max() <= 1e-12 * np.abs(F0).max()
+        assert np.abs(wrench[0, i, 6:9] - M0).max() <= 1e-12 * np.abs(M0).max()
 
 
 # -- every solver and layer ------------------------------------------------------------------

@@ -1163,6 +1163,7 @@ static void worst_wrench(const Snake *s, const double *R, const double *O, const
 #define WORST_VERTEX_TENDONS 6     /* tendons.VERTEX_TENDONS */
 #define WORST_SWEEPS 1
 #define WORST_GOLDEN 8
+#define POLISH_GOLDEN 16           /* tendons.POLISH_GOLDEN */
 #define GOLDEN 0.6180339887498949
 
 typedef struct {                    /* one joint's closed form as a function of its tensions */
@@ -1171,6 +1172,11 @@ typedef struct {                    /* one joint's closed form as a function of 
     const double *f, *m, *GF, *GM;
     int flags;                      /* FLAG_NUMPY where an evaluation was not finite */
 } Box;
+
+typedef struct {                    /* the best point of the box search so far */
+    double *T, P, fs;
+    int holds;
+} Best;
 
 static double box_payload(Box *b, const double *T, double *fs, int *holds)
 {
@@ -1185,10 +1191,41 @@ static double box_payload(Box *b, const double *T, double *fs, int *holds)
     return pay;
 }
 
+/* a golden section of n evaluations (n <= POLISH_GOLDEN) on T_k in [a, bb], the other tensions
+ * at the best point, which then moves to its strictly better points in evaluation order
+ * (tendons.search_box_minimum's section, ported exactly) */
+static void golden_section(Box *b, int k, double a, double bb, int n, Best *best)
+{
+    double xs[POLISH_GOLDEN], ps[POLISH_GOLDEN], fss[POLISH_GOLDEN], Tc[HARP_MAX_TENDONS];
+    int hs[POLISH_GOLDEN], seen = 0;
+    memcpy(Tc, best->T, sizeof(double) * (size_t)b->s->K);
+    double x1 = bb - GOLDEN * (bb - a), x2 = a + GOLDEN * (bb - a), p1, p2;
+    Tc[k] = x1; p1 = box_payload(b, Tc, &fss[seen], &hs[seen]); xs[seen] = x1; ps[seen++] = p1;
+    Tc[k] = x2; p2 = box_payload(b, Tc, &fss[seen], &hs[seen]); xs[seen] = x2; ps[seen++] = p2;
+    for (int g = 0; g < n - 2; g++) {
+        if (p1 < p2) {                          /* the minimum is in [a, x2] */
+            bb = x2; x2 = x1; p2 = p1;
+            x1 = bb - GOLDEN * (bb - a);
+            Tc[k] = x1; p1 = box_payload(b, Tc, &fss[seen], &hs[seen]); xs[seen] = x1; ps[seen++] = p1;
+        } else {                                /* in [x1, b] */
+            a = x1; x1 = x2; p1 = p2;
+            x2 = a + GOLDEN * (bb - a);
+            Tc[k] = x2; p2 = box_payload(b, Tc, &fss[seen], &hs[seen]); xs[seen] = x2; ps[seen++] = p2;
+        }
+    }
+    for (int q = 0; q < seen; q++)              /* in evaluation order, strictly better */
+        if (ps[q] < best->P) {
+            best->P = ps[q]; best->fs = fss[q]; best->holds = hs[q];
+            best->T[k] = xs[q];
+        }
+}
+
 /* HARP_WORST at joint i (docs/model.md §8.5, tendons.search_box_minimum, ported exactly): the
  * smallest payload found over the box [T e^{-mu_t W}, T e^{+mu_t W}] and the tensions T* that
  * attain it; 2^K (K <= 6; else 2K + 2) vertices, then one sweep of golden sections of 8
- * evaluations per tendon. Returns joint_payload's flags at T*. */
+ * evaluations per tendon, then the polish: along each tendon whose T*_k is inside its box, a
+ * golden section of 16 evaluations on T*_k +- GOLDEN^6 (hi_k - lo_k), clipped to the box.
+ * Returns joint_payload's flags at T*. */
 static int worst_joint(const Snake *s, const double *R, const double *O, const double *S, const double *weight,
                        const double *T, double *wrap, int i, Joint *j, double *pay, double *fs, double *Tbest)
 {
@@ -1201,8 +1238,9 @@ static int worst_joint(const Snake *s, const double *R, const double *O, const d
         hi[k] = T[k] * exp(1.0 * mut * W[k]);
     }
     Box b = {s, j, f, m, GF, GM, 0};
-    double best = NAN, best_fs = 1.0, cfs;
-    int best_holds = 1, h;
+    Best best = {Tbest, NAN, 1.0, 1};
+    double cfs;
+    int h;
     int count = K <= WORST_VERTEX_TENDONS ? 1 << K : 2 * K + 2;
     for (int v = 0; v < count; v++) {                 /* 1. the vertices, in their fixed order */
         for (int k = 0; k < K; k++) {
@@ -1214,43 +1252,25 @@ static int worst_joint(const Snake *s, const double *R, const double *O, const d
             Tc[k] = up ? hi[k] : lo[k];
         }
         double p = box_payload(&b, Tc, &cfs, &h);
-        if (v == 0 || p < best) {                       /* the first smallest */
-            best = p; best_fs = cfs; best_holds = h;
+        if (v == 0 || p < best.P) {                     /* the first smallest */
+            best.P = p; best.fs = cfs; best.holds = h;
             memcpy(Tbest, Tc, sizeof(double) * (size_t)K);
         }
     }
-    for (int sweep = 0; sweep < WORST_SWEEPS; sweep++) {   /* 2. coordinate-wise golden sections */
-        for (int k = 0; k < K; k++) {
-            double a = lo[k], bb = hi[k];
-            if (!(bb > a)) continue;
-            double xs[WORST_GOLDEN], ps[WORST_GOLDEN], fss[WORST_GOLDEN];
-            int hs[WORST_GOLDEN], seen = 0;
-            memcpy(Tc, Tbest, sizeof(double) * (size_t)K);
-            double x1 = bb - GOLDEN * (bb - a), x2 = a + GOLDEN * (bb - a), p1, p2;
-            Tc[k] = x1; p1 = box_payload(&b, Tc, &fss[seen], &hs[seen]); xs[seen] = x1; ps[seen++] = p1;
-            Tc[k] = x2; p2 = box_payload(&b, Tc, &fss[seen], &hs[seen]); xs[seen] = x2; ps[seen++] = p2;
-            for (int g = 0; g < WORST_GOLDEN - 2; g++) {
-                if (p1 < p2) {                          /* the minimum is in [a, x2] */
-                    bb = x2; x2 = x1; p2 = p1;
-                    x1 = bb - GOLDEN * (bb - a);
-                    Tc[k] = x1; p1 = box_payload(&b, Tc, &fss[seen], &hs[seen]); xs[seen] = x1; ps[seen++] = p1;
-                } else {                                /* in [x1, b] */
-                    a = x1; x1 = x2; p1 = p2;
-                    x2 = a + GOLDEN * (bb - a);
-                    Tc[k] = x2; p2 = box_payload(&b, Tc, &fss[seen], &hs[seen]); xs[seen] = x2; ps[seen++] = p2;
-                }
-            }
-            for (int q = 0; q < seen; q++)              /* in evaluation order, strictly better */
-                if (ps[q] < best) {
-                    best = ps[q]; best_fs = fss[q]; best_holds = hs[q];
-                    Tbest[k] = xs[q];
-                }
+    for (int sweep = 0; sweep < WORST_SWEEPS; sweep++)     /* 2. coordinate-wise golden sections */
+        for (int k = 0; k < K; k++)
+            if (hi[k] > lo[k]) golden_section(&b, k, lo[k], hi[k], WORST_GOLDEN, &best);
+    double half = 1.0;                                     /* 3. the polish: tendons.polish_half_width */
+    for (int g = 0; g < WORST_GOLDEN - 2; g++) half *= GOLDEN;
+    for (int k = 0; k < K; k++)
+        if (Tbest[k] > lo[k] && Tbest[k] < hi[k]) {
+            double w = half * (hi[k] - lo[k]);
+            golden_section(&b, k, fmax(lo[k], Tbest[k] - w), fmin(hi[k], Tbest[k] + w), POLISH_GOLDEN, &best);
         }
-    }
-    *pay = best;
-    *fs = best_fs;
+    *pay = best.P;
+    *fs = best.fs;
     if (b.flags) return FLAG_NUMPY;
-    return best_holds ? FLAG_HOLDS : 0;
+    return best.holds ? FLAG_HOLDS : 0;
 }
 
 /* The snake's payloads; work: WORK_PER_LINK (n + 1) doubles. phi, theta: n; T: K; u: unit. */
