@@ -8,7 +8,7 @@ import sys
 
 from ..model.problem import load_problem
 from ..studies.bench import METHODS as BENCH_METHODS
-from .common import EXIT_OK, OptionError, add_vector, choice, count, nonnegative, print_json
+from .common import EXIT_OK, OptionError, add_vector, check_sweep_joints, choice, count, nonnegative, print_json
 
 #: --batch and --memory: random 20-link snakes (about 0.7 GB of inputs and results at the limit)
 MAX_BENCH_SNAKES = 1_000_000
@@ -55,6 +55,9 @@ def _bench(args: argparse.Namespace) -> int:
         raise OptionError("no problem files given and ./problems has none", "FILES")
     loaded = [load_problem(f) for f in files]
     _check_tendon_friction(args.tendon_friction, loaded)            # before any timing
+    if "sweep" in args.methods:                        # each sweep solve as solve --method sweep's
+        for f, p in zip(files, loaded):
+            check_sweep_joints("sweep", p.robot.links, f, "--methods")
     # the whole HARP's files (robot.inner) get their own rows: both locked against the outer
     # snake, and the gait; the method rows, the batch and the rest take the outer-only files
     harp = [p for p in loaded if p.robot.inner is not None]

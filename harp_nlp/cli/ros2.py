@@ -14,7 +14,7 @@ import sys
 from ..errors import MissingDependencyError, ProblemError
 from ..model.problem import load_problem
 from ..solvers.solve import METHODS
-from .common import EXIT_INPUT, EXIT_OK, nonnegative
+from .common import EXIT_INPUT, EXIT_OK, check_sweep_joints, nonnegative
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -38,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _ros2(args: argparse.Namespace) -> int:
     problem = load_problem(args.file)
+    check_sweep_joints(args.method, problem.robot.links, f"{args.file} (per joint state)", "--method")
     from .. import ros
 
     why = ros.why_unavailable()

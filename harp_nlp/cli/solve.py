@@ -11,7 +11,8 @@ from ..model.problem import Problem, load_problem
 from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import differentiate_payload
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, add_vector, figure,
+from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, add_vector, check_sweep_joints,
+                     figure,
                      fmt_list, nothing_written, num, print_json, tendon_clause, with_locked, with_tendon_state,
                      with_tensions)
 
@@ -44,6 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _solve(args: argparse.Namespace) -> int:
     problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
+    check_sweep_joints(args.method, problem.robot.links, args.file, "--method")
     if args.tensions is not None:
         problem = with_tensions(problem, args.tensions, args.file, "--tensions")
     result = solve(problem, method=args.method)
@@ -70,6 +72,7 @@ def _plot(args: argparse.Namespace) -> int:
     if args.plot is None:
         raise OptionError("required: the figure to write (.png, .pdf or .svg)", "--plot")
     problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
+    check_sweep_joints(args.method, problem.robot.links, args.file, "--method")
     result = solve(problem, args.method)
     if result.status == FAILED:                  # a failing command writes no file
         failed = [l.link for l in result.links if l.status == FAILED]
