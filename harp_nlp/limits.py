@@ -73,6 +73,7 @@ MAX_GAIT_NLP_LINKS = 50
 #: maximise 3 s, require 55 s; 64 ran past 150 s).
 MAX_WORST_TENDONS = 16
 #: Joints (solves x links) one command solves with ``--method sweep`` (``tension-sweep``,
-#: ``validate``): the paper's 0.05 N sweep costs about 0.3 s per joint (the 20-link vertical S:
-#: 6 s a solve), so 10 solves of 20 links take about a minute; beyond, refused up front.
+#: ``validate``; ``solve``, ``plot``, ``ros2`` per joint state and ``bench`` per file): the paper's
+#: 0.05 N sweep costs 0.15-0.3 s per joint (10 solves of the 20-link vertical S took 32 s on one
+#: shared core, 2026-12-20, and a minute on a busier day); beyond, refused up front.
 MAX_SWEEP_JOINTS = 200

@@ -342,6 +342,33 @@ def test_the_references_are_generated_from_the_code():
     assert all(f"`{f.stem}`" in js for f in hooks.schema_files())
 
 
+def test_the_limits_table_covers_every_command_method_and_state():
+    """limits.md's "Every command, method and state" (issue 22): a row for every command of the
+    parser (and none for a command that is gone), every method any command's ``--method`` or
+    ``bench --methods`` offers, every tendon state and every locked state."""
+    from harp_nlp.cli.main import _parser
+    from harp_nlp.model.inner import LOCKED_STATES
+    from harp_nlp.model.tendons import TENDON_STATES
+    from harp_nlp.solvers.solve import METHODS
+    from harp_nlp.studies.bench import METHODS as BENCH_METHODS
+
+    text = (ROOT / "docs" / "reference" / "limits.md").read_text()
+    section = text.split("\n## Every command, method and state\n", 1)[1].split("\n## ", 1)[0]
+    first = [row.split("|")[1].strip() for row in section.splitlines()
+             if row.startswith("| ") and not row.startswith("|---")]
+    commands = [cell.removeprefix("`harp-nlp ").removesuffix("`") for cell in first if cell.startswith("`harp-nlp ")]
+    assert sorted(commands) == sorted(hooks.command_options()), "one row per command"
+    offered = set(METHODS) | set(BENCH_METHODS)
+    for sub in hooks._subcommands(_parser()).values():
+        offered |= {c for a in sub._actions if "--method" in a.option_strings for c in a.choices or ()}
+    named = {name.removeprefix("locked: ") for name in re.findall(r"`([^`]+)`", " ".join(first))}
+    assert offered - {"nlp+warm"} <= named and "`nlp+warm`" in section, offered - named
+    assert set(TENDON_STATES) <= named and set(LOCKED_STATES) <= named
+    for row in section.splitlines():                  # every row states a bound and a measured case
+        if row.startswith("| ") and not row.startswith(("|---", "| command", "| method", "| state")):
+            assert len([c for c in row.split("|")[1:-1] if c.strip()]) == 3, row
+
+
 # -- code blocks -----------------------------------------------------------------------------
 DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 FENCE = re.compile(r"^(?P<mark>(?:<!-- (?P<note>[^>]*) -->\n)?)```(?P<lang>[\w-]*)[^\n]*\n(?P<body>.*?)^```",

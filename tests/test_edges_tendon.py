@@ -289,3 +289,26 @@ def test_the_sweep_method_is_refused_beyond_its_joints_before_any_solve(capsys):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and f"more than {MAX_SWEEP_JOINTS}" in err[0] and "sweep" in err[0], err
     assert 100 * 20 > MAX_SWEEP_JOINTS                    # the issue's 100 levels of 20 links
+
+
+def test_every_command_that_takes_the_sweep_refuses_it_beyond_its_joints(tmp_path, capsys):
+    """solve, plot, bench and ros2 bound the sweep as tension-sweep and validate do (the limits
+    table's row): a 201-link snake by the sweep (about 30 s, and 1,000 links several minutes)
+    is refused in one line before any solve, and plot writes no figure."""
+    from harp_nlp.limits import MAX_SWEEP_JOINTS
+
+    links = MAX_SWEEP_JOINTS + 1
+    big = tmp_path / "big.yaml"
+    big.write_text(f"robot: {{links: {links}}}\nshape: {{arc: {{bend_deg: 0.5, direction_deg: 0}}}}\n"
+                   "tensions: [35, 35, 35]\n")
+    figure = tmp_path / "big.png"
+    for argv in (["solve", str(big), "--method", "sweep"], ["plot", str(big), "--method", "sweep", "--plot", str(figure)],
+                 ["bench", str(big), "--startup", "0", "--batch", "0", "--memory", "0"],
+                 ["ros2", str(big), "--method", "sweep"]):
+        assert main(argv) == 2, argv
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"{links} joints for the sweep method, more than {MAX_SWEEP_JOINTS}" in err[0], err
+        assert err[0].startswith(f"harp-nlp {argv[0]}: error: --method"), err
+    assert not figure.exists()
+    assert main(["solve", str(big), "--method", "closed-form"]) == 0          # the other methods take it
+    capsys.readouterr()
