@@ -1164,6 +1164,9 @@ static void worst_wrench(const Snake *s, const double *R, const double *O, const
 #define WORST_SWEEPS 1
 #define WORST_GOLDEN 8
 #define POLISH_GOLDEN 16           /* tendons.POLISH_GOLDEN */
+#if WORST_GOLDEN > POLISH_GOLDEN
+#error "golden_section's arrays hold POLISH_GOLDEN evaluations"
+#endif
 #define GOLDEN 0.6180339887498949
 
 typedef struct {                    /* one joint's closed form as a function of its tensions */

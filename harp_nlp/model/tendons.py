@@ -10,7 +10,7 @@ where W_{k,i} is the total turn of tendon k between the base and that segment
 (:func:`tendon_wraps`) and sigma = -1 for ``pulled`` (last tightened: the default), +1 for
 ``released``. In ``worst`` any tension of the box [T_k e^{-mu_t W}, T_k e^{+mu_t W}] is possible
 while the tendon sticks, and the joint's payload is the smallest over the box
-(:func:`search_box_minimum`, a deterministic procedure with a fixed number of evaluations).
+(:func:`search_box_minimum`, a deterministic procedure with a bounded number of evaluations).
 """
 from __future__ import annotations
 
