@@ -12,8 +12,8 @@ from ..solvers.result import FAILED, UNBOUNDED, Result
 from ..solvers.solve import METHODS, solve
 from ..studies.sensitivity import differentiate_payload
 from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_alias, add_locked, add_tendon_state, add_vector,
-                     file_errors, figure, fmt_list, fmt_vector, nothing_written, num, print_json, tendon_clause,
-                     with_locked, with_tendon_state, with_tensions)
+                     check_sweep_joints, file_errors, figure, fmt_list, fmt_vector, nothing_written, num, print_json,
+                     tendon_clause, with_locked, with_tendon_state, with_tensions)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -49,6 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _solve(args: argparse.Namespace) -> int:
     problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
+    check_sweep_joints(args.method, problem.robot.links, args.file, "--method")
     if args.tensions is not None:
         problem = with_tensions(problem, args.tensions, args.file, "--tensions")
     if args.no_contacts:
@@ -84,6 +85,7 @@ def _plot(args: argparse.Namespace) -> int:
     if args.plot is None:
         raise OptionError("required: the figure to write (.png, .pdf or .svg)", "--plot")
     problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
+    check_sweep_joints(args.method, problem.robot.links, args.file, "--method")
     result = solve(problem, args.method)
     if result.status == FAILED:                  # a failing command writes no file
         failed = [l.link for l in result.links if l.status == FAILED]
