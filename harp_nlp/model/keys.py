@@ -57,13 +57,20 @@ class Key:
 
     @property
     def name(self) -> str:
-        """The last component of :attr:`path`."""
-        return self.path.rsplit(".", 1)[-1]
+        """The key as the file spells it: :attr:`path` after its :attr:`parent`."""
+        return self.path[len(self.parent) + 1:] if self.parent else self.path
 
     @property
     def parent(self) -> str:
-        """The path of the mapping that holds this key (``""`` for the top level)."""
-        return self.path.rsplit(".", 1)[0] if "." in self.path else ""
+        """The path of the mapping that holds this key (``""`` for the top level): the longest
+        prefix of :attr:`path` that is itself a key, so a name may hold a dot (the uncertainty
+        block's flat ``inner.friction``)."""
+        head = self.path
+        while "." in head:
+            head = head.rsplit(".", 1)[0]
+            if head in _BY_PATH:
+                return head
+        return ""
 
 
 _SPEC = ("mapping: exactly one of normal: [mean, std], uniform: [lo, hi], interval: [lo, hi]")
