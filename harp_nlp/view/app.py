@@ -46,7 +46,7 @@ class Viewer:
         _check_host(host)
         self.problem, self.file = problem, file
         #: The open list: the problem files in the folder of ``file`` (the shipped problems for
-        #: ``harp-nlp view problems/NAME.yaml``); none without a file.
+        #: ``harp-nlp view problems/straight.yaml``); none without a file.
         self.folder = Path(file).parent if file not in ("", "-") else None
         self.files = sorted(p.name for p in self.folder.glob("*.yaml")) if self.folder else []
         self.obstacles = [tuple(float(x) for x in o) for o in obstacles]
