@@ -435,7 +435,8 @@ def test_the_paragraph_counter_can_fail():
 #: Words a guide page may say before its first example.
 OPENING_WORDS = 120
 #: Guide pages whose examples another test runs (C, not Python), and which.
-RUN_ELSEWHERE = {"c-library.md": "tests/test_clib.py"}     # the C program of its Compile section
+RUN_ELSEWHERE = {"c-library.md": "tests/test_clib.py",      # the C program of its Compile section
+                 "ros2.md": "tests/test_ros2.py"}           # its Python block, where the ros extra is
 
 
 def test_each_guide_page_opens_with_what_it_does_and_an_example():
@@ -453,6 +454,8 @@ def test_each_guide_page_opens_with_what_it_does_and_an_example():
             unchecked.append(page.name)
     assert not late, f"no example in the first {OPENING_WORDS} words: {late}"
     assert not unchecked, f"nothing on the page is run by the tests: {unchecked}"
+    for name, test in RUN_ELSEWHERE.items():                 # the test that runs it reads the page
+        assert f"docs/guide/{name}" in (ROOT / test).read_text(), (name, test)
 
 
 #: ``pip install`` and what it installs, in the prose and the code blocks.
