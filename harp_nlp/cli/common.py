@@ -104,12 +104,13 @@ def with_tendon_state(problem: Problem, args: argparse.Namespace) -> Problem:
     return problem if state is None else dataclasses.replace(problem, tendon_state=state)
 
 
-def add_locked(parser: argparse.ArgumentParser) -> None:
-    """``--locked``: override the problem file's ``locked`` (docs/model.md §9.2)."""
+def add_locked(parser: argparse.ArgumentParser, more: str = "") -> None:
+    """``--locked``: override the problem file's ``locked`` (docs/model.md §9.2); ``more`` ends
+    the help with what the command does in each state."""
     from ..model.inner import LOCKED_STATES
     parser.add_argument("--locked", choices=LOCKED_STATES, default=None,
                         help="which snake is locked: outer (the file's default), inner, or both "
-                        "(inner and both need the file's robot.inner block)")
+                        "(inner and both need the file's robot.inner block)" + more)
 
 
 def with_locked(problem: Problem, args: argparse.Namespace, file: str) -> Problem:

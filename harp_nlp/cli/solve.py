@@ -111,9 +111,10 @@ def _sensitivity_report(s, method: str, tendons: bool = False) -> str:
             f"  d/dangles  largest: {joints} N/rad")
 
 
-def inner_clause(problem: Problem) -> str:
+def inner_clause(problem: Problem, optimised: bool = False) -> str:
     """The header line of the inner snake and the locked state (docs/model.md §9), or "" where
-    the robot has none (so that outer-only reports read as they always did)."""
+    the robot has none (so that outer-only reports read as they always did); ``optimised``: the
+    report of a tension optimum (in ``inner`` the central cable is the variable)."""
     inner = problem.robot.inner
     if inner is None:
         return ""
@@ -122,7 +123,8 @@ def inner_clause(problem: Problem) -> str:
     share = "" if inner.load_share is None else f", inner share fixed at {inner.load_share:g}"
     return (f"\n  state: {what}; inner snake r_o = {inner.contact_radius * 1e3:g} mm,"
             f" mu_f = {inner.friction:g}, mu_m = {inner.friction * inner.ring_radius * 1e3:.3g} mm,"
-            f" central cable {problem.inner_tension:g} N{share}")
+            f" central cable " + (f"optimised (the file's {problem.inner_tension:g} N)" if optimised
+                                  and problem.locked == "inner" else f"{problem.inner_tension:g} N") + share)
 
 
 def loads_lines(problem: Problem) -> list[str]:

@@ -13,6 +13,7 @@ from ..limits import MAX_DIRECTIONS, MAX_LEVELS
 from ..model.problem import load_problem
 from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
+from .solve import inner_clause
 from .common import (CSV_UNBOUNDED, EXIT_FAILED, EXIT_OK, OptionError, add_locked, add_tendon_state, add_vector,
                      check_sweep_joints, count, csv_payload, file_errors, fmt_list, fmt_payload, fmt_vector, figure,
                      nonnegative, nothing_written, one_stdout, option_names, output, print_json, progress,
@@ -39,6 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     o.add_argument("--json", action="store_true")
     o.add_argument("--plot", type=figure, metavar="PNG", help="the snake at the optimal tensions")
     add_tendon_state(o)
+    add_locked(o, "; outer optimises the outer tensions, inner the central cable's inner_tension; both is "
+               "refused (its shares of the load are variables: co-optimising the tensions with them is not built)")
     o.set_defaults(run=_optimize)
 
     t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)",
@@ -78,7 +81,7 @@ def _optimize(args: argparse.Namespace) -> int:
     if args.minimize is not None and args.require_payload is None:
         raise OptionError("chooses what to minimise while holding --require-payload: give --require-payload F "
                           "too (without it the payload is maximised)", "--minimize")
-    problem = with_tendon_state(load_problem(args.file), args)
+    problem = with_locked(with_tendon_state(load_problem(args.file), args), args, args.file)
     if args.contacts and not problem.contacts:
         raise OptionError(f"{args.file} has no contacts: (nothing to co-optimise)", "--contacts")
     try:
@@ -86,25 +89,30 @@ def _optimize(args: argparse.Namespace) -> int:
                                 args.require_payload, args.direction, args.minimize or "total",
                                 contacts=args.contacts)
     except ProblemError as e:                  # the API's argument names, as options
+        if e.key == "locked" and args.locked is None:   # the file's locked: both
+            e = e.with_file(args.file)
         if e.file or (e.key and "." in e.key):   # the problem's own (a file's key)
             raise (e if e.file else e.with_file(args.file)) from None
         raise OptionError(option_names(e.message), "--" + (e.key or "optimize").replace("_", "-")) from None
     if args.plot and opt.success:
         from ..studies import plots
-        best = problem.with_tensions(opt.tensions)
+        best = opt.problem_at(problem)
         best = best if args.contacts else best.without_contacts()
-        plots.snake(best, solve(best), args.plot, title=f"{problem.name}: optimal tensions "
+        plots.snake(best, solve(best), args.plot, title=f"{problem.name}: optimal {_tension_names(opt)} "
                     f"{fmt_list([round(t, 2) for t in opt.tensions])} N")
     if args.json:
         print_json("optimize", {**opt.to_dict(), **tendon_keys(problem)}, name=problem.name, file=args.file)
     else:
         if not opt.success:
-            print(f"{printable(problem.name)}{tendon_clause(problem)}: {opt.reason}")
+            print(f"{printable(problem.name)}{tendon_clause(problem)}{inner_clause(problem, optimised=True)}:"
+                  f" {opt.reason}")
         else:
-            print(f"{printable(problem.name)}  ({printable(args.file)}){tendon_clause(problem)}\n"
-                  f"  objective     {opt.objective}\n"
-                  f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
-                  f" (total {opt.total_tension:.4g} N)\n"
+            tensions = (f"  inner_tension {opt.inner_tension:.4f} N (the central cable)" if opt.inner_tension
+                        is not None else f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
+                        f" (total {opt.total_tension:.4g} N)")
+            print(f"{printable(problem.name)}  ({printable(args.file)}){tendon_clause(problem)}"
+                  f"{inner_clause(problem, optimised=True)}\n"
+                  f"  objective     {opt.objective}\n{tensions}\n"
                   f"  payload       {fmt_payload(opt.payload)} (certified by the closed form"
                   + (" with the contact forces" if args.contacts else "") + ")\n"
                   "  per direction " + "; ".join(
@@ -115,6 +123,11 @@ def _optimize(args: argparse.Namespace) -> int:
                   f" {opt.extra['rounds']} round(s)")
             _print_contacts(opt, problem)
     return EXIT_OK if opt.success else EXIT_FAILED
+
+
+def _tension_names(opt) -> str:
+    """What ``opt`` optimised: the tensions, or in locked inner the central cable's."""
+    return "inner_tension" if opt.locked == "inner" else "tensions"
 
 
 def _print_contacts(opt, problem) -> None:

@@ -25,6 +25,13 @@ the rounds still leave it short, the tensions are raised along themselves (T -> 
 ``tension_max`` and ``budget``) until the closed form certifies F; otherwise the answer is a
 failure that says how short it is. A requirement above :func:`payload_bound` (what any tensions
 within the bounds can hold) is refused before the program is built.
+
+A whole HARP (``robot.inner``, docs/model.md §9) is optimised in its single-snake states, where
+the carrier is one snake (:meth:`~.problem.Problem.single_snake`): ``locked: outer`` optimises
+the outer tensions with the inner links' weights on the outer snake, ``locked: inner`` the
+central cable's tension ``inner_tension`` (one variable) with the outer links' weights on the
+inner snake. ``locked: both`` is refused: its program has each joint's share of the load as a
+variable, and co-optimising the tensions with the shares is not built.
 """
 from __future__ import annotations
 
@@ -36,7 +43,7 @@ import numpy as np
 
 from ..solvers.closed_form import ClosedForm
 from ..model.contact import contact_state
-from ..model.inner import outer_only
+from ..model.inner import BOTH, INNER, outer_only
 from ..model.constraints import CONTACT_LB, CONTACT_LBG, CONTACT_UB, CONTACT_UBG, contact_constraints
 from ..errors import ProblemError
 from ..limits import MAX_WORST_TENDONS
@@ -112,6 +119,24 @@ class TensionOptimum:
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def locked(self) -> str | None:
+        """The whole HARP's locked state that was optimised (``outer`` or ``inner``; None: no
+        ``robot.inner``). In ``inner``, :attr:`tensions` is the central cable's one tension."""
+        return self.extra.get("locked")
+
+    @property
+    def inner_tension(self) -> float | None:
+        """N, the optimal central cable tension in ``locked: inner`` (None otherwise or if none)."""
+        return self.tensions[0] if self.locked == INNER and self.tensions is not None else None
+
+    def problem_at(self, problem: Problem) -> Problem:
+        """``problem`` with the optimal tensions in their place: ``tensions``, or in
+        ``locked: inner`` ``inner_tension`` (for solve and plot at the optimum)."""
+        if self.locked == INNER:
+            return replace(problem, inner_tension=self.inner_tension)
+        return problem.with_tensions(self.tensions)
+
+    @property
     def required(self) -> float | None:
         """N, the payload to hold (None: the payload was maximised)."""
         return self.extra.get("require_payload")
@@ -149,6 +174,10 @@ class TensionOptimum:
         if "contacts_left_out" in self.extra:        # a file's contacts, not in this program
             d["contacts_left_out"] = self.extra["contacts_left_out"]
             d["payload_unsupported"] = self.payload
+        if self.locked is not None:                  # a whole HARP: the state, its tensions' names
+            d["locked"] = self.locked
+        if self.locked == INNER:                     # the central cable's; the outer's are slack
+            d["inner_tension"], d["tensions"] = self.inner_tension, None
         return d
 
 
@@ -268,6 +297,9 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
     >>> round(harp_nlp.optimize_tensions(p, tension_max=10).payload, 3)
     4.488
     """
+    if problem.robot.inner is not None:
+        return _single_snake_optimum(problem, tension_min, tension_max, budget, require_payload, directions,
+                                     minimize, options, contacts)
     if problem.contacts and contacts:
         from .supported_tensions import optimize_supported
 
@@ -391,6 +423,21 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
                           nlp_payload=None if unbounded else float(load), payloads=per,
                           weakest_links=[r.weakest_link for r in results], active=active,
                           total_tension=float(Topt.sum()), **common)
+
+
+def _single_snake_optimum(problem: Problem, *args: Any) -> TensionOptimum:
+    """:func:`optimize_tensions` of a whole HARP (docs/model.md §9.2): the carrier problem's
+    (:meth:`~.problem.Problem.single_snake`), its tensions the outer ones or, in ``inner``, the
+    one central cable's (the bounds' names say ``inner_tension``); ``both`` is refused."""
+    if problem.locked == BOTH:
+        raise ProblemError("both snakes locked cannot be optimised: that program has each joint's share of the "
+                           "load as a variable, and co-optimising the tensions with the shares is not built "
+                           "(optimise locked: outer or inner, or solve both at given tensions)", key="locked")
+    out = optimize_tensions(problem.single_snake(), *args)
+    out.extra["locked"] = problem.locked
+    if problem.locked == INNER:
+        out.active = [a.replace("T1 ", "inner_tension ") for a in out.active]
+    return out
 
 
 def payload_bound(problem: Problem, directions: Any = None, tension_max: float = np.inf,
