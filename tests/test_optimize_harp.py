@@ -115,3 +115,56 @@ def test_the_cli_names_the_state_and_the_central_cable(capsys):
     assert "the inner snake locked" in out and "inner_tension" in out and "central cable optimised" in out
     assert main(["optimize", str(ROOT / "problems" / "straight.yaml"), "--tension-max", "35", "--json"]) == 0
     assert "locked" not in json.loads(capsys.readouterr().out)          # the outer snake alone: as before
+
+
+#: the commands that solve a problem file and take --locked (issue 24); the rest say in their help
+#: why it does not apply (every command of `harp-nlp --help` is in one of the two)
+LOCKED = {"solve", "plot", "optimize", "tension-sweep", "envelope", "plan", "uncertainty", "ros2"}
+EXPLAINED = {"deploy": "outer snake alone", "gait": "every state", "bench": "does not apply",
+             "validate": "problem file's state", "calibrate": "problem file's state",
+             "study": "base problem's locked", "view": "state selector"}
+
+
+def _commands():
+    from harp_nlp.cli.main import _parser
+
+    action = next(a for a in _parser()._actions if a.__class__.__name__ == "_SubParsersAction")
+    return action.choices
+
+
+def test_every_command_that_solves_a_problem_takes_locked_or_says_why_not():
+    commands = _commands()
+    assert set(commands) == LOCKED | set(EXPLAINED) | {"schema"}
+    for name in LOCKED:
+        opts = {o for a in commands[name]._actions for o in a.option_strings}
+        assert "--locked" in opts, name
+    for name, why in EXPLAINED.items():
+        opts = {o for a in commands[name]._actions for o in a.option_strings}
+        assert "--locked" not in opts and why in " ".join(commands[name].description.split()), name
+
+
+@pytest.mark.parametrize("name,extra", [
+    ("solve", ["--method", "closed-form"]), ("plot", []), ("optimize", ["--tension-max", "35"]),
+    ("tension-sweep", ["--levels", "10", "--method", "closed-form"]), ("envelope", ["--sphere", "4"]),
+    ("plan", ["--target", "0.15,0,-0.05"]), ("uncertainty", ["--tension-std", "1"]), ("ros2", [])])
+def test_locked_inner_without_an_inner_snake_is_one_line_exit_2(name, extra, capsys, tmp_path):
+    if name == "plot":
+        extra = ["--plot", str(tmp_path / "x.png")]
+    argv = [name, str(ROOT / "problems" / "straight.yaml"), *extra, "--locked", "inner"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--locked" in err and "robot.inner" in err, err
+
+
+def test_locked_on_ros2_reaches_the_node_problem(monkeypatch):
+    """ros2's --locked sets the problem the node solves (the ROS extra need not be installed:
+    the node is stopped where it would start)."""
+    import harp_nlp.cli.ros2 as cli_ros2
+    from harp_nlp import ros
+
+    seen = []
+    real = cli_ros2.with_locked
+    monkeypatch.setattr(cli_ros2, "with_locked", lambda p, a, f: seen.append(real(p, a, f)) or seen[-1])
+    monkeypatch.setattr(ros, "why_unavailable", lambda: "stopped by the test")
+    assert main(["ros2", str(GAIT), "--locked", "inner"]) == 2
+    assert [p.locked for p in seen] == ["inner"] and harp_nlp.load_problem(GAIT).locked == "both"

@@ -20,7 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     b = sub.add_parser("bench", help="time every method against the paper's sweep", description=(
         "Cold and warm time per snake of each method, the ratio to the sweep measured in the "
         "same run, the agreement with the closed form, and the solvers' work counts; the batched "
-        "NLP per snake against IPOPT's own floor; start-up in fresh processes; the targets."))
+        "NLP per snake against IPOPT's own floor; start-up in fresh processes; the targets. A "
+        "file with robot.inner gets the whole HARP's rows instead (both locked against the outer "
+        "snake alone, and gait), so --locked does not apply."))
     b.add_argument("files", nargs="*", help="problem files (default: problems/*.yaml)")
     b.add_argument("--repeat", type=count(1, 100_000), default=20,
                    help="warm calls per fast method (20)")

@@ -22,7 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="The six steps of the medsnake cycle (tighten outer, loosen inner, "
                        "advance inner, tighten inner, loosen outer, advance outer) at every depth of the "
                        "file's shape, each with its payload, and the weakest step. Needs robot.inner; "
-                       "the file's locked is ignored (every state is taken in turn).")
+                       "the file's locked is ignored and there is no --locked (every state is taken in turn).")
     g.add_argument("file")
     g.add_argument("--method", choices=("closed-form", "nlp"), default="closed-form",
                    help="closed-form (default; in both locked, the search over the share) or nlp "

@@ -10,15 +10,22 @@ from ..solvers.solve import METHODS
 from .common import EXIT_FAILED, EXIT_OK, add_alias, check_sweep_joints, figure, print_json
 
 
+#: why validate and calibrate have no --locked (docs/model.md §9.2)
+MEASURED_STATE = ("Each row is solved in its problem file's state: a whole HARP's measurement is of one "
+                  "locked state, which its file's locked: key names, so there is no --locked.")
+
+
 def register(sub: argparse._SubParsersAction) -> None:
-    v = sub.add_parser("validate", help="model against measured payloads (the paper's Table I)")
+    v = sub.add_parser("validate", help="model against measured payloads (the paper's Table I)",
+                       description=MEASURED_STATE)
     v.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
     v.add_argument("--method", choices=list(METHODS), default="nlp")
     v.add_argument("--json", action="store_true")
     v.add_argument("--plot", type=figure, metavar="PNG", help="predicted against measured")
     v.set_defaults(run=_validate)
 
-    c = sub.add_parser("calibrate", help="fit the friction coefficient to measured payloads")
+    c = sub.add_parser("calibrate", help="fit the friction coefficient to measured payloads",
+                       description=MEASURED_STATE)
     c.add_argument("data", help="measurement CSV: problem,T1..TK,measured_payload")
     c.add_argument("--ring-radius", action="store_true", help="fit r_c too")
     fit = c.add_argument("--fit-tendon-friction", action="store_true",

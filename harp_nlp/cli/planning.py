@@ -51,7 +51,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     d = sub.add_parser("deploy", help="payload at every depth of a follow-the-leader deployment",
                        description="Payload, weakest link and binding constraint at every insertion "
                        "depth (links 1..k of the file's shape), and the weakest depth; with "
-                       "--require-payload, the least tensions that hold it at each depth.")
+                       "--require-payload, the least tensions that hold it at each depth. Deploy is the outer "
+                       "snake alone by definition, so --locked does not apply: a whole HARP's "
+                       "states, depth by depth, are gait's.")
     d.add_argument("file")
     d.add_argument("--require-payload", metavar="F", help="N")
     d.add_argument("--tension-min", metavar="A", default="0", help="N, with --require-payload (0)")

@@ -14,7 +14,7 @@ import sys
 from ..errors import MissingDependencyError, ProblemError
 from ..model.problem import load_problem
 from ..solvers.solve import METHODS
-from .common import EXIT_INPUT, EXIT_OK, nonnegative
+from .common import EXIT_INPUT, EXIT_OK, add_locked, nonnegative, with_locked
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,13 +31,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="N, the load ~/check asks for (0)")
     p.add_argument("--method", choices=list(METHODS), default="closed-form",
                    help="the solver (closed-form: the C library)")
+    add_locked(p)
     p.add_argument("--ros-args", dest="ros_args", nargs=argparse.REMAINDER, default=None,
                    help="the rest of the line goes to rclpy (remappings, -p name:=value)")
     p.set_defaults(run=_ros2)
 
 
 def _ros2(args: argparse.Namespace) -> int:
-    problem = load_problem(args.file)
+    problem = with_locked(load_problem(args.file), args, args.file)
     from .. import ros
 
     why = ros.why_unavailable()

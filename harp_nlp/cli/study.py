@@ -22,7 +22,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=(
                            "Run a study file (a base problem and the keys to vary) and write one row per "
                            "scenario: a column per varied key, then payload, weakest_link, binding. Chunks "
-                           "are written as they finish; a rerun skips finished chunks."))
+                           "are written as they finish; a rerun skips finished chunks. A whole HARP's scenarios are "
+                           "in the base problem's locked state (its locked: key; there is no --locked)."))
     s.add_argument("study", help="study file (YAML)")
     s.add_argument("--out", type=output(".parquet", ".csv"), required=True, metavar="RESULTS",
                    help="results: .parquet (pyarrow) or .csv")

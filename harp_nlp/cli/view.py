@@ -20,7 +20,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("view", help="interactive 3D designer in the browser (the view extra)", description=(
         "Serve a page that shows the snake in 3D (links coloured by friction utilisation, "
         "tendons, load, obstacles) with sliders for tensions, load, friction and shape, the "
-        "closed-form payload following every change, planning to a dragged target and Save problem."))
+        "closed-form payload following every change, planning to a dragged target and Save problem. "
+        "A whole HARP's locked state is the page's state selector (from the file's locked:), so "
+        "there is no --locked."))
     p.add_argument("file", help="problem file")
     p.add_argument("--port", type=count(0, 65535), default=8080, help="TCP port (8080; 0: a free one)")
     p.add_argument("--host", default="127.0.0.1",
