@@ -127,5 +127,5 @@ def outer_only(robot: "Robot", what: str) -> None:
     """Refuse a whole HARP (``robot.inner``) where ``what`` models the outer snake alone."""
     if robot.inner is not None:
         raise ProblemError(f"{what} models the outer snake alone and does not take the inner snake yet: "
-                           "remove robot.inner, or use solve, plot, tension-sweep, envelope, deploy, gait or view",
+                           "remove robot.inner, or use solve, plot, optimize, tension-sweep, envelope, deploy, gait or view",
                            key="robot.inner")
