@@ -72,6 +72,8 @@ CASES = [
     ("optimize", ["problems/straight.yaml", "--budget", "100"]),
     ("optimize", ["problems/straight.yaml", "--require-payload", "1", "--minimize", "max"]),
     ("optimize", ["problems/vertical_s.yaml", "--tension-max", "35", "--tendon-state", "released"]),
+    ("optimize", ["problems/harp_gait.yaml", "--tension-max", "35", "--locked", "outer"]),   # locked
+    ("optimize", ["problems/harp_gait.yaml", "--require-payload", "0.1", "--locked", "inner"]),  # inner_tension
     ("tension-sweep", ["problems/straight.yaml", "--levels", "10", "--method", "bisection"]),
     ("tension-sweep", ["problems/vertical_s.yaml", "--levels", "10,20", "--method", "closed-form",
                        "--tendon-state", "worst"]),
