@@ -40,3 +40,12 @@ def _every_deprecated_use_warns():
 def shipped(request) -> harp_nlp.Problem:
     """Every shipped problem file, loaded."""
     return harp_nlp.load_problem(request.param)
+
+
+def run(capsys, *argv):
+    """``harp-nlp ARGV`` in this process: (exit status, stdout, stderr)."""
+    from harp_nlp.cli.main import main
+
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err

@@ -7,7 +7,7 @@ import pytest
 
 import harp_nlp
 from harp_nlp.cli.main import main
-from conftest import ROOT
+from conftest import ROOT, run
 
 STRAIGHT = str(ROOT / "problems" / "straight.yaml")
 GOOD = """name: good
@@ -24,11 +24,6 @@ load:
 gravity: [0, 0, -9.81]
 """
 
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_solve_reports_payload_weakest_link_and_binding(capsys):

@@ -14,17 +14,13 @@ import harp_nlp
 from harp_nlp import errors
 from harp_nlp.cli import common
 from harp_nlp.cli.main import main
+from conftest import run
 
 ROOT = Path(__file__).resolve().parents[1]
 STRAIGHT = str(ROOT / "problems" / "straight.yaml")
 VERTICAL_S = str(ROOT / "problems" / "vertical_s.yaml")
 STUDY = str(ROOT / "examples" / "study_straight.yaml")
 
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture(autouse=True)

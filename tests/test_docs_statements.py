@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 import harp_nlp
-from harp_nlp.cli.main import _parser, main
+from harp_nlp.cli.main import _parser
+from conftest import run
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -21,11 +22,6 @@ def page(name: str) -> str:
     """A page of docs/, its lines joined (a sentence may break anywhere)."""
     return re.sub(r"\s*\n\s*", " ", (DOCS / name).read_text())
 
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def subparsers():

@@ -4,7 +4,6 @@ thing in the JSON (the old keys kept for one release), and the headers that name
 state and mu_t. Each test fails on the code before the fix."""
 from __future__ import annotations
 
-import io
 import json
 import math
 from pathlib import Path
@@ -16,7 +15,7 @@ import yaml
 import harp_nlp
 from harp_nlp import ProblemError
 from harp_nlp.cli import common
-from harp_nlp.cli.main import main
+from conftest import run
 
 ROOT = Path(__file__).resolve().parents[1]
 STRAIGHT = str(ROOT / "problems" / "straight.yaml")
@@ -27,11 +26,6 @@ VERTICAL_S = str(ROOT / "problems" / "vertical_s.yaml")
 def straight():
     return harp_nlp.load_problem(STRAIGHT)
 
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.fixture(autouse=True)

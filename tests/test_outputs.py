@@ -11,8 +11,7 @@ from types import SimpleNamespace
 import pytest
 
 import harp_nlp
-from harp_nlp.cli.main import main
-from conftest import ROOT
+from conftest import ROOT, run
 
 STRAIGHT = str(ROOT / "problems" / "straight.yaml")
 VERTICAL_S = str(ROOT / "problems" / "vertical_s.yaml")
@@ -25,11 +24,6 @@ load: {direction: [-1, 0, 0]}
 gravity: [0, 0, 0]
 """
 
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def _csv(path) -> list[dict]:

@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 import harp_nlp
-from conftest import ROOT
+from conftest import ROOT, run
 from harp_nlp import Problem, ProblemError, Robot, Shape, solve_batch, shapes, solve
 from harp_nlp.cli.main import main
 from harp_nlp.limits import MAX_FILE_BYTES, MAX_LINKS, MAX_YAML_NODES
@@ -23,11 +23,6 @@ from harp_nlp.solvers.sweep import Sweep
 
 STRAIGHT = ROOT / "problems" / "straight.yaml"
 
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def refused(code, out, err, *words):

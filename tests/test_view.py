@@ -817,7 +817,10 @@ def test_scene_equals_a_fresh_page_after_unbounded_plans_and_edits(page, viewer,
         for label, text in (("links", "12"), ("tendon angles [°]", "-90,0,90,180"), ("T4 (180°) [N]", "20"),
                             ("contact radius r_o [m]", "0.005"), ("friction μ_f", "0.3"), ("gravity [m/s²]", "0,-9.81,0"),
                             ("load point [m]", "0,0.003,0"), ("ring radius r_c [m]", "0.001")):
-            _type(page, label, text)
+            if label in ("links", "tendon angles [°]"):     # the server rebuilds every control
+                _rebuilding(page, lambda: _type(page, label, text))
+            else:
+                _type(page, label, text)
             page.wait_for_function("() => !document.querySelector('#harp-message')")
         _choose(page, "shape", "arc")
         _type(page, "bend [°]", "4")
