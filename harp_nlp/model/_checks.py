@@ -64,15 +64,17 @@ def number(value: Any, key: str, *, positive: bool = False, nonnegative: bool = 
     return x
 
 
-def integer(value: Any, key: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
-    """A whole number (``20`` or ``20.0``, not ``20.5`` or ``true``) in [minimum, maximum]."""
+def integer(value: Any, key: str, *, minimum: int | None = None, maximum: int | None = None,
+            bound: str = "the limit") -> int:
+    """A whole number (``20`` or ``20.0``, not ``20.5`` or ``true``) in [minimum, maximum];
+    ``bound`` names what the maximum is (``"the limit"``, or ``"robot.links"``)."""
     x = number(value, key)
     if not x.is_integer():
         raise ProblemError(f"expected a whole number, got {value}", key=key)
     if minimum is not None and x < minimum:
         raise ProblemError(f"must be >= {minimum}, got {int(x)}", key=key)
     if maximum is not None and x > maximum:
-        raise ProblemError(f"must be <= {maximum} (the limit), got {int(x)}", key=key)
+        raise ProblemError(f"must be <= {maximum} ({bound}), got {int(x)}", key=key)
     return int(x)
 
 

@@ -59,7 +59,7 @@ class BodyContact:
 
     def checked(self, links: int, key: str = "contacts[0]") -> "BodyContact":
         """This contact with its link checked against a snake of ``links`` links."""
-        check.integer(self.link, f"{key}.link", minimum=1, maximum=links)
+        check.integer(self.link, f"{key}.link", minimum=1, maximum=links, bound="robot.links")
         return self
 
     def tangents(self) -> np.ndarray:

@@ -75,7 +75,7 @@ class PointLoad:
 
     def checked(self, links: int, key: str = "loads[0]") -> "PointLoad":
         """This load with its numbers checked against a snake of ``links`` links."""
-        return PointLoad(link=check.integer(self.link, f"{key}.link", minimum=1, maximum=links),
+        return PointLoad(link=check.integer(self.link, f"{key}.link", minimum=1, maximum=links, bound="robot.links"),
                          force=check.numbers(self.force, f"{key}.force", length=3),
                          point=check.numbers(self.point, f"{key}.point", length=3),
                          moment=check.numbers(self.moment, f"{key}.moment", length=3))

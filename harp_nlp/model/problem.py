@@ -138,7 +138,7 @@ class Problem:
         set_("load_point", check.numbers(self.load_point, "load.point", length=3))
         set_("gravity", check.numbers(self.gravity, "gravity", length=3))
         if self.load_link is not None:
-            set_("load_link", check.integer(self.load_link, "load.link", minimum=1, maximum=n))
+            set_("load_link", check.integer(self.load_link, "load.link", minimum=1, maximum=n, bound="robot.links"))
         set_("loads", check_loads(self.loads, n))
         set_("name", check.text(self.name, "name"))
         check_state(self.tendon_state)
