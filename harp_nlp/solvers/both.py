@@ -60,23 +60,29 @@ def both_program() -> tuple[Any, Any, Any, Any]:
     """
     import casadi as ca
 
-    from ..model.constraints import joint_rows
-
     x, p = ca.SX.sym("x", NX), ca.SX.sym("p", NP)
     s, sig = x[8], x[9]
     part = lambda k: p[3 * k:3 * k + 3]  # noqa: E731
     WoF, WoM, WiF, WiM, GF, GM, UF, UM = (part(k) for k in range(8))
     rho, axis = p[24], p[29:32]
 
-    def one(n, Mt, F, M, mu_f, mu_m):
-        return joint_rows(n, Mt, F, M, mu_f, mu_m, axis)
-
     Fo = (1 - sig) * (WoF + s * GF) + sig * s * UF
     Mo = (1 - sig) * (WoM + s * GM) + sig * s * UM
     Fi = (1 - sig) * (WiF + (1 - s) * GF) + sig * (1 - s) * UF
     Mi = ((1 - sig) * (WiM + (1 - s) * GM) + sig * (1 - s) * UM) / rho
-    g = one(x[0:3], x[3], Fo, Mo, p[25], p[26]) + one(x[4:7], x[7], Fi, Mi, p[27], p[28])
-    return x, p, -sig, ca.vertcat(*g)
+    return x, p, -sig, ca.vertcat(*both_rows(x[0:8], (Fo, Mo), (Fi, Mi), p[25:29], axis))
+
+
+def both_rows(c: Any, outer: tuple, inner: tuple, mu: Any, axis: Any) -> list:
+    """Both contacts of one joint as the rows IPOPT sees (docs/model.md §9.3), for the contact
+    unknowns c = [n^o (3), M_t^o, n^i (3), M_t^i] balancing the outer wrench ``outer`` = (F, M)
+    (units r_o = 1) and the inner ``inner`` (units r_o' = 1), with mu = [mu_f, mu_m / r_o,
+    mu_f', mu_m' / r_o']: each contact's :func:`~harp_nlp.model.constraints.joint_rows`, the outer's
+    first. Bounds: :data:`~harp_nlp.model.constraints.JOINT_LBG` and ``JOINT_UBG``, twice."""
+    from ..model.constraints import joint_rows
+
+    return (joint_rows(c[0:3], c[3], *outer, mu[0], mu[1], axis)
+            + joint_rows(c[4:7], c[7], *inner, mu[2], mu[3], axis))
 
 
 def contact_payload(w: JointWrench, robot: Robot, options: Options) -> np.ndarray:

@@ -30,8 +30,8 @@ A whole HARP (``robot.inner``, docs/model.md §9) is optimised in its single-sna
 the carrier is one snake (:meth:`~.problem.Problem.single_snake`): ``locked: outer`` optimises
 the outer tensions with the inner links' weights on the outer snake, ``locked: inner`` the
 central cable's tension ``inner_tension`` (one variable) with the outer links' weights on the
-inner snake. ``locked: both`` is refused: its program has each joint's share of the load as a
-variable, and co-optimising the tensions with the shares is not built.
+inner snake. ``locked: both`` co-optimises the outer tensions, the central cable's and every
+joint's share of the load in one program (:func:`~.optimize_both.optimize_both`, §9.5).
 """
 from __future__ import annotations
 
@@ -120,20 +120,26 @@ class TensionOptimum:
 
     @property
     def locked(self) -> str | None:
-        """The whole HARP's locked state that was optimised (``outer`` or ``inner``; None: no
-        ``robot.inner``). In ``inner``, :attr:`tensions` is the central cable's one tension."""
+        """The whole HARP's locked state that was optimised (``outer``, ``inner`` or ``both``; None:
+        no ``robot.inner``). In ``inner``, :attr:`tensions` is the central cable's one tension; in
+        ``both``, :attr:`tensions` are the outer ones and :attr:`inner_tension` the central cable's."""
         return self.extra.get("locked")
 
     @property
     def inner_tension(self) -> float | None:
-        """N, the optimal central cable tension in ``locked: inner`` (None otherwise or if none)."""
+        """N, the optimal central cable tension in ``locked: inner`` or ``both`` (None otherwise or
+        if none)."""
+        if self.locked == BOTH:
+            return self.extra.get("inner_tension") if self.tensions is not None else None
         return self.tensions[0] if self.locked == INNER and self.tensions is not None else None
 
     def problem_at(self, problem: Problem) -> Problem:
         """``problem`` with the optimal tensions in their place: ``tensions``, or in
-        ``locked: inner`` ``inner_tension`` (for solve and plot at the optimum)."""
+        ``locked: inner`` ``inner_tension``, in ``both`` both (for solve and plot at the optimum)."""
         if self.locked == INNER:
             return replace(problem, inner_tension=self.inner_tension)
+        if self.locked == BOTH:
+            return replace(problem.with_tensions(self.tensions), inner_tension=self.inner_tension)
         return problem.with_tensions(self.tensions)
 
     @property
@@ -178,6 +184,8 @@ class TensionOptimum:
             d["locked"] = self.locked
         if self.locked == INNER:                     # the central cable's; the outer's are slack
             d["inner_tension"], d["tensions"] = self.inner_tension, None
+        if self.locked == BOTH:                      # every cable: the outer ones and the central one
+            d["inner_tension"] = self.inner_tension
         return d
 
 
@@ -311,33 +319,15 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
         out.extra["contacts_left_out"] = len(problem.contacts)
         return out
     robot, K = problem.robot, problem.robot.tendons
-    tension_min = check.number(tension_min, "tension_min", nonnegative=True)
-    tension_max, budget, require_payload = (
-        None if v is None else check.number(v, k, nonnegative=True)
-        for k, v in (("tension_max", tension_max), ("budget", budget), ("require_payload", require_payload)))
-    if tension_max is not None and tension_max < tension_min:
-        raise ProblemError(f"must be >= tension_min ({tension_min:g} N), got {tension_max:g}", key="tension_max")
-    if directions is None:
-        U = np.atleast_2d(problem.load_direction)
-    else:
-        rows = list(directions) if np.ndim(directions) == 2 else [directions]
-        if not 1 <= len(rows) <= MAX_DIRECTIONS_OPTIMIZE:
-            raise ProblemError(f"give 1 to {MAX_DIRECTIONS_OPTIMIZE} directions", key="direction")
-        U = np.array([check.numbers(u, f"direction[{i}]", length=3) for i, u in enumerate(rows)])
-        if not (np.linalg.norm(U, axis=1) > 0).all():
-            raise ProblemError("a direction is the zero vector", key="direction")
-    U = U / np.linalg.norm(U, axis=1, keepdims=True)
+    tension_min, tension_max, budget, require_payload, U = bounds_and_directions(
+        tension_min, tension_max, budget, require_payload, directions, minimize,
+        problem.load_direction)
     D = len(U)
     if problem.tendon_state == WORST and robot.tendon_friction > 0 and K > MAX_WORST_TENDONS:
         raise ProblemError(f"the worst tendon state's tension program takes at most {MAX_WORST_TENDONS} tendons"
                            f" (its cases grow with the box's vertices, 2K + 2), got {K}: use pulled or"
                            " released, or fewer tendons", key="tendon_state")
     maximise = require_payload is None
-    if maximise and tension_max is None and budget is None:
-        raise ProblemError("maximising the payload needs tension_max or budget (or give require_payload)",
-                           key="tension_max")
-    if minimize not in ("total", "max"):
-        raise ProblemError(f"minimize is 'total' or 'max', got {minimize!r}", key="minimize")
     hi = np.inf if tension_max is None else float(tension_max)
     S = max(K * hi if np.isfinite(hi) else 0.0, budget or 0.0, float(np.sum(problem.tensions)), 1.0)
     basis = tension_basis(problem, U)
@@ -425,14 +415,44 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
                           total_tension=float(Topt.sum()), **common)
 
 
+def bounds_and_directions(tension_min: float, tension_max: float | None, budget: float | None,
+                          require_payload: float | None, directions: Any, minimize: str, own: Any
+                          ) -> tuple[float, float | None, float | None, float | None, np.ndarray]:
+    """The checked arguments of a tension program: the bounds, the requirement and the unit load
+    directions (D, 3; default ``own``, the problem's)."""
+    tension_min = check.number(tension_min, "tension_min", nonnegative=True)
+    tension_max, budget, require_payload = (
+        None if v is None else check.number(v, k, nonnegative=True)
+        for k, v in (("tension_max", tension_max), ("budget", budget), ("require_payload", require_payload)))
+    if tension_max is not None and tension_max < tension_min:
+        raise ProblemError(f"must be >= tension_min ({tension_min:g} N), got {tension_max:g}", key="tension_max")
+    if directions is None:
+        U = np.atleast_2d(own)
+    else:
+        rows = list(directions) if np.ndim(directions) == 2 else [directions]
+        if not 1 <= len(rows) <= MAX_DIRECTIONS_OPTIMIZE:
+            raise ProblemError(f"give 1 to {MAX_DIRECTIONS_OPTIMIZE} directions", key="direction")
+        U = np.array([check.numbers(u, f"direction[{i}]", length=3) for i, u in enumerate(rows)])
+        if not (np.linalg.norm(U, axis=1) > 0).all():
+            raise ProblemError("a direction is the zero vector", key="direction")
+    U = U / np.linalg.norm(U, axis=1, keepdims=True)
+    if require_payload is None and tension_max is None and budget is None:
+        raise ProblemError("maximising the payload needs tension_max or budget (or give require_payload)",
+                           key="tension_max")
+    if minimize not in ("total", "max"):
+        raise ProblemError(f"minimize is 'total' or 'max', got {minimize!r}", key="minimize")
+    return tension_min, tension_max, budget, require_payload, U
+
+
 def _single_snake_optimum(problem: Problem, *args: Any) -> TensionOptimum:
     """:func:`optimize_tensions` of a whole HARP (docs/model.md §9.2): the carrier problem's
     (:meth:`~.problem.Problem.single_snake`), its tensions the outer ones or, in ``inner``, the
-    one central cable's (the bounds' names say ``inner_tension``); ``both`` is refused."""
+    one central cable's (the bounds' names say ``inner_tension``); ``both``:
+    :func:`~.optimize_both.optimize_both`, every cable and every joint's share at once."""
     if problem.locked == BOTH:
-        raise ProblemError("both snakes locked cannot be optimised: that program has each joint's share of the "
-                           "load as a variable, and co-optimising the tensions with the shares is not built "
-                           "(optimise locked: outer or inner, or solve both at given tensions)", key="locked")
+        from .optimize_both import optimize_both
+
+        return optimize_both(problem, *args[:7])
     out = optimize_tensions(problem.single_snake(), *args)
     out.extra["locked"] = problem.locked
     if problem.locked == INNER:
