@@ -1,6 +1,7 @@
 """optimize on a whole HARP (docs/model.md §9.2): locked outer against the carrier problem built
-here from the model's words, locked inner against solve and a bisection over inner_tension, and
-both refused; and the --locked audit of every command that solves a problem."""
+here from the model's words, locked inner against solve and a bisection over inner_tension, locked
+both against solve(both) at its tensions, the box's corners and the scaled file tensions; and the
+--locked audit of every command that solves a problem."""
 import dataclasses
 import json
 
@@ -82,15 +83,89 @@ def test_locked_inner_least_tension_for_a_requirement_matches_a_bisection():
     assert holds(opt.inner_tension)
 
 
-def test_both_locked_is_refused_saying_why(capsys):
-    with pytest.raises(ProblemError) as e:
-        optimize_tensions(_harp("both"), tension_max=35)
-    assert e.value.key == "locked" and "share" in e.value.message
-    assert main(["optimize", str(GAIT), "--tension-max", "35"]) == 2           # the file's locked: both
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "harp_gait.yaml: locked:" in err and "not built" in err
-    assert main(["optimize", str(GAIT), "--tension-max", "35", "--locked", "both"]) == 2
-    assert "--locked" in capsys.readouterr().err
+def _both_at(p, T, Ti, method="nlp"):
+    """solve with both snakes locked at outer tensions T and central cable Ti."""
+    at = dataclasses.replace(p.with_tensions(list(T)), inner_tension=float(Ti), locked="both")
+    return harp_nlp.solve(at, method=method).payload
+
+
+def test_both_locked_maximises_every_cable_and_reports_solve_at_its_tensions():
+    p = _harp("both")
+    opt = optimize_tensions(p, tension_max=35)
+    assert opt.success and opt.locked == "both" and len(opt.tensions) == 3
+    T, Ti = np.array(opt.tensions), opt.inner_tension
+    assert (T >= -1e-12).all() and (T <= 35 + 1e-9).all() and 0 <= Ti <= 35 + 1e-9
+    # the reported payload is solve(both)'s at the reported tensions, and the closed-form search agrees
+    assert opt.payload == pytest.approx(_both_at(p, T, Ti), rel=1e-12)
+    assert opt.payload == pytest.approx(_both_at(p, T, Ti, "closed-form"), rel=1e-5)
+    assert opt.total_tension == pytest.approx(T.sum() + Ti, rel=1e-12)
+    # at least the file's tensions' and the locked-outer optimum's, evaluated with both locked
+    assert opt.payload >= harp_nlp.solve(p).payload
+    outer = optimize_tensions(_harp("outer"), tension_max=35)
+    assert outer.success
+    assert opt.payload >= _both_at(p, outer.tensions, p.inner_tension) > outer.payload
+    # and every corner of the tension box (outer cables and central cable at 0 or 35 N)
+    corners = [_both_at(p, c[:3], c[3]) for c in np.array(np.meshgrid(*[[0.0, 35.0]] * 4)).reshape(4, -1).T]
+    assert max(q for q in corners if q is not None) <= opt.payload * (1 + 1e-6)
+    # the program is reported as solved, its own load next to the certified one
+    assert opt.extra["start"] == "program" and opt.nlp_payload == pytest.approx(opt.payload, rel=1e-5)
+
+
+def test_both_locked_least_total_tension_beats_scaling_the_files_tensions():
+    p = _harp("both")
+    F = 1.2 * harp_nlp.solve(p).payload
+    opt = optimize_tensions(p, require_payload=F)
+    assert opt.success and opt.payload >= F
+    assert opt.payload == pytest.approx(_both_at(p, opt.tensions, opt.inner_tension), rel=1e-12)
+    # the file's cables scaled along themselves (bisection on the factor) need at least this total
+    T0 = np.r_[p.tensions, p.inner_tension]
+    holds = lambda c: (_both_at(p, c * T0[:3], c * T0[3]) or np.inf) >= F   # noqa: E731
+    lo, hi = 1.0, 4.0
+    assert not holds(lo) and holds(hi)
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if holds(mid) else (mid, hi)
+    assert opt.total_tension <= hi * T0.sum()
+
+
+def test_both_locked_falls_back_to_a_certified_start_when_the_program_fails(monkeypatch):
+    import harp_nlp.studies.optimize_both as ob
+
+    real = ob._program
+
+    def failing(*a, **k):
+        T, load, stats = real(*a, **k)
+        return T * 0.5, 1e6, {**stats, "success": False, "return_status": "Restoration_Failed"}
+
+    monkeypatch.setattr(ob, "_program", failing)
+    p = _harp("both")
+    opt = optimize_tensions(p, tension_max=35)
+    assert opt.success and opt.extra["start"] in ("start", "locked outer's optimum")
+    assert opt.nlp_payload is None and opt.payload < 1e6
+    assert opt.payload == pytest.approx(_both_at(p, opt.tensions, opt.inner_tension), rel=1e-12)
+    assert opt.payload >= harp_nlp.solve(p).payload
+
+
+def test_both_locked_on_the_cli(capsys):
+    jsonschema = pytest.importorskip("jsonschema")
+    from harp_nlp.cli.schema import load_schema
+
+    v = jsonschema.Draft202012Validator(load_schema("optimize"))
+    assert main(["optimize", str(GAIT), "--tension-max", "35", "--json"]) == 0      # the file's locked: both
+    doc = json.loads(capsys.readouterr().out)
+    v.validate(doc)
+    opt = optimize_tensions(_harp("both"), tension_max=35)
+    assert doc["locked"] == "both" and doc["payload"] == pytest.approx(opt.payload, rel=1e-12)
+    assert doc["inner_tension"] == pytest.approx(opt.inner_tension, rel=1e-12) and len(doc["tensions"]) == 3
+    assert not v.is_valid({**doc, "inner_tension": None}) and not v.is_valid({**doc, "tensions": None})
+    assert main(["optimize", str(GAIT), "--tension-max", "35", "--require-payload", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "both snakes locked" in out and "inner_tension" in out and "certified by solve" in out
+    p = _harp("both")
+    worst = dataclasses.replace(p, robot=dataclasses.replace(p.robot, tendon_friction=0.1), tendon_state="worst")
+    with pytest.raises(ProblemError) as e:               # the box search is not linear in the tensions
+        optimize_tensions(worst, tension_max=35)
+    assert e.value.key == "tendon_state" and "worst" in e.value.message
 
 
 def test_the_cli_names_the_state_and_the_central_cable(capsys):

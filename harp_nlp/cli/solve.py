@@ -126,7 +126,7 @@ def inner_clause(problem: Problem, optimised: bool = False) -> str:
     return (f"\n  state: {what}; inner snake r_o = {inner.contact_radius * 1e3:g} mm,"
             f" mu_f = {inner.friction:g}, mu_m = {inner.friction * inner.ring_radius * 1e3:.3g} mm,"
             f" central cable " + (f"optimised (the file's {problem.inner_tension:g} N)" if optimised
-                                  and problem.locked == "inner" else f"{problem.inner_tension:g} N") + share)
+                                  and problem.locked in ("inner", "both") else f"{problem.inner_tension:g} N") + share)
 
 
 def loads_lines(problem: Problem) -> list[str]:

@@ -40,8 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     o.add_argument("--json", action="store_true")
     o.add_argument("--plot", type=figure, metavar="PNG", help="the snake at the optimal tensions")
     add_tendon_state(o)
-    add_locked(o, "; outer optimises the outer tensions, inner the central cable's inner_tension; both is "
-               "refused (its shares of the load are variables: co-optimising the tensions with them is not built)")
+    add_locked(o, "; outer optimises the outer tensions, inner the central cable's inner_tension, both "
+               "every cable with each joint's share of the load (certified by solve at --locked both)")
     o.set_defaults(run=_optimize)
 
     t = sub.add_parser("tension-sweep", help="payload against tension (the paper's Figs. 6-7)",
@@ -107,20 +107,23 @@ def _optimize(args: argparse.Namespace) -> int:
             print(f"{printable(problem.name)}{tendon_clause(problem)}{inner_clause(problem, optimised=True)}:"
                   f" {opt.reason}")
         else:
-            tensions = (f"  inner_tension {opt.inner_tension:.4f} N (the central cable)" if opt.inner_tension
-                        is not None else f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
-                        f" (total {opt.total_tension:.4g} N)")
+            tensions = (f"  inner_tension {opt.inner_tension:.4f} N (the central cable)" if opt.locked == "inner"
+                        else f"  tensions      {fmt_list([round(t, 4) for t in opt.tensions])} N"
+                        + (f", inner_tension {opt.inner_tension:.4f} N" if opt.locked == "both" else "")
+                        + f" (total {opt.total_tension:.4g} N)")
+            by = ("solve with both snakes locked, its shares certified by the closed form" if opt.locked == "both"
+                  else "the closed form" + (" with the contact forces" if args.contacts else ""))
             print(f"{printable(problem.name)}  ({printable(args.file)}){tendon_clause(problem)}"
                   f"{inner_clause(problem, optimised=True)}\n"
                   f"  objective     {opt.objective}\n{tensions}\n"
-                  f"  payload       {fmt_payload(opt.payload)} (certified by the closed form"
-                  + (" with the contact forces" if args.contacts else "") + ")\n"
+                  f"  payload       {fmt_payload(opt.payload)} (certified by {by})\n"
                   "  per direction " + "; ".join(
                       f"[{', '.join(f'{x:.3g}' for x in u)}]: {fmt_payload(q)}, weakest link {k}"
                       for u, q, k in zip(opt.directions, opt.payloads, opt.weakest_links)) +
                   f"\n  active bounds {', '.join(opt.active) or 'none'}\n"
                   f"  solver        IPOPT {opt.solver_status}, {opt.iterations} iterations,"
-                  f" {opt.extra['rounds']} round(s)")
+                  f" {opt.extra['rounds']} round(s)"
+                  + (f"; reported: the {opt.extra['start']}'s tensions" if opt.locked == "both" else ""))
             _print_contacts(opt, problem)
     return EXIT_OK if opt.success else EXIT_FAILED
 

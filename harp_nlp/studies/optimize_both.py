@@ -8,7 +8,8 @@ W'_i(T') = T' A'_i plus (1 - s_i) R_i(F), with R_i(F) = G_i + F U_i both snakes'
 load. The tensions couple the joints, so the program holds every joint at once, with both
 contacts' rows of the both-locked program (:func:`~harp_nlp.solvers.both.both_rows`) at loads
 lambda F, lambda in :data:`FRACTIONS` (the snake also holds its shape unloaded), each load with
-its own shares (the possible-equilibrium criterion of §9.2 holds load by load).
+its own shares (the possible-equilibrium criterion of §9.2 holds load by load; a file's
+``robot.inner.load_share`` fixes them at 1 - load_share, as in solve).
 
 Decisions. The central cable is one more cable under the same bounds: tension_min <= T' <=
 tension_max, and the budget, the total tension and the largest tension count it. The program
@@ -110,8 +111,10 @@ def _program(parts: list[dict], problem: Problem, S: float, T0: np.ndarray, F0: 
             x0.append(_guess(b, T0, lam * F0, share0[d], problem, S))
     lbg = [np.tile(np.r_[JOINT_LBG, JOINT_LBG], D * L * n)] + head.lbg
     ubg = [np.tile(np.r_[JOINT_UBG, JOINT_UBG], D * L * n)] + head.ubg
-    lbx = head.lbx + [np.tile(np.r_[0.0, np.full(8, -np.inf)], D * L * n)]
-    ubx = head.ubx + [np.tile(np.r_[1.0, np.full(8, np.inf)], D * L * n)]
+    fixed = problem.robot.inner.load_share                 # the inner's share fixed: s = 1 - it
+    s_lo, s_hi = (0.0, 1.0) if fixed is None else (1.0 - fixed, 1.0 - fixed)
+    lbx = head.lbx + [np.tile(np.r_[s_lo, np.full(8, -np.inf)], D * L * n)]
+    ubx = head.ubx + [np.tile(np.r_[s_hi, np.full(8, np.inf)], D * L * n)]
     solver = ca.nlpsol("harp_both_tensions", "ipopt", {"x": ca.vertcat(*head.x, ca.vec(X)), "f": head.objective,
                                                        "g": ca.vertcat(*g, *head.g)}, options.ipopt())
     sol, stats = call(solver, x0=np.concatenate(head.x0 + [np.concatenate(x0)]), lbx=np.concatenate(lbx),
