@@ -161,11 +161,6 @@ def test_both_locked_on_the_cli(capsys):
     assert main(["optimize", str(GAIT), "--tension-max", "35", "--require-payload", "1"]) == 0
     out = capsys.readouterr().out
     assert "both snakes locked" in out and "inner_tension" in out and "certified by solve" in out
-    p = _harp("both")
-    worst = dataclasses.replace(p, robot=dataclasses.replace(p.robot, tendon_friction=0.1), tendon_state="worst")
-    with pytest.raises(ProblemError) as e:               # the box search is not linear in the tensions
-        optimize_tensions(worst, tension_max=35)
-    assert e.value.key == "tendon_state" and "worst" in e.value.message
 
 
 def test_the_cli_names_the_state_and_the_central_cable(capsys):

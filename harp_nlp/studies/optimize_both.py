@@ -34,7 +34,6 @@ from ..model.constraints import JOINT_LBG, JOINT_UBG
 from ..model.contact import contact_state
 from ..model.inner import BOTH, OUTER
 from ..model.problem import Problem
-from ..model.tendons import WORST
 from ..options import Options
 from ..solvers.both import both_rows, solve_both
 from ..solvers.calls import call
@@ -150,8 +149,8 @@ def optimize_both(problem: Problem, tension_min: float = 0.0, tension_max: float
     Raises
     ------
     ProblemError
-        Bad bounds or directions, or the worst tendon state with tendon friction (its box search
-        is not linear in the tensions).
+        Bad bounds or directions, or a file's contacts (not modelled with both snakes locked
+        here). The worst tendon state is refused by the problem itself with both locked.
 
     Examples
     --------
@@ -163,9 +162,6 @@ def optimize_both(problem: Problem, tension_min: float = 0.0, tension_max: float
     """
     tension_min, tension_max, budget, require_payload, U = bounds_and_directions(
         tension_min, tension_max, budget, require_payload, directions, minimize, problem.load_direction)
-    if problem.tendon_state == WORST and problem.robot.tendon_friction > 0:
-        raise ProblemError("both snakes locked optimise the pulled or released tendon state (the worst state's "
-                           "box search is not linear in the tensions)", key="tendon_state")
     if problem.contacts:
         raise ProblemError("both snakes locked are optimised without contacts (give locked: outer to co-optimise "
                            "them)", key="contacts")
