@@ -74,6 +74,11 @@ MAX_GAIT_NLP_LINKS = 50
 #: every vertex the search visits (2K + 2), so its size grows with K (16 tendons, 20 links:
 #: maximise 3 s, require 55 s; 64 ran past 150 s).
 MAX_WORST_TENDONS = 16
+#: ``optimize`` with both snakes locked (one IPOPT program: per joint, direction and sample load a
+#: share and both contacts, 27 variables per joint and direction): links, and links x directions
+#: (20 links on one core: 0.9 s and 76 MB in one direction, 12.3 s and 0.3 GB in 20).
+MAX_BOTH_TENSION_LINKS = 50
+MAX_BOTH_TENSION_JOINTS = 400
 #: Joints (solves x links) one command solves with ``--method sweep`` (``tension-sweep``,
 #: ``validate``; ``solve``, ``plot``, ``ros2`` per joint state and ``bench`` per file): the paper's
 #: 0.05 N sweep costs 0.15-0.3 s per joint (10 solves of the 20-link vertical S took 32 s on one

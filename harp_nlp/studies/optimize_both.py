@@ -30,6 +30,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import ProblemError
+from ..limits import MAX_BOTH_TENSION_JOINTS, MAX_BOTH_TENSION_LINKS
 from ..model.constraints import JOINT_LBG, JOINT_UBG
 from ..model.contact import contact_state
 from ..model.inner import BOTH, OUTER
@@ -162,6 +163,13 @@ def optimize_both(problem: Problem, tension_min: float = 0.0, tension_max: float
     """
     tension_min, tension_max, budget, require_payload, U = bounds_and_directions(
         tension_min, tension_max, budget, require_payload, directions, minimize, problem.load_direction)
+    n = len(problem.shape.phi)
+    if n > MAX_BOTH_TENSION_LINKS:
+        raise ProblemError(f"both snakes locked are optimised up to {MAX_BOTH_TENSION_LINKS} links (one program over "
+                           f"every joint), got {n}", key="robot.links")
+    if n * len(U) > MAX_BOTH_TENSION_JOINTS:
+        raise ProblemError(f"both snakes locked are optimised over at most {MAX_BOTH_TENSION_JOINTS} links x directions"
+                           f" (one program), got {n} x {len(U)}", key="direction")
     if problem.contacts:
         raise ProblemError("both snakes locked are optimised without contacts (give locked: outer to co-optimise "
                            "them)", key="contacts")
@@ -179,7 +187,7 @@ def optimize_both(problem: Problem, tension_min: float = 0.0, tension_max: float
     F0 = _worth(start)
     F0 = 0.0 if not np.isfinite(F0) or F0 < 0 else F0
     share0 = [np.array([lk.extra.get("outer_share", 1.0) if lk.extra else 1.0 for lk in r.links])
-              for r in start] if start is not None else [np.ones(len(problem.shape.phi)) for _ in U]
+              for r in start] if start is not None else [np.ones(n) for _ in U]
     parts = [tension_parts(problem, u) for u in U]
     Topt, load, stats = _program(parts, problem, S, T0, F0, share0, tension_min, hi, budget,
                                  None if maximise else F_req * (1 + AIM), minimize, options)
