@@ -238,3 +238,20 @@ def test_locked_on_ros2_reaches_the_node_problem(monkeypatch):
     monkeypatch.setattr(ros, "why_unavailable", lambda: "stopped by the test")
     assert main(["ros2", str(GAIT), "--locked", "inner"]) == 2
     assert [p.locked for p in seen] == ["inner"] and harp_nlp.load_problem(GAIT).locked == "both"
+
+
+def test_both_locked_is_bounded_before_the_program_is_built(monkeypatch):
+    import harp_nlp.studies.optimize_both as ob
+    from harp_nlp import limits
+
+    assert ob.MAX_BOTH_TENSION_JOINTS == limits.MAX_BOTH_TENSION_JOINTS
+    built = []
+    monkeypatch.setattr(ob, "_program", lambda *a, **k: built.append(1))
+    monkeypatch.setattr(ob, "MAX_BOTH_TENSION_JOINTS", 39)          # 20 links x 2 directions = 40
+    with pytest.raises(ProblemError) as e:
+        optimize_tensions(_harp("both"), tension_max=35, directions=[[0, 0, -1], [1, 0, 0]])
+    assert e.value.key == "direction" and "20 x 2" in e.value.message and not built
+    monkeypatch.setattr(ob, "MAX_BOTH_TENSION_LINKS", 19)
+    with pytest.raises(ProblemError) as e:
+        optimize_tensions(_harp("both"), tension_max=35)
+    assert e.value.key == "robot.links" and "got 20" in e.value.message and not built

@@ -150,8 +150,9 @@ def optimize_both(problem: Problem, tension_min: float = 0.0, tension_max: float
     Raises
     ------
     ProblemError
-        Bad bounds or directions, or a file's contacts (not modelled with both snakes locked
-        here). The worst tendon state is refused by the problem itself with both locked.
+        Bad bounds or directions, or a snake beyond :data:`~harp_nlp.limits.MAX_BOTH_TENSION_LINKS`
+        links or :data:`~harp_nlp.limits.MAX_BOTH_TENSION_JOINTS` links x directions. (The worst
+        tendon state and contacts are refused by the problem itself with a ``robot.inner``.)
 
     Examples
     --------
@@ -170,9 +171,6 @@ def optimize_both(problem: Problem, tension_min: float = 0.0, tension_max: float
     if n * len(U) > MAX_BOTH_TENSION_JOINTS:
         raise ProblemError(f"both snakes locked are optimised over at most {MAX_BOTH_TENSION_JOINTS} links x directions"
                            f" (one program), got {n} x {len(U)}", key="direction")
-    if problem.contacts:
-        raise ProblemError("both snakes locked are optimised without contacts (give locked: outer to co-optimise "
-                           "them)", key="contacts")
     K = problem.robot.tendons
     maximise = require_payload is None
     hi = np.inf if tension_max is None else float(tension_max)
