@@ -425,13 +425,13 @@ def test_the_single_snake_states_as_one_snake_for_every_one_snake_solver(locked)
     assert e.value.key == "locked"
 
 
-@pytest.mark.parametrize("args", [["optimize", GAIT, "--tension-max", "40"],
-                                  ["uncertainty", GAIT, "--friction-normal", "0.58,0.03"],
+@pytest.mark.parametrize("args", [["uncertainty", GAIT, "--friction-normal", "0.58,0.03"],
                                   ["plan", GAIT, "--target", "0.02,0,0.08"],
                                   ["envelope", GAIT], ["deploy", GAIT, "--require-payload", "0.1"]])
 def test_what_the_other_commands_do_with_a_whole_harp(args, capsys):
-    """One line and exit 2: optimize refuses the file's locked: both; uncertainty with both locked and a robot
-    parameter per sample is beyond MAX_BOTH_ROBOTS at the default samples; plan refuses locked: both
+    """One line and exit 2 (optimize with both locked is built: tests/test_optimize_harp.py): uncertainty
+    with both locked and a robot parameter per sample is beyond MAX_BOTH_ROBOTS at the default
+    samples; plan refuses locked: both
     without --deployable; envelope refuses both (two contacts); deploy's --require-payload."""
     assert main(args) == 2
     err = capsys.readouterr().err.strip().splitlines()
