@@ -186,6 +186,16 @@ def slip_margins(state: ContactState, robot: Robot, axis: np.ndarray) -> SlipMar
     )
 
 
+def utilisation(state: ContactState, robot: Robot) -> np.ndarray:
+    """max(F_f / (mu_f F_N), |M_t| / (mu_m F_N)) of a contact state, the larger of eqs. (14)-(15)'s
+    demands over their capacities (1: at the slip); inf where F_N = 0 under a wrench, 0 where the
+    contact carries nothing at all."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.maximum(state.friction_force / (robot.friction * state.normal_force),
+                       np.abs(state.torsion) / (robot.torsion_friction * state.normal_force))
+    return np.where(np.isnan(u), 0.0, u)
+
+
 def binding_constraint(state: ContactState, robot: Robot, axis: np.ndarray,
                        scale: np.ndarray | float, tol: float = 1e-6) -> np.ndarray:
     """Which condition is critical in ``state`` at the slip load (array of names).

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..errors import ProblemError
-from ..model.contact import binding_constraint, contact_state, holds
+from ..model.contact import binding_constraint, contact_state, holds, utilisation
 from ..model.inner import BOTH
 from ..model.problem import Problem
 from ..model.robot import Robot
@@ -149,14 +149,6 @@ def certify_share(parts: SharedParts, outer: Robot, inner: Robot, share: np.ndar
         use = near & ~np.isnan(snapped)
         share, good = np.where(use, end, share), np.where(use, snapped, good)
     return share, good
-
-
-def utilisation(state, robot: Robot) -> np.ndarray:
-    """max(F_f / (mu_f F_N), |M_t| / (mu_m F_N)) of a contact state (inf where F_N = 0 under a wrench)."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.maximum(state.friction_force / (robot.friction * state.normal_force),
-                       np.abs(state.torsion) / (robot.torsion_friction * state.normal_force))
-    return np.where(np.isnan(u), 0.0, u)
 
 
 class BothNLP:

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model.contact import contact_state
+from ..model.contact import contact_state, utilisation as contact_utilisation
 from ..errors import MissingDependencyError
 from ..model.kinematics import link_frames, tendon_points, to_world
 from ..model.problem import Problem
@@ -49,10 +49,7 @@ def utilisation(problem: Problem, load: float, forces: Any = None) -> np.ndarray
         w = supported_wrench(w, problem.contact_maps(), np.asarray(forces, dtype=float))
     F, M = w.at(load)
     s = contact_state(F, M, r.contact_radius, w.axis)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.maximum(s.friction_force / (r.friction * s.normal_force),
-                       np.abs(s.torsion) / (r.torsion_friction * s.normal_force))
-    return np.where(s.normal_force > 0, u, np.inf)
+    return np.where(s.normal_force > 0, contact_utilisation(s, r), np.inf)
 
 
 def snake(problem: Problem, result: Result, path: str | os.PathLike, title: str | None = None) -> str:

@@ -568,8 +568,7 @@ def both_utilisation(problem: Problem, load: float, own: Any = None) -> tuple[np
     criterion, docs/model.md §9.2), of :data:`COLOUR_SHARES` in [0, 1] and ``own`` (each joint's
     share from the solver, at its own payload: exact at the weakest joint), or
     ``robot.inner.load_share``'s."""
-    from ..model.contact import contact_state
-    from ..solvers.both import utilisation as contact_utilisation
+    from ..model.contact import contact_state, utilisation as contact_utilisation
 
     robot = problem.robot
     inner = robot.inner.robot(robot)
