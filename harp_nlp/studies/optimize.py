@@ -404,11 +404,7 @@ def optimize_tensions(problem: Problem, tension_min: float = 0.0, tension_max: f
         else:
             common["extra"]["raised"] = True
     bounded = [p for p in per if p is not None]
-    tol = 1e-6 * S
-    active = [f"T{k + 1} = T_min" for k in range(K) if Topt[k] <= tension_min + tol]
-    active += [f"T{k + 1} = T_max" for k in range(K) if Topt[k] >= hi - tol]
-    if budget is not None and Topt.sum() >= budget - tol:
-        active.append("budget")
+    active = active_bounds(Topt, tension_min, hi, budget, 1e-6 * S)
     return TensionOptimum(tensions=Topt.tolist(), payload=min(bounded) if bounded else None,
                           nlp_payload=None if unbounded else float(load), payloads=per,
                           weakest_links=[r.weakest_link for r in results], active=active,
@@ -442,6 +438,18 @@ def bounds_and_directions(tension_min: float, tension_max: float | None, budget:
     if minimize not in ("total", "max"):
         raise ProblemError(f"minimize is 'total' or 'max', got {minimize!r}", key="minimize")
     return tension_min, tension_max, budget, require_payload, U
+
+
+def active_bounds(T: np.ndarray, tension_min: float, tension_max: float, budget: float | None, tol: float,
+                  names: list[str] | None = None) -> list[str]:
+    """The bounds the tensions ``T`` sit on (within ``tol``, N): ``"T2 = T_min"``, ``"T1 = T_max"``,
+    ``"budget"``; ``names`` of the tensions (default T1, T2, ...)."""
+    names = names or [f"T{k + 1}" for k in range(len(T))]
+    active = [f"{m} = T_min" for m, t in zip(names, T) if t <= tension_min + tol]
+    active += [f"{m} = T_max" for m, t in zip(names, T) if t >= tension_max - tol]
+    if budget is not None and float(np.sum(T)) >= budget - tol:
+        active.append("budget")
+    return active
 
 
 def _single_snake_optimum(problem: Problem, *args: Any) -> TensionOptimum:

@@ -39,8 +39,8 @@ from ..options import Options
 from ..solvers.both import both_rows, solve_both
 from ..solvers.calls import call
 from ..solvers.result import FAILED, Result
-from .optimize import (AIM, CONSERVATIVE, LARGEST, MAXIMISE, TOTAL, TensionOptimum, bounds_and_directions,
-                       tension_head)
+from .optimize import (AIM, CONSERVATIVE, LARGEST, MAXIMISE, TOTAL, TensionOptimum, active_bounds,
+                       bounds_and_directions, tension_head)
 
 #: the sample loads lambda F at which every joint holds (0: the shape unloaded)
 FRACTIONS = (0.0, 0.5, 1.0)
@@ -213,12 +213,8 @@ def optimize_both(problem: Problem, tension_min: float = 0.0, tension_max: float
         return TensionOptimum(tensions=None, payload=None, nlp_payload=None, payloads=[None] * len(U),
                               weakest_links=[None] * len(U), active=[], **common)
     extra["inner_tension"] = float(Tbest[-1])
-    tol = 1e-6 * S
-    names = [f"T{k + 1}" for k in range(K)] + ["inner_tension"]
-    active = [f"{m} = T_min" for m, t in zip(names, Tbest) if t <= tension_min + tol]
-    active += [f"{m} = T_max" for m, t in zip(names, Tbest) if t >= hi - tol]
-    if budget is not None and Tbest.sum() >= budget - tol:
-        active.append("budget")
+    active = active_bounds(Tbest, tension_min, hi, budget, 1e-6 * S,
+                           [f"T{k + 1}" for k in range(K)] + ["inner_tension"])
     pay = _worth(best)
     return TensionOptimum(tensions=Tbest[:-1].tolist(), payload=None if np.isinf(pay) else pay,
                           nlp_payload=load if stats["success"] and np.isfinite(load) else None,

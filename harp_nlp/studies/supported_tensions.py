@@ -41,8 +41,8 @@ from ..options import Options
 from ..solvers.closed_form import ClosedForm
 from ..solvers.result import FAILED, Result
 from ..solvers.supported import ContactForce, certify_load, contact_forces, lean, link_results, project
-from .optimize import (AIM, CONSERVATIVE, MAX_ROUNDS, TensionOptimum, certify, optimize_tensions, tension_basis,
-                       tension_head)
+from .optimize import (AIM, CONSERVATIVE, MAX_ROUNDS, TensionOptimum, active_bounds, certify, optimize_tensions,
+                       tension_basis, tension_head)
 
 NJ = 4           #: unknowns per joint and sample: n (3), M_t (docs/model.md §6.1)
 
@@ -278,11 +278,7 @@ def optimize_supported(problem: Problem, tension_min: float = 0.0, tension_max: 
     if best is None:
         return SupportedTensionOptimum(tensions=None, payload=None, nlp_payload=None, payloads=[None] * D,
                                        weakest_links=[None] * D, active=[], **common, **info)
-    tol = 1e-6 * S
-    active = [f"T{k + 1} = T_min" for k in range(len(best.T)) if best.T[k] <= tension_min + tol]
-    active += [f"T{k + 1} = T_max" for k in range(len(best.T)) if best.T[k] >= hi - tol]
-    if budget is not None and best.T.sum() >= budget - tol:
-        active.append("budget")
+    active = active_bounds(best.T, tension_min, hi, budget, 1e-6 * S)
     unsupported = [certify(bare, best.T, u, options).payload for u in U]
     return SupportedTensionOptimum(
         tensions=best.T.tolist(), payload=best.payload, nlp_payload=nlp_load, payloads=[r.payload for r in best.results], weakest_links=[r.weakest_link for r in best.results],
