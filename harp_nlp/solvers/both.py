@@ -37,7 +37,7 @@ from ..options import Options
 from .closed_form import first_slip
 from .nlp import _KEPT
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, Result, link_results
-from .calls import call
+from .calls import SharedProgram, call
 
 if TYPE_CHECKING:
     import casadi as ca
@@ -151,21 +151,14 @@ def certify_share(parts: SharedParts, outer: Robot, inner: Robot, share: np.ndar
     return share, good
 
 
-class BothNLP:
+class BothNLP(SharedProgram):
     """The both-locked program, built once per joint count and re-solved through its parameters."""
-
-    _instances: dict[Options, "BothNLP"] = {}
 
     def __init__(self, options: Options = Options()):
         self.options = options
         self._built: dict[int, Any] = {}
         self.iterations = 0                  #: IPOPT iterations of the last solve (all starts)
 
-    @classmethod
-    def shared(cls, options: Options = Options()) -> "BothNLP":
-        if options not in cls._instances:
-            cls._instances[options] = cls(options)
-        return cls._instances[options]
 
     def program(self, m: int):
         if m not in self._built:

@@ -12,7 +12,27 @@ from __future__ import annotations
 import threading
 from typing import Any
 
+from ..options import Options
+
 _LOCK = threading.RLock()
+
+
+class SharedProgram:
+    """A solver that builds its programs once and keeps them: one instance per :class:`Options`
+    for the process (``PayloadNLP.shared()``, ``BothNLP.shared()``, ``SupportedNLP.shared()``)."""
+
+    _instances: dict[Options, Any]
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls._instances = {}
+
+    @classmethod
+    def shared(cls, options: Options = Options()):
+        """The process-wide solver for ``options``."""
+        if options not in cls._instances:
+            cls._instances[options] = cls(options)
+        return cls._instances[options]
 
 
 def call(solver: Any, **args: Any) -> tuple[dict, dict]:

@@ -61,7 +61,7 @@ from .result import FAILED, SLIPS_UNLOADED, SOLVED, UNBOUNDED, LinkResult, link_
 from ..model.robot import Robot
 from ..model.wrench import JointWrench
 from .closed_form import resolve_worst
-from .calls import call
+from .calls import SharedProgram, call
 
 if TYPE_CHECKING:                  # casadi is imported where a program is built, not here
     import casadi as ca
@@ -215,7 +215,7 @@ class _Solved:
         return _Solved.concat([self.rows(slice(None, sl.start)), other, self.rows(slice(sl.stop, None))])
 
 
-class PayloadNLP:
+class PayloadNLP(SharedProgram):
     """The payload NLP, built once per number of stacked joints and re-solved.
 
     :meth:`shared` gives the process-wide instance for given options, so that repeated solves
@@ -224,20 +224,12 @@ class PayloadNLP:
     """
 
     method = "nlp"
-    _instances: dict[Options, "PayloadNLP"] = {}
 
     def __init__(self, options: Options = Options()):
         self.options = options
         self._built: dict[tuple[int, bool], tuple[Any, dict[str, np.ndarray]]] = {}
         self.last_stats: dict[str, Any] = {}     #: IPOPT's stats of the last call (diagnostics)
         self.stats_log: list[dict[str, Any]] | None = None   #: a list: every call's stats appended
-
-    @classmethod
-    def shared(cls, options: Options = Options()) -> "PayloadNLP":
-        """The process-wide solver for ``options``."""
-        if options not in cls._instances:
-            cls._instances[options] = cls(options)
-        return cls._instances[options]
 
     # -- building ---------------------------------------------------------------------------
     def program(self, m: int, warm: bool = False) -> tuple[ca.Function, dict[str, np.ndarray]]:

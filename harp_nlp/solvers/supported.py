@@ -49,7 +49,7 @@ from ..model.problem import Problem
 from ..model.wrench import JointWrench
 from ..options import Options
 from .result import FAILED, SLIPS_UNLOADED, SOLVED, LinkResult, Result
-from .calls import call
+from .calls import SharedProgram, call
 
 #: relative steps below an answer at which the closed-form test may certify it
 BACK_OFF = (0.0, 1e-12, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6)
@@ -162,21 +162,14 @@ def supported_program(m: int, C: int) -> tuple[Any, Any, Any, Any]:
     return x, p, objective, ca.vertcat(*g)
 
 
-class SupportedNLP:
+class SupportedNLP(SharedProgram):
     """The whole-snake program, built once per (joints, contacts) and re-solved."""
-
-    _instances: dict[Options, "SupportedNLP"] = {}
 
     def __init__(self, options: Options = Options()):
         self.options = options
         self._built: dict[tuple[int, int], Any] = {}
         self.last_stats: dict[str, Any] = {}
 
-    @classmethod
-    def shared(cls, options: Options = Options()) -> "SupportedNLP":
-        if options not in cls._instances:
-            cls._instances[options] = cls(options)
-        return cls._instances[options]
 
     def program(self, m: int, C: int):
         if (m, C) not in self._built:
