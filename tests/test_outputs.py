@@ -9,6 +9,7 @@ from dataclasses import replace
 from types import SimpleNamespace
 
 import pytest
+import yaml
 
 import harp_nlp
 from conftest import ROOT, run
@@ -139,6 +140,21 @@ def test_an_unbounded_payload_is_inf_with_weakest_link_0_in_every_csv(capsys, tm
         assert float(r["payload"]) == float("inf")
     guide = (ROOT / "docs" / "guide" / "json.md").read_text()
     assert "`inf`" in guide and "weakest link `0`" in guide
+
+
+def test_the_gait_csv_takes_the_one_convention_for_an_unbounded_step(capsys, tmp_path):
+    """gait's CSV (issue 24, merged after issue 22 D) wrote an unbounded step's payload, margin
+    and weakest link as empty cells, as only a failed solve is."""
+    doc = yaml.safe_load((ROOT / "problems" / "harp_gait.yaml").read_text())
+    doc["shape"], doc["load"] = {"straight": True}, {**doc.get("load", {}), "direction": [-1.0, 0.0, 0.0]}
+    f = tmp_path / "along.yaml"
+    f.write_text(yaml.safe_dump(doc))
+    code, _, _ = run(capsys, "gait", f, "--csv", tmp_path / "g.csv")
+    rows = _csv(tmp_path / "g.csv")
+    unbounded = [r for r in rows if r["status"] == "unbounded"]
+    assert code == 0 and unbounded and len(unbounded) == len(rows)
+    for r in unbounded:
+        assert (r["payload"], r["margin"], r["weakest_link"], r["binding"]) == ("inf", "inf", "0", "")
 
 
 # -- numbers with underscores -------------------------------------------------------------------

@@ -235,7 +235,7 @@ def refuse_overwriting_inputs(args: argparse.Namespace) -> None:
                                   "it would overwrite the input; give another file name", option)
 
 
-#: An unbounded payload in every CSV (``study``, ``tension-sweep``, ``deploy``): ``inf``, with
+#: An unbounded payload in every CSV (``study``, ``tension-sweep``, ``deploy``, ``gait``): ``inf``, with
 #: weakest link 0 and an empty binding, as ``solve_batch`` gives it; a payload the solver could
 #: not find (``failed``) is an empty cell (docs/guide/json.md, "CSV files").
 CSV_UNBOUNDED = "inf"

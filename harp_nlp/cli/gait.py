@@ -9,8 +9,9 @@ import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
-from .common import (EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, fmt_payload, nothing_written,
-                     one_stdout, output, parse_number, plural, print_json, tendon_clause, tendon_keys, with_tendon_state)
+from .common import (CSV_UNBOUNDED, EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, csv_payload,
+                     fmt_payload, nothing_written, one_stdout, output, parse_number, plural, print_json, tendon_clause,
+                     tendon_keys, with_tendon_state)
 
 _CSV_FILE = output(".csv", "-")
 COLUMNS = ("outer_links", "inner_links", "step", "action", "locked", "payload", "margin", "weakest_link",
@@ -58,8 +59,11 @@ def _gait(args: argparse.Namespace) -> int:
         with (contextlib.nullcontext(sys.stdout) if csv_out == "-" else open(csv_out, "w", newline="")) as stream:
             w = csv.writer(stream, lineterminator="\n")
             w.writerow(COLUMNS)
-            for r in rows:
-                w.writerow(["" if r[c] is None else r[c] for c in COLUMNS])
+            for r in rows:                    # the one CSV convention (inf, weakest link 0; failed: empty)
+                pay, link, binding = csv_payload(r)
+                cells = dict(r, payload=pay, weakest_link=link, binding=binding,
+                             margin=pay if pay in ("", CSV_UNBOUNDED) else r["margin"])
+                w.writerow(["" if cells[c] is None else cells[c] for c in COLUMNS])
     if args.json:
         print_json("gait", {**gait.to_dict(), **tendon_keys(problem)}, name=gait.name, file=f)
     elif csv_out != "-":
