@@ -479,7 +479,7 @@ def test_tension_sweep_and_envelope_take_locked(capsys):
 
 def test_the_bench_rows_of_the_whole_harp_validate():
     import jsonschema
-    from harp_nlp.cli.bench import bench_harp, harp_table
+    from harp_nlp.planning.bench import bench_harp, harp_table
     from harp_nlp.cli.schema import load_schema
 
     p = Problem.from_dict({"robot": {"links": 4, "inner": {}}, "shape": {"arc": {"bend_deg": 2.0}},

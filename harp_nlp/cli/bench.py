@@ -6,8 +6,6 @@ import glob
 import os
 import sys
 
-import numpy as np
-
 from ..model.problem import load_problem
 from ..studies.bench import METHODS as BENCH_METHODS
 from .common import EXIT_OK, OptionError, add_vector, check_sweep_joints, choice, count, nonnegative, print_json
@@ -93,10 +91,11 @@ def _bench(args: argparse.Namespace) -> int:
         report_["tendon_friction"] = bench.bench_tendon_friction(problems, args.tendon_friction)
     if harp:
         progress("the whole HARP: both locked, gait")
+        from ..planning.bench import bench_harp
         report_["harp"] = [bench_harp(p, args.repeat) for p in harp]
     if supported:
         progress("contacts along the body")
-        report_["contacts"] = [bench_contacts(p, args.repeat) for p in supported]
+        report_["contacts"] = [bench.bench_contacts(p, args.repeat) for p in supported]
     if args.startup:
         progress(f"start-up, {args.startup} runs")
         straight = [f for f in files if os.path.basename(f) == "straight.yaml"]
@@ -109,8 +108,9 @@ def _bench(args: argparse.Namespace) -> int:
         print_json("bench", {"files": list(files), **report_}, name=problems[0].name if one else None,
                    file=files[0] if one else None)
     else:
+        from ..planning.bench import harp_table
         print(bench.table(report_) + "".join(harp_table(r) for r in report_.get("harp", []))
-              + "".join(contacts_table(r) for r in report_.get("contacts", [])))
+              + "".join(bench.contacts_table(r) for r in report_.get("contacts", [])))
     return EXIT_OK
 
 
@@ -129,91 +129,3 @@ def _check_tendon_friction(mu: float, problems) -> None:
             replace(robot, tendon_friction=mu)
         except ProblemError as e:
             raise OptionError(e.message, "--tendon-friction") from None
-
-
-#: The whole HARP's targets (issue 24): both locked at most 10 x the outer-only NLP per snake,
-#: and a 20-link gait within 3 s on one core
-HARP_TARGETS = {"both_vs_outer": 10.0, "gait_s": 3.0}
-
-
-def bench_harp(problem, repeat: int = 20) -> dict:
-    """Both locked against the outer snake alone, by the NLP, per snake (minimum and median of
-    ``repeat // 4`` (at least 3) warm calls each, alternating, in this run), and the gait by the
-    closed form and by the NLP (minimum and median of 3 alternating runs each)."""
-    import statistics
-    import time
-
-    from ..planning.gait import walk_gait
-
-    t_outer, t_both = alternate((problem.with_locked("outer"), problem.with_locked("both")), repeat)
-    t_gait, t_gait_nlp = [], []
-    for _ in range(3):                                              # min and median of 3 each
-        for method, out in (("closed-form", t_gait), ("nlp", t_gait_nlp)):
-            start = time.perf_counter()
-            gait = walk_gait(problem, method=method)
-            out.append(time.perf_counter() - start)
-    gait_s = min(t_gait)
-    ratio = min(t_both) / min(t_outer)
-    return {"problem": problem.name, "links": problem.robot.links, "outer_nlp_ms": min(t_outer) * 1e3,
-            "both_nlp_ms": min(t_both) * 1e3, "both_vs_outer": ratio, "gait_steps": len(gait.steps),
-            "outer_nlp_median_ms": statistics.median(t_outer) * 1e3,
-            "both_nlp_median_ms": statistics.median(t_both) * 1e3,
-            "gait_closed_form_s": gait_s, "gait_nlp_s": min(t_gait_nlp),
-            "gait_closed_form_median_s": statistics.median(t_gait),
-            "gait_nlp_median_s": statistics.median(t_gait_nlp),
-            "targets_met": {"both_vs_outer": ratio <= HARP_TARGETS["both_vs_outer"],
-                            "gait_s": gait_s <= HARP_TARGETS["gait_s"]}}
-
-
-def alternate(problems, repeat: int = 20) -> list[list[float]]:
-    """Seconds of each problem's NLP solve, max(repeat // 4, 3) calls each, alternating (in this
-    run), after one unmeasured call each that builds the programs."""
-    import time
-
-    from ..solvers.solve import solve
-
-    for p in problems:
-        solve(p)
-    times: list[list[float]] = [[] for _ in problems]
-    for _ in range(max(repeat // 4, 3)):
-        for p, out in zip(problems, times):
-            start = time.perf_counter()
-            solve(p)
-            out.append(time.perf_counter() - start)
-    return times
-
-
-#: Contacts along the body (issue 25): the whole-snake program at most 20 x the outer-only NLP
-CONTACTS_TARGET = 20.0
-
-
-def bench_contacts(problem, repeat: int = 20) -> dict:
-    """The whole-snake program with contacts (its unsupported companion included) against the
-    outer-only NLP of the same snake without them, per snake: min and median of alternating calls."""
-    t_outer, t_with = alternate((problem.without_contacts(), problem), repeat)
-    ratio = min(t_with) / min(t_outer)
-    return {"problem": problem.name, "links": problem.robot.links, "contacts": len(problem.contacts),
-            "outer_nlp_ms": min(t_outer) * 1e3, "outer_nlp_median_ms": float(np.median(t_outer)) * 1e3,
-            "contacts_nlp_ms": min(t_with) * 1e3, "contacts_nlp_median_ms": float(np.median(t_with)) * 1e3,
-            "contacts_vs_outer": ratio, "target": CONTACTS_TARGET, "target_met": ratio <= CONTACTS_TARGET}
-
-
-def contacts_table(r: dict) -> str:
-    """The contacts' row of the bench's text table."""
-    return (f"\n\ncontacts along the body, {r['problem']} ({r['links']} links, {r['contacts']} contacts), per snake"
-            f" (min / median of alternating calls):\n  whole-snake program {r['contacts_nlp_ms']:.1f} /"
-            f" {r['contacts_nlp_median_ms']:.1f} ms against the outer-only NLP {r['outer_nlp_ms']:.1f} /"
-            f" {r['outer_nlp_median_ms']:.1f} ms = {r['contacts_vs_outer']:.2f} x (target <= {CONTACTS_TARGET:g}:"
-            f" {'met' if r['target_met'] else 'NOT met'})")
-
-
-def harp_table(r: dict) -> str:
-    """The whole HARP's rows of the bench's text table."""
-    ok = lambda key: "met" if r["targets_met"][key] else "NOT met"  # noqa: E731
-    return (f"\n\nthe whole HARP, {r['problem']} ({r['links']} links), NLP per snake (min of alternating calls):"
-            f"\n  both locked {r['both_nlp_ms']:.1f} ms against the outer snake alone {r['outer_nlp_ms']:.1f} ms"
-            f" = {r['both_vs_outer']:.2f} x (target <= {HARP_TARGETS['both_vs_outer']:g}: {ok('both_vs_outer')});"
-            f" medians {r['both_nlp_median_ms']:.1f} and {r['outer_nlp_median_ms']:.1f} ms"
-            f"\n  gait, {r['gait_steps']} steps: closed form {r['gait_closed_form_s']:.2f} s (median"
-            f" {r['gait_closed_form_median_s']:.2f} s; target <= {HARP_TARGETS['gait_s']:g} s: {ok('gait_s')}),"
-            f" NLP {r['gait_nlp_s']:.2f} s (median {r['gait_nlp_median_s']:.2f} s)")

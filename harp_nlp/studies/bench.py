@@ -13,6 +13,8 @@ whether the compiled kernel or the numpy closed form ran.
 snakes per IPOPT call, against separate solves, with IPOPT's own per-iteration floor (its time
 with the function evaluations excluded, from its timing statistics); :func:`bench_startup`
 times ``import harp_nlp`` and the closed-form command end to end, in fresh processes.
+:func:`bench_contacts` times the whole-snake program with contacts along the body against the
+outer-only NLP of the same snake (:func:`alternate`: calls alternating in one run).
 """
 from __future__ import annotations
 
@@ -570,3 +572,43 @@ def table(report: dict[str, Any]) -> str:
             lines.append(f"  {t['what']:<62} {t['value']:>9.3f} {t['unit']:<2} target {sign} {t['target']:g}"
                          f" {t['unit']:<2} {'met' if t['met'] else 'NOT MET'}")
     return "\n".join(lines)
+
+
+def alternate(problems, repeat: int = 20) -> list[list[float]]:
+    """Seconds of each problem's NLP solve, max(repeat // 4, 3) calls each, alternating (in this
+    run), after one unmeasured call each that builds the programs."""
+    from ..solvers.solve import solve
+
+    for p in problems:
+        solve(p)
+    times: list[list[float]] = [[] for _ in problems]
+    for _ in range(max(repeat // 4, 3)):
+        for p, out in zip(problems, times):
+            start = time.perf_counter()
+            solve(p)
+            out.append(time.perf_counter() - start)
+    return times
+
+
+#: Contacts along the body (issue 25): the whole-snake program at most 20 x the outer-only NLP
+CONTACTS_TARGET = 20.0
+
+
+def bench_contacts(problem, repeat: int = 20) -> dict:
+    """The whole-snake program with contacts (its unsupported companion included) against the
+    outer-only NLP of the same snake without them, per snake: min and median of alternating calls."""
+    t_outer, t_with = alternate((problem.without_contacts(), problem), repeat)
+    ratio = min(t_with) / min(t_outer)
+    return {"problem": problem.name, "links": problem.robot.links, "contacts": len(problem.contacts),
+            "outer_nlp_ms": min(t_outer) * 1e3, "outer_nlp_median_ms": float(np.median(t_outer)) * 1e3,
+            "contacts_nlp_ms": min(t_with) * 1e3, "contacts_nlp_median_ms": float(np.median(t_with)) * 1e3,
+            "contacts_vs_outer": ratio, "target": CONTACTS_TARGET, "target_met": ratio <= CONTACTS_TARGET}
+
+
+def contacts_table(r: dict) -> str:
+    """The contacts' row of the bench's text table."""
+    return (f"\n\ncontacts along the body, {r['problem']} ({r['links']} links, {r['contacts']} contacts), per snake"
+            f" (min / median of alternating calls):\n  whole-snake program {r['contacts_nlp_ms']:.1f} /"
+            f" {r['contacts_nlp_median_ms']:.1f} ms against the outer-only NLP {r['outer_nlp_ms']:.1f} /"
+            f" {r['outer_nlp_median_ms']:.1f} ms = {r['contacts_vs_outer']:.2f} x (target <= {CONTACTS_TARGET:g}:"
+            f" {'met' if r['target_met'] else 'NOT met'})")
