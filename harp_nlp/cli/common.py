@@ -235,6 +235,15 @@ def refuse_overwriting_inputs(args: argparse.Namespace) -> None:
                                   "it would overwrite the input; give another file name", option)
 
 
+@contextlib.contextmanager
+def csv_writer(path: str, file_lines: str = "\n"):
+    """A ``csv.writer`` on the file ``path``, or on stdout for ``-`` (lines end in ``"\n"``
+    there; in a file, in ``file_lines``)."""
+    import csv
+    with (contextlib.nullcontext(sys.stdout) if path == "-" else open(path, "w", newline="")) as stream:
+        yield csv.writer(stream, lineterminator="\n" if path == "-" else file_lines)
+
+
 #: An unbounded payload in every CSV (``study``, ``tension-sweep``, ``deploy``, ``gait``): ``inf``, with
 #: weakest link 0 and an empty binding, as ``solve_batch`` gives it; a payload the solver could
 #: not find (``failed``) is an empty cell (docs/guide/json.md, "CSV files").

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
-import csv
 import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
 from .common import (CSV_UNBOUNDED, EXIT_FAILED, EXIT_OK, OptionError, add_tendon_state, checked_output, csv_payload,
-                     fmt_payload, nothing_written, one_stdout, output, parse_number, plural, print_json, tendon_clause,
-                     tendon_keys, with_tendon_state)
+                     csv_writer, fmt_payload, nothing_written, one_stdout, output, parse_number, plural, print_json,
+                     tendon_clause, tendon_keys, with_tendon_state)
 
 _CSV_FILE = output(".csv", "-")
 COLUMNS = ("outer_links", "inner_links", "step", "action", "locked", "payload", "margin", "weakest_link",
@@ -56,8 +54,7 @@ def _gait(args: argparse.Namespace) -> int:
         plots.gait_payloads(gait, plot)
     rows = gait.to_dict()["steps"]
     if csv_out == "-" or (csv_out and gait.holds):
-        with (contextlib.nullcontext(sys.stdout) if csv_out == "-" else open(csv_out, "w", newline="")) as stream:
-            w = csv.writer(stream, lineterminator="\n")
+        with csv_writer(csv_out) as w:
             w.writerow(COLUMNS)
             for r in rows:                    # the one CSV convention (inf, weakest link 0; failed: empty)
                 pay, link, binding = csv_payload(r)

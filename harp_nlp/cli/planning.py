@@ -8,14 +8,12 @@ required payload) gets the one-line ``harp-nlp plan: error: --OPTION: ...`` and 
 from __future__ import annotations
 
 import argparse
-import contextlib
-import csv
 import sys
 
 from ..errors import ProblemError, printable
 from ..model.problem import load_problem
 from .common import (CSV_UNBOUNDED, EXIT_FAILED, EXIT_OK, OptionError, add_bare_alias, add_locked, add_tendon_state,
-                     checked_output, csv_payload, fmt_list, fmt_payload, nothing_written, one_stdout, option_names, output,
+                     checked_output, csv_payload, csv_writer, fmt_list, fmt_payload, nothing_written, one_stdout, option_names, output,
                      parse_number, parse_numbers, plural, print_json, tendon_clause, tendon_keys, with_locked,
                      with_tendon_state)
 
@@ -200,8 +198,7 @@ def _deploy(args: argparse.Namespace) -> int:
 
 def _deploy_csv(rows: list[dict], K: int, tensions: bool, path: str) -> None:
     """The deployment table as CSV: a file, or stdout for ``-``."""
-    with (contextlib.nullcontext(sys.stdout) if path == "-" else open(path, "w", newline="")) as stream:
-        w = csv.writer(stream, lineterminator="\n")
+    with csv_writer(path) as w:
         w.writerow(["depth", "payload", "weakest_link", "binding"]
                    + ([f"T{k + 1}" for k in range(K)] + ["total_tension", "certified_payload"] if tensions else []))
         for d in rows:

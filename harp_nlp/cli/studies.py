@@ -15,7 +15,7 @@ from ..solvers.result import FAILED
 from ..solvers.solve import METHODS, solve
 from .solve import inner_clause
 from .common import (CSV_UNBOUNDED, EXIT_FAILED, EXIT_OK, OptionError, add_locked, add_tendon_state, add_vector,
-                     check_sweep_joints, count, csv_payload, file_errors, fmt_list, fmt_payload, fmt_vector, figure,
+                     check_sweep_joints, count, csv_payload, csv_writer, file_errors, fmt_list, fmt_payload, fmt_vector, figure,
                      nonnegative, nothing_written, one_stdout, option_names, output, print_json, progress,
                      tendon_clause, tendon_keys, vector, with_locked, with_tendon_state, with_tensions)
 
@@ -179,12 +179,9 @@ def _tension_sweep(args: argparse.Namespace) -> int:
                                      lambda x, i=i: bar((i + x) / len(problems))))
     failed = [(f, r["level"]) for f, rows in zip(args.files, sweeps) for r in rows if r["status"] == FAILED]
     if csv_out and (csv_out == "-" or not failed):       # a failing command writes no file
-        import contextlib
-        import csv
         K = max(p.robot.tendons for p in problems)
         supported = any(p.contacts for p in problems)     # contacts: also the unsupported payload
-        with (contextlib.nullcontext(sys.stdout) if csv_out == "-" else open(csv_out, "w", newline="")) as f:
-            w = csv.writer(f, lineterminator="\n" if csv_out == "-" else "\r\n")
+        with csv_writer(csv_out, "\r\n") as w:
             w.writerow(["problem", "level"] + [f"T{k + 1}" for k in range(K)] +
                        ["payload", "weakest_link", "binding"] + ["payload_unsupported"] * supported)
             for name, rows in zip(args.files, sweeps):
