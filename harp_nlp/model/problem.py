@@ -176,32 +176,38 @@ class Problem:
         """The known loads as solver arrays (None: no known load)."""
         return BodyLoads.of(self.loads)
 
-    def wrenches(self) -> JointWrench:
+    def wrenches(self, locked: str | None = None, outer_links: int | None = None,
+                 inner_links: int | None = None) -> JointWrench:
         """F0, F1, M0, M1 of every joint (docs/model.md §3); with ``robot.inner``, of the locked
-        single-snake state (§9.2), whose contact is :attr:`carrier`'s."""
+        single-snake state (§9.2; ``locked``, default the problem's), whose contact is
+        :attr:`carrier`'s, with the snakes at ``outer_links`` and ``inner_links`` links of the
+        shape (default all: the gait's partly advanced snakes, §9.4)."""
         if self.robot.inner is None:
             return joint_wrenches(self.robot, self.shape.phi, self.shape.theta, self.tensions,
                                   self.load_direction, self.gravity, self.load_point, self.tendon_state,
                                   load_link=self.load_link, loads=self.body_loads)
-        if self.locked == BOTH:
+        locked = self.locked if locked is None else locked
+        if locked == BOTH:
             raise ProblemError("both snakes locked have two contacts per joint: see Problem.shared_parts",
                                key="locked")
         from .states import locked_wrenches
-        return locked_wrenches(self.robot, self.locked, self.shape.phi, self.shape.theta, self.tensions,
+        return locked_wrenches(self.robot, locked, self.shape.phi, self.shape.theta, self.tensions,
                                self.inner_tension, self.load_direction, self.gravity, self.load_point,
-                               self.tendon_state, load_link=self.load_link, loads=self.body_loads)
+                               self.tendon_state, outer_links, inner_links, load_link=self.load_link,
+                               loads=self.body_loads)
 
     def contact_maps(self) -> np.ndarray:
         """(C, n, 6, 3): each contact's map from its world force to every joint's wrench
         (:func:`~.body_contacts.contact_maps`, docs/model.md §3.2)."""
         return contact_maps(self.contacts, self.shape.phi, self.shape.theta, self.robot.link_length)
 
-    def shared_parts(self):
-        """The ``both`` state's three wrench parts (:class:`~.states.SharedParts`, §9.2)."""
+    def shared_parts(self, outer_links: int | None = None, inner_links: int | None = None):
+        """The ``both`` state's three wrench parts (:class:`~.states.SharedParts`, §9.2), with the
+        snakes at ``outer_links`` and ``inner_links`` links of the shape (default all, §9.4)."""
         from .states import shared_parts
         return shared_parts(self.robot, self.shape.phi, self.shape.theta, self.tensions, self.inner_tension,
                             self.load_direction, self.gravity, self.load_point, self.tendon_state,
-                            load_link=self.load_link, loads=self.body_loads)
+                            outer_links, inner_links, load_link=self.load_link, loads=self.body_loads)
 
     @property
     def carrier(self) -> Robot:

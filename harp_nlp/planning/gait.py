@@ -39,7 +39,6 @@ from ..errors import ProblemError
 from ..limits import MAX_GAIT_LINKS, MAX_GAIT_NLP_LINKS
 from ..model.inner import BOTH, INNER, OUTER
 from ..model.problem import Problem
-from ..model.states import locked_wrenches, shared_parts
 from ..options import Options
 from ..solvers.result import FAILED, SLIPS_UNLOADED, LinkResult, Result
 
@@ -197,10 +196,8 @@ def _both_at_once(problem: Problem, counts: list[tuple[int, int]], options: Opti
 
     if not counts:
         return {}
-    p, robot = problem, problem.robot
-    parts = [shared_parts(robot, p.shape.phi, p.shape.theta, p.tensions, p.inner_tension, p.load_direction,
-                          p.gravity, p.load_point, p.tendon_state, no, ni, load_link=p.load_link,
-                          loads=p.body_loads) for no, ni in counts]
+    robot = problem.robot
+    parts = [problem.shared_parts(no, ni) for no, ni in counts]
     links, ends = solve_parts(concat_parts(parts), robot, robot.inner.robot(robot), "closed-form", options,
                               robot.inner.load_share)
     out, at = {}, 0
@@ -220,16 +217,12 @@ def step_result(problem: Problem, locked: str, outer_links: int, inner_links: in
     from ..solvers.both import single_payload, solve_parts
 
     p, robot = problem, problem.robot
-    args = (robot, p.shape.phi, p.shape.theta, p.tensions, p.inner_tension)
-    tail = dict(direction=p.load_direction, gravity=p.gravity, load_point=p.load_point,
-                tendon_state=p.tendon_state, outer_links=outer_links, inner_links=inner_links,
-                load_link=p.load_link, loads=p.body_loads)
     inner = robot.inner.robot(robot)
     start = time.perf_counter()
     if locked == BOTH:
         if both is None:
-            parts = shared_parts(*args, **tail)
-            both = solve_parts(parts, robot, inner, method, options, robot.inner.load_share)
+            both = solve_parts(p.shared_parts(outer_links, inner_links), robot, inner, method, options,
+                               robot.inner.load_share)
         links, ends = both
         if inner_links > outer_links:                 # the inner's joints ahead: the inner's alone
             ahead = _single(problem, INNER, outer_links, inner_links, method, options)[outer_links:]
@@ -249,10 +242,8 @@ def _single(problem: Problem, locked: str, outer_links: int, inner_links: int, m
     from ..solvers.closed_form import resolve_worst
     from ..solvers.solve import get_solver
 
-    p, robot = problem, problem.robot
-    w = locked_wrenches(robot, locked, p.shape.phi, p.shape.theta, p.tensions, p.inner_tension,
-                        p.load_direction, p.gravity, p.load_point, p.tendon_state, outer_links, inner_links,
-                        load_link=p.load_link, loads=p.body_loads)
+    robot = problem.robot
+    w = problem.wrenches(locked, outer_links, inner_links)
     carrier = robot if locked == OUTER else robot.inner.robot(robot)
     carrier = replace(carrier, links=outer_links if locked == OUTER else inner_links)
     w = resolve_worst(w, carrier, options)
